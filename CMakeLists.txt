@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because PCL's config loads VTK, whose MPI target needs it.
+project(sgalign VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(SGALIGN_WERROR "Treat compiler warnings as errors" OFF)
+option(SGALIGN_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SGALIGN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(SgalignWarnings)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+
+# Everything includes from the repository root: #include "sgalign/core/status.h".
+set(SGALIGN_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+set(SGALIGN_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH "Shared reference folder")
+
+add_subdirectory(sgalign)
+add_subdirectory(client)
+
+if(SGALIGN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(SGALIGN_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()

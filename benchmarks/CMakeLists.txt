@@ -1,0 +1,1 @@
+# Benchmark programs (Google Benchmark). Figures they produce are recorded in docs/.

@@ -1,0 +1,15 @@
+// Subcommands of the `sgalign` command-line tool. Each Add*Command() registers one subcommand
+// on the app; when it runs, its callback stores the process exit code in *exit_code
+// (0 success, 1 failure with the reason printed on stderr, 2 bad usage).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace sgalign::cli {
+
+void AddInspectCommand(CLI::App& app, int* exit_code);   // inspect FILE...
+void AddGenerateCommand(CLI::App& app, int* exit_code);  // generate --preset --seed --out
+void AddStatsCommand(CLI::App& app, int* exit_code);     // stats DIR [--json]
+void AddFeaturesCommand(CLI::App& app, int* exit_code);  // features: export model inputs
+
+}  // namespace sgalign::cli

@@ -1,0 +1,9 @@
+# The method's library, one folder a concept:
+#   core/        scene-graph model, Status, predicates, validation
+#   io/          loaders and writers: project JSON, 3RScan/3DSSG, data.npy, PLY
+#   preprocess/  farthest point sampling and the model's input features (method.md section 2)
+#   generator/   the 3RScan-like benchmark generator (benchmark.md)
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(preprocess)
+add_subdirectory(generator)

@@ -1,0 +1,6 @@
+# Test suites mirror the source folders. Each subfolder registers its executables with
+# sgalign_test() (cmake/SgalignWarnings.cmake).
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(preprocess)
+add_subdirectory(generator)
