@@ -1,1 +1,3 @@
 # Benchmark programs (Google Benchmark). Figures they produce are recorded in docs/.
+add_subdirectory(preprocess)
+add_subdirectory(model)

@@ -3,7 +3,11 @@
 #   io/          loaders and writers: project JSON, 3RScan/3DSSG, data.npy, PLY
 #   preprocess/  farthest point sampling and the model's input features (method.md section 2)
 #   generator/   the 3RScan-like benchmark generator (benchmark.md)
+#   dataset/     reads a generated (or real) benchmark: splits, sub-scenes, pairs, noise sets
+#   model/       SGAligner inference (method.md section 3)
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(preprocess)
 add_subdirectory(generator)
+add_subdirectory(dataset)
+add_subdirectory(model)
