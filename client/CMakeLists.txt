@@ -1,4 +1,11 @@
-add_executable(sgalign sgalign_main.cpp cmd_inspect.cpp cmd_generate.cpp cmd_stats.cpp cmd_features.cpp)
+# The `sgalign` command-line tool: one file per subcommand (cmd_*.cpp).
+add_executable(sgalign sgalign_main.cpp cmd_inspect.cpp cmd_generate.cpp cmd_stats.cpp
+                       cmd_features.cpp cmd_embed.cpp)
 target_include_directories(sgalign PRIVATE ${SGALIGN_SOURCE_ROOT})
-target_link_libraries(sgalign PRIVATE sgalign_core CLI11::CLI11 fmt::fmt)
+target_link_libraries(sgalign PRIVATE sgalign_core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+foreach(lib sgalign_io sgalign_preprocess sgalign_generator sgalign_dataset sgalign_model)
+  if(TARGET ${lib})
+    target_link_libraries(sgalign PRIVATE ${lib})
+  endif()
+endforeach()
 sgalign_target_warnings(sgalign)

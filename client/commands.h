@@ -11,5 +11,6 @@ void AddInspectCommand(CLI::App& app, int* exit_code);   // inspect FILE...
 void AddGenerateCommand(CLI::App& app, int* exit_code);  // generate --preset --seed --out
 void AddStatsCommand(CLI::App& app, int* exit_code);     // stats DIR [--json]
 void AddFeaturesCommand(CLI::App& app, int* exit_code);  // features: export model inputs
+void AddEmbedCommand(CLI::App& app, int* exit_code);     // embed: run the model on features
 
 }  // namespace sgalign::cli

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   sgalign::cli::AddGenerateCommand(app, &exit_code);
   sgalign::cli::AddStatsCommand(app, &exit_code);
   sgalign::cli::AddFeaturesCommand(app, &exit_code);
+  sgalign::cli::AddEmbedCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
