@@ -5,9 +5,14 @@
 #   generator/   the 3RScan-like benchmark generator (benchmark.md)
 #   dataset/     reads a generated (or real) benchmark: splits, sub-scenes, pairs, noise sets
 #   model/       SGAligner inference (method.md section 3)
+#   matching/    node matching from embeddings: similarities, top-K, overlap score
+#   eval/        the paper's metrics and the evaluation report
+#   pipeline/    what a worker runs per job kind: features -> model -> matching -> geometry
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(preprocess)
 add_subdirectory(generator)
 add_subdirectory(dataset)
 add_subdirectory(model)
+add_subdirectory(matching)
+add_subdirectory(eval)

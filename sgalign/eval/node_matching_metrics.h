@@ -1,0 +1,58 @@
+// Node-matching metrics of the paper's tables (method.md section 5): MRR, Hits@1..5 with the
+// union candidate set (all other nodes of both graphs) and with the reference-only set, SGAR
+// (R@top-2, R@top-50%, R@all) and IGAR. One place defines each metric; `sgalign eval` and the
+// tests use these.
+//
+// NodeMatchingAccumulator is not thread-safe; use one per thread and Merge().
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "sgalign/matching/node_matching.h"
+
+namespace sgalign {
+
+struct NodeMatchingMetrics {
+  int pairs = 0;
+  int anchors = 0;
+  double mrr = 0.0;                    // union candidates (the paper's protocol)
+  std::array<double, 5> hits{};        // Hits@1..5, union candidates
+  double mrr_ref_only = 0.0;           // candidates = reference nodes only
+  std::array<double, 5> hits_ref_only{};
+  double sgar_top2 = 0.0;              // SGAR R@top-2
+  double sgar_top50 = 0.0;             // SGAR R@top-50% (floor(n/2), at least 1)
+  double sgar_all = 0.0;               // SGAR R@all
+  double igar = 0.0;                   // mean over pairs of self-matched anchors / anchors
+};
+
+// Rank (1-based) of the true counterpart among the candidates: 1 + the number of candidates
+// strictly more similar. Ties therefore count in the anchor's favour, as a sort would at random
+// half the time; identical embeddings (exact ties) are rare with float features.
+struct AnchorRanking {
+  int rank_union = 0;
+  int rank_ref_only = 0;
+  bool top1_in_own_graph = false;
+  bool top1_correct = false;  // the best union candidate is the true counterpart
+  float top1_score = 0.F;
+};
+
+// Ranks every anchor (src_row, ref_row) of one pair.
+std::vector<AnchorRanking> RankAnchors(const PairSimilarity& sim,
+                                       const std::vector<std::array<int, 2>>& anchors);
+
+class NodeMatchingAccumulator {
+ public:
+  void AddPair(const PairSimilarity& sim, const std::vector<std::array<int, 2>>& anchors);
+  void Merge(const NodeMatchingAccumulator& other);
+  NodeMatchingMetrics Finish() const;
+
+ private:
+  int pairs_ = 0;
+  long anchors_ = 0;
+  double rr_sum_ = 0.0, rr_ref_sum_ = 0.0;
+  std::array<long, 5> hits_{}, hits_ref_{};
+  double sgar_top2_ = 0.0, sgar_top50_ = 0.0, sgar_all_ = 0.0, igar_sum_ = 0.0;
+};
+
+}  // namespace sgalign

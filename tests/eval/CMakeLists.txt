@@ -1,0 +1,1 @@
+sgalign_test(eval_test SOURCES node_matching_metrics_test.cpp DEPS sgalign_eval)

@@ -1,0 +1,73 @@
+#include "sgalign/eval/node_matching_metrics.h"
+
+#include <gtest/gtest.h>
+
+namespace sgalign {
+namespace {
+
+// Builds similarities directly (no embeddings): src_ref and src_src given by hand.
+PairSimilarity Sim(RowMatrixXf src_ref, RowMatrixXf src_src) {
+  return {std::move(src_ref), std::move(src_src)};
+}
+
+TEST(NodeMatchingMetricsTest, PerfectMatchingGivesMrrOneAndFullRecall) {
+  RowMatrixXf sr(2, 2);
+  sr << 0.9F, 0.1F, 0.2F, 0.8F;
+  RowMatrixXf ss(2, 2);
+  ss << 1.F, 0.3F, 0.3F, 1.F;
+  NodeMatchingAccumulator acc;
+  acc.AddPair(Sim(sr, ss), {{0, 0}, {1, 1}});
+  const NodeMatchingMetrics m = acc.Finish();
+  EXPECT_EQ(m.anchors, 2);
+  EXPECT_DOUBLE_EQ(m.mrr, 1.0);
+  EXPECT_DOUBLE_EQ(m.hits[0], 1.0);
+  EXPECT_DOUBLE_EQ(m.sgar_top2, 1.0);
+  EXPECT_DOUBLE_EQ(m.sgar_all, 1.0);
+  EXPECT_DOUBLE_EQ(m.igar, 0.0);
+}
+
+TEST(NodeMatchingMetricsTest, UnionCandidatesIncludeOwnGraphNodesAndCountSelfMatches) {
+  // Source anchor 0's twin (source row 1) is more similar than its true counterpart (ref 0).
+  RowMatrixXf sr(2, 2);
+  sr << 0.7F, 0.1F, 0.1F, 0.9F;
+  RowMatrixXf ss(2, 2);
+  ss << 1.F, 0.8F, 0.8F, 1.F;
+  NodeMatchingAccumulator acc;
+  acc.AddPair(Sim(sr, ss), {{0, 0}, {1, 1}});
+  const NodeMatchingMetrics m = acc.Finish();
+  // Anchor 0: rank 2 in the union (twin first), rank 1 among reference nodes only.
+  EXPECT_DOUBLE_EQ(m.mrr, (0.5 + 1.0) / 2);
+  EXPECT_DOUBLE_EQ(m.mrr_ref_only, 1.0);
+  EXPECT_DOUBLE_EQ(m.hits[0], 0.5);
+  EXPECT_DOUBLE_EQ(m.hits[1], 1.0);
+  EXPECT_DOUBLE_EQ(m.igar, 0.5);
+  // Most confident prediction (row 1, 0.9) is right; the next (row 0, self-match) is wrong.
+  EXPECT_DOUBLE_EQ(m.sgar_top50, 1.0);
+  EXPECT_DOUBLE_EQ(m.sgar_top2, 0.0);
+  EXPECT_DOUBLE_EQ(m.sgar_all, 0.0);
+}
+
+TEST(NodeMatchingMetricsTest, MetricsAreMicroAveragedOverAnchorsAndMacroOverPairsForSgar) {
+  RowMatrixXf sr1(1, 3);
+  sr1 << 0.2F, 0.9F, 0.5F;  // truth col 0 has rank 3
+  RowMatrixXf ss1(1, 1);
+  ss1 << 1.F;
+  RowMatrixXf sr2(3, 1);
+  sr2 << 0.9F, 0.8F, 0.7F;
+  RowMatrixXf ss2 = RowMatrixXf::Identity(3, 3);
+  NodeMatchingAccumulator a;
+  a.AddPair(Sim(sr1, ss1), {{0, 0}});
+  NodeMatchingAccumulator b;
+  b.AddPair(Sim(sr2, ss2), {{0, 0}, {1, 0}, {2, 0}});
+  a.Merge(b);
+  const NodeMatchingMetrics m = a.Finish();
+  EXPECT_EQ(m.pairs, 2);
+  EXPECT_EQ(m.anchors, 4);
+  EXPECT_NEAR(m.mrr, (1.0 / 3 + 3.0) / 4, 1e-12);
+  EXPECT_DOUBLE_EQ(m.hits[2], 1.0);
+  EXPECT_DOUBLE_EQ(m.hits[0], 0.75);
+  EXPECT_DOUBLE_EQ(m.sgar_all, 0.5);
+}
+
+}  // namespace
+}  // namespace sgalign

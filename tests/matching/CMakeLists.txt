@@ -1,0 +1,1 @@
+sgalign_test(matching_test SOURCES node_matching_test.cpp DEPS sgalign_matching)
