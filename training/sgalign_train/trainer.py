@@ -1,0 +1,260 @@
+"""The training loop of method.md section 4: AdamW, batches of scene pairs, per-epoch log and
+validation, resumable checkpoints, export of the weights file and a training record.
+
+Outputs in config.out_dir:
+  checkpoint.pt          model + loss weights + optimiser + epoch + RNG state (resumable)
+  log.jsonl              one JSON object per epoch: losses, uncertainty weights s_k, modality
+                         weights, validation MRR / Hits@K, seconds
+  model.safetensors      the final model, contract format (export.py)
+  training_record.json   command, data preset, seed, epochs, wall time, machine, final metrics
+
+Single-threaded use only (one Trainer per process).
+"""
+
+import json
+import os
+import platform
+import shlex
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+import torch
+
+from . import MODALITIES
+from .export import export_model
+from .features import FeatureSet, GraphBatch, build_graph_batch, build_pair_batch, choose_positives
+from .losses import AlignmentLoss
+from .metrics import anchor_ranks, summarise_ranks
+from .model import SGAligner
+
+
+@dataclass
+class TrainConfig:
+    features: str
+    out_dir: str
+    val_features: Optional[str] = None
+    epochs: int = 50
+    batch_pairs: int = 4                      # scene pairs per optimiser step (paper: 4)
+    anchor_fraction: float = 1.0              # share of each pair's anchors used as positives
+    modalities: Sequence[str] = MODALITIES
+    lr: float = 1e-3
+    weight_decay: float = 1e-6
+    seed: int = 0
+    threads: int = 2
+    num_points: Optional[int] = None          # None: all points of the export
+    max_pairs: Optional[int] = None           # None: every training pair with anchors
+    max_val_pairs: Optional[int] = None
+    attention_dropout: float = 0.0
+    max_steps: Optional[int] = None           # stop after this many optimiser steps (tests)
+    data_preset: str = ""                     # recorded only, e.g. "small --seed 1"
+    command: List[str] = field(default_factory=lambda: list(sys.argv))
+
+
+def set_seed(seed: int) -> None:
+    torch.manual_seed(seed)
+    np.random.seed(seed % (2 ** 32))
+
+
+def machine_description(threads: int) -> Dict[str, object]:
+    cpu = platform.processor()
+    try:
+        with open("/proc/cpuinfo", "r", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {"hostname": platform.node(), "cpu": cpu, "cpu_count": os.cpu_count(),
+            "torch_threads": threads, "python": platform.python_version(),
+            "torch": torch.__version__, "numpy": np.__version__, "platform": platform.platform()}
+
+
+def select_pairs(features: FeatureSet, limit: Optional[int], seed: int) -> List[int]:
+    """Indices of pairs with at least one anchor; a seeded random subset of `limit` of them."""
+    usable = [i for i, p in enumerate(features.pairs) if p.anchors.shape[0] > 0]
+    if limit is not None and limit < len(usable):
+        rng = np.random.default_rng([seed, 7])
+        usable = sorted(rng.choice(usable, size=limit, replace=False).tolist())
+    return usable
+
+
+@torch.no_grad()
+def evaluate(model: SGAligner, features: FeatureSet, pairs: Sequence[int], batch_pairs: int,
+             num_points: Optional[int] = None) -> Dict[str, float]:
+    """Node matching on the given pairs (every ground-truth anchor, source centre as origin)."""
+    was_training = model.training
+    model.eval()
+    union, ref_only = [], []
+    for start in range(0, len(pairs), batch_pairs):
+        chunk = list(pairs[start:start + batch_pairs])
+        batch = build_pair_batch(features, chunk, [features.pairs[i].anchors for i in chunk],
+                                 num_points)
+        joint = model(batch.graphs)["joint"]
+        ranks = anchor_ranks(joint, batch.eval_anchors, batch.pair_of_node, batch.is_source)
+        union.append(ranks["union"].numpy())
+        ref_only.append(ranks["ref_only"].numpy())
+    model.train(was_training)
+    out = summarise_ranks(union)
+    out.update({f"ref_only_{k}": v for k, v in summarise_ranks(ref_only).items() if k != "anchors"})
+    return out
+
+
+@torch.no_grad()
+def embed_scenes(model: SGAligner, features: FeatureSet,
+                 modalities: Optional[Sequence[str]] = None) -> Dict[str, np.ndarray]:
+    """Embeddings of every scene of the export with the scene's OWN centre as origin (what
+    `sgalign embed` computes): {"joint": [total_objects, D], "P": [total_objects, 100], ...}."""
+    model.eval()
+    scenes = list(range(len(features.scenes)))
+    out: Dict[str, List[np.ndarray]] = {}
+    for scene in scenes:
+        graphs: GraphBatch = build_graph_batch(features, [scene], [features.centres[scene]])
+        for name, value in model(graphs, modalities).items():
+            out.setdefault(name, []).append(value.numpy())
+    return {k: np.concatenate(v) for k, v in out.items()}
+
+
+class Trainer:
+    def __init__(self, config: TrainConfig):
+        self.config = config
+        torch.set_num_threads(config.threads)
+        set_seed(config.seed)
+        self.train_set = FeatureSet(config.features)
+        self.val_set = FeatureSet(config.val_features) if config.val_features else None
+        if self.val_set is not None and self.val_set.vocab_size != self.train_set.vocab_size:
+            raise ValueError(f"validation vocabulary size {self.val_set.vocab_size} differs from "
+                             f"training {self.train_set.vocab_size}")
+        self.train_pairs = select_pairs(self.train_set, config.max_pairs, config.seed)
+        if not self.train_pairs:
+            raise ValueError(f"{config.features}: no pair with anchors to train on")
+        self.val_pairs = (select_pairs(self.val_set, config.max_val_pairs, config.seed)
+                          if self.val_set is not None else [])
+        self.positives = choose_positives(self.train_set, config.anchor_fraction, config.seed)
+        self.model = SGAligner(self.train_set.vocab_size, config.modalities,
+                               config.attention_dropout)
+        self.loss = AlignmentLoss(self.model.modalities)
+        self.optimizer = torch.optim.AdamW(
+            list(self.model.parameters()) + list(self.loss.parameters()),
+            lr=config.lr, weight_decay=config.weight_decay)
+        self.epoch = 0          # epochs completed
+        self.step = 0
+        self.wall_seconds = 0.0  # training + validation time over all (resumed) runs
+        os.makedirs(config.out_dir, exist_ok=True)
+        self.checkpoint_path = os.path.join(config.out_dir, "checkpoint.pt")
+        self.log_path = os.path.join(config.out_dir, "log.jsonl")
+
+    # --- checkpoints -------------------------------------------------------------------------
+    def save_checkpoint(self) -> None:
+        state = {"model": self.model.state_dict(), "loss": self.loss.state_dict(),
+                 "optimizer": self.optimizer.state_dict(), "epoch": self.epoch, "step": self.step,
+                 "wall_seconds": self.wall_seconds, "torch_rng": torch.get_rng_state(), "config": asdict(self.config)}
+        tmp = self.checkpoint_path + ".tmp"
+        torch.save(state, tmp)
+        os.replace(tmp, self.checkpoint_path)
+
+    def resume(self, path: Optional[str] = None) -> None:
+        state = torch.load(path or self.checkpoint_path)
+        saved = state["config"]
+        if tuple(saved["modalities"]) != tuple(self.config.modalities):
+            raise ValueError(f"checkpoint trained modalities {saved['modalities']}, "
+                             f"not {list(self.config.modalities)}")
+        self.model.load_state_dict(state["model"])
+        self.loss.load_state_dict(state["loss"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.epoch, self.step = int(state["epoch"]), int(state["step"])
+        self.wall_seconds = float(state.get("wall_seconds", 0.0))
+        torch.set_rng_state(state["torch_rng"])
+
+    # --- one epoch -----------------------------------------------------------------------------
+    def epoch_batches(self, epoch: int) -> List[List[int]]:
+        """The epoch's shuffled batches; depends only on (seed, epoch), so a resumed run sees
+        the same order as an uninterrupted one."""
+        order = np.random.default_rng([self.config.seed, epoch]).permutation(len(self.train_pairs))
+        pairs = [self.train_pairs[i] for i in order]
+        b = self.config.batch_pairs
+        return [pairs[s:s + b] for s in range(0, len(pairs), b)]
+
+    def train_epoch(self) -> Dict[str, float]:
+        self.model.train()
+        sums: Dict[str, float] = {}
+        count = 0
+        for chunk in self.epoch_batches(self.epoch):
+            if self.config.max_steps is not None and self.step >= self.config.max_steps:
+                break
+            batch = build_pair_batch(self.train_set, chunk, [self.positives[i] for i in chunk],
+                                     self.config.num_points)
+            parts = self.loss(self.model(batch.graphs), batch.positives, batch.pair_of_node)
+            self.optimizer.zero_grad(set_to_none=True)
+            parts["total"].backward()
+            self.optimizer.step()
+            self.step += 1
+            for k, v in parts.items():
+                sums[k] = sums.get(k, 0.0) + float(v.detach())
+            count += 1
+        return {k: v / max(count, 1) for k, v in sums.items()} | {"steps": count}
+
+    def weights_summary(self) -> Dict[str, float]:
+        mods = self.model.modalities
+        w = self.model.fusion.weights(mods).detach()
+        out = {f"w_{m}": float(w[i]) for i, m in enumerate(mods)}
+        for m in mods:
+            k = MODALITIES.index(m)
+            out[f"s_icl_{m}"] = float(self.loss.icl_log_var[k].detach())
+            out[f"s_ial_{m}"] = float(self.loss.ial_log_var[k].detach())
+        return out
+
+    def run(self) -> Dict[str, object]:
+        """Trains up to config.epochs (continuing after a resume), then exports. Returns the
+        training record."""
+        last_val: Dict[str, float] = {}
+        while self.epoch < self.config.epochs:
+            t0 = time.time()
+            losses = self.train_epoch()
+            seconds = time.time() - t0
+            self.epoch += 1
+            entry: Dict[str, object] = {"epoch": self.epoch, "seconds": round(seconds, 3),
+                                        "step": self.step}
+            entry.update({f"loss_{k}" if k != "steps" else k: v for k, v in losses.items()})
+            entry.update(self.weights_summary())
+            if self.val_set is not None and self.val_pairs:
+                t1 = time.time()
+                last_val = evaluate(self.model, self.val_set, self.val_pairs,
+                                    self.config.batch_pairs, self.config.num_points)
+                entry.update({f"val_{k}": v for k, v in last_val.items()})
+                entry["val_seconds"] = round(time.time() - t1, 3)
+            self.wall_seconds += time.time() - t0
+            with open(self.log_path, "a", encoding="utf-8") as f:
+                f.write(json.dumps(entry) + "\n")
+            self.save_checkpoint()
+            print(f"epoch {self.epoch}/{self.config.epochs}  loss {entry.get('loss_total', 0):.4f}"
+                  f"  val MRR {entry.get('val_mrr', float('nan')):.4f}"
+                  f"  hits@1 {entry.get('val_hits@1', float('nan')):.4f}  {seconds:.1f}s",
+                  flush=True)
+            if self.config.max_steps is not None and self.step >= self.config.max_steps:
+                break
+        return self.finish(last_val)
+
+    def finish(self, val: Dict[str, float]) -> Dict[str, object]:
+        c = self.config
+        training = {"command": shlex.join(c.command), "preset": c.data_preset or
+                    self.train_set.options.get("preset", ""), "seed": c.seed, "epochs": self.epoch}
+        model_path = os.path.join(c.out_dir, "model.safetensors")
+        export_model(self.model, model_path, self.train_set.num_points,
+                     self.train_set.vocabulary, self.train_set.structure_edges, training)
+        record = dict(training)
+        record.update({
+            "features": c.features, "val_features": c.val_features,
+            "feature_options": self.train_set.options, "train_pairs": len(self.train_pairs),
+            "val_pairs": len(self.val_pairs), "batch_pairs": c.batch_pairs,
+            "anchor_fraction": c.anchor_fraction, "modalities": ",".join(self.model.modalities),
+            "num_points": c.num_points or self.train_set.num_points, "lr": c.lr,
+            "weight_decay": c.weight_decay, "steps": self.step,
+            "wall_seconds": round(self.wall_seconds, 1),
+            "machine": machine_description(c.threads), "final_val": val, "model": model_path})
+        with open(os.path.join(c.out_dir, "training_record.json"), "w", encoding="utf-8") as f:
+            json.dump(record, f, indent=2, sort_keys=True)
+        return record
