@@ -23,12 +23,22 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
+# The service: gRPC + Protobuf (no CMake config for Protobuf on Debian 12: FindProtobuf),
+# prometheus-cpp, OpenSSL (scene refs are SHA-256), cpp-httplib (pkg-config only).
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(prometheus-cpp CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # Everything includes from the repository root: #include "sgalign/core/status.h".
 set(SGALIGN_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(SGALIGN_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH "Shared reference folder")
 
 add_subdirectory(sgalign)
+add_subdirectory(proto)
+add_subdirectory(service)
 add_subdirectory(client)
 
 if(SGALIGN_BUILD_TESTS)

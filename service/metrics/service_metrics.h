@@ -1,0 +1,69 @@
+// ServiceMetrics: the one place that defines every Prometheus metric of the service (front end
+// and workers). Names follow Prometheus conventions: prefix sgalign_, counters end in _total,
+// durations are histograms in _seconds.
+//
+//   sgalign_jobs_submitted_total{kind}                   jobs accepted by the front end
+//   sgalign_jobs_completed_total{kind,outcome}           outcome = succeeded|failed|cancelled
+//   sgalign_job_queue_wait_seconds{kind}                 enqueue -> a worker took it (per task)
+//   sgalign_job_run_seconds{kind}                        worker run time (per task)
+//   sgalign_tasks_retried_total{kind}                    tasks handed back for a retry
+//   sgalign_tasks_dead_lettered_total{kind}
+//   sgalign_jobs_in_flight                               tasks running on this process's workers
+//   sgalign_workers                                      worker slots of this process
+//   sgalign_queue_depth / sgalign_queue_in_flight / sgalign_queue_dead_letters  (sampled)
+//   sgalign_scene_store_scenes / sgalign_scene_store_bytes                       (sampled)
+//   sgalign_requests_total{rpc,code}                     gRPC and REST requests, code = gRPC name
+//   sgalign_request_duration_seconds{rpc}
+//   sgalign_embedding_cache_hits_total / sgalign_embedding_cache_misses_total
+//   sgalign_scenes_uploaded_total{created}
+//
+// Task kinds in the per-task metrics: align, overlap, register, mosaic_plan, mosaic_pair,
+// mosaic_combine. Job kinds: align, overlap, register, mosaic.
+//
+// Thread-safety: all methods are thread-safe (prometheus-cpp metrics are atomic; the families
+// are created once in the constructor). Ownership: the registry must outlive this object.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <prometheus/registry.h>
+
+#include "service/queue/job_queue.h"
+#include "service/store/scene_store.h"
+
+namespace sgalign::service {
+
+class ServiceMetrics {
+ public:
+  explicit ServiceMetrics(prometheus::Registry& registry);
+  ~ServiceMetrics();
+  ServiceMetrics(const ServiceMetrics&) = delete;
+  ServiceMetrics& operator=(const ServiceMetrics&) = delete;
+
+  void JobSubmitted(std::string_view kind);
+  void JobCompleted(std::string_view kind, std::string_view outcome);
+  void TaskStarted(std::string_view task_kind, double queue_wait_seconds);
+  void TaskFinished(std::string_view task_kind, double run_seconds);
+  void TaskRetried(std::string_view task_kind);
+  void TaskDeadLettered(std::string_view task_kind);
+  void AddWorkers(int delta);
+  void Request(std::string_view rpc, std::string_view code, double seconds);
+  void EmbeddingCache(bool hit);
+  void SceneUploaded(bool created);
+
+  // Sampled gauges: the queue and scene store are asked at most every `min_interval` when
+  // SampleBackend() is called (the /metrics handler calls it before serialising).
+  void SetBackendSources(JobQueue* queue, SceneStore* scenes);
+  void SampleBackend();
+
+ private:
+  struct Families;
+  std::unique_ptr<Families> f_;
+};
+
+}  // namespace sgalign::service
