@@ -1,0 +1,15 @@
+# Tests of the Redis backend against a real redis-server each test starts on a free loopback
+# port (redis_server_fixture.h).
+find_program(SGALIGN_REDIS_SERVER_BINARY redis-server REQUIRED)
+
+add_library(sgalign_redis_test_fixture STATIC child_process.cpp redis_server_fixture.cpp)
+target_include_directories(sgalign_redis_test_fixture PUBLIC ${SGALIGN_SOURCE_ROOT})
+target_link_libraries(sgalign_redis_test_fixture PUBLIC sgalign_redis GTest::gtest)
+target_compile_definitions(sgalign_redis_test_fixture PRIVATE
+  SGALIGN_REDIS_SERVER_BINARY="${SGALIGN_REDIS_SERVER_BINARY}")
+sgalign_target_warnings(sgalign_redis_test_fixture)
+
+sgalign_test(redis_client_test
+  SOURCES redis_config_test.cpp redis_connection_test.cpp redis_streams_test.cpp
+          redis_server_fixture_test.cpp
+  DEPS sgalign_redis sgalign_redis_test_fixture)
