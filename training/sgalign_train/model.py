@@ -54,7 +54,7 @@ class ObjectEncoder(nn.Module):
         x = points.reshape(n * p, 3)
         for layer in self.mlp:
             x = torch.relu(torch.addmm(layer.bias, x, layer.weight.t()))
-        pooled = x.view(n, p, -1).amax(dim=1)
+        pooled = x.view(n, p, -1).max(dim=1).values
         return self.head(pooled)
 
 
