@@ -29,43 +29,55 @@ IAL_WEIGHT = 0.1
 _EXCLUDED = -1e9
 
 
-def candidate_logits(embeddings: torch.Tensor, rows: torch.Tensor, pair_of_node: torch.Tensor,
-                     temperature: float) -> torch.Tensor:
-    """[len(rows), N] cosine / temperature between each query row and every node; nodes outside
-    the query's pair and the query itself get _EXCLUDED."""
+def alignment_queries(positives: torch.Tensor, pair_of_node: torch.Tensor):
+    """Both directions of every positive pair at once: query rows (a_1..a_K, b_1..b_K), their
+    positives (b_1..b_K, a_1..a_K) and the candidate mask [2K, N] (same pair, not itself).
+    The mask depends only on the batch, so every modality shares it."""
+    queries = torch.cat([positives[:, 0], positives[:, 1]])
+    targets = torch.cat([positives[:, 1], positives[:, 0]])
+    candidates = pair_of_node[queries].unsqueeze(1) == pair_of_node.unsqueeze(0)
+    candidates[torch.arange(queries.shape[0]), queries] = False
+    return queries, targets, candidates
+
+
+def query_cosines(embeddings: torch.Tensor, queries: torch.Tensor) -> torch.Tensor:
+    """[Q, N] cosine similarity of each query row with every node."""
     z = F.normalize(embeddings, p=2.0, dim=1, eps=1e-12)
-    logits = z[rows] @ z.t() / temperature
-    candidate = pair_of_node[rows].unsqueeze(1) == pair_of_node.unsqueeze(0)
-    candidate[torch.arange(rows.shape[0]), rows] = False
-    return logits.masked_fill(~candidate, _EXCLUDED)
+    return z[queries] @ z.t()
 
 
-def _directions(positives: torch.Tensor):
-    """(query rows, positive rows) for a -> b and for b -> a."""
-    return ((positives[:, 0], positives[:, 1]), (positives[:, 1], positives[:, 0]))
+def _log_candidate_softmax(cosines: torch.Tensor, candidates: torch.Tensor,
+                           temperature: float) -> torch.Tensor:
+    return F.log_softmax((cosines / temperature).masked_fill(~candidates, _EXCLUDED), dim=1)
+
+
+def icl_from_cosines(cosines: torch.Tensor, targets: torch.Tensor, candidates: torch.Tensor,
+                     temperature: float = ICL_TEMPERATURE) -> torch.Tensor:
+    """InfoNCE: mean over the queries (both directions, equally many) of -log p(positive)."""
+    return F.nll_loss(_log_candidate_softmax(cosines, candidates, temperature), targets)
+
+
+def ial_from_cosines(modality: torch.Tensor, joint: torch.Tensor, candidates: torch.Tensor,
+                     temperature: float = IAL_TEMPERATURE) -> torch.Tensor:
+    """Mean over the queries of KL(p_joint || p_modality); p_joint is the detached teacher."""
+    teacher = _log_candidate_softmax(joint.detach(), candidates, temperature)
+    student = _log_candidate_softmax(modality, candidates, temperature)
+    return (teacher.exp() * (teacher - student)).sum(1).mean()
 
 
 def icl_loss(embeddings: torch.Tensor, positives: torch.Tensor, pair_of_node: torch.Tensor,
              temperature: float = ICL_TEMPERATURE) -> torch.Tensor:
-    """Intra-modal contrastive loss (InfoNCE over the union of both graphs), both directions."""
-    total = embeddings.new_zeros(())
-    for query, target in _directions(positives):
-        logits = candidate_logits(embeddings, query, pair_of_node, temperature)
-        total = total + F.cross_entropy(logits, target)
-    return total / 2
+    """Intra-modal contrastive loss of one embedding, both directions."""
+    queries, targets, candidates = alignment_queries(positives, pair_of_node)
+    return icl_from_cosines(query_cosines(embeddings, queries), targets, candidates, temperature)
 
 
 def ial_loss(modality: torch.Tensor, joint: torch.Tensor, positives: torch.Tensor,
              pair_of_node: torch.Tensor, temperature: float = IAL_TEMPERATURE) -> torch.Tensor:
-    """Inter-modal alignment loss: KL(joint's candidate distribution || modality's), both
-    directions; the joint distribution is the teacher (no gradient flows into it)."""
-    total = modality.new_zeros(())
-    for query, _ in _directions(positives):
-        teacher = F.log_softmax(candidate_logits(joint.detach(), query, pair_of_node, temperature), 1)
-        student = F.log_softmax(candidate_logits(modality, query, pair_of_node, temperature), 1)
-        kl = (teacher.exp() * (teacher - student)).sum(1)
-        total = total + kl.mean()
-    return total / 2
+    """Inter-modal alignment loss of one modality against the joint embedding, both directions."""
+    queries, _, candidates = alignment_queries(positives, pair_of_node)
+    return ial_from_cosines(query_cosines(modality, queries), query_cosines(joint, queries),
+                            candidates, temperature)
 
 
 class AlignmentLoss(nn.Module):
@@ -81,12 +93,15 @@ class AlignmentLoss(nn.Module):
     def forward(self, embeddings: Dict[str, torch.Tensor], positives: torch.Tensor,
                 pair_of_node: torch.Tensor) -> Dict[str, torch.Tensor]:
         """Returns {"total", "icl_joint", "icl_P", "ial_P", ...} (unweighted parts, for logs)."""
-        parts = {"icl_joint": icl_loss(embeddings["joint"], positives, pair_of_node)}
+        queries, targets, candidates = alignment_queries(positives, pair_of_node)
+        joint = query_cosines(embeddings["joint"], queries)
+        parts = {"icl_joint": icl_from_cosines(joint, targets, candidates)}
         total = parts["icl_joint"]
         for m in self.modalities:
             k = MODALITIES.index(m)
-            icl = icl_loss(embeddings[m], positives, pair_of_node)
-            ial = ial_loss(embeddings[m], embeddings["joint"], positives, pair_of_node)
+            cosines = query_cosines(embeddings[m], queries)
+            icl = icl_from_cosines(cosines, targets, candidates)
+            ial = ial_from_cosines(cosines, joint, candidates)
             parts[f"icl_{m}"], parts[f"ial_{m}"] = icl, ial
             s_icl, s_ial = self.icl_log_var[k], self.ial_log_var[k]
             total = total + torch.exp(-s_icl) * icl + s_icl
