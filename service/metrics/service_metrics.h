@@ -56,8 +56,9 @@ class ServiceMetrics {
   void EmbeddingCache(bool hit);
   void SceneUploaded(bool created);
 
-  // Sampled gauges: the queue and scene store are asked at most every `min_interval` when
-  // SampleBackend() is called (the /metrics handler calls it before serialising).
+  // Sampled gauges: SampleBackend() asks the queue and the scene store (either may be null) for
+  // their sizes; the /metrics handler calls it before serialising. The sources are borrowed
+  // and must outlive this object or be reset with SetBackendSources(nullptr, nullptr).
   void SetBackendSources(JobQueue* queue, SceneStore* scenes);
   void SampleBackend();
 

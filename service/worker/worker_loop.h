@@ -18,12 +18,16 @@
 // reports progress (pairs done / total); the task that stores the last pair enqueues the combine
 // task, which calls AlignmentPipeline::CombineMosaic and finishes the job. Any worker may take
 // any of these tasks.
-// Cancellation and deadlines: a monitor thread polls the records of running tasks every
-// `monitor_interval`; a cancelled job or a passed deadline sets the JobControl's cancel flag and
-// the task's outcome is CANCELLED / DEADLINE_EXCEEDED. The same thread Touch()es in-flight
-// messages so a long task keeps its visibility.
-// Shutdown: Stop() stops taking tasks, lets running ones finish for `drain_timeout`, then
-// cancels the rest and hands them back (Release + MarkQueued) for another worker.
+// Cancellation and deadlines: every task first checks its job (a cancelled job's tasks are
+// acked and skipped, a job past its deadline FAILS with DEADLINE_EXCEEDED); a monitor thread
+// polls the records of running tasks every `monitor_interval` and, when their job was cancelled
+// or ran out of time, discards the result of the pipeline call in progress (AlignmentPipeline
+// calls cannot be interrupted). Mosaics stop at the next pair. The same thread Touch()es
+// in-flight messages every `heartbeat_interval` so a long task keeps its visibility.
+// Shutdown: Stop() stops taking tasks and lets running ones finish for `drain_timeout`; tasks
+// still running then are handed back at once (Release + MarkQueued) so another worker can take
+// them, and Stop() returns when their pipeline calls have ended (their late results are written
+// idempotently, never acked).
 //
 // Thread-safety: Start() and Stop() from one controlling thread. Ownership: the backend, the
 // pipeline and the metrics (may be null) are borrowed and must outlive the loop.
@@ -48,8 +52,10 @@ struct WorkerOptions {
   std::chrono::milliseconds dequeue_wait{500};
   std::chrono::milliseconds monitor_interval{200};
   std::chrono::milliseconds retry_backoff{200};      // doubled per delivery, capped at 30 s
+  std::chrono::milliseconds heartbeat_interval{10'000};  // Touch(); keep < visibility timeout / 2
   std::chrono::milliseconds drain_timeout{30'000};
-  std::size_t scene_cache_entries = 512;  // decoded scenes kept, least recently used dropped
+  std::size_t scene_cache_entries = 512;       // decoded scenes kept, least recently used dropped
+  std::size_t scene_cache_points = 50'000'000;  // and at most about this many points in all
 };
 
 class WorkerLoop {

@@ -1,0 +1,291 @@
+#include "service/api/job_codec.h"
+
+#include <cmath>
+#include <set>
+#include <string_view>
+
+#include <google/protobuf/util/time_util.h>
+
+namespace sgalign::service {
+namespace {
+
+using google::protobuf::util::TimeUtil;
+
+google::protobuf::Timestamp ToTimestamp(WallTime t) {
+  return TimeUtil::NanosecondsToTimestamp(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count());
+}
+
+// "P,S,R,A" style: comma-separated, each of P S R A at most once.
+Status CheckModalities(const std::string& modalities) {
+  std::set<std::string> seen;
+  std::size_t start = 0;
+  while (start <= modalities.size()) {
+    const std::size_t comma = modalities.find(',', start);
+    const std::string item = modalities.substr(
+        start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (item != "P" && item != "S" && item != "R" && item != "A") {
+      return InvalidArgument("options.modalities '{}': '{}' is not one of P, S, R, A",
+                             modalities, item);
+    }
+    if (!seen.insert(item).second) {
+      return InvalidArgument("options.modalities '{}': '{}' given twice", modalities, item);
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<AlignOptions> AlignOptionsFromProto(const v1::AlignOptions& proto) {
+  AlignOptions o;
+  if (proto.has_top_k()) {
+    if (proto.top_k() < 1 || proto.top_k() > 50) {
+      return InvalidArgument("options.top_k {} is out of range 1..50", proto.top_k());
+    }
+    o.top_k = proto.top_k();
+  }
+  o.model_variant = proto.model_variant();
+  if (!proto.modalities().empty()) {
+    SGALIGN_RETURN_IF_ERROR(CheckModalities(proto.modalities()));
+    o.modalities = proto.modalities();
+  }
+  if (proto.has_overlap_threshold()) {
+    const float t = proto.overlap_threshold();
+    if (!std::isfinite(t) || t < 0.F || t > 1.F) {
+      return InvalidArgument("options.overlap_threshold {} is out of range 0..1", t);
+    }
+    o.overlap_threshold = t;
+  }
+  return o;
+}
+
+StatusOr<RegisterOptions> RegisterOptionsFromProto(const v1::RegisterOptions& proto) {
+  RegisterOptions o;
+  SGALIGN_ASSIGN_OR_RETURN(o.align, AlignOptionsFromProto(proto.align()));
+  switch (proto.method()) {
+    case v1::REGISTRATION_METHOD_UNSPECIFIED:
+    case v1::REGISTRATION_METHOD_NODE_MATCHES:
+      o.method = RegistrationMethod::kNodeMatches;
+      break;
+    case v1::REGISTRATION_METHOD_FULL_CLOUD:
+      o.method = RegistrationMethod::kFullCloud;
+      break;
+    default:
+      return InvalidArgument("options.method {} is not a registration method",
+                             static_cast<int>(proto.method()));
+  }
+  if (proto.has_inlier_threshold()) {
+    const float t = proto.inlier_threshold();
+    if (!std::isfinite(t) || t <= 0.F || t > 10.F) {
+      return InvalidArgument("options.inlier_threshold {} m is out of range (0, 10]", t);
+    }
+    o.inlier_threshold = t;
+  }
+  if (proto.has_confidence()) {
+    const double c = proto.confidence();
+    if (!std::isfinite(c) || c <= 0.0 || c >= 1.0) {
+      return InvalidArgument("options.confidence {} is out of range (0, 1)", c);
+    }
+    o.confidence = c;
+  }
+  if (proto.has_refine_icp()) o.refine_icp = proto.refine_icp();
+  return o;
+}
+
+StatusOr<MosaicOptions> MosaicOptionsFromProto(const v1::MosaicOptions& proto, int num_scenes) {
+  MosaicOptions o;
+  SGALIGN_ASSIGN_OR_RETURN(o.registration, RegisterOptionsFromProto(proto.registration()));
+  if (proto.origin_index() < 0 || proto.origin_index() >= num_scenes) {
+    return InvalidArgument("options.origin_index {} is not a scene index (0..{})",
+                           proto.origin_index(), num_scenes - 1);
+  }
+  o.origin_index = proto.origin_index();
+  return o;
+}
+
+void NodeMatchesToProto(const std::vector<NodeMatch>& matches,
+                        google::protobuf::RepeatedPtrField<v1::NodeMatch>* out) {
+  out->Reserve(static_cast<int>(matches.size()));
+  for (const NodeMatch& m : matches) {
+    v1::NodeMatch* pm = out->Add();
+    pm->set_src_id(m.src_id);
+    pm->set_best_is_in_own_graph(m.best_is_in_own_graph);
+    for (const MatchCandidate& c : m.candidates) {
+      v1::MatchCandidate* pc = pm->add_candidates();
+      pc->set_ref_id(c.ref_id);
+      pc->set_score(c.score);
+    }
+  }
+}
+
+void AlignResultToProto(const AlignResult& result, v1::AlignResult* out) {
+  NodeMatchesToProto(result.matches, out->mutable_matches());
+  out->set_alignment_score(result.alignment_score);
+  out->set_overlapping(result.overlapping);
+  out->set_embed_ms(result.embed_ms);
+  out->set_match_ms(result.match_ms);
+}
+
+void OverlapResultToProto(const AlignResult& result, float threshold, v1::OverlapResult* out) {
+  out->set_alignment_score(result.alignment_score);
+  out->set_overlapping(result.overlapping);
+  out->set_threshold(threshold);
+}
+
+void TransformToProto(const Eigen::Matrix4f& m, v1::Transform* out) {
+  out->clear_m();
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) out->add_m(m(r, c));
+  }
+}
+
+StatusOr<Eigen::Matrix4f> TransformFromProto(const v1::Transform& proto) {
+  if (proto.m_size() != 16) {
+    return InvalidArgument("a transform has 16 values, got {}", proto.m_size());
+  }
+  Eigen::Matrix4f m;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      const float v = proto.m(4 * r + c);
+      if (!std::isfinite(v)) return InvalidArgument("transform value ({}, {}) is not finite", r, c);
+      m(r, c) = v;
+    }
+  }
+  return m;
+}
+
+void RegistrationResultToProto(const RegistrationResult& result, v1::RegistrationResult* out) {
+  out->set_success(result.success);
+  out->set_failure_reason(result.failure_reason);
+  TransformToProto(result.transform, out->mutable_transform());
+  out->set_inliers(result.inliers);
+  out->set_correspondences(result.correspondences);
+  out->set_inlier_ratio(result.inlier_ratio);
+  out->set_fitness(result.fitness);
+  out->set_rmse(result.rmse);
+  NodeMatchesToProto(result.matches_used, out->mutable_matches_used());
+  out->set_elapsed_ms(result.elapsed_ms);
+}
+
+RegistrationResult RegistrationResultFromProto(const v1::RegistrationResult& proto) {
+  RegistrationResult r;
+  r.success = proto.success();
+  r.failure_reason = proto.failure_reason();
+  auto transform = TransformFromProto(proto.transform());
+  if (transform.ok()) {
+    r.transform = *transform;
+  } else {
+    r.success = false;
+    r.failure_reason = transform.status().message();
+  }
+  r.inliers = proto.inliers();
+  r.correspondences = proto.correspondences();
+  r.inlier_ratio = proto.inlier_ratio();
+  r.fitness = proto.fitness();
+  r.rmse = proto.rmse();
+  for (const v1::NodeMatch& pm : proto.matches_used()) {
+    NodeMatch m;
+    m.src_id = pm.src_id();
+    m.best_is_in_own_graph = pm.best_is_in_own_graph();
+    for (const v1::MatchCandidate& pc : pm.candidates()) m.candidates.push_back({pc.ref_id(), pc.score()});
+    r.matches_used.push_back(std::move(m));
+  }
+  r.elapsed_ms = proto.elapsed_ms();
+  return r;
+}
+
+void MosaicResultToProto(const MosaicResult& result, const std::vector<std::string>& scene_refs,
+                         v1::MosaicResult* out) {
+  for (std::size_t i = 0; i < result.poses.size(); ++i) {
+    v1::ScenePose* pose = out->add_poses();
+    pose->set_scene_index(static_cast<int>(i));
+    if (i < scene_refs.size()) pose->set_scene_ref(scene_refs[i]);
+    pose->set_placed(result.poses[i].has_value());
+    if (result.poses[i]) TransformToProto(*result.poses[i], pose->mutable_pose());
+  }
+  for (int u : result.unplaced) out->add_unplaced(u);
+  for (const MosaicEdge& e : result.edges) {
+    v1::MosaicEdge* pe = out->add_edges();
+    pe->set_src_index(e.src_index);
+    pe->set_ref_index(e.ref_index);
+    RegistrationResultToProto(e.registration, pe->mutable_registration());
+  }
+}
+
+v1::JobKind JobKindToProto(JobKind kind) { return static_cast<v1::JobKind>(kind); }
+v1::JobState JobStateToProto(JobState state) { return static_cast<v1::JobState>(state); }
+
+std::optional<JobKind> JobKindFromProto(v1::JobKind kind) {
+  if (!IsValidJobKind(static_cast<int>(kind))) return std::nullopt;
+  return static_cast<JobKind>(kind);
+}
+
+std::optional<JobState> JobStateFromProto(v1::JobState state) {
+  if (!IsValidJobState(static_cast<int>(state))) return std::nullopt;
+  return static_cast<JobState>(state);
+}
+
+StatusOr<JobKind> KindOfSpec(const v1::JobSpec& spec) {
+  switch (spec.kind_case()) {
+    case v1::JobSpec::kAlign: return JobKind::kAlign;
+    case v1::JobSpec::kOverlap: return JobKind::kOverlap;
+    case v1::JobSpec::kRegistration: return JobKind::kRegister;
+    case v1::JobSpec::kMosaic: return JobKind::kMosaic;
+    case v1::JobSpec::KIND_NOT_SET: break;
+  }
+  return InvalidArgument("spec: no job kind set (align, overlap, registration or mosaic)");
+}
+
+std::vector<std::string> SceneRefsOfSpec(const v1::JobSpec& spec) {
+  std::vector<std::string> refs;
+  auto pair = [&refs](const v1::SceneInput& src, const v1::SceneInput& ref) {
+    refs.push_back(src.scene_ref());
+    refs.push_back(ref.scene_ref());
+  };
+  switch (spec.kind_case()) {
+    case v1::JobSpec::kAlign: pair(spec.align().source(), spec.align().reference()); break;
+    case v1::JobSpec::kOverlap: pair(spec.overlap().source(), spec.overlap().reference()); break;
+    case v1::JobSpec::kRegistration:
+      pair(spec.registration().source(), spec.registration().reference());
+      break;
+    case v1::JobSpec::kMosaic:
+      for (const v1::SceneInput& s : spec.mosaic().scenes()) refs.push_back(s.scene_ref());
+      break;
+    case v1::JobSpec::KIND_NOT_SET: break;
+  }
+  return refs;
+}
+
+void JobRecordToProto(const JobRecord& record, bool include_result, v1::Job* out) {
+  out->Clear();
+  out->set_job_id(record.job_id);
+  out->set_kind(JobKindToProto(record.kind));
+  out->set_state(JobStateToProto(record.state));
+  out->set_attempts(record.attempts);
+  if (!record.error.ok()) {
+    out->mutable_error()->set_code(static_cast<int>(record.error.code()));
+    out->mutable_error()->set_code_name(std::string(StatusCodeName(record.error.code())));
+    out->mutable_error()->set_message(record.error.message());
+  }
+  out->mutable_progress()->set_done(record.progress.done);
+  out->mutable_progress()->set_total(record.progress.total);
+  out->set_idempotency_key(record.idempotency_key);
+  *out->mutable_create_time() = ToTimestamp(record.create_time);
+  if (record.start_time) *out->mutable_start_time() = ToTimestamp(*record.start_time);
+  if (record.end_time) *out->mutable_end_time() = ToTimestamp(*record.end_time);
+  if (record.deadline) *out->mutable_deadline() = ToTimestamp(*record.deadline);
+  if (!record.request.empty()) {
+    v1::JobSpec spec;
+    if (spec.ParseFromString(record.request)) {
+      for (std::string& ref : SceneRefsOfSpec(spec)) out->add_scene_refs(std::move(ref));
+    }
+  }
+  if (include_result && record.state == JobState::kSucceeded && !record.result.empty()) {
+    out->mutable_result()->ParseFromString(record.result);
+  }
+}
+
+}  // namespace sgalign::service

@@ -1,0 +1,589 @@
+#include "service/worker/worker_loop.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "service/api/job_codec.h"
+#include "service/api/scene_codec.h"
+#include "service/worker/scene_cache.h"
+#include "sgalign/internal/task.pb.h"
+#include "sgalign/v1/sgalign.pb.h"
+
+namespace sgalign::service {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string DefaultWorkerId() {
+  char host[256] = {};
+  if (gethostname(host, sizeof(host) - 1) != 0) host[0] = '\0';
+  return fmt::format("{}-{}", host[0] != '\0' ? host : "worker", getpid());
+}
+
+double SecondsSince(WallTime t) {
+  const double s = std::chrono::duration<double>(WallClock::now() - t).count();
+  return std::max(0.0, s);
+}
+
+// A pipeline error that is about the machine, not the request.
+bool IsPipelineRetryable(const Status& s) {
+  return s.code() == StatusCode::kUnavailable || s.code() == StatusCode::kResourceExhausted ||
+         s.code() == StatusCode::kAborted;
+}
+
+const char* TaskKindName(const internal::Task& task, JobKind kind) {
+  switch (task.step_case()) {
+    case internal::Task::kPair: return "mosaic_pair";
+    case internal::Task::kCombine: return "mosaic_combine";
+    case internal::Task::kRun:
+    case internal::Task::STEP_NOT_SET: break;
+  }
+  switch (kind) {
+    case JobKind::kAlign: return "align";
+    case JobKind::kOverlap: return "overlap";
+    case JobKind::kRegister: return "register";
+    case JobKind::kMosaic: return "mosaic_plan";
+  }
+  return "unknown";
+}
+
+// Why the result of a running pipeline call must be discarded.
+enum class Interrupt : int { kNone = 0, kCancelled = 1, kDeadline = 2, kHandedBack = 3 };
+
+// One task being processed; shared between its task thread and the monitor.
+struct RunningTask {
+  QueueMessage message;
+  std::optional<WallTime> deadline;
+  std::atomic<int> interrupt{0};
+  Clock::time_point last_touch = Clock::now();  // monitor thread only
+};
+
+// What processing a task came to.
+struct TaskEnd {
+  enum Kind { kAck, kRetry, kHandBack, kDeadLetter } kind = kAck;
+  Status reason;  // kRetry / kDeadLetter
+};
+
+TaskEnd Ack() { return {}; }
+TaskEnd Retry(Status s) { return {TaskEnd::kRetry, std::move(s)}; }
+
+}  // namespace
+
+class WorkerLoop::Impl {
+ public:
+  Impl(ServiceBackend& backend, const AlignmentPipeline& pipeline, ServiceMetrics* metrics,
+       WorkerOptions options)
+      : backend_(backend),
+        pipeline_(pipeline),
+        metrics_(metrics),
+        options_(std::move(options)),
+        cache_(options_.scene_cache_entries, options_.scene_cache_points) {
+    if (options_.worker_id.empty()) options_.worker_id = DefaultWorkerId();
+    if (options_.parallel_tasks <= 0) {
+      options_.parallel_tasks = std::max(1U, std::thread::hardware_concurrency());
+    }
+  }
+
+  Status Start() {
+    std::lock_guard lock(control_mu_);
+    if (started_) return FailedPrecondition("worker {} already started", options_.worker_id);
+    started_ = true;
+    stopping_ = false;
+    for (int i = 0; i < options_.parallel_tasks; ++i) threads_.emplace_back([this] { TaskThread(); });
+    monitor_ = std::thread([this] { MonitorThread(); });
+    if (metrics_ != nullptr) metrics_->AddWorkers(options_.parallel_tasks);
+    spdlog::info("worker {}: {} task slots", options_.worker_id, options_.parallel_tasks);
+    return Status::Ok();
+  }
+
+  void Stop() {
+    std::lock_guard lock(control_mu_);
+    if (!started_) return;
+    stopping_ = true;
+    {
+      std::unique_lock run_lock(mu_);
+      const bool drained = idle_cv_.wait_for(run_lock, options_.drain_timeout,
+                                             [this] { return running_.empty(); });
+      if (!drained) {
+        for (auto& [id, task] : running_) HandBack(*task);
+      }
+    }
+    for (std::thread& t : threads_) t.join();
+    threads_.clear();
+    {
+      std::lock_guard run_lock(mu_);
+      monitor_stop_ = true;
+    }
+    monitor_cv_.notify_all();
+    monitor_.join();
+    if (metrics_ != nullptr) metrics_->AddWorkers(-options_.parallel_tasks);
+    started_ = false;
+    spdlog::info("worker {}: stopped after {} tasks", options_.worker_id, tasks_done_.load());
+  }
+
+  const std::string& worker_id() const { return options_.worker_id; }
+  std::int64_t tasks_done() const { return tasks_done_.load(); }
+
+ private:
+  void TaskThread() {
+    while (!stopping_) {
+      auto next = backend_.queue->Dequeue(options_.worker_id, options_.dequeue_wait);
+      if (!next.ok()) {
+        spdlog::warn("worker {}: dequeue failed: {}", options_.worker_id,
+                     next.status().ToString());
+        std::this_thread::sleep_for(options_.dequeue_wait);
+        continue;
+      }
+      if (!next->has_value()) continue;
+      if (stopping_) {  // taken while Stop() began: give it straight back
+        (void)backend_.queue->Release(**next, std::chrono::milliseconds(0));
+        break;
+      }
+      Process(std::move(**next));
+    }
+  }
+
+  // Takes a task through to ack, retry, hand-back or dead letter.
+  void Process(QueueMessage message) {
+    auto task_ptr = std::make_shared<RunningTask>();
+    task_ptr->message = std::move(message);
+    const QueueMessage& m = task_ptr->message;
+    std::uint64_t slot = 0;
+    {
+      std::lock_guard lock(mu_);
+      slot = next_slot_++;
+      running_[slot] = task_ptr;
+    }
+    internal::Task task;
+    std::string task_kind = "unknown";
+    TaskEnd end;
+    if (!task.ParseFromString(m.payload) || task.job_id().empty()) {
+      end = {TaskEnd::kDeadLetter, DataLoss("task payload of {} bytes is corrupt", m.payload.size())};
+    } else {
+      const auto started = Clock::now();
+      end = RunTask(task, *task_ptr, &task_kind);
+      if (metrics_ != nullptr && task_kind != "skipped") {
+        metrics_->TaskFinished(task_kind,
+                               std::chrono::duration<double>(Clock::now() - started).count());
+      }
+    }
+    Settle(*task_ptr, task, task_kind, end);
+    {
+      std::lock_guard lock(mu_);
+      running_.erase(slot);
+    }
+    idle_cv_.notify_all();
+    ++tasks_done_;
+  }
+
+  // Acknowledges, releases or dead-letters the message as `end` says.
+  void Settle(RunningTask& running, const internal::Task& task, const std::string& task_kind,
+              const TaskEnd& end) {
+    const QueueMessage& m = running.message;
+    JobQueue& queue = *backend_.queue;
+    if (running.interrupt.load() == static_cast<int>(Interrupt::kHandedBack)) return;
+    Status s;
+    switch (end.kind) {
+      case TaskEnd::kAck:
+        s = queue.Ack(m);
+        break;
+      case TaskEnd::kRetry: {
+        const int shift = std::min(m.delivery_count - 1, 10);
+        const auto delay = std::min<std::chrono::milliseconds>(
+            options_.retry_backoff * (1 << std::max(shift, 0)), std::chrono::seconds(30));
+        spdlog::warn("worker {}: job {} task {} will be retried in {} ms: {}", options_.worker_id,
+                     m.job_id, task_kind, delay.count(), end.reason.ToString());
+        if (metrics_ != nullptr) metrics_->TaskRetried(task_kind);
+        s = queue.Release(m, delay);
+        break;
+      }
+      case TaskEnd::kHandBack:
+        if (task.has_run()) (void)backend_.jobs->MarkQueued(task.job_id());
+        s = queue.Release(m, std::chrono::milliseconds(0));
+        break;
+      case TaskEnd::kDeadLetter:
+        spdlog::error("worker {}: job {} task dead-lettered: {}", options_.worker_id, m.job_id,
+                      end.reason.ToString());
+        if (metrics_ != nullptr) metrics_->TaskDeadLettered(task_kind);
+        s = queue.DeadLetter(m, end.reason);
+        break;
+    }
+    if (!s.ok() && s.code() != StatusCode::kNotFound) {
+      // The message stays in flight and comes back after its visibility timeout.
+      spdlog::warn("worker {}: settling job {} failed: {}", options_.worker_id, m.job_id,
+                   s.ToString());
+    }
+  }
+
+  TaskEnd RunTask(const internal::Task& task, RunningTask& running, std::string* task_kind) {
+    const QueueMessage& m = running.message;
+    const std::string& job_id = task.job_id();
+    auto record = backend_.jobs->Get(job_id);
+    if (!record.ok()) {
+      *task_kind = "skipped";
+      if (record.status().code() == StatusCode::kNotFound) return Ack();  // expired or erased
+      return Retry(record.status());
+    }
+    *task_kind = TaskKindName(task, record->kind);
+    if (metrics_ != nullptr) {
+      metrics_->TaskStarted(*task_kind, SecondsSince(m.enqueue_time));
+    }
+    if (IsTerminal(record->state)) return Ack();  // cancelled, or done by an earlier delivery
+    running.deadline = record->deadline;
+    if (m.delivery_count > options_.max_deliveries) {
+      Status s = FinishJob(
+          *record, Failed(Status(StatusCode::kAborted,
+                                 fmt::format("gave up after {} deliveries of a task (the worker "
+                                             "died, timed out or hit backend errors each time)",
+                                             m.delivery_count - 1))));
+      if (!s.ok()) return Retry(s);
+      return {TaskEnd::kDeadLetter,
+              Status(StatusCode::kAborted,
+                     fmt::format("delivered {} times (limit {})", m.delivery_count,
+                                 options_.max_deliveries))};
+    }
+    if (record->deadline && WallClock::now() >= *record->deadline) {
+      return FinishOrRetry(*record, DeadlineOutcome());
+    }
+    v1::JobSpec spec;
+    if (!spec.ParseFromString(record->request)) {
+      return FinishOrRetry(*record, Failed(DataLoss("the stored request of job {} is corrupt",
+                                                    job_id)));
+    }
+    switch (task.step_case()) {
+      case internal::Task::kRun: {
+        auto started = backend_.jobs->MarkRunning(job_id, options_.worker_id);
+        if (!started.ok()) {
+          if (started.status().code() == StatusCode::kFailedPrecondition) return Ack();
+          return Retry(started.status());
+        }
+        if (record->kind == JobKind::kMosaic) return PlanMosaic(*started, spec);
+        return RunPairJob(*started, spec, running);
+      }
+      case internal::Task::kPair: return RunMosaicPair(*record, spec, task.pair(), running);
+      case internal::Task::kCombine: return CombineMosaic(*record, spec, running);
+      case internal::Task::STEP_NOT_SET: break;
+    }
+    return {TaskEnd::kDeadLetter, DataLoss("task of job {} has no step", job_id)};
+  }
+
+  static JobOutcome Failed(Status s) { return {JobState::kFailed, {}, std::move(s)}; }
+  static JobOutcome DeadlineOutcome() {
+    return Failed(Status(StatusCode::kDeadlineExceeded, "the job's deadline passed"));
+  }
+
+  // Writes the outcome (first terminal write wins) and counts it once.
+  Status FinishJob(const JobRecord& record, const JobOutcome& outcome) {
+    auto done = backend_.jobs->Finish(record.job_id, outcome);
+    if (!done.ok()) {
+      if (done.status().code() == StatusCode::kNotFound) return Status::Ok();
+      return done.status();
+    }
+    if (done->applied && metrics_ != nullptr) {
+      metrics_->JobCompleted(JobKindName(record.kind), JobStateName(outcome.state));
+    }
+    return Status::Ok();
+  }
+
+  TaskEnd FinishOrRetry(const JobRecord& record, const JobOutcome& outcome) {
+    Status s = FinishJob(record, outcome);
+    if (!s.ok()) return Retry(s);
+    return Ack();
+  }
+
+  // After a pipeline call: the task's job was cancelled, ran out of time or was handed back.
+  std::optional<TaskEnd> Interrupted(const JobRecord& record, const RunningTask& running) {
+    switch (static_cast<Interrupt>(running.interrupt.load())) {
+      case Interrupt::kNone: break;
+      case Interrupt::kCancelled: return Ack();  // the record is terminal already
+      case Interrupt::kDeadline: return FinishOrRetry(record, DeadlineOutcome());
+      case Interrupt::kHandedBack: return TaskEnd{TaskEnd::kHandBack, {}};
+    }
+    return std::nullopt;
+  }
+
+  StatusOr<std::shared_ptr<const SceneGraph>> LoadScene(const std::string& ref) {
+    bool hit = false;
+    auto scene = cache_.GetOrLoad(
+        ref,
+        [this](const std::string& r) -> StatusOr<SceneGraph> {
+          SGALIGN_ASSIGN_OR_RETURN(std::string bytes, backend_.scenes->Get(r));
+          return DecodeStoredScene(bytes);
+        },
+        &hit);
+    if (metrics_ != nullptr && scene.ok()) metrics_->EmbeddingCache(hit);
+    return scene;
+  }
+
+  // A scene that cannot be loaded: gone (expired) or corrupt fails the job; a backend error
+  // retries.
+  TaskEnd SceneFailure(const JobRecord& record, const Status& s) {
+    if (s.code() == StatusCode::kNotFound || s.code() == StatusCode::kDataLoss ||
+        s.code() == StatusCode::kInvalidArgument) {
+      return FinishOrRetry(record, Failed(s));
+    }
+    return Retry(s);
+  }
+
+  // align, overlap and register: one pipeline call on a pair of scenes.
+  TaskEnd RunPairJob(const JobRecord& record, const v1::JobSpec& spec, RunningTask& running) {
+    const std::vector<std::string> refs = SceneRefsOfSpec(spec);
+    if (refs.size() != 2) return FinishOrRetry(record, Failed(DataLoss("malformed stored spec")));
+    auto source = LoadScene(refs[0]);
+    if (!source.ok()) return SceneFailure(record, source.status());
+    auto reference = LoadScene(refs[1]);
+    if (!reference.ok()) return SceneFailure(record, reference.status());
+
+    v1::JobResult result;
+    Status failure;
+    switch (spec.kind_case()) {
+      case v1::JobSpec::kAlign:
+      case v1::JobSpec::kOverlap: {
+        const v1::AlignOptions& po = spec.has_align() ? spec.align().options()
+                                                      : spec.overlap().options();
+        auto options = AlignOptionsFromProto(po);
+        if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
+        auto aligned = pipeline_.Align(**source, **reference, *options);
+        if (auto end = Interrupted(record, running)) return *end;
+        if (!aligned.ok()) {
+          failure = aligned.status();
+        } else if (spec.has_align()) {
+          AlignResultToProto(*aligned, result.mutable_align());
+        } else {
+          OverlapResultToProto(*aligned, options->overlap_threshold, result.mutable_overlap());
+        }
+        break;
+      }
+      case v1::JobSpec::kRegistration: {
+        auto options = RegisterOptionsFromProto(spec.registration().options());
+        if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
+        auto registered = pipeline_.Register(**source, **reference, *options);
+        if (auto end = Interrupted(record, running)) return *end;
+        if (!registered.ok()) {
+          failure = registered.status();
+        } else {
+          RegistrationResultToProto(*registered, result.mutable_registration());
+        }
+        break;
+      }
+      default:
+        return FinishOrRetry(record, Failed(DataLoss("stored spec has no pair job")));
+    }
+    if (!failure.ok()) {
+      if (IsPipelineRetryable(failure)) return Retry(failure);
+      return FinishOrRetry(record, Failed(failure));
+    }
+    JobOutcome outcome;
+    outcome.state = JobState::kSucceeded;
+    result.SerializeToString(&outcome.result);
+    return FinishOrRetry(record, outcome);
+  }
+
+  // Mosaic step 1: fan out one pair task per scene other than the origin.
+  TaskEnd PlanMosaic(const JobRecord& record, const v1::JobSpec& spec) {
+    const int n = spec.mosaic().scenes_size();
+    const int origin = spec.mosaic().options().origin_index();
+    const int total = n - 1;
+    Status s = backend_.jobs->UpdateProgress(record.job_id, 0, total);
+    if (!s.ok()) return Retry(s);
+    auto stored = backend_.jobs->GetPartResults(record.job_id);
+    if (!stored.ok()) return Retry(stored.status());
+    if (static_cast<int>(stored->size()) >= total) return EnqueueCombine(record);
+    EnqueueOptions follow_up;
+    follow_up.exempt_from_limit = true;
+    for (int i = 0; i < n; ++i) {
+      if (i == origin || stored->contains(i)) continue;
+      internal::Task pair;
+      pair.set_job_id(record.job_id);
+      pair.mutable_pair()->set_part_index(i);
+      pair.mutable_pair()->set_src_index(i);
+      pair.mutable_pair()->set_ref_index(origin);
+      s = backend_.queue->Enqueue(record.job_id, pair.SerializeAsString(), follow_up);
+      if (!s.ok()) return Retry(s);  // a redelivery enqueues the missing pairs (duplicates are
+                                     // harmless: part results are idempotent)
+    }
+    return Ack();
+  }
+
+  TaskEnd EnqueueCombine(const JobRecord& record) {
+    internal::Task combine;
+    combine.set_job_id(record.job_id);
+    combine.mutable_combine();
+    EnqueueOptions follow_up;
+    follow_up.exempt_from_limit = true;
+    Status s = backend_.queue->Enqueue(record.job_id, combine.SerializeAsString(), follow_up);
+    if (!s.ok()) return Retry(s);
+    return Ack();
+  }
+
+  // Mosaic step 2 (N-1 times, any worker): register one scene to the origin, store the edge.
+  TaskEnd RunMosaicPair(const JobRecord& record, const v1::JobSpec& spec,
+                        const internal::MosaicPair& pair, RunningTask& running) {
+    const auto& scenes = spec.mosaic().scenes();
+    if (pair.src_index() < 0 || pair.src_index() >= scenes.size() || pair.ref_index() < 0 ||
+        pair.ref_index() >= scenes.size()) {
+      return {TaskEnd::kDeadLetter, DataLoss("mosaic pair task out of range")};
+    }
+    auto options = MosaicOptionsFromProto(spec.mosaic().options(), scenes.size());
+    if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
+    auto source = LoadScene(scenes[pair.src_index()].scene_ref());
+    if (!source.ok()) return SceneFailure(record, source.status());
+    auto reference = LoadScene(scenes[pair.ref_index()].scene_ref());
+    if (!reference.ok()) return SceneFailure(record, reference.status());
+
+    auto registered = pipeline_.Register(**source, **reference, options->registration);
+    if (auto end = Interrupted(record, running)) return *end;
+    v1::MosaicEdge edge;
+    edge.set_src_index(pair.src_index());
+    edge.set_ref_index(pair.ref_index());
+    if (registered.ok()) {
+      RegistrationResultToProto(*registered, edge.mutable_registration());
+    } else if (IsPipelineRetryable(registered.status())) {
+      return Retry(registered.status());
+    } else {
+      // This pair's failure leaves its scene unplaced; the mosaic goes on.
+      RegistrationResult failed;
+      failed.failure_reason = registered.status().ToString();
+      RegistrationResultToProto(failed, edge.mutable_registration());
+    }
+    auto count = backend_.jobs->PutPartResult(record.job_id, pair.part_index(),
+                                              edge.SerializeAsString());
+    if (!count.ok()) {
+      if (count.status().code() == StatusCode::kFailedPrecondition ||
+          count.status().code() == StatusCode::kNotFound) {
+        return Ack();  // the job ended meanwhile (cancelled)
+      }
+      return Retry(count.status());
+    }
+    const int total = scenes.size() - 1;
+    Status s = backend_.jobs->UpdateProgress(record.job_id, *count, total);
+    if (!s.ok()) return Retry(s);
+    if (*count >= total) return EnqueueCombine(record);
+    return Ack();
+  }
+
+  // Mosaic step 3: all edges stored; poses from AlignmentPipeline::CombineMosaic.
+  TaskEnd CombineMosaic(const JobRecord& record, const v1::JobSpec& spec, RunningTask& running) {
+    const int n = spec.mosaic().scenes_size();
+    auto options = MosaicOptionsFromProto(spec.mosaic().options(), n);
+    if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
+    auto parts = backend_.jobs->GetPartResults(record.job_id);
+    if (!parts.ok()) return Retry(parts.status());
+    if (static_cast<int>(parts->size()) < n - 1) {
+      return Retry(Status(StatusCode::kAborted,
+                          fmt::format("{} of {} pairs stored", parts->size(), n - 1)));
+    }
+    std::vector<MosaicEdge> edges;
+    edges.reserve(parts->size());
+    for (const auto& [index, bytes] : *parts) {
+      v1::MosaicEdge pe;
+      if (!pe.ParseFromString(bytes)) {
+        return FinishOrRetry(record, Failed(DataLoss("stored pair {} is corrupt", index)));
+      }
+      edges.push_back({pe.src_index(), pe.ref_index(),
+                       RegistrationResultFromProto(pe.registration())});
+    }
+    auto combined = pipeline_.CombineMosaic(n, std::move(edges), *options);
+    if (auto end = Interrupted(record, running)) return *end;
+    if (!combined.ok()) {
+      if (IsPipelineRetryable(combined.status())) return Retry(combined.status());
+      return FinishOrRetry(record, Failed(combined.status()));
+    }
+    v1::JobResult result;
+    MosaicResultToProto(*combined, SceneRefsOfSpec(spec), result.mutable_mosaic());
+    JobOutcome outcome;
+    outcome.state = JobState::kSucceeded;
+    result.SerializeToString(&outcome.result);
+    return FinishOrRetry(record, outcome);
+  }
+
+  // Under mu_: gives a task that overstayed the drain back to the queue.
+  void HandBack(RunningTask& task) {
+    int expected = static_cast<int>(Interrupt::kNone);
+    task.interrupt.compare_exchange_strong(expected, static_cast<int>(Interrupt::kHandedBack));
+    if (task.interrupt.load() != static_cast<int>(Interrupt::kHandedBack)) return;
+    internal::Task parsed;
+    if (parsed.ParseFromString(task.message.payload) && parsed.has_run()) {
+      (void)backend_.jobs->MarkQueued(parsed.job_id());
+    }
+    Status s = backend_.queue->Release(task.message, std::chrono::milliseconds(0));
+    spdlog::info("worker {}: handed job {} back: {}", options_.worker_id, task.message.job_id,
+                 s.ToString());
+  }
+
+  void MonitorThread() {
+    std::unique_lock lock(mu_);
+    while (!monitor_stop_) {
+      monitor_cv_.wait_for(lock, options_.monitor_interval);
+      if (monitor_stop_) break;
+      std::vector<std::shared_ptr<RunningTask>> tasks;
+      tasks.reserve(running_.size());
+      for (auto& [id, task] : running_) tasks.push_back(task);
+      lock.unlock();
+      for (const auto& task : tasks) Check(*task);
+      lock.lock();
+    }
+  }
+
+  // Cancellation, deadline and heartbeat of one running task (monitor thread).
+  void Check(RunningTask& task) {
+    if (task.interrupt.load() != static_cast<int>(Interrupt::kNone)) return;
+    if (task.deadline && WallClock::now() >= *task.deadline) {
+      int expected = 0;
+      task.interrupt.compare_exchange_strong(expected, static_cast<int>(Interrupt::kDeadline));
+      return;
+    }
+    auto record = backend_.jobs->Get(task.message.job_id);
+    if (record.ok() && record->state == JobState::kCancelled) {
+      int expected = 0;
+      task.interrupt.compare_exchange_strong(expected, static_cast<int>(Interrupt::kCancelled));
+      return;
+    }
+    if (Clock::now() - task.last_touch >= options_.heartbeat_interval) {
+      task.last_touch = Clock::now();
+      (void)backend_.queue->Touch(task.message);
+    }
+  }
+
+  ServiceBackend& backend_;
+  const AlignmentPipeline& pipeline_;
+  ServiceMetrics* const metrics_;
+  WorkerOptions options_;
+  SceneCache cache_;
+
+  std::mutex control_mu_;            // serialises Start() and Stop()
+  bool started_ = false;             // guarded by control_mu_
+  std::vector<std::thread> threads_;  // guarded by control_mu_
+  std::thread monitor_;               // guarded by control_mu_
+  std::atomic<bool> stopping_{false};
+  std::atomic<std::int64_t> tasks_done_{0};
+
+  std::mutex mu_;
+  std::condition_variable idle_cv_;      // running_ became smaller
+  std::condition_variable monitor_cv_;
+  std::map<std::uint64_t, std::shared_ptr<RunningTask>> running_;  // guarded by mu_
+  std::uint64_t next_slot_ = 0;                                    // guarded by mu_
+  bool monitor_stop_ = false;                                      // guarded by mu_
+};
+
+WorkerLoop::WorkerLoop(ServiceBackend& backend, const AlignmentPipeline& pipeline,
+                       ServiceMetrics* metrics, WorkerOptions options)
+    : impl_(std::make_unique<Impl>(backend, pipeline, metrics, std::move(options))) {}
+
+WorkerLoop::~WorkerLoop() { Stop(); }
+
+Status WorkerLoop::Start() { return impl_->Start(); }
+void WorkerLoop::Stop() { impl_->Stop(); }
+const std::string& WorkerLoop::worker_id() const { return impl_->worker_id(); }
+std::int64_t WorkerLoop::tasks_done() const { return impl_->tasks_done(); }
+
+}  // namespace sgalign::service
