@@ -1,0 +1,125 @@
+#include "sgalign/preprocess/scene_features_builder.h"
+
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "sgalign/core/predicates.h"
+#include "sgalign/preprocess/convex_hull.h"
+#include "sgalign/preprocess/deterministic_random.h"
+#include "sgalign/preprocess/kept_relationships.h"
+
+namespace sgalign {
+namespace {
+
+constexpr int kMaxSampledPoints = 1 << 16;
+
+}  // namespace
+
+Status ValidateFeatureOptions(const FeatureOptions& options) {
+  if (options.num_points < 1 || options.num_points > kMaxSampledPoints) {
+    return InvalidArgument("num_points {} is outside 1..{}", options.num_points,
+                           kMaxSampledPoints);
+  }
+  if (options.min_objects < 1) {
+    return InvalidArgument("min_objects {} must be at least 1", options.min_objects);
+  }
+  return Status::Ok();
+}
+
+StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
+                                           const AttributeVocabulary& vocab,
+                                           const FeatureOptions& options, FeatureReport* report) {
+  const std::string scene = graph.scene_id.empty() ? "<unnamed scene>" : graph.scene_id;
+  auto in_scene = [&scene](const Status& s) { return s.WithContext("scene " + scene); };
+  SGALIGN_RETURN_IF_ERROR(ValidateFeatureOptions(options));
+
+  // Kept objects, in scene order (method.md: "drop objects with fewer than 50 points").
+  FeatureReport rep;
+  std::vector<const SceneObject*> kept;
+  std::unordered_map<std::int32_t, std::int32_t> row_of_id;
+  std::unordered_map<std::int32_t, int> seen_ids;
+  kept.reserve(graph.objects.size());
+  for (const SceneObject& object : graph.objects) {
+    if (!seen_ids.emplace(object.id, 0).second) {
+      return in_scene(InvalidArgument("duplicate object id {}", object.id));
+    }
+    if (object.points.size() < options.min_object_points) {
+      rep.dropped_object_ids.push_back(object.id);
+      continue;
+    }
+    row_of_id.emplace(object.id, static_cast<std::int32_t>(kept.size()));
+    kept.push_back(&object);
+  }
+  if (kept.size() < static_cast<std::size_t>(options.min_objects)) {
+    return in_scene(FailedPrecondition(
+        "only {} of {} objects have at least {} points; a scene needs {} such objects",
+        kept.size(), graph.objects.size(), options.min_object_points, options.min_objects));
+  }
+
+  KeptRelationshipCounts counts;
+  SGALIGN_ASSIGN_OR_RETURN(
+      const std::vector<RowRelationship> relationships,
+      [&]() -> StatusOr<std::vector<RowRelationship>> {
+        auto r = KeptRelationships(graph.relationships, row_of_id, rep.dropped_object_ids,
+                                   &counts);
+        if (!r.ok()) return in_scene(r.status());
+        return r;
+      }());
+
+  const auto num_objects = static_cast<std::int32_t>(kept.size());
+  const auto num_points = static_cast<Eigen::Index>(options.num_points);
+  SceneFeatures f;
+  f.scene_id = graph.scene_id;
+  f.num_points = options.num_points;
+  f.object_ids.reserve(kept.size());
+  f.points.resize(num_objects * num_points, 3);
+  f.attributes = RowMatrixXf::Zero(num_objects, vocab.size());
+
+  std::vector<Eigen::Vector3f> barycentres(kept.size());
+  Eigen::Vector3d point_sum = Eigen::Vector3d::Zero();
+  std::size_t point_count = 0;
+  for (std::int32_t row = 0; row < num_objects; ++row) {
+    const SceneObject& object = *kept[static_cast<std::size_t>(row)];
+    f.object_ids.push_back(object.id);
+    const std::span<const Eigen::Vector3f> xyz(object.points.xyz);
+
+    auto hull = ConvexHullBarycentre(xyz);
+    if (!hull.ok()) return in_scene(hull.status().WithContext(fmt::format("object {}", object.id)));
+    barycentres[static_cast<std::size_t>(row)] = hull->barycentre;
+    if (hull->shape != HullShape::kPolyhedron) ++rep.degenerate_hulls;
+
+    auto samples = FarthestPointSample(
+        xyz, options.num_points, ObjectSamplingSeed(options.seed, graph.scene_id, object.id));
+    if (!samples.ok()) {
+      return in_scene(samples.status().WithContext(fmt::format("object {}", object.id)));
+    }
+    const Eigen::Index base = row * num_points;
+    for (Eigen::Index k = 0; k < num_points; ++k) {
+      f.points.row(base + k) = xyz[static_cast<std::size_t>((*samples)[static_cast<std::size_t>(k)])]
+                                   .transpose();
+    }
+
+    for (const Eigen::Vector3f& p : xyz) point_sum += p.cast<double>();
+    point_count += xyz.size();
+
+    rep.unknown_attribute_words += vocab.Encode(
+        object.attributes,
+        std::span<float>(f.attributes.row(row).data(), static_cast<std::size_t>(vocab.size())));
+  }
+  f.centre = (point_sum / static_cast<double>(point_count)).cast<float>();
+
+  f.relationships = RelationshipHistogram(relationships, num_objects, options.histogram);
+  const std::int32_t root = RootObjectRow(relationships, f.object_ids);
+  f.structure = StructureFeatures(barycentres, root);
+  f.edges = StructureGraphEdges(relationships, num_objects, options.structure_edges);
+
+  rep.root_object_id = f.object_ids[static_cast<std::size_t>(root)];
+  rep.relationships_kept = counts.kept;
+  rep.relationships_duplicate = counts.duplicates;
+  rep.relationships_dropped = counts.dropped_ends;
+  if (report != nullptr) *report = std::move(rep);
+  return f;
+}
+
+}  // namespace sgalign

@@ -1,0 +1,64 @@
+// BuildSceneFeatures: the one pre-processing path (method.md section 2) from a scene graph to
+// the model's inputs, shared by training (through the feature export, feature_export.h) and by
+// serving.
+//
+// Steps: drop objects with fewer than min_object_points points (they and their relationships
+// leave the graph); reject a scene with fewer than min_objects kept objects; per kept object, in
+// the scene's object order: farthest point sampling to num_points (world frame), convex-hull
+// barycentre, attribute bag of words; then the relationship histogram, root, structure feature
+// c_root - c_i and structure edges over the kept objects; centre = mean of all kept objects'
+// points.
+//
+// Deterministic: object k's samples depend only on (seed, scene_id, object id, its points),
+// not on the other objects or their order.
+// Thread-safety: pure function; the vocabulary is only read.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "sgalign/core/scene_graph.h"
+#include "sgalign/core/status.h"
+#include "sgalign/preprocess/attribute_vocabulary.h"
+#include "sgalign/preprocess/farthest_point_sampling.h"
+#include "sgalign/preprocess/relationship_histogram.h"
+#include "sgalign/preprocess/scene_features.h"
+#include "sgalign/preprocess/structure_graph.h"
+
+namespace sgalign {
+
+struct FeatureOptions {
+  int num_points = kDefaultSampledPoints;  // FPS samples per object
+  std::size_t min_object_points = 50;      // objects with fewer points are dropped
+  int min_objects = 2;                     // scenes with fewer kept objects are rejected
+  StructureEdges structure_edges = StructureEdges::kComplete;  // the reference's choice
+  HistogramOptions histogram;              // outgoing, no "none" supplement
+  std::uint64_t seed = 0;                  // sampling seed (see ObjectSamplingSeed)
+};
+
+// INVALID_ARGUMENT for out-of-range options (num_points < 1 or > 65536, min_objects < 1).
+Status ValidateFeatureOptions(const FeatureOptions& options);
+
+// What pre-processing did to one scene, for logs and statistics.
+struct FeatureReport {
+  std::vector<std::int32_t> dropped_object_ids;  // too few points, in scene order
+  std::int32_t root_object_id = 0;
+  int unknown_attribute_words = 0;               // words not in the vocabulary (ignored)
+  std::size_t relationships_kept = 0;            // distinct triples between kept objects
+  std::size_t relationships_duplicate = 0;       // repeated triples (counted once)
+  std::size_t relationships_dropped = 0;         // with a dropped end
+  int degenerate_hulls = 0;                      // barycentres from the flat/line/point fallback
+};
+
+// Errors (never a partial result):
+// - INVALID_ARGUMENT: bad options; duplicate object ids; a relationship with an unknown predicate
+//   or an id that is not an object of the scene; a non-finite point of a kept object;
+// - FAILED_PRECONDITION: fewer than options.min_objects objects with enough points (the message
+//   gives the counts), the spec's "drop a sub-scan with fewer than 2 objects".
+StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
+                                           const AttributeVocabulary& vocab,
+                                           const FeatureOptions& options,
+                                           FeatureReport* report = nullptr);
+
+}  // namespace sgalign
