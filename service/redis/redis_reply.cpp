@@ -11,14 +11,17 @@ std::optional<std::string> RedisReply::AsString() const {
   return std::nullopt;
 }
 
+std::optional<std::int64_t> ParseInt64(std::string_view text) {
+  std::int64_t value = 0;
+  const char* end = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc() || ptr != end) return std::nullopt;
+  return value;
+}
+
 std::optional<std::int64_t> RedisReply::AsInteger() const {
   if (type == Type::kInteger) return integer;
-  if (type == Type::kString) {
-    std::int64_t value = 0;
-    const char* end = str.data() + str.size();
-    auto [ptr, ec] = std::from_chars(str.data(), end, value);
-    if (!str.empty() && ec == std::errc() && ptr == end) return value;
-  }
+  if (type == Type::kString) return ParseInt64(str);
   return std::nullopt;
 }
 

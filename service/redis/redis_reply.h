@@ -37,4 +37,7 @@ struct RedisReply {
   static RedisReply Nil() { return {}; }
 };
 
+// A decimal integer (optional leading '-'), nullopt for anything else.
+std::optional<std::int64_t> ParseInt64(std::string_view text);
+
 }  // namespace sgalign::redis

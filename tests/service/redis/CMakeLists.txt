@@ -13,3 +13,7 @@ sgalign_test(redis_client_test
   SOURCES redis_config_test.cpp redis_connection_test.cpp redis_streams_test.cpp
           redis_server_fixture_test.cpp
   DEPS sgalign_redis sgalign_redis_test_fixture)
+
+sgalign_test(redis_job_queue_test
+  SOURCES redis_job_queue_test.cpp
+  DEPS sgalign_redis sgalign_redis_test_fixture)
