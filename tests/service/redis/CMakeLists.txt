@@ -17,3 +17,7 @@ sgalign_test(redis_client_test
 sgalign_test(redis_job_queue_test
   SOURCES redis_job_queue_test.cpp
   DEPS sgalign_redis sgalign_redis_test_fixture)
+
+sgalign_test(redis_stores_test
+  SOURCES redis_job_store_test.cpp redis_scene_store_test.cpp
+  DEPS sgalign_redis sgalign_redis_test_fixture)

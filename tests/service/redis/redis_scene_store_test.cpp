@@ -1,0 +1,130 @@
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "service/redis/redis_keys.h"
+#include "service/redis/redis_stores.h"
+#include "tests/service/redis/redis_server_fixture.h"
+
+namespace sgalign::redis {
+namespace {
+
+using service::SceneStore;
+using std::chrono::milliseconds;
+
+const std::string kRefA = "sha256:" + std::string(64, 'a');
+const std::string kRefB = "sha256:" + std::string(64, 'b');
+
+class RedisSceneStoreTest : public sgalign::testing::RedisServerTest {
+ protected:
+  void SetUp() override {
+    RedisServerTest::SetUp();
+    pool_ = std::make_shared<RedisConnectionPool>(server_->Config());
+  }
+
+  std::unique_ptr<SceneStore> MakeStore(RedisStoreOptions options = {}) {
+    auto store = CreateRedisSceneStore(pool_, options);
+    EXPECT_TRUE(store.ok()) << store.status().ToString();
+    return store.ok() ? std::move(store).value() : nullptr;
+  }
+
+  std::int64_t Pttl(const std::string& ref) {
+    auto lease = pool_->Acquire();
+    auto reply = lease->Call({"PTTL", RedisKeys(server_->Config().key_prefix).Scene(ref)});
+    return reply.ok() ? reply->AsInteger().value_or(-3) : -3;
+  }
+
+  std::shared_ptr<RedisConnectionPool> pool_;
+};
+
+TEST_F(RedisSceneStoreTest, SameSceneIsStoredOnce) {
+  auto store = MakeStore();
+  const std::string bytes("scene\0points", 12);
+  auto first = store->Put(kRefA, bytes);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_TRUE(*first);
+  auto second = store->Put(kRefA, bytes);
+  ASSERT_TRUE(second.ok());
+  EXPECT_FALSE(*second);
+  auto got = store->Get(kRefA);
+  ASSERT_TRUE(got.ok());
+  EXPECT_EQ(*got, bytes);
+  auto stats = store->Stats();
+  ASSERT_TRUE(stats.ok());
+  EXPECT_EQ(stats->scenes, 1);
+  EXPECT_EQ(stats->bytes, 12);
+}
+
+TEST_F(RedisSceneStoreTest, UnknownSceneIsNotFound) {
+  auto store = MakeStore();
+  EXPECT_EQ(store->Get(kRefB).status().code(), StatusCode::kNotFound);
+  auto contains = store->Contains(kRefB);
+  ASSERT_TRUE(contains.ok());
+  EXPECT_FALSE(*contains);
+}
+
+TEST_F(RedisSceneStoreTest, ScenesHaveATtlThatUseRefreshes) {
+  RedisStoreOptions options;
+  options.scene_ttl = std::chrono::seconds(60);
+  auto store = MakeStore(options);
+  ASSERT_TRUE(store->Put(kRefA, "bytes").ok());
+  const std::int64_t ttl = Pttl(kRefA);
+  EXPECT_GT(ttl, 0);
+  EXPECT_LE(ttl, 60'000);
+  std::this_thread::sleep_for(milliseconds(300));
+  const std::int64_t aged = Pttl(kRefA);
+  ASSERT_TRUE(store->Get(kRefA).ok());
+  EXPECT_GT(Pttl(kRefA), aged);
+}
+
+TEST_F(RedisSceneStoreTest, ExpiredSceneIsGoneFromGetAndStats) {
+  RedisStoreOptions options;
+  options.scene_ttl = std::chrono::seconds(1);
+  auto store = MakeStore(options);
+  ASSERT_TRUE(store->Put(kRefA, "bytes").ok());
+  for (int i = 0; i < 300 && *store->Contains(kRefA); ++i) {
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  EXPECT_EQ(store->Get(kRefA).status().code(), StatusCode::kNotFound);
+  // The index entry may lag the key by a millisecond: wait (bounded) for Stats to catch up.
+  StatusOr<service::SceneStoreStats> stats = store->Stats();
+  for (int i = 0; i < 100 && stats.ok() && stats->scenes != 0; ++i) {
+    std::this_thread::sleep_for(milliseconds(10));
+    stats = store->Stats();
+  }
+  ASSERT_TRUE(stats.ok());
+  EXPECT_EQ(stats->scenes, 0);
+  EXPECT_EQ(stats->bytes, 0);
+  // Uploading it again makes it new again.
+  auto again = store->Put(kRefA, "bytes");
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(*again);
+}
+
+TEST_F(RedisSceneStoreTest, FullStoreAnswersResourceExhausted) {
+  RedisStoreOptions options;
+  options.max_scene_bytes = 10;
+  auto store = MakeStore(options);
+  ASSERT_TRUE(store->Put(kRefA, "12345678").ok());
+  auto refused = store->Put(kRefB, "12345");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_FALSE(*store->Contains(kRefB));
+  // The scene already there is still accepted (and nothing is counted twice).
+  ASSERT_TRUE(store->Put(kRefA, "12345678").ok());
+  auto stats = store->Stats();
+  ASSERT_TRUE(stats.ok());
+  EXPECT_EQ(stats->bytes, 8);
+}
+
+TEST_F(RedisSceneStoreTest, ScenesSurviveARedisRestart) {
+  auto store = MakeStore();
+  ASSERT_TRUE(store->Put(kRefA, "bytes").ok());
+  ASSERT_TRUE(server_->Restart().ok());
+  auto got = store->Get(kRefA);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  EXPECT_EQ(*got, "bytes");
+}
+
+}  // namespace
+}  // namespace sgalign::redis
