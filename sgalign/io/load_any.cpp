@@ -142,11 +142,11 @@ StatusOr<LoadedInput> LoadRScan(const fs::path& file, const json_io::Json& doc,
   const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
   LoadedInput in;
   in.format = std::string(kFormatRScan);
-  // Which of the two files was given: relationships.json entries carry "relationships".
+  // Which of the two files was given: relationships.json entries carry "relationships" (and
+  // may carry an "objects" map of id to label), objects.json entries an "objects" array only.
   const json_io::Json& scans = doc["scans"];
   const bool is_relationships = scans.is_array() && !scans.empty() && scans[0].is_object() &&
-                                scans[0].contains("relationships") &&
-                                !scans[0].contains("objects");
+                                scans[0].contains("relationships");
   fs::path objects = file;
   fs::path relationships = dir / "relationships.json";
   if (is_relationships) {

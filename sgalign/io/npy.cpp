@@ -303,12 +303,14 @@ std::uint32_t LoadLittle(const std::uint8_t* p, std::size_t bytes) {
 // ---------------------------------------------------------------------------------------------
 // data.npy fields
 
-// A numeric field of a structured array, decoded item by item.
+// A numeric field of a structured array.
 struct FieldReader {
   const NpyField* field = nullptr;
   ScalarType type = ScalarType::kUInt8;
-  double At(const NpyArray& a, std::size_t i) const {
-    return LoadScalar(a.data.data() + i * a.item_size + field->offset, type, false);
+  // Calls fn(i, value) for every item of the 1-d array, in order.
+  template <typename Fn>
+  void ForEach(const NpyArray& a, Fn&& fn) const {
+    ForEachScalar(a.data.data() + field->offset, a.item_size, a.num_items(), type, false, fn);
   }
 };
 
@@ -530,43 +532,46 @@ StatusOr<LabelledCloud> ReadSubscanNpy(const std::filesystem::path& file) {
   const std::size_t n = a.shape[0];
   LabelledCloud cloud;
   cloud.points.xyz.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    cloud.points.xyz[i] = Eigen::Vector3f(static_cast<float>(xyz[0]->At(a, i)),
-                                          static_cast<float>(xyz[1]->At(a, i)),
-                                          static_cast<float>(xyz[2]->At(a, i)));
+  for (int k = 0; k < 3; ++k) {
+    xyz[static_cast<std::size_t>(k)]->ForEach(a, [&](std::size_t i, double v) {
+      cloud.points.xyz[i][k] = static_cast<float>(v);
+    });
   }
   if (red && green && blue) {
     cloud.points.rgb.resize(n);
-    auto byte = [](double v) {
-      return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0));
-    };
-    for (std::size_t i = 0; i < n; ++i) {
-      cloud.points.rgb[i] = {byte(red->At(a, i)), byte(green->At(a, i)), byte(blue->At(a, i))};
+    const std::array<const FieldReader*, 3> channels = {&*red, &*green, &*blue};
+    for (std::size_t k = 0; k < 3; ++k) {
+      channels[k]->ForEach(a, [&](std::size_t i, double v) {
+        cloud.points.rgb[i][k] = static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0));
+      });
     }
   }
-  auto ids = [&](const FieldReader& f, std::vector<std::int32_t>* out) -> Status {
+  // Stores a label column; the first value that fails `valid` is reported.
+  auto labels = [&](const FieldReader& f, auto* out, auto valid, std::string_view what) -> Status {
     out->resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double v = f.At(a, i);
-      if (!(v >= std::numeric_limits<std::int32_t>::min() &&
-            v <= std::numeric_limits<std::int32_t>::max())) {
-        return InvalidArgument("{}: item {}: {} {} is not a 32-bit integer", name, i,
-                               f.field->name, v);
+    std::size_t bad = n;
+    double bad_value = 0;
+    f.ForEach(a, [&](std::size_t i, double v) {
+      if (!valid(v)) {
+        if (bad == n) {
+          bad = i;
+          bad_value = v;
+        }
+        return;
       }
-      (*out)[i] = static_cast<std::int32_t>(v);
-    }
-    return Status::Ok();
+      (*out)[i] = static_cast<typename std::decay_t<decltype(*out)>::value_type>(v);
+    });
+    if (bad == n) return Status::Ok();
+    return InvalidArgument("{}: item {}: {} {} is not {}", name, bad, f.field->name, bad_value, what);
   };
-  auto classes = [&](const FieldReader& f, std::vector<std::uint8_t>* out) -> Status {
-    out->resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double v = f.At(a, i);
-      if (!(v >= 0 && v <= 255)) {
-        return InvalidArgument("{}: item {}: {} {} is not in 0..255", name, i, f.field->name, v);
-      }
-      (*out)[i] = static_cast<std::uint8_t>(v);
-    }
-    return Status::Ok();
+  auto ids = [&](const FieldReader& f, std::vector<std::int32_t>* out) {
+    return labels(f, out, [](double v) {
+      return v >= std::numeric_limits<std::int32_t>::min() &&
+             v <= std::numeric_limits<std::int32_t>::max();
+    }, "a 32-bit integer");
+  };
+  auto classes = [&](const FieldReader& f, std::vector<std::uint8_t>* out) {
+    return labels(f, out, [](double v) { return v >= 0 && v <= 255; }, "in 0..255");
   };
   SGALIGN_RETURN_IF_ERROR(ids(*object_id, &cloud.object_id));
   if (global_id) SGALIGN_RETURN_IF_ERROR(ids(*global_id, &cloud.global_id));

@@ -215,7 +215,28 @@ StatusOr<VertexLayout> MakeVertexLayout(const PlyElement& vertex) {
   return layout;
 }
 
-// Receives decoded vertex records and stores them, converting and checking label values.
+std::uint8_t ColourByte(double v, bool float_type) {
+  if (float_type) v *= 255.0;
+  if (!(v > 0.0)) return 0;  // also NaN
+  if (v >= 255.0) return 255;
+  return static_cast<std::uint8_t>(std::lround(v));
+}
+
+bool IsInt32(double v) {
+  return v >= std::numeric_limits<std::int32_t>::min() &&
+         v <= std::numeric_limits<std::int32_t>::max() && v == std::floor(v);
+}
+
+bool IsClassByte(double v) { return v >= 0.0 && v <= 255.0 && v == std::floor(v); }
+
+Status BadLabel(std::size_t i, int slot, double v) {
+  const bool id = slot == kObjectId || slot == kGlobalId;
+  return InvalidArgument("vertex {}: {} {} is not {}", i, kSlotNames[static_cast<std::size_t>(slot)],
+                         v, id ? "a 32-bit integer" : "an integer in 0..255");
+}
+
+// Receives decoded vertex values, record by record or column by column, and stores them,
+// converting and checking label values.
 class VertexSink {
  public:
   VertexSink(const VertexLayout& layout, std::size_t count) : layout_(layout) {
@@ -230,53 +251,55 @@ class VertexSink {
 
   // values[slot] holds the decoded value of every slot present in the layout.
   Status Store(std::size_t i, const std::array<double, kNumSlots>& values) {
-    out_.points.xyz[i] = Eigen::Vector3f(static_cast<float>(values[kX]),
-                                         static_cast<float>(values[kY]),
-                                         static_cast<float>(values[kZ]));
-    if (!out_.points.rgb.empty()) {
-      out_.points.rgb[i] = {Colour(kRed, values), Colour(kGreen, values), Colour(kBlue, values)};
+    for (int slot = 0; slot < kNumSlots; ++slot) {
+      if (!layout_.has(slot)) continue;
+      const double v = values[static_cast<std::size_t>(slot)];
+      if (!StoreValue(slot, i, v)) return BadLabel(i, slot, v);
     }
-    if (!out_.object_id.empty()) SGALIGN_RETURN_IF_ERROR(Id(i, kObjectId, values, out_.object_id));
-    if (!out_.global_id.empty()) SGALIGN_RETURN_IF_ERROR(Id(i, kGlobalId, values, out_.global_id));
-    if (!out_.nyu40.empty()) SGALIGN_RETURN_IF_ERROR(Class(i, kNyu40, values, out_.nyu40));
-    if (!out_.eigen13.empty()) SGALIGN_RETURN_IF_ERROR(Class(i, kEigen13, values, out_.eigen13));
-    if (!out_.rio27.empty()) SGALIGN_RETURN_IF_ERROR(Class(i, kRio27, values, out_.rio27));
     return Status::Ok();
+  }
+
+  // Stores the whole column of one slot: value i at first + i * stride.
+  Status StoreColumn(int slot, const std::uint8_t* first, std::size_t stride, bool swap) {
+    const std::size_t none = std::numeric_limits<std::size_t>::max();
+    std::size_t bad = none;
+    double bad_value = 0;
+    const ScalarType type = layout_.type[static_cast<std::size_t>(slot)];
+    ForEachScalar(first, stride, out_.points.size(), type, swap, [&](std::size_t i, double v) {
+      if (!StoreValue(slot, i, v) && bad == none) {
+        bad = i;
+        bad_value = v;
+      }
+    });
+    return bad == none ? Status::Ok() : BadLabel(bad, slot, bad_value);
   }
 
   LabelledCloud Take() { return std::move(out_); }
 
  private:
-  std::uint8_t Colour(int slot, const std::array<double, kNumSlots>& values) const {
-    double v = values[static_cast<std::size_t>(slot)];
-    if (IsFloatType(layout_.type[static_cast<std::size_t>(slot)])) v *= 255.0;
-    if (!(v > 0.0)) return 0;  // also NaN
-    if (v >= 255.0) return 255;
-    return static_cast<std::uint8_t>(std::lround(v));
-  }
-
-  static Status Id(std::size_t i, int slot, const std::array<double, kNumSlots>& values,
-                   std::vector<std::int32_t>& out) {
-    const double v = values[static_cast<std::size_t>(slot)];
-    if (!(v >= std::numeric_limits<std::int32_t>::min() &&
-          v <= std::numeric_limits<std::int32_t>::max()) ||
-        v != std::floor(v)) {
-      return InvalidArgument("vertex {}: {} {} is not a 32-bit integer", i,
-                             kSlotNames[static_cast<std::size_t>(slot)], v);
+  // False when v is not a valid value of a label slot.
+  bool StoreValue(int slot, std::size_t i, double v) {
+    switch (slot) {
+      case kX: case kY: case kZ:
+        out_.points.xyz[i][slot - kX] = static_cast<float>(v);
+        return true;
+      case kRed: case kGreen: case kBlue:
+        if (!out_.points.rgb.empty()) {
+          out_.points.rgb[i][static_cast<std::size_t>(slot - kRed)] =
+              ColourByte(v, IsFloatType(layout_.type[static_cast<std::size_t>(slot)]));
+        }
+        return true;
+      case kObjectId: case kGlobalId:
+        if (!IsInt32(v)) return false;
+        (slot == kObjectId ? out_.object_id : out_.global_id)[i] = static_cast<std::int32_t>(v);
+        return true;
+      default: {
+        if (!IsClassByte(v)) return false;
+        auto& out = slot == kNyu40 ? out_.nyu40 : slot == kEigen13 ? out_.eigen13 : out_.rio27;
+        out[i] = static_cast<std::uint8_t>(v);
+        return true;
+      }
     }
-    out[i] = static_cast<std::int32_t>(v);
-    return Status::Ok();
-  }
-
-  static Status Class(std::size_t i, int slot, const std::array<double, kNumSlots>& values,
-                      std::vector<std::uint8_t>& out) {
-    const double v = values[static_cast<std::size_t>(slot)];
-    if (!(v >= 0.0 && v <= 255.0) || v != std::floor(v)) {
-      return InvalidArgument("vertex {}: {} {} is not an integer in 0..255", i,
-                             kSlotNames[static_cast<std::size_t>(slot)], v);
-    }
-    out[i] = static_cast<std::uint8_t>(v);
-    return Status::Ok();
   }
 
   const VertexLayout& layout_;
@@ -367,22 +390,14 @@ StatusOr<LabelledCloud> DecodeBinaryVertices(const PlyElement& e, const VertexLa
                       overflow ? fmt::format("{} x {}", e.count, stride) : fmt::format("{}", need),
                       size - pos);
     }
-    // Offsets of the decoded properties within a record.
-    struct Field { int slot; std::size_t offset; ScalarType type; };
-    std::vector<Field> fields;
+    // Column by column: each decoded property at its offset within the record.
+    VertexSink sink(layout, static_cast<std::size_t>(e.count));
     std::size_t offset = 0;
     for (std::size_t k = 0; k < e.properties.size(); ++k) {
-      if (slot_of_property[k] >= 0) fields.push_back({slot_of_property[k], offset, e.properties[k].type});
-      offset += ScalarSize(e.properties[k].type);
-    }
-    const auto count = static_cast<std::size_t>(e.count);
-    VertexSink sink(layout, count);
-    const std::uint8_t* record = data + pos;
-    for (std::size_t i = 0; i < count; ++i, record += stride) {
-      for (const Field& f : fields) {
-        values[static_cast<std::size_t>(f.slot)] = LoadScalar(record + f.offset, f.type, swap);
+      if (slot_of_property[k] >= 0) {
+        SGALIGN_RETURN_IF_ERROR(sink.StoreColumn(slot_of_property[k], data + pos + offset, stride, swap));
       }
-      SGALIGN_RETURN_IF_ERROR(sink.Store(i, values));
+      offset += ScalarSize(e.properties[k].type);
     }
     return sink.Take();
   }

@@ -71,4 +71,30 @@ inline double LoadScalar(const std::uint8_t* p, ScalarType t, bool swap) {
   return 0.0;
 }
 
+// Calls fn(i, value) for value i of a strided column: item i at first + i * stride. The type
+// switch sits outside the loop, so each case is a tight loop over one type.
+template <typename Fn>
+void ForEachScalar(const std::uint8_t* first, std::size_t stride, std::size_t count, ScalarType t,
+                   bool swap, Fn&& fn) {
+  auto run = [&](auto tag) {
+    using T = decltype(tag);
+    const std::uint8_t* p = first;
+    for (std::size_t i = 0; i < count; ++i, p += stride) {
+      fn(i, static_cast<double>(detail::LoadRaw<T>(p, swap)));
+    }
+  };
+  switch (t) {
+    case ScalarType::kInt8: run(std::int8_t{}); break;
+    case ScalarType::kUInt8: run(std::uint8_t{}); break;
+    case ScalarType::kInt16: run(std::int16_t{}); break;
+    case ScalarType::kUInt16: run(std::uint16_t{}); break;
+    case ScalarType::kInt32: run(std::int32_t{}); break;
+    case ScalarType::kUInt32: run(std::uint32_t{}); break;
+    case ScalarType::kInt64: run(std::int64_t{}); break;
+    case ScalarType::kUInt64: run(std::uint64_t{}); break;
+    case ScalarType::kFloat32: run(float{}); break;
+    case ScalarType::kFloat64: run(double{}); break;
+  }
+}
+
 }  // namespace sgalign

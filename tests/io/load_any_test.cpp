@@ -1,0 +1,165 @@
+#include "sgalign/io/load_any.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "sgalign/io/npy.h"
+#include "sgalign/io/ply.h"
+#include "sgalign/io/scene_json.h"
+#include "tests/io/io_test_util.h"
+
+namespace sgalign {
+namespace {
+
+using ::sgalign::testing::ReadRaw;
+using ::sgalign::testing::SampleScenes;
+using ::sgalign::testing::TempDir;
+using ::sgalign::testing::TestData;
+using ::sgalign::testing::WriteRaw;
+using ::testing::HasSubstr;
+
+constexpr const char* kScanA = "7f30f36c-42f9-27ed-87c6-23ceb65f1f9b";
+constexpr const char* kScanB = "7f30f368-42f9-27ed-852b-e6cfc067acea";
+
+// Copies the rscan fixture: JSON files into `json_dir`, scan folders into `scans_dir`.
+void CopyFixture(const std::filesystem::path& json_dir, const std::filesystem::path& scans_dir,
+                 bool with_relationships = true) {
+  std::filesystem::create_directories(json_dir);
+  std::filesystem::create_directories(scans_dir);
+  std::filesystem::copy_file(TestData("rscan/objects.json"), json_dir / "objects.json");
+  if (with_relationships) {
+    std::filesystem::copy_file(TestData("rscan/relationships.json"), json_dir / "relationships.json");
+  }
+  for (const char* scan : {kScanA, kScanB}) {
+    std::filesystem::copy(TestData("rscan") / scan, scans_dir / scan,
+                          std::filesystem::copy_options::recursive);
+  }
+}
+
+TEST(LoadAnyInput, ProjectJson) {
+  TempDir dir;
+  ASSERT_TRUE(WriteSceneGraphJson(dir / "s.json", SampleScenes()).ok());
+  auto in = LoadAnyInput(dir / "s.json");
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  EXPECT_EQ(in->format, kFormatSceneGraphJson);
+  EXPECT_EQ(in->path, (dir / "s.json").string());
+  EXPECT_EQ(in->scenes.size(), 2U);
+  EXPECT_FALSE(in->cloud.has_value());
+}
+
+TEST(LoadAnyInput, ObjectsJsonFindsRelationshipsAndCloudsNextToIt) {
+  auto in = LoadAnyInput(TestData("rscan/objects.json"));
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  EXPECT_EQ(in->format, kFormatRScan);
+  ASSERT_EQ(in->scenes.size(), 2U);
+  EXPECT_EQ(in->scenes[0].relationships.size(), 4U);
+  EXPECT_EQ(in->scenes[1].objects[1].label, "sofa");
+}
+
+TEST(LoadAnyInput, RelationshipsJsonFindsObjectsJsonNextToIt) {
+  auto in = LoadAnyInput(TestData("rscan/relationships.json"));
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  EXPECT_EQ(in->format, kFormatRScan);
+  EXPECT_EQ(in->scenes.size(), 2U);
+}
+
+TEST(LoadAnyInput, FindsCloudsUnderAScansFolderAndWorksWithoutRelationships) {
+  TempDir dir;
+  CopyFixture(dir.path(), dir / "scans", /*with_relationships=*/false);
+  auto in = LoadAnyInput(dir / "objects.json");
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  EXPECT_TRUE(in->scenes[0].relationships.empty());
+  EXPECT_EQ(in->scenes[0].objects[0].points.size(), 4U);
+  ASSERT_FALSE(in->notes.empty());
+  EXPECT_THAT(in->notes[0], HasSubstr("no relationships.json"));
+}
+
+TEST(LoadAnyInput, FindsCloudsBesideTheJsonFolder) {
+  TempDir dir;
+  CopyFixture(dir / "files", dir.path());
+  auto in = LoadAnyInput(dir / "files" / "objects.json");
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  EXPECT_EQ(in->scenes[1].objects[0].points.size(), 3U);
+}
+
+TEST(LoadAnyInput, MissingScanCloudSaysWhereItLooked) {
+  TempDir dir;
+  CopyFixture(dir.path(), dir.path());
+  std::filesystem::remove_all(dir / kScanB);
+  auto in = LoadAnyInput(dir / "objects.json");
+  EXPECT_EQ(in.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(in.status().message(), HasSubstr(std::string("scan ") + kScanB));
+  EXPECT_THAT(in.status().message(), HasSubstr("clouds are looked for as <scan>/"));
+}
+
+TEST(LoadAnyInput, LabelledPlyIsOneSceneNamedAfterItsScanFolder) {
+  auto in = LoadAnyInput(TestData(std::string("rscan/") + kScanA +
+                                  "/labels.instances.align.annotated.v2.ply"));
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  EXPECT_EQ(in->format, kFormatLabelledPly);
+  ASSERT_EQ(in->scenes.size(), 1U);
+  const SceneGraph& g = in->scenes[0];
+  EXPECT_EQ(g.scene_id, kScanA);
+  ASSERT_EQ(g.objects.size(), 4U);  // ids 1, 2, 3, 9; the unlabelled point is in no object
+  EXPECT_EQ(g.objects[0].label, "object-188");
+  EXPECT_EQ(g.objects[3].id, 9);
+  EXPECT_EQ(g.objects[3].rio27, 27);
+  EXPECT_EQ(g.scan_cloud->points.size(), 12U);
+}
+
+TEST(LoadAnyInput, DataNpyIsOneScene) {
+  auto in = LoadAnyInput(TestData(std::string("rscan/") + kScanB + "/data.npy"));
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  EXPECT_EQ(in->format, kFormatSubscanNpy);
+  EXPECT_EQ(in->scenes[0].scene_id, kScanB);
+  EXPECT_EQ(in->scenes[0].objects.size(), 2U);
+}
+
+TEST(LoadAnyInput, PlainPlyAndPointArrayNpyAreCloudsOnly) {
+  TempDir dir;
+  PointCloud cloud;
+  cloud.xyz = {{1, 2, 3}, {4, 5, 6}};
+  ASSERT_TRUE(WritePointCloudPly(dir / "c.ply", cloud).ok());
+  auto ply = LoadAnyInput(dir / "c.ply");
+  ASSERT_TRUE(ply.ok()) << ply.status().ToString();
+  EXPECT_EQ(ply->format, kFormatPly);
+  EXPECT_TRUE(ply->scenes.empty());
+  ASSERT_TRUE(ply->cloud.has_value());
+  EXPECT_EQ(ply->cloud->xyz[1], Eigen::Vector3f(4, 5, 6));
+
+  ASSERT_TRUE(WriteNpyFloat32(dir / "p.bin", {2, 3}, std::vector<float>{1, 2, 3, 4, 5, 6}).ok());
+  auto npy = LoadAnyInput(dir / "p.bin");  // detected by content, not extension
+  ASSERT_TRUE(npy.ok()) << npy.status().ToString();
+  EXPECT_EQ(npy->format, kFormatPointsNpy);
+  EXPECT_EQ(npy->cloud->xyz[1], Eigen::Vector3f(4, 5, 6));
+}
+
+TEST(LoadAnyInput, RejectsNaNInAPlainCloud) {
+  TempDir dir;
+  WriteRaw(dir / "n.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
+                          "property float y\nproperty float z\nend_header\n0 0 0\n1 nan 1\n");
+  auto in = LoadAnyInput(dir / "n.ply");
+  EXPECT_EQ(in.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(in.status().message(), HasSubstr("n.ply: point 1 has a non-finite coordinate"));
+}
+
+TEST(LoadAnyInput, RejectsUnknownEmptyAndMissingFiles) {
+  TempDir dir;
+  WriteRaw(dir / "x.txt", "hello");
+  EXPECT_THAT(LoadAnyInput(dir / "x.txt").status().message(), HasSubstr("unrecognised file format"));
+  WriteRaw(dir / "e.json", "");
+  EXPECT_THAT(LoadAnyInput(dir / "e.json").status().message(), HasSubstr("empty file"));
+  auto missing = LoadAnyInput(dir / "gone.ply");
+  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(missing.status().message(), HasSubstr("gone.ply"));
+  EXPECT_EQ(LoadAnyInput(dir.path()).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(LoadAnyInput, PassesTruncationErrorsThrough) {
+  auto in = LoadAnyInput(TestData("io/truncated.ply"));
+  EXPECT_EQ(in.status().code(), StatusCode::kDataLoss);
+  EXPECT_THAT(in.status().message(), HasSubstr("expected 1200 bytes of vertex data, found 800"));
+}
+
+}  // namespace
+}  // namespace sgalign

@@ -1,0 +1,212 @@
+#include "sgalign/io/scene_json.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tests/io/io_test_util.h"
+
+namespace sgalign {
+namespace {
+
+using ::sgalign::testing::ExpectScenesEqual;
+using ::sgalign::testing::SampleScenes;
+using ::sgalign::testing::TempDir;
+using ::testing::HasSubstr;
+
+// A valid single-scene document; tests replace parts of it.
+constexpr std::string_view kOneScene = R"({
+  "scene_id": "room",
+  "objects": [
+    {"id": 1, "label": "floor", "xyz": [0, 0, 0, 1, 0, 0]},
+    {"id": 2, "label": "chair", "attributes": {"color": ["red"]}, "xyz": [0.5, 0.5, 0.5],
+     "rgb": [255, 0, 0]}
+  ],
+  "relationships": [[2, 1, "standing on"], [2, 1, 6]]
+})";
+
+Status ParseError(std::string_view text, const ValidationLimits& limits = {}) {
+  return ParseSceneGraphJson(text, limits).status();
+}
+
+TEST(SceneGraphJson, FileRoundTripKeepsEveryField) {
+  TempDir dir;
+  const std::vector<SceneGraph> scenes = SampleScenes();
+  ASSERT_TRUE(WriteSceneGraphJson(dir / "scenes.json", scenes).ok());
+  auto read = ReadSceneGraphJson(dir / "scenes.json");
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  ASSERT_EQ(read->size(), 2U);
+  ExpectScenesEqual(scenes[0], (*read)[0]);
+  ExpectScenesEqual(scenes[1], (*read)[1]);
+}
+
+TEST(SceneGraphJson, WritingTheSameScenesTwiceGivesTheSameBytes) {
+  EXPECT_EQ(SceneGraphsToJson(SampleScenes()), SceneGraphsToJson(SampleScenes()));
+}
+
+TEST(SceneGraphJson, WritesTheCollectionFormWithPredicateNames) {
+  const std::string text = SceneGraphsToJson(SampleScenes());
+  EXPECT_THAT(text, HasSubstr("\"format\": \"sgalign-scene-graph\""));
+  EXPECT_THAT(text, HasSubstr("\"version\": 1"));
+  EXPECT_THAT(text, HasSubstr("[4, 1, \"standing on\"]"));
+}
+
+TEST(SceneGraphJson, ReadsASingleSceneObjectWithPredicatesByNameOrIndex) {
+  auto scenes = ParseSceneGraphJson(kOneScene);
+  ASSERT_TRUE(scenes.ok()) << scenes.status().ToString();
+  ASSERT_EQ(scenes->size(), 1U);
+  const SceneGraph& g = (*scenes)[0];
+  EXPECT_EQ(g.scene_id, "room");
+  ASSERT_EQ(g.objects.size(), 2U);
+  EXPECT_EQ(g.objects[0].points.size(), 2U);
+  EXPECT_FALSE(g.objects[0].points.has_color());
+  EXPECT_EQ(g.objects[1].points.rgb[0], (Rgb{255, 0, 0}));
+  EXPECT_EQ(g.objects[1].attributes.at("color"), std::vector<std::string>{"red"});
+  EXPECT_EQ(g.relationships, (std::vector<Relationship>{{2, 1, 15}, {2, 1, 6}}));
+}
+
+TEST(SceneGraphJson, CoordinatesSurviveTheRoundTripBitForBit) {
+  SceneGraph g;
+  g.scene_id = "precision";
+  SceneObject o;
+  o.id = 1;
+  o.label = "thing";
+  o.points.xyz = {{0.1F, -1.0e-7F, 12345.678F},
+                  {std::nextafter(1.0F, 2.0F), 3.4e-38F, -99999.99F}};
+  g.objects = {o};
+  auto back = ParseSceneGraphJson(SceneGraphsToJson({g}));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ((*back)[0].objects[0].points.xyz, o.points.xyz);
+}
+
+TEST(SceneGraphJson, RejectsAnUnknownPredicateName) {
+  Status s = ParseError(R"({"objects": [{"id": 1, "label": "a", "xyz": [0,0,0]},
+                                       {"id": 2, "label": "b", "xyz": [1,1,1]}],
+                           "relationships": [[1, 2, "floating above"]]})");
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("relationships[0]: unknown predicate \"floating above\""));
+}
+
+TEST(SceneGraphJson, RejectsAPredicateIndexOutsideTheVocabulary) {
+  Status s = ParseError(R"({"objects": [{"id": 1, "label": "a", "xyz": [0,0,0]}],
+                           "relationships": [[1, 1, 41]]})");
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("predicate index 41 is outside 0..40"));
+}
+
+TEST(SceneGraphJson, RejectsARelationshipToAnUnknownObject) {
+  Status s = ParseError(R"({"scene_id": "s", "objects": [{"id": 1, "label": "a", "xyz": [0,0,0]}],
+                           "relationships": [[1, 99, 3]]})");
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("scene s: relationship 0: object 99 is not an object"));
+}
+
+TEST(SceneGraphJson, RejectsDuplicateObjectIds) {
+  Status s = ParseError(R"({"objects": [{"id": 7, "label": "a", "xyz": [0,0,0]},
+                                       {"id": 7, "label": "b", "xyz": [1,1,1]}]})");
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("duplicate object id 7"));
+}
+
+TEST(SceneGraphJson, RejectsDuplicateSceneIds) {
+  Status s = ParseError(R"({"format": "sgalign-scene-graph", "version": 1, "scenes": [
+      {"scene_id": "x", "objects": [{"id": 1, "label": "a", "xyz": [0,0,0]}]},
+      {"scene_id": "x", "objects": [{"id": 1, "label": "a", "xyz": [0,0,0]}]}]})");
+  EXPECT_THAT(s.message(), HasSubstr("duplicate scene id \"x\""));
+}
+
+TEST(SceneGraphJson, RejectsNonFiniteCoordinates) {
+  // JSON has no NaN; an overflowing literal is the closest a file can get.
+  Status s = ParseError(R"({"objects": [{"id": 1, "label": "a", "xyz": [0, 1e999, 0]}]})");
+  EXPECT_FALSE(s.ok());
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+}
+
+TEST(SceneGraphJson, WriterRefusesNaNAndLeavesNoFile) {
+  TempDir dir;
+  std::vector<SceneGraph> scenes = SampleScenes();
+  scenes[1].objects[0].points.xyz[2].y() = std::numeric_limits<float>::quiet_NaN();
+  Status s = WriteSceneGraphJson(dir / "bad.json", scenes);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("object 2 has a non-finite coordinate"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.json"));
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+TEST(SceneGraphJson, RejectsUnknownKeysSoTyposDoNotDropData) {
+  Status s = ParseError(R"({"objects": [{"id": 1, "label": "a", "xyz": [0,0,0]}],
+                           "relationship": [[1, 1, 0]]})");
+  EXPECT_THAT(s.message(), HasSubstr("unknown key \"relationship\""));
+}
+
+TEST(SceneGraphJson, RejectsAnotherFormatVersion) {
+  Status s = ParseError(R"({"format": "sgalign-scene-graph", "version": 2, "scenes": []})");
+  EXPECT_EQ(s.code(), StatusCode::kUnimplemented);
+}
+
+TEST(SceneGraphJson, RejectsAnXyzArrayThatIsNotWholePoints) {
+  Status s = ParseError(R"({"objects": [{"id": 3, "label": "a", "xyz": [0, 0, 0, 1]}]})");
+  EXPECT_THAT(s.message(), HasSubstr("4 numbers is not a whole number of points"));
+}
+
+TEST(SceneGraphJson, RejectsColoursThatDoNotMatchThePoints) {
+  Status s = ParseError(R"({"objects": [{"id": 3, "label": "a", "xyz": [0, 0, 0], "rgb": [1, 2]}]})");
+  EXPECT_THAT(s.message(), HasSubstr("object 3: rgb: 2 values for 1 points"));
+  s = ParseError(R"({"objects": [{"id": 3, "label": "a", "xyz": [0, 0, 0], "rgb": [1, 2, 300]}]})");
+  EXPECT_THAT(s.message(), HasSubstr("not an integer in 0..255"));
+}
+
+TEST(SceneGraphJson, RejectsTruncatedText) {
+  Status s = ParseError(kOneScene.substr(0, kOneScene.size() / 2));
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("JSON syntax error"));
+}
+
+TEST(SceneGraphJson, RejectsHostileNestingWithoutCrashing) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  Status s = ParseError(deep);
+  EXPECT_THAT(s.message(), HasSubstr("nested deeper than"));
+}
+
+TEST(SceneGraphJson, RejectsWrongTypesWithTheFieldName) {
+  Status s = ParseError(R"({"objects": [{"id": "one", "label": "a"}]})");
+  EXPECT_THAT(s.message(), HasSubstr("id: expected an integer, found string"));
+  s = ParseError(R"({"objects": [{"id": 1.5, "label": "a"}]})");
+  EXPECT_THAT(s.message(), HasSubstr("fractional"));
+  s = ParseError(R"({"objects": [{"id": 4294967296, "label": "a"}]})");
+  EXPECT_THAT(s.message(), HasSubstr("does not fit a 32-bit integer"));
+}
+
+TEST(SceneGraphJson, ObjectsWithoutPointsNeedThePermissiveLimit) {
+  constexpr std::string_view kNoPoints = R"({"objects": [{"id": 1, "label": "a"}]})";
+  EXPECT_THAT(ParseError(kNoPoints).message(), HasSubstr("has no points"));
+  ValidationLimits limits;
+  limits.require_points = false;
+  EXPECT_TRUE(ParseSceneGraphJson(kNoPoints, limits).ok());
+}
+
+TEST(SceneGraphJson, RejectsASceneWithMoreObjectsThanTheLimit) {
+  ValidationLimits limits;
+  limits.max_objects = 1;
+  EXPECT_EQ(ParseError(kOneScene, limits).code(), StatusCode::kResourceExhausted);
+}
+
+TEST(SceneGraphJson, MissingFileIsNotFoundAndNamesTheFile) {
+  TempDir dir;
+  auto read = ReadSceneGraphJson(dir / "nope.json");
+  EXPECT_EQ(read.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(read.status().message(), HasSubstr("nope.json"));
+}
+
+TEST(SceneGraphJson, FileErrorsStartWithThePath) {
+  TempDir dir;
+  testing::WriteRaw(dir / "bad.json", R"({"objects": []})");
+  auto read = ReadSceneGraphJson(dir / "bad.json");
+  EXPECT_THAT(read.status().message(), ::testing::StartsWith((dir / "bad.json").string() + ": "));
+  EXPECT_THAT(read.status().message(), HasSubstr("no objects"));
+}
+
+}  // namespace
+}  // namespace sgalign
