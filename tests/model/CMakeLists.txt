@@ -1,1 +1,11 @@
 # Tests of sgalign/model.
+sgalign_test(model_test
+  SOURCES safetensors_test.cpp modalities_test.cpp model_weights_test.cpp random_init_test.cpp
+          layers_test.cpp encoder_kernels_test.cpp sgaligner_model_test.cpp
+  DEPS sgalign_model)
+
+# The instruction-set variants of the object encoder's kernels must not share inline code with
+# each other or with the rest of the program (sgalign/model/encoder_kernels.h): every symbol an
+# object file of a variant exports must live in that variant's own namespaces.
+add_test(NAME model_kernel_variants_share_no_inline_symbols
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_kernel_symbols.sh "$<TARGET_OBJECTS:sgalign_model>")
