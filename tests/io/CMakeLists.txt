@@ -4,3 +4,29 @@ sgalign_test(io_test
   SOURCES scene_json_test.cpp ply_test.cpp npy_test.cpp rscan_test.cpp labelled_cloud_test.cpp
           load_any_test.cpp
   DEPS sgalign_io)
+
+# The `sgalign inspect` command on the committed fixtures.
+if(TARGET sgalign)
+  set(SGALIGN_IO_DATA ${SGALIGN_SOURCE_ROOT}/tests/data)
+  add_test(NAME io_inspect_reads_3dssg_fixture
+           COMMAND $<TARGET_FILE:sgalign> inspect ${SGALIGN_IO_DATA}/rscan/objects.json)
+  set_tests_properties(io_inspect_reads_3dssg_fixture PROPERTIES PASS_REGULAR_EXPRESSION
+    "3dssg, 2 scenes.*scene 7f30f36c-42f9-27ed-87c6-23ceb65f1f9b: 3 objects, 10 points, 4 relationships, 9 attribute words, colour yes.*labels \\(3 distinct\\): chair 1, floor 1, table 1")
+
+  add_test(NAME io_inspect_prints_json_for_labelled_ply_and_data_npy
+           COMMAND $<TARGET_FILE:sgalign> inspect --json
+                   ${SGALIGN_IO_DATA}/rscan/7f30f36c-42f9-27ed-87c6-23ceb65f1f9b/labels.instances.align.annotated.v2.ply
+                   ${SGALIGN_IO_DATA}/rscan/7f30f368-42f9-27ed-852b-e6cfc067acea/data.npy)
+  set_tests_properties(io_inspect_prints_json_for_labelled_ply_and_data_npy PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"format\": \"labelled-ply\".*\"objects\": 4,.*\"format\": \"data-npy\".*\"objects\": 2,")
+
+  add_test(NAME io_inspect_names_the_truncated_file
+           COMMAND $<TARGET_FILE:sgalign> inspect ${SGALIGN_IO_DATA}/io/truncated.ply)
+  set_tests_properties(io_inspect_names_the_truncated_file PROPERTIES PASS_REGULAR_EXPRESSION
+    "inspect: [^\n]*truncated.ply: truncated binary body: expected 1200 bytes of vertex data, found 800")
+
+  add_test(NAME io_inspect_exits_1_on_a_bad_file
+           COMMAND $<TARGET_FILE:sgalign> inspect ${SGALIGN_IO_DATA}/rscan/objects.json
+                   ${SGALIGN_IO_DATA}/io/truncated.ply)
+  set_tests_properties(io_inspect_exits_1_on_a_bad_file PROPERTIES WILL_FAIL TRUE)
+endif()
