@@ -193,6 +193,22 @@ TEST(SceneGraphJson, RejectsASceneWithMoreObjectsThanTheLimit) {
   EXPECT_EQ(ParseError(kOneScene, limits).code(), StatusCode::kResourceExhausted);
 }
 
+TEST(SceneGraphJson, TheDocumentedExampleReads) {
+  auto scenes = ReadSceneGraphJson(testing::TestData("io/scene-graph-example.json"));
+  ASSERT_TRUE(scenes.ok()) << scenes.status().ToString();
+  ASSERT_EQ(scenes->size(), 2U);
+  const SceneGraph& g = (*scenes)[0];
+  EXPECT_EQ(g.objects.size(), 3U);
+  EXPECT_EQ(g.objects[0].global_id, 188);
+  EXPECT_EQ(g.objects[0].affordances, std::vector<std::string>{"walking on"});
+  EXPECT_FALSE(g.objects[2].points.has_color());
+  EXPECT_EQ(g.relationships, (std::vector<Relationship>{{2, 1, 15}, {3, 1, 15}, {2, 3, 6}}));
+  ASSERT_TRUE(g.scan_cloud.has_value());
+  EXPECT_EQ(g.scan_cloud->object_ids.back(), 0);
+  EXPECT_FALSE(g.scan_cloud->points.has_color());
+  EXPECT_EQ((*scenes)[1].objects[0].points.size(), 2U);
+}
+
 TEST(SceneGraphJson, MissingFileIsNotFoundAndNamesTheFile) {
   TempDir dir;
   auto read = ReadSceneGraphJson(dir / "nope.json");
