@@ -6,6 +6,7 @@
 #   dataset/     reads a generated (or real) benchmark: splits, sub-scenes, pairs, noise sets
 #   model/       SGAligner inference (method.md section 3)
 #   matching/    node matching from embeddings: similarities, top-K, overlap score
+#   geometry/    registration from object matches, coarse verification, mosaicking, their metrics
 #   eval/        the paper's metrics and the evaluation report
 #   pipeline/    what a worker runs per job kind: features -> model -> matching -> geometry
 add_subdirectory(core)
@@ -15,4 +16,6 @@ add_subdirectory(generator)
 add_subdirectory(dataset)
 add_subdirectory(model)
 add_subdirectory(matching)
+add_subdirectory(geometry)
 add_subdirectory(eval)
+add_subdirectory(pipeline)

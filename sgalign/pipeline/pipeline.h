@@ -2,9 +2,9 @@
 // method's parts (pre-processing, model, node matching, geometry) compose into the answers the
 // service returns.
 //
-// Thread-safety: an AlignmentPipeline is immutable after creation and may be shared by all
-// worker threads; each call allocates its own scratch. Scene embeddings are cached by the
-// caller-supplied EmbeddingCache (may be null).
+// Thread-safety: an AlignmentPipeline may be shared by all worker threads; each call allocates
+// its own scratch. The real pipeline caches each scene's pre-processed features by content (an
+// internal, mutex-guarded LRU), so a scene used by many jobs is pre-processed once.
 #pragma once
 
 #include <atomic>
@@ -98,9 +98,18 @@ struct JobControl {
   const std::atomic<bool>* cancelled = nullptr;
 };
 
+struct PipelineCacheStats {
+  std::uint64_t hits = 0;
+  std::uint64_t misses = 0;
+  std::size_t entries = 0;
+};
+
 class AlignmentPipeline {
  public:
   virtual ~AlignmentPipeline() = default;
+
+  // Feature-cache counters since creation (all zero for a pipeline without a cache).
+  virtual PipelineCacheStats cache_stats() const { return {}; }
 
   virtual StatusOr<AlignResult> Align(const SceneGraph& source, const SceneGraph& reference,
                                       const AlignOptions& options) const = 0;
@@ -114,9 +123,10 @@ class AlignmentPipeline {
 };
 
 struct PipelineConfig {
-  std::string model_path;      // safetensors weights (models/...)
-  std::string vocabulary_path; // attribute vocabulary shipped with the model
-  int threads_per_job = 1;
+  std::string model_path;       // safetensors weights (models/...)
+  std::string vocabulary_path;  // attribute vocabulary shipped with the model
+  int threads_per_job = 1;      // threads one Embed() call may use
+  std::size_t feature_cache_entries = 1024;  // scenes whose features are kept (LRU)
 };
 
 // The real pipeline: pre-processing + SGAligner model + node matching + geometry.

@@ -1,0 +1,94 @@
+#include "sgalign/pipeline/feature_cache.h"
+
+#include <cstring>
+#include <string_view>
+
+namespace sgalign {
+namespace {
+
+class Fnv1a64 {
+ public:
+  void Bytes(const void* data, std::size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) {
+      hash_ ^= p[i];
+      hash_ *= 0x100000001b3ULL;
+    }
+  }
+  void String(std::string_view s) {
+    const std::uint64_t n = s.size();
+    Bytes(&n, sizeof n);
+    Bytes(s.data(), s.size());
+  }
+  template <typename T>
+  void Value(const T& v) {
+    Bytes(&v, sizeof v);
+  }
+  std::uint64_t value() const { return hash_; }
+
+ private:
+  std::uint64_t hash_ = 0xcbf29ce484222325ULL;
+};
+
+}  // namespace
+
+std::uint64_t SceneFingerprint(const SceneGraph& graph) {
+  Fnv1a64 h;
+  h.String(graph.scene_id);
+  h.Value(graph.objects.size());
+  for (const SceneObject& o : graph.objects) {
+    h.Value(o.id);
+    h.String(o.label);
+    for (const auto& [kind, words] : o.attributes) {
+      h.String(kind);
+      for (const std::string& w : words) h.String(w);
+    }
+    h.Value(o.points.xyz.size());
+    if (!o.points.xyz.empty()) {
+      h.Bytes(o.points.xyz.data(), o.points.xyz.size() * sizeof(Eigen::Vector3f));
+    }
+  }
+  h.Value(graph.relationships.size());
+  for (const Relationship& r : graph.relationships) {
+    h.Value(r.subject_id);
+    h.Value(r.object_id);
+    h.Value(r.predicate);
+  }
+  return h.value();
+}
+
+std::shared_ptr<const SceneFeatures> FeatureCache::Find(std::uint64_t key) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = map_.find(key);
+  if (it == map_.end()) {
+    ++misses_;
+    return nullptr;
+  }
+  ++hits_;
+  lru_.splice(lru_.begin(), lru_, it->second.position);
+  return it->second.features;
+}
+
+void FeatureCache::Insert(std::uint64_t key, std::shared_ptr<const SceneFeatures> features) {
+  if (max_entries_ == 0) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = map_.find(key);
+  if (it != map_.end()) {
+    it->second.features = std::move(features);
+    lru_.splice(lru_.begin(), lru_, it->second.position);
+    return;
+  }
+  lru_.push_front(key);
+  map_.emplace(key, Entry{std::move(features), lru_.begin()});
+  while (map_.size() > max_entries_) {
+    map_.erase(lru_.back());
+    lru_.pop_back();
+  }
+}
+
+PipelineCacheStats FeatureCache::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return {hits_, misses_, map_.size()};
+}
+
+}  // namespace sgalign
