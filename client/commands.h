@@ -3,9 +3,14 @@
 // (0 success, 1 failure with the reason printed on stderr, 2 bad usage).
 #pragma once
 
+#include <string>
+
 #include <CLI/CLI.hpp>
 
 namespace sgalign::cli {
+
+// The command line the tool was started with, for reports that must say how they were made.
+const std::string& Invocation();
 
 void AddInspectCommand(CLI::App& app, int* exit_code);   // inspect FILE...
 void AddGenerateCommand(CLI::App& app, int* exit_code);  // generate --preset --seed --out

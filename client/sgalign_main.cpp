@@ -3,7 +3,21 @@
 
 #include "client/commands.h"
 
+namespace sgalign::cli {
+namespace {
+std::string g_invocation;  // written once in main() before any command runs
+}  // namespace
+
+const std::string& Invocation() { return g_invocation; }
+
+}  // namespace sgalign::cli
+
 int main(int argc, char** argv) {
+  for (int i = 0; i < argc; ++i) {
+    std::string arg = i == 0 ? std::string("sgalign") : std::string(argv[i]);
+    if (!sgalign::cli::g_invocation.empty()) sgalign::cli::g_invocation += ' ';
+    sgalign::cli::g_invocation += arg;
+  }
   CLI::App app{"sgalign: 3D scene graph alignment (SGAligner) tools and client"};
   app.require_subcommand(1);
   int exit_code = 0;
