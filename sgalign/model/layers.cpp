@@ -12,10 +12,24 @@ void GrowTo(std::vector<T>* buffer, std::size_t size) {
   if (buffer->size() < size) buffer->resize(size);
 }
 
+// y = x w^T, through `gemm` when given and every operand is contiguous.
+void MultiplyByTransposed(const ConstMatrixRef& x, const RowMatrixXf& w, MatrixRef y,
+                          GemmAbtFunction gemm) {
+  const bool contiguous = (x.rows() <= 1 || x.outerStride() == x.cols()) &&
+                          (y.rows() <= 1 || y.outerStride() == y.cols());
+  if (gemm != nullptr && contiguous && x.rows() > 0) {
+    gemm(x.data(), w.data(), y.data(), static_cast<int>(x.rows()), static_cast<int>(x.cols()),
+         static_cast<int>(w.rows()));
+  } else {
+    y.noalias() = x * w.transpose();
+  }
+}
+
 }  // namespace
 
-void ApplyLinear(const LinearWeights& layer, const ConstMatrixRef& x, MatrixRef y) {
-  y.noalias() = x * layer.weight.transpose();
+void ApplyLinear(const LinearWeights& layer, const ConstMatrixRef& x, MatrixRef y,
+                 GemmAbtFunction gemm) {
+  MultiplyByTransposed(x, layer.weight, y, gemm);
   y.rowwise() += layer.bias;
 }
 
@@ -66,7 +80,7 @@ Status BuildIncomingEdges(int num_nodes, std::span<const std::array<std::int32_t
 }
 
 void ApplyGat(const GatWeights& layer, const IncomingEdges& graph, const ConstMatrixRef& x,
-              GatScratch* scratch, MatrixRef out) {
+              GatScratch* scratch, MatrixRef out, GemmAbtFunction gemm) {
   const Eigen::Index n = x.rows();
   const std::size_t num_edges = graph.sources.size();
   GrowTo(&scratch->projected, static_cast<std::size_t>(n) * kGatDims);
@@ -75,7 +89,7 @@ void ApplyGat(const GatWeights& layer, const IncomingEdges& graph, const ConstMa
   GrowTo(&scratch->coefficients, num_edges * kGatHeads);
 
   Eigen::Map<RowMatrixXf> projected(scratch->projected.data(), n, kGatDims);
-  projected.noalias() = x * layer.lin.transpose();
+  MultiplyByTransposed(x, layer.lin, projected, gemm);
   Eigen::Map<RowMatrixXf> alpha_src(scratch->alpha_src.data(), n, kGatHeads);
   Eigen::Map<RowMatrixXf> alpha_dst(scratch->alpha_dst.data(), n, kGatHeads);
   for (int h = 0; h < kGatHeads; ++h) {

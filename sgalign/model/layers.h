@@ -24,8 +24,14 @@ namespace sgalign::model {
 using ConstMatrixRef = Eigen::Ref<const RowMatrixXf>;
 using MatrixRef = Eigen::Ref<RowMatrixXf>;
 
+// c [m, n] = a [m, k] * b^T with b [n, k], all row-major and contiguous: the product of every
+// Linear layer. The model passes its kernel variant's (encoder_kernels.h: SIMD, and packing
+// buffers on the stack, so no heap allocation); nullptr computes it with Eigen here.
+using GemmAbtFunction = void (*)(const float* a, const float* b, float* c, int m, int k, int n);
+
 // y = x W^T + b (PyTorch's nn.Linear), y [rows, out].
-void ApplyLinear(const LinearWeights& layer, const ConstMatrixRef& x, MatrixRef y);
+void ApplyLinear(const LinearWeights& layer, const ConstMatrixRef& x, MatrixRef y,
+                 GemmAbtFunction gemm = nullptr);
 
 // In place: x = x > 0 ? x : exp(x) - 1 (ELU, alpha 1).
 void ApplyElu(MatrixRef x);
@@ -62,7 +68,7 @@ struct GatScratch {
 // <x'_i, att_dst_h>), a = softmax of e over i's incoming edges; out_i = concat_h sum_j a x'_j,
 // plus bias. out [n, 256].
 void ApplyGat(const GatWeights& layer, const IncomingEdges& graph, const ConstMatrixRef& x,
-              GatScratch* scratch, MatrixRef out);
+              GatScratch* scratch, MatrixRef out, GemmAbtFunction gemm = nullptr);
 
 // Reference implementation of the object encoder's per-point MLP and max-pool (the SIMD
 // kernels in encoder_kernels.h must match it): pooled [n, 256], row o = max over object o's

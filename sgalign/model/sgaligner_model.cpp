@@ -181,8 +181,8 @@ void SgalignerModel::EncodeObjects(const SceneFeatures& scene, const Eigen::Vect
   }
 
   embedding->resize(n, kEmbeddingDims);
-  ApplyLinear(weights_.object_head,
-              Eigen::Map<const RowMatrixXf>(pooled, n, kPointFeatureDims), *embedding);
+  ApplyLinear(weights_.object_head, Eigen::Map<const RowMatrixXf>(pooled, n, kPointFeatureDims),
+              *embedding, kernels_->gemm_abt);
 }
 
 void SgalignerModel::EncodeStructure(const SceneFeatures& scene, EmbeddingWorkspace* workspace,
@@ -193,11 +193,12 @@ void SgalignerModel::EncodeStructure(const SceneFeatures& scene, EmbeddingWorksp
   Eigen::Map<RowMatrixXf> hidden(workspace->structure_hidden_.data(), n, kGatDims);
   Eigen::Map<RowMatrixXf> out(workspace->structure_out_.data(), n, kGatDims);
   // S(x) = head(GAT2(ELU(GAT1(x)))), no activation after GAT2 (docs/model-format.md).
-  ApplyGat(weights_.gat1, workspace->graph_, scene.structure, &workspace->gat_, hidden);
+  ApplyGat(weights_.gat1, workspace->graph_, scene.structure, &workspace->gat_, hidden,
+           kernels_->gemm_abt);
   ApplyElu(hidden);
-  ApplyGat(weights_.gat2, workspace->graph_, hidden, &workspace->gat_, out);
+  ApplyGat(weights_.gat2, workspace->graph_, hidden, &workspace->gat_, out, kernels_->gemm_abt);
   embedding->resize(n, kEmbeddingDims);
-  ApplyLinear(weights_.structure_head, out, *embedding);
+  ApplyLinear(weights_.structure_head, out, *embedding, kernels_->gemm_abt);
 }
 
 Status SgalignerModel::Embed(const SceneFeatures& scene, const Eigen::Vector3f& origin,
@@ -226,12 +227,12 @@ Status SgalignerModel::Embed(const SceneFeatures& scene, const Eigen::Vector3f& 
   if (enabled.Has(Modality::kRelationship)) {
     RowMatrixXf& r = out->per_modality[static_cast<int>(Modality::kRelationship)];
     r.resize(n, kEmbeddingDims);
-    ApplyLinear(weights_.relationship, scene.relationships, r);
+    ApplyLinear(weights_.relationship, scene.relationships, r, kernels_->gemm_abt);
   }
   if (enabled.Has(Modality::kAttribute)) {
     RowMatrixXf& a = out->per_modality[static_cast<int>(Modality::kAttribute)];
     a.resize(n, kEmbeddingDims);
-    ApplyLinear(weights_.attribute, scene.attributes, a);
+    ApplyLinear(weights_.attribute, scene.attributes, a, kernels_->gemm_abt);
   }
 
   std::array<const RowMatrixXf*, kNumModalities> normalised{};

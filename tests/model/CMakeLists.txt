@@ -9,3 +9,15 @@ sgalign_test(model_test
 # object file of a variant exports must live in that variant's own namespaces.
 add_test(NAME model_kernel_variants_share_no_inline_symbols
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_kernel_symbols.sh "$<TARGET_OBJECTS:sgalign_model>")
+
+# Replaces malloc with a counting version, hence its own executable.
+sgalign_test(model_allocation_test SOURCES allocation_test.cpp DEPS sgalign_model)
+
+# Parity with an independent PyTorch implementation of the contract (needs the benchmark
+# program, which writes the model and scene files; skipped without torch).
+if(SGALIGN_BUILD_BENCHMARKS)
+  add_test(NAME model_matches_pytorch_reference
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pytorch_parity.sh $<TARGET_FILE:model_benchmark>
+            ${SGALIGN_SOURCE_ROOT})
+  set_tests_properties(model_matches_pytorch_reference PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
