@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cstring>
+#include <random>
 #include <set>
 
 #include <gmock/gmock.h>
@@ -329,6 +330,46 @@ TEST(ColouredPartsPly, TheFirstPartColoursAreDistinct) {
   for (std::size_t i = 0; i < 64; ++i) colours.insert(PartColour(i));
   EXPECT_EQ(colours.size(), 64U);
   EXPECT_EQ(PartColour(5), PartColour(5));
+}
+
+TEST(PlyFiles, EveryTruncationOfABinaryFileIsAnErrorNotACrash) {
+  TempDir dir;
+  LabelledCloud cloud = SampleLabelled();
+  cloud.points.xyz.resize(6);
+  cloud.points.rgb.resize(6);
+  for (auto* v : {&cloud.object_id, &cloud.global_id}) v->resize(6);
+  for (auto* v : {&cloud.nyu40, &cloud.eigen13, &cloud.rio27}) v->resize(6);
+  ASSERT_TRUE(WriteLabelledPly(dir / "l.ply", cloud).ok());
+  const std::string bytes = testing::ReadRaw(dir / "l.ply");
+  for (std::size_t n = 0; n < bytes.size(); ++n) {
+    WriteRaw(dir / "cut.ply", bytes.substr(0, n));
+    EXPECT_FALSE(ReadLabelledPly(dir / "cut.ply").ok()) << "prefix of " << n << " bytes";
+  }
+}
+
+TEST(PlyFiles, CorruptedFilesNeverCrash) {
+  TempDir dir;
+  ASSERT_TRUE(WriteLabelledPly(dir / "b.ply", SampleLabelled()).ok());
+  ASSERT_TRUE(WriteLabelledPly(dir / "a.ply", SampleLabelled(), PlyEncoding::kAscii).ok());
+  std::mt19937 rng(11);
+  for (const char* name : {"a.ply", "b.ply"}) {
+    const std::string bytes = testing::ReadRaw(dir / name);
+    std::uniform_int_distribution<std::size_t> where(0, bytes.size() - 1);
+    std::uniform_int_distribution<int> value(0, 255);
+    for (int trial = 0; trial < 300; ++trial) {
+      std::string copy = bytes;
+      for (int k = 0; k < 4; ++k) {
+        // Half the corruptions hit the header, where they matter most.
+        const std::size_t at = k % 2 == 0 ? where(rng) % 400 : where(rng);
+        copy[at] = static_cast<char>(value(rng));
+      }
+      WriteRaw(dir / "x.ply", copy);
+      auto read = ReadPlyVertices(dir / "x.ply");
+      if (read.ok()) {
+        EXPECT_LE(read->size(), copy.size());
+      }
+    }
+  }
 }
 
 TEST(PlyFiles, MissingFileIsNotFoundAndNamesIt) {

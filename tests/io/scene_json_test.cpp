@@ -170,6 +170,13 @@ TEST(SceneGraphJson, RejectsHostileNestingWithoutCrashing) {
   EXPECT_THAT(s.message(), HasSubstr("nested deeper than"));
 }
 
+TEST(SceneGraphJson, EveryTruncationIsAnErrorNotACrash) {
+  const std::string text = SceneGraphsToJson(SampleScenes());
+  for (std::size_t n = 0; n + 2 < text.size(); n += 7) {
+    EXPECT_FALSE(ParseSceneGraphJson(text.substr(0, n)).ok()) << "prefix of " << n << " bytes";
+  }
+}
+
 TEST(SceneGraphJson, RejectsWrongTypesWithTheFieldName) {
   Status s = ParseError(R"({"objects": [{"id": "one", "label": "a"}]})");
   EXPECT_THAT(s.message(), HasSubstr("id: expected an integer, found string"));
