@@ -4,6 +4,7 @@ find_package(Qhull CONFIG REQUIRED)
 
 sgalign_library(sgalign_preprocess
   SOURCES deterministic_random.cpp farthest_point_sampling.cpp fps_kernel.cpp convex_hull.cpp
+          quickhull.cpp qhull_corners.cpp
           kept_relationships.cpp structure_graph.cpp relationship_histogram.cpp
           attribute_vocabulary.cpp scene_features_builder.cpp
   PUBLIC_DEPS sgalign_core Eigen3::Eigen

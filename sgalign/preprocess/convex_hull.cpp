@@ -2,19 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
-#include <memory>
 #include <optional>
-#include <string>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
-#include <fmt/format.h>
 
-extern "C" {
-#include <libqhull_r/qhull_ra.h>
-}
+#include "sgalign/preprocess/hull_corners.h"
 
 namespace sgalign {
 namespace {
@@ -111,65 +105,23 @@ HullBarycentre PolygonBarycentre(std::span<const Eigen::Vector3f> points,
   return out;
 }
 
-// Qhull's error and warning text goes to this sink, not to the service's stderr.
-class NullStream {
- public:
-  NullStream() : file_(std::fopen("/dev/null", "w")) {}
-  ~NullStream() {
-    if (file_ != nullptr) std::fclose(file_);
-  }
-  NullStream(const NullStream&) = delete;
-  NullStream& operator=(const NullStream&) = delete;
-  FILE* get() const { return file_ != nullptr ? file_ : stderr; }
-
- private:
-  FILE* file_;
-};
-
-// Mean of the 3-D hull vertices, or nullopt when Qhull rejects the input (too flat). Facets
-// closer than `tolerance` to coplanar are merged first, so float-rounded points on a face or
-// an edge do not count as corners.
+// Mean of the 3-D hull corners: the project's Quickhull, or Qhull where it gives up; nullopt
+// when neither finds a solid (the input is flatter than the tolerance).
 std::optional<HullBarycentre> PolyhedronBarycentre(std::span<const Eigen::Vector3f> points,
                                                    const Eigen::Vector3d& mean, double tolerance) {
   // Centred coordinates: better conditioned, and the same for a translated copy of the points.
-  std::vector<coordT> coords(3 * points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d p = points[i].cast<double>() - mean;
-    coords[3 * i] = p.x();
-    coords[3 * i + 1] = p.y();
-    coords[3 * i + 2] = p.z();
-  }
-  NullStream sink;
-  auto qh_state = std::make_unique<qhT>();
-  qhT* qh = qh_state.get();
-  qh_zero(qh, sink.get());
-  // "Pp": no precision warnings; "C-t": pre-merge facets whose centrums are within t.
-  std::string command = fmt::format("qhull Pp C-{:.6g}", tolerance);
-  const int exit_code = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(),
-                                     False, command.data(), nullptr, sink.get());
-  std::optional<HullBarycentre> out;
-  if (exit_code == 0) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    int count = 0;
-    vertexT* vertex = nullptr;
-    FORALLvertices {
-      const std::ptrdiff_t id = (vertex->point - coords.data()) / 3;
-      sum += points[static_cast<std::size_t>(id)].cast<double>();
-      ++count;
-    }
-    if (count >= 4) {
-      HullBarycentre h;
-      h.barycentre = (sum / static_cast<double>(count)).cast<float>();
-      h.num_vertices = count;
-      h.shape = HullShape::kPolyhedron;
-      out = h;
-    }
-  }
-  qh_freeqhull(qh, !qh_ALL);
-  int still_long = 0;
-  int total_long = 0;
-  qh_memfreeshort(qh, &still_long, &total_long);
-  return out;
+  std::vector<Eigen::Vector3d> centred(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) centred[i] = points[i].cast<double>() - mean;
+  auto corners = detail::QuickhullCorners(centred, tolerance);
+  if (!corners || corners->size() < 4) corners = detail::QhullCorners(centred, tolerance);
+  if (!corners || corners->size() < 4) return std::nullopt;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const std::int32_t i : *corners) sum += points[static_cast<std::size_t>(i)].cast<double>();
+  HullBarycentre h;
+  h.barycentre = (sum / static_cast<double>(corners->size())).cast<float>();
+  h.num_vertices = static_cast<int>(corners->size());
+  h.shape = HullShape::kPolyhedron;
+  return h;
 }
 
 }  // namespace

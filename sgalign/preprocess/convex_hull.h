@@ -1,9 +1,11 @@
 // Barycentre of an object's convex hull, method.md section 2: "barycentre c_i of each object =
 // mean of the vertices of the convex hull of its points" (the structure encoder's input).
 //
-// Full-dimensional inputs use Qhull (reentrant libqhull_r, default facet merging, so points on
-// a face or an edge of the hull are not vertices). Degenerate inputs have a defined answer,
-// never an abort, chosen by the spread of the points along their principal axes:
+// Full-dimensional inputs: the hull's corners from the project's Quickhull, or from Qhull
+// (reentrant libqhull_r) where Quickhull meets a configuration it does not resolve; both merge
+// facets within the tolerance, so points on a face or an edge of the hull are not corners
+// (hull_corners.h). Degenerate inputs have a defined answer, never an abort, chosen by the
+// spread of the points along their principal axes:
 // - all points equal (within tolerance): that point;
 // - collinear: the mean of the two extreme points along the line;
 // - coplanar (also: Qhull refuses a very flat input): the mean of the vertices of the 2-D

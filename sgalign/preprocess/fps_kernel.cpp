@@ -1,11 +1,16 @@
 #include "sgalign/preprocess/fps_kernel.h"
 
+#include <cstring>
+
 namespace sgalign::detail {
 namespace {
 
-// Lanes of the running argmax: wide enough for one AVX-512 register of floats, so the compiler
-// keeps `best` and `best_index` in vector registers and vectorises the whole block.
+// One block of 16 lanes (GCC/Clang vector extensions: one AVX-512 register, two AVX2 registers,
+// four SSE registers, whichever the clone targets). The running per-lane maximum and its index
+// stay in registers for the whole pass.
 constexpr std::int32_t kLanes = 16;
+using Floats = float __attribute__((vector_size(kLanes * sizeof(float))));
+using Ints = std::int32_t __attribute__((vector_size(kLanes * sizeof(std::int32_t))));
 
 }  // namespace
 
@@ -14,55 +19,45 @@ constexpr std::int32_t kLanes = 16;
 __attribute__((target_clones("avx512f", "avx2", "default")))
 std::int32_t UpdateDistancesAndFindFarthest(const FpsCloud& cloud, std::int32_t chosen,
                                             float* dist) {
-  const float* __restrict x = cloud.x;
-  const float* __restrict y = cloud.y;
-  const float* __restrict z = cloud.z;
-  float* __restrict d = dist;
+  const float* x = cloud.x;
+  const float* y = cloud.y;
+  const float* z = cloud.z;
   const std::int32_t n = cloud.n;
   const float px = x[chosen];
   const float py = y[chosen];
   const float pz = z[chosen];
 
-  float best[kLanes];
-  std::int32_t best_index[kLanes];
-  for (std::int32_t l = 0; l < kLanes; ++l) {
-    best[l] = -1.0F;
-    best_index[l] = -1;
-  }
+  // Chosen points hold a negative dist that no squared distance undercuts and that never wins.
+  Floats best = Floats{} - 1.0F;
+  Ints best_index = Ints{} - 1;
+  Ints index;
+  for (std::int32_t l = 0; l < kLanes; ++l) index[l] = l;
 
   std::int32_t i = 0;
   for (; i + kLanes <= n; i += kLanes) {
-    for (std::int32_t l = 0; l < kLanes; ++l) {
-      const float dx = x[i + l] - px;
-      const float dy = y[i + l] - py;
-      const float dz = z[i + l] - pz;
-      const float dd = dx * dx + dy * dy + dz * dz;
-      const float cur = d[i + l];
-      // Chosen points hold a negative value that no squared distance undercuts.
-      const float nd = dd < cur ? dd : cur;
-      d[i + l] = nd;
-      const bool farther = nd > best[l];
-      best[l] = farther ? nd : best[l];
-      best_index[l] = farther ? i + l : best_index[l];
-    }
-  }
-  float tail_best = -1.0F;
-  std::int32_t tail_index = -1;
-  for (; i < n; ++i) {
-    const float dx = x[i] - px;
-    const float dy = y[i] - py;
-    const float dz = z[i] - pz;
-    const float dd = dx * dx + dy * dy + dz * dz;
-    const float nd = dd < d[i] ? dd : d[i];
-    d[i] = nd;
-    if (nd > tail_best) {
-      tail_best = nd;
-      tail_index = i;
-    }
+    // memcpy: unaligned loads and stores without aliasing casts (compiled to vmovups).
+    Floats vx;
+    Floats vy;
+    Floats vz;
+    Floats cur;
+    std::memcpy(&vx, x + i, sizeof(vx));
+    std::memcpy(&vy, y + i, sizeof(vy));
+    std::memcpy(&vz, z + i, sizeof(vz));
+    std::memcpy(&cur, dist + i, sizeof(cur));
+    const Floats dx = vx - px;
+    const Floats dy = vy - py;
+    const Floats dz = vz - pz;
+    const Floats dd = dx * dx + dy * dy + dz * dz;
+    const Floats nd = dd < cur ? dd : cur;
+    std::memcpy(dist + i, &nd, sizeof(nd));
+    const Ints farther = nd > best;  // all bits set where true
+    best = farther ? nd : best;
+    best_index = farther ? index : best_index;
+    index += kLanes;
   }
 
   // Each lane holds its first maximum; across lanes, the larger value wins and then the lower
-  // index, which is the first maximum overall (the tail has the highest indices).
+  // index, which gives the first maximum overall.
   float max_value = -1.0F;
   std::int32_t max_index = -1;
   for (std::int32_t l = 0; l < kLanes; ++l) {
@@ -72,7 +67,19 @@ std::int32_t UpdateDistancesAndFindFarthest(const FpsCloud& cloud, std::int32_t 
       max_index = best_index[l];
     }
   }
-  if (tail_index >= 0 && tail_best > max_value) max_index = tail_index;
+  // The tail has the highest indices: it wins only when strictly farther.
+  for (; i < n; ++i) {
+    const float dx = x[i] - px;
+    const float dy = y[i] - py;
+    const float dz = z[i] - pz;
+    const float dd = dx * dx + dy * dy + dz * dz;
+    const float nd = dd < dist[i] ? dd : dist[i];
+    dist[i] = nd;
+    if (nd > max_value) {
+      max_value = nd;
+      max_index = i;
+    }
+  }
   return max_index;
 }
 
