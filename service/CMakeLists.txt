@@ -16,9 +16,11 @@ sgalign_library(sgalign_service_codec
   PUBLIC_DEPS sgalign_core sgalign_service_store sgalign_proto
   PRIVATE_DEPS OpenSSL::Crypto)
 
+# Every metric, and the /metrics /healthz /readyz HTTP server that workers run too.
 sgalign_library(sgalign_service_metrics
-  SOURCES metrics/service_metrics.cpp
-  PUBLIC_DEPS sgalign_service_store prometheus-cpp::core)
+  SOURCES metrics/service_metrics.cpp metrics/metrics_http_server.cpp listen_address.cpp
+  PUBLIC_DEPS sgalign_service_store prometheus-cpp::core
+  PRIVATE_DEPS PkgConfig::HTTPLIB)
 
 # The worker loop over any backend and any AlignmentPipeline.
 sgalign_library(sgalign_service_worker
@@ -29,3 +31,25 @@ sgalign_library(sgalign_service_worker
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/redis/CMakeLists.txt)
   add_subdirectory(redis)
 endif()
+
+# The front end: AlignmentApi and its gRPC and REST adapters, the server composition.
+sgalign_library(sgalign_service_frontend
+  SOURCES api/alignment_api.cpp api/job_watcher.cpp api/request_validation.cpp api/token_auth.cpp
+          grpc/grpc_service.cpp rest/rest_gateway.cpp server/alignment_server.cpp
+          server/server_flags.cpp
+  PUBLIC_DEPS sgalign_service_worker sgalign_service_codec sgalign_service_metrics
+              gRPC::grpc++ CLI11::CLI11
+  PRIVATE_DEPS gRPC::grpc++_reflection PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+               spdlog::spdlog)
+
+add_executable(sgalign-server server/server_main.cpp)
+target_link_libraries(sgalign-server PRIVATE sgalign_service_frontend spdlog::spdlog CLI11::CLI11)
+if(TARGET sgalign_redis)
+  target_link_libraries(sgalign-server PRIVATE sgalign_redis)
+  target_compile_definitions(sgalign-server PRIVATE SGALIGN_HAVE_REDIS)
+endif()
+if(TARGET sgalign_pipeline)
+  target_link_libraries(sgalign-server PRIVATE sgalign_pipeline)
+  target_compile_definitions(sgalign-server PRIVATE SGALIGN_HAVE_PIPELINE)
+endif()
+sgalign_target_warnings(sgalign-server)

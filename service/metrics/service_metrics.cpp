@@ -1,5 +1,6 @@
 #include "service/metrics/service_metrics.h"
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 
@@ -92,14 +93,29 @@ struct ServiceMetrics::Families {
                          .Name("sgalign_request_duration_seconds")
                          .Help("Request handling time, by RPC")
                          .Register(r)),
-        cache_hits(prometheus::BuildCounter()
-                       .Name("sgalign_embedding_cache_hits_total")
-                       .Help("Scene lookups by a worker answered from its per-scene cache")
+        embedding_hits(prometheus::BuildCounter()
+                           .Name("sgalign_embedding_cache_hits_total")
+                           .Help("Scenes whose model inputs the pipeline found in its cache")
+                           .Register(r)
+                           .Add({})),
+        embedding_misses(prometheus::BuildCounter()
+                             .Name("sgalign_embedding_cache_misses_total")
+                             .Help("Scenes the pipeline had to pre-process")
+                             .Register(r)
+                             .Add({})),
+        embedding_entries(prometheus::BuildGauge()
+                              .Name("sgalign_embedding_cache_entries")
+                              .Help("Scenes held by the pipeline's feature cache")
+                              .Register(r)
+                              .Add({})),
+        scene_hits(prometheus::BuildCounter()
+                       .Name("sgalign_scene_cache_hits_total")
+                       .Help("Scene lookups by a worker answered from its decoded-scene cache")
                        .Register(r)
                        .Add({})),
-        cache_misses(prometheus::BuildCounter()
-                         .Name("sgalign_embedding_cache_misses_total")
-                         .Help("Scene lookups by a worker that had to load and decode the scene")
+        scene_misses(prometheus::BuildCounter()
+                         .Name("sgalign_scene_cache_misses_total")
+                         .Help("Scene lookups by a worker that loaded and decoded the scene")
                          .Register(r)
                          .Add({})),
         uploads(prometheus::BuildCounter()
@@ -122,13 +138,18 @@ struct ServiceMetrics::Families {
   Gauge& scene_bytes;
   Family<Counter>& requests;
   Family<Histogram>& request_time;
-  Counter& cache_hits;
-  Counter& cache_misses;
+  Counter& embedding_hits;
+  Counter& embedding_misses;
+  Gauge& embedding_entries;
+  Counter& scene_hits;
+  Counter& scene_misses;
   Family<Counter>& uploads;
 
   std::mutex sample_mu;
   JobQueue* queue = nullptr;          // guarded by sample_mu
   SceneStore* scenes = nullptr;       // guarded by sample_mu
+  std::uint64_t last_hits = 0;        // guarded by sample_mu
+  std::uint64_t last_misses = 0;      // guarded by sample_mu
 };
 
 ServiceMetrics::ServiceMetrics(prometheus::Registry& registry)
@@ -170,12 +191,24 @@ void ServiceMetrics::Request(std::string_view rpc, std::string_view code, double
   f_->request_time.Add({{"rpc", std::string(rpc)}}, DurationBuckets()).Observe(seconds);
 }
 
-void ServiceMetrics::EmbeddingCache(bool hit) {
+void ServiceMetrics::SceneCache(bool hit) {
   if (hit) {
-    f_->cache_hits.Increment();
+    f_->scene_hits.Increment();
   } else {
-    f_->cache_misses.Increment();
+    f_->scene_misses.Increment();
   }
+}
+
+void ServiceMetrics::SampleEmbeddingCache(std::uint64_t hits, std::uint64_t misses,
+                                          std::size_t entries) {
+  std::lock_guard lock(f_->sample_mu);
+  if (hits > f_->last_hits) f_->embedding_hits.Increment(static_cast<double>(hits - f_->last_hits));
+  if (misses > f_->last_misses) {
+    f_->embedding_misses.Increment(static_cast<double>(misses - f_->last_misses));
+  }
+  f_->last_hits = std::max(f_->last_hits, hits);
+  f_->last_misses = std::max(f_->last_misses, misses);
+  f_->embedding_entries.Set(static_cast<double>(entries));
 }
 
 void ServiceMetrics::SceneUploaded(bool created) {

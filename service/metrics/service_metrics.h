@@ -14,7 +14,9 @@
 //   sgalign_scene_store_scenes / sgalign_scene_store_bytes                       (sampled)
 //   sgalign_requests_total{rpc,code}                     gRPC and REST requests, code = gRPC name
 //   sgalign_request_duration_seconds{rpc}
-//   sgalign_embedding_cache_hits_total / sgalign_embedding_cache_misses_total
+//   sgalign_embedding_cache_hits_total / _misses_total    the pipeline's per-scene feature cache
+//   sgalign_embedding_cache_entries
+//   sgalign_scene_cache_hits_total / _misses_total        the worker's decoded-scene cache
 //   sgalign_scenes_uploaded_total{created}
 //
 // Task kinds in the per-task metrics: align, overlap, register, mosaic_plan, mosaic_pair,
@@ -25,6 +27,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -53,7 +56,10 @@ class ServiceMetrics {
   void TaskDeadLettered(std::string_view task_kind);
   void AddWorkers(int delta);
   void Request(std::string_view rpc, std::string_view code, double seconds);
-  void EmbeddingCache(bool hit);
+  void SceneCache(bool hit);
+  // The pipeline's cumulative cache counters (AlignmentPipeline::cache_stats()); the counters
+  // advance by the growth since the previous call.
+  void SampleEmbeddingCache(std::uint64_t hits, std::uint64_t misses, std::size_t entries);
   void SceneUploaded(bool created);
 
   // Sampled gauges: SampleBackend() asks the queue and the scene store (either may be null) for

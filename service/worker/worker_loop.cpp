@@ -177,6 +177,7 @@ class WorkerLoop::Impl {
       }
     }
     Settle(*task_ptr, task, task_kind, end);
+    SampleCache();
     {
       std::lock_guard lock(mu_);
       running_.erase(slot);
@@ -320,7 +321,7 @@ class WorkerLoop::Impl {
           return DecodeStoredScene(bytes);
         },
         &hit);
-    if (metrics_ != nullptr && scene.ok()) metrics_->EmbeddingCache(hit);
+    if (metrics_ != nullptr && scene.ok()) metrics_->SceneCache(hit);
     return scene;
   }
 
@@ -530,8 +531,15 @@ class WorkerLoop::Impl {
       for (auto& [id, task] : running_) tasks.push_back(task);
       lock.unlock();
       for (const auto& task : tasks) Check(*task);
+      SampleCache();
       lock.lock();
     }
+  }
+
+  void SampleCache() {
+    if (metrics_ == nullptr) return;
+    const PipelineCacheStats stats = pipeline_.cache_stats();
+    metrics_->SampleEmbeddingCache(stats.hits, stats.misses, stats.entries);
   }
 
   // Cancellation, deadline and heartbeat of one running task (monitor thread).

@@ -1,0 +1,331 @@
+#include "service/rest/rest_gateway.h"
+
+#include <thread>
+
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/time_util.h>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include "service/api/job_codec.h"
+#include "service/metrics/metrics_http_server.h"
+
+namespace sgalign::service {
+namespace {
+
+using SteadyTime = std::chrono::steady_clock::time_point;
+
+void WriteError(const Status& status, httplib::Response* res) {
+  res->status = HttpStatusOf(status.code());
+  nlohmann::json body = {{"code", static_cast<int>(status.code())},
+                         {"status", std::string(StatusCodeName(status.code()))},
+                         {"message", status.message()}};
+  res->set_content(body.dump() + "\n", "application/json");
+}
+
+void WriteMessage(const google::protobuf::Message& message, httplib::Response* res) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  auto s = google::protobuf::util::MessageToJsonString(message, &json, options);
+  if (!s.ok()) {
+    WriteError(Internal("cannot render the response as JSON: {}", s.ToString()), res);
+    return;
+  }
+  res->status = 200;
+  res->set_content(json + "\n", "application/json");
+}
+
+Status ParseBody(const httplib::Request& req, google::protobuf::Message* message) {
+  if (req.body.empty()) return Status::Ok();  // all fields default
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = false;
+  auto s = google::protobuf::util::JsonStringToMessage(req.body, message, options);
+  if (!s.ok()) {
+    return InvalidArgument("the request body is not a valid {} in JSON: {}",
+                           message->GetDescriptor()->name(), std::string(s.message()));
+  }
+  return Status::Ok();
+}
+
+StatusOr<std::optional<std::chrono::nanoseconds>> TimeoutParam(const httplib::Request& req) {
+  if (!req.has_param("timeout")) return std::optional<std::chrono::nanoseconds>{};
+  google::protobuf::Duration d;
+  const std::string text = req.get_param_value("timeout");
+  if (!google::protobuf::util::TimeUtil::FromString(text, &d) || d.seconds() < 0 ||
+      d.nanos() < 0) {
+    return InvalidArgument("timeout '{}' is not a duration like 30s or 0.5s", text);
+  }
+  return std::optional<std::chrono::nanoseconds>(
+      google::protobuf::util::TimeUtil::DurationToNanoseconds(d));
+}
+
+}  // namespace
+
+int HttpStatusOf(StatusCode code) {
+  switch (code) {
+    case StatusCode::kOk: return 200;
+    case StatusCode::kCancelled: return 499;
+    case StatusCode::kInvalidArgument:
+    case StatusCode::kFailedPrecondition:
+    case StatusCode::kOutOfRange: return 400;
+    case StatusCode::kUnauthenticated: return 401;
+    case StatusCode::kPermissionDenied: return 403;
+    case StatusCode::kNotFound: return 404;
+    case StatusCode::kAlreadyExists:
+    case StatusCode::kAborted: return 409;
+    case StatusCode::kResourceExhausted: return 429;
+    case StatusCode::kUnimplemented: return 501;
+    case StatusCode::kUnavailable: return 503;
+    case StatusCode::kDeadlineExceeded: return 504;
+    case StatusCode::kUnknown:
+    case StatusCode::kInternal:
+    case StatusCode::kDataLoss: return 500;
+  }
+  return 500;
+}
+
+struct RestGateway::Impl {
+  Impl(AlignmentApi& a, const TokenAuthenticator& t, ServiceMetrics* m, prometheus::Registry& r,
+       std::function<Status()> ready, RestOptions o)
+      : api(a), auth(t), metrics(m), registry(r), readiness(std::move(ready)),
+        options(std::move(o)) {}
+  AlignmentApi& api;
+  const TokenAuthenticator& auth;
+  ServiceMetrics* metrics;
+  prometheus::Registry& registry;
+  std::function<Status()> readiness;
+  RestOptions options;
+  std::unique_ptr<httplib::Server> server;
+  std::thread thread;
+
+  // Authenticates, runs `handler`, counts the request as `rpc` with its gRPC code.
+  void Serve(const char* rpc, const httplib::Request& req, httplib::Response& res,
+             const std::function<Status(httplib::Response*)>& handler) {
+    const auto start = std::chrono::steady_clock::now();
+    Status status = auth.Check(req.get_header_value("Authorization"));
+    if (status.ok()) status = handler(&res);
+    if (!status.ok()) WriteError(status, &res);
+    if (metrics != nullptr) {
+      metrics->Request(std::string("rest.") + rpc, StatusCodeName(status.code()),
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+                           .count());
+    }
+  }
+
+  template <typename Request, typename Call>
+  void Json(const char* rpc, const httplib::Request& req, httplib::Response& res, Call call) {
+    Serve(rpc, req, res, [&](httplib::Response* out) -> Status {
+      Request request;
+      SGALIGN_RETURN_IF_ERROR(ParseBody(req, &request));
+      auto response = call(request);
+      if (!response.ok()) return response.status();
+      WriteMessage(*response, out);
+      return Status::Ok();
+    });
+  }
+
+  // A synchronous call: `pick` takes the typed result out of the JobResult.
+  template <typename Request, typename Pick>
+  void Sync(const char* rpc, const httplib::Request& req, httplib::Response& res,
+            void (v1::JobSpec::*set)(Request*), Pick pick) {
+    Serve(rpc, req, res, [&](httplib::Response* out) -> Status {
+      auto* request = new Request();
+      v1::JobSpec spec;
+      (spec.*set)(request);  // spec owns it now
+      SGALIGN_RETURN_IF_ERROR(ParseBody(req, request));
+      SGALIGN_ASSIGN_OR_RETURN(auto timeout, TimeoutParam(req));
+      std::optional<SteadyTime> deadline;
+      if (timeout) deadline = std::chrono::steady_clock::now() +
+                              std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                  *timeout);
+      SGALIGN_ASSIGN_OR_RETURN(v1::JobResult result, api.CallBlocking(std::move(spec), deadline));
+      WriteMessage(pick(result), out);
+      return Status::Ok();
+    });
+  }
+
+  void AddRoutes() {
+    httplib::Server& s = *server;
+    s.Post("/v1/scenes", [this](const httplib::Request& req, httplib::Response& res) {
+      Json<v1::UploadSceneRequest>("UploadScene", req, res,
+                                   [this](const auto& r) { return api.UploadScene(r); });
+    });
+    s.Get(R"(/v1/scenes/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
+      Serve("GetScene", req, res, [&](httplib::Response* out) -> Status {
+        v1::GetSceneRequest request;
+        request.set_scene_ref(req.matches[1]);
+        request.set_include_scene(req.get_param_value("include_scene") == "true");
+        SGALIGN_ASSIGN_OR_RETURN(auto response, api.GetScene(request));
+        WriteMessage(response, out);
+        return Status::Ok();
+      });
+    });
+    s.Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
+      Json<v1::SubmitJobRequest>("SubmitJob", req, res,
+                                 [this](const auto& r) { return api.SubmitJob(r); });
+    });
+    s.Get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
+      Serve("ListJobs", req, res, [&](httplib::Response* out) -> Status {
+        v1::ListJobsRequest request;
+        if (req.has_param("state")) {
+          const std::string name = req.get_param_value("state");
+          v1::JobState state;
+          if (auto short_name = JobStateFromName(name)) {
+            request.set_state(JobStateToProto(*short_name));
+          } else if (v1::JobState_Parse(name, &state)) {
+            request.set_state(state);
+          } else {
+            return InvalidArgument("state '{}' is not a job state", name);
+          }
+        }
+        if (req.has_param("kind")) {
+          const std::string name = req.get_param_value("kind");
+          v1::JobKind kind;
+          if (auto short_name = JobKindFromName(name)) {
+            request.set_kind(JobKindToProto(*short_name));
+          } else if (v1::JobKind_Parse(name, &kind)) {
+            request.set_kind(kind);
+          } else {
+            return InvalidArgument("kind '{}' is not a job kind", name);
+          }
+        }
+        if (req.has_param("page_size")) {
+          try {
+            request.set_page_size(std::stoi(req.get_param_value("page_size")));
+          } catch (...) {
+            return InvalidArgument("page_size '{}' is not a number",
+                                   req.get_param_value("page_size"));
+          }
+        }
+        request.set_page_token(req.get_param_value("page_token"));
+        SGALIGN_ASSIGN_OR_RETURN(auto response, api.ListJobs(request));
+        WriteMessage(response, out);
+        return Status::Ok();
+      });
+    });
+    s.Get(R"(/v1/jobs/([^/:]+))", [this](const httplib::Request& req, httplib::Response& res) {
+      Serve("GetJob", req, res, [&](httplib::Response* out) -> Status {
+        v1::GetJobRequest request;
+        request.set_job_id(req.matches[1]);
+        SGALIGN_ASSIGN_OR_RETURN(auto response, api.GetJob(request));
+        WriteMessage(response, out);
+        return Status::Ok();
+      });
+    });
+    auto wait = [this](const httplib::Request& req, httplib::Response& res) {
+      Serve("WaitJob", req, res, [&](httplib::Response* out) -> Status {
+        v1::WaitJobRequest request;
+        request.set_job_id(req.matches[1]);
+        SGALIGN_ASSIGN_OR_RETURN(auto timeout, TimeoutParam(req));
+        if (timeout) {
+          *request.mutable_timeout() =
+              google::protobuf::util::TimeUtil::NanosecondsToDuration(timeout->count());
+        }
+        SGALIGN_ASSIGN_OR_RETURN(auto response, api.WaitJobBlocking(request, std::nullopt));
+        WriteMessage(response, out);
+        return Status::Ok();
+      });
+    };
+    s.Get(R"(/v1/jobs/([^/:]+):wait)", wait);
+    s.Post(R"(/v1/jobs/([^/:]+):wait)", wait);
+    s.Post(R"(/v1/jobs/([^/:]+):cancel)", [this](const httplib::Request& req,
+                                                 httplib::Response& res) {
+      Serve("CancelJob", req, res, [&](httplib::Response* out) -> Status {
+        v1::CancelJobRequest request;
+        request.set_job_id(req.matches[1]);
+        SGALIGN_ASSIGN_OR_RETURN(auto response, api.CancelJob(request));
+        WriteMessage(response, out);
+        return Status::Ok();
+      });
+    });
+    s.Post("/v1/align", [this](const httplib::Request& req, httplib::Response& res) {
+      Sync<v1::AlignJob>("Align", req, res, &v1::JobSpec::set_allocated_align,
+                         [](v1::JobResult& r) -> const google::protobuf::Message& {
+                           return r.align();
+                         });
+    });
+    s.Post("/v1/overlap", [this](const httplib::Request& req, httplib::Response& res) {
+      Sync<v1::OverlapJob>("CheckOverlap", req, res, &v1::JobSpec::set_allocated_overlap,
+                           [](v1::JobResult& r) -> const google::protobuf::Message& {
+                             return r.overlap();
+                           });
+    });
+    s.Post("/v1/register", [this](const httplib::Request& req, httplib::Response& res) {
+      Sync<v1::RegisterJob>("Register", req, res, &v1::JobSpec::set_allocated_registration,
+                            [](v1::JobResult& r) -> const google::protobuf::Message& {
+                              return r.registration();
+                            });
+    });
+    s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+      res.set_content(RenderMetrics(registry, metrics), "text/plain; version=0.0.4; charset=utf-8");
+    });
+    s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
+      res.set_content("ok\n", "text/plain");
+    });
+    s.Get("/readyz", [this](const httplib::Request&, httplib::Response& res) {
+      const Status ready = readiness ? readiness() : Status::Ok();
+      res.status = ready.ok() ? 200 : 503;
+      res.set_content(ready.ok() ? "ready\n" : ready.ToString() + "\n", "text/plain");
+    });
+    s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+      if (!res.body.empty()) return;  // a handler already wrote its error
+      if (res.status == 413) {
+        WriteError(ResourceExhausted("the request body exceeds the size limit"), &res);
+        res.status = 413;
+      } else if (res.status == 404) {
+        WriteError(NotFound("no route {} {}", req.method, req.path), &res);
+      }
+    });
+    s.set_exception_handler([](const httplib::Request&, httplib::Response& res,
+                               std::exception_ptr) {
+      WriteError(Internal("the request could not be handled"), &res);
+    });
+  }
+};
+
+RestGateway::RestGateway(AlignmentApi& api, const TokenAuthenticator& auth,
+                         ServiceMetrics* metrics, prometheus::Registry& registry,
+                         std::function<Status()> readiness, RestOptions options)
+    : impl_(std::make_unique<Impl>(api, auth, metrics, registry, std::move(readiness),
+                                   std::move(options))) {}
+
+RestGateway::~RestGateway() { Stop(); }
+
+StatusOr<int> RestGateway::Start(const ListenAddress& address) {
+  Impl& impl = *impl_;
+  if (!impl.options.tls_cert_file.empty() || !impl.options.tls_key_file.empty()) {
+    auto tls = std::make_unique<httplib::SSLServer>(impl.options.tls_cert_file.c_str(),
+                                                    impl.options.tls_key_file.c_str());
+    if (!tls->is_valid()) {
+      return InvalidArgument("cannot load the TLS certificate {} / key {}",
+                             impl.options.tls_cert_file, impl.options.tls_key_file);
+    }
+    impl.server = std::move(tls);
+  } else {
+    impl.server = std::make_unique<httplib::Server>();
+  }
+  const int threads = std::max(4, impl.options.threads);
+  impl.server->new_task_queue = [threads] {
+    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
+  };
+  impl.server->set_payload_max_length(impl.api.limits().max_message_bytes);
+  impl.AddRoutes();
+  int port = address.port;
+  if (port == 0) {
+    port = impl.server->bind_to_any_port(address.host);
+    if (port <= 0) return IoError("cannot bind the REST server to {}", address.ToString());
+  } else if (!impl.server->bind_to_port(address.host, port)) {
+    return IoError("cannot bind the REST server to {}", address.ToString());
+  }
+  impl.thread = std::thread([server = impl.server.get()] { server->listen_after_bind(); });
+  return port;
+}
+
+void RestGateway::Stop() {
+  if (!impl_->thread.joinable()) return;
+  impl_->server->stop();
+  impl_->thread.join();
+}
+
+}  // namespace sgalign::service

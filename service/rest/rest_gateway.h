@@ -1,0 +1,64 @@
+// The REST/JSON facade of AlignmentApi (the same handlers as gRPC), on cpp-httplib, with the
+// proto JSON mapping (google::protobuf::util::JsonStringToMessage / MessageToJsonString):
+//
+//   POST /v1/scenes                    UploadSceneRequest      -> UploadSceneResponse
+//   GET  /v1/scenes/{scene_ref}        ?include_scene=true     -> GetSceneResponse
+//   POST /v1/jobs                      SubmitJobRequest        -> Job
+//   GET  /v1/jobs                      ?state=&kind=&page_size=&page_token= -> ListJobsResponse
+//   GET  /v1/jobs/{job_id}                                     -> Job
+//   GET  /v1/jobs/{job_id}:wait        ?timeout=30s            -> Job   (also POST)
+//   POST /v1/jobs/{job_id}:cancel                              -> Job
+//   POST /v1/align | /v1/overlap | /v1/register   AlignJob | OverlapJob | RegisterJob
+//                                      ?timeout=120s           -> the result message
+//   GET  /metrics  /healthz  /readyz   (no authentication)
+//
+// Errors: the HTTP status of the gRPC code (400, 401, 404, 409, 413, 429, 503, 504, ...) and a
+// body {"code": <gRPC code>, "status": "<CODE_NAME>", "message": "..."}. Unknown JSON fields
+// are rejected (INVALID_ARGUMENT), so a misspelt option never passes silently.
+//
+// Thread-safety: requests are served on the server's thread pool; blocking waits hold one pool
+// thread each (`threads` bounds them). Ownership: everything passed in is borrowed and must
+// outlive the gateway.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <prometheus/registry.h>
+
+#include "service/api/alignment_api.h"
+#include "service/api/token_auth.h"
+#include "service/listen_address.h"
+#include "service/metrics/service_metrics.h"
+
+namespace sgalign::service {
+
+struct RestOptions {
+  std::string tls_cert_file;  // PEM; both set = HTTPS
+  std::string tls_key_file;
+  int threads = 32;
+};
+
+// The HTTP status for a gRPC code (Google's standard mapping).
+int HttpStatusOf(StatusCode code);
+
+class RestGateway {
+ public:
+  RestGateway(AlignmentApi& api, const TokenAuthenticator& auth, ServiceMetrics* metrics,
+              prometheus::Registry& registry, std::function<Status()> readiness,
+              RestOptions options);
+  ~RestGateway();  // Stop()s
+  RestGateway(const RestGateway&) = delete;
+  RestGateway& operator=(const RestGateway&) = delete;
+
+  // Binds and serves on a thread of its own; returns the bound port.
+  StatusOr<int> Start(const ListenAddress& address);
+  void Stop();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sgalign::service

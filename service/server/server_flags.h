@@ -1,0 +1,61 @@
+// Flags (and their environment variables) of `sgalign-server`. Every flag --name can also be
+// set as SGALIGN_<NAME> (upper case, '-' -> '_'); a flag given on the command line wins.
+//
+//   --listen HOST:PORT            gRPC address                     [127.0.0.1:50051]
+//   --rest-listen HOST:PORT|off   REST/JSON facade (+ /metrics)    [127.0.0.1:8080]
+//   --metrics-listen HOST:PORT    a separate /metrics server       [off]
+//   --redis redis://...           Redis backend; empty = embedded  [embedded]
+//   --workers N                   in-process worker task slots; 0 = none (front end only);
+//                                 -1 = one per hardware thread     [-1]
+//   --model FILE --vocab FILE     the SGAligner model (safetensors) and its attribute vocabulary
+//   --token-file FILE             bearer tokens, one a line (also SGALIGN_API_TOKENS=a,b)
+//   --tls-cert FILE --tls-key FILE [--tls-client-ca FILE]           TLS for gRPC and REST
+//   limits: --max-queue-depth --max-message-mb --max-mosaic-scenes --max-objects
+//           --max-points-per-object --max-request-points
+//   lifetimes: --result-ttl-s --scene-ttl-s --visibility-timeout-s --drain-timeout-s
+//   retries: --max-deliveries
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "service/server/alignment_server.h"
+
+namespace sgalign::service {
+
+struct ServerFlags {
+  std::string listen = "127.0.0.1:50051";
+  std::string rest_listen = "127.0.0.1:8080";
+  std::string metrics_listen;
+  std::string redis;
+  int workers = -1;
+  std::string model;
+  std::string vocab;
+  std::string token_file;
+  std::string tls_cert;
+  std::string tls_key;
+  std::string tls_client_ca;
+  std::int64_t max_queue_depth = 10'000;
+  int max_message_mb = 64;
+  int max_mosaic_scenes = 500;
+  std::int64_t max_objects = 10'000;
+  std::int64_t max_points_per_object = 2'000'000;
+  std::int64_t max_request_points = 100'000'000;
+  std::int64_t result_ttl_s = 24 * 3600;
+  std::int64_t scene_ttl_s = 24 * 3600;
+  std::int64_t visibility_timeout_s = 60;
+  std::int64_t drain_timeout_s = 30;
+  int max_deliveries = 5;
+  std::string log_level = "info";
+};
+
+void AddServerFlags(CLI::App& app, ServerFlags* flags);
+
+// The server options the flags describe; `env_tokens` is the value of SGALIGN_API_TOKENS.
+// INVALID_ARGUMENT for a malformed address or value out of range; the token file's errors.
+StatusOr<AlignmentServerOptions> ServerOptionsFromFlags(const ServerFlags& flags,
+                                                        std::string_view env_tokens);
+
+}  // namespace sgalign::service
