@@ -24,9 +24,10 @@ inline constexpr int kHidden0 = 64;
 inline constexpr int kHidden1 = 128;
 inline constexpr int kHidden2 = 256;
 
-// Points of one object processed together: keeps the block's activations (rows x 448 floats)
-// in the per-core L2 cache, and the max-pool runs on them right after the last layer.
-inline constexpr int kPointBlockRows = 128;
+// Points of one object processed together: keeps the block's activations (256 x 448 floats,
+// 448 KiB) in the per-core L2 cache, and the max-pool runs on them right after the last layer.
+// Measured: 128 and 512 rows within 3% of 256; 32 rows 20% slower (docs/model-speed.md).
+inline constexpr int kPointBlockRows = 256;
 
 // Borrowed views of the per-point MLP weights, PyTorch layout [out, in] row-major, except w0_t,
 // the first layer transposed to [3, 64] (the K = 3 layer runs as three broadcast-FMAs).

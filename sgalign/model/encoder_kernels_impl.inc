@@ -8,10 +8,11 @@
 #error "define SGALIGN_KERNEL_NAMESPACE before including encoder_kernels_impl.inc"
 #endif
 
-// Eigen's GEMM packs its operands into buffers it allocates per call; above this size on the heap.
-// The kernels' largest packing buffers are about 128 KiB (depth 128 x 256 columns), so with this
-// limit they live on the stack and the hot loop does no heap allocation. This setting is private
-// to this translation unit's renamed copy of Eigen.
+// Eigen's GEMM packs its operands into buffers it allocates per call, on the heap above this
+// size. The encoder's largest are 128 KiB each (256 rows x depth 128, depth 128 x 256 columns),
+// the other Linear layers' of the same order: with this limit they live on the stack and Embed()
+// does no heap allocation (tests/model/allocation_test.cpp). The setting is private to this
+// translation unit's renamed copy of Eigen.
 #define EIGEN_STACK_ALLOCATION_LIMIT (1024 * 1024)
 #define EIGEN_DONT_PARALLELIZE
 

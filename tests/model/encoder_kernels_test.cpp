@@ -59,7 +59,7 @@ TEST_P(KernelPointCountTest, BaselineMatchesTheReferenceImplementation) {
 }
 
 INSTANTIATE_TEST_SUITE_P(PointCounts, KernelPointCountTest,
-                         ::testing::Values(1, 50, kernels::kPointBlockRows, 200, 512));
+                         ::testing::Values(1, 50, kernels::kPointBlockRows, 300, 512));
 
 // (variant, points per object)
 class SimdVariantTest : public ::testing::TestWithParam<std::tuple<InstructionSet, int>> {};
@@ -81,7 +81,7 @@ TEST_P(SimdVariantTest, MatchesBaselineWithin1e5) {
 INSTANTIATE_TEST_SUITE_P(
     VariantsAndPointCounts, SimdVariantTest,
     ::testing::Combine(::testing::Values(InstructionSet::kAvx2, InstructionSet::kAvx512),
-                       ::testing::Values(1, 50, kernels::kPointBlockRows, 200, 512)),
+                       ::testing::Values(1, 50, kernels::kPointBlockRows, 300, 512)),
     [](const ::testing::TestParamInfo<SimdVariantTest::ParamType>& param_info) {
       return std::string(kernels::InstructionSetName(std::get<0>(param_info.param))) + "_" +
              std::to_string(std::get<1>(param_info.param)) + "points";
