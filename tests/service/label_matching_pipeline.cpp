@@ -1,0 +1,131 @@
+#include "tests/service/label_matching_pipeline.h"
+
+#include <algorithm>
+
+namespace sgalign::service::testing {
+namespace {
+
+Eigen::Vector3f Centroid(const SceneObject& o) {
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  for (const Eigen::Vector3f& p : o.points.xyz) sum += p;
+  return o.points.empty() ? sum : Eigen::Vector3f(sum / static_cast<float>(o.points.size()));
+}
+
+}  // namespace
+
+Status LabelMatchingPipeline::Enter() const {
+  ++calls_;
+  std::unique_lock lock(mu_);
+  ++waiting_;
+  cv_.notify_all();
+  cv_.wait(lock, [this] { return !closed_; });
+  --waiting_;
+  if (fail_left_ > 0) {
+    --fail_left_;
+    return fail_status_;
+  }
+  return Status::Ok();
+}
+
+void LabelMatchingPipeline::Close() {
+  std::lock_guard lock(mu_);
+  closed_ = true;
+}
+
+void LabelMatchingPipeline::Open() {
+  std::lock_guard lock(mu_);
+  closed_ = false;
+  cv_.notify_all();
+}
+
+int LabelMatchingPipeline::waiting() const {
+  std::lock_guard lock(mu_);
+  return waiting_;
+}
+
+void LabelMatchingPipeline::FailNext(int n, Status status) {
+  std::lock_guard lock(mu_);
+  fail_left_ = n;
+  fail_status_ = std::move(status);
+}
+
+StatusOr<AlignResult> LabelMatchingPipeline::Align(const SceneGraph& source,
+                                                   const SceneGraph& reference,
+                                                   const AlignOptions& options) const {
+  SGALIGN_RETURN_IF_ERROR(Enter());
+  AlignResult result;
+  int matched = 0;
+  for (const SceneObject& s : source.objects) {
+    NodeMatch m;
+    m.src_id = s.id;
+    for (const SceneObject& r : reference.objects) {
+      m.candidates.push_back({r.id, r.label == s.label ? 1.F : 0.F});
+    }
+    std::stable_sort(m.candidates.begin(), m.candidates.end(),
+                     [](const MatchCandidate& a, const MatchCandidate& b) { return a.score > b.score; });
+    if (static_cast<int>(m.candidates.size()) > options.top_k) {
+      m.candidates.resize(static_cast<std::size_t>(options.top_k));
+    }
+    if (!m.candidates.empty() && m.candidates.front().score > 0.F) ++matched;
+    result.matches.push_back(std::move(m));
+  }
+  result.alignment_score =
+      reference.objects.empty() ? 0.F
+                                : static_cast<float>(matched) / static_cast<float>(reference.objects.size());
+  result.overlapping = result.alignment_score > options.overlap_threshold;
+  return result;
+}
+
+StatusOr<RegistrationResult> LabelMatchingPipeline::Register(const SceneGraph& source,
+                                                             const SceneGraph& reference,
+                                                             const RegisterOptions& options) const {
+  SGALIGN_RETURN_IF_ERROR(Enter());
+  (void)options;
+  RegistrationResult result;
+  Eigen::Vector3f offset = Eigen::Vector3f::Zero();
+  int pairs = 0;
+  for (const SceneObject& s : source.objects) {
+    for (const SceneObject& r : reference.objects) {
+      if (r.label != s.label) continue;
+      offset += Centroid(r) - Centroid(s);
+      ++pairs;
+      NodeMatch m;
+      m.src_id = s.id;
+      m.candidates.push_back({r.id, 1.F});
+      result.matches_used.push_back(std::move(m));
+      break;
+    }
+  }
+  result.correspondences = pairs;
+  result.inliers = pairs;
+  if (pairs == 0) {
+    result.failure_reason = "no object labels in common";
+    return result;
+  }
+  result.success = true;
+  result.inlier_ratio = 1.F;
+  result.fitness = 1.F;
+  result.transform.block<3, 1>(0, 3) = offset / static_cast<float>(pairs);
+  return result;
+}
+
+StatusOr<MosaicResult> LabelMatchingPipeline::CombineMosaic(int num_scenes,
+                                                            std::vector<MosaicEdge> edges,
+                                                            const MosaicOptions& options) const {
+  SGALIGN_RETURN_IF_ERROR(Enter());
+  MosaicResult result;
+  result.poses.assign(static_cast<std::size_t>(num_scenes), std::nullopt);
+  result.poses[static_cast<std::size_t>(options.origin_index)] = Eigen::Matrix4f::Identity();
+  for (const MosaicEdge& e : edges) {
+    if (e.ref_index == options.origin_index && e.registration.success) {
+      result.poses[static_cast<std::size_t>(e.src_index)] = e.registration.transform;
+    }
+  }
+  for (int i = 0; i < num_scenes; ++i) {
+    if (!result.poses[static_cast<std::size_t>(i)]) result.unplaced.push_back(i);
+  }
+  result.edges = std::move(edges);
+  return result;
+}
+
+}  // namespace sgalign::service::testing

@@ -1,0 +1,47 @@
+// A deterministic test double of AlignmentPipeline, for the service's plumbing tests only (never
+// used by a server binary): objects match when their labels are equal; registration is the
+// translation between the centroids of matched objects; a mosaic places every scene whose edge
+// to the origin succeeded. It can hold calls at a gate (to test full queues, cancellation and
+// deadlines) and fail on request.
+//
+// Thread-safety: all methods are thread-safe.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
+
+#include "sgalign/pipeline/pipeline.h"
+
+namespace sgalign::service::testing {
+
+class LabelMatchingPipeline final : public AlignmentPipeline {
+ public:
+  StatusOr<AlignResult> Align(const SceneGraph& source, const SceneGraph& reference,
+                              const AlignOptions& options) const override;
+  StatusOr<RegistrationResult> Register(const SceneGraph& source, const SceneGraph& reference,
+                                        const RegisterOptions& options) const override;
+  StatusOr<MosaicResult> CombineMosaic(int num_scenes, std::vector<MosaicEdge> edges,
+                                       const MosaicOptions& options) const override;
+
+  // While closed, every call waits at the gate (counted in waiting()) until Open().
+  void Close();
+  void Open();
+  int waiting() const;
+  // The next `n` calls fail with `status` (after passing the gate).
+  void FailNext(int n, Status status);
+  int calls() const { return calls_.load(); }
+
+ private:
+  Status Enter() const;
+
+  mutable std::mutex mu_;
+  mutable std::condition_variable cv_;
+  bool closed_ = false;          // guarded by mu_
+  mutable int waiting_ = 0;      // guarded by mu_
+  mutable int fail_left_ = 0;    // guarded by mu_
+  Status fail_status_;           // guarded by mu_
+  mutable std::atomic<int> calls_{0};
+};
+
+}  // namespace sgalign::service::testing
