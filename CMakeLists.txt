@@ -39,6 +39,7 @@ set(SGALIGN_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH "Shared 
 add_subdirectory(sgalign)
 add_subdirectory(proto)
 add_subdirectory(service)
+add_subdirectory(worker)
 add_subdirectory(client)
 
 if(SGALIGN_BUILD_TESTS)

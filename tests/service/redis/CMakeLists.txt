@@ -21,3 +21,18 @@ sgalign_test(redis_job_queue_test
 sgalign_test(redis_stores_test
   SOURCES redis_job_store_test.cpp redis_scene_store_test.cpp
   DEPS sgalign_redis sgalign_redis_test_fixture)
+
+# The service end to end over Redis: the front end in the test process, worker processes of
+# `sgalign-scripted-worker` (the sgalign-worker process around a scripted pipeline).
+add_executable(sgalign-scripted-worker scripted_worker_main.cpp scripted_pipeline.cpp)
+target_include_directories(sgalign-scripted-worker PRIVATE ${SGALIGN_SOURCE_ROOT})
+target_link_libraries(sgalign-scripted-worker PRIVATE sgalign_worker_process spdlog::spdlog
+                                                      CLI11::CLI11)
+sgalign_target_warnings(sgalign-scripted-worker)
+
+sgalign_test(redis_service_test
+  SOURCES redis_service_harness.cpp redis_end_to_end_test.cpp redis_fault_test.cpp
+  DEPS sgalign_redis sgalign_redis_test_fixture sgalign_service_frontend PkgConfig::HTTPLIB)
+target_compile_definitions(redis_service_test PRIVATE
+  SGALIGN_SCRIPTED_WORKER_BINARY="$<TARGET_FILE:sgalign-scripted-worker>")
+add_dependencies(redis_service_test sgalign-scripted-worker)

@@ -91,7 +91,12 @@ bool ChildProcess::HasExited(int* code) {
 int ChildProcess::Stop(int signal, std::chrono::milliseconds grace) {
   if (pid_ <= 0) return exit_code_;
   kill(pid_, signal);
-  const auto deadline = std::chrono::steady_clock::now() + grace;
+  return Wait(grace);
+}
+
+int ChildProcess::Wait(std::chrono::milliseconds limit) {
+  if (pid_ <= 0) return exit_code_;
+  const auto deadline = std::chrono::steady_clock::now() + limit;
   int code = 0;
   while (std::chrono::steady_clock::now() < deadline) {
     if (HasExited(&code)) return code;

@@ -45,6 +45,10 @@ class ChildProcess {
   // Returns the exit code (128 + signal number when killed by a signal).
   int Stop(int signal, std::chrono::milliseconds grace = std::chrono::seconds(20));
 
+  // Waits up to `limit` for the child to exit by itself; SIGKILL after that. Returns the exit
+  // code as Stop() does.
+  int Wait(std::chrono::milliseconds limit);
+
   // Sends SIGKILL and reaps.
   int Kill();
 
