@@ -1,3 +1,4 @@
 # Benchmark programs (Google Benchmark). Figures they produce are recorded in docs/.
 add_subdirectory(preprocess)
 add_subdirectory(model)
+add_subdirectory(geometry)

@@ -1,0 +1,34 @@
+# Geometry: registration and mosaicking from object matches (method.md sections 5 and 6).
+# PCL stays inside a few .cpp files of sgalign_geometry (fpfh_features.cpp, pcl_ransac.cpp);
+# every header exposes Eigen and std types only, so including them costs nothing extra.
+find_package(PCL 1.13 REQUIRED COMPONENTS common io features registration kdtree search filters
+             sample_consensus)
+find_package(nanoflann REQUIRED)
+
+# kd-tree, rigid transforms, voxel grid: no PCL.
+sgalign_library(sgalign_geometry_base
+  SOURCES point_kdtree.cpp rigid_transform.cpp voxel_downsample.cpp
+  PUBLIC_DEPS sgalign_core Eigen3::Eigen
+  PRIVATE_DEPS nanoflann::nanoflann)
+
+# The paper's registration and reconstruction metrics: no PCL, for the evaluation report.
+sgalign_library(sgalign_eval_geometry
+  SOURCES metrics/registration_metrics.cpp metrics/reconstruction_metrics.cpp
+  PUBLIC_DEPS sgalign_geometry_base)
+
+sgalign_library(sgalign_geometry
+  SOURCES ransac.cpp pcl_ransac.cpp fpfh_features.cpp feature_matching.cpp icp.cpp
+          registration.cpp coarse_alignment.cpp mosaic.cpp
+  PUBLIC_DEPS sgalign_geometry_base sgalign_core
+  PRIVATE_DEPS nanoflann::nanoflann pcl_common pcl_features pcl_search pcl_kdtree
+               pcl_sample_consensus pcl_registration)
+
+# gcc 12 reports a false -Warray-bounds inside Eigen::umeyama at -O2 (docs/build-notes); PCL
+# translation units include it too.
+set_source_files_properties(rigid_transform.cpp ransac.cpp pcl_ransac.cpp fpfh_features.cpp
+  PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+
+# Constructed scenes with known answers, for tests/geometry and benchmarks/geometry.
+sgalign_library(sgalign_geometry_testing
+  SOURCES testing/synthetic_scenes.cpp
+  PUBLIC_DEPS sgalign_geometry_base sgalign_core)

@@ -1,0 +1,45 @@
+// Point-cloud mosaicking (paper Sec. 4.3): place every sub-scene of a scan in the frame of one
+// chosen origin sub-scene from pairwise registrations, and merge the placed clouds.
+//
+// CombineToOrigin follows the paper's protocol, "every scene registered to the origin": a scene
+// with a successful edge to or from the origin gets that edge's transform (inverted when the edge
+// points from the origin). With `allow_chaining` (the default) a scene without such an edge is
+// placed through other placed scenes, breadth first, so it takes the fewest hops; among equally
+// short paths the edge with the most inliers wins. Failed edges (success=false) are never used.
+// Scenes that no successful path reaches are listed in `unplaced` with a null pose.
+// `edges` of the result are the edges used, each oriented as given.
+//
+// Errors: num_scenes < 1, an origin or an edge index outside [0, num_scenes), a self-edge, or a
+// non-finite transform on a successful edge is INVALID_ARGUMENT. Pure functions; thread-safe.
+#pragma once
+
+#include <vector>
+
+#include "sgalign/core/scene_graph.h"
+#include "sgalign/core/status.h"
+#include "sgalign/pipeline/pipeline.h"
+
+namespace sgalign {
+
+struct MosaicConfig {
+  bool allow_chaining = true;
+};
+
+StatusOr<MosaicResult> CombineToOrigin(int num_scenes, const std::vector<MosaicEdge>& edges,
+                                       int origin, const MosaicConfig& config = {});
+
+// The placed scenes' clouds in the origin frame: one part per placed scene (what
+// WriteColouredPartsPly colours per sub-scene), and their concatenation. `merged` has colour
+// only when every part has.
+struct MergedMosaic {
+  PointCloud merged;
+  std::vector<PointCloud> parts;
+  std::vector<int> part_scene;  // scene index of each part
+};
+
+// scene_clouds[i] is scene i's cloud in its own frame; its size must equal mosaic.poses.size().
+// A null cloud for a placed scene is INVALID_ARGUMENT.
+StatusOr<MergedMosaic> MergeMosaic(const std::vector<const PointCloud*>& scene_clouds,
+                                   const MosaicResult& mosaic);
+
+}  // namespace sgalign

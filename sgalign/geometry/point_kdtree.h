@@ -1,0 +1,48 @@
+// Nearest neighbours among 3-D points: a kd-tree (nanoflann) behind a small value-type interface,
+// shared by the reconstruction metrics, the modified Chamfer distance, ICP and normal estimation.
+//
+// Ownership: the tree keeps its own copy of the points. Thread-safety: after construction every
+// query is const and may run from any number of threads at once.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace sgalign {
+
+struct Neighbour {
+  std::uint32_t index = 0;        // into points()
+  float squared_distance = 0.F;   // metres squared
+};
+
+class PointKdTree {
+ public:
+  explicit PointKdTree(std::vector<Eigen::Vector3f> points);
+  ~PointKdTree();
+  PointKdTree(PointKdTree&&) noexcept;
+  PointKdTree& operator=(PointKdTree&&) noexcept;
+  PointKdTree(const PointKdTree&) = delete;
+  PointKdTree& operator=(const PointKdTree&) = delete;
+
+  std::size_t size() const { return points_.size(); }
+  bool empty() const { return points_.empty(); }
+  const std::vector<Eigen::Vector3f>& points() const { return points_; }
+
+  // The closest point, or nullopt when the tree is empty.
+  std::optional<Neighbour> Nearest(const Eigen::Vector3f& query) const;
+  // Up to k closest points, closest first (fewer when the tree holds fewer). Clears `out`.
+  void KNearest(const Eigen::Vector3f& query, std::size_t k, std::vector<Neighbour>& out) const;
+  // Every point closer than `radius`, closest first. Clears `out`.
+  void WithinRadius(const Eigen::Vector3f& query, float radius, std::vector<Neighbour>& out) const;
+
+ private:
+  struct Index;
+  std::vector<Eigen::Vector3f> points_;
+  std::unique_ptr<Index> index_;
+};
+
+}  // namespace sgalign

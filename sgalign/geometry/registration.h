@@ -1,0 +1,111 @@
+// Point-cloud registration for the service (method.md section 5; paper Sec. 3.4):
+//  - RegisterFromObjectMatches: SGAligner's way. For every matched object pair (source object,
+//    reference object) extract point correspondences on the two objects' own points only (FPFH +
+//    mutual nearest neighbours, local_features.h / feature_matching.h), pool them over all
+//    matched pairs, and fit one rigid transform robustly (robust_fit.h), optionally refined by
+//    point-to-plane ICP on the matched objects' points (icp.h).
+//  - RegisterFullClouds: the baseline. The same matcher and robust fit, same parameters, on the
+//    two whole sub-scene clouds.
+//  - CheckFullCloudOverlap: the baseline's own overlap decision (the counterpart of SGAligner's
+//    alignment score xi, paper Sec. 4.2 "overlap check").
+//
+// Results: a RegistrationResult (sgalign/pipeline/pipeline.h). success=false with a
+// failure_reason, and the identity transform, when the evidence is too weak (no matches, too few
+// correspondences or inliers, inliers on a line), never a transform nobody should trust.
+// `fitness` and `rmse` follow Open3D: the fraction of the registered source points (the matched
+// objects' points, or the whole source cloud) whose nearest reference point lies closer than the
+// inlier threshold after the transform, and the RMS distance of those pairs. `matches_used` is
+// left empty: the caller that chose the node matches owns them.
+//
+// Errors (Status): an object match naming an object the scene does not have, or an invalid
+// configuration, is INVALID_ARGUMENT. Thread-safety: pure functions; each call allocates its own
+// scratch, so calls may run concurrently.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "sgalign/core/scene_graph.h"
+#include "sgalign/core/status.h"
+#include "sgalign/geometry/feature_matching.h"
+#include "sgalign/geometry/icp.h"
+#include "sgalign/geometry/local_features.h"
+#include "sgalign/geometry/robust_fit.h"
+#include "sgalign/pipeline/pipeline.h"
+
+namespace sgalign {
+
+struct RegistrationConfig {
+  FeatureConfig features;
+  FeatureMatchConfig matching;
+  RansacConfig ransac;  // inlier threshold 0.03 m, confidence 0.999 (method.md section 5)
+  RobustEstimator estimator = RobustEstimator::kRansac;
+  bool refine_icp = true;
+  IcpConfig icp;
+  // The evidence a transform needs; below any of these the result is success=false.
+  int min_correspondences = 6;
+  int min_inliers = 10;
+  float min_inlier_ratio = 0.F;
+  // Standard deviation (metres) of the inliers' source points along their second principal
+  // axis: inliers along one line leave the rotation about it undetermined.
+  float min_inlier_spread = 0.05F;
+  // With a coarse prior (coarse_alignment.h), correspondences whose source point lands farther
+  // than this (metres) from its reference point under the prior are dropped before the fit.
+  float prior_gate = 0.5F;
+};
+
+// INVALID_ARGUMENT naming the first out-of-range field.
+Status ValidateRegistrationConfig(const RegistrationConfig& config);
+
+// The defaults with the service's per-request options applied (inlier threshold, confidence,
+// ICP on/off). The method (node matches vs full cloud) is the caller's choice of function.
+RegistrationConfig RegistrationConfigFromOptions(const RegisterOptions& options);
+
+// (source object id, reference object id). A source object may appear several times, once per
+// candidate (top-K node matching); each object's descriptors are computed once.
+using ObjectMatch = std::pair<std::int32_t, std::int32_t>;
+
+StatusOr<RegistrationResult> RegisterFromObjectMatches(
+    const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
+    const RegistrationConfig& config,
+    const std::optional<Eigen::Matrix4f>& coarse_prior = std::nullopt);
+
+StatusOr<RegistrationResult> RegisterFullClouds(const PointCloud& source,
+                                                const PointCloud& reference,
+                                                const RegistrationConfig& config);
+
+// The robust fit, evidence checks and optional ICP shared by both entry points, over ready
+// correspondences. src_points / ref_points are the clouds ICP and the fitness use.
+RegistrationResult RegisterCorrespondences(std::span<const PointCorrespondence> correspondences,
+                                           std::span<const Eigen::Vector3f> src_points,
+                                           std::span<const Eigen::Vector3f> ref_points,
+                                           const RegistrationConfig& config);
+
+// The full-cloud baseline's overlap decision. The paper gives GeoTransformer a scene-level
+// matchability (mean correspondence score, threshold 0.2); FPFH has no learned score, so the
+// decision value is either the robust fit's inlier ratio (default) or the mean match score of
+// the correspondences. Both are reported; `threshold` applies to the chosen one, and a failed
+// registration is never "overlapping". Calibrate the threshold on the benchmark's overlapping
+// and non-overlapping pairs (docs/geometry.md).
+enum class OverlapValue { kInlierRatio, kMeanMatchScore };
+struct FullCloudOverlapConfig {
+  OverlapValue value = OverlapValue::kInlierRatio;
+  float threshold = 0.05F;
+};
+struct FullCloudOverlap {
+  RegistrationResult registration;
+  float inlier_ratio = 0.F;
+  float mean_match_score = 0.F;
+  float value = 0.F;  // the chosen decision value
+  bool overlapping = false;
+};
+StatusOr<FullCloudOverlap> CheckFullCloudOverlap(const PointCloud& source,
+                                                 const PointCloud& reference,
+                                                 const RegistrationConfig& config,
+                                                 const FullCloudOverlapConfig& overlap);
+
+}  // namespace sgalign

@@ -1,0 +1,101 @@
+// kd-tree, rigid fits and the voxel grid.
+#include <algorithm>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/geometry/rigid_transform.h"
+#include "sgalign/geometry/metrics/registration_metrics.h"
+#include "sgalign/geometry/testing/synthetic_scenes.h"
+#include "sgalign/geometry/voxel_downsample.h"
+
+namespace sgalign {
+namespace {
+
+TEST(PointKdTree, FindsTheSameNeighboursAsBruteForce) {
+  SyntheticRng rng(3);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 500; ++i) pts.emplace_back(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+  const PointKdTree tree(pts);
+  std::vector<Neighbour> nn;
+  for (int q = 0; q < 50; ++q) {
+    const Eigen::Vector3f x(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+    std::vector<float> d2;
+    for (const auto& p : pts) d2.push_back((p - x).squaredNorm());
+    std::vector<float> sorted = d2;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_FLOAT_EQ(tree.Nearest(x)->squared_distance, sorted[0]);
+    tree.KNearest(x, 5, nn);
+    ASSERT_EQ(nn.size(), 5U);
+    for (int k = 0; k < 5; ++k) EXPECT_FLOAT_EQ(nn[static_cast<std::size_t>(k)].squared_distance, sorted[static_cast<std::size_t>(k)]);
+    tree.WithinRadius(x, 0.3F, nn);
+    EXPECT_EQ(nn.size(), static_cast<std::size_t>(std::count_if(d2.begin(), d2.end(), [](float v) { return v < 0.09F; })));
+  }
+}
+
+TEST(PointKdTree, StaysValidAfterAMove) {
+  PointKdTree a(std::vector<Eigen::Vector3f>{{0, 0, 0}, {1, 0, 0}});
+  PointKdTree b(std::move(a));
+  EXPECT_EQ(b.Nearest({0.9F, 0, 0})->index, 1U);
+  EXPECT_FALSE(PointKdTree(std::vector<Eigen::Vector3f>{}).Nearest({0, 0, 0}).has_value());
+}
+
+TEST(FitRigidTransform, RecoversAKnownTransformFromExactPairs) {
+  SyntheticRng rng(5);
+  const Eigen::Matrix4f t = RandomRigidTransform(rng, 3.F);
+  std::vector<Eigen::Vector3f> src;
+  for (int i = 0; i < 20; ++i) src.emplace_back(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+  const auto fit = FitRigidTransform(src, TransformPoints(t, src));
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_LT(RelativeRotationErrorDeg(*fit, t), 1e-2);
+  EXPECT_LT(RelativeTranslationErrorCm(*fit, t), 1e-3);
+}
+
+TEST(FitRigidTransform, RefusesCollinearPoints) {
+  const std::vector<Eigen::Vector3f> line = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}};
+  EXPECT_FALSE(FitRigidTransform(line, line).has_value());
+  EXPECT_FALSE(FitRigidTransform(std::vector<Eigen::Vector3f>{{0, 0, 0}, {1, 0, 0}},
+                                 std::vector<Eigen::Vector3f>{{0, 0, 0}, {1, 0, 0}})
+                   .has_value());
+}
+
+TEST(FitYawTranslation, RecoversYawAndTranslationAndIgnoresTilt) {
+  const Eigen::Matrix4f t = YawTranslationTransform(2.5F, {1.F, -2.F, 0.3F});
+  const std::vector<Eigen::Vector3f> src = {{0, 0, 0}, {2, 0, 1}, {0, 3, 0.5F}, {1, 1, 2}};
+  const auto fit = FitYawTranslation(src, TransformPoints(t, src));
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_LT(RelativeRotationErrorDeg(*fit, t), 1e-2);
+  EXPECT_LT(RelativeTranslationErrorCm(*fit, t), 1e-3);
+  EXPECT_NEAR((*fit)(2, 2), 1.F, 1e-6);  // rotation about z only
+}
+
+TEST(InverseRigidTransform, ComposesToIdentity) {
+  SyntheticRng rng(9);
+  const Eigen::Matrix4f t = RandomRigidTransform(rng, 5.F);
+  EXPECT_TRUE((InverseRigidTransform(t) * t).isApprox(Eigen::Matrix4f::Identity(), 1e-5F));
+}
+
+TEST(VoxelDownsample, KeepsOneCentroidPerOccupiedVoxel) {
+  const std::vector<Eigen::Vector3f> pts = {{0.01F, 0.01F, 0.01F}, {0.03F, 0.03F, 0.03F},  // voxel (0,0,0)
+                                            {0.15F, 0.01F, 0.01F},                          // voxel (1,0,0)
+                                            {-0.05F, 0.02F, 0.02F}};                        // voxel (-1,0,0)
+  const auto out = VoxelDownsample(pts, 0.1F);
+  ASSERT_EQ(out.size(), 3U);
+  EXPECT_TRUE(out[0].isApprox(Eigen::Vector3f(-0.05F, 0.02F, 0.02F)));
+  EXPECT_TRUE(out[1].isApprox(Eigen::Vector3f(0.02F, 0.02F, 0.02F)));
+  EXPECT_TRUE(out[2].isApprox(Eigen::Vector3f(0.15F, 0.01F, 0.01F)));
+}
+
+TEST(VoxelDownsample, DoesNotDependOnInputOrderAndDropsNonFinitePoints) {
+  SyntheticRng rng(1);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 300; ++i) pts.emplace_back(rng.Uniform(0, 1), rng.Uniform(0, 1), rng.Uniform(0, 1));
+  std::vector<Eigen::Vector3f> reversed(pts.rbegin(), pts.rend());
+  reversed.emplace_back(std::numeric_limits<float>::quiet_NaN(), 0.F, 0.F);
+  EXPECT_EQ(VoxelDownsample(pts, 0.2F), VoxelDownsample(reversed, 0.2F));
+  EXPECT_EQ(VoxelDownsample(reversed, 0.F).size(), pts.size());
+}
+
+}  // namespace
+}  // namespace sgalign
