@@ -21,7 +21,16 @@ std::string Text(const grpc::ByteBuffer& buffer) {
   return out;
 }
 
+ServerBackendFactory& BackendFactory() {
+  static ServerBackendFactory factory;
+  return factory;
+}
+
 }  // namespace
+
+void SetServerBackendFactory(ServerBackendFactory factory) {
+  BackendFactory() = std::move(factory);
+}
 
 void ServerFixture::Configure(
     std::function<void(AlignmentServerOptions*, EmbeddedQueueOptions*)> change) {
@@ -42,7 +51,8 @@ AlignmentServer& ServerFixture::Server() {
   options.rest_threads = 8;
   EmbeddedQueueOptions queue;
   if (change_) change_(&options, &queue);
-  backend_ = std::make_unique<ServiceBackend>(NewEmbeddedBackend(queue, {}));
+  backend_ = std::make_unique<ServiceBackend>(BackendFactory() ? BackendFactory()(queue)
+                                                               : NewEmbeddedBackend(queue, {}));
   server_ = std::make_unique<AlignmentServer>(*backend_, &pipeline_, std::move(options));
   Status started = server_->Start();
   EXPECT_TRUE(started.ok()) << started.ToString();

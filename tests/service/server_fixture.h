@@ -14,6 +14,12 @@
 
 namespace sgalign::service::testing {
 
+// Makes the backend ServerFixture::Server() runs on, from the queue options a test configured.
+// Unset: the embedded backend. tests/service/redis/ installs one that runs this same suite over
+// a real Redis.
+using ServerBackendFactory = std::function<ServiceBackend(const EmbeddedQueueOptions&)>;
+void SetServerBackendFactory(ServerBackendFactory factory);
+
 class ServerFixture : public ::testing::Test {
  protected:
   // Adjusts the server's options before Start(); call in a test before Server().

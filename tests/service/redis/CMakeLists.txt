@@ -36,3 +36,13 @@ sgalign_test(redis_service_test
 target_compile_definitions(redis_service_test PRIVATE
   SGALIGN_SCRIPTED_WORKER_BINARY="$<TARGET_FILE:sgalign-scripted-worker>")
 add_dependencies(redis_service_test sgalign-scripted-worker)
+
+# The service's end-to-end suite (../server_e2e_test.cpp), unchanged, over Redis: the fixture's
+# backend factory (../server_fixture.h) is set by redis_server_e2e_backend.cpp. Its fixtures are
+# renamed so that CTest tells the two runs apart (RedisServerE2eTest.*, ...).
+sgalign_test(redis_server_e2e_test
+  SOURCES ../server_e2e_test.cpp ../server_fixture.cpp redis_server_e2e_backend.cpp
+  DEPS sgalign_redis sgalign_redis_test_fixture sgalign_service_frontend sgalign_service_testing
+       sgalign_client PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+target_compile_definitions(redis_server_e2e_test PRIVATE
+  ServerE2eTest=RedisServerE2eTest MalformedSceneTest=RedisMalformedSceneTest)
