@@ -17,5 +17,12 @@ void AddGenerateCommand(CLI::App& app, int* exit_code);  // generate --preset --
 void AddStatsCommand(CLI::App& app, int* exit_code);     // stats DIR [--json]
 void AddFeaturesCommand(CLI::App& app, int* exit_code);  // features: export model inputs
 void AddEmbedCommand(CLI::App& app, int* exit_code);     // embed: run the model on features
+// Service clients (--server, --token; docs/service.md):
+void AddUploadCommand(CLI::App& app, int* exit_code);    // upload FILE...
+void AddAlignCommand(CLI::App& app, int* exit_code);     // align SOURCE REFERENCE
+void AddOverlapCommand(CLI::App& app, int* exit_code);   // overlap SOURCE REFERENCE
+void AddRegisterCommand(CLI::App& app, int* exit_code);  // register SOURCE REFERENCE
+void AddMosaicCommand(CLI::App& app, int* exit_code);    // mosaic SCENE... [--ply OUT]
+void AddJobsCommand(CLI::App& app, int* exit_code);      // jobs get|wait|cancel|list
 
 }  // namespace sgalign::cli

@@ -26,6 +26,12 @@ int main(int argc, char** argv) {
   sgalign::cli::AddStatsCommand(app, &exit_code);
   sgalign::cli::AddFeaturesCommand(app, &exit_code);
   sgalign::cli::AddEmbedCommand(app, &exit_code);
+  sgalign::cli::AddUploadCommand(app, &exit_code);
+  sgalign::cli::AddAlignCommand(app, &exit_code);
+  sgalign::cli::AddOverlapCommand(app, &exit_code);
+  sgalign::cli::AddRegisterCommand(app, &exit_code);
+  sgalign::cli::AddMosaicCommand(app, &exit_code);
+  sgalign::cli::AddJobsCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

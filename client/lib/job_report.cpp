@@ -1,0 +1,160 @@
+#include "client/lib/job_report.h"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/time_util.h>
+
+namespace sgalign::client {
+namespace {
+
+std::string TimeText(const google::protobuf::Timestamp& t) {
+  if (t.seconds() == 0 && t.nanos() == 0) return "-";
+  return google::protobuf::util::TimeUtil::ToString(t);
+}
+
+std::string MatrixText(const v1::Transform& t) {
+  if (t.m_size() != 16) return "  (none)\n";
+  std::string out;
+  for (int r = 0; r < 4; ++r) {
+    out += fmt::format("  [{:10.4f} {:10.4f} {:10.4f} {:10.4f}]\n", t.m(4 * r), t.m(4 * r + 1),
+                       t.m(4 * r + 2), t.m(4 * r + 3));
+  }
+  return out;
+}
+
+std::string LowerSuffix(const std::string& name, std::string_view prefix) {
+  std::string s = name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+}  // namespace
+
+std::string ToJson(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  if (!google::protobuf::util::MessageToJsonString(message, &json, options).ok()) return "{}\n";
+  return json;
+}
+
+std::string ShortStateName(v1::JobState state) {
+  return LowerSuffix(v1::JobState_Name(state), "JOB_STATE_");
+}
+
+std::string ShortKindName(v1::JobKind kind) {
+  return LowerSuffix(v1::JobKind_Name(kind), "JOB_KIND_");
+}
+
+std::string FormatAlignResult(const v1::AlignResult& r) {
+  std::string out = fmt::format("alignment score xi {:.3f}  overlapping {}  ({} source objects)\n",
+                                r.alignment_score(), r.overlapping() ? "yes" : "no",
+                                r.matches_size());
+  out += fmt::format("{:>8}  {:<40}  {}\n", "source", "candidates (reference id: score)", "self");
+  for (const v1::NodeMatch& m : r.matches()) {
+    std::string candidates;
+    for (const v1::MatchCandidate& c : m.candidates()) {
+      candidates += fmt::format("{}:{:.3f} ", c.ref_id(), c.score());
+    }
+    out += fmt::format("{:>8}  {:<40}  {}\n", m.src_id(), candidates,
+                       m.best_is_in_own_graph() ? "yes" : "");
+  }
+  return out;
+}
+
+std::string FormatOverlapResult(const v1::OverlapResult& r) {
+  return fmt::format("alignment score xi {:.3f}  threshold {:.3f}  overlapping {}\n",
+                     r.alignment_score(), r.threshold(), r.overlapping() ? "yes" : "no");
+}
+
+std::string FormatRegistrationResult(const v1::RegistrationResult& r) {
+  std::string out;
+  if (r.success()) {
+    out += fmt::format("registered: {} inliers of {} correspondences (ratio {:.3f}), fitness "
+                       "{:.3f}, rmse {:.4f} m, {} node matches used, {:.1f} ms\n",
+                       r.inliers(), r.correspondences(), r.inlier_ratio(), r.fitness(), r.rmse(),
+                       r.matches_used_size(), r.elapsed_ms());
+  } else {
+    out += fmt::format("not registered: {}\n", r.failure_reason());
+  }
+  out += "transform (source -> reference):\n" + MatrixText(r.transform());
+  return out;
+}
+
+std::string FormatMosaicResult(const v1::MosaicResult& r) {
+  std::string out = fmt::format("{} scenes, {} placed, {} not placed\n", r.poses_size(),
+                                r.poses_size() - r.unplaced_size(), r.unplaced_size());
+  out += fmt::format("{:>6}  {:<8}  {:<30}  {}\n", "scene", "placed", "translation (m)", "ref");
+  for (const v1::ScenePose& p : r.poses()) {
+    std::string translation = "-";
+    if (p.placed() && p.pose().m_size() == 16) {
+      translation = fmt::format("{:.3f} {:.3f} {:.3f}", p.pose().m(3), p.pose().m(7), p.pose().m(11));
+    }
+    out += fmt::format("{:>6}  {:<8}  {:<30}  {}\n", p.scene_index(), p.placed() ? "yes" : "no",
+                       translation, p.scene_ref());
+  }
+  return out;
+}
+
+std::string FormatResult(const v1::JobResult& result) {
+  switch (result.kind_case()) {
+    case v1::JobResult::kAlign: return FormatAlignResult(result.align());
+    case v1::JobResult::kOverlap: return FormatOverlapResult(result.overlap());
+    case v1::JobResult::kRegistration: return FormatRegistrationResult(result.registration());
+    case v1::JobResult::kMosaic: return FormatMosaicResult(result.mosaic());
+    case v1::JobResult::KIND_NOT_SET: break;
+  }
+  return "";
+}
+
+std::string FormatJob(const v1::Job& job) {
+  std::string out = fmt::format("job {}  {}  {}  attempts {}\n", job.job_id(),
+                                ShortKindName(job.kind()), ShortStateName(job.state()),
+                                job.attempts());
+  if (job.progress().total() > 0) {
+    out += fmt::format("progress {}/{}\n", job.progress().done(), job.progress().total());
+  }
+  if (job.has_error() && job.error().code() != 0) {
+    out += fmt::format("error {}: {}\n", job.error().code_name(), job.error().message());
+  }
+  out += fmt::format("created {}  started {}  ended {}\n", TimeText(job.create_time()),
+                     TimeText(job.start_time()), TimeText(job.end_time()));
+  if (job.has_result()) out += FormatResult(job.result());
+  return out;
+}
+
+std::string FormatJobList(const v1::ListJobsResponse& jobs) {
+  std::string out = fmt::format("{:<30}  {:<8}  {:<10}  {:<9}  {}\n", "job", "kind", "state",
+                                "progress", "created");
+  for (const v1::Job& j : jobs.jobs()) {
+    const std::string progress =
+        j.progress().total() > 0 ? fmt::format("{}/{}", j.progress().done(), j.progress().total())
+                                 : "-";
+    out += fmt::format("{:<30}  {:<8}  {:<10}  {:<9}  {}\n", j.job_id(), ShortKindName(j.kind()),
+                       ShortStateName(j.state()), progress, TimeText(j.create_time()));
+  }
+  if (!jobs.next_page_token().empty()) {
+    out += fmt::format("(more: --page-token {})\n", jobs.next_page_token());
+  }
+  return out;
+}
+
+std::string ProgressLine(const v1::Job& job, int width) {
+  const int total = job.progress().total();
+  const int done = job.progress().done();
+  std::string bar;
+  if (total > 0) {
+    const int filled = std::clamp(done * width / total, 0, width);
+    bar = "[" + std::string(static_cast<std::size_t>(filled), '#') +
+          std::string(static_cast<std::size_t>(width - filled), '.') + "]" +
+          fmt::format(" {}/{}", done, total);
+  }
+  return fmt::format("{} {} {:<9} {}", job.job_id(), ShortKindName(job.kind()),
+                     ShortStateName(job.state()), bar);
+}
+
+}  // namespace sgalign::client
