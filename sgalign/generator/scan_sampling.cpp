@@ -1,0 +1,168 @@
+#include "sgalign/generator/scan_sampling.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "sgalign/generator/catalogue.h"
+#include "sgalign/generator/shapes.h"
+
+namespace sgalign::generator {
+namespace {
+
+// Interleaves the bits of three 10-bit voxel coordinates (Morton order).
+std::uint32_t Morton3(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  auto spread = [](std::uint32_t v) {
+    v &= 0x3FF;
+    v = (v | (v << 16)) & 0x030000FF;
+    v = (v | (v << 8)) & 0x0300F00F;
+    v = (v | (v << 4)) & 0x030C30C3;
+    v = (v | (v << 2)) & 0x09249249;
+    return v;
+  };
+  return spread(x) | (spread(y) << 1) | (spread(z) << 2);
+}
+
+// Orders an object's samples along a space-filling curve (10 cm voxels), as the vertices of a
+// mesh are spatially coherent; consecutive points then form compact chunks for frustum culling.
+void SortSpatially(std::vector<SurfaceSample>& samples) {
+  if (samples.empty()) return;
+  Eigen::Vector3f lo = samples.front().xyz;
+  for (const auto& s : samples) lo = lo.cwiseMin(s.xyz);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> keys(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const Eigen::Vector3f v = (samples[i].xyz - lo) / 0.1F;
+    keys[i] = {Morton3(static_cast<std::uint32_t>(v.x()), static_cast<std::uint32_t>(v.y()),
+                       static_cast<std::uint32_t>(v.z())),
+               static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<SurfaceSample> sorted;
+  sorted.reserve(samples.size());
+  for (const auto& k : keys) sorted.push_back(samples[k.second]);
+  samples.swap(sorted);
+}
+
+struct SolidBox {
+  std::int32_t owner;
+  OrientedBox box;
+  Eigen::AlignedBox3f bounds;
+};
+
+}  // namespace
+
+std::string InstanceColor(std::int32_t id) {
+  // Golden-ratio hue steps from the id, full saturation-ish, like 3RScan's distinct instance
+  // colours.
+  const double h = std::fmod(0.13 + 0.618033988749895 * static_cast<double>(id), 1.0);
+  const double s = 0.55;
+  const double v = 0.9;
+  const int i = static_cast<int>(h * 6.0);
+  const double f = h * 6.0 - i;
+  const double p = v * (1 - s);
+  const double q = v * (1 - f * s);
+  const double t = v * (1 - (1 - f) * s);
+  double r = 0, g = 0, b = 0;
+  switch (i % 6) {
+    case 0: r = v; g = t; b = p; break;
+    case 1: r = q; g = v; b = p; break;
+    case 2: r = p; g = v; b = t; break;
+    case 3: r = p; g = q; b = v; break;
+    case 4: r = t; g = p; b = v; break;
+    default: r = v; g = p; b = q; break;
+  }
+  return fmt::format("#{:02x}{:02x}{:02x}", static_cast<int>(r * 255), static_cast<int>(g * 255),
+                     static_cast<int>(b * 255));
+}
+
+SceneGraph SampleScan(const std::string& scan_id, const Room& room,
+                      const Eigen::Isometry3f& scan_from_room,
+                      const std::vector<Relationship>& relationships,
+                      const ScanSamplingParams& params, Rng& rng) {
+  std::vector<SolidBox> solids;
+  for (const PlacedObject& o : room.objects) {
+    for (const Primitive& part : o.design->parts) {
+      if (!part.solid || part.kind != PrimitiveKind::kBox) continue;
+      SolidBox s;
+      s.owner = o.id;
+      s.box = PrimitiveBox(part, o.pose);
+      s.bounds = s.box.Bounds();
+      s.bounds.min().array() -= params.carve_margin;
+      s.bounds.max().array() += params.carve_margin;
+      solids.push_back(s);
+    }
+  }
+
+  SceneGraph graph;
+  graph.scene_id = scan_id;
+  graph.relationships = relationships;
+  ScanCloud cloud;
+  std::vector<SurfaceSample> samples;
+  for (const PlacedObject& o : room.objects) {
+    const LabelInfo& info = Info(o.label);
+    SceneObject obj;
+    obj.id = o.id;
+    obj.label = std::string(info.name);
+    obj.attributes = o.design->attributes;
+    obj.global_id = info.global_id;
+    obj.nyu40 = info.nyu40;
+    obj.eigen13 = info.eigen13;
+    obj.rio27 = info.rio27;
+    obj.ply_color = InstanceColor(o.id);
+
+    SamplingParams sp;
+    float area = 0.0F;
+    for (const Primitive& part : o.design->parts) area += part.Area() * part.density_scale;
+    area = std::max(area, 0.01F);
+    sp.density = params.vertices_per_m2 * std::pow(area, params.area_exponent - 1.0F) *
+                 (IsStructural(o.design->label) ? params.structure_factor : 1.0F);
+    sp.position_noise = params.position_noise;
+    sp.brightness = params.brightness;
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      samples.clear();
+      SampleSurface(o.design->parts, o.pose, sp, rng, samples);
+      std::vector<SurfaceSample> kept;
+      kept.reserve(samples.size());
+      for (const SurfaceSample& s : samples) {
+        bool hidden = false;
+        for (const SolidBox& sb : solids) {
+          if (sb.owner == o.id || !sb.bounds.contains(s.xyz)) continue;
+          if (sb.box.Contains(s.xyz, params.carve_margin)) {
+            hidden = true;
+            break;
+          }
+        }
+        if (!hidden) kept.push_back(s);
+      }
+      samples.swap(kept);
+      if (static_cast<int>(samples.size()) >= params.min_points_per_object) break;
+      sp.density *= 2.5F;
+    }
+    SortSpatially(samples);
+    obj.points.xyz.reserve(samples.size());
+    obj.points.rgb.reserve(samples.size());
+    for (const SurfaceSample& s : samples) {
+      const Eigen::Vector3f p = scan_from_room * s.xyz;
+      obj.points.xyz.push_back(p);
+      obj.points.rgb.push_back(s.rgb);
+      cloud.points.xyz.push_back(p);
+      cloud.points.rgb.push_back(s.rgb);
+      cloud.object_ids.push_back(o.id);
+    }
+    if (obj.points.empty()) continue;  // hidden completely: not part of the scan
+    graph.objects.push_back(std::move(obj));
+  }
+  graph.scan_cloud = std::move(cloud);
+  // Relationships of objects that got no points are not part of the scan either.
+  std::vector<std::int32_t> ids;
+  for (const SceneObject& o : graph.objects) ids.push_back(o.id);
+  std::sort(ids.begin(), ids.end());
+  auto known = [&ids](std::int32_t id) { return std::binary_search(ids.begin(), ids.end(), id); };
+  std::erase_if(graph.relationships, [&](const Relationship& r) {
+    return !known(r.subject_id) || !known(r.object_id);
+  });
+  return graph;
+}
+
+}  // namespace sgalign::generator
