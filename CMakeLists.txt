@@ -10,6 +10,15 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
+# ccache, when installed, makes rebuilds in other build folders and clones nearly free: paths are
+# rewritten relative to the source folder and the build folder is not hashed.
+find_program(SGALIGN_CCACHE ccache)
+if(SGALIGN_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_CURRENT_SOURCE_DIR}
+      CCACHE_NOHASHDIR=1 ${SGALIGN_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CMAKE_CXX_COMPILER_LAUNCHER})
+endif()
+
 option(SGALIGN_WERROR "Treat compiler warnings as errors" OFF)
 option(SGALIGN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SGALIGN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)

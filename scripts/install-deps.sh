@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config curl git
+  build-essential cmake pkg-config curl git ccache
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler grpc-proto
   libeigen3-dev libpcl-dev libqhull-dev libhiredis-dev prometheus-cpp-dev redis-server
   libgtest-dev libgmock-dev libbenchmark-dev
