@@ -1,0 +1,10 @@
+# Grafana data source for deploy/compose.yaml (uid "prometheus", which the dashboard uses).
+apiVersion: 1
+datasources:
+  - name: Prometheus
+    uid: prometheus
+    type: prometheus
+    access: proxy
+    url: http://prometheus:9090
+    isDefault: true
+    editable: false
