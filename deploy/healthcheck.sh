@@ -17,4 +17,5 @@ esac
 exec 3<>"/dev/tcp/$host/$port" || exit 1
 printf 'GET %s HTTP/1.0\r\nHost: %s\r\nConnection: close\r\n\r\n' "$path" "$host" >&3
 read -r -t 5 _ code _ <&3 || exit 1
+while read -r -t 2 _ <&3; do :; done  # the rest of the answer, so the server sees a clean close
 [ "$code" = 200 ]

@@ -1,0 +1,278 @@
+#!/usr/bin/env bash
+# The container deployment, built and run for real with podman (no daemon, no registry, no
+# systemd needed):
+#   1. deploy/check-manifests.sh (yamllint, Kubernetes, Prometheus, Grafana, compose);
+#   2. a Debian 12 base image from debootstrap (--variant=minbase, the machine's apt mirror),
+#      imported as localhost/debian:bookworm; its rootfs tarball is cached between runs;
+#   3. deploy/Dockerfile built on it (--network=host), plus a Debian Redis image;
+#   4. Redis, sgalign-server (front end only) and two sgalign-worker containers on free
+#      loopback ports (--network=host), read-only root filesystems, waited for with the
+#      image's HEALTHCHECK;
+#   5. the image's CLI against them: align, register, a small mosaic written as PLY;
+#      /metrics of the front end and both workers scraped and checked;
+#   6. a larger mosaic, one worker container killed (SIGKILL) while it runs a task of it: the
+#      batch must still succeed with every pair done;
+#   7. the containers and images it made removed (also on failure).
+# Prints the image size and the time of each step.
+#
+# Environment: SGALIGN_DEPLOY_CACHE (cache folder, default ${XDG_CACHE_HOME:-~/.cache}/sgalign),
+# SGALIGN_REFRESH_BASE=1 (rebuild the base rootfs), SGALIGN_BUILD_JOBS (compile jobs, default
+# nproc), SGALIGN_HOST_CCACHE=0 (do not lend the host's ccache to the image build),
+# SGALIGN_SKIP_MANIFESTS=1 (skip step 1), SGALIGN_KEEP=1 (keep containers and images).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+export SGALIGN_DEPLOY_CACHE=${SGALIGN_DEPLOY_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/sgalign}
+# shellcheck source=deploy/lib/podman-env.sh
+source "$root/deploy/lib/podman-env.sh"
+
+step() { printf '== [%4ds] %s\n' "$SECONDS" "$*"; }
+fail() { echo "podman-test: FAILED: $*" >&2; exit 1; }
+
+"$root/deploy/install-deps.sh"
+command -v curl >/dev/null || fail "curl is needed (scripts/install-deps.sh installs it)"
+if [ "${SGALIGN_SKIP_MANIFESTS:-0}" != 1 ]; then
+  step "manifest checks"
+  bash "$root/deploy/check-manifests.sh"
+fi
+
+work=$(mktemp -d "${TMPDIR:-/tmp}/sgalign-podman.XXXXXX")
+chmod 755 "$work"
+podman_configure "$work"
+run_id=sgalign-test-$$
+base=localhost/debian:bookworm
+image=localhost/sgalign:$run_id
+redis_image=localhost/sgalign-redis:$run_id
+images_before=$(podman images -aq --no-trunc | sort -u)
+base_existed=0
+podman image exists "$base" && base_existed=1
+containers=()
+
+cleanup() {
+  local rc=$?
+  set +e
+  if [ "$rc" -ne 0 ]; then
+    for c in "${containers[@]}"; do
+      echo "---- logs of $c (last 40 lines)"
+      podman logs --tail 40 "$c" 2>&1
+    done
+  fi
+  if [ "${SGALIGN_KEEP:-0}" = 1 ]; then
+    echo "kept: containers ${containers[*]}, images $image $redis_image, folder $work"
+    exit "$rc"
+  fi
+  for c in "${containers[@]}"; do podman rm -f -t 2 "$c" >/dev/null 2>&1; done
+  podman rmi -f "$image" "$redis_image" >/dev/null 2>&1
+  [ "$base_existed" = 1 ] || podman rmi -f "$base" >/dev/null 2>&1
+  # Intermediate images of the builds: whatever appeared since the start.
+  for id in $(comm -13 <(echo "$images_before") <(podman images -aq --no-trunc | sort -u)); do
+    podman rmi -f "$id" >/dev/null 2>&1
+  done
+  rm -rf "$work"
+  exit "$rc"
+}
+trap cleanup EXIT
+
+free_ports() {
+  /usr/bin/python3 - "$1" <<'PY'
+import socket, sys
+socks = [socket.socket() for _ in range(int(sys.argv[1]))]
+for s in socks:
+    s.bind(("127.0.0.1", 0))
+print(*[s.getsockname()[1] for s in socks])
+PY
+}
+
+# ---------------------------------------------------------------------------------------------
+step "base image $base"
+if [ "$base_existed" = 1 ]; then
+  echo "present already"
+else
+  base_image_import "$base"
+fi
+
+step "build the sgalign image (deploy/Dockerfile)"
+build_args=(--network=host --format docker --layers=false --build-arg "BASE_IMAGE=$base"
+            --build-arg "BUILD_JOBS=${SGALIGN_BUILD_JOBS:-$(nproc)}")
+host_ccache=""
+if [ "${SGALIGN_HOST_CCACHE:-1}" = 1 ] && command -v ccache >/dev/null; then
+  host_ccache=$(ccache --get-config cache_dir 2>/dev/null || true)
+fi
+if [ -n "$host_ccache" ]; then
+  # The host build's compiler cache: the image compiles the same sources with the same flags.
+  mkdir -p "$host_ccache"
+  build_args+=(--volume "$host_ccache:/host-ccache" --build-arg CCACHE_DIR=/host-ccache)
+fi
+build_start=$SECONDS
+nice podman build "${build_args[@]}" -f deploy/Dockerfile -t "$image" . >"$work/build.log" 2>&1 ||
+  { tail -n 60 "$work/build.log"; fail "podman build of deploy/Dockerfile"; }
+grep -E '^\s*(Hits|Misses):' "$work/build.log" | sed 's/^/ccache /' || true
+echo "image built in $((SECONDS - build_start)) s"
+size=$(podman image inspect "$image" --format '{{.Size}}')
+echo "image size: $size bytes ($((size / 1000000)) MB)"
+echo "runtime packages: $(sed -n '/runtime-packages.txt/,/^STEP/p' "$work/build.log" | grep -c '^lib' || true)"
+
+step "runtime image: no compiler or -dev package, non-root user, the three binaries"
+podman run --rm --network=none "$image" sh -c '
+  for tool in gcc g++ cc c++ cmake make ld; do
+    command -v "$tool" && { echo "compiler tool $tool in the runtime image"; exit 1; }
+  done
+  if dpkg-query -W -f "\${Package}\n" | grep -E -- "-dev(:|$)"; then
+    echo "-dev packages in the runtime image"; exit 1
+  fi
+  [ "$(id -u)" = 10001 ] || { echo "runs as uid $(id -u)"; exit 1; }
+  for b in sgalign-server sgalign-worker sgalign; do "$b" --help >/dev/null || exit 1; done
+  ls /usr/local/share/sgalign/models' >"$work/runtime-check.txt" 2>&1 ||
+  { cat "$work/runtime-check.txt"; fail "runtime image contents"; }
+echo "shipped model files: $(tr '\n' ' ' <"$work/runtime-check.txt")"
+
+step "build the Redis image (deploy/redis.Containerfile)"
+nice podman build --network=host --layers=false --build-arg "BASE_IMAGE=$base" \
+  -f deploy/redis.Containerfile -t "$redis_image" . >"$work/redis-build.log" 2>&1 ||
+  { tail -n 30 "$work/redis-build.log"; fail "podman build of deploy/redis.Containerfile"; }
+
+# ---------------------------------------------------------------------------------------------
+step "start Redis, the front end and two workers (host network, loopback ports)"
+read -r p_redis p_grpc p_rest p_front_metrics p_w1 p_w2 < <(free_ports 6)
+redis_url=redis://127.0.0.1:$p_redis/0
+# --health-interval=disable: no systemd timer for the HEALTHCHECK (there is no systemd); it is
+# run with `podman healthcheck run` below instead.
+common=(--network=host --read-only --tmpfs /tmp --health-interval=disable
+        -e SGALIGN_REDIS="$redis_url" -e SGALIGN_VISIBILITY_TIMEOUT_S=6 -e SGALIGN_LOG_LEVEL=info)
+
+containers+=("$run_id-redis")
+podman run -d --name "$run_id-redis" --network=host "$redis_image" \
+  --bind 127.0.0.1 --port "$p_redis" --appendonly yes --save "" --dir /data >/dev/null
+for _ in $(seq 50); do
+  podman exec "$run_id-redis" redis-cli -p "$p_redis" ping 2>/dev/null | grep -q PONG && break
+  sleep 0.2
+done
+podman exec "$run_id-redis" redis-cli -p "$p_redis" ping | grep -q PONG || fail "Redis does not answer"
+
+containers+=("$run_id-server")
+podman run -d --name "$run_id-server" "${common[@]}" \
+  -e SGALIGN_LISTEN="127.0.0.1:$p_grpc" -e SGALIGN_REST_LISTEN="127.0.0.1:$p_rest" \
+  -e SGALIGN_METRICS_LISTEN="127.0.0.1:$p_front_metrics" -e SGALIGN_WORKERS=0 \
+  "$image" server >/dev/null
+worker_ports=("$p_w1" "$p_w2")
+for i in 1 2; do
+  containers+=("$run_id-worker-$i")
+  # The host network shares the host name and every container is pid 1: name each consumer.
+  podman run -d --name "$run_id-worker-$i" "${common[@]}" \
+    -e SGALIGN_METRICS_LISTEN="127.0.0.1:${worker_ports[$((i - 1))]}" -e SGALIGN_CONCURRENCY=1 \
+    -e SGALIGN_HEARTBEAT_S=2 -e SGALIGN_WORKER_ID="worker-$i" "$image" worker >/dev/null
+done
+
+wait_healthy() {
+  local c=$1
+  for _ in $(seq 120); do
+    podman healthcheck run "$c" >/dev/null 2>&1 && return 0
+    [ "$(podman inspect -f '{{.State.Running}}' "$c")" = true ] || fail "$c exited"
+    sleep 0.5
+  done
+  fail "$c not healthy after 60 s"
+}
+for c in "$run_id-server" "$run_id-worker-1" "$run_id-worker-2"; do wait_healthy "$c"; done
+echo "all healthy (HEALTHCHECK: /readyz)"
+curl -fsS "http://127.0.0.1:$p_rest/healthz" >/dev/null || fail "front end /healthz on the REST port"
+
+# ---------------------------------------------------------------------------------------------
+step "scenes: sgalign generate (the image's CLI)"
+mkdir -p "$work/data"
+chown 10001:10001 "$work/data" 2>/dev/null || chmod 777 "$work/data"
+cli() {
+  podman run --rm --network=host --read-only -v "$work/data:/data" \
+    -e SGALIGN_SERVER="127.0.0.1:$p_grpc" "$image" sgalign "$@"
+}
+cli generate --preset tiny --seed 1 --out /data/bench --quiet >/dev/null
+mapfile -t scenes < <(cd "$work/data" && find bench -name '*.json' -path '*subscene*' | sort)
+[ "${#scenes[@]}" -ge 4 ] || mapfile -t scenes < <(cd "$work/data" && find bench -name 'data.npy' | sort)
+[ "${#scenes[@]}" -ge 4 ] || fail "the generated benchmark has fewer than 4 scenes"
+echo "${#scenes[@]} scenes"
+
+step "CLI: align, register, a 3-scene mosaic"
+# check_job FILE PYTHON: FILE holds a job as JSON (`--json`); PYTHON asserts on it (j) and prints.
+check_job() {
+  /usr/bin/python3 -c 'import json, sys
+j = json.load(open(sys.argv[1]))
+assert j.get("state", "").endswith("SUCCEEDED"), "state " + j.get("state", "?")
+exec(sys.argv[2])' "$1" "$2"
+}
+cli align "/data/${scenes[0]}" "/data/${scenes[1]}" --json >"$work/align.json" ||
+  fail "sgalign align"
+check_job "$work/align.json" '
+r = j["result"]["align"]
+assert r["matches"], "no node matches"
+print("align:", len(r["matches"]), "source objects matched, alignment score", r["alignmentScore"])' ||
+  fail "align result"
+cli register "/data/${scenes[0]}" "/data/${scenes[1]}" --json >"$work/register.json" ||
+  fail "sgalign register"
+check_job "$work/register.json" '
+r = j["result"]["registration"]
+assert "transform" in r, "no transform"
+print("register: success", r["success"], "inliers", r["inliers"], "of", r["correspondences"])' ||
+  fail "register result"
+cli mosaic "/data/${scenes[0]}" "/data/${scenes[1]}" "/data/${scenes[2]}" --ply /data/map.ply \
+  >"$work/mosaic.txt" || fail "sgalign mosaic"
+[ -s "$work/data/map.ply" ] || fail "mosaic: no PLY written"
+echo "mosaic: 3 scenes, $(stat -c %s "$work/data/map.ply") byte PLY"
+
+step "scrape /metrics"
+curl -fsS "http://127.0.0.1:$p_front_metrics/metrics" >"$work/front.prom"
+curl -fsS "http://127.0.0.1:$p_w1/metrics" >"$work/w1.prom"
+curl -fsS "http://127.0.0.1:$p_w2/metrics" >"$work/w2.prom"
+for kind in align register mosaic; do
+  grep -Eq "^sgalign_jobs_submitted_total\{kind=\"$kind\"\} [1-9]" "$work/front.prom" ||
+    fail "front end: no $kind job counted in sgalign_jobs_submitted_total"
+done
+grep -q '^sgalign_queue_depth ' "$work/front.prom" || fail "front end: no sgalign_queue_depth"
+grep -Eq '^sgalign_requests_total\{.*rpc="SubmitJob"' "$work/front.prom" ||
+  fail "front end: no SubmitJob in sgalign_requests_total"
+runs=$(cat "$work/w1.prom" "$work/w2.prom" |
+       awk '/^sgalign_job_run_seconds_count\{/ { n += $2 } END { print n + 0 }')
+[ "$runs" -ge 4 ] || fail "workers ran $runs tasks (align, register, mosaic plan/pairs/combine expected)"
+for f in w1 w2; do
+  grep -q '^sgalign_workers 1' "$work/$f.prom" || fail "worker $f: sgalign_workers is not 1"
+done
+echo "front end and workers export the service metrics ($runs tasks run)"
+
+# ---------------------------------------------------------------------------------------------
+step "kill a worker mid-mosaic (${#scenes[@]} scenes)"
+job=$(cli mosaic "${scenes[@]/#//data/}" --no-wait | tr -d '[:space:]')
+[ -n "$job" ] || fail "mosaic --no-wait printed no job id"
+echo "job $job"
+in_flight() {
+  curl -fsS "http://127.0.0.1:$1/metrics" | awk '/^sgalign_jobs_in_flight / { print $2 + 0 }'
+}
+killed=""
+for _ in $(seq 600); do
+  state=$(curl -fsS "http://127.0.0.1:$p_rest/v1/jobs/$job" | /usr/bin/python3 -c \
+    'import json, sys; j = json.load(sys.stdin); print(j.get("state", ""))')
+  case $state in *SUCCEEDED* | *FAILED* | *CANCELLED*) break ;; esac
+  if [ "$(in_flight "$p_w1")" = 1 ]; then
+    podman kill -s KILL "$run_id-worker-1" >/dev/null
+    killed=worker-1
+    break
+  fi
+  sleep 0.1
+done
+[ -n "$killed" ] || fail "the mosaic ended (state $state) before worker-1 ran a task of it"
+echo "killed worker-1 while it ran a task; waiting for the batch"
+cli jobs wait "$job" --wait-timeout 300 >/dev/null || true
+curl -fsS "http://127.0.0.1:$p_rest/v1/jobs/$job" >"$work/killed-mosaic.json"
+/usr/bin/python3 - "$work/killed-mosaic.json" "${#scenes[@]}" <<'PY' || fail "the mosaic did not complete after a worker was killed"
+import json, sys
+job = json.load(open(sys.argv[1]))
+n = int(sys.argv[2])
+state = job.get("state", "")
+progress = job.get("progress", {})
+done, total = int(progress.get("done", 0)), int(progress.get("total", 0))
+print(f"state {state}, pairs {done}/{total}, attempts {job.get('attempts')}")
+sys.exit(0 if state.endswith("SUCCEEDED") and total == n - 1 and done == total else 1)
+PY
+after=$(curl -fsS "http://127.0.0.1:$p_w2/metrics" |
+        awk '/^sgalign_job_run_seconds_count\{kind="mosaic_pair"\}/ { print $2 + 0 }')
+echo "worker-2 ran ${after:-0} mosaic pair tasks in all"
+
+step "done"
+echo "podman-test: all checks passed in $SECONDS s (image $((size / 1000000)) MB)"
