@@ -489,6 +489,7 @@ StatusOr<LabelledCloud> DecodeAscii(const PlyHeader& header, std::size_t vertex_
   AsciiTokens tokens(body);
   for (std::size_t k = 0; k < vertex_index; ++k) {
     const PlyElement& e = header.elements[k];
+    if (e.properties.empty()) continue;  // records of no values: nothing to skip
     for (std::uint64_t r = 0; r < e.count; ++r) {
       SGALIGN_RETURN_IF_ERROR(ReadAsciiRecord(e, r, &tokens, nullptr, nullptr));
     }

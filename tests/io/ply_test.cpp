@@ -231,6 +231,18 @@ TEST(PointCloudPly, AbsurdVertexCountIsRefusedBeforeAllocating) {
   }
 }
 
+TEST(PointCloudPly, AHugeElementWithoutPropertiesIsSkippedAtOnce) {
+  TempDir dir;
+  for (const char* format : {"binary_little_endian", "ascii"}) {
+    WriteRaw(dir / "e.ply", std::string("ply\nformat ") + format +
+                                " 1.0\nelement nothing 18446744073709551615\nelement vertex 0\n"
+                                "property float x\nproperty float y\nproperty float z\nend_header\n");
+    auto cloud = ReadPointCloudPly(dir / "e.ply");
+    ASSERT_TRUE(cloud.ok()) << format << ": " << cloud.status().ToString();
+    EXPECT_TRUE(cloud->empty());
+  }
+}
+
 TEST(PointCloudPly, HugeListLengthInASkippedElementIsDataLoss) {
   TempDir dir;
   std::string bytes =
