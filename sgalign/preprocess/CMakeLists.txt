@@ -6,9 +6,10 @@ sgalign_library(sgalign_preprocess
   SOURCES deterministic_random.cpp farthest_point_sampling.cpp fps_kernel.cpp convex_hull.cpp
           quickhull.cpp qhull_corners.cpp
           kept_relationships.cpp structure_graph.cpp relationship_histogram.cpp
-          attribute_vocabulary.cpp scene_features_builder.cpp
+          attribute_vocabulary.cpp scene_features_builder.cpp feature_set_builder.cpp
+          feature_export.cpp
   PUBLIC_DEPS sgalign_core Eigen3::Eigen
-  PRIVATE_DEPS sgalign_io Qhull::qhull_r)
+  PRIVATE_DEPS sgalign_io Qhull::qhull_r nlohmann_json::nlohmann_json Threads::Threads)
 
 # The FPS kernel: -O3 so the lane loop vectorises in every target_clones variant, and no
 # contraction into fused multiply-adds so that all variants round identically.

@@ -21,3 +21,12 @@ if(SGALIGN_BUILD_BENCHMARKS)
             ${SGALIGN_SOURCE_ROOT})
   set_tests_properties(model_matches_pytorch_reference PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+
+# `sgalign embed` run as a program on a feature export written by the pre-processing library.
+if(TARGET sgalign AND TARGET sgalign_preprocess)
+  sgalign_test(model_embed_command_test SOURCES embed_command_test.cpp
+    DEPS sgalign_model sgalign_preprocess sgalign_io nlohmann_json::nlohmann_json fmt::fmt)
+  target_compile_definitions(model_embed_command_test PRIVATE
+    SGALIGN_BINARY="$<TARGET_FILE:sgalign>")
+  add_dependencies(model_embed_command_test sgalign)
+endif()
