@@ -57,6 +57,13 @@ RedisReply CopyReply(const redisReply& reply) {
   return out;
 }
 
+// Error replies that mean "not now" rather than "no": Redis is loading its data set after a
+// restart, or a replica has lost its primary.
+bool IsTransientError(const RedisReply& reply) {
+  const std::string_view code = reply.ErrorCode();
+  return code == "LOADING" || code == "MASTERDOWN" || code == "TRYAGAIN";
+}
+
 struct ReplyDeleter {
   void operator()(redisReply* reply) const { freeReplyObject(reply); }
 };
@@ -161,7 +168,18 @@ StatusOr<RedisReply> RedisConnection::Command(const std::vector<std::string>& ar
   while (true) {
     SGALIGN_RETURN_IF_ERROR(EnsureConnected());
     ReplyPtr reply = SendArgv(context_.get(), args);
-    if (reply != nullptr) return CopyReply(*reply);
+    if (reply != nullptr) {
+      RedisReply copy = CopyReply(*reply);
+      // A restarted Redis answers LOADING until it has replayed its AOF: wait as for an outage.
+      if (!IsTransientError(copy)) return copy;
+      if (interrupted_.load() || Clock::now() + backoff > deadline) {
+        return Unavailable(fmt::format("redis {}: {}: {}", config_.endpoint.ToString(), args[0],
+                                       copy.str));
+      }
+      std::this_thread::sleep_for(backoff);
+      backoff = std::min(backoff * 2, config_.reconnect.max_backoff);
+      continue;
+    }
 
     // Transport failure: the context is unusable. Drop it and send again on a new one.
     Status failure = Unavailable(fmt::format("redis {}: {} failed: {}",

@@ -9,8 +9,10 @@
 //   (ReconnectPolicy), until it gets an answer or the policy's deadline passes, when the call
 //   fails with UNAVAILABLE. Every command the Redis backend sends is written to be safe to
 //   repeat (idempotent scripts, SET NX, XACK), which is what makes the retry correct.
-// - An error reply from Redis is not a transport failure: Command() returns it as a reply of
-//   type kError, Call() turns it into a Status.
+// - Error replies that mean "not yet" (LOADING while a restarted Redis replays its AOF,
+//   MASTERDOWN, TRYAGAIN) are waited out the same way.
+// - Any other error reply from Redis is not a transport failure: Command() returns it as a
+//   reply of type kError, Call() turns it into a Status.
 #pragma once
 
 #include <atomic>
