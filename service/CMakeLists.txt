@@ -49,7 +49,12 @@ if(TARGET sgalign_redis)
   target_compile_definitions(sgalign-server PRIVATE SGALIGN_HAVE_REDIS)
 endif()
 if(TARGET sgalign_pipeline)
-  target_link_libraries(sgalign-server PRIVATE sgalign_pipeline)
+  # Which model the in-process workers serve (the shipped one, a given file, or random-init).
+  sgalign_library(sgalign_service_model
+    SOURCES server/served_model.cpp
+    PUBLIC_DEPS sgalign_core sgalign_pipeline
+    PRIVATE_DEPS sgalign_model sgalign_preprocess)
+  target_link_libraries(sgalign-server PRIVATE sgalign_service_model)
   target_compile_definitions(sgalign-server PRIVATE SGALIGN_HAVE_PIPELINE)
 endif()
 sgalign_target_warnings(sgalign-server)

@@ -26,8 +26,11 @@ void AddServerFlags(CLI::App& app, ServerFlags* f) {
   Flag(app, "redis", &f->redis, "Redis URL redis://[:password@]host[:port][/db]; empty = embedded");
   Flag(app, "workers", &f->workers,
        "in-process worker task slots: 0 = none, -1 = one per hardware thread");
-  Flag(app, "model", &f->model, "SGAligner model (safetensors) for the in-process workers");
-  Flag(app, "vocab", &f->vocab, "attribute vocabulary of the model");
+  Flag(app, "model", &f->model,
+       "SGAligner model (safetensors) for the in-process workers, or 'random-init'; empty: "
+       "models/sgaligner.safetensors if found, else random-init (logged)");
+  Flag(app, "vocab", &f->vocab,
+       "attribute vocabulary of the model; empty: the one the model names, next to it");
   Flag(app, "token-file", &f->token_file,
        "file of bearer tokens, one a line; with SGALIGN_API_TOKENS, enables authentication");
   Flag(app, "tls-cert", &f->tls_cert, "PEM certificate chain (enables TLS with --tls-key)");
@@ -49,6 +52,8 @@ void AddServerFlags(CLI::App& app, ServerFlags* f) {
        "seconds running tasks may finish at shutdown before they are handed back");
   Flag(app, "max-deliveries", &f->max_deliveries,
        "deliveries of a task before its job fails and the task is dead-lettered");
+  Flag(app, "port-file", &f->port_file,
+       "once serving, write the bound ports here (lines 'grpc N', 'rest N', 'metrics N')");
   Flag(app, "log-level", &f->log_level, "trace, debug, info, warn, error");
 }
 

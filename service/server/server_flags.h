@@ -7,13 +7,19 @@
 //   --redis redis://...           Redis backend; empty = embedded  [embedded]
 //   --workers N                   in-process worker task slots; 0 = none (front end only);
 //                                 -1 = one per hardware thread     [-1]
-//   --model FILE --vocab FILE     the SGAligner model (safetensors) and its attribute vocabulary
+//   --model FILE|random-init      the SGAligner model (safetensors); default: the shipped
+//                                 models/sgaligner.safetensors, else a random-init model with a
+//                                 warning (served_model.h)
+//   --vocab FILE                  its attribute vocabulary [named by the model, next to it]
 //   --token-file FILE             bearer tokens, one a line (also SGALIGN_API_TOKENS=a,b)
 //   --tls-cert FILE --tls-key FILE [--tls-client-ca FILE]           TLS for gRPC and REST
 //   limits: --max-queue-depth --max-message-mb --max-mosaic-scenes --max-objects
 //           --max-points-per-object --max-request-points
 //   lifetimes: --result-ttl-s --scene-ttl-s --visibility-timeout-s --drain-timeout-s
 //   retries: --max-deliveries
+//   --port-file FILE              once serving, write the bound ports (lines "grpc N", "rest N",
+//                                 "metrics N"): for scripts that listen on port 0
+//   --log-level LEVEL             trace, debug, info, warn, error   [info]
 #pragma once
 
 #include <cstdint>
@@ -48,6 +54,7 @@ struct ServerFlags {
   std::int64_t visibility_timeout_s = 60;
   std::int64_t drain_timeout_s = 30;
   int max_deliveries = 5;
+  std::string port_file;
   std::string log_level = "info";
 };
 

@@ -3,18 +3,23 @@
 // backend with other front ends and `sgalign-worker` processes. Flags: server_flags.h and
 // docs/service.md. SIGTERM or SIGINT shut it down gracefully.
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <memory>
 
-#include <CLI/CLI.hpp>
 #include <pthread.h>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "service/backend.h"
 #include "service/server/alignment_server.h"
 #include "service/server/server_flags.h"
 #include "sgalign/pipeline/pipeline.h"
+#ifdef SGALIGN_HAVE_PIPELINE
+#include "service/server/served_model.h"
+#endif
 #ifdef SGALIGN_HAVE_REDIS
 #include "service/redis/redis_backend.h"
 #endif
@@ -49,14 +54,21 @@ StatusOr<ServiceBackend> MakeBackend(const ServerFlags& flags) {
 
 StatusOr<std::unique_ptr<sgalign::AlignmentPipeline>> MakePipeline(const ServerFlags& flags) {
 #ifdef SGALIGN_HAVE_PIPELINE
-  if (flags.model.empty() || flags.vocab.empty()) {
-    return sgalign::InvalidArgument(
-        "in-process workers need --model and --vocab (or run a front end only: --workers 0)");
+  sgalign::service::ModelSelection selection;
+  selection.model = flags.model;
+  selection.vocab = flags.vocab;
+  selection.search_dirs = sgalign::service::DefaultModelDirs();
+  SGALIGN_ASSIGN_OR_RETURN(sgalign::service::ServedModel served,
+                           sgalign::service::LoadServedModel(selection, sgalign::PipelineConfig{}));
+  if (served.random_init) {
+    spdlog::warn("sgalign-server: serving a {}{}", served.Describe(),
+                 flags.model.empty() ? "; no trained model (models/sgaligner.safetensors) was "
+                                       "found: give --model FILE"
+                                     : "");
+  } else {
+    spdlog::info("sgalign-server: serving {}", served.Describe());
   }
-  sgalign::PipelineConfig config;
-  config.model_path = flags.model;
-  config.vocabulary_path = flags.vocab;
-  return sgalign::CreateAlignmentPipeline(config);
+  return std::move(served.pipeline);
 #else
   (void)flags;
   return sgalign::Unimplemented(
@@ -108,6 +120,21 @@ int main(int argc, char** argv) {
   if (auto started = server.Start(); !started.ok()) {
     std::cerr << "sgalign-server: " << started.ToString() << "\n";
     return 1;
+  }
+  if (!flags.port_file.empty()) {
+    // Written whole under a temporary name, then renamed: a reader never sees half a file.
+    const std::string tmp = flags.port_file + ".tmp";
+    {
+      std::ofstream out(tmp);
+      out << "grpc " << server.grpc_port() << "\n";
+      if (server.rest_port() > 0) out << "rest " << server.rest_port() << "\n";
+      if (server.metrics_port() > 0) out << "metrics " << server.metrics_port() << "\n";
+    }
+    if (std::rename(tmp.c_str(), flags.port_file.c_str()) != 0) {
+      std::cerr << "sgalign-server: cannot write --port-file " << flags.port_file << "\n";
+      server.Shutdown(std::chrono::seconds(1));
+      return 1;
+    }
   }
   int signal_number = 0;
   sigwait(&signals, &signal_number);

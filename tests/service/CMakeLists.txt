@@ -1,4 +1,7 @@
 # The service's tests. The label-matching pipeline is a test double for the plumbing only.
+# Every test here and in redis/ carries the label "service": `ctest -L service` runs them all.
+set_property(DIRECTORY PROPERTY LABELS service)
+
 sgalign_library(sgalign_service_testing
   SOURCES label_matching_pipeline.cpp test_scenes.cpp
   PUBLIC_DEPS sgalign_core)
@@ -23,3 +26,25 @@ sgalign_test(service_e2e_test
   SOURCES server_e2e_test.cpp server_fixture.cpp
   DEPS sgalign_service_frontend sgalign_service_testing sgalign_client PkgConfig::HTTPLIB
        nlohmann_json::nlohmann_json)
+
+# With the real pipeline and a randomly initialised model.
+sgalign_test(service_real_pipeline_test
+  SOURCES real_pipeline_e2e_test.cpp
+  DEPS sgalign_service_frontend sgalign_client sgalign_pipeline sgalign_model sgalign_preprocess
+       sgalign_geometry_testing)
+
+sgalign_test(service_served_model_test
+  SOURCES served_model_test.cpp
+  DEPS sgalign_service_model sgalign_model sgalign_preprocess sgalign_geometry_testing)
+
+sgalign_test(service_server_flags_test
+  SOURCES server_flags_test.cpp
+  DEPS sgalign_service_frontend)
+
+# sgalign-server as a process (needs the pipeline: it serves a random-init model).
+sgalign_test(service_server_process_test
+  SOURCES server_process_test.cpp
+  DEPS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+add_dependencies(service_server_process_test sgalign-server)
+target_compile_definitions(service_server_process_test PRIVATE
+  SGALIGN_SERVER_BINARY="$<TARGET_FILE:sgalign-server>")

@@ -1,7 +1,11 @@
 // End to end: the whole server in-process on free loopback ports (embedded queue, in-process
 // workers, the label-matching test pipeline), driven over gRPC with the client library and over
 // REST with an HTTP client.
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <limits>
 #include <thread>
 
@@ -508,6 +512,36 @@ TEST_F(ServerE2eTest, HealthCheckingAndReflectionAreServed) {
   const std::string services = testing::ReflectionServiceList(GrpcAddress());
   EXPECT_NE(services.find("sgalign.v1.SceneAlignment"), std::string::npos);
   EXPECT_NE(services.find("grpc.health.v1.Health"), std::string::npos);
+}
+
+TEST_F(ServerE2eTest, TlsIsServedWhenConfigured) {
+  const std::string dir = ::testing::TempDir() + "sgalign-tls-" + std::to_string(::getpid());
+  const std::string make_cert =
+      "mkdir -p " + dir + " && openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost"
+      " -addext subjectAltName=IP:127.0.0.1 -keyout " + dir + "/key.pem -out " + dir +
+      "/cert.pem >/dev/null 2>&1";
+  if (std::system(make_cert.c_str()) != 0) GTEST_SKIP() << "no openssl tool to make a certificate";
+  Configure([dir](AlignmentServerOptions* o, EmbeddedQueueOptions*) {
+    o->tls = TlsFiles{dir + "/cert.pem", dir + "/key.pem", ""};
+  });
+  client::ClientOptions options;
+  options.server = GrpcAddress();
+  options.tls_ca_file = dir + "/cert.pem";
+  auto secure = std::move(client::AlignmentClient::Connect(options)).value();
+  auto listed = secure->ListJobs({});
+  EXPECT_TRUE(listed.ok()) << listed.status().ToString();
+  client::ClientOptions plain_options;
+  plain_options.server = GrpcAddress();
+  plain_options.call_timeout = std::chrono::seconds(5);
+  auto plain = std::move(client::AlignmentClient::Connect(plain_options)).value();
+  EXPECT_EQ(plain->ListJobs({}).status().code(), StatusCode::kUnavailable);
+  httplib::SSLClient https("127.0.0.1", RestPort());
+  https.set_ca_cert_path((dir + "/cert.pem").c_str());
+  https.enable_server_certificate_verification(true);
+  auto res = https.Get("/healthz");
+  ASSERT_TRUE(res) << httplib::to_string(res.error());
+  EXPECT_EQ(res->status, 200);
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(ServerE2eTest, ShutdownMarksTheServerNotReady) {

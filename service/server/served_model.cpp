@@ -1,0 +1,126 @@
+#include "service/server/served_model.h"
+
+#include <unistd.h>
+
+#include <system_error>
+
+#include <fmt/format.h>
+
+#include "sgalign/model/model_weights.h"
+#include "sgalign/model/random_init.h"
+#include "sgalign/preprocess/attribute_vocabulary.h"
+
+namespace sgalign::service {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path ExecutableDir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path() : exe.parent_path();
+}
+
+// The vocabulary a model file names in its metadata, next to it; else attributes.txt there.
+StatusOr<fs::path> VocabularyNextTo(const fs::path& model_file) {
+  SGALIGN_ASSIGN_OR_RETURN(const model::ModelWeights weights, model::LoadModelWeights(model_file));
+  const fs::path dir = model_file.parent_path();
+  if (!weights.info.vocabulary.empty() && fs::exists(dir / weights.info.vocabulary)) {
+    return dir / weights.info.vocabulary;
+  }
+  if (fs::exists(dir / "attributes.txt")) return dir / "attributes.txt";
+  return NotFound("model {} names vocabulary \"{}\", which is not next to it; give --vocab",
+                  model_file.string(), weights.info.vocabulary);
+}
+
+StatusOr<ServedModel> LoadFiles(const fs::path& model_file, const fs::path& vocab_file,
+                                PipelineConfig config) {
+  config.model_path = model_file.string();
+  config.vocabulary_path = vocab_file.string();
+  ServedModel served;
+  SGALIGN_ASSIGN_OR_RETURN(served.pipeline, CreateAlignmentPipeline(config));
+  served.model_path = config.model_path;
+  served.vocabulary_path = config.vocabulary_path;
+  return served;
+}
+
+// A random-init model (seed 0) written to a private scratch directory, loaded, and removed:
+// the pipeline keeps everything it needs in memory.
+StatusOr<ServedModel> LoadRandomInit(const std::string& vocab_flag, PipelineConfig config) {
+  AttributeVocabulary vocabulary;
+  if (vocab_flag.empty()) {
+    SGALIGN_ASSIGN_OR_RETURN(vocabulary, AttributeVocabulary::FromTerms({{"*", "none"}}));
+  } else {
+    SGALIGN_ASSIGN_OR_RETURN(vocabulary, AttributeVocabulary::Load(vocab_flag));
+  }
+  const fs::path dir =
+      fs::temp_directory_path() / fmt::format("sgalign-random-init-{}", ::getpid());
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return IoError("cannot create {}: {}", dir.string(), ec.message());
+  model::RandomInitOptions init;
+  init.seed = 0;
+  init.vocab_size = vocabulary.size();
+  init.vocabulary = "attributes.txt";
+  Status written = vocabulary.Save(dir / "attributes.txt");
+  if (written.ok()) written = model::WriteRandomInitModel(dir / "model.safetensors", init);
+  if (!written.ok()) {
+    fs::remove_all(dir, ec);
+    return written;
+  }
+  StatusOr<ServedModel> served =
+      LoadFiles(dir / "model.safetensors", dir / "attributes.txt", std::move(config));
+  fs::remove_all(dir, ec);
+  if (!served.ok()) return served.status();
+  served->random_init = true;
+  served->model_path.clear();
+  served->vocabulary_path = vocab_flag;
+  return served;
+}
+
+}  // namespace
+
+std::string ServedModel::Describe() const {
+  if (random_init) {
+    return fmt::format(
+        "RANDOM-INIT model (seed 0, untrained: matches, overlap scores and "
+        "transforms are meaningless), vocabulary {}",
+        vocabulary_path.empty() ? "of one term" : vocabulary_path);
+  }
+  return fmt::format("model {}, vocabulary {}", model_path, vocabulary_path);
+}
+
+std::vector<fs::path> DefaultModelDirs() {
+  std::vector<fs::path> dirs = {fs::current_path() / "models"};
+  const fs::path exe_dir = ExecutableDir();
+  if (!exe_dir.empty()) {
+    dirs.push_back(exe_dir / ".." / ".." / "models");
+    dirs.push_back(exe_dir / ".." / "share" / "sgalign" / "models");
+  }
+  return dirs;
+}
+
+StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineConfig config) {
+  if (selection.model == kRandomInitModel) return LoadRandomInit(selection.vocab, config);
+  fs::path model_file = selection.model;
+  if (model_file.empty()) {
+    for (const fs::path& dir : selection.search_dirs) {
+      std::error_code ec;
+      if (fs::is_regular_file(dir / kShippedModelFile, ec)) {
+        model_file = fs::weakly_canonical(dir / kShippedModelFile, ec);
+        if (ec) model_file = dir / kShippedModelFile;
+        break;
+      }
+    }
+    if (model_file.empty()) return LoadRandomInit(selection.vocab, config);
+  } else if (!fs::exists(model_file)) {
+    return NotFound("--model {}: no such file", model_file.string());
+  }
+  fs::path vocab_file = selection.vocab;
+  if (vocab_file.empty()) {
+    SGALIGN_ASSIGN_OR_RETURN(vocab_file, VocabularyNextTo(model_file));
+  }
+  return LoadFiles(model_file, vocab_file, config);
+}
+
+}  // namespace sgalign::service

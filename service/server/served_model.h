@@ -1,0 +1,53 @@
+// Which SGAligner model the in-process workers of `sgalign-server` serve, and the pipeline
+// around it.
+//
+//   --model FILE        that weights file (safetensors); a missing or bad file is an error
+//   --model random-init a randomly initialised model (seed 0): answers have the right shape
+//                       and no meaning; for trying the plumbing only
+//   --model ""          (default) the shipped model: the first `sgaligner.safetensors` found in
+//                       the search directories (DefaultModelDirs); when there is none, the
+//                       random-init model, with a warning in the log that says so
+//   --vocab FILE        the attribute vocabulary; default: the file the model's metadata names
+//                       ("vocabulary"), next to the model, else `attributes.txt` next to it.
+//                       A random-init model takes its vocabulary size from --vocab when given,
+//                       else uses a one-term vocabulary.
+//
+// Thread-safety: free functions without shared state. Failure: the model's or vocabulary's
+// load errors, NOT_FOUND for an explicit --model that does not exist.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sgalign/core/status.h"
+#include "sgalign/pipeline/pipeline.h"
+
+namespace sgalign::service {
+
+inline constexpr std::string_view kShippedModelFile = "sgaligner.safetensors";
+inline constexpr std::string_view kRandomInitModel = "random-init";
+
+struct ModelSelection {
+  std::string model;                               // --model
+  std::string vocab;                               // --vocab
+  std::vector<std::filesystem::path> search_dirs;  // for the shipped model, in order
+};
+
+struct ServedModel {
+  std::unique_ptr<AlignmentPipeline> pipeline;
+  bool random_init = false;
+  std::string model_path;        // the file loaded; empty for a random-init model
+  std::string vocabulary_path;   // empty for a random-init model's built-in vocabulary
+  std::string Describe() const;  // one line for the log
+};
+
+// `models/` under the working directory, then the source tree's `models/` as seen from a binary
+// in the build tree (<exe>/../../models), then an installed layout (<exe>/../share/sgalign/models).
+std::vector<std::filesystem::path> DefaultModelDirs();
+
+// Resolves the selection (above) and loads the pipeline with `config`'s other settings.
+StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineConfig config);
+
+}  // namespace sgalign::service

@@ -1,0 +1,89 @@
+#include "service/server/server_flags.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+namespace sgalign::service {
+namespace {
+
+StatusOr<AlignmentServerOptions> Parse(std::vector<std::string> argv,
+                                       std::string_view env_tokens = "") {
+  CLI::App app;
+  ServerFlags flags;
+  AddServerFlags(app, &flags);
+  std::vector<const char*> args = {"sgalign-server"};
+  for (const std::string& a : argv) args.push_back(a.c_str());
+  app.parse(static_cast<int>(args.size()), args.data());
+  return ServerOptionsFromFlags(flags, env_tokens);
+}
+
+TEST(ServerFlags, DefaultsListenOnLoopbackOnly) {
+  auto o = Parse({});
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->grpc.ToString(), "127.0.0.1:50051");
+  ASSERT_TRUE(o->rest.has_value());
+  EXPECT_EQ(o->rest->ToString(), "127.0.0.1:8080");
+  EXPECT_FALSE(o->metrics.has_value());
+  EXPECT_GE(o->worker_slots, 1);
+  EXPECT_FALSE(o->auth.enabled());
+  EXPECT_FALSE(o->tls.enabled());
+}
+
+TEST(ServerFlags, FlagsSetAddressesLimitsAndWorkers) {
+  auto o =
+      Parse({"--listen", "[::1]:7000", "--rest-listen", "off", "--metrics-listen", "0.0.0.0:9100",
+             "--workers", "0", "--max-mosaic-scenes", "200", "--max-message-mb", "8"});
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->grpc.host, "::1");
+  EXPECT_EQ(o->grpc.ToString(), "[::1]:7000");
+  EXPECT_FALSE(o->rest.has_value());
+  EXPECT_EQ(o->metrics->port, 9100);
+  EXPECT_EQ(o->worker_slots, 0);
+  EXPECT_EQ(o->api.limits.max_mosaic_scenes, 200);
+  EXPECT_EQ(o->api.limits.max_message_bytes, 8U << 20);
+}
+
+TEST(ServerFlags, EnvironmentVariablesSetFlags) {
+  ::setenv("SGALIGN_LISTEN", "127.0.0.1:6001", 1);
+  ::setenv("SGALIGN_MAX_DELIVERIES", "9", 1);
+  auto o = Parse({});
+  ::unsetenv("SGALIGN_LISTEN");
+  ::unsetenv("SGALIGN_MAX_DELIVERIES");
+  ASSERT_TRUE(o.ok());
+  EXPECT_EQ(o->grpc.port, 6001);
+  EXPECT_EQ(o->worker.max_deliveries, 9);
+}
+
+TEST(ServerFlags, TokensFromFileAndEnvironmentEnableAuthentication) {
+  const auto file =
+      std::filesystem::temp_directory_path() / ("sgalign-tokens-" + std::to_string(::getpid()));
+  std::ofstream(file) << "# operators\nfile-token-0123456789\n\n";
+  auto o = Parse({"--token-file", file.string()}, "env-token-0123456789, second-token-0123456");
+  std::filesystem::remove(file);
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->auth.token_count(), 3U);
+  EXPECT_TRUE(o->auth.Check("Bearer file-token-0123456789").ok());
+  EXPECT_TRUE(o->auth.Check("Bearer second-token-0123456").ok());
+  EXPECT_EQ(o->auth.Check("Bearer nope").code(), StatusCode::kUnauthenticated);
+  EXPECT_EQ(o->auth.Check("Basic file-token-0123456789").code(), StatusCode::kUnauthenticated);
+  EXPECT_EQ(o->auth.Check("").code(), StatusCode::kUnauthenticated);
+}
+
+TEST(ServerFlags, BadValuesAreClearErrors) {
+  EXPECT_EQ(Parse({"--listen", "nohost"}).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(Parse({"--listen", "127.0.0.1:70000"}).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(Parse({"--listen", "::1:80"}).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(Parse({"--workers", "-5"}).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(Parse({"--max-queue-depth", "0"}).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(Parse({"--tls-cert", "server.pem"}).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(Parse({"--token-file", "/nonexistent/tokens"}).status().code(),
+            StatusCode::kUnavailable);
+  EXPECT_EQ(Parse({}, "short").status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace sgalign::service
