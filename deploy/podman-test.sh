@@ -18,7 +18,9 @@
 # Environment: SGALIGN_DEPLOY_CACHE (cache folder, default ${XDG_CACHE_HOME:-~/.cache}/sgalign),
 # SGALIGN_REFRESH_BASE=1 (rebuild the base rootfs), SGALIGN_BUILD_JOBS (compile jobs, default
 # nproc), SGALIGN_HOST_CCACHE=0 (do not lend the host's ccache to the image build),
-# SGALIGN_SKIP_MANIFESTS=1 (skip step 1), SGALIGN_KEEP=1 (keep containers and images).
+# SGALIGN_SKIP_MANIFESTS=1 (skip step 1), SGALIGN_KEEP=1 (keep containers and images),
+# SGALIGN_TEST_MODEL_DIR (a folder with sgaligner.safetensors and attributes.txt that the
+# workers use instead of the shipped model), SGALIGN_TEST_MOSAIC_SCENES (batch size, 16).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -125,6 +127,17 @@ podman run --rm --network=none "$image" sh -c '
   ls /usr/local/share/sgalign/models' >"$work/runtime-check.txt" 2>&1 ||
   { cat "$work/runtime-check.txt"; fail "runtime image contents"; }
 echo "shipped model files: $(tr '\n' ' ' <"$work/runtime-check.txt")"
+# The workers need a model: the shipped one, or SGALIGN_TEST_MODEL_DIR (sgaligner.safetensors
+# and attributes.txt) mounted over it.
+model_mount=()
+if [ -n "${SGALIGN_TEST_MODEL_DIR:-}" ]; then
+  [ -f "$SGALIGN_TEST_MODEL_DIR/sgaligner.safetensors" ] ||
+    fail "SGALIGN_TEST_MODEL_DIR has no sgaligner.safetensors"
+  model_mount=(-v "$(cd "$SGALIGN_TEST_MODEL_DIR" && pwd):/usr/local/share/sgalign/models:ro")
+  echo "workers use the model in $SGALIGN_TEST_MODEL_DIR"
+elif ! grep -qx 'sgaligner.safetensors' "$work/runtime-check.txt"; then
+  fail "the image has no shipped model (models/sgaligner.safetensors in the build context); set SGALIGN_TEST_MODEL_DIR to test with another"
+fi
 
 step "build the Redis image (deploy/redis.Containerfile)"
 nice podman build --network=host --layers=false --build-arg "BASE_IMAGE=$base" \
@@ -160,7 +173,8 @@ for i in 1 2; do
   # The host network shares the host name and every container is pid 1: name each consumer.
   podman run -d --name "$run_id-worker-$i" "${common[@]}" \
     -e SGALIGN_METRICS_LISTEN="127.0.0.1:${worker_ports[$((i - 1))]}" -e SGALIGN_CONCURRENCY=1 \
-    -e SGALIGN_HEARTBEAT_S=2 -e SGALIGN_WORKER_ID="worker-$i" "$image" worker >/dev/null
+    -e SGALIGN_HEARTBEAT_S=2 -e SGALIGN_WORKER_ID="worker-$i" "${model_mount[@]}" \
+    "$image" worker >/dev/null
 done
 
 wait_healthy() {
@@ -185,10 +199,18 @@ cli() {
     -e SGALIGN_SERVER="127.0.0.1:$p_grpc" "$image" sgalign "$@"
 }
 cli generate --preset tiny --seed 1 --out /data/bench --quiet >/dev/null
-mapfile -t scenes < <(cd "$work/data" && find bench -name '*.json' -path '*subscene*' | sort)
-[ "${#scenes[@]}" -ge 4 ] || mapfile -t scenes < <(cd "$work/data" && find bench -name 'data.npy' | sort)
-[ "${#scenes[@]}" -ge 4 ] || fail "the generated benchmark has fewer than 4 scenes"
-echo "${#scenes[@]} scenes"
+# Sub-scenes (data.npy); `group` is the scan with the most of them, which overlap one another.
+mapfile -t scenes < <(cd "$work/data" && find bench/subscenes/scenes -name data.npy | sort |
+                      head -n "${SGALIGN_TEST_MOSAIC_SCENES:-16}")
+read -r -a group < <(cd "$work/data" && find bench/subscenes/scenes -name data.npy | sort |
+  /usr/bin/python3 -c 'import collections, sys
+by_scan = collections.defaultdict(list)
+for line in sys.stdin:
+    by_scan[line.split("/")[-2].rsplit("_", 1)[0]].append(line.strip())
+print(*max(by_scan.values(), key=len))')
+[ "${#scenes[@]}" -ge 4 ] && [ "${#group[@]}" -ge 3 ] ||
+  fail "the generated benchmark has too few sub-scenes (${#scenes[@]}, ${#group[@]} of one scan)"
+echo "${#scenes[@]} sub-scenes for the batch, ${#group[@]} of one scan for the CLI checks"
 
 step "CLI: align, register, a 3-scene mosaic"
 # check_job FILE PYTHON: FILE holds a job as JSON (`--json`); PYTHON asserts on it (j) and prints.
@@ -198,21 +220,21 @@ j = json.load(open(sys.argv[1]))
 assert j.get("state", "").endswith("SUCCEEDED"), "state " + j.get("state", "?")
 exec(sys.argv[2])' "$1" "$2"
 }
-cli align "/data/${scenes[0]}" "/data/${scenes[1]}" --json >"$work/align.json" ||
+cli align "/data/${group[0]}" "/data/${group[1]}" --json >"$work/align.json" ||
   fail "sgalign align"
 check_job "$work/align.json" '
 r = j["result"]["align"]
 assert r["matches"], "no node matches"
 print("align:", len(r["matches"]), "source objects matched, alignment score", r["alignmentScore"])' ||
   fail "align result"
-cli register "/data/${scenes[0]}" "/data/${scenes[1]}" --json >"$work/register.json" ||
+cli register "/data/${group[0]}" "/data/${group[1]}" --json >"$work/register.json" ||
   fail "sgalign register"
 check_job "$work/register.json" '
 r = j["result"]["registration"]
 assert "transform" in r, "no transform"
 print("register: success", r["success"], "inliers", r["inliers"], "of", r["correspondences"])' ||
   fail "register result"
-cli mosaic "/data/${scenes[0]}" "/data/${scenes[1]}" "/data/${scenes[2]}" --ply /data/map.ply \
+cli mosaic "/data/${group[0]}" "/data/${group[1]}" "/data/${group[2]}" --ply /data/map.ply \
   >"$work/mosaic.txt" || fail "sgalign mosaic"
 [ -s "$work/data/map.ply" ] || fail "mosaic: no PLY written"
 echo "mosaic: 3 scenes, $(stat -c %s "$work/data/map.ply") byte PLY"
@@ -258,8 +280,7 @@ for _ in $(seq 600); do
 done
 [ -n "$killed" ] || fail "the mosaic ended (state $state) before worker-1 ran a task of it"
 echo "killed worker-1 while it ran a task; waiting for the batch"
-cli jobs wait "$job" --wait-timeout 300 >/dev/null || true
-curl -fsS "http://127.0.0.1:$p_rest/v1/jobs/$job" >"$work/killed-mosaic.json"
+cli jobs wait "$job" --wait-timeout 300 --json >"$work/killed-mosaic.json" || true
 /usr/bin/python3 - "$work/killed-mosaic.json" "${#scenes[@]}" <<'PY' || fail "the mosaic did not complete after a worker was killed"
 import json, sys
 job = json.load(open(sys.argv[1]))
