@@ -17,6 +17,7 @@ void AddGenerateCommand(CLI::App& app, int* exit_code);  // generate --preset --
 void AddStatsCommand(CLI::App& app, int* exit_code);     // stats DIR [--json]
 void AddFeaturesCommand(CLI::App& app, int* exit_code);  // features: export model inputs
 void AddEmbedCommand(CLI::App& app, int* exit_code);     // embed: run the model on features
+void AddEvalCommand(CLI::App& app, int* exit_code);      // eval: the benchmark report
 // Service clients (--server, --token; docs/service.md):
 void AddUploadCommand(CLI::App& app, int* exit_code);    // upload FILE...
 void AddAlignCommand(CLI::App& app, int* exit_code);     // align SOURCE REFERENCE

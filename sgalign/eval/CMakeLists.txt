@@ -1,3 +1,11 @@
 sgalign_library(sgalign_eval
   SOURCES node_matching_metrics.cpp
   PUBLIC_DEPS sgalign_matching)
+
+# The benchmark evaluation behind `sgalign eval`: needs the data set reader and the model.
+if(TARGET sgalign_dataset)
+  sgalign_library(sgalign_eval_report
+    SOURCES node_matching_eval.cpp report.cpp
+    PUBLIC_DEPS sgalign_eval sgalign_dataset sgalign_model sgalign_preprocess
+                nlohmann_json::nlohmann_json fmt::fmt)
+endif()

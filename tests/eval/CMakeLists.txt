@@ -1,1 +1,7 @@
 sgalign_test(eval_test SOURCES node_matching_metrics_test.cpp DEPS sgalign_eval)
+
+# The node-matching section of `sgalign eval` on the generated tiny benchmark.
+if(TARGET sgalign_eval_report AND TARGET sgalign_generator)
+  sgalign_test(node_matching_eval_test SOURCES node_matching_eval_test.cpp
+    DEPS sgalign_eval_report sgalign_generator sgalign_model fmt::fmt)
+endif()

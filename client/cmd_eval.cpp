@@ -1,0 +1,287 @@
+// `sgalign eval`: the benchmark report of benchmark.md for a model on one split.
+//
+//   sgalign eval DATASET --model M.safetensors --vocab data/vocab/attributes-v1.txt
+//                [--tasks node_matching] [--split test] [--sets all] [--settings same_frame,moved]
+//                [--json docs/results.json] [--markdown docs/results.md] [--threads N]
+//
+// The report is one JSON document: "meta" (command, data set, preset, seed, model, machine)
+// plus one section per task; the markdown is rendered from that JSON only (sgalign/eval/
+// report.h). A task is an entry of kTasks: its name for --tasks, the function that adds its
+// section to the report and the renderer of its markdown section. Tasks run in the order given.
+#include <fmt/format.h>
+#include <sys/utsname.h>
+
+#include <chrono>
+#include <ctime>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "client/commands.h"
+#include "sgalign/eval/node_matching_eval.h"
+#include "sgalign/eval/report.h"
+
+namespace sgalign::cli {
+namespace {
+
+constexpr GraphSet kAllSets[] = {GraphSet::kGroundTruth,
+                                 GraphSet::kRelationshipsRemoved,
+                                 GraphSet::kObjectsRemoved,
+                                 GraphSet::kRelationshipsAndObjectsRemoved,
+                                 GraphSet::kWrongLabels,
+                                 GraphSet::kWrongLabelsAndRelationships,
+                                 GraphSet::kPredicted};
+
+struct EvalArgs {
+  std::string dataset;
+  std::string model_path;
+  std::string vocab_path;
+  std::string json_path;
+  std::string markdown_path;
+  std::vector<std::string> tasks = {"node_matching"};
+  std::string split = "test";
+  std::vector<std::string> sets = {"all"};
+  std::vector<std::string> settings = {"same_frame", "moved"};
+  int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  std::string command_line;
+};
+
+// What every task shares: the parsed arguments and the loaded model with its pre-processing.
+struct EvalContext {
+  const EvalArgs* args = nullptr;
+  std::vector<GraphSet> sets;
+  std::vector<FrameSetting> settings;
+  std::unique_ptr<model::SgalignerModel> model;
+  AttributeVocabulary vocabulary;
+  EvaluatedModel evaluated;  // points into model and vocabulary
+};
+
+// One section of the report: Run adds report[name] (and may add meta entries).
+struct EvalTask {
+  const char* name;
+  Status (*run)(const EvalContext& context, nlohmann::json* report);
+  std::string (*render)(const nlohmann::json& report);
+};
+
+Status RunNodeMatchingTask(const EvalContext& context, nlohmann::json* report) {
+  NodeMatchingEvalConfig config;
+  config.split = context.args->split;
+  config.sets = context.sets;
+  config.settings = context.settings;
+  config.threads = context.args->threads;
+  const auto start = std::chrono::steady_clock::now();
+  SGALIGN_ASSIGN_OR_RETURN(auto cells,
+                           EvaluateNodeMatching(context.args->dataset, context.evaluated, config));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  (*report)["node_matching"] = NodeMatchingJson(cells);
+  (*report)["meta"]["node_matching_seconds"] = fmt::format("{:.1f}", seconds);
+  return Status::Ok();
+}
+
+constexpr EvalTask kTasks[] = {
+    {"node_matching", RunNodeMatchingTask, RenderNodeMatchingMarkdown},
+};
+
+StatusOr<std::vector<const EvalTask*>> ParseTasks(const std::vector<std::string>& names) {
+  std::vector<const EvalTask*> tasks;
+  for (const std::string& n : names) {
+    const EvalTask* found = nullptr;
+    for (const EvalTask& t : kTasks) {
+      if (n == t.name) found = &t;
+    }
+    if (found == nullptr) {
+      std::string known;
+      for (const EvalTask& t : kTasks) known += (known.empty() ? "" : ", ") + std::string(t.name);
+      return InvalidArgument("unknown task '{}' ({})", n, known);
+    }
+    tasks.push_back(found);
+  }
+  return tasks;
+}
+
+StatusOr<std::vector<GraphSet>> ParseSets(const std::vector<std::string>& names) {
+  std::vector<GraphSet> sets;
+  for (const std::string& n : names) {
+    if (n == "all") return std::vector<GraphSet>(std::begin(kAllSets), std::end(kAllSets));
+    SGALIGN_ASSIGN_OR_RETURN(GraphSet set, GraphSetFromName(n));
+    sets.push_back(set);
+  }
+  return sets;
+}
+
+StatusOr<std::vector<FrameSetting>> ParseSettings(const std::vector<std::string>& names) {
+  std::vector<FrameSetting> settings;
+  for (const std::string& s : names) {
+    if (s == "same_frame") {
+      settings.push_back(FrameSetting::kSameFrame);
+    } else if (s == "moved") {
+      settings.push_back(FrameSetting::kMoved);
+    } else {
+      return InvalidArgument("unknown setting '{}' (same_frame, moved)", s);
+    }
+  }
+  return settings;
+}
+
+std::string MachineDescription() {
+  std::string cpu = "unknown CPU";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  utsname u{};
+  uname(&u);
+  return fmt::format("{}, {} hardware threads, {} {}", cpu, std::thread::hardware_concurrency(),
+                     u.sysname, u.machine);
+}
+
+std::string Today() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d", &utc);
+  return buf;
+}
+
+nlohmann::json DatasetManifest(const std::string& dataset) {
+  std::ifstream in(std::filesystem::path(dataset) / "manifest.json");
+  if (!in) return nlohmann::json::object();
+  auto j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_discarded() || !j.is_object() ? nlohmann::json::object() : j;
+}
+
+Status WriteText(const std::string& path, const std::string& text) {
+  const std::filesystem::path tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) return IoError("cannot write {}", path);
+    out << text;
+    if (!out) return IoError("cannot write {}", path);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return IoError("cannot rename {} to {}: {}", tmp.string(), path, ec.message());
+  return Status::Ok();
+}
+
+// Loads the model and its vocabulary; the pre-processing follows the model's metadata.
+Status LoadModel(const EvalArgs& args, EvalContext* context) {
+  model::ModelOptions model_options;
+  SGALIGN_ASSIGN_OR_RETURN(context->model,
+                           model::SgalignerModel::Load(args.model_path, model_options));
+  SGALIGN_ASSIGN_OR_RETURN(context->vocabulary, AttributeVocabulary::Load(args.vocab_path));
+  const model::ModelInfo& info = context->model->info();
+  if (context->vocabulary.size() != info.vocab_size) {
+    return FailedPrecondition("vocabulary {} has {} terms, the model {} expects {}",
+                              args.vocab_path, context->vocabulary.size(), args.model_path,
+                              info.vocab_size);
+  }
+  EvaluatedModel& e = context->evaluated;
+  e.name = info.variant;
+  e.model = context->model.get();
+  e.vocabulary = &context->vocabulary;
+  if (info.num_points > 0) e.features.num_points = info.num_points;
+  if (!info.structure_edges.empty()) {
+    const auto edges = ParseStructureEdges(info.structure_edges);
+    if (!edges) {
+      return InvalidArgument("{}: unknown structure_edges '{}' in the model metadata",
+                             args.model_path, info.structure_edges);
+    }
+    e.features.structure_edges = *edges;
+  }
+  return Status::Ok();
+}
+
+nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
+  const nlohmann::json manifest = DatasetManifest(args.dataset);
+  const model::ModelInfo& info = context.model->info();
+  return {{"command", args.command_line},
+          {"dataset", args.dataset},
+          {"preset", manifest.contains("preset") ? manifest["preset"] : nlohmann::json("unknown")},
+          {"seed", manifest.contains("seed") ? manifest["seed"] : nlohmann::json("unknown")},
+          {"split", args.split},
+          {"model", args.model_path},
+          {"model_variant", info.variant},
+          {"model_num_points", context.evaluated.features.num_points},
+          {"model_structure_edges",
+           std::string(StructureEdgesName(context.evaluated.features.structure_edges))},
+          {"vocabulary", context.vocabulary.Identity()},
+          {"machine", MachineDescription()},
+          {"threads", args.threads},
+          {"date", Today()}};
+}
+
+Status RunEval(const EvalArgs& args) {
+  SGALIGN_ASSIGN_OR_RETURN(const std::vector<const EvalTask*> tasks, ParseTasks(args.tasks));
+  EvalContext context;
+  context.args = &args;
+  SGALIGN_ASSIGN_OR_RETURN(context.sets, ParseSets(args.sets));
+  SGALIGN_ASSIGN_OR_RETURN(context.settings, ParseSettings(args.settings));
+  SGALIGN_RETURN_IF_ERROR(LoadModel(args, &context));
+
+  nlohmann::json report;
+  report["meta"] = MetaJson(args, context);
+  std::vector<ReportSectionRenderer> renderers;
+  for (const EvalTask* task : tasks) {
+    SGALIGN_RETURN_IF_ERROR(task->run(context, &report));
+    renderers.push_back(task->render);
+  }
+
+  if (!args.json_path.empty()) {
+    SGALIGN_RETURN_IF_ERROR(WriteText(args.json_path, report.dump(2) + "\n"));
+  }
+  const std::string markdown = RenderReportMarkdown(report, renderers);
+  if (!args.markdown_path.empty()) SGALIGN_RETURN_IF_ERROR(WriteText(args.markdown_path, markdown));
+  if (args.markdown_path.empty() && args.json_path.empty()) std::cout << markdown;
+  return Status::Ok();
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Evaluate a model on a benchmark split: the report of benchmark.md");
+  cmd->add_option("dataset", args->dataset,
+                  "benchmark folder (sgalign generate, or real data in that layout)")
+      ->required();
+  cmd->add_option("--model", args->model_path, "model weights (safetensors)")->required();
+  cmd->add_option("--vocab", args->vocab_path, "attribute vocabulary shipped with the model")
+      ->required();
+  cmd->add_option("--tasks", args->tasks, "report sections, in order: node_matching")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--json", args->json_path, "write the report as JSON here");
+  cmd->add_option("--markdown", args->markdown_path, "write the report as markdown here");
+  cmd->add_option("--split", args->split, "split to evaluate")
+      ->check(CLI::IsMember({"train", "val", "test"}))
+      ->capture_default_str();
+  cmd->add_option("--sets", args->sets,
+                  "graph sets: gt, rel_removed, obj_removed, rel_obj_removed, wrong_labels, "
+                  "wrong_labels_rels, predicted, or all (noise and predicted: test split)")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--settings", args->settings, "frame settings: same_frame, moved")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads, "worker threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->callback([args, exit_code] {
+    args->command_line = Invocation();
+    const Status s = RunEval(*args);
+    if (!s.ok()) {
+      std::cerr << "eval: " << s.ToString() << "\n";
+      *exit_code = 1;
+    }
+  });
+}
+
+}  // namespace sgalign::cli

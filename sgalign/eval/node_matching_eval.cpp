@@ -1,0 +1,233 @@
+#include "sgalign/eval/node_matching_eval.h"
+
+#include <algorithm>
+#include <atomic>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
+
+namespace sgalign {
+namespace {
+
+using model::Modalities;
+using model::Modality;
+
+std::vector<Modalities> DefaultModalitySets() {
+  const Modalities p = Modalities::Of(Modality::kObject);
+  const Modalities ps = p.With(Modality::kStructure);
+  const Modalities psr = ps.With(Modality::kRelationship);
+  return {p, ps, psr, Modalities::All()};
+}
+
+// Features of every sub-scene of the split in one setting; nullptr for a rejected scene.
+StatusOr<std::vector<std::shared_ptr<const SceneFeatures>>> BuildAllFeatures(
+    const BenchmarkSplit& split, FrameSetting setting, const EvaluatedModel& evaluated,
+    int threads) {
+  std::vector<std::shared_ptr<const SceneFeatures>> features(split.subscenes.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex error_mutex;
+  Status error;
+  auto work = [&] {
+    for (std::size_t i = next++; i < split.subscenes.size(); i = next++) {
+      const SceneGraph& original = split.subscenes[i];
+      SceneGraph moved;
+      const SceneGraph* graph = &original;
+      if (setting == FrameSetting::kMoved) {
+        auto it = split.moved_transforms.find(original.scene_id);
+        if (it == split.moved_transforms.end()) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          error = NotFound("no moved transform for sub-scene {}", original.scene_id);
+          return;
+        }
+        moved = TransformedSceneGraph(original, it->second);
+        graph = &moved;
+      }
+      auto built = BuildSceneFeatures(*graph, *evaluated.vocabulary, evaluated.features);
+      if (built.ok()) {
+        features[i] = std::make_shared<const SceneFeatures>(std::move(built).value());
+      } else if (built.status().code() != StatusCode::kFailedPrecondition) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        error = built.status().WithContext(original.scene_id);
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (!error.ok()) return error;
+  return features;
+}
+
+// Row of each object id in a scene's features.
+std::unordered_map<std::int32_t, int> RowIndex(const SceneFeatures& f) {
+  std::unordered_map<std::int32_t, int> rows;
+  for (int i = 0; i < f.num_objects(); ++i) rows.emplace(f.object_ids[static_cast<std::size_t>(i)], i);
+  return rows;
+}
+
+struct CellAccumulators {
+  NodeMatchingAccumulator overall;
+  std::array<NodeMatchingAccumulator, kOverlapBins.size()> per_overlap;
+  int skipped = 0;
+};
+
+Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting setting,
+                       const EvaluatedModel& evaluated, const std::vector<Modalities>& modality_sets,
+                       int threads, std::vector<NodeMatchingCell>* cells) {
+  SGALIGN_ASSIGN_OR_RETURN(auto features, BuildAllFeatures(split, setting, evaluated, threads));
+  const std::size_t num_sets = modality_sets.size();
+  std::vector<std::vector<CellAccumulators>> per_thread(
+      static_cast<std::size_t>(std::max(threads, 1)), std::vector<CellAccumulators>(num_sets));
+  std::atomic<std::size_t> next{0};
+  std::mutex error_mutex;
+  Status error;
+  auto work = [&](std::size_t thread_index) {
+    std::vector<CellAccumulators>& acc = per_thread[thread_index];
+    model::EmbeddingWorkspace workspace;
+    model::SceneEmbeddings src_emb;
+    model::SceneEmbeddings ref_emb;
+    for (std::size_t p = next++; p < split.pairs.size(); p = next++) {
+      const SubscenePair& pair = split.pairs[p];
+      auto si = split.index.find(pair.src_id);
+      auto ri = split.index.find(pair.ref_id);
+      const SceneFeatures* src = si == split.index.end() ? nullptr : features[si->second].get();
+      const SceneFeatures* ref = ri == split.index.end() ? nullptr : features[ri->second].get();
+      std::vector<std::array<int, 2>> anchors;
+      if (src != nullptr && ref != nullptr) {
+        const auto src_rows = RowIndex(*src);
+        const auto ref_rows = RowIndex(*ref);
+        for (std::int32_t id : pair.anchor_ids) {
+          auto a = src_rows.find(id);
+          auto b = ref_rows.find(id);
+          if (a != src_rows.end() && b != ref_rows.end()) anchors.push_back({a->second, b->second});
+        }
+      }
+      if (anchors.empty()) {
+        for (auto& a : acc) ++a.skipped;
+        continue;
+      }
+      const int bin = OverlapBin(pair.overlap);
+      for (std::size_t m = 0; m < num_sets; ++m) {
+        Status s = evaluated.model->Embed(*src, src->centre, modality_sets[m], &workspace, &src_emb);
+        if (s.ok()) s = evaluated.model->Embed(*ref, src->centre, modality_sets[m], &workspace, &ref_emb);
+        if (!s.ok()) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          error = s.WithContext(pair.src_id + " / " + pair.ref_id);
+          return;
+        }
+        const PairSimilarity sim = ComputePairSimilarity(src_emb.joint, ref_emb.joint);
+        acc[m].overall.AddPair(sim, anchors);
+        if (bin >= 0) acc[m].per_overlap[static_cast<std::size_t>(bin)].AddPair(sim, anchors);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, static_cast<std::size_t>(t));
+  work(0);
+  for (auto& t : pool) t.join();
+  if (!error.ok()) return error;
+
+  for (std::size_t m = 0; m < num_sets; ++m) {
+    CellAccumulators total;
+    for (auto& thread_acc : per_thread) {
+      total.overall.Merge(thread_acc[m].overall);
+      for (std::size_t b = 0; b < kOverlapBins.size(); ++b) {
+        total.per_overlap[b].Merge(thread_acc[m].per_overlap[b]);
+      }
+      total.skipped += thread_acc[m].skipped;
+    }
+    NodeMatchingCell cell;
+    cell.set = set;
+    cell.setting = setting;
+    cell.modalities = modality_sets[m];
+    cell.overall = total.overall.Finish();
+    for (std::size_t b = 0; b < kOverlapBins.size(); ++b) {
+      cell.per_overlap[b] = total.per_overlap[b].Finish();
+    }
+    cell.skipped_pairs = total.skipped;
+    cells->push_back(cell);
+  }
+  return Status::Ok();
+}
+
+nlohmann::json MetricsJson(const NodeMatchingMetrics& m) {
+  nlohmann::json j;
+  j["pairs"] = m.pairs;
+  j["anchors"] = m.anchors;
+  j["mrr"] = m.mrr;
+  for (int k = 0; k < 5; ++k) j["hits@" + std::to_string(k + 1)] = m.hits[static_cast<std::size_t>(k)];
+  j["mrr_ref_only"] = m.mrr_ref_only;
+  for (int k = 0; k < 5; ++k) {
+    j["hits@" + std::to_string(k + 1) + "_ref_only"] = m.hits_ref_only[static_cast<std::size_t>(k)];
+  }
+  j["sgar_top2"] = m.sgar_top2;
+  j["sgar_top50"] = m.sgar_top50;
+  j["sgar_all"] = m.sgar_all;
+  j["igar"] = m.igar;
+  return j;
+}
+
+}  // namespace
+
+std::string_view FrameSettingName(FrameSetting setting) {
+  return setting == FrameSetting::kSameFrame ? "same_frame" : "moved";
+}
+
+int OverlapBin(double overlap) {
+  const double pct = overlap * 100.0;
+  if (pct < 10.0) return -1;
+  if (pct < 30.0) return 0;
+  if (pct < 40.0) return 1;
+  if (pct < 50.0) return 2;
+  if (pct < 60.0) return 3;
+  return 4;
+}
+
+std::string ModalitiesKey(Modalities modalities) {
+  if (modalities == Modalities::All()) return "all";
+  std::string key = modalities.ToString();
+  std::replace(key.begin(), key.end(), ',', '+');
+  return key;
+}
+
+StatusOr<std::vector<NodeMatchingCell>> EvaluateNodeMatching(
+    const std::filesystem::path& dataset_root, const EvaluatedModel& evaluated,
+    const NodeMatchingEvalConfig& config) {
+  if (evaluated.model == nullptr || evaluated.vocabulary == nullptr) {
+    return InvalidArgument("node-matching evaluation needs a model and its vocabulary");
+  }
+  const std::vector<Modalities> modality_sets =
+      config.modality_sets.empty() ? DefaultModalitySets() : config.modality_sets;
+  std::vector<NodeMatchingCell> cells;
+  for (GraphSet set : config.sets) {
+    SGALIGN_ASSIGN_OR_RETURN(BenchmarkSplit split,
+                             LoadBenchmarkSplit(dataset_root, config.split, set));
+    for (FrameSetting setting : config.settings) {
+      SGALIGN_RETURN_IF_ERROR(EvaluateSetting(split, set, setting, evaluated, modality_sets,
+                                              std::max(config.threads, 1), &cells));
+    }
+  }
+  return cells;
+}
+
+nlohmann::json NodeMatchingJson(const std::vector<NodeMatchingCell>& cells) {
+  nlohmann::json root = nlohmann::json::object();
+  for (const NodeMatchingCell& c : cells) {
+    nlohmann::json entry = MetricsJson(c.overall);
+    entry["skipped_pairs"] = c.skipped_pairs;
+    nlohmann::json bins = nlohmann::json::object();
+    for (std::size_t b = 0; b < kOverlapBins.size(); ++b) {
+      bins[kOverlapBins[b]] = MetricsJson(c.per_overlap[b]);
+    }
+    entry["per_overlap"] = bins;
+    root[std::string(FrameSettingName(c.setting))][std::string(GraphSetName(c.set))]
+        [ModalitiesKey(c.modalities)] = entry;
+  }
+  return root;
+}
+
+}  // namespace sgalign

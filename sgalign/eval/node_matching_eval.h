@@ -1,0 +1,70 @@
+// Node-matching evaluation on a benchmark split (method.md section 5, benchmark.md "Report"):
+// for every graph set (GT, noise scenarios, predicted) and frame setting (same frame, moved),
+// every modality combination, overall and per overlap range.
+//
+// The scenes go through the serving path: BuildSceneFeatures -> SgalignerModel::Embed ->
+// ComputePairSimilarity, and the metrics of node_matching_metrics.h.
+//
+// Thread-safety: EvaluateNodeMatching() uses `threads` threads internally; the model is shared
+// read-only. Errors: a split that cannot be loaded, a model/vocabulary mismatch; scenes that
+// pre-processing rejects (fewer than 2 objects with enough points) are skipped and counted.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sgalign/core/status.h"
+#include "sgalign/dataset/benchmark_dataset.h"
+#include "sgalign/eval/node_matching_metrics.h"
+#include "sgalign/model/sgaligner_model.h"
+#include "sgalign/preprocess/attribute_vocabulary.h"
+#include "sgalign/preprocess/scene_features_builder.h"
+
+namespace sgalign {
+
+enum class FrameSetting { kSameFrame, kMoved };
+std::string_view FrameSettingName(FrameSetting setting);  // "same_frame" | "moved"
+
+// Overlap ranges of the paper's per-overlap table: [10,30), [30,40), [40,50), [50,60), [60,100].
+inline constexpr std::array<const char*, 5> kOverlapBins = {"10-30", "30-40", "40-50", "50-60",
+                                                            "60+"};
+int OverlapBin(double overlap);
+
+// One model to evaluate, with the pre-processing it was trained with.
+struct EvaluatedModel {
+  std::string name;                     // e.g. "sgaligner"
+  const model::SgalignerModel* model = nullptr;
+  const AttributeVocabulary* vocabulary = nullptr;
+  FeatureOptions features;
+};
+
+struct NodeMatchingEvalConfig {
+  std::string split = "test";
+  std::vector<GraphSet> sets = {GraphSet::kGroundTruth};
+  std::vector<FrameSetting> settings = {FrameSetting::kSameFrame, FrameSetting::kMoved};
+  std::vector<model::Modalities> modality_sets;  // empty: P, P+S, P+S+R, all
+  int threads = 2;
+};
+
+struct NodeMatchingCell {
+  GraphSet set = GraphSet::kGroundTruth;
+  FrameSetting setting = FrameSetting::kSameFrame;
+  model::Modalities modalities;
+  NodeMatchingMetrics overall;
+  std::array<NodeMatchingMetrics, kOverlapBins.size()> per_overlap;
+  int skipped_pairs = 0;  // a scene rejected by pre-processing, or no anchor left
+};
+
+StatusOr<std::vector<NodeMatchingCell>> EvaluateNodeMatching(
+    const std::filesystem::path& dataset_root, const EvaluatedModel& evaluated,
+    const NodeMatchingEvalConfig& config);
+
+// JSON of the cells: node_matching / <setting> / <set> / <modalities> / {metric: value,
+// per_overlap: {bin: {...}}}; modalities spelled "P", "P+S", "P+S+R", "all".
+nlohmann::json NodeMatchingJson(const std::vector<NodeMatchingCell>& cells);
+std::string ModalitiesKey(model::Modalities modalities);
+
+}  // namespace sgalign

@@ -1,0 +1,197 @@
+#include "sgalign/eval/report.h"
+
+#include <fmt/format.h>
+
+#include <utility>
+#include <vector>
+
+namespace sgalign {
+namespace {
+
+using nlohmann::json;
+
+std::string Num(const json& v, int digits = 3) {
+  if (!v.is_number()) return "–";
+  return fmt::format("{:.{}f}", v.get<double>(), digits);
+}
+
+std::string Int(const json& v) { return v.is_number_integer() ? std::to_string(v.get<long>()) : "–"; }
+
+const json* Find(const json& j, std::initializer_list<const char*> path) {
+  const json* node = &j;
+  for (const char* key : path) {
+    if (!node->is_object() || !node->contains(key)) return nullptr;
+    node = &(*node)[key];
+  }
+  return node;
+}
+
+const json& Field(const json& m, const std::string& key) {
+  static const json kNull;
+  return m.is_object() && m.contains(key) ? m[key] : kNull;
+}
+
+const std::vector<std::pair<const char*, const char*>> kModalityRows = {
+    {"P", "P"}, {"P+S", "P + S"}, {"P+S+R", "P + S + R"}, {"all", "SGAligner (all)"}};
+
+const std::vector<std::pair<const char*, const char*>> kSetRows = {
+    {"gt", "GT"},
+    {"rel_removed", "(i) relationships removed"},
+    {"obj_removed", "(ii) objects removed"},
+    {"rel_obj_removed", "(iii) (i) + (ii)"},
+    {"wrong_labels", "(iv) wrong labels"},
+    {"wrong_labels_rels", "(v) (iv) + wrong relationships"},
+    {"predicted", "Predicted graphs"}};
+
+void HitsRow(std::string& md, const std::string& label, const json& m, const std::string& suffix) {
+  md += fmt::format("| {} | {} ", label, Num(Field(m, "mrr" + suffix)));
+  for (int k = 1; k <= 5; ++k) md += fmt::format("| {} ", Num(Field(m, fmt::format("hits@{}{}", k, suffix))));
+  md += fmt::format("| {} | {} |\n", Int(Field(m, "pairs")), Int(Field(m, "anchors")));
+}
+
+constexpr const char* kHitsHeader =
+    "| {} | MRR | Hits@1 | Hits@2 | Hits@3 | Hits@4 | Hits@5 | pairs | anchors |\n"
+    "|---|---|---|---|---|---|---|---|---|\n";
+
+void ModalityTable(std::string& md, const json& nm, const char* setting, const char* set,
+                   bool ref_only) {
+  md += fmt::format(kHitsHeader, "Modalities");
+  for (const auto& [key, label] : kModalityRows) {
+    if (const json* m = Find(nm, {setting, set, key})) HitsRow(md, label, *m, ref_only ? "_ref_only" : "");
+  }
+  md += "\n";
+}
+
+void SgarTable(std::string& md, const json& nm, const char* setting, const char* set) {
+  md += "| Modalities | SGAR R@top-2 | SGAR R@top-50% | SGAR R@all | IGAR |\n|---|---|---|---|---|\n";
+  for (const auto& [key, label] : kModalityRows) {
+    const json* m = Find(nm, {setting, set, key});
+    if (m == nullptr) continue;
+    md += fmt::format("| {} | {} | {} | {} | {} |\n", label, Num(Field(*m, "sgar_top2")),
+                      Num(Field(*m, "sgar_top50")), Num(Field(*m, "sgar_all")),
+                      Num(Field(*m, "igar")));
+  }
+  md += "\n";
+}
+
+void OverlapTable(std::string& md, const json& nm, const char* setting) {
+  const json* any = nullptr;
+  for (const auto& [key, label] : kModalityRows) {
+    if (const json* bins = Find(nm, {setting, "gt", key, "per_overlap"})) any = bins;
+  }
+  if (any == nullptr) return;
+  md += "| Overlap % | Modalities | MRR | Hits@1 | Hits@2 | Hits@3 | Hits@4 | Hits@5 | pairs | anchors |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [bin, unused] : any->items()) {
+    for (const auto& [key, label] : kModalityRows) {
+      const json* m = Find(nm, {setting, "gt", key, "per_overlap", bin.c_str()});
+      if (m == nullptr) continue;
+      md += fmt::format("| {} ", bin);
+      HitsRow(md, label, *m, "");
+    }
+  }
+  md += "\n";
+}
+
+bool HasNoiseSets(const json& nm, const char* setting) {
+  for (const auto& [set, label] : kSetRows) {
+    if (std::string(set) != "gt" && Find(nm, {setting, set}) != nullptr) return true;
+  }
+  return false;
+}
+
+void NoiseTable(std::string& md, const json& nm, const char* setting, const char* modalities) {
+  md += fmt::format(kHitsHeader, "Test graphs");
+  for (const auto& [set, label] : kSetRows) {
+    if (const json* m = Find(nm, {setting, set, modalities})) HitsRow(md, label, *m, "");
+  }
+  md += "\n";
+}
+
+void SettingSection(std::string& md, const json& nm, const char* setting) {
+  const bool same = std::string(setting) == "same_frame";
+  md += fmt::format("### {}\n\n", same ? "Same frame (the paper's setting)"
+                                       : "Moved (each sub-scene in its own random frame)");
+  if (!same) {
+    md += "The paper-faithful model sees world-frame points and centre offsets (method.md "
+          "section 2, \"Frame\"), so it is not expected to survive this setting; the numbers "
+          "are reported as measured.\n\n";
+  }
+  if (Find(nm, {setting, "gt"}) != nullptr) {
+    md += "Ground-truth graphs, candidates = all other nodes of both graphs (paper Table 1):\n\n";
+    ModalityTable(md, nm, setting, "gt", false);
+    md += "Candidates = reference-graph nodes only:\n\n";
+    ModalityTable(md, nm, setting, "gt", true);
+    md += "Scene-graph alignment recall and in-graph alignment rate:\n\n";
+    SgarTable(md, nm, setting, "gt");
+    md += "Per overlap range (paper Table 2):\n\n";
+    OverlapTable(md, nm, setting);
+  }
+  if (HasNoiseSets(nm, setting)) {
+    md += "Semantic noise (i)-(v) and predicted graphs, all modalities (paper Table 3):\n\n";
+    NoiseTable(md, nm, setting, "all");
+    md += "The same test graphs with the object encoder alone (P), which ignores the semantics:\n\n";
+    NoiseTable(md, nm, setting, "P");
+    md += "SGAR / IGAR on those graphs, all modalities:\n\n"
+          "| Test graphs | SGAR R@top-2 | SGAR R@top-50% | SGAR R@all | IGAR |\n|---|---|---|---|---|\n";
+    for (const auto& [set, label] : kSetRows) {
+      const json* m = Find(nm, {setting, set, "all"});
+      if (m == nullptr) continue;
+      md += fmt::format("| {} | {} | {} | {} | {} |\n", label, Num(Field(*m, "sgar_top2")),
+                        Num(Field(*m, "sgar_top50")), Num(Field(*m, "sgar_all")),
+                        Num(Field(*m, "igar")));
+    }
+    md += "\n";
+  }
+}
+
+}  // namespace
+
+nlohmann::json PaperReferenceFigures() {
+  json p;
+  p["node_matching"] = {{"mrr", 0.950},
+                        {"hits", {0.923, 0.957, 0.974, 0.982, 0.987}},
+                        {"sgar", {0.964, 0.948, 0.738}}};
+  p["overlap_check"] = {{"precision", 92.03}, {"recall", 90.94}, {"f1", 91.48}, {"ms_per_pair", 139.64}};
+  p["registration_k2"] = {{"cd", 0.01111}, {"rre_deg", 1.012}, {"rte_cm", 1.67},
+                          {"fmr_pct", 99.85}, {"rr_pct", 99.40}};
+  return p;
+}
+
+std::string RenderNodeMatchingMarkdown(const nlohmann::json& report) {
+  const json* nm = Find(report, {"node_matching"});
+  if (nm == nullptr) return "";
+  std::string md = "## Node matching\n\n";
+  md += "Micro-averaged over all source anchors of all pairs (method.md section 5). MRR and "
+        "Hits@K rank the true counterpart among the candidates; SGAR R@top-k is 1 for a pair when "
+        "its k most confident top-1 predictions are all correct; IGAR is the share of source "
+        "anchors whose top-1 candidate lies in their own graph.\n\n";
+  for (const char* setting : {"same_frame", "moved"}) {
+    if (nm->contains(setting)) SettingSection(md, *nm, setting);
+  }
+  const json paper = PaperReferenceFigures();
+  const json& p = paper["node_matching"];
+  md += fmt::format("Paper, real 3RScan, all modalities (orientation only): MRR {}, Hits@1..5 {}, "
+                    "SGAR {}.\n\n",
+                    Num(p["mrr"]), p["hits"].dump(), p["sgar"].dump());
+  return md;
+}
+
+std::string RenderReportMarkdown(const nlohmann::json& report,
+                                 std::span<const ReportSectionRenderer> sections) {
+  std::string md = "# sgalign evaluation report\n\n";
+  if (const json* meta = Find(report, {"meta"})) {
+    md += "Made by one command on one data set; every number below comes from it.\n\n";
+    for (const auto& [key, value] : meta->items()) {
+      md += fmt::format("- **{}**: `{}`\n", key,
+                        value.is_string() ? value.get<std::string>() : value.dump());
+    }
+    md += "\n";
+  }
+  for (const ReportSectionRenderer render : sections) {
+    if (render != nullptr) md += render(report);
+  }
+  return md;
+}
+
+}  // namespace sgalign

@@ -1,0 +1,145 @@
+// The node-matching evaluation of `sgalign eval` on a generated tiny benchmark with a randomly
+// initialised model: what is counted, which numbers depend on the frame, the report's layout.
+#include "sgalign/eval/node_matching_eval.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "sgalign/eval/report.h"
+#include "sgalign/model/random_init.h"
+#include "tests/generator/generated_benchmark.h"
+
+namespace sgalign {
+namespace {
+
+using model::Modalities;
+using model::Modality;
+
+class NodeMatchingEvalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto& bench = testing::TinyBenchmark::Get();
+    ASSERT_TRUE(bench.ok());
+    root_ = bench.root();
+    auto train = LoadBenchmarkSplit(root_, "train");
+    ASSERT_TRUE(train.ok()) << train.status().ToString();
+    auto vocab = AttributeVocabulary::Build(train->subscenes, VocabularyMode::kKindQualified);
+    ASSERT_TRUE(vocab.ok()) << vocab.status().ToString();
+    vocab_ = std::move(vocab).value();
+    model::RandomInitOptions init;
+    init.seed = 5;
+    init.vocab_size = vocab_.size();
+    init.num_points = 64;
+    auto m = model::SgalignerModel::FromWeights(model::RandomInitWeights(init));
+    ASSERT_TRUE(m.ok()) << m.status().ToString();
+    model_ = std::move(m).value();
+    evaluated_.name = "random";
+    evaluated_.model = model_.get();
+    evaluated_.vocabulary = &vocab_;
+    evaluated_.features.num_points = 64;
+  }
+
+  std::vector<NodeMatchingCell> Evaluate(const NodeMatchingEvalConfig& config) {
+    auto cells = EvaluateNodeMatching(root_, evaluated_, config);
+    EXPECT_TRUE(cells.ok()) << cells.status().ToString();
+    return cells.ok() ? *cells : std::vector<NodeMatchingCell>{};
+  }
+
+  std::filesystem::path root_;
+  AttributeVocabulary vocab_;
+  std::unique_ptr<model::SgalignerModel> model_;
+  EvaluatedModel evaluated_;
+};
+
+TEST_F(NodeMatchingEvalTest, EveryPairOfTheSplitIsCountedOnceInEveryCellAndOverlapRange) {
+  NodeMatchingEvalConfig config;
+  config.settings = {FrameSetting::kSameFrame};
+  const auto cells = Evaluate(config);
+  ASSERT_EQ(cells.size(), 4U);  // P, P+S, P+S+R, all
+  auto test = LoadBenchmarkSplit(root_, "test");
+  ASSERT_TRUE(test.ok());
+  ASSERT_FALSE(test->pairs.empty());
+  for (const NodeMatchingCell& c : cells) {
+    EXPECT_EQ(c.overall.pairs + c.skipped_pairs, static_cast<int>(test->pairs.size()));
+    EXPECT_GT(c.overall.anchors, c.overall.pairs - 1);
+    EXPECT_EQ(c.overall.anchors, cells[0].overall.anchors);
+    int binned = 0;
+    for (const auto& bin : c.per_overlap) binned += bin.pairs;
+    EXPECT_EQ(binned, c.overall.pairs);  // every generated pair overlaps by 10 % or more
+    EXPECT_GT(c.overall.mrr, 0.0);
+    EXPECT_LE(c.overall.mrr, 1.0);
+    EXPECT_LE(c.overall.hits[0], c.overall.hits[4]);
+  }
+  EXPECT_EQ(cells[0].modalities, Modalities::Of(Modality::kObject));
+  EXPECT_EQ(cells[3].modalities, Modalities::All());
+}
+
+TEST_F(NodeMatchingEvalTest, MovingTheScenesChangesPointFeaturesButNotTheSemanticOnes) {
+  const Modalities semantic = Modalities::Of(Modality::kRelationship).With(Modality::kAttribute);
+  const Modalities points = Modalities::Of(Modality::kObject);
+  NodeMatchingEvalConfig config;
+  config.modality_sets = {semantic, points};
+  const auto cells = Evaluate(config);
+  ASSERT_EQ(cells.size(), 4U);  // same frame x 2, moved x 2
+  ASSERT_EQ(cells[0].setting, FrameSetting::kSameFrame);
+  ASSERT_EQ(cells[2].setting, FrameSetting::kMoved);
+  // R and A do not see coordinates: identical rankings in both settings.
+  EXPECT_EQ(cells[0].overall.anchors, cells[2].overall.anchors);
+  EXPECT_DOUBLE_EQ(cells[0].overall.mrr, cells[2].overall.mrr);
+  EXPECT_DOUBLE_EQ(cells[0].overall.hits[0], cells[2].overall.hits[0]);
+  // The object encoder sees points minus the source centre, in world coordinates: moving each
+  // sub-scene by its own transform changes what it computes.
+  EXPECT_NE(cells[1].overall.mrr, cells[3].overall.mrr);
+}
+
+TEST_F(NodeMatchingEvalTest, NoiseSetsAreEvaluatedOnTheirOwnGraphs) {
+  NodeMatchingEvalConfig config;
+  config.sets = {GraphSet::kGroundTruth, GraphSet::kObjectsRemoved};
+  config.settings = {FrameSetting::kSameFrame};
+  config.modality_sets = {Modalities::All()};
+  const auto cells = Evaluate(config);
+  ASSERT_EQ(cells.size(), 2U);
+  EXPECT_EQ(cells[0].set, GraphSet::kGroundTruth);
+  EXPECT_EQ(cells[1].set, GraphSet::kObjectsRemoved);
+  // Objects removed from the graphs take their anchors with them.
+  EXPECT_LT(cells[1].overall.anchors, cells[0].overall.anchors);
+}
+
+TEST_F(NodeMatchingEvalTest, ReportJsonNamesTaskSettingSetModalitiesAndMarkdownShowsItsValues) {
+  NodeMatchingEvalConfig config;
+  config.settings = {FrameSetting::kSameFrame};
+  const auto cells = Evaluate(config);
+  ASSERT_EQ(cells.size(), 4U);
+  nlohmann::json report;
+  report["meta"] = {{"preset", "tiny"}};
+  report["node_matching"] = NodeMatchingJson(cells);
+  const nlohmann::json& all = report["node_matching"]["same_frame"]["gt"]["all"];
+  ASSERT_TRUE(all.is_object()) << report.dump(1);
+  EXPECT_DOUBLE_EQ(all["mrr"].get<double>(), cells[3].overall.mrr);
+  EXPECT_DOUBLE_EQ(all["hits@1_ref_only"].get<double>(), cells[3].overall.hits_ref_only[0]);
+  EXPECT_TRUE(report["node_matching"]["same_frame"]["gt"].contains("P+S+R"));
+  EXPECT_EQ(all["per_overlap"].size(), kOverlapBins.size());
+
+  const ReportSectionRenderer sections[] = {RenderNodeMatchingMarkdown};
+  const std::string md = RenderReportMarkdown(report, sections);
+  EXPECT_NE(md.find("**preset**: `tiny`"), std::string::npos);
+  EXPECT_NE(md.find("## Node matching"), std::string::npos);
+  EXPECT_NE(md.find(fmt::format("| SGAligner (all) | {:.3f} |", cells[3].overall.mrr)),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("Moved"), std::string::npos);  // no moved cells, no moved section
+}
+
+TEST(OverlapBinTest, BinsFollowThePapersRanges) {
+  EXPECT_EQ(OverlapBin(0.05), -1);
+  EXPECT_EQ(OverlapBin(0.10), 0);
+  EXPECT_EQ(OverlapBin(0.299), 0);
+  EXPECT_EQ(OverlapBin(0.30), 1);
+  EXPECT_EQ(OverlapBin(0.45), 2);
+  EXPECT_EQ(OverlapBin(0.55), 3);
+  EXPECT_EQ(OverlapBin(0.60), 4);
+  EXPECT_EQ(OverlapBin(0.90), 4);
+}
+
+}  // namespace
+}  // namespace sgalign
