@@ -112,7 +112,6 @@ grep -E '^\s*(Hits|Misses):' "$work/build.log" | sed 's/^/ccache /' || true
 echo "image built in $((SECONDS - build_start)) s"
 size=$(podman image inspect "$image" --format '{{.Size}}')
 echo "image size: $size bytes ($((size / 1000000)) MB)"
-echo "runtime packages: $(sed -n '/runtime-packages.txt/,/^STEP/p' "$work/build.log" | grep -c '^lib' || true)"
 
 step "runtime image: no compiler or -dev package, non-root user, the three binaries"
 podman run --rm --network=none "$image" sh -c '
@@ -124,9 +123,10 @@ podman run --rm --network=none "$image" sh -c '
   fi
   [ "$(id -u)" = 10001 ] || { echo "runs as uid $(id -u)"; exit 1; }
   for b in sgalign-server sgalign-worker sgalign; do "$b" --help >/dev/null || exit 1; done
+  echo "packages: $(dpkg-query -W | wc -l)"
   ls /usr/local/share/sgalign/models' >"$work/runtime-check.txt" 2>&1 ||
   { cat "$work/runtime-check.txt"; fail "runtime image contents"; }
-echo "shipped model files: $(tr '\n' ' ' <"$work/runtime-check.txt")"
+echo "runtime image: $(tr '\n' ' ' <"$work/runtime-check.txt")"
 # The workers need a model: the shipped one, or SGALIGN_TEST_MODEL_DIR (sgaligner.safetensors
 # and attributes.txt) mounted over it.
 model_mount=()
