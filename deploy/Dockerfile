@@ -72,14 +72,14 @@ RUN mkdir -p /stage/bin /stage/share/sgalign/models \
       /stage/bin/sgalign > /stage/runtime-packages.txt \
  && cat /stage/runtime-packages.txt
 
-# The shipped model and its vocabulary: models/ (and data/vocab/) when the build context has
-# them. The bracket patterns match nothing, without an error, where a folder is absent, so an
-# image built before a model ships still builds (the server then serves a random-init model
-# and says so in its log).
+# The shipped model and its vocabulary: models/ and data/vocab/ when the build context has
+# them, both into one folder (a model names its vocabulary file, looked up next to it). The
+# bracket patterns match nothing, without an error, where a folder is absent, so an image built
+# before a model ships still builds (the server then serves a random-init model and says so in
+# its log; the worker needs --model).
 COPY deploy/README.md model[s] /stage/share/sgalign/models/
-COPY deploy/README.md data/voca[b] /stage/share/sgalign/vocab/
-RUN rm -f /stage/share/sgalign/models/README.md /stage/share/sgalign/vocab/README.md \
- && ls -la /stage/share/sgalign/models /stage/share/sgalign/vocab
+COPY deploy/README.md data/voca[b] /stage/share/sgalign/models/
+RUN rm -f /stage/share/sgalign/models/README.md && ls -la /stage/share/sgalign/models
 
 FROM ${BASE_IMAGE} AS runtime
 ARG DEBIAN_FRONTEND=noninteractive

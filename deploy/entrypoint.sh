@@ -7,8 +7,9 @@
 #   sgalign sgalign                       the command-line client
 # Anything else runs as given (e.g. `sh`).
 # The shipped model lives in /usr/local/share/sgalign/models; where SGALIGN_MODEL and
-# SGALIGN_VOCAB are unset and no --model/--vocab is given, the worker gets the shipped files
-# (the server finds them there by itself).
+# SGALIGN_VOCAB are unset and no --model/--vocab is given, the worker gets the shipped files:
+# sgaligner.safetensors and the vocabulary its metadata names (else attributes.txt), as the
+# server finds them by itself (service/server/served_model.h).
 set -eu
 models=/usr/local/share/sgalign/models
 
@@ -19,8 +20,17 @@ shipped_model_env() {
   if [ -z "${SGALIGN_MODEL:-}" ] && [ -f "$models/sgaligner.safetensors" ]; then
     export SGALIGN_MODEL="$models/sgaligner.safetensors"
   fi
-  if [ -z "${SGALIGN_VOCAB:-}" ] && [ -f "$models/attributes.txt" ]; then
-    export SGALIGN_VOCAB="$models/attributes.txt"
+  if [ -z "${SGALIGN_VOCAB:-}" ] && [ -n "${SGALIGN_MODEL:-}" ]; then
+    # "vocabulary" in the safetensors header's metadata (JSON after an 8-byte length).
+    named=$(head -c 1048576 "$SGALIGN_MODEL" |
+            grep -ao '"vocabulary" *: *"[^"/]*"' | head -n 1 | sed 's/.*: *"\(.*\)"/\1/') || true
+    dir=$(dirname "$SGALIGN_MODEL")
+    for vocab in "$named" attributes.txt; do
+      if [ -n "$vocab" ] && [ -f "$dir/$vocab" ]; then
+        export SGALIGN_VOCAB="$dir/$vocab"
+        break
+      fi
+    done
   fi
 }
 
