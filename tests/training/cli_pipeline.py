@@ -9,6 +9,10 @@ from typing import List, Optional
 
 import numpy as np
 
+# The attribute vocabulary shipped with the model (data/vocab/), as the real pipeline uses it.
+VOCABULARY = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "data", "vocab",
+                          "attributes-v1.txt")
+
 
 def run_cli(args: List[str], timeout: int = 600) -> str:
     """Runs a command, returns its stdout; exits the test with the command's output on failure."""
@@ -29,7 +33,7 @@ def generate_features(sgalign: str, work_dir: str, preset: str = "tiny", seed: i
     if not os.path.isdir(data):
         run_cli([sgalign, "generate", "--preset", preset, "--seed", str(seed), "--out", data])
     feat = os.path.join(work_dir, f"feat-{split}")
-    run_cli([sgalign, "features", data, "--split", split, "--out", feat])
+    run_cli([sgalign, "features", data, "--split", split, "--vocab", VOCABULARY, "--out", feat])
     return feat
 
 

@@ -53,7 +53,9 @@ class ObjectEncoder(nn.Module):
         n, p, _ = points.shape
         x = points.reshape(n * p, 3)
         for layer in self.mlp:
-            x = torch.relu(torch.addmm(layer.bias, x, layer.weight.t()))
+            # In place: ReLU's backward needs only its output, so addmm's result can be reused
+            # (one activation less to allocate per layer).
+            x = torch.addmm(layer.bias, x, layer.weight.t()).relu_()
         pooled = x.view(n, p, -1).max(dim=1).values
         return self.head(pooled)
 

@@ -11,6 +11,7 @@ Outputs in config.out_dir:
 Single-threaded use only (one Trainer per process).
 """
 
+import ctypes
 import json
 import os
 import platform
@@ -51,6 +52,23 @@ class TrainConfig:
     max_steps: Optional[int] = None           # stop after this many optimiser steps (tests)
     data_preset: str = ""                     # recorded only, e.g. "small --seed 1"
     command: List[str] = field(default_factory=lambda: list(sys.argv))
+
+
+def retain_freed_memory() -> bool:
+    """Keeps freed memory in the process instead of returning it to the system.
+
+    glibc serves blocks of more than a few MB with mmap and unmaps them on free, so every
+    activation of every step (e.g. 44k points x 256 channels, 45 MB) is page-faulted in again.
+    Measured on the 2-core training machine: an elementwise op on such a tensor spent about 3x
+    the CPU time (half of it in the kernel) of the same op on retained memory. Returns False
+    where mallopt is unavailable (not glibc); training then runs as before, only slower.
+    """
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:
+        return False
+    m_trim_threshold, m_mmap_max = -1, -4
+    return bool(libc.mallopt(m_mmap_max, 0)) and bool(libc.mallopt(m_trim_threshold, 1 << 30))
 
 
 def set_seed(seed: int) -> None:
@@ -122,6 +140,7 @@ class Trainer:
     def __init__(self, config: TrainConfig):
         self.config = config
         torch.set_num_threads(config.threads)
+        retain_freed_memory()
         set_seed(config.seed)
         self.train_set = FeatureSet(config.features)
         self.val_set = FeatureSet(config.val_features) if config.val_features else None
@@ -243,7 +262,10 @@ class Trainer:
         training = {"command": shlex.join(c.command), "preset": c.data_preset or
                     self.train_set.options.get("preset", ""), "seed": c.seed, "epochs": self.epoch}
         model_path = os.path.join(c.out_dir, "model.safetensors")
-        export_model(self.model, model_path, self.train_set.num_points,
+        # The points per object the model saw (a prefix of the export's samples); serving
+        # pre-processes to this count (model metadata num_points).
+        trained_points = min(c.num_points or self.train_set.num_points, self.train_set.num_points)
+        export_model(self.model, model_path, trained_points,
                      self.train_set.vocabulary, self.train_set.structure_edges, training)
         record = dict(training)
         record.update({
@@ -251,7 +273,7 @@ class Trainer:
             "feature_options": self.train_set.options, "train_pairs": len(self.train_pairs),
             "val_pairs": len(self.val_pairs), "batch_pairs": c.batch_pairs,
             "anchor_fraction": c.anchor_fraction, "modalities": ",".join(self.model.modalities),
-            "num_points": c.num_points or self.train_set.num_points, "lr": c.lr,
+            "num_points": trained_points, "lr": c.lr,
             "weight_decay": c.weight_decay, "steps": self.step,
             "wall_seconds": round(self.wall_seconds, 1),
             "machine": machine_description(c.threads), "final_val": val, "model": model_path})
