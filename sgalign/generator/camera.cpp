@@ -27,7 +27,7 @@ DepthBuffer::DepthBuffer(const std::vector<Eigen::Vector3f>& points, std::size_t
 
 std::size_t DepthBuffer::MarkVisible(const Eigen::Isometry3f& camera_to_world,
                                      const PinholeCamera& camera, const DepthTestParams& params,
-                                     std::vector<std::uint8_t>& visible) {
+                                     std::vector<std::uint8_t>& visible, std::uint64_t frame_seed) {
   const int w = camera.width;
   const int h = camera.height;
   depth_.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h),
@@ -105,12 +105,22 @@ std::size_t DepthBuffer::MarkVisible(const Eigen::Isometry3f& camera_to_world,
       }
     }
   }
-  // Depth test of the points that project into the image.
+  // Depth test of the points that project into the image, then the capture draw.
+  const float span = std::max(1e-3F, camera.far_plane - params.full_capture_depth);
   std::size_t added = 0;
   for (std::size_t k = 0; k < candidates_.size(); ++k) {
     const float z = z_[k];
     const float tol = params.depth_tolerance + params.relative_tolerance * z;
     if (z <= depth_[static_cast<std::size_t>(pixel_[k])] + tol) {
+      if (z > params.full_capture_depth) {
+        const float p = 1.0F - (1.0F - params.far_capture_probability) * (z - params.full_capture_depth) / span;
+        // A hash of (frame, point) as the draw: independent of the order of evaluation.
+        std::uint64_t draw = frame_seed ^ (0x9E3779B97F4A7C15ULL * (std::uint64_t{candidates_[k]} + 1));
+        draw = (draw ^ (draw >> 30)) * 0xBF58476D1CE4E5B9ULL;
+        draw = (draw ^ (draw >> 27)) * 0x94D049BB133111EBULL;
+        draw ^= draw >> 31;
+        if (static_cast<float>(draw >> 40) * 0x1.0p-24F >= p) continue;
+      }
       std::uint8_t& flag = visible[candidates_[k]];
       if (!flag) ++added;
       flag = 1;

@@ -37,6 +37,11 @@ struct DepthTestParams {
   int max_splat_radius = 4;         // pixels
   float depth_tolerance = 0.03F;    // m
   float relative_tolerance = 0.012F;  // of the depth
+  // A depth sensor captures near surfaces densely and far ones sparsely: a visible point is
+  // captured in a frame with probability 1 up to full_capture_depth, falling linearly to
+  // far_capture_probability at the far plane.
+  float full_capture_depth = 2.0F;
+  float far_capture_probability = 0.3F;
 };
 
 // The visibility test of one scan's points from many frames. Built once per scan: it groups
@@ -47,10 +52,12 @@ class DepthBuffer {
  public:
   explicit DepthBuffer(const std::vector<Eigen::Vector3f>& points, std::size_t chunk_size = 128);
 
-  // visible[i] is set to 1 for every point visible from `camera_to_world` (others untouched;
-  // `visible` is resized to the point count if needed). Returns the number of points newly set.
+  // visible[i] is set to 1 for every point visible and captured from `camera_to_world` (others
+  // untouched; `visible` is resized to the point count if needed). `frame_seed` drives the
+  // capture draws. Returns the number of points newly set.
   std::size_t MarkVisible(const Eigen::Isometry3f& camera_to_world, const PinholeCamera& camera,
-                          const DepthTestParams& params, std::vector<std::uint8_t>& visible);
+                          const DepthTestParams& params, std::vector<std::uint8_t>& visible,
+                          std::uint64_t frame_seed = 0);
 
  private:
   struct Chunk {
@@ -79,7 +86,7 @@ struct TrajectoryParams {
   float max_height = 1.60F;
   float loops = 1.3F;            // how many times the walk circles the room (on average)
   float wall_clearance = 0.55F;  // m
-  int min_frames = 90;
+  int min_frames = 120;
 };
 
 // A walk through the room (room frame): a loop or back-and-forth path inside the free space,

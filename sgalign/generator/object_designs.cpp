@@ -1022,14 +1022,14 @@ AttributeMap AnnotateAttributes(const DesignTruth& truth, const std::string& siz
   auto add = [&](const char* kind, const std::string& word, double p) {
     if (!word.empty() && rng.Bernoulli(p)) attributes[kind].push_back(word);
   };
-  add("lexical", truth.lexical, 0.82);
+  add("lexical", truth.lexical, 0.8);
   add("color", truth.color, 0.74);
   if (attributes.count("color") && !truth.color2.empty()) add("color", truth.color2, 0.35);
   add("texture", truth.texture, 0.38);
   add("shape", truth.shape, 0.33);
   add("material", truth.material, 0.28);
-  add("state", truth.state, 0.45);
-  add("size", size_word, 0.55);
+  add("state", truth.state, 0.6);
+  add("size", size_word, 0.3);
   if (rng.Bernoulli(0.05)) {
     attributes["other"].push_back(rng.Bernoulli(0.5) ? "used" : "clean");
   }

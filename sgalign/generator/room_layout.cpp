@@ -535,7 +535,7 @@ void BedGroup(Layout& lay) {
   if (bed_id == 0) return;
   const PlacedObject b = *lay.Get(bed_id);
   // Identical pillows at the head end.
-  const int pillows = rng.UniformInt(1, bed->bounds.sizes().x() > 1.3F ? 5 : 3);
+  const int pillows = rng.UniformInt(2, bed->bounds.sizes().x() > 1.3F ? 6 : 4);
   auto pillow = Make(lay, Label::kPillow);
   for (int k = 0; k < pillows && lay.remaining > 0; ++k) {
     if (!rng.Bernoulli(0.85)) pillow = Make(lay, Label::kPillow);
@@ -567,7 +567,7 @@ void SofaGroup(Layout& lay) {
   const std::int32_t sofa_id = lay.PlaceAgainstWall(sofa, -1, 0.0F, 0, 40);
   if (sofa_id == 0) return;
   const PlacedObject s = *lay.Get(sofa_id);
-  const int pillows = rng.UniformInt(1, 5);
+  const int pillows = rng.UniformInt(2, 6);
   auto pillow = Make(lay, Label::kPillow);
   for (int k = 0; k < pillows && lay.remaining > 0; ++k) {
     if (!rng.Bernoulli(0.8)) pillow = Make(lay, Label::kPillow);
@@ -717,12 +717,13 @@ struct FillerWeight {
 std::vector<FillerWeight> FillerWeights(RoomType type) {
   using L = Label;
   // Base shares (per filler slot), then room-specific boosts. The generic "object" clutter and
-  // the boxes are the biggest groups, as in 3RScan.
+  // the boxes are the biggest groups, as in 3RScan. Set so that the label shares over thousands
+  // of rooms (placement failures included) come close to the real ones of benchmark.md.
   std::vector<FillerWeight> w = {
-      {L::kObject, 31}, {L::kBox, 6.0}, {L::kCabinet, 8.5}, {L::kShelf, 7}, {L::kLamp, 5.0},
-      {L::kPlant, 4.0}, {L::kChair, 5.0}, {L::kTable, 2.2}, {L::kPicture, 2.2}, {L::kClothes, 2.6},
-      {L::kTrashCan, 1.8}, {L::kBag, 1.3}, {L::kBook, 0.6}, {L::kBottle, 0.8}, {L::kBasket, 0.8},
-      {L::kPillow, 3.0}, {L::kRadiator, 0.9}, {L::kTowel, 0.6}, {L::kRug, 0.4}, {L::kStool, 0.4},
+      {L::kObject, 64}, {L::kBox, 14}, {L::kCabinet, 17}, {L::kShelf, 16}, {L::kLamp, 12},
+      {L::kPlant, 8}, {L::kChair, 18}, {L::kTable, 14}, {L::kPicture, 2.2}, {L::kClothes, 3.5},
+      {L::kTrashCan, 1.8}, {L::kBag, 0.8}, {L::kBook, 0.6}, {L::kBottle, 0.8}, {L::kBasket, 0.8},
+      {L::kPillow, 16}, {L::kRadiator, 0.9}, {L::kTowel, 0.6}, {L::kRug, 0.4}, {L::kStool, 0.4},
   };
   auto boost = [&w](Label l, double factor) {
     for (auto& f : w) {
@@ -732,7 +733,7 @@ std::vector<FillerWeight> FillerWeights(RoomType type) {
   auto add = [&w](Label l, double weight) { w.push_back({l, weight}); };
   switch (type) {
     case RoomType::kBedroom:
-      boost(L::kClothes, 2.5); boost(L::kPillow, 2.0); boost(L::kBag, 1.5);
+      boost(L::kClothes, 1.5); boost(L::kPillow, 1.5);
       add(L::kWardrobe, 1.2); add(L::kNightstand, 0.5); add(L::kDesk, 0.5);
       break;
     case RoomType::kLivingRoom:
@@ -755,7 +756,7 @@ std::vector<FillerWeight> FillerWeights(RoomType type) {
       add(L::kMirror, 0.4);
       break;
     case RoomType::kCorridor:
-      boost(L::kClothes, 2.0); boost(L::kBag, 2.0); boost(L::kCabinet, 1.4); boost(L::kTable, 0.3);
+      boost(L::kClothes, 1.5); boost(L::kBag, 1.5); boost(L::kCabinet, 1.4); boost(L::kTable, 0.3);
       boost(L::kChair, 0.4); boost(L::kPicture, 1.5);
       add(L::kMirror, 0.5); add(L::kWardrobe, 0.4);
       break;
@@ -904,15 +905,15 @@ void RoomProgram(Layout& lay) {
       break;
     case RoomType::kLivingRoom:
       SofaGroup(lay);
-      if (lay.remaining > 3 && rng.Bernoulli(0.45)) DiningGroup(lay, rng.UniformInt(2, 6), rng.Bernoulli(0.3) ? 1 : 0, false);
+      if (lay.remaining > 3 && rng.Bernoulli(0.6)) DiningGroup(lay, rng.UniformInt(3, 6), rng.Bernoulli(0.3) ? 1 : 0, false);
       break;
     case RoomType::kKitchen:
       KitchenRun(lay);
-      if (lay.remaining > 2 && rng.Bernoulli(0.75)) DiningGroup(lay, rng.UniformInt(2, 4), rng.Bernoulli(0.35) ? 1 : 0, rng.Bernoulli(0.3));
+      if (lay.remaining > 2 && rng.Bernoulli(0.85)) DiningGroup(lay, rng.UniformInt(2, 6), rng.Bernoulli(0.35) ? 1 : 0, rng.Bernoulli(0.3));
       break;
     case RoomType::kOffice:
       Workstations(lay, rng.UniformInt(1, 4));
-      if (lay.remaining > 3 && rng.Bernoulli(0.35)) DiningGroup(lay, rng.UniformInt(3, 6), 0, false);
+      if (lay.remaining > 3 && rng.Bernoulli(0.5)) DiningGroup(lay, rng.UniformInt(3, 6), 0, false);
       break;
     case RoomType::kBathroom:
       Bathroom(lay);
@@ -927,7 +928,7 @@ void RoomProgram(Layout& lay) {
   std::vector<double> weights;
   for (const auto& f : fillers) weights.push_back(f.weight);
   int failures = 0;
-  while (lay.remaining > 0 && failures < 40) {
+  while (lay.remaining > 0 && failures < 90) {
     const Label label = fillers[rng.Weighted(weights)].label;
     if (!PlaceFiller(lay, label)) ++failures;
   }
@@ -1006,14 +1007,14 @@ Room GenerateRoom(RoomType type, const LayoutParams& params, Rng& rng) {
   Layout lay(room, rng);
   lay.remaining = target;
   // 3RScan annotates about 15% of objects as wall pieces, one floor, mostly one ceiling.
-  const int walls = std::max(4, static_cast<int>(std::lround(0.12 * target + rng.Uniform(-0.8, 0.8))));
+  const int walls = std::max(4, static_cast<int>(std::lround(0.105 * target + rng.Uniform(-0.8, 0.8))));
   BuildStructure(lay, walls);
   if (rng.Bernoulli(0.86)) AddCeiling(lay);
-  const int doors = rng.Bernoulli(0.08) ? 0 : (rng.Bernoulli(0.1) ? 2 : 1);
+  const int doors = rng.Bernoulli(0.12) ? 0 : (rng.Bernoulli(0.04) ? 2 : 1);
   std::vector<int> sides = {0, 1, 2, 3};
   rng.Shuffle(sides);
   for (int k = 0; k < doors; ++k) AddDoor(lay, sides[static_cast<std::size_t>(k)]);
-  const double window_mean = type == RoomType::kBathroom || type == RoomType::kCorridor ? 0.5 : 1.15;
+  const double window_mean = type == RoomType::kBathroom || type == RoomType::kCorridor ? 0.4 : 1.15;
   const int windows = std::min(3, rng.Poisson(window_mean));
   for (int k = 0; k < windows; ++k) {
     int side = sides[static_cast<std::size_t>((k + doors) % 4)];

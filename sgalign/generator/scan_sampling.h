@@ -25,7 +25,7 @@ struct ScanSamplingParams {
   // keep few vertices, edges and small parts many): N = vertices_per_m2 * A^area_exponent, i.e.
   // a density of vertices_per_m2 * A^(area_exponent - 1). Calibrated to the real sub-scene
   // statistics of benchmark.md (points per object median 250-925, maximum 2k-4k).
-  float vertices_per_m2 = 980.0F;
+  float vertices_per_m2 = 1150.0F;
   float area_exponent = 0.77F;
   float structure_factor = 0.7F;     // walls, floor and ceiling are planes: decimated further
   float position_noise = 0.005F;     // m (Gaussian, per axis)

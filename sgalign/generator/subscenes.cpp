@@ -23,7 +23,7 @@ std::vector<SubsceneCut> CutSubscenes(const std::vector<Eigen::Vector3f>& scan_p
   std::size_t target = draw_target();
   int first = 0;
   for (int frame = 0; frame < static_cast<int>(trajectory.size()); ++frame) {
-    count += buffer.MarkVisible(trajectory[static_cast<std::size_t>(frame)], camera, depth, mask);
+    count += buffer.MarkVisible(trajectory[static_cast<std::size_t>(frame)], camera, depth, mask, rng.NextU64());
     if (count < target) continue;
     SubsceneCut cut;
     cut.index = static_cast<int>(cuts.size());
