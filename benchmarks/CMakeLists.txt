@@ -2,3 +2,4 @@
 add_subdirectory(preprocess)
 add_subdirectory(model)
 add_subdirectory(geometry)
+add_subdirectory(generator)

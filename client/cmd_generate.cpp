@@ -1,7 +1,7 @@
 // `sgalign generate --preset {tiny,small,full} --seed N --out DIR [--threads N] [--overwrite]`:
-// generates the 3RScan-like benchmark (docs/benchmark-data.md) into DIR with the layout of
-// docs/dataset-layout.md. Progress (scans done / total, elapsed, ETA) goes to stderr; a summary
-// of the counts per split to stdout. The same preset and seed give byte-identical files.
+// generates the 3RScan-like benchmark into DIR with the layout of docs/benchmark-data.md.
+// Progress (scans done / total, elapsed, ETA) goes to stderr; a summary of the counts per split
+// to stdout. The same preset and seed give byte-identical files.
 #include <cstdio>
 #include <memory>
 #include <string>

@@ -1,5 +1,5 @@
 # Reads a generated (or real, pre-processed the same way) benchmark: splits, sub-scenes, pairs,
-# noise sets, whole scans and rescans (docs/dataset-layout.md); and its statistics.
+# noise sets, whole scans and rescans (docs/benchmark-data.md); and its statistics.
 sgalign_library(sgalign_dataset
   SOURCES benchmark_dataset.cpp benchmark_stats.cpp
   PUBLIC_DEPS sgalign_core sgalign_io Eigen3::Eigen

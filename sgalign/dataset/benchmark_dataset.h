@@ -1,7 +1,7 @@
 // Start here to use a generated (or real, pre-processed the same way) benchmark: loads one split
 // of sub-scenes with their scene graphs and points, the overlapping pairs with their anchors,
 // the non-overlapping pairs and the "moved" transforms, for the ground-truth graphs or any of the
-// noise sets (docs/dataset-layout.md).
+// noise sets (docs/benchmark-data.md).
 //
 //   SGALIGN_ASSIGN_OR_RETURN(BenchmarkSplit test, LoadBenchmarkSplit(root, "test"));
 //   for (const SubscenePair& p : test.pairs) {

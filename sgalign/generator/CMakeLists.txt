@@ -1,5 +1,5 @@
 # The 3RScan-like benchmark generator (benchmark.md): rooms, scans, rescans, camera trajectories,
-# sub-scenes, pairs, noise sets and the writer of the benchmark layout (docs/dataset-layout.md).
+# sub-scenes, pairs, noise sets and the writer of the benchmark layout (docs/benchmark-data.md).
 sgalign_library(sgalign_generator
   SOURCES random.cpp catalogue.cpp shapes.cpp object_designs.cpp room_layout.cpp relationships.cpp
           scan_sampling.cpp camera.cpp subscenes.cpp rescans.cpp noise.cpp

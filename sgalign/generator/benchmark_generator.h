@@ -1,5 +1,5 @@
 // Start here: generates the whole 3RScan-like benchmark (benchmark.md) into a folder with the
-// layout of docs/dataset-layout.md, from a preset and a seed.
+// layout of docs/benchmark-data.md, from a preset and a seed.
 //
 //   auto config = PresetConfig("small", 7);
 //   auto summary = GenerateBenchmark(*config, "out/bench-small", progress_callback);

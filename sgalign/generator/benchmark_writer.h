@@ -1,6 +1,6 @@
 // Writers of the benchmark files that are not 3RScan/3DSSG formats (those go through sgalign/io):
 // trajectory.txt, 3RScan.json (scans and rescans with their changes), id lists, pair files,
-// moved_transforms.json and manifest.json. docs/dataset-layout.md documents every file; the
+// moved_transforms.json and manifest.json. docs/benchmark-data.md documents every file; the
 // reader is sgalign/dataset.
 //
 // All writers replace their target atomically (sgalign/io/file_io.h) and produce the same bytes
