@@ -8,6 +8,7 @@
 # Interfaces and the embedded backend. No protobuf dependency: payloads are opaque bytes.
 sgalign_library(sgalign_service_store
   SOURCES job_record.cpp backend.cpp queue/embedded_job_queue.cpp store/embedded_stores.cpp
+          store/job_store.cpp
   PUBLIC_DEPS sgalign_core Threads::Threads)
 
 # sgalign.v1 messages <-> scene graphs, options and results; scene refs (SHA-256).

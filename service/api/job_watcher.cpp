@@ -8,16 +8,28 @@ namespace sgalign::service {
 
 JobWatcher::JobWatcher(JobStore& store, std::chrono::milliseconds poll_interval)
     : store_(store), poll_interval_(poll_interval) {
+  listener_id_ = store_.AddChangeListener([this](const std::string& id) { OnStoreChange(id); });
   thread_ = std::thread([this] { Run(); });
   watcher_thread_ = thread_.get_id();
 }
 
-JobWatcher::~JobWatcher() { Stop(); }
+JobWatcher::~JobWatcher() {
+  store_.RemoveChangeListener(listener_id_);
+  Stop();
+}
+
+void JobWatcher::OnStoreChange(const std::string& job_id) {
+  std::lock_guard lock(mu_);
+  if (stop_ || watches_.empty()) return;
+  changed_.insert(job_id);
+  cv_.notify_all();
+}
 
 std::uint64_t JobWatcher::Watch(std::string job_id, std::uint64_t known_version,
                                 std::chrono::steady_clock::time_point until, Callback callback) {
   std::lock_guard lock(mu_);
   const std::uint64_t id = next_id_++;
+  changed_.insert(job_id);  // read it at once: it may have changed already
   watches_[id] = WatchEntry{std::move(job_id), known_version, until, std::move(callback)};
   cv_.notify_all();
   return id;
@@ -56,14 +68,25 @@ void JobWatcher::Stop() {
 
 void JobWatcher::Run() {
   std::unique_lock lock(mu_);
+  auto next_poll = std::chrono::steady_clock::now();
   while (!stop_) {
     if (watches_.empty()) {
+      changed_.clear();
       cv_.wait(lock, [this] { return stop_ || !watches_.empty(); });
+      next_poll = std::chrono::steady_clock::now();
       continue;
     }
-    // Read each watched job once, outside the lock.
+    // Every watched job when the poll is due, else only those the store reported changed; each
+    // read once, outside the lock.
+    const bool poll = std::chrono::steady_clock::now() >= next_poll;
     std::unordered_map<std::string, StatusOr<JobRecord>> records;
-    for (const auto& [id, w] : watches_) records.try_emplace(w.job_id, Status(StatusCode::kUnknown, ""));
+    for (const auto& [id, w] : watches_) {
+      if (poll || changed_.contains(w.job_id)) {
+        records.try_emplace(w.job_id, Status(StatusCode::kUnknown, ""));
+      }
+    }
+    changed_.clear();
+    if (poll) next_poll = std::chrono::steady_clock::now() + poll_interval_;
     lock.unlock();
     for (auto& [job_id, record] : records) record = store_.Get(job_id);
     lock.lock();
@@ -75,7 +98,7 @@ void JobWatcher::Run() {
       auto it = watches_.find(id);
       if (it == watches_.end()) continue;  // unwatched by an earlier callback
       auto rec = records.find(it->second.job_id);
-      if (rec == records.end()) continue;  // added while polling: next round
+      if (rec == records.end()) continue;  // not read this round (added while reading)
       Event event;
       if (!rec->second.ok()) {
         event = Event::kError;
@@ -96,7 +119,7 @@ void JobWatcher::Run() {
       callback_done_.notify_all();
       if (!keep || event != Event::kChanged) watches_.erase(id);
     }
-    cv_.wait_for(lock, poll_interval_, [this] { return stop_; });
+    cv_.wait_until(lock, next_poll, [this] { return stop_ || !changed_.empty(); });
   }
 }
 

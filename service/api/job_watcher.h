@@ -1,7 +1,9 @@
 // JobWatcher: waits on jobs for many callers at once without a thread per waiter. One thread
-// polls the JobStore every `poll_interval` for the jobs being watched (one Get per distinct job)
-// and calls each watch's callback when the record's version grew, when the watch's time is up,
-// or when the job cannot be read. gRPC reactors (WaitJob, StreamJobProgress, the synchronous
+// reads the jobs being watched (one Get per distinct job) and calls each watch's callback when
+// the record's version grew, when the watch's time is up, or when the job cannot be read. It
+// reads a job at once when the store reports a change to it (JobStore::AddChangeListener: the
+// changes made in this process, e.g. by in-process workers), and every job every
+// `poll_interval` (the changes made by other processes, timeouts). gRPC reactors (WaitJob, StreamJobProgress, the synchronous
 // calls) and the REST handlers (through WaitBlocking) share it.
 //
 // Thread-safety: Watch(), Unwatch() and WaitBlocking() may be called from any thread. Callbacks
@@ -14,6 +16,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <set>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -59,6 +62,7 @@ class JobWatcher {
     Callback callback;
   };
   void Run();
+  void OnStoreChange(const std::string& job_id);
 
   JobStore& store_;
   const std::chrono::milliseconds poll_interval_;
@@ -69,6 +73,8 @@ class JobWatcher {
   std::uint64_t in_callback_ = 0;                // watch whose callback runs now; mu_
   std::thread::id watcher_thread_;
   bool stop_ = false;                            // guarded by mu_
+  std::set<std::string> changed_;                // reported by the store since the last read; mu_
+  std::uint64_t listener_id_ = 0;
   std::condition_variable callback_done_;
   std::thread thread_;
 };

@@ -163,6 +163,7 @@ class RedisJobStore final : public service::JobStore {
     SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, Run(erase_, {keys_.JobIndex(), keys_.JobExpiry()},
                                                    {keys_.prefix(), job_id}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "erase job");
+    NotifyChanged(job_id);
     return Status::Ok();
   }
 
@@ -227,6 +228,7 @@ class RedisJobStore final : public service::JobStore {
     SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
                              Run(mark_running_, {}, {keys_.prefix(), job_id, worker_id}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "mark running");
+    NotifyChanged(job_id);
     SGALIGN_ASSIGN_OR_RETURN(FieldMap fields, FieldsFromFlatArray(reply));
     return RecordFromFields(job_id, fields);
   }
@@ -234,6 +236,7 @@ class RedisJobStore final : public service::JobStore {
   Status MarkQueued(const std::string& job_id) override {
     SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, Run(mark_queued_, {}, {keys_.prefix(), job_id}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "mark queued");
+    NotifyChanged(job_id);
     return Status::Ok();
   }
 
@@ -244,6 +247,7 @@ class RedisJobStore final : public service::JobStore {
                                  {keys_.prefix(), job_id, std::to_string(done),
                                   std::to_string(total)}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "update progress");
+    NotifyChanged(job_id);
     return Status::Ok();
   }
 
@@ -268,6 +272,7 @@ class RedisJobStore final : public service::JobStore {
     SGALIGN_ASSIGN_OR_RETURN(FieldMap fields, FieldsFromFlatArray(reply.elements[1]));
     SGALIGN_ASSIGN_OR_RETURN(JobRecord record, RecordFromFields(job_id, fields));
     const bool applied = reply.elements[0].AsString() == std::optional<std::string>("APPLIED");
+    if (applied) NotifyChanged(job_id);
     return FinishResult{std::move(record), applied};
   }
 

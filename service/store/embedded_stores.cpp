@@ -79,6 +79,7 @@ class EmbeddedJobStore final : public JobStore {
     if (!record.idempotency_key.empty()) by_key_[record.idempotency_key] = id;
     jobs_[id].record = record;
     cv_.notify_all();
+    NotifyChanged(id);
     return CreateJobResult{std::move(record), true};
   }
 
@@ -88,6 +89,7 @@ class EmbeddedJobStore final : public JobStore {
     if (it == jobs_.end()) return NotFound("job {} not found", job_id);
     EraseLocked(it);
     cv_.notify_all();
+    NotifyChanged(job_id);
     return Status::Ok();
   }
 
@@ -289,6 +291,7 @@ class EmbeddedJobStore final : public JobStore {
   void Changed(JobRecord& r) {
     ++r.version;
     cv_.notify_all();
+    NotifyChanged(r.job_id);
   }
 
   EmbeddedStoreOptions options_;

@@ -8,7 +8,8 @@
 // - State changes follow job_record.h. Terminal records never change: Finish() on a terminal
 //   record returns it unchanged (applied = false), so a result written twice by two deliveries
 //   of one message is stored once (idempotent result writes).
-// - Every change increments JobRecord::version and wakes WaitForChange() callers.
+// - Every change increments JobRecord::version and wakes WaitForChange() callers. Change
+//   listeners (below) hear of the changes made through the same store object.
 // - Terminal records (their result and part results included) expire `result_ttl` after they
 //   ended; Get() of an expired or unknown id is NOT_FOUND. Non-terminal records do not expire.
 // - Backend failures are UNAVAILABLE (callers retry).
@@ -19,8 +20,10 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -108,6 +111,25 @@ class JobStore {
 
   // Number of records held (metrics).
   virtual StatusOr<std::int64_t> Count() = 0;
+
+  // Change notification for waiters in this process, so that they need not wait for their next
+  // poll: `listener` is called with the job id after each change made through this store object
+  // (the new record is visible to Get() by then). Changes made by other processes sharing the
+  // backend are not reported, so waiters must still poll. A listener may run on any thread with
+  // the store's internal lock held: it must be quick and must not call into the store.
+  // Returns an id for RemoveChangeListener(); once that returns, the listener is not running and
+  // is not called again.
+  std::uint64_t AddChangeListener(std::function<void(const std::string& job_id)> listener);
+  void RemoveChangeListener(std::uint64_t listener_id);
+
+ protected:
+  // Backends call this after every change they make.
+  void NotifyChanged(const std::string& job_id);
+
+ private:
+  std::mutex listeners_mu_;
+  std::map<std::uint64_t, std::function<void(const std::string&)>> listeners_;  // listeners_mu_
+  std::uint64_t next_listener_id_ = 1;                                          // listeners_mu_
 };
 
 }  // namespace sgalign::service

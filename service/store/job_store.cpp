@@ -1,0 +1,22 @@
+#include "service/store/job_store.h"
+
+namespace sgalign::service {
+
+std::uint64_t JobStore::AddChangeListener(std::function<void(const std::string&)> listener) {
+  std::lock_guard lock(listeners_mu_);
+  const std::uint64_t id = next_listener_id_++;
+  listeners_.emplace(id, std::move(listener));
+  return id;
+}
+
+void JobStore::RemoveChangeListener(std::uint64_t listener_id) {
+  std::lock_guard lock(listeners_mu_);
+  listeners_.erase(listener_id);
+}
+
+void JobStore::NotifyChanged(const std::string& job_id) {
+  std::lock_guard lock(listeners_mu_);
+  for (const auto& [id, listener] : listeners_) listener(job_id);
+}
+
+}  // namespace sgalign::service
