@@ -21,16 +21,23 @@ fs::path ExecutableDir() {
   return ec ? fs::path() : exe.parent_path();
 }
 
-// The vocabulary a model file names in its metadata, next to it; else attributes.txt there.
-StatusOr<fs::path> VocabularyNextTo(const fs::path& model_file) {
+// The vocabulary a model file names in its metadata: next to the model, or in the repository's
+// data/vocab/ beside models/; else attributes.txt next to the model.
+StatusOr<fs::path> FindVocabulary(const fs::path& model_file) {
   SGALIGN_ASSIGN_OR_RETURN(const model::ModelWeights weights, model::LoadModelWeights(model_file));
   const fs::path dir = model_file.parent_path();
-  if (!weights.info.vocabulary.empty() && fs::exists(dir / weights.info.vocabulary)) {
-    return dir / weights.info.vocabulary;
+  const std::string& name = weights.info.vocabulary;
+  if (!name.empty()) {
+    for (const fs::path& candidate : {dir / name, dir / ".." / "data" / "vocab" / name}) {
+      std::error_code ec;
+      if (fs::is_regular_file(candidate, ec)) return fs::weakly_canonical(candidate, ec);
+    }
   }
   if (fs::exists(dir / "attributes.txt")) return dir / "attributes.txt";
-  return NotFound("model {} names vocabulary \"{}\", which is not next to it; give --vocab",
-                  model_file.string(), weights.info.vocabulary);
+  return NotFound(
+      "model {} names vocabulary \"{}\", found neither next to it nor in ../data/vocab/; give "
+      "--vocab",
+      model_file.string(), name);
 }
 
 StatusOr<ServedModel> LoadFiles(const fs::path& model_file, const fs::path& vocab_file,
@@ -118,7 +125,7 @@ StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineC
   }
   fs::path vocab_file = selection.vocab;
   if (vocab_file.empty()) {
-    SGALIGN_ASSIGN_OR_RETURN(vocab_file, VocabularyNextTo(model_file));
+    SGALIGN_ASSIGN_OR_RETURN(vocab_file, FindVocabulary(model_file));
   }
   return LoadFiles(model_file, vocab_file, config);
 }

@@ -8,7 +8,9 @@
 //                       the search directories (DefaultModelDirs); when there is none, the
 //                       random-init model, with a warning in the log that says so
 //   --vocab FILE        the attribute vocabulary; default: the file the model's metadata names
-//                       ("vocabulary"), next to the model, else `attributes.txt` next to it.
+//                       ("vocabulary"), next to the model or in data/vocab/ beside the model's
+//                       folder (the repository's layout: models/ and data/vocab/), else
+//                       `attributes.txt` next to the model.
 //                       A random-init model takes its vocabulary size from --vocab when given,
 //                       else uses a one-term vocabulary.
 //

@@ -72,6 +72,21 @@ TEST_F(ServedModelTest, TheShippedModelIsFoundInTheSearchDirectoriesWithItsVocab
   ExpectAligns(*served->pipeline);
 }
 
+TEST_F(ServedModelTest, TheVocabularyIsAlsoFoundInDataVocabBesideTheModelsFolder) {
+  WriteModel(4, "attributes-v1.txt", /*write_vocab=*/false);
+  auto vocab = AttributeVocabulary::FromTerms(
+      {{"color", "c0"}, {"color", "c1"}, {"color", "c2"}, {"color", "c3"}});
+  ASSERT_TRUE(vocab.ok());
+  fs::create_directories(dir_ / "data" / "vocab");
+  ASSERT_TRUE(vocab->Save(dir_ / "data" / "vocab" / "attributes-v1.txt").ok());
+  ModelSelection selection;
+  selection.search_dirs = {dir_ / "models"};
+  auto served = LoadServedModel(selection, PipelineConfig{});
+  ASSERT_TRUE(served.ok()) << served.status().ToString();
+  EXPECT_EQ(fs::path(served->vocabulary_path),
+            fs::canonical(dir_ / "data" / "vocab" / "attributes-v1.txt"));
+}
+
 TEST_F(ServedModelTest, WithoutAShippedModelTheRandomInitModelIsServedAndSaysSo) {
   ModelSelection selection;
   selection.search_dirs = {dir_ / "empty", dir_ / "does-not-exist"};
