@@ -29,7 +29,7 @@ namespace fs = std::filesystem;
 // Stream tags for DeriveSeed: every purpose has its own stream.
 enum Stream : std::uint64_t {
   kRoomStream = 1, kScanIdStream = 2, kScanStream = 3, kNoiseStream = 4, kPredictionStream = 5,
-  kNonOverlapStream = 6, kPlanStream = 7,
+  kNonOverlapStream = 6, kPlanStream = 7, kPartialStream = 8,
 };
 
 constexpr std::array<const char*, 3> kSplits = {"train", "val", "test"};
@@ -166,6 +166,13 @@ StatusOr<RoomResult> GenerateRoomScans(const BenchmarkConfig& config, const Room
     // Sub-scenes along the walk.
     std::vector<SubsceneCut> cuts = CutSubscenes(scan.scan_cloud->points.xyz, trajectory, config.camera,
                                                  config.depth, config.subscenes, srng);
+    if (config.subscenes.partial_object_probability > 0.0) {
+      Rng partial_rng(DeriveSeed(plan.seed, {kPartialStream, k}));
+      for (SubsceneCut& cut : cuts) {
+        MakeObjectsPartial(cut, scan.scan_cloud->points.xyz, scan.scan_cloud->object_ids, config.subscenes,
+                           partial_rng);
+      }
+    }
     std::vector<SubsceneCut> kept_cuts;
     std::vector<SceneGraph> graphs;
     for (SubsceneCut& cut : cuts) {
@@ -327,6 +334,30 @@ StatusOr<BenchmarkConfig> PresetConfig(std::string_view preset, std::uint64_t se
   return c;
 }
 
+Status ApplyDifficulty(BenchmarkConfig& config, std::string_view difficulty) {
+  if (difficulty == "standard") {
+    config.difficulty = "standard";
+    return Status::Ok();
+  }
+  if (difficulty != "hard") return InvalidArgument("unknown difficulty \"{}\" (standard, hard)", difficulty);
+  config.difficulty = "hard";
+  // Rooms: sets of identical copies and plain clutter take some filler slots.
+  config.layout.duplicate_set_probability = 0.12;
+  config.layout.plain_clutter_probability = 0.15;
+  // Sensor: more noise everywhere, small things noisier and sparser.
+  config.sampling.position_noise = 0.009F;
+  config.sampling.small_object_noise = 1.5F;
+  config.sampling.small_object_density = 0.55F;
+  // Annotation: fewer words, colours confused.
+  config.sampling.attribute_drop = 0.35;
+  config.sampling.attribute_color_confusion = 0.2;
+  // Sub-scenes: fewer frames each, and objects seen from one side only.
+  config.subscenes.min_fraction = 0.12;
+  config.subscenes.max_fraction = 0.35;
+  config.subscenes.partial_object_probability = 0.3;
+  return Status::Ok();
+}
+
 StatusOr<BenchmarkSummary> GenerateBenchmark(const BenchmarkConfig& config, const fs::path& out_dir,
                                              const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
@@ -454,6 +485,8 @@ StatusOr<BenchmarkSummary> GenerateBenchmark(const BenchmarkConfig& config, cons
   manifest["generator"] = std::string(kGeneratorVersion);
   manifest["layout_version"] = 1;
   manifest["preset"] = config.preset;
+  // The standard benchmark's manifest stays as it was: no key means "standard".
+  if (config.difficulty != "standard") manifest["difficulty"] = config.difficulty;
   manifest["seed"] = config.seed;
   manifest["rooms"] = summary.rooms;
   nlohmann::ordered_json splits = nlohmann::ordered_json::object();

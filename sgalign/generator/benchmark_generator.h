@@ -38,6 +38,7 @@ inline constexpr std::string_view kGeneratorVersion = "sgalign-benchmark-generat
 
 struct BenchmarkConfig {
   std::string preset = "custom";
+  std::string difficulty = "standard";  // see ApplyDifficulty
   std::uint64_t seed = 0;
   int train_scans = 4;
   int val_scans = 2;
@@ -63,6 +64,13 @@ struct BenchmarkConfig {
 // on two cores), "full" (the paper's split sizes: 1178 train and 157 test scans, plus 78
 // validation scans). INVALID_ARGUMENT for another name.
 StatusOr<BenchmarkConfig> PresetConfig(std::string_view preset, std::uint64_t seed);
+
+// Difficulties: "standard" (the calibrated benchmark, unchanged) and "hard", which makes the
+// benchmark harder where real scans are hard: more sets of identical copies (2-6 equal chairs,
+// cabinets, boxes, pillows), more plain clutter without distinctive shape, shorter sub-scenes
+// with more partially seen objects, stronger sensor noise and fewer points on small objects,
+// sparser and noisier attribute words. Sets config.difficulty; INVALID_ARGUMENT for another name.
+Status ApplyDifficulty(BenchmarkConfig& config, std::string_view difficulty);
 
 struct GenerationProgress {
   int scans_done = 0;

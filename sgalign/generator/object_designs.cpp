@@ -978,6 +978,22 @@ void BuildGenericObject(ObjectDesign& d, Rng& rng) {
   d.small = true;
 }
 
+void BuildPlainObject(ObjectDesign& d, Rng& rng) {
+  // Plain clutter: one closed block in a dull colour, sizes of boxes and bins, no second part,
+  // the same few words for all of them. Nothing but size tells two of them apart.
+  Parts b(d.parts);
+  d.truth.lexical = Pick(rng, {{"item", 3}, {"stuff", 1}, {"container", 1}});
+  d.truth.color = Pick(rng, {{"white", 3}, {"grey", 3}, {"beige", 1.5}, {"black", 1}});
+  d.truth.material = Pick(rng, {{"plastic", 2}, {"paper", 1}});
+  d.truth.texture = "plain";
+  d.truth.shape = "rectangular";
+  const Rgb c = Tint(d.truth.color, rng, 8.0F);
+  const float s = rng.UniformF(0.15F, 0.4F);
+  b.Box(0, 0, 0, s, s * rng.UniformF(0.7F, 1.0F), s * rng.UniformF(0.6F, 1.0F), c, kNoBottom, true);
+  for (auto& p : d.parts) p.density_scale = 1.6F;
+  d.small = true;
+}
+
 std::string SizeWord(const ObjectDesign& d, Rng& rng) {
   // Relative to typical sizes of the category: words for the extremes only.
   const Eigen::Vector3f s = d.Size();
@@ -1079,7 +1095,11 @@ ObjectDesign BuildDesign(const DesignRequest& request, Rng& rng) {
     case Label::kWall: case Label::kFloor: case Label::kCeiling: case Label::kDoor:
     case Label::kWindow: case Label::kObject: case Label::kCount:
       d.label = Label::kObject;
-      BuildGenericObject(d, rng);
+      if (request.label == Label::kObject && request.variant == kPlainClutterVariant) {
+        BuildPlainObject(d, rng);
+      } else {
+        BuildGenericObject(d, rng);
+      }
       break;
   }
   if (d.bounds.isEmpty()) d.bounds = PartsBounds(d.parts);

@@ -78,6 +78,10 @@ struct DesignRequest {
   int variant = -1;           // builder-specific sub-type, -1 = random
 };
 
+// Variant of Label::kObject for plain clutter: one grey, white or beige box-like block with no
+// distinctive part (harder benchmarks).
+inline constexpr int kPlainClutterVariant = 7;
+
 // Builds a design for any non-structural label. Never fails; sizes are clamped to the request.
 ObjectDesign BuildDesign(const DesignRequest& request, Rng& rng);
 

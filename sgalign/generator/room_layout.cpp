@@ -109,6 +109,7 @@ class Layout {
   Layout(Room& room, Rng& rng) : room_(room), rng_(rng) {}
 
   int remaining = 0;  // objects still to place (the count drawn for the room)
+  LayoutParams params;
 
   std::int32_t Add(PlacedObject o) {
     o.id = next_id_++;
@@ -894,6 +895,44 @@ bool PlaceFiller(Layout& lay, Label label) {
   }
 }
 
+// A set of 2-6 identical copies of one design (harder benchmarks): chairs along a wall or in a
+// row, cabinets side by side, boxes in a heap, pillows on one bed or sofa. Returns whether the
+// first copy found a place.
+bool PlaceDuplicateSet(Layout& lay) {
+  Rng& rng = lay.rng();
+  static constexpr std::array<Label, 4> kLabels = {Label::kChair, Label::kCabinet, Label::kBox, Label::kPillow};
+  const Label label = kLabels[rng.Weighted(std::array<double, 4>{3.0, 1.5, 2.0, 1.5})];
+  const int copies = rng.UniformInt(2, 6);
+  const DesignPtr design = Make(lay, label, label == Label::kCabinet ? 0 : -1);
+  std::int32_t first = 0;
+  switch (label) {
+    case Label::kChair: first = lay.PlaceFreeRandom(design, 16, 0.4F); break;
+    case Label::kCabinet: first = lay.PlaceAgainstWall(design, -1, 0.0F, 0, 24); break;
+    case Label::kBox:
+      first = rng.Bernoulli(0.5) ? lay.PlaceAgainstWall(design, -1, 0.0F, 0, 12) : lay.PlaceFreeRandom(design, 12);
+      break;
+    default: first = lay.PlaceOnAnySurface(design, true, false, 4); break;
+  }
+  if (first == 0) return false;
+  std::int32_t previous = first;
+  for (int k = 1; k < copies && lay.remaining > 0; ++k) {
+    const PlacedObject p = *lay.Get(previous);
+    std::int32_t id = 0;
+    if (label == Label::kCabinet) {
+      const WallSide ws = SideOf(lay.room(), p.wall_side);
+      const float s = (p.pose.translation().head<2>() - ws.start).dot(ws.dir) +
+                      (rng.Bernoulli(0.5) ? 1.0F : -1.0F) * (design->bounds.sizes().x() + 0.01F);
+      if (s > 0.0F) id = lay.PlaceAgainstWall(design, p.wall_side, 0.0F, 0, 1, s);
+    } else if (label == Label::kPillow) {
+      id = lay.PlaceOnSurface(design, p.support_id, p.surface_index, 8);
+    } else {
+      id = lay.PlaceNear(design, previous, label == Label::kBox ? 0.1F : 0.35F, 12);
+    }
+    if (id != 0) previous = id;
+  }
+  return true;
+}
+
 void RoomProgram(Layout& lay) {
   Rng& rng = lay.rng();
   Room& room = lay.room();
@@ -929,6 +968,18 @@ void RoomProgram(Layout& lay) {
   for (const auto& f : fillers) weights.push_back(f.weight);
   int failures = 0;
   while (lay.remaining > 0 && failures < 90) {
+    if (lay.params.duplicate_set_probability > 0.0 && rng.Bernoulli(lay.params.duplicate_set_probability)) {
+      if (!PlaceDuplicateSet(lay)) ++failures;
+      continue;
+    }
+    if (lay.params.plain_clutter_probability > 0.0 && rng.Bernoulli(lay.params.plain_clutter_probability)) {
+      auto plain = Make(lay, Label::kObject, kPlainClutterVariant);
+      const bool placed = (rng.Bernoulli(0.5) && lay.PlaceOnAnySurface(plain, false, true) != 0) ||
+                          (rng.Bernoulli(0.5) ? lay.PlaceAgainstWall(plain, -1, 0.0F, 0, 8) != 0
+                                              : lay.PlaceFreeRandom(plain, 8) != 0);
+      if (!placed) ++failures;
+      continue;
+    }
     const Label label = fillers[rng.Weighted(weights)].label;
     if (!PlaceFiller(lay, label)) ++failures;
   }
@@ -1006,6 +1057,7 @@ Room GenerateRoom(RoomType type, const LayoutParams& params, Rng& rng) {
 
   Layout lay(room, rng);
   lay.remaining = target;
+  lay.params = params;
   // 3RScan annotates about 15% of objects as wall pieces, one floor, mostly one ceiling.
   const int walls = std::max(4, static_cast<int>(std::lround(0.105 * target + rng.Uniform(-0.8, 0.8))));
   BuildStructure(lay, walls);

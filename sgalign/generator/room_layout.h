@@ -56,6 +56,11 @@ struct LayoutParams {
   double log_sigma_above = 0.45;
   int min_objects = 10;
   int max_objects = 64;
+  // Harder benchmarks (0 in the standard one, which then draws nothing more): per filler slot,
+  // the probability of a set of 2-6 identical copies (chairs, cabinets, boxes, pillows) and of a
+  // piece of plain clutter (a grey or white box-like "object" without distinctive parts).
+  double duplicate_set_probability = 0.0;
+  double plain_clutter_probability = 0.0;
 };
 
 RoomType DrawRoomType(Rng& rng);

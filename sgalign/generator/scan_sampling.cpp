@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include <fmt/format.h>
 
@@ -49,6 +50,26 @@ struct SolidBox {
   OrientedBox box;
   Eigen::AlignedBox3f bounds;
 };
+
+// A sparser, less reliable annotation of the same object: words dropped, colour words confused.
+AttributeMap NoisyAnnotation(const AttributeMap& words, const ScanSamplingParams& params, Rng& rng) {
+  AttributeMap out;
+  const std::span<const ColorWord> colors = ColorWords();
+  for (const auto& [kind, list] : words) {
+    for (const std::string& w : list) {
+      if (rng.Bernoulli(params.attribute_drop)) continue;
+      std::string word = w;
+      if (kind == "color" && rng.Bernoulli(params.attribute_color_confusion)) {
+        const std::string_view other = colors[rng.Index(colors.size())].word;
+        if (other != word) word = std::string(other);
+      }
+      std::vector<std::string>& dest = out[kind];
+      if (std::find(dest.begin(), dest.end(), word) == dest.end()) dest.push_back(word);
+    }
+  }
+  std::erase_if(out, [](const auto& entry) { return entry.second.empty(); });
+  return out;
+}
 
 }  // namespace
 
@@ -105,6 +126,9 @@ SceneGraph SampleScan(const std::string& scan_id, const Room& room,
     obj.id = o.id;
     obj.label = std::string(info.name);
     obj.attributes = o.design->attributes;
+    if (params.attribute_drop > 0.0 || params.attribute_color_confusion > 0.0) {
+      obj.attributes = NoisyAnnotation(obj.attributes, params, rng);
+    }
     obj.global_id = info.global_id;
     obj.nyu40 = info.nyu40;
     obj.eigen13 = info.eigen13;
@@ -118,6 +142,10 @@ SceneGraph SampleScan(const std::string& scan_id, const Room& room,
     sp.density = params.vertices_per_m2 * std::pow(area, params.area_exponent - 1.0F) *
                  (IsStructural(o.design->label) ? params.structure_factor : 1.0F);
     sp.position_noise = params.position_noise;
+    if (o.design->small) {
+      sp.density *= params.small_object_density;
+      sp.position_noise *= params.small_object_noise;
+    }
     sp.brightness = params.brightness;
     for (int attempt = 0; attempt < 4; ++attempt) {
       samples.clear();

@@ -32,6 +32,15 @@ struct ScanSamplingParams {
   float brightness = 1.0F;           // lighting of this scan (rescans differ)
   float carve_margin = 0.015F;       // m
   int min_points_per_object = 5;
+  // Harder benchmarks (1 and 0 in the standard one, which then draws nothing more): small
+  // objects (things resting on furniture) get their vertex count scaled by small_object_density
+  // and their position noise by small_object_noise; each annotated attribute word is dropped
+  // with attribute_drop, and a colour word is replaced by another colour with
+  // attribute_color_confusion (per object and scan, as rescans are annotated separately).
+  float small_object_density = 1.0F;
+  float small_object_noise = 1.0F;
+  double attribute_drop = 0.0;
+  double attribute_color_confusion = 0.0;
 };
 
 // The 3RScan instance colour of an object id ("ply_color"), fixed per id.

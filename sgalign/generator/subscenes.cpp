@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <unordered_map>
 
@@ -41,6 +42,41 @@ std::vector<SubsceneCut> CutSubscenes(const std::vector<Eigen::Vector3f>& scan_p
     target = draw_target();
   }
   return cuts;
+}
+
+void MakeObjectsPartial(SubsceneCut& cut, const std::vector<Eigen::Vector3f>& scan_points,
+                        const std::vector<std::int32_t>& point_object, const SubsceneParams& params,
+                        Rng& rng) {
+  if (params.partial_object_probability <= 0.0 || cut.points.empty()) return;
+  // The cut's points per object, objects in id order (deterministic draws).
+  std::map<std::int32_t, std::vector<std::uint32_t>> by_object;
+  for (std::uint32_t i : cut.points) by_object[point_object[i]].push_back(i);
+  std::vector<std::uint8_t> drop(scan_points.size(), 0);
+  bool any = false;
+  for (const auto& [id, indices] : by_object) {
+    if (indices.size() < 2 || !rng.Bernoulli(params.partial_object_probability)) continue;
+    // Mostly horizontal directions: a walk passes objects from one side.
+    Eigen::Vector3f dir(static_cast<float>(rng.Normal()), static_cast<float>(rng.Normal()),
+                        0.3F * static_cast<float>(rng.Normal()));
+    if (dir.norm() < 1e-6F) dir = Eigen::Vector3f::UnitX();
+    dir.normalize();
+    const double keep = rng.Uniform(params.partial_keep_min, params.partial_keep_max);
+    std::vector<float> proj;
+    proj.reserve(indices.size());
+    for (std::uint32_t i : indices) proj.push_back(dir.dot(scan_points[i]));
+    std::vector<float> sorted = proj;
+    const std::size_t k = std::min(sorted.size() - 1,
+                                   static_cast<std::size_t>(keep * static_cast<double>(sorted.size())));
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
+    const float threshold = sorted[k];
+    for (std::size_t j = 0; j < indices.size(); ++j) {
+      if (proj[j] >= threshold) {
+        drop[indices[j]] = 1;
+        any = true;
+      }
+    }
+  }
+  if (any) std::erase_if(cut.points, [&drop](std::uint32_t i) { return drop[i] != 0; });
 }
 
 SceneGraph SubsceneGraph(const SceneGraph& scan, const SubsceneCut& cut, const std::string& id,

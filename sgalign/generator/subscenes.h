@@ -30,6 +30,12 @@ struct SubsceneParams {
   int min_listed_points = 1;    // objects with fewer visible points are not listed at all
   double min_overlap = 0.1;
   double max_overlap = 0.9;
+  // Harder benchmarks (0 in the standard one): per object seen by a sub-scene, the probability
+  // that the sub-scene keeps only the part of its points on one side of a random plane
+  // (a keep_min..keep_max share of them), as a walk that passes an object from one side.
+  double partial_object_probability = 0.0;
+  double partial_keep_min = 0.25;
+  double partial_keep_max = 0.75;
 };
 
 // One group of consecutive frames and the scan points it saw (sorted indices).
@@ -44,6 +50,14 @@ std::vector<SubsceneCut> CutSubscenes(const std::vector<Eigen::Vector3f>& scan_p
                                       const std::vector<Eigen::Isometry3f>& trajectory,
                                       const PinholeCamera& camera, const DepthTestParams& depth,
                                       const SubsceneParams& params, Rng& rng);
+
+// Applies partial_object_probability to a cut: for each object (point_object[i] is the object
+// id of scan point i) chosen, drops the cut's points of that object beyond a random plane so
+// that a keep_min..keep_max share of them stays. cut.points stays sorted. No draw when the
+// probability is 0.
+void MakeObjectsPartial(SubsceneCut& cut, const std::vector<Eigen::Vector3f>& scan_points,
+                        const std::vector<std::int32_t>& point_object, const SubsceneParams& params,
+                        Rng& rng);
 
 // The scene graph of a sub-scene: the scan's objects restricted to the visible points (objects
 // with fewer than min_listed_points visible points are left out), the relationships whose two
