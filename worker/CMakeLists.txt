@@ -7,6 +7,6 @@ sgalign_library(sgalign_worker_process
   PRIVATE_DEPS prometheus-cpp::pull spdlog::spdlog)
 
 add_executable(sgalign-worker worker_main.cpp)
-target_link_libraries(sgalign-worker PRIVATE sgalign_worker_process sgalign_pipeline
+target_link_libraries(sgalign-worker PRIVATE sgalign_worker_process sgalign_service_model
                                              spdlog::spdlog CLI11::CLI11)
 sgalign_target_warnings(sgalign-worker)

@@ -32,8 +32,10 @@ void AddWorkerFlags(CLI::App& app, WorkerFlags* f) {
   Flag(app, "concurrency", &f->concurrency,
        "tasks run in parallel; 0 = one per hardware thread");
   Flag(app, "metrics-listen", &f->metrics_listen, "Prometheus /metrics address host:port, or 'off'");
-  Flag(app, "model", &f->model, "SGAligner model (safetensors)");
-  Flag(app, "vocab", &f->vocab, "attribute vocabulary of the model");
+  Flag(app, "model", &f->model,
+       "SGAligner model (safetensors), or 'random-init'; empty: models/sgaligner.safetensors");
+  Flag(app, "vocab", &f->vocab,
+       "attribute vocabulary of the model; empty: the one the model names, next to it");
   Flag(app, "worker-id", &f->worker_id,
        "consumer name in the Redis group, unique per process (default <hostname>-<pid>)");
   Flag(app, "threads-per-job", &f->threads_per_job, "threads one embedding call may use");

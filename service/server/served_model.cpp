@@ -119,7 +119,17 @@ StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineC
         break;
       }
     }
-    if (model_file.empty()) return LoadRandomInit(selection.vocab, config);
+    if (model_file.empty()) {
+      if (!selection.random_fallback) {
+        std::string searched;
+        for (const fs::path& dir : selection.search_dirs) {
+          searched += (searched.empty() ? "" : ", ") + (dir / kShippedModelFile).string();
+        }
+        return NotFound("no model: none of {} exists; give --model FILE (or --model {})", searched,
+                        kRandomInitModel);
+      }
+      return LoadRandomInit(selection.vocab, config);
+    }
   } else if (!fs::exists(model_file)) {
     return NotFound("--model {}: no such file", model_file.string());
   }

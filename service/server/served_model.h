@@ -6,7 +6,8 @@
 //                       and no meaning; for trying the plumbing only
 //   --model ""          (default) the shipped model: the first `sgaligner.safetensors` found in
 //                       the search directories (DefaultModelDirs); when there is none, the
-//                       random-init model, with a warning in the log that says so
+//                       random-init model, with a warning in the log that says so (or, without
+//                       `random_fallback`, as sgalign-worker does: NOT_FOUND)
 //   --vocab FILE        the attribute vocabulary; default: the file the model's metadata names
 //                       ("vocabulary"), next to the model or in data/vocab/ beside the model's
 //                       folder (the repository's layout: models/ and data/vocab/), else
@@ -35,6 +36,7 @@ struct ModelSelection {
   std::string model;                               // --model
   std::string vocab;                               // --vocab
   std::vector<std::filesystem::path> search_dirs;  // for the shipped model, in order
+  bool random_fallback = true;  // no --model and no shipped model: random-init, else NOT_FOUND
 };
 
 struct ServedModel {

@@ -103,6 +103,15 @@ TEST_F(ServedModelTest, WithoutAShippedModelTheRandomInitModelIsServedAndSaysSo)
   }
 }
 
+TEST_F(ServedModelTest, WithoutTheFallbackAMissingShippedModelIsNotFound) {
+  ModelSelection selection;
+  selection.search_dirs = {dir_ / "empty"};
+  selection.random_fallback = false;
+  auto served = LoadServedModel(selection, PipelineConfig{});
+  EXPECT_EQ(served.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(served.status().message().find("random-init"), std::string::npos);
+}
+
 TEST_F(ServedModelTest, AnExplicitModelFileWinsOverTheSearchAndMustExist) {
   WriteModel(2, "attributes.txt");
   ModelSelection selection;

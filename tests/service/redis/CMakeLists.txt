@@ -37,6 +37,15 @@ target_compile_definitions(redis_service_test PRIVATE
   SGALIGN_SCRIPTED_WORKER_BINARY="$<TARGET_FILE:sgalign-scripted-worker>")
 add_dependencies(redis_service_test sgalign-scripted-worker)
 
+# The real sgalign-worker binary (random-init model) over Redis.
+sgalign_test(redis_real_worker_test
+  SOURCES redis_service_harness.cpp real_worker_test.cpp
+  DEPS sgalign_redis sgalign_redis_test_fixture sgalign_service_frontend PkgConfig::HTTPLIB)
+target_compile_definitions(redis_real_worker_test PRIVATE
+  SGALIGN_SCRIPTED_WORKER_BINARY="$<TARGET_FILE:sgalign-scripted-worker>"
+  SGALIGN_WORKER_BINARY="$<TARGET_FILE:sgalign-worker>")
+add_dependencies(redis_real_worker_test sgalign-worker sgalign-scripted-worker)
+
 # The service's end-to-end suite (../server_e2e_test.cpp), unchanged, over Redis: the fixture's
 # backend factory (../server_fixture.h) is set by redis_server_e2e_backend.cpp. Its fixtures are
 # renamed so that CTest tells the two runs apart (RedisServerE2eTest.*, ...).
