@@ -2,4 +2,5 @@
 add_subdirectory(preprocess)
 add_subdirectory(model)
 add_subdirectory(geometry)
+add_subdirectory(service)
 add_subdirectory(generator)

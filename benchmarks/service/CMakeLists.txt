@@ -1,0 +1,9 @@
+# The service's overhead over the direct library call, and its throughput (docs/service.md).
+# run_service_benchmark.sh runs it as the figures in the docs were made.
+if(TARGET sgalign_redis AND TARGET sgalign_service_model)
+  add_executable(service_benchmark service_benchmark.cpp)
+  target_link_libraries(service_benchmark PRIVATE sgalign_service_frontend sgalign_service_model
+    sgalign_redis sgalign_client sgalign_io sgalign_geometry_testing CLI11::CLI11 fmt::fmt
+    spdlog::spdlog nlohmann_json::nlohmann_json)
+  sgalign_target_warnings(service_benchmark)
+endif()
