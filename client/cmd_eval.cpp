@@ -2,7 +2,8 @@
 //
 //   sgalign eval DATASET --model M.safetensors --vocab data/vocab/attributes-v1.txt
 //                [--tasks node_matching] [--split test] [--sets all] [--settings same_frame,moved]
-//                [--json docs/results.json] [--markdown docs/results.md] [--threads N]
+//                [--json docs/results.json] [--markdown docs/results.md] [--notes FILE]
+//                [--threads N]
 //
 // The report is one JSON document: "meta" (command, data set, preset, seed, model, machine)
 // plus one section per task; the markdown is rendered from that JSON only (sgalign/eval/
@@ -11,6 +12,7 @@
 #include <fmt/format.h>
 #include <sys/utsname.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <fstream>
@@ -20,8 +22,10 @@
 #include <thread>
 
 #include "client/commands.h"
+#include "sgalign/io/file_io.h"
 #include "sgalign/eval/node_matching_eval.h"
 #include "sgalign/eval/report.h"
+#include "sgalign/eval/geometry_eval.h"
 
 namespace sgalign::cli {
 namespace {
@@ -40,12 +44,14 @@ struct EvalArgs {
   std::string vocab_path;
   std::string json_path;
   std::string markdown_path;
+  std::string notes_path;
   std::vector<std::string> tasks = {"node_matching"};
   std::string split = "test";
   std::vector<std::string> sets = {"all"};
   std::vector<std::string> settings = {"same_frame", "moved"};
   int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   std::string command_line;
+  int geometry_pairs = 0;  // geometry task: a seeded sample of the overlapping pairs (0 = all)
 };
 
 // What every task shares: the parsed arguments and the loaded model with its pre-processing.
@@ -81,8 +87,41 @@ Status RunNodeMatchingTask(const EvalContext& context, nlohmann::json* report) {
   return Status::Ok();
 }
 
+// Overlap check, registration (K = 1, 2, 3) and mosaicking, SGAligner vs the full-cloud
+// baseline (geometry_eval.h), through the serving pipeline with its feature cache off, so every
+// pair's time includes pre-processing.
+Status RunGeometryTask(const EvalContext& context, nlohmann::json* report) {
+  GeometryEvalConfig config;
+  config.split = context.args->split;
+  const auto has = [&](FrameSetting s) {
+    return std::find(context.settings.begin(), context.settings.end(), s) != context.settings.end();
+  };
+  config.same_frame = has(FrameSetting::kSameFrame);
+  config.moved = has(FrameSetting::kMoved);
+  config.max_pairs = context.args->geometry_pairs;
+  config.threads = context.args->threads;
+  config.progress = [](const std::string& stage, int done, int total) {
+    std::cerr << "\rgeometry: " << stage << " " << done << "/" << total
+              << (done == total ? "\n" : "") << std::flush;
+  };
+  PipelineConfig pipeline_config;
+  pipeline_config.model_path = context.args->model_path;
+  pipeline_config.vocabulary_path = context.args->vocab_path;
+  pipeline_config.feature_cache_entries = 0;
+  SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
+  const auto start = std::chrono::steady_clock::now();
+  SGALIGN_ASSIGN_OR_RETURN(GeometryEvalResult result,
+                           EvaluateGeometry(context.args->dataset, *pipeline, config));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report->update(GeometryEvalJson(result));
+  (*report)["meta"]["geometry_seconds"] = fmt::format("{:.1f}", seconds);
+  return Status::Ok();
+}
+
 constexpr EvalTask kTasks[] = {
     {"node_matching", RunNodeMatchingTask, RenderNodeMatchingMarkdown},
+    {"geometry", RunGeometryTask, RenderGeometryMarkdown},
 };
 
 StatusOr<std::vector<const EvalTask*>> ParseTasks(const std::vector<std::string>& names) {
@@ -225,6 +264,9 @@ Status RunEval(const EvalArgs& args) {
   SGALIGN_ASSIGN_OR_RETURN(context.sets, ParseSets(args.sets));
   SGALIGN_ASSIGN_OR_RETURN(context.settings, ParseSettings(args.settings));
   SGALIGN_RETURN_IF_ERROR(LoadModel(args, &context));
+  if (!args.notes_path.empty() && !std::filesystem::exists(args.notes_path)) {
+    return NotFound("--notes {}: no such file", args.notes_path);
+  }
 
   nlohmann::json report;
   report["meta"] = MetaJson(args, context);
@@ -237,7 +279,12 @@ Status RunEval(const EvalArgs& args) {
   if (!args.json_path.empty()) {
     SGALIGN_RETURN_IF_ERROR(WriteText(args.json_path, report.dump(2) + "\n"));
   }
-  const std::string markdown = RenderReportMarkdown(report, renderers);
+  std::string markdown = RenderReportMarkdown(report, renderers);
+  if (!args.notes_path.empty()) {
+    SGALIGN_ASSIGN_OR_RETURN(const std::string notes,
+                             ReadFileBytes(args.notes_path, std::uintmax_t{1} << 24));
+    markdown += notes;
+  }
   if (!args.markdown_path.empty()) SGALIGN_RETURN_IF_ERROR(WriteText(args.markdown_path, markdown));
   if (args.markdown_path.empty() && args.json_path.empty()) std::cout << markdown;
   return Status::Ok();
@@ -255,11 +302,13 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--model", args->model_path, "model weights (safetensors)")->required();
   cmd->add_option("--vocab", args->vocab_path, "attribute vocabulary shipped with the model")
       ->required();
-  cmd->add_option("--tasks", args->tasks, "report sections, in order: node_matching")
+  cmd->add_option("--tasks", args->tasks, "report sections, in order: node_matching, geometry")
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--json", args->json_path, "write the report as JSON here");
   cmd->add_option("--markdown", args->markdown_path, "write the report as markdown here");
+  cmd->add_option("--notes", args->notes_path,
+                  "markdown file appended to the markdown report (observations on the figures)");
   cmd->add_option("--split", args->split, "split to evaluate")
       ->check(CLI::IsMember({"train", "val", "test"}))
       ->capture_default_str();
@@ -273,6 +322,10 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "worker threads")
       ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--geometry-pairs", args->geometry_pairs,
+                  "geometry task: evaluate a seeded sample of this many overlapping pairs (0 = all)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->callback([args, exit_code] {
     args->command_line = Invocation();

@@ -241,6 +241,16 @@ class ExportTest(unittest.TestCase):
             for k, v in model.state_dict().items():
                 self.assertTrue(torch.equal(v, loaded.state_dict()[k]), k)
 
+    def test_metadata_names_the_vocabulary_file_and_keeps_its_identity(self):
+        identity = "attributes-v1.txt v1 fnv1a64:b060877b5122fd06"
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "m.safetensors")
+            export_model(SGAligner(4), path, 256, identity, "complete", {})
+            _, meta = read_safetensors(path)
+            self.assertEqual(meta["vocabulary"], "attributes-v1.txt")
+            self.assertEqual(meta["vocabulary_identity"], identity)
+            self.assertEqual(meta["num_points"], "256")
+
     def test_truncated_file_is_rejected(self):
         with tempfile.TemporaryDirectory() as tmp:
             path = os.path.join(tmp, "m.safetensors")

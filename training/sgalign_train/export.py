@@ -14,6 +14,7 @@ renamed into place, so a failed export leaves no partial file.
 
 import json
 import os
+import re
 import struct
 from typing import Dict, Tuple
 
@@ -55,9 +56,21 @@ def contract_shapes(vocab_size: int) -> Dict[str, Tuple[int, ...]]:
     return shapes
 
 
+_IDENTITY = re.compile(r"^(?P<name>.+) v\d+ fnv1a64:[0-9a-f]{16}$")
+
+
+def vocabulary_file_name(vocabulary: str) -> str:
+    """The file name in a vocabulary identity ("attributes-v1.txt v1 fnv1a64:<16 hex>", as the
+    feature export records it); any other text is returned as it is."""
+    match = _IDENTITY.match(vocabulary)
+    return match.group("name") if match else vocabulary
+
+
 def model_metadata(model: SGAligner, num_points: int, vocabulary: str, structure_edges: str,
                    training: Dict) -> Dict[str, str]:
-    """The contract's __metadata__ (all values strings)."""
+    """The contract's __metadata__ (all values strings). `vocabulary` is the feature export's
+    vocabulary identity: the file name goes to "vocabulary" (the service looks for that file
+    next to the model), the whole identity to "vocabulary_identity"."""
     return {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -65,7 +78,8 @@ def model_metadata(model: SGAligner, num_points: int, vocabulary: str, structure
         "modalities": ",".join(model.modalities),
         "num_points": str(num_points),
         "vocab_size": str(model.vocab_size),
-        "vocabulary": vocabulary,
+        "vocabulary": vocabulary_file_name(vocabulary),
+        "vocabulary_identity": vocabulary,
         "structure_edges": structure_edges,
         "training": json.dumps(training, sort_keys=True),
     }

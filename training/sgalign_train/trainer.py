@@ -226,10 +226,24 @@ class Trainer:
             out[f"s_ial_{m}"] = float(self.loss.ial_log_var[k].detach())
         return out
 
+    def logged_validation(self) -> Dict[str, float]:
+        """Validation metrics of the last epoch in the log (a resumed run that trains no further
+        epoch reports them); empty without a log."""
+        try:
+            with open(self.log_path, "r", encoding="utf-8") as f:
+                lines = [line for line in f if line.strip()]
+        except OSError:
+            return {}
+        if not lines:
+            return {}
+        last = json.loads(lines[-1])
+        return {k[len("val_"):]: v for k, v in last.items()
+                if k.startswith("val_") and k != "val_seconds"}
+
     def run(self) -> Dict[str, object]:
         """Trains up to config.epochs (continuing after a resume), then exports. Returns the
         training record."""
-        last_val: Dict[str, float] = {}
+        last_val: Dict[str, float] = self.logged_validation()
         while self.epoch < self.config.epochs:
             t0 = time.time()
             losses = self.train_epoch()
