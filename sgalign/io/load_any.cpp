@@ -164,8 +164,11 @@ StatusOr<LoadedInput> LoadRScan(const fs::path& file, const json_io::Json& doc,
     in.notes.push_back("no relationships.json next to " + objects.string() + ": no relationships");
     relationships.clear();
   }
+  // The benchmark layout (docs/benchmark-data.md) keeps DIR/3DSSG/objects.json beside the scan
+  // folders of DIR/3RScan/<scan>/.
   const std::vector<fs::path> roots = {dir,        dir / "scans",        dir / "scenes",
-                                       dir / "..", dir / ".." / "scans", dir / ".." / "scenes"};
+                                       dir / "..", dir / ".." / "scans", dir / ".." / "scenes",
+                                       dir / ".." / "3RScan"};
   RScanLoadOptions options;
   options.limits = limits;
   auto scenes = LoadRScanScenes(
@@ -174,10 +177,10 @@ StatusOr<LoadedInput> LoadRScan(const fs::path& file, const json_io::Json& doc,
   if (!scenes.ok()) {
     if (scenes.status().code() == StatusCode::kNotFound) {
       return scenes.status().WithContext(fmt::format(
-          "{} (clouds are looked for as <scan>/{} or <scan>/{} under {}, {}/scans, {}/scenes and "
-          "the same under its parent)",
+          "{} (clouds are looked for as <scan>/{} or <scan>/{} under {}, {}/scans, {}/scenes, "
+          "the same under its parent, and {}/../3RScan)",
           file.string(), kRScanLabelledMeshFile, kSubscanDumpFile, dir.string(), dir.string(),
-          dir.string()));
+          dir.string(), dir.string()));
     }
     return scenes.status();
   }

@@ -82,6 +82,28 @@ TEST(LoadAnyInput, FindsCloudsBesideTheJsonFolder) {
   EXPECT_EQ(in->scenes[1].objects[0].points.size(), 3U);
 }
 
+// The benchmark layout: DIR/3DSSG/objects.json and relationships.json, the scan folders in
+// DIR/3RScan/<scan>/ (docs/benchmark-data.md).
+TEST(LoadAnyInput, FindsCloudsInTheSibling3RScanFolderOfA3DSSGFolder) {
+  TempDir dir;
+  CopyFixture(dir / "3DSSG", dir / "3RScan");
+  auto in = LoadAnyInput(dir / "3DSSG" / "objects.json");
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  EXPECT_EQ(in->format, kFormatRScan);
+  ASSERT_EQ(in->scenes.size(), 2U);
+  EXPECT_EQ(in->scenes[0].objects[0].points.size(), 4U);
+  EXPECT_EQ(in->scenes[1].objects[0].points.size(), 3U);
+  EXPECT_EQ(in->scenes[0].relationships.size(), 4U);
+  auto rel = LoadAnyInput(dir / "3DSSG" / "relationships.json");
+  ASSERT_TRUE(rel.ok()) << rel.status().ToString();
+  EXPECT_EQ(rel->scenes.size(), 2U);
+  // Without the sibling folder the error names the place it looked in.
+  std::filesystem::rename(dir / "3RScan", dir / "elsewhere");
+  auto missing = LoadAnyInput(dir / "3DSSG" / "objects.json");
+  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(missing.status().message(), HasSubstr("/../3RScan"));
+}
+
 TEST(LoadAnyInput, MissingScanCloudSaysWhereItLooked) {
   TempDir dir;
   CopyFixture(dir.path(), dir.path());
