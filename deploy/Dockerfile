@@ -53,11 +53,11 @@ ARG CCACHE_DIR=/ccache
 # host build and a shared compiler cache serves both (CMakeLists.txt makes ccache ignore the
 # source and build folders' absolute paths).
 RUN --mount=type=cache,target=/ccache \
-    export CCACHE_DIR="${CCACHE_DIR}" \
+    export CCACHE_DIR="${CCACHE_DIR}" CCACHE_STATSLOG=/tmp/ccache-stats.log \
  && cmake -S /src -B /src/build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSGALIGN_WERROR=ON \
       -DSGALIGN_BUILD_TESTS=OFF -DSGALIGN_BUILD_BENCHMARKS=OFF >/dev/null \
  && cmake --build /src/build -j "${BUILD_JOBS}" --target sgalign-server sgalign-worker sgalign \
- && { ccache --show-stats | grep -E 'Hits|Misses' || true; }
+ && { ccache --show-log-stats | grep -E '^ *(Hits|Misses):' || true; }
 
 # Stage what the runtime image gets under /stage (it mirrors /usr/local there), the debug
 # information stripped (symbols kept for stack traces), and the runtime package list.
