@@ -28,12 +28,19 @@ trap 'rm -rf "$work"' EXIT
 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 \
   "$python" "$root/benchmarks/model/pytorch_reference.py" --inputs "$work/inputs" --reps 30 \
   >"$work/torch.json"
+# The same with glibc keeping freed memory (as training/sgalign_train/trainer.py does): by default
+# every 15 MB activation is a fresh mmap and is page-faulted in again on each call.
+MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=1073741824 \
+OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 \
+  "$python" "$root/benchmarks/model/pytorch_reference.py" --inputs "$work/inputs" --reps 30 \
+  >"$work/torch-retained.json"
 
-"$python" - "$work/cpp.json" "$work/torch.json" <<'PY'
+"$python" - "$work/cpp.json" "$work/torch.json" "$work/torch-retained.json" <<'PY'
 import json, sys
 
 cpp = json.load(open(sys.argv[1]))
 torch = json.load(open(sys.argv[2]))
+retained = json.load(open(sys.argv[3]))
 median = {b["run_name"]: b for b in cpp["benchmarks"] if b.get("aggregate_name") == "median"}
 
 def find(prefix, isa):
@@ -64,20 +71,22 @@ for isa in ("baseline", "avx2", "avx512"):
         best = (isa, e, o, g)
 
 print()
-for form in ("addmm", "conv1d"):
-    t = torch[f"embed_{form}_ms"]
-    enc = torch[f"object_encoder_{form}_gflops_cpu"]
-    print(f"PyTorch ({form:6}) embed ms (cpu/wall) {t['cpu']:8.2f} / {t['wall']:8.2f}, "
-          f"encoder {enc:.1f} GFLOP/s")
+for label, run in (("default malloc", torch), ("freed memory kept", retained)):
+    for form in ("addmm", "conv1d"):
+        t = run[f"embed_{form}_ms"]
+        enc = run[f"object_encoder_{form}_gflops_cpu"]
+        print(f"PyTorch ({form:6}, {label:17}) embed ms (cpu/wall) {t['cpu']:8.2f} / "
+              f"{t['wall']:8.2f}, encoder {enc:.1f} GFLOP/s")
 isa, e, o, g = best
 peak = max(find("BM_GemmPeak", i)["GFLOPs"] for i in ("baseline", "avx2", "avx512")
            if find("BM_GemmPeak", i))
 print()
 print(f"best C++ variant: {isa}")
-for form in ("addmm", "conv1d"):
-    t = torch[f"embed_{form}_ms"]
-    print(f"ratio PyTorch({form}) / C++: cpu {t['cpu'] / e['cpu_time']:.2f}x, "
-          f"wall {t['wall'] / e['real_time']:.2f}x")
+for label, run in (("default malloc", torch), ("freed memory kept", retained)):
+    for form in ("addmm", "conv1d"):
+        t = run[f"embed_{form}_ms"]
+        print(f"ratio PyTorch({form}, {label}) / C++: cpu {t['cpu'] / e['cpu_time']:.2f}x, "
+              f"wall {t['wall'] / e['real_time']:.2f}x")
 print(f"object encoder: {o['GFLOPs']:.1f} GFLOP/s = {o['GFLOPs'] / peak:.0%} of the measured "
       f"SGEMM peak {peak:.1f} GFLOP/s")
 PY
