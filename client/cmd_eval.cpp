@@ -12,7 +12,6 @@
 #include <fmt/format.h>
 #include <sys/utsname.h>
 
-#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <fstream>
@@ -25,7 +24,6 @@
 #include "sgalign/io/file_io.h"
 #include "sgalign/eval/node_matching_eval.h"
 #include "sgalign/eval/report.h"
-#include "sgalign/eval/geometry_eval.h"
 
 namespace sgalign::cli {
 namespace {
@@ -51,7 +49,6 @@ struct EvalArgs {
   std::vector<std::string> settings = {"same_frame", "moved"};
   int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   std::string command_line;
-  int geometry_pairs = 0;  // geometry task: a seeded sample of the overlapping pairs (0 = all)
 };
 
 // What every task shares: the parsed arguments and the loaded model with its pre-processing.
@@ -87,41 +84,8 @@ Status RunNodeMatchingTask(const EvalContext& context, nlohmann::json* report) {
   return Status::Ok();
 }
 
-// Overlap check, registration (K = 1, 2, 3) and mosaicking, SGAligner vs the full-cloud
-// baseline (geometry_eval.h), through the serving pipeline with its feature cache off, so every
-// pair's time includes pre-processing.
-Status RunGeometryTask(const EvalContext& context, nlohmann::json* report) {
-  GeometryEvalConfig config;
-  config.split = context.args->split;
-  const auto has = [&](FrameSetting s) {
-    return std::find(context.settings.begin(), context.settings.end(), s) != context.settings.end();
-  };
-  config.same_frame = has(FrameSetting::kSameFrame);
-  config.moved = has(FrameSetting::kMoved);
-  config.max_pairs = context.args->geometry_pairs;
-  config.threads = context.args->threads;
-  config.progress = [](const std::string& stage, int done, int total) {
-    std::cerr << "\rgeometry: " << stage << " " << done << "/" << total
-              << (done == total ? "\n" : "") << std::flush;
-  };
-  PipelineConfig pipeline_config;
-  pipeline_config.model_path = context.args->model_path;
-  pipeline_config.vocabulary_path = context.args->vocab_path;
-  pipeline_config.feature_cache_entries = 0;
-  SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
-  const auto start = std::chrono::steady_clock::now();
-  SGALIGN_ASSIGN_OR_RETURN(GeometryEvalResult result,
-                           EvaluateGeometry(context.args->dataset, *pipeline, config));
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  report->update(GeometryEvalJson(result));
-  (*report)["meta"]["geometry_seconds"] = fmt::format("{:.1f}", seconds);
-  return Status::Ok();
-}
-
 constexpr EvalTask kTasks[] = {
     {"node_matching", RunNodeMatchingTask, RenderNodeMatchingMarkdown},
-    {"geometry", RunGeometryTask, RenderGeometryMarkdown},
 };
 
 StatusOr<std::vector<const EvalTask*>> ParseTasks(const std::vector<std::string>& names) {
@@ -302,7 +266,7 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--model", args->model_path, "model weights (safetensors)")->required();
   cmd->add_option("--vocab", args->vocab_path, "attribute vocabulary shipped with the model")
       ->required();
-  cmd->add_option("--tasks", args->tasks, "report sections, in order: node_matching, geometry")
+  cmd->add_option("--tasks", args->tasks, "report sections, in order: node_matching")
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--json", args->json_path, "write the report as JSON here");
@@ -322,10 +286,6 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "worker threads")
       ->check(CLI::Range(1, 256))
-      ->capture_default_str();
-  cmd->add_option("--geometry-pairs", args->geometry_pairs,
-                  "geometry task: evaluate a seeded sample of this many overlapping pairs (0 = all)")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->callback([args, exit_code] {
     args->command_line = Invocation();
