@@ -8,7 +8,7 @@ target_include_directories(sgalign PRIVATE ${SGALIGN_SOURCE_ROOT})
 target_link_libraries(sgalign PRIVATE sgalign_core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_link_libraries(sgalign PRIVATE sgalign_client_commands sgalign_service_codec)
 foreach(lib sgalign_io sgalign_preprocess sgalign_generator sgalign_dataset sgalign_model
-            sgalign_eval_report)
+            sgalign_eval_report sgalign_eval_geometry_report)
   if(TARGET ${lib})
     target_link_libraries(sgalign PRIVATE ${lib})
   endif()

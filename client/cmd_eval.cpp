@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <sys/utsname.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <fstream>
@@ -24,6 +25,7 @@
 #include "sgalign/io/file_io.h"
 #include "sgalign/eval/node_matching_eval.h"
 #include "sgalign/eval/report.h"
+#include "sgalign/eval/geometry_eval.h"
 
 namespace sgalign::cli {
 namespace {
@@ -49,6 +51,8 @@ struct EvalArgs {
   std::vector<std::string> settings = {"same_frame", "moved"};
   int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   std::string command_line;
+  int geometry_pairs = 0;  // geometry task: a seeded sample of the overlapping pairs (0 = all)
+  int geometry_scans = 0;  // geometry task: mosaics of the first N scans (0 = all)
 };
 
 // What every task shares: the parsed arguments and the loaded model with its pre-processing.
@@ -84,8 +88,42 @@ Status RunNodeMatchingTask(const EvalContext& context, nlohmann::json* report) {
   return Status::Ok();
 }
 
+// Overlap check, registration (K = 1, 2, 3) and mosaicking, SGAligner vs the full-cloud
+// baseline (geometry_eval.h), through the serving pipeline with its feature cache off, so every
+// pair's time includes pre-processing.
+Status RunGeometryTask(const EvalContext& context, nlohmann::json* report) {
+  GeometryEvalConfig config;
+  config.split = context.args->split;
+  const auto has = [&](FrameSetting s) {
+    return std::find(context.settings.begin(), context.settings.end(), s) != context.settings.end();
+  };
+  config.same_frame = has(FrameSetting::kSameFrame);
+  config.moved = has(FrameSetting::kMoved);
+  config.max_pairs = context.args->geometry_pairs;
+  config.max_scans = context.args->geometry_scans;
+  config.threads = context.args->threads;
+  config.progress = [](const std::string& stage, int done, int total) {
+    std::cerr << "\rgeometry: " << stage << " " << done << "/" << total
+              << (done == total ? "\n" : "") << std::flush;
+  };
+  PipelineConfig pipeline_config;
+  pipeline_config.model_path = context.args->model_path;
+  pipeline_config.vocabulary_path = context.args->vocab_path;
+  pipeline_config.feature_cache_entries = 0;
+  SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
+  const auto start = std::chrono::steady_clock::now();
+  SGALIGN_ASSIGN_OR_RETURN(GeometryEvalResult result,
+                           EvaluateGeometry(context.args->dataset, *pipeline, config));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report->update(GeometryEvalJson(result));
+  (*report)["meta"]["geometry_seconds"] = fmt::format("{:.1f}", seconds);
+  return Status::Ok();
+}
+
 constexpr EvalTask kTasks[] = {
     {"node_matching", RunNodeMatchingTask, RenderNodeMatchingMarkdown},
+    {"geometry", RunGeometryTask, RenderGeometryMarkdown},
 };
 
 StatusOr<std::vector<const EvalTask*>> ParseTasks(const std::vector<std::string>& names) {
@@ -266,7 +304,7 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--model", args->model_path, "model weights (safetensors)")->required();
   cmd->add_option("--vocab", args->vocab_path, "attribute vocabulary shipped with the model")
       ->required();
-  cmd->add_option("--tasks", args->tasks, "report sections, in order: node_matching")
+  cmd->add_option("--tasks", args->tasks, "report sections, in order: node_matching, geometry")
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--json", args->json_path, "write the report as JSON here");
@@ -286,6 +324,14 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "worker threads")
       ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--geometry-pairs", args->geometry_pairs,
+                  "geometry task: evaluate a seeded sample of this many overlapping pairs (0 = all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--geometry-scans", args->geometry_scans,
+                  "geometry task: mosaics of the first this many scans (0 = all)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->callback([args, exit_code] {
     args->command_line = Invocation();

@@ -8,3 +8,17 @@ add_executable(geometry_parameter_sweep parameter_sweep.cpp)
 target_link_libraries(geometry_parameter_sweep PRIVATE sgalign_geometry sgalign_eval_geometry
                                                        sgalign_geometry_testing)
 sgalign_target_warnings(geometry_parameter_sweep)
+
+add_executable(geometry_steps_bench steps_bench.cpp)
+target_link_libraries(geometry_steps_bench PRIVATE sgalign_geometry sgalign_eval_geometry
+                                                   sgalign_geometry_testing sgalign_dataset)
+sgalign_target_warnings(geometry_steps_bench)
+
+# On a generated benchmark: node matches vs full cloud, the same pairs, one run.
+if(TARGET sgalign_dataset)
+  add_executable(geometry_pair_timing pair_timing.cpp)
+  target_link_libraries(geometry_pair_timing PRIVATE sgalign_pipeline sgalign_geometry
+                                                     sgalign_eval_geometry sgalign_model
+                                                     sgalign_preprocess sgalign_dataset)
+  sgalign_target_warnings(geometry_pair_timing)
+endif()

@@ -9,3 +9,13 @@ if(TARGET sgalign_dataset)
     PUBLIC_DEPS sgalign_eval sgalign_dataset sgalign_model sgalign_preprocess
                 nlohmann_json::nlohmann_json fmt::fmt)
 endif()
+
+# Overlap check, registration and mosaicking on a benchmark split, SGAligner's node matches vs
+# the full-cloud baseline (geometry_eval.h): the geometry sections of `sgalign eval`.
+if(TARGET sgalign_dataset)
+  sgalign_library(sgalign_eval_geometry_report
+    SOURCES geometry_eval.cpp
+    PUBLIC_DEPS sgalign_pipeline sgalign_geometry sgalign_eval_geometry sgalign_dataset
+                nlohmann_json::nlohmann_json
+    PRIVATE_DEPS fmt::fmt Threads::Threads)
+endif()

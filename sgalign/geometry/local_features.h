@@ -24,10 +24,13 @@ inline constexpr int kFpfhBins = 33;
 using FpfhDescriptors = Eigen::Matrix<float, Eigen::Dynamic, kFpfhBins, Eigen::RowMajor>;
 
 // Defaults are chosen for indoor objects at 3RScan-like density (benchmark.md: 21k-27k points
-// per sub-scene, spacing about 3-6 cm); docs/geometry.md gives the measurements behind them.
+// per sub-scene, about 200 points per square metre, spacing about 7 cm); docs/geometry.md gives
+// the sweep behind them. At that density the voxel grid mostly merges near-duplicates, and the
+// normal radius must hold about 14 neighbours (0.15 m) for normals that agree between two
+// independent samplings of one surface.
 struct FeatureConfig {
   float voxel_size = 0.025F;     // metres; <= 0 disables downsampling
-  float normal_radius = 0.10F;   // metres; PCA of the neighbours within it
+  float normal_radius = 0.15F;   // metres; PCA of the neighbours within it
   float feature_radius = 0.25F;  // metres; FPFH support
   int min_neighbours = 5;        // points with fewer neighbours within normal_radius are dropped
   int threads = 1;               // OpenMP threads for normals and FPFH (1 = PCL's serial classes)

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -44,6 +45,23 @@ double SecondaryStdDev(std::span<const PointCorrespondence> c, std::span<const s
 
 }  // namespace
 
+bool IsPlanarObject(const SceneObject& object, float thickness) {
+  if (!(thickness > 0.F)) return false;
+  const auto& pts = object.points.xyz;
+  if (pts.size() < 3) return true;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p.cast<double>();
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) {
+    const Eigen::Vector3d d = p.cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  cov /= static_cast<double>(pts.size());
+  const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues()(0);
+  return std::sqrt(std::max(0.0, smallest)) < thickness;
+}
+
 Status ValidateRegistrationConfig(const RegistrationConfig& c) {
   const auto positive = [](float v) { return std::isfinite(v) && v > 0.F; };
   if (!positive(c.ransac.inlier_threshold))
@@ -64,6 +82,8 @@ Status ValidateRegistrationConfig(const RegistrationConfig& c) {
     return InvalidArgument("registration: max_ratio must be > 0 (got {})", c.matching.max_ratio);
   if (c.refine_icp && !positive(c.icp.max_correspondence_distance))
     return InvalidArgument("registration: ICP max_correspondence_distance must be > 0");
+  if (!std::isfinite(c.planar_object_thickness))
+    return InvalidArgument("registration: planar_object_thickness must be finite");
   if (!positive(c.prior_gate))
     return InvalidArgument("registration: prior_gate must be > 0 (got {})", c.prior_gate);
   return Status::Ok();
@@ -129,86 +149,207 @@ RegistrationResult RegisterCorrespondences(std::span<const PointCorrespondence> 
   return r;
 }
 
-StatusOr<RegistrationResult> RegisterFromObjectMatches(
-    const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
-    const RegistrationConfig& config, const std::optional<Eigen::Matrix4f>& coarse_prior) {
-  const auto start = std::chrono::steady_clock::now();
+
+namespace {
+
+// Descriptors of object `id` of the source (true) or reference (false) scene.
+using DescriptorSource = std::function<const LocalFeatures&(bool source, std::int32_t id)>;
+
+// The body shared by both entry points; ids and configuration are valid.
+RegistrationResult RegisterObjects(const SceneGraph& source, const SceneGraph& reference,
+                                   std::span<const ObjectMatch> matches,
+                                   const DescriptorSource& descriptors,
+                                   const RegistrationConfig& config,
+                                   const std::optional<Eigen::Matrix4f>& coarse_prior,
+                                   ObjectRegistrationDetail* detail) {
+  // The matched objects' points (ICP and the fitness use them), each object once.
+  std::set<std::int32_t> src_ids;
+  std::set<std::int32_t> ref_ids;
+  std::set<ObjectMatch> unique;
+  for (const auto& m : matches) {
+    src_ids.insert(m.first);
+    ref_ids.insert(m.second);
+    unique.insert(m);  // a repeated pair adds nothing new
+  }
+  std::vector<Eigen::Vector3f> src_points;
+  std::vector<Eigen::Vector3f> ref_points;
+  std::set<std::int32_t> planar_src;
+  std::set<std::int32_t> planar_ref;
+  for (std::int32_t id : src_ids) {
+    const SceneObject& o = *source.FindObject(id);
+    src_points.insert(src_points.end(), o.points.xyz.begin(), o.points.xyz.end());
+    if (IsPlanarObject(o, config.planar_object_thickness)) planar_src.insert(id);
+  }
+  for (std::int32_t id : ref_ids) {
+    const SceneObject& o = *reference.FindObject(id);
+    ref_points.insert(ref_points.end(), o.points.xyz.begin(), o.points.xyz.end());
+    if (IsPlanarObject(o, config.planar_object_thickness)) planar_ref.insert(id);
+  }
+
+  std::set<std::int32_t> described_src;
+  std::set<std::int32_t> described_ref;
+  std::vector<PointCorrespondence> pooled;
+  // Correspondences per matched pair, pooled; with_planar = false leaves out planar objects.
+  const auto attempt = [&](bool with_planar) {
+    pooled.clear();
+    for (const auto& [sid, rid] : unique) {
+      if (!with_planar && (planar_src.count(sid) || planar_ref.count(rid))) continue;
+      described_src.insert(sid);
+      described_ref.insert(rid);
+      const auto c = MatchFeatures(descriptors(true, sid), descriptors(false, rid), config.matching);
+      pooled.insert(pooled.end(), c.begin(), c.end());
+    }
+    if (coarse_prior) {
+      const float gate2 = config.prior_gate * config.prior_gate;
+      std::erase_if(pooled, [&](const PointCorrespondence& c) {
+        return (TransformPoint(*coarse_prior, c.source) - c.reference).squaredNorm() > gate2;
+      });
+    }
+    return RegisterCorrespondences(pooled, src_points, ref_points, config);
+  };
+  const bool any_planar = !planar_src.empty() || !planar_ref.empty();
+  RegistrationResult r = attempt(!any_planar);
+  const bool fallback = any_planar && !r.success;
+  if (fallback) r = attempt(true);
+  if (detail != nullptr) {
+    detail->putative = std::move(pooled);
+    detail->described_source.assign(described_src.begin(), described_src.end());
+    detail->described_reference.assign(described_ref.begin(), described_ref.end());
+    detail->planar_fallback = fallback;
+  }
+  return r;
+}
+
+// Every id of the matches exists in its scene (INVALID_ARGUMENT naming the first that does not).
+Status CheckObjectIds(const SceneGraph& source, const SceneGraph& reference,
+                      std::span<const ObjectMatch> matches) {
+  for (const auto& [sid, rid] : matches) {
+    if (source.FindObject(sid) == nullptr)
+      return InvalidArgument("object match ({}, {}): source scene '{}' has no object {}", sid, rid,
+                             source.scene_id, sid);
+    if (reference.FindObject(rid) == nullptr)
+      return InvalidArgument("object match ({}, {}): reference scene '{}' has no object {}", sid,
+                             rid, reference.scene_id, rid);
+  }
+  return Status::Ok();
+}
+
+Status CheckObjectInputs(const SceneGraph& source, const SceneGraph& reference,
+                         std::span<const ObjectMatch> matches, const RegistrationConfig& config,
+                         const std::optional<Eigen::Matrix4f>& coarse_prior) {
   SGALIGN_RETURN_IF_ERROR(ValidateRegistrationConfig(config));
   if (coarse_prior && !coarse_prior->allFinite())
     return InvalidArgument("registration: coarse prior transform is not finite");
+  return CheckObjectIds(source, reference, matches);
+}
 
+}  // namespace
+
+StatusOr<RegistrationResult> RegisterFromObjectMatches(
+    const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
+    const RegistrationConfig& config, const std::optional<Eigen::Matrix4f>& coarse_prior,
+    std::vector<PointCorrespondence>* putative) {
+  ObjectRegistrationDetail detail;
+  SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r,
+                           RegisterFromObjectMatches(source, reference, matches, config,
+                                                     coarse_prior, &detail));
+  if (putative != nullptr) *putative = std::move(detail.putative);
+  return r;
+}
+
+StatusOr<RegistrationResult> RegisterFromObjectMatches(
+    const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
+    const RegistrationConfig& config, const std::optional<Eigen::Matrix4f>& coarse_prior,
+    ObjectRegistrationDetail* detail) {
+  const auto start = std::chrono::steady_clock::now();
   // Validate every id before any work, so a bad request fails without partial results.
-  std::map<std::int32_t, const SceneObject*> src_objects;
-  std::map<std::int32_t, const SceneObject*> ref_objects;
-  for (const auto& [sid, rid] : matches) {
-    const SceneObject* s = source.FindObject(sid);
-    if (s == nullptr)
-      return InvalidArgument("object match ({}, {}): source scene '{}' has no object {}", sid, rid,
-                             source.scene_id, sid);
-    const SceneObject* r = reference.FindObject(rid);
-    if (r == nullptr)
-      return InvalidArgument("object match ({}, {}): reference scene '{}' has no object {}", sid,
-                             rid, reference.scene_id, rid);
-    src_objects.emplace(sid, s);
-    ref_objects.emplace(rid, r);
-  }
+  SGALIGN_RETURN_IF_ERROR(CheckObjectInputs(source, reference, matches, config, coarse_prior));
+  if (detail != nullptr) *detail = {};
   if (matches.empty()) {
     RegistrationResult r = Failure("no object matches", 0);
     r.elapsed_ms = MillisecondsSince(start);
     return r;
   }
+  // Descriptors once per object, when first needed.
+  ObjectFeatures src_features;
+  ObjectFeatures ref_features;
+  const DescriptorSource descriptors = [&](bool src, std::int32_t id) -> const LocalFeatures& {
+    ObjectFeatures& cache = src ? src_features : ref_features;
+    auto it = cache.find(id);
+    if (it == cache.end()) {
+      const SceneObject& o = *(src ? source : reference).FindObject(id);
+      it = cache.emplace(id, ComputeFpfhFeatures(o.points.xyz, config.features)).first;
+    }
+    return it->second;
+  };
+  RegistrationResult r =
+      RegisterObjects(source, reference, matches, descriptors, config, coarse_prior, detail);
+  r.elapsed_ms = MillisecondsSince(start);
+  return r;
+}
 
-  // Descriptors once per object, then correspondences per matched pair, pooled.
-  std::map<std::int32_t, LocalFeatures> src_features;
-  std::map<std::int32_t, LocalFeatures> ref_features;
-  std::vector<Eigen::Vector3f> src_points;
-  std::vector<Eigen::Vector3f> ref_points;
-  for (const auto& [id, obj] : src_objects) {
-    src_features.emplace(id, ComputeFpfhFeatures(obj->points.xyz, config.features));
-    src_points.insert(src_points.end(), obj->points.xyz.begin(), obj->points.xyz.end());
+StatusOr<RegistrationResult> RegisterFromObjectFeatures(
+    const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
+    const ObjectFeatures& source_features, const ObjectFeatures& reference_features,
+    const RegistrationConfig& config, const std::optional<Eigen::Matrix4f>& coarse_prior,
+    ObjectRegistrationDetail* detail) {
+  const auto start = std::chrono::steady_clock::now();
+  SGALIGN_RETURN_IF_ERROR(CheckObjectInputs(source, reference, matches, config, coarse_prior));
+  for (const auto& [sid, rid] : matches) {
+    if (!source_features.count(sid))
+      return InvalidArgument("registration: no descriptors for source object {}", sid);
+    if (!reference_features.count(rid))
+      return InvalidArgument("registration: no descriptors for reference object {}", rid);
   }
-  for (const auto& [id, obj] : ref_objects) {
-    ref_features.emplace(id, ComputeFpfhFeatures(obj->points.xyz, config.features));
-    ref_points.insert(ref_points.end(), obj->points.xyz.begin(), obj->points.xyz.end());
+  if (detail != nullptr) *detail = {};
+  if (matches.empty()) {
+    RegistrationResult r = Failure("no object matches", 0);
+    r.elapsed_ms = MillisecondsSince(start);
+    return r;
   }
-  std::vector<PointCorrespondence> pooled;
-  std::set<ObjectMatch> seen;
-  for (const auto& m : matches) {
-    if (!seen.insert(m).second) continue;  // a repeated pair adds nothing new
-    const auto pair_corr =
-        MatchFeatures(src_features.at(m.first), ref_features.at(m.second), config.matching);
-    pooled.insert(pooled.end(), pair_corr.begin(), pair_corr.end());
-  }
-  if (coarse_prior) {
-    const float gate2 = config.prior_gate * config.prior_gate;
-    std::erase_if(pooled, [&](const PointCorrespondence& c) {
-      return (TransformPoint(*coarse_prior, c.source) - c.reference).squaredNorm() > gate2;
-    });
-  }
-  RegistrationResult r = RegisterCorrespondences(pooled, src_points, ref_points, config);
+  const DescriptorSource descriptors = [&](bool src, std::int32_t id) -> const LocalFeatures& {
+    return (src ? source_features : reference_features).at(id);
+  };
+  RegistrationResult r =
+      RegisterObjects(source, reference, matches, descriptors, config, coarse_prior, detail);
   r.elapsed_ms = MillisecondsSince(start);
   return r;
 }
 
 StatusOr<RegistrationResult> RegisterFullClouds(const PointCloud& source,
                                                 const PointCloud& reference,
-                                                const RegistrationConfig& config) {
+                                                const RegistrationConfig& config,
+                                                std::vector<PointCorrespondence>* putative) {
   SGALIGN_ASSIGN_OR_RETURN(FullCloudOverlap check,
-                           CheckFullCloudOverlap(source, reference, config, {}));
+                           CheckFullCloudOverlap(source, reference, config, {}, putative));
   return check.registration;
 }
 
 StatusOr<FullCloudOverlap> CheckFullCloudOverlap(const PointCloud& source,
                                                  const PointCloud& reference,
                                                  const RegistrationConfig& config,
-                                                 const FullCloudOverlapConfig& overlap) {
+                                                 const FullCloudOverlapConfig& overlap,
+                                                 std::vector<PointCorrespondence>* putative) {
+  const auto start = std::chrono::steady_clock::now();
+  SGALIGN_RETURN_IF_ERROR(ValidateRegistrationConfig(config));
+  const LocalFeatures src_features = ComputeFpfhFeatures(source.xyz, config.features);
+  const LocalFeatures ref_features = ComputeFpfhFeatures(reference.xyz, config.features);
+  SGALIGN_ASSIGN_OR_RETURN(FullCloudOverlap out,
+                           CheckFullCloudOverlapWithFeatures(source, reference, src_features,
+                                                             ref_features, config, overlap, putative));
+  out.registration.elapsed_ms = MillisecondsSince(start);
+  return out;
+}
+
+StatusOr<FullCloudOverlap> CheckFullCloudOverlapWithFeatures(
+    const PointCloud& source, const PointCloud& reference, const LocalFeatures& source_features,
+    const LocalFeatures& reference_features, const RegistrationConfig& config,
+    const FullCloudOverlapConfig& overlap, std::vector<PointCorrespondence>* putative) {
   const auto start = std::chrono::steady_clock::now();
   SGALIGN_RETURN_IF_ERROR(ValidateRegistrationConfig(config));
   if (!std::isfinite(overlap.threshold))
     return InvalidArgument("overlap check: threshold must be finite");
-  const LocalFeatures src_features = ComputeFpfhFeatures(source.xyz, config.features);
-  const LocalFeatures ref_features = ComputeFpfhFeatures(reference.xyz, config.features);
-  const auto correspondences = MatchFeatures(src_features, ref_features, config.matching);
+  const auto correspondences = MatchFeatures(source_features, reference_features, config.matching);
   FullCloudOverlap out;
   out.registration = RegisterCorrespondences(correspondences, source.xyz, reference.xyz, config);
   out.registration.elapsed_ms = MillisecondsSince(start);
@@ -218,7 +359,8 @@ StatusOr<FullCloudOverlap> CheckFullCloudOverlap(const PointCloud& source,
       correspondences.empty() ? 0.F : static_cast<float>(score_sum / correspondences.size());
   out.inlier_ratio = out.registration.success ? out.registration.inlier_ratio : 0.F;
   out.value = overlap.value == OverlapValue::kInlierRatio ? out.inlier_ratio : out.mean_match_score;
-  out.overlapping = out.registration.success && out.value >= overlap.threshold;
+  out.overlapping = out.registration.success && out.value > overlap.threshold;
+  if (putative != nullptr) *putative = correspondences;
   return out;
 }
 

@@ -17,15 +17,22 @@
 // inlier threshold after the transform, and the RMS distance of those pairs. `matches_used` is
 // left empty: the caller that chose the node matches owns them.
 //
+// `putative` / `detail`, when not null, receive the correspondences the robust fit saw (pooled
+// over the matched objects, after the prior gate), e.g. for the paper's inlier ratio IR and FMR
+// (sgalign/geometry/metrics/registration_metrics.h); they are overwritten.
+//
 // Errors (Status): an object match naming an object the scene does not have, or an invalid
 // configuration, is INVALID_ARGUMENT. Thread-safety: pure functions; each call allocates its own
 // scratch, so calls may run concurrently.
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <optional>
 #include <span>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -56,7 +63,19 @@ struct RegistrationConfig {
   // With a coarse prior (coarse_alignment.h), correspondences whose source point lands farther
   // than this (metres) from its reference point under the prior are dropped before the fit.
   float prior_gate = 0.5F;
+  // Object matches only: a first attempt leaves out the matched pairs that involve a planar
+  // object (IsPlanarObject with this thickness): FPFH is alike at every point of a plane, and
+  // walls, floors and ceilings hold most points of an indoor scan, so describing them costs most
+  // of the time for few useful correspondences (docs/geometry.md). Their points still serve ICP
+  // and the fitness. Only when that attempt fails (success=false) are all pairs used. <= 0
+  // describes every object at once.
+  float planar_object_thickness = 0.015F;
 };
+
+// True when the object's points are flat: the standard deviation along their smallest principal
+// axis is below `thickness` (metres). Fewer than 3 points count as planar; thickness <= 0 gives
+// false.
+bool IsPlanarObject(const SceneObject& object, float thickness);
 
 // INVALID_ARGUMENT naming the first out-of-range field.
 Status ValidateRegistrationConfig(const RegistrationConfig& config);
@@ -69,14 +88,44 @@ RegistrationConfig RegistrationConfigFromOptions(const RegisterOptions& options)
 // candidate (top-K node matching); each object's descriptors are computed once.
 using ObjectMatch = std::pair<std::int32_t, std::int32_t>;
 
+// What a registration from object matches used.
+struct ObjectRegistrationDetail {
+  std::vector<PointCorrespondence> putative;      // what the final robust fit saw
+  std::vector<std::int32_t> described_source;     // objects whose descriptors were used, ascending
+  std::vector<std::int32_t> described_reference;
+  bool planar_fallback = false;  // the attempt without planar objects failed; all pairs were used
+};
+
 StatusOr<RegistrationResult> RegisterFromObjectMatches(
     const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
     const RegistrationConfig& config,
-    const std::optional<Eigen::Matrix4f>& coarse_prior = std::nullopt);
+    const std::optional<Eigen::Matrix4f>& coarse_prior = std::nullopt,
+    std::vector<PointCorrespondence>* putative = nullptr);
+StatusOr<RegistrationResult> RegisterFromObjectMatches(
+    const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
+    const RegistrationConfig& config, const std::optional<Eigen::Matrix4f>& coarse_prior,
+    ObjectRegistrationDetail* detail);
+
+// Descriptors by object id (ComputeFpfhFeatures of each object's points with the config's
+// FeatureConfig): what RegisterFromObjectMatches computes for the objects it uses. A caller that
+// registers one scene many times (top-K variants, many pairs, a mosaic) computes them once and
+// uses RegisterFromObjectFeatures.
+using ObjectFeatures = std::map<std::int32_t, LocalFeatures>;
+
+// RegisterFromObjectMatches with the descriptors given: every object a match names must have an
+// entry (INVALID_ARGUMENT otherwise; an empty entry gives no correspondences). elapsed_ms covers
+// matching, the fit and ICP, not the descriptors; detail->described_* name the entries used.
+StatusOr<RegistrationResult> RegisterFromObjectFeatures(
+    const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
+    const ObjectFeatures& source_features, const ObjectFeatures& reference_features,
+    const RegistrationConfig& config,
+    const std::optional<Eigen::Matrix4f>& coarse_prior = std::nullopt,
+    ObjectRegistrationDetail* detail = nullptr);
 
 StatusOr<RegistrationResult> RegisterFullClouds(const PointCloud& source,
                                                 const PointCloud& reference,
-                                                const RegistrationConfig& config);
+                                                const RegistrationConfig& config,
+                                                std::vector<PointCorrespondence>* putative = nullptr);
 
 // The robust fit, evidence checks and optional ICP shared by both entry points, over ready
 // correspondences. src_points / ref_points are the clouds ICP and the fitness use.
@@ -89,7 +138,8 @@ RegistrationResult RegisterCorrespondences(std::span<const PointCorrespondence> 
 // matchability (mean correspondence score, threshold 0.2); FPFH has no learned score, so the
 // decision value is either the robust fit's inlier ratio (default) or the mean match score of
 // the correspondences. Both are reported; `threshold` applies to the chosen one, and a failed
-// registration is never "overlapping". Calibrate the threshold on the benchmark's overlapping
+// registration is never "overlapping"; like xi, a pair is overlapping when its value is strictly
+// above the threshold. Calibrate the threshold on the benchmark's overlapping
 // and non-overlapping pairs (docs/geometry.md).
 enum class OverlapValue { kInlierRatio, kMeanMatchScore };
 struct FullCloudOverlapConfig {
@@ -103,9 +153,17 @@ struct FullCloudOverlap {
   float value = 0.F;  // the chosen decision value
   bool overlapping = false;
 };
+// CheckFullCloudOverlap with both clouds' descriptors given (ComputeFpfhFeatures of source.xyz and
+// reference.xyz with config.features); registration.elapsed_ms then leaves the descriptors out.
+StatusOr<FullCloudOverlap> CheckFullCloudOverlapWithFeatures(
+    const PointCloud& source, const PointCloud& reference, const LocalFeatures& source_features,
+    const LocalFeatures& reference_features, const RegistrationConfig& config,
+    const FullCloudOverlapConfig& overlap, std::vector<PointCorrespondence>* putative = nullptr);
+
 StatusOr<FullCloudOverlap> CheckFullCloudOverlap(const PointCloud& source,
                                                  const PointCloud& reference,
                                                  const RegistrationConfig& config,
-                                                 const FullCloudOverlapConfig& overlap);
+                                                 const FullCloudOverlapConfig& overlap,
+                                                 std::vector<PointCorrespondence>* putative = nullptr);
 
 }  // namespace sgalign

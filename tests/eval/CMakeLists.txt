@@ -1,5 +1,10 @@
 sgalign_test(eval_test SOURCES node_matching_metrics_test.cpp DEPS sgalign_eval)
 
+if(TARGET sgalign_eval_geometry_report)
+  sgalign_test(geometry_eval_test SOURCES geometry_eval_test.cpp
+    DEPS sgalign_eval_geometry_report sgalign_generator sgalign_model sgalign_preprocess)
+endif()
+
 # The node-matching section of `sgalign eval` on the generated tiny benchmark.
 if(TARGET sgalign_eval_report AND TARGET sgalign_generator)
   sgalign_test(node_matching_eval_test SOURCES node_matching_eval_test.cpp

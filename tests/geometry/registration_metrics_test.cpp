@@ -149,5 +149,51 @@ TEST(EvaluatePairRegistration, AFailedRegistrationIsNotRegisteredButKeepsItsInli
   EXPECT_NEAR(ok.chamfer, 0.0, 1e-10);
 }
 
+// RR counts RMSE < 0.2 m and FMR counts IR > 0.05, both strictly (paper supp.).
+TEST(EvaluatePairRegistration, RegistrationRecallAndFeatureMatchRecallUseStrictThresholds) {
+  const std::vector<Eigen::Vector3f> pts = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  PairRegistrationInput in;
+  in.success = true;
+  in.gt_source_points = pts;
+  in.source = pts;
+  in.reference = pts;
+  // A pure translation error of d moves every point by d: RMSE = d.
+  in.est = YawTranslationTransform(0.F, {0.19F, 0, 0});
+  EXPECT_TRUE(EvaluatePairRegistration(in).registered);
+  in.est = YawTranslationTransform(0.F, {0.21F, 0, 0});
+  const auto far = EvaluatePairRegistration(in);
+  EXPECT_TRUE(far.estimated);
+  EXPECT_FALSE(far.registered);
+  EXPECT_NEAR(far.rmse, 0.21, 1e-6);
+  EXPECT_NEAR(far.rte_cm, 21.0, 1e-4);
+
+  // 20 correspondences, exact under the truth (identity) or 1 m off.
+  const auto with_inliers = [](int inliers) {
+    std::vector<PointCorrespondence> c;
+    for (int i = 0; i < 20; ++i) {
+      const Eigen::Vector3f p(static_cast<float>(i), 0, 0);
+      c.push_back({p, p + Eigen::Vector3f(0, 0, i < inliers ? 0.F : 1.F), 1.F});
+    }
+    return c;
+  };
+  const auto one = with_inliers(1);  // IR = 0.05 exactly: not a feature match
+  in.correspondences = one;
+  EXPECT_DOUBLE_EQ(EvaluatePairRegistration(in).inlier_ratio, 0.05);
+  EXPECT_FALSE(EvaluatePairRegistration(in).feature_match);
+  const auto two = with_inliers(2);  // IR = 0.10
+  in.correspondences = two;
+  EXPECT_TRUE(EvaluatePairRegistration(in).feature_match);
+}
+
+TEST(ModifiedChamferDistance, ARotationErrorOfAPointOnTheAxisAndOneOffItAddsUp) {
+  // P = {(0,0,0), (1,0,0)}; estimate: a quarter turn about z. (0,0,0) stays, (1,0,0) goes to
+  // (0,1,0). Q = P = the raw clouds. Forward: nearest of (0,0,0) is 0; of (0,1,0) is (0,0,0) at
+  // 1 m -> mean 0.5. Backward: (0,0,0) -> 0; (1,0,0) -> nearest of {(0,0,0), (0,1,0)} at 1 m
+  // -> mean 0.5. CD = 1.
+  const std::vector<Eigen::Vector3f> p = {{0, 0, 0}, {1, 0, 0}};
+  const Eigen::Matrix4f est = YawTranslationTransform(kPi / 2.F, {0, 0, 0});
+  EXPECT_NEAR(ModifiedChamferDistance(p, p, p, p, est), 1.0, 1e-6);
+}
+
 }  // namespace
 }  // namespace sgalign

@@ -1,5 +1,6 @@
 #include "sgalign/geometry/registration.h"
 
+#include <optional>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -28,12 +29,12 @@ struct LShapedPair {
   SceneGraph source, reference;
   Eigen::Matrix4f gt;
 };
-LShapedPair MakeLShapedPair(std::uint64_t seed) {
+LShapedPair MakeLShapedPair(std::uint64_t seed, float density = 2000.F) {
   SyntheticRng rng(seed);
   LShapedPair p;
   p.gt = RandomRigidTransform(rng, 2.F);
-  p.source = OneObjectScene("src", SampleLShapedObject(2000.F, 0.003F, rng));
-  p.reference = OneObjectScene("ref", TransformPoints(p.gt, SampleLShapedObject(2000.F, 0.003F, rng)));
+  p.source = OneObjectScene("src", SampleLShapedObject(density, 0.003F, rng));
+  p.reference = OneObjectScene("ref", TransformPoints(p.gt, SampleLShapedObject(density, 0.003F, rng)));
   return p;
 }
 
@@ -52,7 +53,7 @@ TEST(RegisterFromObjectMatches, RecoversTheTransformOfANonSymmetricObject) {
 }
 
 TEST(RegisterFromObjectMatches, WorksWithoutIcpAndWithPclRansac) {
-  const LShapedPair p = MakeLShapedPair(404);
+  const LShapedPair p = MakeLShapedPair(404, 800.F);
   const std::vector<ObjectMatch> matches = {{1, 1}};
   RegistrationConfig cfg;
   cfg.refine_icp = false;
@@ -65,7 +66,7 @@ TEST(RegisterFromObjectMatches, WorksWithoutIcpAndWithPclRansac) {
 }
 
 TEST(RegisterFullClouds, RecoversTheTransformOfANonSymmetricObject) {
-  const LShapedPair p = MakeLShapedPair(505);
+  const LShapedPair p = MakeLShapedPair(505, 800.F);
   const auto r = RegisterFullClouds(p.source.objects[0].points, p.reference.objects[0].points,
                                     RegistrationConfig{});
   ASSERT_TRUE(r.ok());
@@ -158,6 +159,24 @@ TEST(RegisterFromObjectMatches, RegistersTwoMovedSubScenesFromGroundTruthAnchors
   EXPECT_LT(GroundTruthRmse(pair.overlap_source_points, r->transform, pair.gt), 0.2);
 }
 
+TEST(RegisterFromObjectMatches, HandsBackThePutativeCorrespondencesTheFitSaw) {
+  const LShapedPair p = MakeLShapedPair(404, 800.F);
+  const std::vector<ObjectMatch> matches = {{1, 1}};
+  std::vector<PointCorrespondence> putative = {{}, {}};  // stale content is replaced
+  const auto r = RegisterFromObjectMatches(p.source, p.reference, matches, RegistrationConfig{},
+                                           std::nullopt, &putative);
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(r->success) << r->failure_reason;
+  EXPECT_EQ(static_cast<int>(putative.size()), r->correspondences);
+  // Two samplings of one object: well above the paper's FMR bar of 5 % inliers at 10 cm.
+  EXPECT_GT(InlierRatio(putative, p.gt), 0.3);
+
+  const auto none = RegisterFromObjectMatches(p.source, p.reference, {}, RegistrationConfig{},
+                                              std::nullopt, &putative);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(putative.empty());
+}
+
 TEST(CheckFullCloudOverlap, ReportsBothDecisionValuesForAnOverlappingPair) {
   const LShapedPair p = MakeLShapedPair(606);
   FullCloudOverlapConfig overlap;
@@ -170,6 +189,106 @@ TEST(CheckFullCloudOverlap, ReportsBothDecisionValuesForAnOverlappingPair) {
   EXPECT_FLOAT_EQ(r->value, r->inlier_ratio);
   EXPECT_GT(r->mean_match_score, 0.F);
   EXPECT_LE(r->mean_match_score, 1.F);
+}
+
+TEST(CheckFullCloudOverlap, IsOverlappingOnlyStrictlyAboveTheThresholdAndKeepsTheCorrespondences) {
+  const LShapedPair p = MakeLShapedPair(606, 800.F);
+  std::vector<PointCorrespondence> putative;
+  const auto first = CheckFullCloudOverlap(p.source.objects[0].points, p.reference.objects[0].points,
+                                           RegistrationConfig{}, {}, &putative);
+  ASSERT_TRUE(first.ok());
+  ASSERT_TRUE(first->registration.success);
+  EXPECT_EQ(static_cast<int>(putative.size()), first->registration.correspondences);
+  FullCloudOverlapConfig at_value;
+  at_value.threshold = first->value;  // the same deterministic run: value == threshold
+  const auto second = CheckFullCloudOverlap(p.source.objects[0].points,
+                                            p.reference.objects[0].points, RegistrationConfig{},
+                                            at_value);
+  ASSERT_TRUE(second.ok());
+  EXPECT_FLOAT_EQ(second->value, first->value);
+  EXPECT_FALSE(second->overlapping);
+}
+
+TEST(IsPlanarObject, FlatPatchesArePlanarAndSolidsAreNot) {
+  SyntheticRng rng(21);
+  SceneObject wall;
+  wall.points.xyz = SamplePlanarPatch({0, 0, 0}, {3, 0, 0}, {0, 0, 2.5F}, 200.F, 0.005F, rng);
+  EXPECT_TRUE(IsPlanarObject(wall, 0.015F));
+  EXPECT_FALSE(IsPlanarObject(wall, 0.F));  // disabled
+  SceneObject solid;
+  solid.points.xyz = SampleLShapedObject(500.F, 0.003F, rng);
+  EXPECT_FALSE(IsPlanarObject(solid, 0.015F));
+  SceneObject two;
+  two.points.xyz = {{0, 0, 0}, {1, 1, 1}};
+  EXPECT_TRUE(IsPlanarObject(two, 0.015F));
+}
+
+TEST(RegisterFromObjectFeatures, GivesTheSameResultAsComputingTheDescriptorsInTheCall) {
+  const LShapedPair p = MakeLShapedPair(505, 800.F);
+  const std::vector<ObjectMatch> matches = {{1, 1}};
+  RegistrationConfig cfg;
+  cfg.refine_icp = false;
+  ObjectFeatures src;
+  ObjectFeatures ref;
+  src.emplace(1, ComputeFpfhFeatures(p.source.objects[0].points.xyz, cfg.features));
+  ref.emplace(1, ComputeFpfhFeatures(p.reference.objects[0].points.xyz, cfg.features));
+  const auto given = RegisterFromObjectFeatures(p.source, p.reference, matches, src, ref, cfg);
+  const auto computed = RegisterFromObjectMatches(p.source, p.reference, matches, cfg);
+  ASSERT_TRUE(given.ok());
+  ASSERT_TRUE(computed.ok());
+  ASSERT_TRUE(given->success) << given->failure_reason;
+  EXPECT_EQ(given->correspondences, computed->correspondences);
+  EXPECT_EQ(given->inliers, computed->inliers);
+  EXPECT_TRUE(given->transform.isApprox(computed->transform, 1e-6F));
+  EXPECT_LT(RelativeRotationErrorDeg(given->transform, p.gt), 2.0);  // no ICP
+
+  const auto missing = RegisterFromObjectFeatures(p.source, p.reference, matches, src, {}, cfg);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), StatusCode::kInvalidArgument);
+}
+
+// A wall and a solid object, both matched: the first attempt describes the solid only and
+// registers; the wall's points still take part (ICP, fitness). With nothing but the wall, the
+// first attempt has no correspondences and the wall is described after all.
+TEST(RegisterFromObjectMatches, DescribesPlanarObjectsOnlyWhenTheRestFails) {
+  SyntheticRng rng(33);
+  const Eigen::Matrix4f gt = YawTranslationTransform(0.5F, {1, 0, 0});
+  SceneObject wall;
+  wall.id = 1;
+  wall.points.xyz = SamplePlanarPatch({-2, 2, 0}, {4, 0, 0}, {0, 0, 2.5F}, 200.F, 0.003F, rng);
+  SceneObject solid;
+  solid.id = 2;
+  solid.points.xyz = SampleLShapedObject(800.F, 0.003F, rng);
+  SceneGraph src;
+  src.scene_id = "src";
+  src.objects = {wall, solid};
+  SceneGraph ref = src;
+  ref.scene_id = "ref";
+  for (SceneObject& o : ref.objects) o.points.xyz = TransformPoints(gt, o.points.xyz);
+
+  const std::vector<ObjectMatch> both = {{1, 1}, {2, 2}};
+  ObjectRegistrationDetail detail;
+  const auto r = RegisterFromObjectMatches(src, ref, both, RegistrationConfig{}, std::nullopt, &detail);
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(r->success) << r->failure_reason;
+  EXPECT_LT(RelativeRotationErrorDeg(r->transform, gt), 1.0);
+  EXPECT_FALSE(detail.planar_fallback);
+  EXPECT_EQ(detail.described_source, std::vector<std::int32_t>{2});
+  EXPECT_EQ(detail.described_reference, std::vector<std::int32_t>{2});
+
+  const std::vector<ObjectMatch> wall_only = {{1, 1}};
+  const auto w = RegisterFromObjectMatches(src, ref, wall_only, RegistrationConfig{}, std::nullopt, &detail);
+  ASSERT_TRUE(w.ok());
+  EXPECT_TRUE(detail.planar_fallback);
+  EXPECT_EQ(detail.described_source, std::vector<std::int32_t>{1});
+  EXPECT_GT(detail.putative.size(), 100U);
+
+  RegistrationConfig at_once;
+  at_once.planar_object_thickness = 0.F;
+  const auto all = RegisterFromObjectMatches(src, ref, both, at_once, std::nullopt, &detail);
+  ASSERT_TRUE(all.ok());
+  EXPECT_FALSE(detail.planar_fallback);
+  EXPECT_EQ(detail.described_source, (std::vector<std::int32_t>{1, 2}));
 }
 
 }  // namespace

@@ -1,0 +1,226 @@
+#include "sgalign/eval/geometry_eval.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "sgalign/dataset/benchmark_dataset.h"
+#include "sgalign/generator/benchmark_generator.h"
+#include "sgalign/model/random_init.h"
+#include "sgalign/preprocess/attribute_vocabulary.h"
+
+namespace sgalign {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(ScoreOverlapDecisions, CountsAPairAsOverlappingOnlyStrictlyAboveTheThreshold) {
+  const std::vector<float> values = {0.9F, 0.5F, 0.3F, 0.1F};
+  const std::vector<std::uint8_t> labels = {1, 0, 1, 0};
+  const auto at_04 = ScoreOverlapDecisions(values, labels, 0.4F);
+  ASSERT_TRUE(at_04.ok());
+  EXPECT_EQ(at_04->true_positives, 1);
+  EXPECT_EQ(at_04->false_positives, 1);
+  EXPECT_EQ(at_04->false_negatives, 1);
+  EXPECT_EQ(at_04->true_negatives, 1);
+  EXPECT_DOUBLE_EQ(at_04->precision, 0.5);
+  EXPECT_DOUBLE_EQ(at_04->recall, 0.5);
+  EXPECT_DOUBLE_EQ(at_04->f1, 0.5);
+  // 0.5 is not above 0.5: the non-overlapping pair at 0.5 is no longer a false positive.
+  const auto at_05 = ScoreOverlapDecisions(values, labels, 0.5F);
+  ASSERT_TRUE(at_05.ok());
+  EXPECT_DOUBLE_EQ(at_05->precision, 1.0);
+  EXPECT_DOUBLE_EQ(at_05->recall, 0.5);
+  EXPECT_NEAR(at_05->f1, 2.0 / 3.0, 1e-12);
+}
+
+TEST(ScoreOverlapDecisions, AMethodThatNeverSaysOverlappingScoresZero) {
+  const std::vector<float> values = {0.1F, 0.2F};
+  const std::vector<std::uint8_t> labels = {1, 0};
+  const auto m = ScoreOverlapDecisions(values, labels, 0.5F);
+  ASSERT_TRUE(m.ok());
+  EXPECT_DOUBLE_EQ(m->precision, 0.0);
+  EXPECT_DOUBLE_EQ(m->recall, 0.0);
+  EXPECT_DOUBLE_EQ(m->f1, 0.0);
+}
+
+TEST(ScoreOverlapDecisions, MismatchedSizesAreAnInvalidArgument) {
+  const std::vector<float> values = {0.1F, 0.2F};
+  const std::vector<std::uint8_t> labels = {1};
+  EXPECT_EQ(ScoreOverlapDecisions(values, labels, 0.F).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(PrecisionRecallCurve(values, labels).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(PrecisionRecallCurve, HasOnePointPerDistinctValueAndTiesEnterTogether) {
+  const std::vector<float> values = {0.8F, 0.1F, 0.9F, 0.8F};
+  const std::vector<std::uint8_t> labels = {0, 0, 1, 1};
+  const auto curve = PrecisionRecallCurve(values, labels);
+  ASSERT_TRUE(curve.ok());
+  ASSERT_EQ(curve->size(), 3U);
+  EXPECT_FLOAT_EQ((*curve)[0].min_value, 0.9F);
+  EXPECT_DOUBLE_EQ((*curve)[0].precision, 1.0);
+  EXPECT_DOUBLE_EQ((*curve)[0].recall, 0.5);
+  EXPECT_FLOAT_EQ((*curve)[1].min_value, 0.8F);
+  EXPECT_NEAR((*curve)[1].precision, 2.0 / 3.0, 1e-12);
+  EXPECT_DOUBLE_EQ((*curve)[1].recall, 1.0);
+  EXPECT_FLOAT_EQ((*curve)[2].min_value, 0.1F);
+  EXPECT_DOUBLE_EQ((*curve)[2].precision, 0.5);
+  // AP = 0.5 * 1 + 0.5 * 2/3 + 0 * 0.5.
+  EXPECT_NEAR(AveragePrecision(*curve), 0.5 + 1.0 / 3.0, 1e-12);
+}
+
+TEST(PrecisionRecallCurve, APerfectSeparationHasAveragePrecisionOne) {
+  const std::vector<float> values = {0.9F, 0.7F, 0.2F, 0.1F};
+  const std::vector<std::uint8_t> labels = {1, 1, 0, 0};
+  const auto curve = PrecisionRecallCurve(values, labels);
+  ASSERT_TRUE(curve.ok());
+  EXPECT_DOUBLE_EQ(AveragePrecision(*curve), 1.0);
+}
+
+TEST(RegistrationOverlapRange, BinsThePaperRangesInPercent) {
+  EXPECT_EQ(RegistrationOverlapRange(0.05), -1);
+  EXPECT_EQ(RegistrationOverlapRange(0.10), 0);
+  EXPECT_EQ(RegistrationOverlapRange(0.29), 0);
+  EXPECT_EQ(RegistrationOverlapRange(0.30), 1);
+  EXPECT_EQ(RegistrationOverlapRange(0.59), 1);
+  EXPECT_EQ(RegistrationOverlapRange(0.60), 2);
+  EXPECT_EQ(RegistrationOverlapRange(0.90), 2);
+}
+
+TEST(ValidateGeometryEvalConfig, RejectsAConfigurationThatCannotRun) {
+  GeometryEvalConfig c;
+  EXPECT_TRUE(ValidateGeometryEvalConfig(c).ok());
+  c.same_frame = false;
+  c.moved = false;
+  EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
+  c = {};
+  c.top_k = {0};
+  EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
+  c = {};
+  c.threads = 0;
+  EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
+  c = {};
+  c.registration_config.ransac.inlier_threshold = 0.F;
+  EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
+}
+
+// A generated "tiny" benchmark and a randomly initialised model: the model's node matches are
+// meaningless, but the ground-truth node matches ("anchors"), the baseline and the true mosaic
+// poses have known outcomes, and the report must have every section. One test, because the
+// evaluation is the expensive part (each test runs in its own process under CTest).
+TEST(EvaluateGeometry, ReportsEverySectionWithTheKnownOutcomesOnATinyBenchmark) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("sgalign-geometry-eval-test-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() { fs::remove_all(dir); }
+  } cleanup{dir};
+  auto preset = generator::PresetConfig("tiny", 3);
+  ASSERT_TRUE(preset.ok());
+  preset->threads = 1;
+  ASSERT_TRUE(generator::GenerateBenchmark(*preset, dir / "bench").ok());
+  auto split = LoadBenchmarkSplit(dir / "bench", "test");
+  ASSERT_TRUE(split.ok()) << split.status().ToString();
+  auto vocab = AttributeVocabulary::Build(split->subscenes, VocabularyMode::kKindQualified);
+  ASSERT_TRUE(vocab.ok());
+  ASSERT_TRUE(vocab->Save(dir / "attributes.txt").ok());
+  model::RandomInitOptions init;
+  init.seed = 11;
+  init.vocab_size = vocab->size();
+  init.vocabulary = "attributes.txt";
+  ASSERT_TRUE(model::WriteRandomInitModel(dir / "model.safetensors", init).ok());
+  PipelineConfig pc;
+  pc.model_path = (dir / "model.safetensors").string();
+  pc.vocabulary_path = (dir / "attributes.txt").string();
+  auto pipeline = CreateAlignmentPipeline(pc);
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+
+  GeometryEvalConfig config;
+  config.max_pairs = 2;
+  config.max_scans = 1;
+  // Smaller descriptor support than the defaults, to keep the test quick; the sub-scenes share
+  // their overlap's points, so it registers all the same.
+  config.registration_config.features.normal_radius = 0.12F;
+  config.registration_config.features.feature_radius = 0.18F;
+  const auto result = EvaluateGeometry(dir / "bench", **pipeline, config);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  const nlohmann::json r = GeometryEvalJson(*result);
+
+  for (const char* setting : {"same_frame", "moved"}) {
+    SCOPED_TRACE(setting);
+    // Every method, overall and per overlap range, on the same two pairs.
+    for (const char* method : {"k1", "k2", "k3", "anchors", "full_cloud"}) {
+      const nlohmann::json& m = r["registration"][setting][method];
+      EXPECT_EQ(m["pairs"].get<int>(), 2) << method;
+      EXPECT_GE(m["rr"].get<double>(), 0.0);
+      EXPECT_LE(m["rr"].get<double>(), 1.0);
+      EXPECT_TRUE(m["per_overlap"].contains("10-30"));
+    }
+    // Sub-scenes cut from one scan share their overlap's points, so the true object matches
+    // register every pair, in the scan's frame and with each sub-scene moved: this checks the
+    // ground-truth transform M_ref M_src^-1 and the RMSE's point set as much as the registration.
+    const nlohmann::json& anchors = r["registration"][setting]["anchors"];
+    EXPECT_DOUBLE_EQ(anchors["rr"].get<double>(), 1.0);
+    EXPECT_LT(anchors["rre"].get<double>(), 2.0);
+    EXPECT_LT(anchors["rte"].get<double>(), 5.0);
+
+    // The overlap check: as many non-overlapping pairs as overlapping ones, both methods, the
+    // paper's thresholds, times split into embedding and matching.
+    const nlohmann::json& o = r["overlap_check"][setting];
+    EXPECT_EQ(o["pairs"]["overlapping"].get<int>(), 2);
+    EXPECT_EQ(o["pairs"]["non_overlapping"].get<int>(), 2);
+    EXPECT_TRUE(o["sgaligner"]["thresholds"].contains("0.2"));
+    EXPECT_TRUE(o["sgaligner"]["thresholds"].contains("0.4"));
+    EXPECT_TRUE(o["full_cloud"]["thresholds"].contains("0.05"));
+    EXPECT_GT(o["sgaligner"]["ms_per_pair"]["embedding"].get<double>(), 0.0);
+    EXPECT_GT(o["full_cloud"]["ms_per_pair"]["total"].get<double>(), 0.0);
+
+    // Mosaics: merging with the true poses puts every sub-scene point exactly on a scan point.
+    for (const char* method : {"sgaligner", "full_cloud", "ground_truth"}) {
+      EXPECT_EQ(r["mosaicking"][setting][method]["scans"].get<int>(), 1) << method;
+    }
+    const nlohmann::json& truth = r["mosaicking"][setting]["ground_truth"];
+    EXPECT_EQ(truth["placed"].get<int>(), truth["subscenes"].get<int>());
+    EXPECT_NEAR(truth["acc"].get<double>(), 0.0, 1e-5);
+    EXPECT_DOUBLE_EQ(truth["precision"].get<double>(), 1.0);
+    EXPECT_GT(truth["recall"].get<double>(), 0.0);
+  }
+
+  // Per-pair records carry the times the speed comparison needs.
+  int node = 0;
+  int full = 0;
+  for (const RegistrationRecord& rec : result->registration) {
+    if (rec.method == "k2") {
+      ++node;
+      EXPECT_GT(rec.align_ms, 0.0);
+      EXPECT_GT(rec.registration_ms, 0.0);
+    }
+    if (rec.method == "full_cloud") {
+      ++full;
+      EXPECT_EQ(rec.align_ms, 0.0);
+      EXPECT_GT(rec.registration_ms, 0.0);
+    }
+  }
+  EXPECT_EQ(node, 4);  // 2 pairs x 2 settings
+  EXPECT_EQ(full, 4);
+
+  // The markdown has a table for every task and setting, named after the report's meta.
+  nlohmann::json report = r;
+  report["meta"] = {{"command", "sgalign eval bench"}, {"preset", "tiny"}, {"seed", "3"},
+                    {"machine", "test"}};
+  const std::string md = RenderGeometryMarkdown(report);
+  for (const char* heading : {"### Overlap check (same frame)", "### Overlap check (moved)",
+                              "### Registration (same frame)", "### Registration (moved)",
+                              "### Mosaicking (same frame)", "### Mosaicking (moved)"}) {
+    EXPECT_NE(md.find(heading), std::string::npos) << heading;
+  }
+  EXPECT_NE(md.find("| SGAligner, K = 2 | all | 2 |"), std::string::npos);
+  EXPECT_NE(md.find("preset tiny, seed 3"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sgalign
