@@ -1,6 +1,7 @@
 #!/bin/bash
 # Health probe of the sgalign image, without curl: GET PATH (default /readyz) from the
-# process's metrics listener and exit 0 on HTTP 200, 1 otherwise.
+# process's metrics listener and exit 0 on HTTP 200, 1 otherwise. Where PATH is not served
+# (404), /metrics answering 200 counts as healthy.
 # The address is SGALIGN_HEALTH_ADDR, else SGALIGN_METRICS_LISTEN (host:port; an address on
 # all interfaces is probed on loopback).
 set -u
@@ -14,8 +15,17 @@ case $host in
   "" | 0.0.0.0 | "*") host=127.0.0.1 ;;
   ::) host=::1 ;;
 esac
-exec 3<>"/dev/tcp/$host/$port" || exit 1
-printf 'GET %s HTTP/1.0\r\nHost: %s\r\nConnection: close\r\n\r\n' "$path" "$host" >&3
-read -r -t 5 _ code _ <&3 || exit 1
-while read -r -t 2 _ <&3; do :; done  # the rest of the answer, so the server sees a clean close
+# status PATH: the HTTP status of GET PATH (empty when the connection fails).
+status() {
+  exec 3<>"/dev/tcp/$host/$port" || return 0
+  printf 'GET %s HTTP/1.0\r\nHost: %s\r\nConnection: close\r\n\r\n' "$1" "$host" >&3
+  local code=""
+  read -r -t 5 _ code _ <&3
+  while read -r -t 2 _ <&3; do :; done  # the rest, so that the server sees a clean close
+  exec 3<&-
+  echo "$code"
+}
+code=$(status "$path")
+# A process without health routes (a worker exporting /metrics only) is probed on /metrics.
+[ "$code" = 404 ] && code=$(status /metrics)
 [ "$code" = 200 ]

@@ -20,7 +20,8 @@
 # nproc), SGALIGN_HOST_CCACHE=0 (do not lend the host's ccache to the image build),
 # SGALIGN_SKIP_MANIFESTS=1 (skip step 1), SGALIGN_KEEP=1 (keep containers and images),
 # SGALIGN_TEST_MODEL_DIR (a folder with sgaligner.safetensors and attributes.txt that the
-# workers use instead of the shipped model), SGALIGN_TEST_MOSAIC_SCENES (batch size, 16).
+# workers use instead of the shipped model), SGALIGN_TEST_MOSAIC_SCENES (batch size, 16),
+# SGALIGN_TEST_IMAGE (test that image, built before, instead of building one; it is kept).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -43,7 +44,7 @@ chmod 755 "$work"
 podman_configure "$work"
 run_id=sgalign-test-$$
 base=localhost/debian:bookworm
-image=localhost/sgalign:$run_id
+image=${SGALIGN_TEST_IMAGE:-localhost/sgalign:$run_id}
 redis_image=localhost/sgalign-redis:$run_id
 images_before=$(podman images -aq --no-trunc | sort -u)
 base_existed=0
@@ -64,7 +65,8 @@ cleanup() {
     exit "$rc"
   fi
   for c in "${containers[@]}"; do podman rm -f -t 2 "$c" >/dev/null 2>&1; done
-  podman rmi -f "$image" "$redis_image" >/dev/null 2>&1
+  [ -n "${SGALIGN_TEST_IMAGE:-}" ] || podman rmi -f "$image" >/dev/null 2>&1
+  podman rmi -f "$redis_image" >/dev/null 2>&1
   [ "$base_existed" = 1 ] || podman rmi -f "$base" >/dev/null 2>&1
   # Intermediate images of the builds: whatever appeared since the start.
   for id in $(comm -13 <(echo "$images_before") <(podman images -aq --no-trunc | sort -u)); do
@@ -86,6 +88,11 @@ PY
 }
 
 # ---------------------------------------------------------------------------------------------
+# podman 4.3 logs an error for every container with a HEALTHCHECK when there is no systemd to
+# run its timer; the checks are run by hand here, so its log is kept to fatal errors (the
+# errors that fail a command are printed all the same).
+prun() { podman --log-level=fatal run "$@"; }
+
 step "base image $base"
 if [ "$base_existed" = 1 ]; then
   echo "present already"
@@ -106,15 +113,20 @@ if [ -n "$host_ccache" ]; then
   build_args+=(--volume "$host_ccache:/host-ccache" --build-arg CCACHE_DIR=/host-ccache)
 fi
 build_start=$SECONDS
-nice podman build "${build_args[@]}" -f deploy/Dockerfile -t "$image" . >"$work/build.log" 2>&1 ||
-  { tail -n 60 "$work/build.log"; fail "podman build of deploy/Dockerfile"; }
-grep -E '^\s*(Hits|Misses):' "$work/build.log" | sed 's/^/ccache /' || true
-echo "image built in $((SECONDS - build_start)) s"
+if [ -n "${SGALIGN_TEST_IMAGE:-}" ]; then
+  podman image exists "$image" || fail "SGALIGN_TEST_IMAGE $image does not exist"
+  echo "testing $image (not built here)"
+else
+  nice podman build "${build_args[@]}" -f deploy/Dockerfile -t "$image" . >"$work/build.log" 2>&1 ||
+    { tail -n 60 "$work/build.log"; fail "podman build of deploy/Dockerfile"; }
+  grep -E '^\s*(Hits|Misses):' "$work/build.log" | sed 's/^ */ccache (this build) /' || true
+  echo "image built in $((SECONDS - build_start)) s"
+fi
 size=$(podman image inspect "$image" --format '{{.Size}}')
 echo "image size: $size bytes ($((size / 1000000)) MB)"
 
 step "runtime image: no compiler or -dev package, non-root user, the three binaries"
-podman run --rm --network=none "$image" sh -c '
+prun --rm --network=none "$image" sh -c '
   for tool in gcc g++ cc c++ cmake make ld; do
     command -v "$tool" && { echo "compiler tool $tool in the runtime image"; exit 1; }
   done
@@ -148,9 +160,8 @@ nice podman build --network=host --layers=false --build-arg "BASE_IMAGE=$base" \
 step "start Redis, the front end and two workers (host network, loopback ports)"
 read -r p_redis p_grpc p_rest p_front_metrics p_w1 p_w2 < <(free_ports 6)
 redis_url=redis://127.0.0.1:$p_redis/0
-# --health-interval=disable: no systemd timer for the HEALTHCHECK (there is no systemd); it is
-# run with `podman healthcheck run` below instead.
-common=(--network=host --read-only --tmpfs /tmp --health-interval=disable
+# The HEALTHCHECK is run with `podman healthcheck run` below (no systemd timer here).
+common=(--network=host --read-only --tmpfs /tmp
         -e SGALIGN_REDIS="$redis_url" -e SGALIGN_VISIBILITY_TIMEOUT_S=6 -e SGALIGN_LOG_LEVEL=info)
 
 containers+=("$run_id-redis")
@@ -163,7 +174,7 @@ done
 podman exec "$run_id-redis" redis-cli -p "$p_redis" ping | grep -q PONG || fail "Redis does not answer"
 
 containers+=("$run_id-server")
-podman run -d --name "$run_id-server" "${common[@]}" \
+prun -d --name "$run_id-server" "${common[@]}" \
   -e SGALIGN_LISTEN="127.0.0.1:$p_grpc" -e SGALIGN_REST_LISTEN="127.0.0.1:$p_rest" \
   -e SGALIGN_METRICS_LISTEN="127.0.0.1:$p_front_metrics" -e SGALIGN_WORKERS=0 \
   "$image" server >/dev/null
@@ -171,7 +182,7 @@ worker_ports=("$p_w1" "$p_w2")
 for i in 1 2; do
   containers+=("$run_id-worker-$i")
   # The host network shares the host name and every container is pid 1: name each consumer.
-  podman run -d --name "$run_id-worker-$i" "${common[@]}" \
+  prun -d --name "$run_id-worker-$i" "${common[@]}" \
     -e SGALIGN_METRICS_LISTEN="127.0.0.1:${worker_ports[$((i - 1))]}" -e SGALIGN_CONCURRENCY=1 \
     -e SGALIGN_HEARTBEAT_S=2 -e SGALIGN_WORKER_ID="worker-$i" "${model_mount[@]}" \
     "$image" worker >/dev/null
@@ -195,7 +206,7 @@ step "scenes: sgalign generate (the image's CLI)"
 mkdir -p "$work/data"
 chown 10001:10001 "$work/data" 2>/dev/null || chmod 777 "$work/data"
 cli() {
-  podman run --rm --network=host --read-only -v "$work/data:/data" \
+  prun --rm --network=host --read-only -v "$work/data:/data" \
     -e SGALIGN_SERVER="127.0.0.1:$p_grpc" "$image" sgalign "$@"
 }
 cli generate --preset tiny --seed 1 --out /data/bench --quiet >/dev/null
