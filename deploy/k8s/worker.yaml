@@ -1,5 +1,7 @@
 # Workers: take tasks from the Redis queue and run the method (the shipped model is in the
-# image). /metrics /healthz /readyz on 9464. On SIGTERM a worker stops taking tasks, lets
+# image). /metrics on 9464: sgalign-worker serves no /healthz or /readyz yet, so its probes
+# use /metrics (200 while the process runs); move them to /healthz and /readyz when it does.
+# On SIGTERM a worker stops taking tasks, lets
 # running ones finish for SGALIGN_DRAIN_TIMEOUT_S (30 s) and hands the rest back, so the grace
 # period is longer than that. Scaled by autoscaling.yaml (CPU) or by queue depth (optional/).
 apiVersion: apps/v1
@@ -77,20 +79,20 @@ spec:
               containerPort: 9464
           startupProbe:
             httpGet:
-              path: /healthz
+              path: /metrics
               port: metrics
             periodSeconds: 2
             failureThreshold: 60
           livenessProbe:
             httpGet:
-              path: /healthz
+              path: /metrics
               port: metrics
             periodSeconds: 10
             timeoutSeconds: 3
             failureThreshold: 3
           readinessProbe:
             httpGet:
-              path: /readyz
+              path: /metrics
               port: metrics
             periodSeconds: 10
             timeoutSeconds: 3
