@@ -4,7 +4,7 @@ sgalign_test(generator_test
   SOURCES benchmark_generator_test.cpp subscenes_test.cpp noise_test.cpp room_layout_test.cpp difficulty_test.cpp
   DEPS sgalign_generator sgalign_dataset sgalign_io nlohmann_json::nlohmann_json)
 # One tiny benchmark per binary and seed, shared by its test processes (tests/generator/generated_benchmark.h).
-target_compile_definitions(generator_test PRIVATE SGALIGN_TINY_CACHE_DIR="${CMAKE_BINARY_DIR}/tests/tiny-benchmarks")
+target_compile_definitions(generator_test PRIVATE SGALIGN_TINY_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}/tiny-benchmarks")
 
 # The `sgalign generate` and `sgalign stats` commands on the tiny preset.
 if(TARGET sgalign)

@@ -46,7 +46,8 @@ inline constexpr std::uint64_t kTinySeed = 11;
 // binary and seed and reused by the other processes of the same binary (CTest runs each test in
 // its own process): it lives in <cache>/tiny-<seed>-<identity of the binary>, written under a
 // temporary name and renamed into place, so that concurrent processes never see a partial one.
-// A rebuilt binary has another identity and regenerates (older entries of the seed are removed).
+// A rebuilt binary has another identity and regenerates (older entries of the seed are removed,
+// so each test binary needs a cache folder of its own).
 // Without it, each process generates its own copy in a temporary folder.
 // Fails the calling test when generation fails.
 class TinyBenchmark {
