@@ -3,8 +3,11 @@
 // in-process AlignmentServer with the embedded queue and waited for (WaitJob), (c) the same
 // over a Redis backend (a redis-server this program starts on a free loopback port and stops),
 // and (d) the synchronous Align RPC (also through the queue). The paths are interleaved in one
-// run, so load on the machine hits them alike; latency p50/p99 per path. Then throughput: a
-// burst of align jobs through each backend with 1 and 2 worker slots, pairs per second.
+// run, so load on the machine hits them alike; latency p50/p99 per path. Then throughput:
+// bursts of align jobs (all submitted, then all awaited) through each backend with 1 and 2
+// worker slots, and the library alone from 1 and 2 threads, round-robin for --rounds rounds;
+// the median round, in pairs per second. Workers run in this process over either backend (as
+// `sgalign-server --redis URL --workers N` runs them), one thread per job.
 //
 //   service_benchmark [--model FILE|random-init] [--source F --reference F [--source-id ID
 //                     --reference-id ID]] [--iterations N]
