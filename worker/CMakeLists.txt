@@ -4,7 +4,7 @@
 sgalign_library(sgalign_worker_process
   SOURCES worker_flags.cpp worker_process.cpp
   PUBLIC_DEPS sgalign_redis sgalign_service_worker sgalign_service_metrics CLI11::CLI11
-  PRIVATE_DEPS prometheus-cpp::pull spdlog::spdlog)
+  PRIVATE_DEPS spdlog::spdlog)
 
 add_executable(sgalign-worker worker_main.cpp)
 target_link_libraries(sgalign-worker PRIVATE sgalign_worker_process sgalign_service_model

@@ -3,40 +3,19 @@
 #include <pthread.h>
 #include <signal.h>
 
-#include <exception>
+#include <atomic>
 #include <memory>
 
-#include <prometheus/collectable.h>
-#include <prometheus/exposer.h>
 #include <prometheus/registry.h>
 #include <spdlog/spdlog.h>
 
+#include "service/listen_address.h"
+#include "service/metrics/metrics_http_server.h"
 #include "service/metrics/service_metrics.h"
 #include "service/redis/redis_backend.h"
 #include "service/worker/worker_loop.h"
 
 namespace sgalign::worker {
-namespace {
-
-// The registry as Prometheus scrapes it, with the sampled gauges (queue depth, scene store
-// size) refreshed from Redis on each scrape.
-class SampledRegistry final : public prometheus::Collectable {
- public:
-  SampledRegistry(std::shared_ptr<prometheus::Registry> registry,
-                  service::ServiceMetrics* metrics)
-      : registry_(std::move(registry)), metrics_(metrics) {}
-
-  std::vector<prometheus::MetricFamily> Collect() const override {
-    metrics_->SampleBackend();
-    return registry_->Collect();
-  }
-
- private:
-  std::shared_ptr<prometheus::Registry> registry_;
-  service::ServiceMetrics* metrics_;
-};
-
-}  // namespace
 
 int RunWorkerProcess(const WorkerSettings& settings, const PipelineFactory& make_pipeline) {
   sigset_t signals;
@@ -60,17 +39,21 @@ int RunWorkerProcess(const WorkerSettings& settings, const PipelineFactory& make
   auto registry = std::make_shared<prometheus::Registry>();
   service::ServiceMetrics metrics(*registry);
   metrics.SetBackendSources(backend->queue.get(), backend->scenes.get());
-  auto scraped = std::make_shared<SampledRegistry>(registry, &metrics);
-  std::unique_ptr<prometheus::Exposer> exposer;
+  // /metrics (the queue depth and scene store gauges sampled from Redis on each scrape),
+  // /healthz (the process runs) and /readyz (its loop takes tasks and Redis answers).
+  std::atomic<bool> taking_tasks{false};
+  service::MetricsHttpServer http(*registry, &metrics, [&]() -> Status {
+    if (!taking_tasks.load()) return Status(StatusCode::kUnavailable, "not taking tasks");
+    return backend->queue->Stats().status();
+  });
   if (settings.metrics_listen) {
-    try {
-      exposer = std::make_unique<prometheus::Exposer>(*settings.metrics_listen);
-    } catch (const std::exception& e) {
+    auto address = service::ParseListenAddress(*settings.metrics_listen);
+    auto bound = address.ok() ? http.Start(*address) : StatusOr<int>(address.status());
+    if (!bound.ok()) {
       spdlog::error("sgalign-worker: cannot serve metrics on {}: {}", *settings.metrics_listen,
-                    e.what());
+                    bound.status().ToString());
       return 1;
     }
-    exposer->RegisterCollectable(scraped);
   }
 
   service::WorkerLoop loop(*backend, **pipeline, &metrics, settings.loop);
@@ -78,6 +61,7 @@ int RunWorkerProcess(const WorkerSettings& settings, const PipelineFactory& make
     spdlog::error("sgalign-worker: {}", started.ToString());
     return 1;
   }
+  taking_tasks = true;
   spdlog::info("sgalign-worker {}: {} task slots on redis {}, metrics {}", loop.worker_id(),
                settings.loop.parallel_tasks, endpoint,
                settings.metrics_listen ? "on " + *settings.metrics_listen : "off");
@@ -85,9 +69,10 @@ int RunWorkerProcess(const WorkerSettings& settings, const PipelineFactory& make
   int signal_number = 0;
   sigwait(&signals, &signal_number);
   spdlog::info("sgalign-worker {}: signal {}: draining", loop.worker_id(), signal_number);
+  taking_tasks = false;
   loop.Stop();
   backend->queue->Shutdown();
-  if (exposer) exposer->RemoveCollectable(scraped);
+  http.Stop();
   metrics.SetBackendSources(nullptr, nullptr);
   spdlog::info("sgalign-worker {}: stopped after {} tasks", loop.worker_id(), loop.tasks_done());
   return 0;

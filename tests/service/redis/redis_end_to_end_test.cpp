@@ -103,7 +103,7 @@ TEST_F(RedisServiceTest, SubmitWithAnIdempotencyKeyRunsTheJobOnce) {
   EXPECT_EQ(*count, 1);
 }
 
-TEST_F(RedisServiceTest, WorkerExportsPrometheusMetrics) {
+TEST_F(RedisServiceTest, WorkerExportsPrometheusMetricsAndProbes) {
   auto port = FindFreeLoopbackPort();
   ASSERT_TRUE(port.ok());
   ChildProcess worker = StartWorker(
@@ -118,6 +118,13 @@ TEST_F(RedisServiceTest, WorkerExportsPrometheusMetrics) {
   EXPECT_NE(response->body.find("sgalign_workers 2"), std::string::npos) << response->body;
   EXPECT_NE(response->body.find("sgalign_queue_depth 0"), std::string::npos);
   EXPECT_NE(response->body.find("sgalign_jobs_completed_total{"), std::string::npos);
+  // The probes a deployment uses: alive, and ready (it takes tasks and Redis answers).
+  auto health = client.Get("/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  auto ready = client.Get("/readyz");
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->status, 200);
 }
 
 TEST_F(RedisServiceTest, WorkerWithAMalformedRedisUrlExitsWithAClearError) {
