@@ -6,13 +6,17 @@
 //              classes), on a whole sub-scene and on its objects one by one.
 //   --dataset  on the first N overlapping pairs of a generated benchmark's test split (same
 //              frame), each step of both registrations timed on its own: descriptors, feature
-//              matching, robust fit (own and PCL's), ICP; node matches = the ground-truth ones.
+//              matching, robust fit (own and PCL's), ICP; node matches = the ground-truth ones;
+//              then, on the first pair's whole clouds, mutual-NN matching by brute force (GEMM)
+//              vs a 33-d kd-tree.
 // Times are process CPU time and wall time, in milliseconds. docs/geometry.md records the output.
 //
 // Usage: geometry_steps_bench --ransac [--trials N] | --threads [--repeats R]
 //                             | --dataset DIR [--pairs N]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -23,6 +27,7 @@
 #include "sgalign/geometry/local_features.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/rigid_transform.h"
+#include "sgalign/geometry/registration.h"
 #include "sgalign/geometry/robust_fit.h"
 
 namespace sgalign {
@@ -246,6 +251,65 @@ int DatasetMain(const std::string& root, int pairs) {
                   t->inlier_ratio, t->features, t->matching, t->fit_own, t->fit_pcl, t->icp,
                   t->own_inliers, t->pcl_inliers);
     }
+  }
+  // Mutual-NN search: brute force (GEMM) vs 33-d kd-tree, on the same pairs' whole clouds and on
+  // their anchor objects one by one.
+  for (int p = 0; p < n; ++p) {
+    const SubscenePair& pair = split->pairs[static_cast<std::size_t>(p)];
+    const SceneGraph& src = split->subscenes[split->index.at(pair.src_id)];
+    const SceneGraph& ref = split->subscenes[split->index.at(pair.ref_id)];
+    FeatureMatchConfig brute;
+    brute.search = FeatureSearch::kBruteForce;
+    FeatureMatchConfig tree;
+    tree.search = FeatureSearch::kKdTree;
+    const auto fs = ComputeFpfhFeatures(src.scan_cloud->points.xyz, fc);
+    const auto fr = ComputeFpfhFeatures(ref.scan_cloud->points.xyz, fc);
+    const double full_brute = CpuMs([&] { MatchFeatures(fs, fr, brute); });
+    const double full_tree = CpuMs([&] { MatchFeatures(fs, fr, tree); });
+    double obj_brute = 0;
+    double obj_tree = 0;
+    for (std::int32_t id : pair.anchor_ids) {
+      const SceneObject* a = src.FindObject(id);
+      const SceneObject* b = ref.FindObject(id);
+      if (a == nullptr || b == nullptr) continue;
+      const auto oa = ComputeFpfhFeatures(a->points.xyz, fc);
+      const auto ob = ComputeFpfhFeatures(b->points.xyz, fc);
+      obj_brute += CpuMs([&] { MatchFeatures(oa, ob, brute); });
+      obj_tree += CpuMs([&] { MatchFeatures(oa, ob, tree); });
+    }
+    std::printf("search, pair %d: whole clouds %zu x %zu brute %.1f ms kd-tree %.1f ms | anchor objects brute %.1f ms kd-tree %.1f ms\n",
+                p + 1, fs.size(), fr.size(), full_brute, full_tree, obj_brute, obj_tree);
+  }
+  // Points per label and thickness, over every sub-scene of the split.
+  struct LabelStats {
+    std::size_t points = 0;
+    std::vector<float> thickness;
+  };
+  std::map<std::string, LabelStats> labels;
+  std::size_t all_points = 0;
+  std::size_t planar_points = 0;
+  const RegistrationConfig rc;
+  for (const SceneGraph& g : split->subscenes) {
+    for (const SceneObject& o : g.objects) {
+      LabelStats& l = labels[o.label];
+      l.points += o.points.size();
+      l.thickness.push_back(ObjectThickness(o));
+      all_points += o.points.size();
+      if (IsPlanarObject(o, rc.planar_object_thickness)) planar_points += o.points.size();
+    }
+  }
+  std::vector<std::pair<std::size_t, std::string>> by_points;
+  for (const auto& [label, l] : labels) by_points.emplace_back(l.points, label);
+  std::sort(by_points.rbegin(), by_points.rend());
+  std::printf("object points in planar objects (thickness < %.3f m): %.1f %% of %zu, %zu sub-scenes\n",
+              rc.planar_object_thickness, 100.0 * static_cast<double>(planar_points) / static_cast<double>(all_points),
+              all_points, split->subscenes.size());
+  for (std::size_t i = 0; i < std::min<std::size_t>(12, by_points.size()); ++i) {
+    LabelStats& l = labels[by_points[i].second];
+    std::sort(l.thickness.begin(), l.thickness.end());
+    std::printf("  %-12s %5.1f %% of points, %4zu objects, thickness median %.3f m (min %.3f, max %.3f)\n",
+                by_points[i].second.c_str(), 100.0 * static_cast<double>(l.points) / static_cast<double>(all_points),
+                l.thickness.size(), l.thickness[l.thickness.size() / 2], l.thickness.front(), l.thickness.back());
   }
   for (const auto* t : {&sum_node, &sum_full}) {
     std::printf("mean %-5s: features %.1f  matching %.1f  fit own %.1f  fit pcl %.1f  icp %.1f ms\n",

@@ -772,6 +772,15 @@ std::vector<std::string> OrderedMethods(const nlohmann::json& setting) {
 
 std::string SettingTitle(const std::string& s) { return s == "moved" ? "moved" : "same frame"; }
 
+// The section's settings in report order (the paper's same frame first); JSON keys are sorted.
+std::vector<std::pair<std::string, const nlohmann::json*>> Settings(const nlohmann::json& section) {
+  std::vector<std::pair<std::string, const nlohmann::json*>> out;
+  for (const char* name : {"same_frame", "moved"}) {
+    if (section.contains(name) && section[name].is_object()) out.emplace_back(name, &section[name]);
+  }
+  return out;
+}
+
 }  // namespace
 
 StatusOr<DecisionMetrics> ScoreOverlapDecisions(std::span<const float> values,
@@ -938,7 +947,8 @@ std::string RenderGeometryMarkdown(const nlohmann::json& report) {
   std::string md;
   const std::string caption = Caption(report);
   if (report.contains("overlap_check")) {
-    for (const auto& [setting, s] : report["overlap_check"].items()) {
+    for (const auto& [setting, section] : Settings(report["overlap_check"])) {
+      const nlohmann::json& s = *section;
       md += fmt::format("\n### Overlap check ({})\n\n", SettingTitle(setting));
       md += fmt::format("{} overlapping and {} non-overlapping pairs.\n\n",
                         s["pairs"].value("overlapping", 0), s["pairs"].value("non_overlapping", 0));
@@ -965,8 +975,8 @@ std::string RenderGeometryMarkdown(const nlohmann::json& report) {
     }
   }
   if (report.contains("registration")) {
-    for (const auto& [setting, s] : report["registration"].items()) {
-      if (!s.is_object()) continue;
+    for (const auto& [setting, section] : Settings(report["registration"])) {
+      const nlohmann::json& s = *section;
       md += fmt::format("\n### Registration ({})\n\n", SettingTitle(setting));
       md += "| Method | Overlap | Pairs | CD | RRE (°) | RTE (cm) | FMR (%) | RR (%) | ms per pair |\n";
       md += "|---|---|---|---|---|---|---|---|---|\n";
@@ -992,8 +1002,8 @@ std::string RenderGeometryMarkdown(const nlohmann::json& report) {
     }
   }
   if (report.contains("mosaicking")) {
-    for (const auto& [setting, s] : report["mosaicking"].items()) {
-      if (!s.is_object()) continue;
+    for (const auto& [setting, section] : Settings(report["mosaicking"])) {
+      const nlohmann::json& s = *section;
       md += fmt::format("\n### Mosaicking ({})\n\n", SettingTitle(setting));
       md += "| Method | Scans | Placed / sub-scenes | Acc (m) | Comp (m) | Precision (%) | Recall (%) | F1 (%) | ms per scan |\n";
       md += "|---|---|---|---|---|---|---|---|---|\n";

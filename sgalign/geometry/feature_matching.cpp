@@ -160,8 +160,10 @@ std::vector<PointCorrespondence> MatchFeatures(const LocalFeatures& source,
                                                const LocalFeatures& reference,
                                                const FeatureMatchConfig& config) {
   if (source.empty() || reference.empty()) return {};
-  return config.search == FeatureSearch::kKdTree ? MatchKdTree(source, reference, config)
-                                                 : MatchBruteForce(source, reference, config);
+  const bool tree = config.search == FeatureSearch::kKdTree ||
+                    (config.search == FeatureSearch::kAuto && source.size() > kKdTreeMinKeypoints &&
+                     reference.size() > kKdTreeMinKeypoints);
+  return tree ? MatchKdTree(source, reference, config) : MatchBruteForce(source, reference, config);
 }
 
 }  // namespace sgalign

@@ -45,10 +45,9 @@ double SecondaryStdDev(std::span<const PointCorrespondence> c, std::span<const s
 
 }  // namespace
 
-bool IsPlanarObject(const SceneObject& object, float thickness) {
-  if (!(thickness > 0.F)) return false;
+float ObjectThickness(const SceneObject& object) {
   const auto& pts = object.points.xyz;
-  if (pts.size() < 3) return true;
+  if (pts.size() < 3) return 0.F;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& p : pts) mean += p.cast<double>();
   mean /= static_cast<double>(pts.size());
@@ -59,7 +58,11 @@ bool IsPlanarObject(const SceneObject& object, float thickness) {
   }
   cov /= static_cast<double>(pts.size());
   const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues()(0);
-  return std::sqrt(std::max(0.0, smallest)) < thickness;
+  return static_cast<float>(std::sqrt(std::max(0.0, smallest)));
+}
+
+bool IsPlanarObject(const SceneObject& object, float thickness) {
+  return thickness > 0.F && ObjectThickness(object) < thickness;
 }
 
 Status ValidateRegistrationConfig(const RegistrationConfig& c) {

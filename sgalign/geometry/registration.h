@@ -72,9 +72,11 @@ struct RegistrationConfig {
   float planar_object_thickness = 0.015F;
 };
 
-// True when the object's points are flat: the standard deviation along their smallest principal
-// axis is below `thickness` (metres). Fewer than 3 points count as planar; thickness <= 0 gives
-// false.
+// The standard deviation (metres) of the object's points along their smallest principal axis;
+// 0 for fewer than 3 points.
+float ObjectThickness(const SceneObject& object);
+// True when ObjectThickness(object) < thickness: flat (fewer than 3 points count as flat);
+// thickness <= 0 gives false.
 bool IsPlanarObject(const SceneObject& object, float thickness);
 
 // INVALID_ARGUMENT naming the first out-of-range field.

@@ -3,5 +3,5 @@ sgalign_test(geometry_metrics_test
   SOURCES geometry_base_test.cpp registration_metrics_test.cpp reconstruction_metrics_test.cpp
   DEPS sgalign_eval_geometry sgalign_geometry_testing)
 sgalign_test(geometry_registration_test
-  SOURCES robust_fit_test.cpp registration_test.cpp coarse_alignment_test.cpp mosaic_test.cpp
+  SOURCES robust_fit_test.cpp feature_matching_test.cpp registration_test.cpp coarse_alignment_test.cpp mosaic_test.cpp
   DEPS sgalign_geometry sgalign_eval_geometry sgalign_geometry_testing)
