@@ -13,13 +13,21 @@
 // `--overlap`: instead of the timing summary, the verified overlap decision (AlignResult::
 // overlapping) against xi on every overlapping and non-overlapping pair of the split, for a grid
 // of min_consistent / min_coverage values.
+// `--tilt-deg D1,D2,...`: instead, robustness to small tilts (gravity axes that disagree): each
+// pair's source sub-scene is tilted by D degrees about a random horizontal axis through its
+// centroid (seeded), on top of the setting's frames; node matching Hits@1 and MRR over the
+// reference candidates of the source objects that have a counterpart (plain ranking), the
+// verified assignment's precision and recall, and with --register RR of Register with the 4-DoF
+// (default) and the 6-DoF verification. D = 0 is the untilted baseline.
 // docs/geometry.md records the figures and the command.
 //
 // Usage: align_verification_timing DATASET --model M.safetensors --vocab V.txt [--split test]
 //          [--pairs N] [--setting same_frame|moved] [--repeats R] [--seed S] [--register] [--k K]
-//          [--overlap] [--min-similarity F]
+//          [--overlap] [--min-similarity F] [--verbose] [--pair SRC_ID/REF_ID]
+//          [--tilt-deg D1,D2,...]
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <functional>
@@ -28,6 +36,8 @@
 #include <random>
 #include <string>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
@@ -65,7 +75,10 @@ struct Options {
   bool overlap = false;
   bool verbose = false;
   int k = 1;
-  std::optional<float> min_similarity;  // the verified variant's dustbin floor (default: the model's)
+  std::vector<float> tilts;  // --tilt-deg: the tilt study instead of the timing (see TiltStudy)
+  std::string only;  // --pair SRC_ID/REF_ID: that pair alone (with --verbose, to look at one)
+  std::optional<float>
+      min_similarity;  // the verified variant's dustbin floor (default: the model's)
 };
 
 // The verified overlap decision against xi on overlapping and non-overlapping pairs, over a
@@ -115,6 +128,106 @@ struct RegistrationTally {
   }
 };
 
+// The tilt study (--tilt-deg): per tilt, over the sampled pairs.
+Status TiltStudy(const Options& o, const BenchmarkSplit& split, const AlignmentPipeline& pipeline,
+                 const std::vector<std::size_t>& idx) {
+  const auto pose = [&](const std::string& id) {
+    return o.moved ? split.moved_transforms.at(id) : Eigen::Matrix4f::Identity();
+  };
+  std::printf("tilt study: dataset %s, split %s, setting %s, %zu pairs, seed %llu, model %s\n",
+              o.dataset.c_str(), o.split.c_str(), o.moved ? "moved" : "same_frame", idx.size(),
+              static_cast<unsigned long long>(o.seed), o.model.c_str());
+  for (const float tilt_deg : o.tilts) {
+    std::mt19937_64 rng(o.seed + 1000);
+    std::uniform_real_distribution<float> angle(0.F, 6.2831853F);
+    int anchors = 0, hits1 = 0, assigned = 0, assigned_right = 0;
+    double rr_sum = 0.0;
+    RegistrationTally yaw, rigid;
+    for (const std::size_t i : idx) {
+      const SubscenePair& p = split.pairs[i];
+      const SceneGraph& src0 = split.subscenes[split.index.at(p.src_id)];
+      const SceneGraph& ref0 = split.subscenes[split.index.at(p.ref_id)];
+      const float a = angle(rng);
+      const Eigen::Vector3f axis(std::cos(a), std::sin(a), 0.F);
+      Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+      std::size_t n = 0;
+      for (const SceneObject& obj : src0.objects) {
+        for (const Eigen::Vector3f& q : obj.points.xyz) centroid += q;
+        n += obj.points.xyz.size();
+      }
+      if (n > 0) centroid /= static_cast<float>(n);
+      Eigen::Matrix4f tilt = Eigen::Matrix4f::Identity();
+      tilt.topLeftCorner<3, 3>() =
+          Eigen::AngleAxisf(tilt_deg * 3.14159265F / 180.F, axis).toRotationMatrix();
+      tilt.topRightCorner<3, 1>() = centroid - tilt.topLeftCorner<3, 3>() * centroid;
+      const Eigen::Matrix4f src_pose = pose(p.src_id) * tilt;
+      const SceneGraph src = TransformedSceneGraph(src0, src_pose);
+      const SceneGraph ref = o.moved ? TransformedSceneGraph(ref0, pose(p.ref_id)) : ref0;
+      AlignOptions plain;
+      plain.verify = false;
+      plain.assignment = AssignmentKind::kTopK;
+      plain.top_k = static_cast<int>(ref.objects.size());
+      auto ranked = pipeline.Align(src, ref, plain);
+      if (!ranked.ok()) {
+        if (ranked.status().code() == StatusCode::kFailedPrecondition) continue;
+        return ranked.status();
+      }
+      for (const NodeMatch& m : ranked->matches) {
+        if (ref.FindObject(m.src_id) == nullptr) continue;
+        ++anchors;
+        for (std::size_t r = 0; r < m.candidates.size(); ++r) {
+          if (m.candidates[r].ref_id != m.src_id) continue;
+          hits1 += r == 0 ? 1 : 0;
+          rr_sum += 1.0 / static_cast<double>(r + 1);
+          break;
+        }
+      }
+      AlignOptions verified;
+      if (o.min_similarity) verified.min_similarity = *o.min_similarity;
+      SGALIGN_ASSIGN_OR_RETURN(const AlignResult v, pipeline.Align(src, ref, verified));
+      for (const AssignedMatch& m : v.assignment) {
+        ++assigned;
+        assigned_right += m.src_id == m.ref_id ? 1 : 0;
+      }
+      if (!o.register_pairs) continue;
+      const Eigen::Matrix4f gt = pose(p.ref_id) * InverseRigidTransform(src_pose);
+      const std::vector<Eigen::Vector3f> shared =
+          TransformPoints(src_pose, SharedPoints(src0, ref0));
+      for (const bool six : {false, true}) {
+        RegisterOptions ro;
+        ro.align = verified;
+        if (six) ro.align.verification_model = VerificationModel::kRigid;
+        const double t = CpuMs();
+        SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r, pipeline.Register(src, ref, ro));
+        RegistrationTally& tally = six ? rigid : yaw;
+        tally.ms.push_back(CpuMs() - t);
+        ++tally.pairs;
+        if (r.seed == RegistrationSeed::kCoarseIcp) ++tally.coarse_icp;
+        if (r.seed == RegistrationSeed::kUnverifiedFit) ++tally.unverified_fit;
+        if (!r.success) continue;
+        ++tally.estimated;
+        tally.rre.push_back(RelativeRotationErrorDeg(r.transform, gt));
+        tally.rte.push_back(RelativeTranslationErrorCm(r.transform, gt));
+        if (!shared.empty() && GroundTruthRmse(shared, r.transform, gt) < kRegistrationRecallRmse)
+          ++tally.recalled;
+      }
+    }
+    std::printf(
+        "tilt %.1f deg: anchors %d  Hits@1 %.3f  MRR %.3f (plain ranking over reference "
+        "candidates)  verified assignment P %.3f R %.3f\n",
+        tilt_deg, anchors, anchors ? static_cast<double>(hits1) / anchors : 0.0,
+        anchors ? rr_sum / anchors : 0.0,
+        assigned ? static_cast<double>(assigned_right) / assigned : 0.0,
+        anchors ? static_cast<double>(assigned_right) / anchors : 0.0);
+    if (o.register_pairs) {
+      yaw.Print("4-DoF");
+      rigid.Print("6-DoF");
+    }
+    std::fflush(stdout);
+  }
+  return Status::Ok();
+}
+
 Status Run(const Options& o) {
   SGALIGN_ASSIGN_OR_RETURN(BenchmarkSplit split, LoadBenchmarkSplit(o.dataset, o.split));
   PipelineConfig pc;
@@ -140,6 +253,14 @@ Status Run(const Options& o) {
   std::mt19937_64 rng(o.seed);
   std::shuffle(idx.begin(), idx.end(), rng);
   idx.resize(std::min<std::size_t>(idx.size(), static_cast<std::size_t>(o.pairs)));
+  if (!o.only.empty()) {
+    idx.clear();
+    for (std::size_t i = 0; i < split.pairs.size(); ++i) {
+      if (split.pairs[i].src_id + "/" + split.pairs[i].ref_id == o.only) idx.push_back(i);
+    }
+    if (idx.empty()) return NotFound("no pair {} in split {}", o.only, o.split);
+  }
+  if (!o.tilts.empty()) return TiltStudy(o, split, *pipeline, idx);
 
   std::vector<double> plain_ms, verified_ms, verify_only_ms;
   int verified_pairs = 0;
@@ -154,7 +275,34 @@ Status Run(const Options& o) {
       if (warm.status().code() == StatusCode::kFailedPrecondition) continue;  // rejected scene
       return warm.status();
     }
-    SGALIGN_RETURN_IF_ERROR(pipeline->Align(src, ref, verified).status());
+    SGALIGN_ASSIGN_OR_RETURN(const AlignResult first_verified, pipeline->Align(src, ref, verified));
+    if (o.verbose) {
+      // Object ids name the same object in both sub-scenes of a scan.
+      int shared = 0;
+      for (const SceneObject& so : src.objects) shared += ref.FindObject(so.id) != nullptr ? 1 : 0;
+      int top1 = 0;
+      for (const NodeMatch& m : warm->matches)
+        top1 += !m.candidates.empty() && m.candidates[0].ref_id == m.src_id ? 1 : 0;
+      int consistent = 0, consistent_right = 0;
+      for (const AssignedMatch& a : first_verified.assignment) {
+        consistent += a.consistent ? 1 : 0;
+        consistent_right += a.consistent && a.src_id == a.ref_id ? 1 : 0;
+      }
+      std::printf(
+          "  %s / %s objects %zu / %zu, shared %d, plain top-1 right %d, verified %s, consistent "
+          "assigned %d (right %d), coverage %.2f\n",
+          p.src_id.c_str(), p.ref_id.c_str(), src.objects.size(), ref.objects.size(), shared, top1,
+          first_verified.verified ? "yes" : "no", consistent, consistent_right,
+          first_verified.coverage);
+      if (!o.only.empty()) {
+        for (const AssignedMatch& a : first_verified.assignment) {
+          std::printf("    %3d %-16s -> %3d %-16s %.3f %s\n", a.src_id,
+                      src.FindObject(a.src_id)->label.c_str(), a.ref_id,
+                      ref.FindObject(a.ref_id)->label.c_str(), a.score,
+                      a.consistent ? "consistent" : "");
+        }
+      }
+    }
     std::vector<double> a, b;
     for (int r = 0; r < o.repeats; ++r) {
       double t = CpuMs();
@@ -188,13 +336,18 @@ Status Run(const Options& o) {
         if (r.seed == RegistrationSeed::kUnverifiedFit) ++tally.unverified_fit;
         const double rmse_any = shared.empty() ? -1.0 : GroundTruthRmse(shared, r.transform, gt);
         if (o.verbose) {
-          std::printf("  %s / %s %-8s %s rmse %.3f  fitness %.3f  seed %s  pairs used %zu  %s\n",
-                      p.src_id.c_str(), p.ref_id.c_str(), with ? "verified" : "plain",
-                      r.success ? "ok  " : "fail", rmse_any, r.fitness,
-                      r.seed == RegistrationSeed::kCoarseIcp       ? "coarse_icp"
-                      : r.seed == RegistrationSeed::kUnverifiedFit ? "unverified_fit"
-                                                                   : "point_fit",
-                      r.matches_used.size(), r.failure_reason.c_str());
+          std::printf(
+              "  %s / %s %-8s %s rmse %.3f  fitness %.3f  coarse RRE %.2f deg RTE %.1f cm  seed %s "
+              " "
+              "pairs used %zu  %s\n",
+              p.src_id.c_str(), p.ref_id.c_str(), with ? "verified" : "plain",
+              r.success ? "ok  " : "fail", rmse_any, r.fitness,
+              r.verified ? RelativeRotationErrorDeg(r.coarse_transform, gt) : -1.0,
+              r.verified ? RelativeTranslationErrorCm(r.coarse_transform, gt) : -1.0,
+              r.seed == RegistrationSeed::kCoarseIcp       ? "coarse_icp"
+              : r.seed == RegistrationSeed::kUnverifiedFit ? "unverified_fit"
+                                                           : "point_fit",
+              r.matches_used.size(), r.failure_reason.c_str());
         }
         if (!r.success) continue;
         ++tally.estimated;
@@ -298,6 +451,15 @@ int main(int argc, char** argv) {
       o.verbose = true;
     else if (a == "--k")
       o.k = std::stoi(next());
+    else if (a == "--tilt-deg") {
+      std::string list = next();
+      for (std::size_t b = 0; b <= list.size();) {
+        const std::size_t e = std::min(list.find(',', b), list.size());
+        o.tilts.push_back(std::stof(list.substr(b, e - b)));
+        b = e + 1;
+      }
+    } else if (a == "--pair")
+      o.only = next();
     else if (a == "--min-similarity")
       o.min_similarity = std::stof(next());
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())

@@ -35,8 +35,10 @@ std::string LowerSuffix(const std::string& name, std::string_view prefix) {
 std::string FormatVerification(const v1::Verification& v) {
   if (!v.attempted()) return "";
   if (!v.verified()) return fmt::format("verification failed: {}\n", v.failure_reason());
-  return fmt::format("verified: {} consistent source objects, coverage {:.2f}, {:.2f} ms\n",
-                     v.consistent_sources(), v.coverage(), v.verify_ms());
+  return fmt::format(
+      "verified: {} consistent source objects, coverage {:.2f}, similarity floor {:.2f}, {:.2f} "
+      "ms\n",
+      v.consistent_sources(), v.coverage(), v.min_similarity(), v.verify_ms());
 }
 
 }  // namespace

@@ -222,6 +222,7 @@ void VerificationToProto(const AlignResult& result, v1::Verification* out) {
   TransformToProto(result.coarse_transform, out->mutable_coarse_transform());
   out->set_consistent_sources(result.consistent_sources);
   out->set_coverage(result.coverage);
+  out->set_min_similarity(result.min_similarity);
   out->set_verify_ms(result.verify_ms);
 }
 
@@ -300,6 +301,7 @@ void RegistrationResultToProto(const RegistrationResult& result, v1::Registratio
   TransformToProto(result.coarse_transform, out->mutable_coarse_transform());
   switch (result.seed) {
     case RegistrationSeed::kPointFit: out->set_seed("point_fit"); break;
+    case RegistrationSeed::kPointFitWithoutPrior: out->set_seed("point_fit_without_prior"); break;
     case RegistrationSeed::kUnverifiedFit: out->set_seed("unverified_fit"); break;
     case RegistrationSeed::kCoarseIcp: out->set_seed("coarse_icp"); break;
   }
@@ -336,9 +338,10 @@ RegistrationResult RegistrationResultFromProto(const v1::RegistrationResult& pro
     auto coarse = TransformFromProto(proto.coarse_transform());
     if (coarse.ok()) r.coarse_transform = *coarse;
   }
-  r.seed = proto.seed() == "coarse_icp"       ? RegistrationSeed::kCoarseIcp
-           : proto.seed() == "unverified_fit" ? RegistrationSeed::kUnverifiedFit
-                                              : RegistrationSeed::kPointFit;
+  r.seed = proto.seed() == "coarse_icp"                ? RegistrationSeed::kCoarseIcp
+           : proto.seed() == "unverified_fit"          ? RegistrationSeed::kUnverifiedFit
+           : proto.seed() == "point_fit_without_prior" ? RegistrationSeed::kPointFitWithoutPrior
+                                                       : RegistrationSeed::kPointFit;
   return r;
 }
 

@@ -191,8 +191,9 @@ StatusOr<RegistrationResult> RegisterNodeMatches(const EvalContext& ctx, const S
 }
 
 // The pipeline's Register with verification (alignment_pipeline.cpp), on cached descriptors:
-// the registration pairs of the verified alignment, the coarse transform as prior, and ICP from
-// it when the point fit fails or disagrees.
+// the registration pairs of the verified alignment, the coarse transform as prior, and the
+// fallbacks of ReconcileWithCoarse (the same pairs without the prior, the unverified fit, ICP
+// from the coarse transform).
 StatusOr<RegistrationResult> RegisterVerified(const EvalContext& ctx, const SceneGraph& src,
                                               const SceneGraph& ref, const AlignResult& aligned,
                                               const std::optional<AlignResult>& plain,
@@ -240,17 +241,28 @@ StatusOr<RegistrationResult> RegisterVerified(const EvalContext& ctx, const Scen
     }
     return std::move(fit).value();
   };
-  std::vector<Eigen::Vector3f> src_all;
+  std::vector<PointCorrespondence> unprimed_putative;
+  const auto without_prior = [&]() -> RegistrationResult {
+    auto fit = RegisterNodeMatches(ctx, src, ref, matches, src_d, ref_d, &unprimed_putative);
+    if (!fit.ok()) {
+      unverified_error = fit.status();
+      return {};
+    }
+    return std::move(fit).value();
+  };
   std::vector<Eigen::Vector3f> ref_all;
-  for (const SceneObject& obj : src.objects) src_all.insert(src_all.end(), obj.points.xyz.begin(), obj.points.xyz.end());
   for (const SceneObject& obj : ref.objects) ref_all.insert(ref_all.end(), obj.points.xyz.begin(), obj.points.xyz.end());
+  RegistrationJudge judge;
+  judge.reference = ref_all;
+  for (const SceneObject& obj : src.objects) judge.source_objects.emplace_back(obj.points.xyz);
   r = ReconcileWithCoarse(std::move(r), aligned.coarse_transform, src_points, ref_points,
-                          ctx.config.registration_config, seed, unverified, src_all, ref_all);
+                          ctx.config.registration_config, seed, {without_prior, unverified}, judge);
   SGALIGN_RETURN_IF_ERROR(unverified_error);
   r.elapsed_ms += MillisecondsSince(start);
   if (putative != nullptr) {
     if (r.seed == RegistrationSeed::kCoarseIcp) putative->clear();
     if (r.seed == RegistrationSeed::kUnverifiedFit) *putative = std::move(plain_putative);
+    if (r.seed == RegistrationSeed::kPointFitWithoutPrior) *putative = std::move(unprimed_putative);
   }
   return r;
 }

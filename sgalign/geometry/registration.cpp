@@ -320,15 +320,20 @@ StatusOr<RegistrationResult> RegisterFromObjectFeatures(
   return r;
 }
 
-RegistrationResult ReconcileWithCoarse(
-    RegistrationResult fit, const Eigen::Matrix4f& coarse,
-    std::span<const Eigen::Vector3f> src_points, std::span<const Eigen::Vector3f> ref_points,
-    const RegistrationConfig& config, const CoarseSeedConfig& seed,
-    const std::function<RegistrationResult()>& unverified,
-    std::span<const Eigen::Vector3f> judge_src, std::span<const Eigen::Vector3f> judge_ref) {
-  fit.verified = true;
-  fit.coarse_transform = coarse;
-  fit.seed = RegistrationSeed::kPointFit;
+RegistrationResult ReconcileWithCoarse(RegistrationResult fit, const Eigen::Matrix4f& coarse,
+                                       std::span<const Eigen::Vector3f> src_points,
+                                       std::span<const Eigen::Vector3f> ref_points,
+                                       const RegistrationConfig& config,
+                                       const CoarseSeedConfig& seed,
+                                       const CoarseFallbacks& fallbacks,
+                                       const RegistrationJudge& judge) {
+  const auto mark = [&](RegistrationResult& r, RegistrationSeed kind) {
+    r.verified = true;
+    r.coarse_transform = coarse;
+    r.seed = kind;
+  };
+  mark(fit, RegistrationSeed::kPointFit);
+  std::vector<RegistrationResult> successes;
   std::string why;
   if (fit.success) {
     const Eigen::Vector3f c = Centroid(src_points);
@@ -336,52 +341,99 @@ RegistrationResult ReconcileWithCoarse(
         (fit.transform.topLeftCorner<3, 3>() * coarse.topLeftCorner<3, 3>().transpose()).cast<double>();
     const double angle = RotationAngleDeg(relative);
     const float shift = (TransformPoint(fit.transform, c) - TransformPoint(coarse, c)).norm();
-    if (angle <= seed.max_rotation_deg && shift <= seed.max_translation) return fit;
-    why = "point fit disagrees with the coarse transform (" + std::to_string(angle) + " deg, " +
-          std::to_string(shift) + " m)";
+    if (angle <= seed.max_rotation_deg && shift <= seed.max_translation) {
+      if (fit.fitness >= seed.recheck_below_fitness) return fit;
+      successes.push_back(fit);
+    } else {
+      why = "point fit disagrees with the coarse transform (" + std::to_string(angle) + " deg, " +
+            std::to_string(shift) + " m)";
+    }
   } else {
     why = "point fit failed: " + fit.failure_reason;
   }
-  std::optional<RegistrationResult> plain;
-  if (unverified) {
-    plain = unverified();
-    plain->verified = true;
-    plain->coarse_transform = coarse;
-    plain->seed = RegistrationSeed::kUnverifiedFit;
-    if (!plain->success) plain.reset();
+  // Without an agreeing point fit: the same verified pairs without the prior (the pairs can be
+  // right when the transform fitted to their centres is not), then the paper's unverified fit.
+  if (successes.empty()) {
+    const std::pair<const std::function<RegistrationResult()>*, RegistrationSeed> asks[] = {
+        {&fallbacks.without_prior, RegistrationSeed::kPointFitWithoutPrior},
+        {&fallbacks.unverified, RegistrationSeed::kUnverifiedFit}};
+    for (const auto& [ask, kind] : asks) {
+      if (!*ask) continue;
+      RegistrationResult r = (*ask)();
+      if (!r.success) continue;
+      mark(r, kind);
+      successes.push_back(std::move(r));
+    }
   }
-  RegistrationResult r;
-  r.verified = true;
-  r.coarse_transform = coarse;
-  r.seed = RegistrationSeed::kCoarseIcp;
-  r.matches_used = std::move(fit.matches_used);
-  r.elapsed_ms = fit.elapsed_ms;
-  Eigen::Matrix4f t = coarse;
-  for (float distance : seed.icp_distances) {
-    IcpConfig icp = config.icp;
-    icp.max_correspondence_distance = distance;
-    t = RefinePointToPlane(src_points, ref_points, t, icp).transform;
-  }
+  // ICP from the coarse transform: when a weak point fit landed in a wrong local optimum near the
+  // coarse transform, the whole scenes say so.
   const PointKdTree ref_tree(std::vector<Eigen::Vector3f>(ref_points.begin(), ref_points.end()));
-  const AlignmentQuality q = EvaluateAlignment(src_points, ref_tree, t, config.ransac.inlier_threshold);
-  r.fitness = q.fitness;
-  r.rmse = q.rmse;
-  if (q.fitness >= seed.min_fitness) {
-    r.success = true;
-    r.transform = t;
-  } else {
-    r.failure_reason = why + "; ICP from the coarse transform reached fitness " +
-                       std::to_string(q.fitness) + " < " + std::to_string(seed.min_fitness);
-  }
-  if (!plain) return r;
-  if (!r.success) return *std::move(plain);
-  // Both succeeded: the one the whole scenes agree with more.
-  const auto judge = [&](const Eigen::Matrix4f& m) {
-    if (judge_src.empty() || judge_ref.empty()) return 0.F;
-    const PointKdTree tree(std::vector<Eigen::Vector3f>(judge_ref.begin(), judge_ref.end()));
-    return EvaluateAlignment(judge_src, tree, m, config.ransac.inlier_threshold).fitness;
+  const auto icp_from = [&](const Eigen::Matrix4f& start) {
+    Eigen::Matrix4f t = start;
+    for (float distance : seed.icp_distances) {
+      IcpConfig c = config.icp;
+      c.max_correspondence_distance = distance;
+      t = RefinePointToPlane(src_points, ref_points, t, c).transform;
+    }
+    RegistrationResult icp;
+    mark(icp, RegistrationSeed::kCoarseIcp);
+    icp.coarse_transform = start;
+    icp.matches_used = fit.matches_used;
+    icp.elapsed_ms = fit.elapsed_ms;
+    const AlignmentQuality q =
+        EvaluateAlignment(src_points, ref_tree, t, config.ransac.inlier_threshold);
+    icp.fitness = q.fitness;
+    icp.rmse = q.rmse;
+    if (q.fitness >= seed.min_fitness) {
+      icp.success = true;
+      icp.transform = t;
+    }
+    return icp;
   };
-  return judge(plain->transform) > judge(r.transform) ? *std::move(plain) : r;
+  const RegistrationResult main_icp = icp_from(coarse);
+  if (main_icp.success) successes.push_back(main_icp);
+  if (successes.empty()) {
+    RegistrationResult failed;
+    mark(failed, RegistrationSeed::kCoarseIcp);
+    failed.matches_used = std::move(fit.matches_used);
+    failed.elapsed_ms = fit.elapsed_ms;
+    failed.fitness = main_icp.fitness;
+    failed.rmse = main_icp.rmse;
+    failed.failure_reason = why + "; ICP from the coarse transform reached fitness " +
+                            std::to_string(main_icp.fitness) + " < " +
+                            std::to_string(seed.min_fitness);
+    return failed;
+  }
+  if (successes.size() == 1) return std::move(successes.front());
+  // Several: the one the judge scores highest (by default the matched points); ties go to the
+  // earlier (point fit, then without prior, unverified). ICP from the coarse transform (last)
+  // has to beat the others by icp_margin: where both are right the point fit is kept.
+  std::vector<std::span<const Eigen::Vector3f>> objects = judge.source_objects;
+  const bool given = !objects.empty();
+  if (!given) objects.push_back(src_points);
+  const std::span<const Eigen::Vector3f> jr = given ? judge.reference : ref_points;
+  const PointKdTree judge_tree(std::vector<Eigen::Vector3f>(jr.begin(), jr.end()));
+  const auto score = [&](const Eigen::Matrix4f& m) {
+    double sum = 0.0;
+    int counted = 0;
+    for (const std::span<const Eigen::Vector3f> o : objects) {
+      if (o.empty()) continue;
+      sum += EvaluateAlignment(o, judge_tree, m, config.ransac.inlier_threshold).fitness;
+      ++counted;
+    }
+    return counted > 0 ? static_cast<float>(sum / counted) : 0.F;
+  };
+  std::size_t best = 0;
+  float best_score = -1.F;
+  for (std::size_t i = 0; i < successes.size(); ++i) {
+    const bool is_icp = successes[i].seed == RegistrationSeed::kCoarseIcp;
+    const float f = score(successes[i].transform);
+    if (f > best_score + (is_icp && i > 0 ? seed.icp_margin : 0.F)) {
+      best_score = f;
+      best = i;
+    }
+  }
+  return std::move(successes[best]);
 }
 
 StatusOr<RegistrationResult> RegisterFullClouds(const PointCloud& source,

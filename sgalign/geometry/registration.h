@@ -125,32 +125,55 @@ StatusOr<RegistrationResult> RegisterFromObjectFeatures(
     ObjectRegistrationDetail* detail = nullptr);
 
 // A node-match registration seeded by a verified coarse transform (coarse_alignment.h; the
-// pipeline's Register). `fit` is the point-level result (RegisterFromObjectMatches with the
-// coarse transform as prior). It is kept when it succeeded and agrees with `coarse`: rotation
-// within max_rotation_deg and the source points' centroid moved to within max_translation of
-// where the coarse transform puts it. Otherwise the transform is refined from `coarse` by
-// point-to-plane ICP on src_points / ref_points, coarse to fine (one stage per icp_distances
-// entry), a success when its fitness at the registration's inlier threshold reaches
-// min_fitness (seed = kCoarseIcp, no correspondences). When `unverified` is given it is called
-// too, for the paper's registration (unverified top-K matches, no prior): a wrong coarse
-// transform (similar rooms, symmetric layouts) must not override what the points say without
-// it, and a wrong unverified fit must not override a right coarse one. Of the two successes the
-// one with the higher fitness on judge_src / judge_ref (e.g. every object point of both scenes,
-// the same clouds for both) is returned (seed = kUnverifiedFit for the unverified one). The
-// point fit's failure (or the disagreement) is in failure_reason only when nothing succeeds.
+// pipeline's Register). `fit` is the point-level result (RegisterFromObjectMatches on the
+// verified pairs with the coarse transform as prior). It is a candidate when it succeeded and
+// agrees with `coarse`: rotation within max_rotation_deg and the source points' centroid moved
+// to within max_translation of where the coarse transform puts it. Without such a fit the
+// fallbacks are both asked: `without_prior` (the point fit on the same verified pairs
+// without the prior: the pairs can be right when the transform fitted to their centres is not,
+// e.g. a compact overlap whose walls and floor are seen in part) and `unverified` (the paper's
+// fit on unverified top-K matches: a wrong coarse transform from similar rooms or symmetric
+// layouts must not override what the points say without it). An agreeing fit whose fitness
+// reaches recheck_below_fitness is returned at once; otherwise one more candidate is computed:
+// the transform refined from `coarse` by point-to-plane ICP on src_points / ref_points, coarse
+// to fine (one stage per icp_distances entry), a success when its fitness at the registration's
+// inlier threshold reaches min_fitness (seed = kCoarseIcp, no correspondences); it catches a
+// point fit that agrees with the coarse transform but sits in a wrong optimum near it. Of
+// several successes the one `judge` scores highest (e.g. every object of both scenes) is
+// returned, ICP's only when it is better by more than icp_margin; the seed says which.
+// The point fit's failure (or the disagreement) is in failure_reason only when nothing succeeds.
 // verified and coarse_transform are set either way.
 struct CoarseSeedConfig {
   float max_rotation_deg = 10.F;
   float max_translation = 0.5F;  // metres
   std::vector<float> icp_distances = {0.4F, 0.15F, 0.06F};  // metres
   float min_fitness = 0.2F;
+  // ICP from the coarse transform replaces a point-level fit only when the judge's score under it
+  // is higher by more than this.
+  float icp_margin = 0.02F;
+  // An agreeing point fit with at least this fitness is kept without the ICP comparison (on the
+  // moved test pairs the wrong optima had 0.22-0.25, 104 of 111 agreeing fits 0.4 or more).
+  float recheck_below_fitness = 0.4F;
 };
-RegistrationResult ReconcileWithCoarse(
-    RegistrationResult fit, const Eigen::Matrix4f& coarse,
-    std::span<const Eigen::Vector3f> src_points, std::span<const Eigen::Vector3f> ref_points,
-    const RegistrationConfig& config, const CoarseSeedConfig& seed,
-    const std::function<RegistrationResult()>& unverified = nullptr,
-    std::span<const Eigen::Vector3f> judge_src = {}, std::span<const Eigen::Vector3f> judge_ref = {});
+struct CoarseFallbacks {
+  std::function<RegistrationResult()> without_prior;
+  std::function<RegistrationResult()> unverified;
+};
+// What chooses between candidate transforms: the mean over source objects of the share of the
+// object's points within the registration's inlier threshold of `reference`. Every object
+// counts the same, so walls and floors (most of the points, and alike under a half turn of a
+// rectangular room) do not outvote the furniture. Empty: src_points as one object, ref_points.
+struct RegistrationJudge {
+  std::vector<std::span<const Eigen::Vector3f>> source_objects;
+  std::span<const Eigen::Vector3f> reference;
+};
+RegistrationResult ReconcileWithCoarse(RegistrationResult fit, const Eigen::Matrix4f& coarse,
+                                       std::span<const Eigen::Vector3f> src_points,
+                                       std::span<const Eigen::Vector3f> ref_points,
+                                       const RegistrationConfig& config,
+                                       const CoarseSeedConfig& seed,
+                                       const CoarseFallbacks& fallbacks = {},
+                                       const RegistrationJudge& judge = {});
 
 StatusOr<RegistrationResult> RegisterFullClouds(const PointCloud& source,
                                                 const PointCloud& reference,

@@ -22,7 +22,12 @@ PairSimilarity ComputePairSimilarity(const RowMatrixXf& src_embeddings,
                                      const RowMatrixXf& ref_embeddings) {
   const RowMatrixXf src = NormalisedRows(src_embeddings);
   const RowMatrixXf ref = NormalisedRows(ref_embeddings);
-  return {src * ref.transpose(), src * src.transpose()};
+  // Rounding can put the cosine of two equal rows a few ulps above 1; clamped, so that a
+  // similarity floor of 1 means "nothing is similar enough".
+  const auto cosine = [](const RowMatrixXf& m) -> RowMatrixXf {
+    return m.cwiseMax(-1.F).cwiseMin(1.F);
+  };
+  return {cosine(src * ref.transpose()), cosine(src * src.transpose())};
 }
 
 std::vector<NodeMatch> TopKMatches(const PairSimilarity& sim,

@@ -161,6 +161,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
     SGALIGN_RETURN_IF_ERROR(
         model_->Embed(*ref, origin, modalities, &ref_emb).WithContext("reference"));
     AlignResult result;
+    result.min_similarity = *resolved.min_similarity;
     result.embed_ms = MillisecondsSince(start);
 
     const Clock::time_point match_start = Clock::now();
@@ -232,9 +233,22 @@ class SgalignerPipeline final : public AlignmentPipeline {
         r->matches_used = MatchesUsed(*plain_aligned, plain_matches);
         return std::move(r).value();
       };
-      const auto [src_all, ref_all] = MatchedObjectPoints(source, reference, {});
-      result = ReconcileWithCoarse(std::move(result), aligned.coarse_transform, src_points,
-                                   ref_points, config, seed, unverified, src_all, ref_all);
+      const auto without_prior = [&]() -> RegistrationResult {
+        auto r = RegisterFromObjectMatches(source, reference, object_matches, config);
+        if (!r.ok()) {
+          unverified_error = r.status();
+          return {};
+        }
+        r->matches_used = MatchesUsed(aligned, object_matches);
+        return std::move(r).value();
+      };
+      const std::vector<Eigen::Vector3f> ref_all = MatchedObjectPoints(source, reference, {}).second;
+      RegistrationJudge judge;
+      judge.reference = ref_all;
+      for (const SceneObject& o : source.objects) judge.source_objects.emplace_back(o.points.xyz);
+      result =
+          ReconcileWithCoarse(std::move(result), aligned.coarse_transform, src_points, ref_points,
+                              config, seed, {without_prior, unverified}, judge);
       SGALIGN_RETURN_IF_ERROR(unverified_error);
     }
     result.elapsed_ms = MillisecondsSince(start);

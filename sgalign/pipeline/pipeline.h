@@ -124,7 +124,10 @@ struct AlignResult {
   int consistent_sources = 0;
   // Consistent pairs of the assignment / min(n_src, n_ref) (the overlap decision's value).
   float coverage = 0.F;
-  double verify_ms = 0.0;          // verification + assignment (part of match_ms)
+  // The assignment's similarity floor this call used: AlignOptions::min_similarity, or the
+  // model's default (kInvariantDefaultMinSimilarity, kDefaultMinSimilarity) when unset.
+  float min_similarity = 0.F;
+  double verify_ms = 0.0;  // verification + assignment (part of match_ms)
 };
 
 enum class RegistrationMethod { kNodeMatches, kFullCloud };
@@ -143,10 +146,13 @@ struct RegisterOptions {
 
 // Where a node-match registration's transform came from.
 enum class RegistrationSeed {
-  kPointFit,       // the point-level robust fit (no verified coarse transform, or it agreed)
-  kUnverifiedFit,  // the paper's fit on unverified top-K matches (the verified fit failed or
+  kPointFit,              // the point-level robust fit (no verified coarse transform, or it agreed)
+  kPointFitWithoutPrior,  // the point-level fit on the verified pairs without the coarse prior
+                          // (the fit with it failed or disagreed with the coarse transform)
+  kUnverifiedFit,  // the paper's fit on unverified top-K matches (the verified fits failed or
                    // disagreed with the coarse transform, and this one succeeded)
-  kCoarseIcp,      // ICP from the verified coarse transform (both fits failed or disagreed)
+  kCoarseIcp,      // ICP from the verified coarse transform (it agreed best with the scenes,
+                   // or nothing else succeeded)
 };
 
 struct RegistrationResult {

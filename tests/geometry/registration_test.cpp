@@ -302,6 +302,14 @@ Eigen::Matrix4f CoarseOf(const Eigen::Matrix4f& gt) {
   return gt * YawTranslationTransform(0.05F, {0.08F, 0.F, 0.F});
 }
 
+// The judge of ReconcileWithCoarse: the source cloud as one object against the reference.
+RegistrationJudge Judge(const std::vector<Eigen::Vector3f>& src, const std::vector<Eigen::Vector3f>& ref) {
+  RegistrationJudge j;
+  j.source_objects.emplace_back(src);
+  j.reference = ref;
+  return j;
+}
+
 TEST(ReconcileWithCoarse, KeepsAPointFitThatAgreesWithTheCoarseTransform) {
   const LShapedPair p = MakeLShapedPair(404);
   const RegistrationConfig config;
@@ -330,7 +338,7 @@ TEST(ReconcileWithCoarse, RefinesFromTheCoarseTransformWhenThePointFitFails) {
   EXPECT_GT(r.fitness, 0.5F);
 }
 
-TEST(ReconcileWithCoarse, PrefersTheUnverifiedFitOverIcpAndReportsAFailureWhenNothingFits) {
+TEST(ReconcileWithCoarse, TakesTheUnverifiedFitOverAWrongOneAndReportsAFailureWhenNothingFits) {
   const LShapedPair p = MakeLShapedPair(606);
   const RegistrationConfig config;
   // A point fit far from the coarse transform disagrees; the unverified fit is asked next.
@@ -347,8 +355,8 @@ TEST(ReconcileWithCoarse, PrefersTheUnverifiedFitOverIcpAndReportsAFailureWhenNo
   };
   const auto& src = p.source.objects[0].points.xyz;
   const auto& ref = p.reference.objects[0].points.xyz;
-  const RegistrationResult r =
-      ReconcileWithCoarse(far, CoarseOf(p.gt), src, ref, config, {}, unverified, src, ref);
+  const RegistrationResult r = ReconcileWithCoarse(far, CoarseOf(p.gt), src, ref, config, {},
+                                                   {.without_prior = nullptr, .unverified = unverified}, Judge(src, ref));
   EXPECT_EQ(asked, 1);
   ASSERT_TRUE(r.success);
   EXPECT_EQ(r.seed, RegistrationSeed::kUnverifiedFit);
@@ -360,8 +368,8 @@ TEST(ReconcileWithCoarse, PrefersTheUnverifiedFitOverIcpAndReportsAFailureWhenNo
     u.transform = p.gt * YawTranslationTransform(2.F, {0.5F, 0.5F, 0.F});
     return u;
   };
-  const RegistrationResult icp =
-      ReconcileWithCoarse(far, CoarseOf(p.gt), src, ref, config, {}, wrong, src, ref);
+  const RegistrationResult icp = ReconcileWithCoarse(far, CoarseOf(p.gt), src, ref, config, {},
+                                                     {.without_prior = nullptr, .unverified = wrong}, Judge(src, ref));
   ASSERT_TRUE(icp.success);
   EXPECT_EQ(icp.seed, RegistrationSeed::kCoarseIcp);
   EXPECT_LT(RelativeRotationErrorDeg(icp.transform, p.gt), 1.0);
@@ -374,6 +382,80 @@ TEST(ReconcileWithCoarse, PrefersTheUnverifiedFitOverIcpAndReportsAFailureWhenNo
   EXPECT_FALSE(none.success);
   EXPECT_NE(none.failure_reason.find("too few inliers"), std::string::npos) << none.failure_reason;
   EXPECT_NE(none.failure_reason.find("ICP from the coarse transform"), std::string::npos);
+}
+
+TEST(ReconcileWithCoarse, FitsTheVerifiedPairsWithoutThePriorWhenTheCoarseTransformIsWrong) {
+  const LShapedPair p = MakeLShapedPair(707);
+  const RegistrationConfig config;
+  // The centres gave a transform turned half a turn (a compact overlap of a symmetric room): the
+  // fit gated by it fails, ICP from it finds nothing, and the same pairs without the prior fit.
+  RegistrationResult failed;
+  failed.failure_reason = "too few inliers";
+  const Eigen::Matrix4f flipped = p.gt * YawTranslationTransform(3.1F, {0.F, 0.F, 0.F});
+  int asked_without = 0;
+  int asked_unverified = 0;
+  CoarseFallbacks fallbacks;
+  fallbacks.without_prior = [&] {
+    ++asked_without;
+    RegistrationResult u;
+    u.success = true;
+    u.transform = p.gt;
+    return u;
+  };
+  fallbacks.unverified = [&] {
+    ++asked_unverified;
+    return RegistrationResult{};  // failed
+  };
+  const auto& src = p.source.objects[0].points.xyz;
+  const auto& ref = p.reference.objects[0].points.xyz;
+  const RegistrationResult r =
+      ReconcileWithCoarse(failed, flipped, src, ref, config, {}, fallbacks, Judge(src, ref));
+  EXPECT_EQ(asked_without, 1);
+  EXPECT_EQ(asked_unverified, 1);
+  ASSERT_TRUE(r.success) << r.failure_reason;
+  EXPECT_EQ(r.seed, RegistrationSeed::kPointFitWithoutPrior);
+  EXPECT_TRUE(r.verified);
+  EXPECT_TRUE(r.transform.isApprox(p.gt));
+  EXPECT_TRUE(r.coarse_transform.isApprox(flipped));
+
+}
+
+TEST(ReconcileWithCoarse, AnAgreeingPointFitInAWrongOptimumLosesToIcpFromTheCoarseTransform) {
+  const LShapedPair p = MakeLShapedPair(808);
+  const RegistrationConfig config;
+  // 3 degrees and 0.3 m off: within the agreement bounds, weak (fitness 0), and the scenes fit
+  // ICP's result better.
+  RegistrationResult near;
+  near.success = true;
+  near.transform = p.gt * YawTranslationTransform(0.05F, {0.3F, 0.F, 0.F});
+  int asked = 0;
+  CoarseFallbacks fallbacks;
+  fallbacks.unverified = [&] {
+    ++asked;
+    return RegistrationResult{};
+  };
+  const auto& src = p.source.objects[0].points.xyz;
+  const auto& ref = p.reference.objects[0].points.xyz;
+  const RegistrationResult r =
+      ReconcileWithCoarse(near, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
+  EXPECT_EQ(asked, 0);  // an agreeing fit needs no fallback
+  ASSERT_TRUE(r.success) << r.failure_reason;
+  EXPECT_EQ(r.seed, RegistrationSeed::kCoarseIcp);
+  EXPECT_LT(RelativeRotationErrorDeg(r.transform, p.gt), 1.0);
+  EXPECT_LT(RelativeTranslationErrorCm(r.transform, p.gt), 3.0);
+  // With a fitness at the recheck bound it is kept as it is, without the comparison.
+  near.fitness = CoarseSeedConfig{}.recheck_below_fitness;
+  const RegistrationResult unchecked =
+      ReconcileWithCoarse(near, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
+  EXPECT_EQ(unchecked.seed, RegistrationSeed::kPointFit);
+  EXPECT_TRUE(unchecked.transform.isApprox(near.transform));
+  near.fitness = 0.F;
+  // The same fit exactly right is kept.
+  near.transform = p.gt;
+  const RegistrationResult kept =
+      ReconcileWithCoarse(near, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
+  ASSERT_TRUE(kept.success);
+  EXPECT_EQ(kept.seed, RegistrationSeed::kPointFit);
 }
 
 }  // namespace

@@ -118,6 +118,36 @@ TEST_F(ModelSetTest, TheFirstModelIsTheDefaultAndEachVariantIsSelectable) {
   EXPECT_FLOAT_EQ(chosen->alignment_score, direct_paper->alignment_score);
 }
 
+TEST_F(ModelSetTest, TheSimilarityFloorDefaultsPerModelAndAnExplicitOneWins) {
+  const auto set = BothVariants();
+  ASSERT_NE(set, nullptr);
+  const SceneGraph moved = MovedRoom();
+  AlignOptions options;
+  const auto inv = set->Align(*room_, moved, options);
+  ASSERT_TRUE(inv.ok()) << inv.status().ToString();
+  EXPECT_FLOAT_EQ(inv->min_similarity, kInvariantDefaultMinSimilarity);
+  EXPECT_FLOAT_EQ(inv->min_similarity, 0.6F);
+  options.model_variant = model::kModelVariant;
+  const auto paper = set->Align(*room_, moved, options);
+  ASSERT_TRUE(paper.ok()) << paper.status().ToString();
+  EXPECT_FLOAT_EQ(paper->min_similarity, kDefaultMinSimilarity);
+  EXPECT_FLOAT_EQ(paper->min_similarity, 0.4F);
+  // An explicit floor is used as given by either model, and it decides the assignment: above
+  // every similarity, nothing is assigned.
+  for (const char* variant : {model::kInvariantModelVariant, model::kModelVariant}) {
+    options.model_variant = variant;
+    options.min_similarity = 0.45F;
+    const auto given = set->Align(*room_, moved, options);
+    ASSERT_TRUE(given.ok()) << given.status().ToString();
+    EXPECT_FLOAT_EQ(given->min_similarity, 0.45F) << variant;
+    options.min_similarity = 1.F;
+    const auto none = set->Align(*room_, moved, options);
+    ASSERT_TRUE(none.ok()) << none.status().ToString();
+    EXPECT_TRUE(none->assignment.empty()) << variant;
+    options.min_similarity.reset();
+  }
+}
+
 TEST_F(ModelSetTest, TheInvariantVariantMatchesAMovedCopyObjectForObject) {
   const SceneGraph moved = MovedRoom();
   const auto inv = Pipeline(model::kInvariantModelVariant);

@@ -110,6 +110,7 @@ AlignResult VerifiedResult() {
   r.verified = true;
   r.coarse_transform(0, 3) = 2.5F;
   r.consistent_sources = 2;
+  r.min_similarity = 0.6F;
   r.coverage = 2.F / 3.F;
   r.verify_ms = 1.5;
   return r;
@@ -135,6 +136,7 @@ TEST(JobCodec, AlignResultCarriesAssignmentUnmatchedIdsAndVerification) {
   EXPECT_TRUE(p.verification().verified());
   EXPECT_EQ(p.verification().consistent_sources(), 2);
   EXPECT_NEAR(p.verification().coverage(), 2.F / 3.F, 1e-6F);
+  EXPECT_FLOAT_EQ(p.verification().min_similarity(), 0.6F);
   const auto coarse = TransformFromProto(p.verification().coarse_transform());
   ASSERT_TRUE(coarse.ok());
   EXPECT_FLOAT_EQ((*coarse)(0, 3), 2.5F);
