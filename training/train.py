@@ -16,7 +16,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from sgalign_train.features import FeatureFormatError  # noqa: E402
-from sgalign_train.model import parse_modalities  # noqa: E402
+from sgalign_train.model import STRUCTURE_ROOTS, parse_modalities  # noqa: E402
 from sgalign_train.trainer import TrainConfig, Trainer  # noqa: E402
 
 
@@ -38,6 +38,9 @@ def parse_args(argv):
     p.add_argument("--max-pairs", type=int, help="train on a seeded random subset of the pairs")
     p.add_argument("--max-val-pairs", type=int, help="validate on a subset of the pairs")
     p.add_argument("--attention-dropout", type=float, default=0.0)
+    p.add_argument("--structure-root", choices=STRUCTURE_ROOTS, default="most-related",
+                   help="root of the structure feature: the exported one (the object in the most "
+                        "relationships) or the centroid of the graph's barycentres")
     p.add_argument("--max-steps", type=int, help="stop after this many optimiser steps")
     p.add_argument("--data-preset", default="", help="recorded in the training record")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
@@ -61,6 +64,7 @@ def main(argv=None) -> int:
         modalities=modalities, lr=args.lr, weight_decay=args.weight_decay, seed=args.seed,
         threads=args.threads, num_points=args.num_points, max_pairs=args.max_pairs,
         max_val_pairs=args.max_val_pairs, attention_dropout=args.attention_dropout,
+        structure_root=args.structure_root,
         max_steps=args.max_steps, data_preset=args.data_preset,
         command=["/usr/bin/python3"] + sys.argv)
     try:

@@ -120,6 +120,13 @@ StatusOr<ModelInfo> ParseInfo(const std::map<std::string, std::string>& metadata
     }
     info.structure_edges = *e;
   }
+  if (const std::string* r = get("structure_root")) {
+    if (*r != kMostRelatedRoot && *r != kCentroidRoot) {
+      return InvalidArgument("metadata \"structure_root\" = \"{}\" is neither \"{}\" nor \"{}\"",
+                             *r, kMostRelatedRoot, kCentroidRoot);
+    }
+    info.structure_root = *r;
+  }
   if (const std::string* v = get("vocabulary")) info.vocabulary = *v;
   if (const std::string* t = get("training")) info.training = *t;
   return info;
@@ -226,6 +233,7 @@ SafetensorsFile ModelWeights::ToSafetensors() const {
   if (info.num_points > 0) file.metadata["num_points"] = std::to_string(info.num_points);
   if (!info.vocabulary.empty()) file.metadata["vocabulary"] = info.vocabulary;
   if (!info.structure_edges.empty()) file.metadata["structure_edges"] = info.structure_edges;
+  if (!info.structure_root.empty()) file.metadata["structure_root"] = info.structure_root;
   if (!info.training.empty()) file.metadata["training"] = info.training;
   return file;
 }

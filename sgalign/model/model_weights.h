@@ -39,6 +39,13 @@ inline constexpr const char* kModelVariant = "sgaligner";  // paper-faithful, wo
 // The same architecture on pose-invariant inputs (method.md section 6, invariant_frame.h).
 inline constexpr const char* kInvariantModelVariant = "sgalign-inv";
 
+// Metadata "structure_root": the root r of the structure feature c_r - c_i that S sees.
+// kMostRelatedRoot (also when the file does not say): the exported rows as they are (root = the
+// object in the most relationships, method.md section 2). kCentroidRoot: the rows minus their
+// mean over the scene, i.e. r = the mean of the scene's barycentres.
+inline constexpr const char* kMostRelatedRoot = "most-related";
+inline constexpr const char* kCentroidRoot = "centroid";
+
 // A Linear layer as PyTorch stores it: y = x W^T + b, W [out, in].
 struct LinearWeights {
   RowMatrixXf weight;
@@ -62,6 +69,7 @@ struct ModelInfo {
   int vocab_size = 0;                      // V
   std::string vocabulary;                  // "vocabulary": the vocabulary file's name
   std::string structure_edges;             // "relationships" | "complete" | "" (not recorded)
+  std::string structure_root;              // kMostRelatedRoot | kCentroidRoot | "" (not recorded)
   std::string training;                    // "training": JSON text, opaque here
   std::map<std::string, std::string> metadata;  // everything, verbatim
 };

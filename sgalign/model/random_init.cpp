@@ -66,6 +66,7 @@ ModelWeights RandomInitWeights(const RandomInitOptions& options) {
   w.info.num_points = options.num_points;
   w.info.vocabulary = options.vocabulary;
   w.info.structure_edges = options.structure_edges;
+  w.info.structure_root = options.structure_root;
   w.info.variant = options.variant;
   w.info.training = fmt::format(R"({{"init": "random", "seed": {}}})", options.seed);
   return w;

@@ -25,6 +25,7 @@ struct RandomInitOptions {
   int num_points = 512;      // recorded in the metadata
   std::string vocabulary;    // vocabulary file name recorded in the metadata (may be empty)
   std::string structure_edges = "relationships";
+  std::string structure_root;           // "" (not recorded), kMostRelatedRoot or kCentroidRoot
   std::string variant = kModelVariant;  // or kInvariantModelVariant
 };
 

@@ -40,9 +40,9 @@ Eigen::Index FirstNonFiniteRow(const Matrix& m) {
 }  // namespace
 
 std::size_t EmbeddingWorkspace::capacity_floats() const {
-  return point_scratch_.size() + pooled_.size() + structure_hidden_.size() +
-         structure_out_.size() + gat_.projected.size() + gat_.alpha_src.size() +
-         gat_.alpha_dst.size() + gat_.coefficients.size();
+  return point_scratch_.size() + pooled_.size() + structure_input_.size() +
+         structure_hidden_.size() + structure_out_.size() + gat_.projected.size() +
+         gat_.alpha_src.size() + gat_.alpha_dst.size() + gat_.coefficients.size();
 }
 
 SgalignerModel::SgalignerModel(ModelWeights weights, const kernels::EncoderKernels* kernels,
@@ -198,8 +198,19 @@ void SgalignerModel::EncodeStructure(const SceneFeatures& scene, EmbeddingWorksp
   Eigen::Map<RowMatrixXf> hidden(workspace->structure_hidden_.data(), n, kGatDims);
   Eigen::Map<RowMatrixXf> out(workspace->structure_out_.data(), n, kGatDims);
   // S(x) = head(GAT2(ELU(GAT1(x)))), no activation after GAT2 (docs/model-format.md).
-  ApplyGat(weights_.gat1, workspace->graph_, scene.structure, &workspace->gat_, hidden,
-           kernels_->gemm_abt);
+  if (weights_.info.structure_root == kCentroidRoot) {
+    GrowTo(&workspace->structure_input_, static_cast<std::size_t>(n) * kStructureInputDims);
+    Eigen::Map<RowMatrixXf> input(workspace->structure_input_.data(), n, kStructureInputDims);
+    input = scene.structure;
+    if (n > 0) {
+      const Eigen::RowVectorXf mean = input.colwise().mean();
+      input.rowwise() -= mean;
+    }
+    ApplyGat(weights_.gat1, workspace->graph_, input, &workspace->gat_, hidden, kernels_->gemm_abt);
+  } else {
+    ApplyGat(weights_.gat1, workspace->graph_, scene.structure, &workspace->gat_, hidden,
+             kernels_->gemm_abt);
+  }
   ApplyElu(hidden);
   ApplyGat(weights_.gat2, workspace->graph_, hidden, &workspace->gat_, out, kernels_->gemm_abt);
   embedding->resize(n, kEmbeddingDims);

@@ -72,6 +72,7 @@ class EmbeddingWorkspace {
   friend class SgalignerModel;
   std::vector<float> point_scratch_;  // per worker: kernels::PointMlpScratchFloats(P), aligned
   std::vector<float> pooled_;         // n x 256
+  std::vector<float> structure_input_;   // n x 3 (centred structure rows, centroid root)
   std::vector<float> structure_hidden_;  // n x 256 (after GAT1 + ELU)
   std::vector<float> structure_out_;     // n x 256 (after GAT2)
   IncomingEdges graph_;

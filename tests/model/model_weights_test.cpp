@@ -120,6 +120,21 @@ TEST(ModelWeightsTest, WrongFormatOrVersionIsRefused) {
   file = ValidFile();
   file.metadata["structure_edges"] = "knn";
   EXPECT_FALSE(ModelWeights::FromSafetensors(file).ok());
+  file = ValidFile();
+  file.metadata["structure_root"] = "origin";
+  EXPECT_THAT(ModelWeights::FromSafetensors(file).status().message(), HasSubstr("structure_root"));
+}
+
+TEST(ModelWeightsTest, StructureRootIsReadFromMetadataAndWrittenBack) {
+  SafetensorsFile file = ValidFile();
+  StatusOr<ModelWeights> w = ModelWeights::FromSafetensors(file);
+  ASSERT_TRUE(w.ok());
+  EXPECT_EQ(w->info.structure_root, "");  // not recorded: the exported root as it is
+  file.metadata["structure_root"] = "centroid";
+  w = ModelWeights::FromSafetensors(file);
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  EXPECT_EQ(w->info.structure_root, kCentroidRoot);
+  EXPECT_EQ(w->ToSafetensors().metadata.at("structure_root"), "centroid");
 }
 
 TEST(ModelWeightsTest, TrainedModalitiesAreReadFromMetadata) {

@@ -158,6 +158,33 @@ TEST(SgalignerModelTest, ObjectEmbeddingDependsOnPointsRelativeToTheOrigin) {
   EXPECT_GT(MaxAbsDiff(a.joint, c.joint), 1e-2F);  // the paper's frame is not pose invariant
 }
 
+TEST(SgalignerModelTest, CentroidRootCentresTheStructureRowsOfTheScene) {
+  ModelWeights centroid_weights = TestWeights();
+  centroid_weights.info.structure_root = kCentroidRoot;
+  StatusOr<std::unique_ptr<SgalignerModel>> centroid =
+      SgalignerModel::FromWeights(centroid_weights);
+  ASSERT_TRUE(centroid.ok()) << centroid.status().ToString();
+  const Modalities s = Modalities::Of(Modality::kStructure);
+  const SceneFeatures scene = testing::RandomScene(6, 7, kPoints, kVocab);
+  SceneFeatures centred = scene;
+  centred.structure.rowwise() -= centred.structure.colwise().mean().eval();
+  SceneFeatures other_root = scene;  // c_r - c_i for another root r: every row moves alike
+  other_root.structure.rowwise() += Eigen::RowVector3f(1.5F, -0.75F, 0.25F);
+
+  SceneEmbeddings got;
+  SceneEmbeddings moved_root;
+  ASSERT_TRUE((*centroid)->Embed(scene, scene.centre, s, &got).ok());
+  ASSERT_TRUE((*centroid)->Embed(other_root, scene.centre, s, &moved_root).ok());
+  const SceneEmbeddings expected = Composed(TestWeights(), centred, scene.centre, s);
+  EXPECT_LE(MaxAbsDiff(got.joint, expected.joint), 1e-5F);
+  EXPECT_LE(MaxAbsDiff(got.joint, moved_root.joint), 1e-5F);
+
+  // The exported root as it is (metadata absent or "most-related") sees the offset.
+  SceneEmbeddings as_exported;
+  ASSERT_TRUE(TestModel()->Embed(other_root, scene.centre, s, &as_exported).ok());
+  EXPECT_GT(MaxAbsDiff(as_exported.joint, moved_root.joint), 1e-3F);
+}
+
 TEST(SgalignerModelTest, SeveralThreadsGiveExactlyTheOneThreadResult) {
   const auto one = TestModel();
   const SceneFeatures scene = testing::RandomScene(5, 11, kPoints, kVocab);

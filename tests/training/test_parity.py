@@ -44,11 +44,12 @@ class ParityTest(unittest.TestCase):
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
-    def trained_model(self, name: str, modalities: str) -> str:
+    def trained_model(self, name: str, modalities: str,
+                      structure_root: str = "most-related") -> str:
         out = os.path.join(self.tmp.name, name)
         Trainer(TrainConfig(features=self.features, out_dir=out, epochs=1, max_steps=3,
                             batch_pairs=2, seed=5, modalities=parse_modalities(modalities),
-                            command=["test_parity"])).run()
+                            structure_root=structure_root, command=["test_parity"])).run()
         return os.path.join(out, "model.safetensors")
 
     def assert_parity(self, model_path: str, modalities: str, label: str) -> None:
@@ -71,6 +72,10 @@ class ParityTest(unittest.TestCase):
 
     def test_model_trained_on_a_subset_matches(self):
         self.assert_parity(self.trained_model("psr", "P,S,R"), "P,S,R", "P,S,R-trained")
+
+    def test_centroid_structure_root_matches(self):
+        self.assert_parity(self.trained_model("ps-centroid", "P,S", "centroid"), "P,S",
+                           "P,S-centroid")
 
 
 if __name__ == "__main__":

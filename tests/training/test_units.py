@@ -25,8 +25,8 @@ import torch.nn.functional as F  # noqa: E402
 from feature_fixture import write_feature_fixture  # noqa: E402
 from sgalign_train.export import (ModelFileError, contract_shapes, export_model,  # noqa: E402
                                   load_model, read_safetensors)
-from sgalign_train.features import (FeatureFormatError, FeatureSet, add_self_loops,  # noqa: E402
-                                    build_pair_batch, choose_positives)
+from sgalign_train.features import (FeatureFormatError, FeatureSet, GraphBatch,  # noqa: E402
+                                    add_self_loops, build_pair_batch, choose_positives)
 from sgalign_train.losses import AlignmentLoss, ial_loss, icl_loss  # noqa: E402
 from sgalign_train.metrics import anchor_ranks, summarise_ranks  # noqa: E402
 from sgalign_train.model import GATConv, SGAligner, parse_modalities  # noqa: E402
@@ -94,6 +94,34 @@ class LayerTest(unittest.TestCase):
         self.assertEqual(joint.shape, (2, 200))
         self.assertAlmostEqual(float(joint[0, 0]), 0.25, places=6)
         self.assertAlmostEqual(float(joint[0, 150]), 0.75, places=6)
+
+    def test_centroid_root_centres_the_structure_rows_of_each_graph(self):
+        torch.manual_seed(8)
+        centroid = SGAligner(5, ("S",), structure_root="centroid")
+        exported = SGAligner(5, ("S",))
+        exported.load_state_dict(centroid.state_dict())
+        sizes = (4, 3)
+        graph_of_node = torch.tensor([0] * sizes[0] + [1] * sizes[1])
+        edges = np.concatenate([add_self_loops(np.array([[0, 1], [2, 1], [3, 0]]), 4),
+                                add_self_loops(np.array([[0, 2], [1, 2]]), 3) + 4], axis=1)
+
+        def batch(structure):
+            n = structure.shape[0]
+            return GraphBatch(points=torch.zeros(n, 1, 3), structure=structure,
+                              relationships=torch.zeros(n, 41), attributes=torch.zeros(n, 5),
+                              edge_index=torch.from_numpy(edges), graph_of_node=graph_of_node)
+
+        x = torch.randn(7, 3)
+        other_root = x.clone()
+        other_root[:4] += torch.tensor([1.5, -0.5, 0.25])   # graph 0 with another root
+        centred = torch.cat([x[:4] - x[:4].mean(0), x[4:] - x[4:].mean(0)])
+        got = centroid(batch(x))["S"]
+        self.assertTrue(torch.allclose(got, centroid(batch(other_root))["S"], atol=1e-6))
+        self.assertTrue(torch.allclose(got, exported(batch(centred))["S"], atol=1e-6))
+        self.assertFalse(torch.allclose(exported(batch(x))["S"], exported(batch(other_root))["S"],
+                                        atol=1e-3))
+        with self.assertRaises(ValueError):
+            SGAligner(5, structure_root="origin")
 
     def test_parse_modalities_orders_and_rejects(self):
         self.assertEqual(parse_modalities("S,P"), ("P", "S"))
@@ -250,6 +278,17 @@ class ExportTest(unittest.TestCase):
             self.assertEqual(meta["vocabulary"], "attributes-v1.txt")
             self.assertEqual(meta["vocabulary_identity"], identity)
             self.assertEqual(meta["num_points"], "256")
+
+    def test_structure_root_is_recorded_and_restored(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "m.safetensors")
+            export_model(SGAligner(4), path, 256, "v", "relationships", {})
+            self.assertEqual(read_safetensors(path)[1]["structure_root"], "most-related")
+            export_model(SGAligner(4, structure_root="centroid"), path, 256, "v",
+                         "relationships", {})
+            loaded, meta = load_model(path)
+            self.assertEqual(meta["structure_root"], "centroid")
+            self.assertEqual(loaded.structure_root, "centroid")
 
     def test_truncated_file_is_rejected(self):
         with tempfile.TemporaryDirectory() as tmp:

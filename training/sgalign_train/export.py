@@ -82,6 +82,7 @@ def model_metadata(model: SGAligner, num_points: int, vocabulary: str, structure
         "vocabulary": vocabulary_file_name(vocabulary),
         "vocabulary_identity": vocabulary,
         "structure_edges": structure_edges,
+        "structure_root": model.structure_root,
         "training": json.dumps(training, sort_keys=True),
     }
 
@@ -168,7 +169,8 @@ def load_model(path: str) -> Tuple[SGAligner, Dict[str, str]]:
         raise ModelFileError(f"{path}: metadata format is {metadata.get('format')!r}, expected {FORMAT!r}")
     vocab_size = int(metadata["vocab_size"])
     modalities = tuple(m for m in metadata.get("modalities", ",".join(MODALITIES)).split(",") if m)
-    model = SGAligner(vocab_size, modalities)
+    model = SGAligner(vocab_size, modalities,
+                      structure_root=metadata.get("structure_root", "most-related"))
     expected = contract_shapes(vocab_size)
     if set(tensors) != set(expected):
         raise ModelFileError(f"{path}: tensors {sorted(set(tensors) ^ set(expected))} differ from "

@@ -184,6 +184,7 @@ class GraphBatch:
     relationships: torch.Tensor   # [N, 41]
     attributes: torch.Tensor      # [N, V]
     edge_index: torch.Tensor      # [2, E] int64
+    graph_of_node: Optional[torch.Tensor] = None   # [N] int64: which graph node i belongs to
 
     @property
     def num_nodes(self) -> int:
@@ -223,9 +224,9 @@ def build_graph_batch(features: FeatureSet, scenes: Sequence[int],
     num_points < features.num_points keeps the first num_points samples of each object
     (the prefix of a farthest-point sample is itself a farthest-point sample).
     """
-    points, structure, rels, attrs, edges = [], [], [], [], []
+    points, structure, rels, attrs, edges, graph_of_node = [], [], [], [], [], []
     offset = 0
-    for scene, origin in zip(scenes, origins):
+    for k, (scene, origin) in enumerate(zip(scenes, origins)):
         rows = features.scene_rows(scene)
         p = np.asarray(features.points[rows])
         if num_points is not None and num_points < p.shape[1]:
@@ -235,6 +236,7 @@ def build_graph_batch(features: FeatureSet, scenes: Sequence[int],
         rels.append(np.asarray(features.relationships[rows]))
         attrs.append(np.asarray(features.attributes[rows]))
         n = rows.stop - rows.start
+        graph_of_node.append(np.full(n, k, dtype=np.int64))
         edges.append(add_self_loops(features.scene_edges(scene), n) + offset)
         offset += n
     return GraphBatch(
@@ -242,7 +244,8 @@ def build_graph_batch(features: FeatureSet, scenes: Sequence[int],
         structure=torch.from_numpy(np.concatenate(structure).astype(np.float32, copy=False)),
         relationships=torch.from_numpy(np.concatenate(rels).astype(np.float32, copy=False)),
         attributes=torch.from_numpy(np.concatenate(attrs).astype(np.float32, copy=False)),
-        edge_index=torch.from_numpy(np.concatenate(edges, axis=1)))
+        edge_index=torch.from_numpy(np.concatenate(edges, axis=1)),
+        graph_of_node=torch.from_numpy(np.concatenate(graph_of_node)))
 
 
 def build_pair_batch(features: FeatureSet, pair_indices: Sequence[int],

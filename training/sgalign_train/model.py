@@ -25,6 +25,13 @@ warnings.filterwarnings("ignore", message="scatter_reduce\\(\\) is in beta")
 EMBEDDING_DIM = 100
 GAT_HEADS = 2
 GAT_CHANNELS = 128
+# Root of the structure feature c_root - c_i (model metadata "structure_root"):
+#   "most-related": the object in the most relationships (method.md section 2), as exported;
+#   "centroid": the mean of the graph's barycentres, i.e. the exported rows minus their mean
+#               over the graph. The exported root drops out (it is often a different object in
+#               the two sub-scenes of a pair), and so does the common offset c_root - mean_k c_k,
+#               which otherwise dominates every GAT output (a weighted mean over neighbours).
+STRUCTURE_ROOTS = ("most-related", "centroid")
 
 
 def parse_modalities(text: str) -> tuple:
@@ -110,16 +117,33 @@ class GATConv(nn.Module):
         return out.reshape(n, h * c) + self.bias
 
 
-class StructureEncoder(nn.Module):
-    """S(x) = head(GAT2(ELU(GAT1(x)))): GAT(3 -> 2x128), ELU, GAT(256 -> 2x128), Linear 256 -> 100."""
+def centre_per_graph(x: torch.Tensor, graph_of_node: torch.Tensor) -> torch.Tensor:
+    """x minus the mean of x over the rows of the same graph."""
+    count = int(graph_of_node.max()) + 1 if graph_of_node.numel() else 0
+    sums = torch.zeros((count, x.shape[1]), dtype=x.dtype).index_add(0, graph_of_node, x)
+    sizes = torch.bincount(graph_of_node, minlength=count).clamp(min=1).to(x.dtype)
+    return x - (sums / sizes.unsqueeze(1))[graph_of_node]
 
-    def __init__(self, attention_dropout: float = 0.0):
+
+class StructureEncoder(nn.Module):
+    """S(x) = head(GAT2(ELU(GAT1(x)))): GAT(3 -> 2x128), ELU, GAT(256 -> 2x128), Linear 256 -> 100.
+    With root "centroid" x is first centred per graph (STRUCTURE_ROOTS)."""
+
+    def __init__(self, attention_dropout: float = 0.0, root: str = "most-related"):
         super().__init__()
+        if root not in STRUCTURE_ROOTS:
+            raise ValueError(f"structure root must be one of {STRUCTURE_ROOTS}, got {root!r}")
+        self.root = root
         self.gat1 = GATConv(3, attention_dropout=attention_dropout)
         self.gat2 = GATConv(GAT_HEADS * GAT_CHANNELS, attention_dropout=attention_dropout)
         self.head = nn.Linear(GAT_HEADS * GAT_CHANNELS, EMBEDDING_DIM)
 
-    def forward(self, x: torch.Tensor, edge_index: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, edge_index: torch.Tensor,
+                graph_of_node: torch.Tensor = None) -> torch.Tensor:
+        if self.root == "centroid":
+            if graph_of_node is None:
+                graph_of_node = torch.zeros(x.shape[0], dtype=torch.int64)
+            x = centre_per_graph(x, graph_of_node)
         return self.head(self.gat2(F.elu(self.gat1(x, edge_index)), edge_index))
 
 
@@ -145,12 +169,13 @@ class SGAligner(nn.Module):
     embeddings {"P": [n, 100], ...} for the enabled modalities and "joint" [n, 100 * k]."""
 
     def __init__(self, vocab_size: int, modalities: Sequence[str] = MODALITIES,
-                 attention_dropout: float = 0.0):
+                 attention_dropout: float = 0.0, structure_root: str = "most-related"):
         super().__init__()
         self.vocab_size = vocab_size
+        self.structure_root = structure_root
         self.modalities = tuple(m for m in MODALITIES if m in modalities)
         self.object_encoder = ObjectEncoder()
-        self.structure_encoder = StructureEncoder(attention_dropout)
+        self.structure_encoder = StructureEncoder(attention_dropout, structure_root)
         self.relationship_encoder = nn.Linear(NUM_PREDICATES, EMBEDDING_DIM)
         self.attribute_encoder = nn.Linear(vocab_size, EMBEDDING_DIM)
         self.fusion = ModalityFusion()
@@ -162,7 +187,8 @@ class SGAligner(nn.Module):
         if "P" in modalities:
             raw["P"] = self.object_encoder(graphs.points)
         if "S" in modalities:
-            raw["S"] = self.structure_encoder(graphs.structure, graphs.edge_index)
+            raw["S"] = self.structure_encoder(graphs.structure, graphs.edge_index,
+                                               graphs.graph_of_node)
         if "R" in modalities:
             raw["R"] = self.relationship_encoder(graphs.relationships)
         if "A" in modalities:

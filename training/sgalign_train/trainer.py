@@ -49,6 +49,7 @@ class TrainConfig:
     max_pairs: Optional[int] = None           # None: every training pair with anchors
     max_val_pairs: Optional[int] = None
     attention_dropout: float = 0.0
+    structure_root: str = "most-related"      # model.STRUCTURE_ROOTS
     max_steps: Optional[int] = None           # stop after this many optimiser steps (tests)
     data_preset: str = ""                     # recorded only, e.g. "small --seed 1"
     command: List[str] = field(default_factory=lambda: list(sys.argv))
@@ -157,7 +158,7 @@ class Trainer:
                           if self.val_set is not None else [])
         self.positives = choose_positives(self.train_set, config.anchor_fraction, config.seed)
         self.model = SGAligner(self.train_set.vocab_size, config.modalities,
-                               config.attention_dropout)
+                               config.attention_dropout, config.structure_root)
         self.loss = AlignmentLoss(self.model.modalities)
         self.optimizer = torch.optim.AdamW(
             list(self.model.parameters()) + list(self.loss.parameters()),
@@ -184,6 +185,9 @@ class Trainer:
         if tuple(saved["modalities"]) != tuple(self.config.modalities):
             raise ValueError(f"checkpoint trained modalities {saved['modalities']}, "
                              f"not {list(self.config.modalities)}")
+        if saved.get("structure_root", "most-related") != self.config.structure_root:
+            raise ValueError(f"checkpoint trained structure root {saved.get('structure_root')!r}, "
+                             f"not {self.config.structure_root!r}")
         self.model.load_state_dict(state["model"])
         self.loss.load_state_dict(state["loss"])
         self.optimizer.load_state_dict(state["optimizer"])
@@ -291,7 +295,7 @@ class Trainer:
             "feature_options": self.train_set.options, "train_pairs": len(self.train_pairs),
             "val_pairs": len(self.val_pairs), "batch_pairs": c.batch_pairs,
             "anchor_fraction": c.anchor_fraction, "modalities": ",".join(self.model.modalities),
-            "num_points": trained_points, "lr": c.lr,
+            "num_points": trained_points, "lr": c.lr, "structure_root": c.structure_root,
             "weight_decay": c.weight_decay, "steps": self.step,
             "wall_seconds": round(self.wall_seconds, 1),
             "machine": machine_description(c.threads), "final_val": val, "model": model_path})
