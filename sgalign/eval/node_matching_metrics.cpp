@@ -16,14 +16,16 @@ std::vector<AnchorRanking> RankAnchors(const PairSimilarity& sim,
     int better_ref = 0;
     int best_ref_col = 0;
     for (Eigen::Index j = 0; j < n_ref; ++j) {
-      if (sim.src_ref(s, j) > truth) ++better_ref;
+      // A candidate as similar as the truth counts against it: a collapsed encoder (every node
+      // the same vector) must not score as if it ranked the truth first.
+      if (j != r && sim.src_ref(s, j) >= truth) ++better_ref;
       if (sim.src_ref(s, j) > sim.src_ref(s, best_ref_col)) best_ref_col = static_cast<int>(j);
     }
     int better_own = 0;
     float best_own = -2.F;
     for (Eigen::Index j = 0; j < n_src; ++j) {
       if (j == s) continue;
-      if (sim.src_src(s, j) > truth) ++better_own;
+      if (sim.src_src(s, j) >= truth) ++better_own;
       best_own = std::max(best_own, sim.src_src(s, j));
     }
     const float best_ref = sim.src_ref(s, best_ref_col);

@@ -26,9 +26,10 @@ struct NodeMatchingMetrics {
   double igar = 0.0;                   // mean over pairs of self-matched anchors / anchors
 };
 
-// Rank (1-based) of the true counterpart among the candidates: 1 + the number of candidates
-// strictly more similar. Ties therefore count in the anchor's favour, as a sort would at random
-// half the time; identical embeddings (exact ties) are rare with float features.
+// Rank (1-based) of the true counterpart among the candidates: 1 + the number of other
+// candidates at least as similar. Ties count against the anchor, so that a collapsed encoder
+// (one vector for every node) scores as the worst case, not as a perfect one; the shipped
+// models have no exact tie on the generated test split.
 struct AnchorRanking {
   int rank_union = 0;
   int rank_ref_only = 0;

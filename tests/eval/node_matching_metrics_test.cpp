@@ -47,6 +47,17 @@ TEST(NodeMatchingMetricsTest, UnionCandidatesIncludeOwnGraphNodesAndCountSelfMat
   EXPECT_DOUBLE_EQ(m.sgar_all, 0.0);
 }
 
+TEST(NodeMatchingMetricsTest, TiesCountAgainstTheTrueCounterpart) {
+  // Every node the same vector: every similarity 1. Three reference candidates and one other
+  // source node tie with the truth, so its rank is the last one in either candidate set.
+  RowMatrixXf sr = RowMatrixXf::Constant(2, 3, 1.F);
+  RowMatrixXf ss = RowMatrixXf::Constant(2, 2, 1.F);
+  const std::vector<AnchorRanking> r = RankAnchors(Sim(sr, ss), {{0, 1}});
+  ASSERT_EQ(r.size(), 1U);
+  EXPECT_EQ(r[0].rank_ref_only, 3);
+  EXPECT_EQ(r[0].rank_union, 4);
+}
+
 TEST(NodeMatchingMetricsTest, MetricsAreMicroAveragedOverAnchorsAndMacroOverPairsForSgar) {
   RowMatrixXf sr1(1, 3);
   sr1 << 0.2F, 0.9F, 0.5F;  // truth col 0 has rank 3

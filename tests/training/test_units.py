@@ -189,6 +189,14 @@ class MetricsTest(unittest.TestCase):
         self.assertEqual(int(ranks["union"][0]), 2)
         self.assertEqual(int(ranks["ref_only"][0]), 1)
 
+    def test_ties_count_against_the_true_counterpart(self):
+        # One vector for every node (a collapsed encoder): the truth ties with all 3 others.
+        joint = torch.ones(4, 2)
+        ranks = anchor_ranks(joint, torch.tensor([[0, 2]]), torch.zeros(4, dtype=torch.long),
+                             torch.tensor([True, True, False, False]))
+        self.assertEqual(int(ranks["union"][0]), 3)
+        self.assertEqual(int(ranks["ref_only"][0]), 2)
+
     def test_summary_is_micro_average(self):
         s = summarise_ranks([np.array([1, 2]), np.array([4])])
         self.assertAlmostEqual(s["mrr"], (1 + 0.5 + 0.25) / 3)

@@ -2,8 +2,9 @@
 
 Per pair, cosine similarity of the joint embeddings. The candidates of a source anchor are all
 other nodes of both graphs (union minus itself); the "ref_only" variant ranks only the
-reference graph's nodes. Rank r_i = 1 + number of candidates strictly more similar than the
-true counterpart. MRR = mean 1 / r_i, Hits@K = fraction with r_i <= K, micro-averaged over all
+reference graph's nodes. Rank r_i = 1 + number of other candidates at least as similar as the
+true counterpart (ties count against it, so that a collapsed encoder, one vector for every node,
+scores as chance and not as perfect). MRR = mean 1 / r_i, Hits@K = fraction with r_i <= K, micro-averaged over all
 source anchors of all pairs.
 """
 
@@ -26,7 +27,8 @@ def anchor_ranks(joint: torch.Tensor, anchors: torch.Tensor, pair_of_node: torch
     true = sims.gather(1, b.unsqueeze(1))
     same_pair = pair_of_node[a].unsqueeze(1) == pair_of_node.unsqueeze(0)
     same_pair[torch.arange(a.shape[0]), a] = False
-    better = sims > true
+    same_pair[torch.arange(a.shape[0]), b] = False  # the truth itself
+    better = sims >= true
     union = (better & same_pair).sum(1) + 1
     ref_only = (better & same_pair & ~is_source.unsqueeze(0)).sum(1) + 1
     return {"union": union, "ref_only": ref_only}
