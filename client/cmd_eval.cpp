@@ -22,21 +22,20 @@
 #include <thread>
 
 #include "client/commands.h"
-#include "sgalign/io/file_io.h"
+#include "sgalign/eval/geometry_eval.h"
 #include "sgalign/eval/node_matching_eval.h"
 #include "sgalign/eval/report.h"
-#include "sgalign/eval/geometry_eval.h"
+#include "sgalign/io/file_io.h"
+#include "sgalign/pipeline/pipeline.h"
 
 namespace sgalign::cli {
 namespace {
 
-constexpr GraphSet kAllSets[] = {GraphSet::kGroundTruth,
-                                 GraphSet::kRelationshipsRemoved,
-                                 GraphSet::kObjectsRemoved,
-                                 GraphSet::kRelationshipsAndObjectsRemoved,
-                                 GraphSet::kWrongLabels,
-                                 GraphSet::kWrongLabelsAndRelationships,
-                                 GraphSet::kPredicted};
+constexpr GraphSet kAllSets[] = {
+    GraphSet::kGroundTruth,    GraphSet::kRelationshipsRemoved,
+    GraphSet::kObjectsRemoved, GraphSet::kRelationshipsAndObjectsRemoved,
+    GraphSet::kWrongLabels,    GraphSet::kWrongLabelsAndRelationships,
+    GraphSet::kPredicted};
 
 struct EvalArgs {
   std::string dataset;
@@ -85,6 +84,8 @@ Status RunNodeMatchingTask(const EvalContext& context, nlohmann::json* report) {
   config.size_factors = context.args->size_factor_variants;
   config.settings = context.settings;
   config.threads = context.args->threads;
+  // The assignment's floor as the service applies it to this model (pipeline.h).
+  config.verification.min_similarity = DefaultMinSimilarity(context.model->info().variant);
   const auto start = std::chrono::steady_clock::now();
   SGALIGN_ASSIGN_OR_RETURN(auto cells,
                            EvaluateNodeMatching(context.args->dataset, context.evaluated, config));
@@ -340,8 +341,9 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--threads", args->threads, "worker threads")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  cmd->add_option("--geometry-pairs", args->geometry_pairs,
-                  "geometry task: evaluate a seeded sample of this many overlapping pairs (0 = all)")
+  cmd->add_option(
+         "--geometry-pairs", args->geometry_pairs,
+         "geometry task: evaluate a seeded sample of this many overlapping pairs (0 = all)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--geometry-scans", args->geometry_scans,

@@ -16,7 +16,8 @@
 // `--tilt-deg D1,D2,...`: instead, robustness to small tilts (gravity axes that disagree): each
 // pair's source sub-scene is tilted by D degrees about a random horizontal axis through its
 // centroid (seeded), on top of the setting's frames; node matching Hits@1 and MRR over the
-// reference candidates of the source objects that have a counterpart (plain ranking), the
+// reference candidates of the source objects whose id is in both sub-scenes (more than the
+// benchmark's anchors; plain ranking with --modalities, default all), the
 // verified assignment's precision and recall, and with --register RR of Register with the 4-DoF
 // (default) and the 6-DoF verification. D = 0 is the untilted baseline.
 // docs/geometry.md records the figures and the command.
@@ -24,15 +25,15 @@
 // Usage: align_verification_timing DATASET --model M.safetensors --vocab V.txt [--split test]
 //          [--pairs N] [--setting same_frame|moved] [--repeats R] [--seed S] [--register] [--k K]
 //          [--overlap] [--min-similarity F] [--verbose] [--pair SRC_ID/REF_ID]
-//          [--tilt-deg D1,D2,...]
+//          [--tilt-deg D1,D2,...] [--modalities P,S,R,A]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <functional>
-#include <optional>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -75,6 +76,7 @@ struct Options {
   bool overlap = false;
   bool verbose = false;
   int k = 1;
+  std::string modalities = "P,S,R,A";  // --modalities, for the tilt study's ranking
   std::vector<float> tilts;  // --tilt-deg: the tilt study instead of the timing (see TiltStudy)
   std::string only;  // --pair SRC_ID/REF_ID: that pair alone (with --verbose, to look at one)
   std::optional<float>
@@ -117,14 +119,14 @@ std::vector<Eigen::Vector3f> SharedPoints(const SceneGraph& src, const SceneGrap
 }
 
 struct RegistrationTally {
-  int pairs = 0, estimated = 0, recalled = 0, coarse_icp = 0, unverified_fit = 0;
+  int pairs = 0, estimated = 0, recalled = 0, coarse_icp = 0, unverified_fit = 0, full_cloud = 0;
   std::vector<double> rre, rte, ms;
   void Print(const char* name) const {
     std::printf(
-        "  %-9s RR %3d/%3d (%.1f %%)  estimated %3d  RRE %.3f deg  RTE %.2f cm (means over "
-        "estimates)  CPU ms %.1f mean  unverified fit %d  ICP from coarse %d\n",
+        "  %-34s RR %3d/%3d (%.1f %%)  estimated %3d  RRE %.3f deg  RTE %.2f cm (means over "
+        "estimates)  CPU ms %.1f mean  unverified fit %d  ICP from coarse %d  full cloud %d\n",
         name, recalled, pairs, 100.0 * recalled / std::max(1, pairs), estimated, Mean(rre),
-        Mean(rte), Mean(ms), unverified_fit, coarse_icp);
+        Mean(rte), Mean(ms), unverified_fit, coarse_icp, full_cloud);
   }
 };
 
@@ -134,9 +136,11 @@ Status TiltStudy(const Options& o, const BenchmarkSplit& split, const AlignmentP
   const auto pose = [&](const std::string& id) {
     return o.moved ? split.moved_transforms.at(id) : Eigen::Matrix4f::Identity();
   };
-  std::printf("tilt study: dataset %s, split %s, setting %s, %zu pairs, seed %llu, model %s\n",
-              o.dataset.c_str(), o.split.c_str(), o.moved ? "moved" : "same_frame", idx.size(),
-              static_cast<unsigned long long>(o.seed), o.model.c_str());
+  std::printf(
+      "tilt study: dataset %s, split %s, setting %s, %zu pairs, seed %llu, model %s, ranking "
+      "modalities %s\n",
+      o.dataset.c_str(), o.split.c_str(), o.moved ? "moved" : "same_frame", idx.size(),
+      static_cast<unsigned long long>(o.seed), o.model.c_str(), o.modalities.c_str());
   for (const float tilt_deg : o.tilts) {
     std::mt19937_64 rng(o.seed + 1000);
     std::uniform_real_distribution<float> angle(0.F, 6.2831853F);
@@ -167,6 +171,7 @@ Status TiltStudy(const Options& o, const BenchmarkSplit& split, const AlignmentP
       plain.verify = false;
       plain.assignment = AssignmentKind::kTopK;
       plain.top_k = static_cast<int>(ref.objects.size());
+      plain.modalities = o.modalities;
       auto ranked = pipeline.Align(src, ref, plain);
       if (!ranked.ok()) {
         if (ranked.status().code() == StatusCode::kFailedPrecondition) continue;
@@ -204,6 +209,7 @@ Status TiltStudy(const Options& o, const BenchmarkSplit& split, const AlignmentP
         ++tally.pairs;
         if (r.seed == RegistrationSeed::kCoarseIcp) ++tally.coarse_icp;
         if (r.seed == RegistrationSeed::kUnverifiedFit) ++tally.unverified_fit;
+        if (r.seed == RegistrationSeed::kFullCloud) ++tally.full_cloud;
         if (!r.success) continue;
         ++tally.estimated;
         tally.rre.push_back(RelativeRotationErrorDeg(r.transform, gt));
@@ -264,7 +270,7 @@ Status Run(const Options& o) {
 
   std::vector<double> plain_ms, verified_ms, verify_only_ms;
   int verified_pairs = 0;
-  RegistrationTally reg_plain, reg_verified;
+  RegistrationTally reg_plain, reg_verified_only, reg_verified;
   int done = 0;
   for (std::size_t i : idx) {
     const SubscenePair& p = split.pairs[i];
@@ -324,30 +330,34 @@ Status Run(const Options& o) {
       const std::vector<Eigen::Vector3f> shared =
           TransformPoints(pose(p.src_id), SharedPoints(split.subscenes[split.index.at(p.src_id)],
                                                        split.subscenes[split.index.at(p.ref_id)]));
-      for (const bool with : {false, true}) {
+      // plain: the paper's path; then verified without and with the full-cloud fallback.
+      for (const int path : {0, 1, 2}) {
+        const bool with = path > 0;
         RegisterOptions ro;
         ro.align = with ? verified : plain;
+        ro.full_cloud_fallback = path == 2;
         const double t = CpuMs();
         SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r, pipeline->Register(src, ref, ro));
-        RegistrationTally& tally = with ? reg_verified : reg_plain;
+        RegistrationTally& tally =
+            path == 0 ? reg_plain : (path == 1 ? reg_verified_only : reg_verified);
         tally.ms.push_back(CpuMs() - t);
         ++tally.pairs;
         if (r.seed == RegistrationSeed::kCoarseIcp) ++tally.coarse_icp;
         if (r.seed == RegistrationSeed::kUnverifiedFit) ++tally.unverified_fit;
+        if (r.seed == RegistrationSeed::kFullCloud) ++tally.full_cloud;
         const double rmse_any = shared.empty() ? -1.0 : GroundTruthRmse(shared, r.transform, gt);
         if (o.verbose) {
           std::printf(
               "  %s / %s %-8s %s rmse %.3f  fitness %.3f  coarse RRE %.2f deg RTE %.1f cm  seed %s "
               " "
               "pairs used %zu  %s\n",
-              p.src_id.c_str(), p.ref_id.c_str(), with ? "verified" : "plain",
-              r.success ? "ok  " : "fail", rmse_any, r.fitness,
+              p.src_id.c_str(), p.ref_id.c_str(),
+              path == 0 ? "plain" : (path == 1 ? "no-fb" : "verified"), r.success ? "ok  " : "fail",
+              rmse_any, r.fitness,
               r.verified ? RelativeRotationErrorDeg(r.coarse_transform, gt) : -1.0,
               r.verified ? RelativeTranslationErrorCm(r.coarse_transform, gt) : -1.0,
-              r.seed == RegistrationSeed::kCoarseIcp       ? "coarse_icp"
-              : r.seed == RegistrationSeed::kUnverifiedFit ? "unverified_fit"
-                                                           : "point_fit",
-              r.matches_used.size(), r.failure_reason.c_str());
+              std::string(RegistrationSeedName(r.seed)).c_str(), r.matches_used.size(),
+              r.failure_reason.c_str());
         }
         if (!r.success) continue;
         ++tally.estimated;
@@ -410,7 +420,8 @@ Status Run(const Options& o) {
   if (o.register_pairs) {
     std::printf("Register (node matches), RR = ground-truth RMSE < 0.2 m:\n");
     reg_plain.Print("plain");
-    reg_verified.Print("verified");
+    reg_verified_only.Print("verified, no full-cloud fallback");
+    reg_verified.Print("verified (default)");
   }
   return Status::Ok();
 }
@@ -458,6 +469,8 @@ int main(int argc, char** argv) {
         o.tilts.push_back(std::stof(list.substr(b, e - b)));
         b = e + 1;
       }
+    } else if (a == "--modalities") {
+      o.modalities = next();
     } else if (a == "--pair")
       o.only = next();
     else if (a == "--min-similarity")

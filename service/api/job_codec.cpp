@@ -22,11 +22,11 @@ Status CheckModalities(const std::string& modalities) {
   std::size_t start = 0;
   while (start <= modalities.size()) {
     const std::size_t comma = modalities.find(',', start);
-    const std::string item = modalities.substr(
-        start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item =
+        modalities.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (item != "P" && item != "S" && item != "R" && item != "A") {
-      return InvalidArgument("options.modalities '{}': '{}' is not one of P, S, R, A",
-                             modalities, item);
+      return InvalidArgument("options.modalities '{}': '{}' is not one of P, S, R, A", modalities,
+                             item);
     }
     if (!seen.insert(item).second) {
       return InvalidArgument("options.modalities '{}': '{}' given twice", modalities, item);
@@ -183,6 +183,7 @@ StatusOr<RegisterOptions> RegisterOptionsFromProto(const v1::RegisterOptions& pr
     }
     o.max_coarse_translation = t;
   }
+  if (proto.has_full_cloud_fallback()) o.full_cloud_fallback = proto.full_cloud_fallback();
   return o;
 }
 
@@ -299,12 +300,7 @@ void RegistrationResultToProto(const RegistrationResult& result, v1::Registratio
   out->set_elapsed_ms(result.elapsed_ms);
   out->set_verified(result.verified);
   TransformToProto(result.coarse_transform, out->mutable_coarse_transform());
-  switch (result.seed) {
-    case RegistrationSeed::kPointFit: out->set_seed("point_fit"); break;
-    case RegistrationSeed::kPointFitWithoutPrior: out->set_seed("point_fit_without_prior"); break;
-    case RegistrationSeed::kUnverifiedFit: out->set_seed("unverified_fit"); break;
-    case RegistrationSeed::kCoarseIcp: out->set_seed("coarse_icp"); break;
-  }
+  out->set_seed(std::string(RegistrationSeedName(result.seed)));
 }
 
 RegistrationResult RegistrationResultFromProto(const v1::RegistrationResult& proto) {
@@ -338,10 +334,12 @@ RegistrationResult RegistrationResultFromProto(const v1::RegistrationResult& pro
     auto coarse = TransformFromProto(proto.coarse_transform());
     if (coarse.ok()) r.coarse_transform = *coarse;
   }
-  r.seed = proto.seed() == "coarse_icp"                ? RegistrationSeed::kCoarseIcp
-           : proto.seed() == "unverified_fit"          ? RegistrationSeed::kUnverifiedFit
-           : proto.seed() == "point_fit_without_prior" ? RegistrationSeed::kPointFitWithoutPrior
-                                                       : RegistrationSeed::kPointFit;
+  r.seed = RegistrationSeed::kPointFit;
+  for (const RegistrationSeed seed :
+       {RegistrationSeed::kPointFitWithoutPrior, RegistrationSeed::kUnverifiedFit,
+        RegistrationSeed::kCoarseIcp, RegistrationSeed::kFullCloud}) {
+    if (proto.seed() == RegistrationSeedName(seed)) r.seed = seed;
+  }
   return r;
 }
 
@@ -378,11 +376,16 @@ std::optional<JobState> JobStateFromProto(v1::JobState state) {
 
 StatusOr<JobKind> KindOfSpec(const v1::JobSpec& spec) {
   switch (spec.kind_case()) {
-    case v1::JobSpec::kAlign: return JobKind::kAlign;
-    case v1::JobSpec::kOverlap: return JobKind::kOverlap;
-    case v1::JobSpec::kRegistration: return JobKind::kRegister;
-    case v1::JobSpec::kMosaic: return JobKind::kMosaic;
-    case v1::JobSpec::KIND_NOT_SET: break;
+    case v1::JobSpec::kAlign:
+      return JobKind::kAlign;
+    case v1::JobSpec::kOverlap:
+      return JobKind::kOverlap;
+    case v1::JobSpec::kRegistration:
+      return JobKind::kRegister;
+    case v1::JobSpec::kMosaic:
+      return JobKind::kMosaic;
+    case v1::JobSpec::KIND_NOT_SET:
+      break;
   }
   return InvalidArgument("spec: no job kind set (align, overlap, registration or mosaic)");
 }
@@ -394,15 +397,20 @@ std::vector<std::string> SceneRefsOfSpec(const v1::JobSpec& spec) {
     refs.push_back(ref.scene_ref());
   };
   switch (spec.kind_case()) {
-    case v1::JobSpec::kAlign: pair(spec.align().source(), spec.align().reference()); break;
-    case v1::JobSpec::kOverlap: pair(spec.overlap().source(), spec.overlap().reference()); break;
+    case v1::JobSpec::kAlign:
+      pair(spec.align().source(), spec.align().reference());
+      break;
+    case v1::JobSpec::kOverlap:
+      pair(spec.overlap().source(), spec.overlap().reference());
+      break;
     case v1::JobSpec::kRegistration:
       pair(spec.registration().source(), spec.registration().reference());
       break;
     case v1::JobSpec::kMosaic:
       for (const v1::SceneInput& s : spec.mosaic().scenes()) refs.push_back(s.scene_ref());
       break;
-    case v1::JobSpec::KIND_NOT_SET: break;
+    case v1::JobSpec::KIND_NOT_SET:
+      break;
   }
   return refs;
 }

@@ -80,7 +80,9 @@ int SubsceneIndexOf(const std::string& subscene_id) {
   }
 }
 
-const std::vector<Eigen::Vector3f>& CloudOf(const SceneGraph& g) { return g.scan_cloud->points.xyz; }
+const std::vector<Eigen::Vector3f>& CloudOf(const SceneGraph& g) {
+  return g.scan_cloud->points.xyz;
+}
 
 // The split's scenes as one frame setting sees them, and the transforms between frames.
 struct SettingView {
@@ -172,13 +174,11 @@ SceneDescriptors DescribeScene(const SceneGraph& g, const RegistrationConfig& rc
   return d;
 }
 
-StatusOr<RegistrationResult> RegisterNodeMatches(const EvalContext& ctx, const SceneGraph& src,
-                                                 const SceneGraph& ref,
-                                                 std::span<const ObjectMatch> matches,
-                                                 const SceneDescriptors& src_d,
-                                                 const SceneDescriptors& ref_d,
-                                                 std::vector<PointCorrespondence>* putative,
-                                                 const std::optional<Eigen::Matrix4f>& prior = std::nullopt) {
+StatusOr<RegistrationResult> RegisterNodeMatches(
+    const EvalContext& ctx, const SceneGraph& src, const SceneGraph& ref,
+    std::span<const ObjectMatch> matches, const SceneDescriptors& src_d,
+    const SceneDescriptors& ref_d, std::vector<PointCorrespondence>* putative,
+    const std::optional<Eigen::Matrix4f>& prior = std::nullopt) {
   ObjectRegistrationDetail detail;
   SGALIGN_ASSIGN_OR_RETURN(
       RegistrationResult r,
@@ -190,10 +190,25 @@ StatusOr<RegistrationResult> RegisterNodeMatches(const EvalContext& ctx, const S
   return r;
 }
 
+StatusOr<FullCloudOverlap> RegisterWholeClouds(const EvalContext& ctx, const SceneGraph& src,
+                                               const SceneGraph& ref, const SceneDescriptors& src_d,
+                                               const SceneDescriptors& ref_d,
+                                               std::vector<PointCorrespondence>* putative) {
+  FullCloudOverlapConfig overlap;
+  overlap.value = OverlapValue::kInlierRatio;
+  overlap.threshold = ctx.config.baseline_threshold;
+  SGALIGN_ASSIGN_OR_RETURN(FullCloudOverlap full,
+                           CheckFullCloudOverlapWithFeatures(
+                               src.scan_cloud->points, ref.scan_cloud->points, src_d.cloud,
+                               ref_d.cloud, ctx.config.registration_config, overlap, putative));
+  full.registration.elapsed_ms += src_d.cloud_ms + ref_d.cloud_ms;
+  return full;
+}
+
 // The pipeline's Register with verification (alignment_pipeline.cpp), on cached descriptors:
 // the registration pairs of the verified alignment, the coarse transform as prior, and the
 // fallbacks of ReconcileWithCoarse (the same pairs without the prior, the unverified fit, ICP
-// from the coarse transform).
+// from the coarse transform, the whole clouds when config.full_cloud_fallback).
 StatusOr<RegistrationResult> RegisterVerified(const EvalContext& ctx, const SceneGraph& src,
                                               const SceneGraph& ref, const AlignResult& aligned,
                                               const std::optional<AlignResult>& plain,
@@ -204,9 +219,24 @@ StatusOr<RegistrationResult> RegisterVerified(const EvalContext& ctx, const Scen
   const std::vector<ObjectMatch> matches = RegistrationObjectPairs(aligned, o.assignment, o.top_k);
   std::optional<Eigen::Matrix4f> prior;
   if (aligned.verified) prior = aligned.coarse_transform;
-  SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r,
-                           RegisterNodeMatches(ctx, src, ref, matches, src_d, ref_d, putative, prior));
-  if (!aligned.verified) return r;
+  SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r, RegisterNodeMatches(ctx, src, ref, matches, src_d,
+                                                                     ref_d, putative, prior));
+  const auto whole_clouds =
+      [&](std::vector<PointCorrespondence>* whole_putative) -> StatusOr<RegistrationResult> {
+    SGALIGN_ASSIGN_OR_RETURN(FullCloudOverlap full,
+                             RegisterWholeClouds(ctx, src, ref, src_d, ref_d, whole_putative));
+    return std::move(full.registration);
+  };
+  if (!aligned.verified) {
+    if (r.success || !ctx.config.full_cloud_fallback) return r;
+    std::vector<PointCorrespondence> whole_putative;
+    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult full, whole_clouds(&whole_putative));
+    if (!full.success) return r;
+    full.seed = RegistrationSeed::kFullCloud;
+    full.elapsed_ms += r.elapsed_ms;
+    if (putative != nullptr) *putative = std::move(whole_putative);
+    return full;
+  }
   const Clock::time_point start = Clock::now();
   std::set<std::int32_t> src_ids;
   std::set<std::int32_t> ref_ids;
@@ -250,37 +280,41 @@ StatusOr<RegistrationResult> RegisterVerified(const EvalContext& ctx, const Scen
     }
     return std::move(fit).value();
   };
+  std::vector<PointCorrespondence> whole_putative;
+  double descriptors_ms = 0.0;  // the whole clouds' descriptors, when the fallback asks for them
+  std::function<RegistrationResult()> full_cloud;
+  if (ctx.config.full_cloud_fallback) {
+    full_cloud = [&]() -> RegistrationResult {
+      descriptors_ms += src_d.cloud_ms + ref_d.cloud_ms;
+      auto fit = whole_clouds(&whole_putative);
+      if (!fit.ok()) {
+        unverified_error = fit.status();
+        return {};
+      }
+      return std::move(fit).value();
+    };
+  }
   std::vector<Eigen::Vector3f> ref_all;
-  for (const SceneObject& obj : ref.objects) ref_all.insert(ref_all.end(), obj.points.xyz.begin(), obj.points.xyz.end());
+  for (const SceneObject& obj : ref.objects)
+    ref_all.insert(ref_all.end(), obj.points.xyz.begin(), obj.points.xyz.end());
   RegistrationJudge judge;
   judge.reference = ref_all;
   for (const SceneObject& obj : src.objects) judge.source_objects.emplace_back(obj.points.xyz);
+  const double fit_ms = r.elapsed_ms;
   r = ReconcileWithCoarse(std::move(r), aligned.coarse_transform, src_points, ref_points,
-                          ctx.config.registration_config, seed, {without_prior, unverified}, judge);
+                          ctx.config.registration_config, seed,
+                          {without_prior, unverified, full_cloud}, judge);
   SGALIGN_RETURN_IF_ERROR(unverified_error);
-  r.elapsed_ms += MillisecondsSince(start);
+  // The first fit, then everything the reconciliation ran (the fallbacks' fits and ICP, wall
+  // time) and the cached descriptors it used beyond the first fit's.
+  r.elapsed_ms = fit_ms + MillisecondsSince(start) + descriptors_ms;
   if (putative != nullptr) {
     if (r.seed == RegistrationSeed::kCoarseIcp) putative->clear();
     if (r.seed == RegistrationSeed::kUnverifiedFit) *putative = std::move(plain_putative);
     if (r.seed == RegistrationSeed::kPointFitWithoutPrior) *putative = std::move(unprimed_putative);
+    if (r.seed == RegistrationSeed::kFullCloud) *putative = std::move(whole_putative);
   }
   return r;
-}
-
-StatusOr<FullCloudOverlap> RegisterWholeClouds(const EvalContext& ctx, const SceneGraph& src,
-                                               const SceneGraph& ref, const SceneDescriptors& src_d,
-                                               const SceneDescriptors& ref_d,
-                                               std::vector<PointCorrespondence>* putative) {
-  FullCloudOverlapConfig overlap;
-  overlap.value = OverlapValue::kInlierRatio;
-  overlap.threshold = ctx.config.baseline_threshold;
-  SGALIGN_ASSIGN_OR_RETURN(
-      FullCloudOverlap full,
-      CheckFullCloudOverlapWithFeatures(src.scan_cloud->points, ref.scan_cloud->points, src_d.cloud,
-                                        ref_d.cloud, ctx.config.registration_config, overlap,
-                                        putative));
-  full.registration.elapsed_ms += src_d.cloud_ms + ref_d.cloud_ms;
-  return full;
 }
 
 // Everything the metrics need of one pair in one setting.
@@ -370,9 +404,9 @@ StatusOr<PairOutcome> EvaluatePair(const EvalContext& ctx, const SettingView& vi
     if (verified) {
       o.verified = verified->verified;
       o.consistent_sources = verified->consistent_sources;
-      o.consistent_assigned = static_cast<int>(
-          std::count_if(verified->assignment.begin(), verified->assignment.end(),
-                        [](const AssignedMatch& a) { return a.consistent; }));
+      o.consistent_assigned =
+          static_cast<int>(std::count_if(verified->assignment.begin(), verified->assignment.end(),
+                                         [](const AssignedMatch& a) { return a.consistent; }));
       o.coverage = verified->coverage;
       o.verified_overlapping = verified->overlapping;
       o.verified_ms = verified->embed_ms + verified->match_ms;
@@ -405,7 +439,8 @@ StatusOr<PairOutcome> EvaluatePair(const EvalContext& ctx, const SettingView& vi
     putative.clear();
     if (aligned) {
       const std::vector<ObjectMatch> matches = TopKObjectMatches(*aligned, k);
-      SGALIGN_ASSIGN_OR_RETURN(r, RegisterNodeMatches(ctx, src, ref, matches, src_d, ref_d, &putative));
+      SGALIGN_ASSIGN_OR_RETURN(
+          r, RegisterNodeMatches(ctx, src, ref, matches, src_d, ref_d, &putative));
     } else {
       r.failure_reason = "the pipeline rejected a scene of the pair";
     }
@@ -425,18 +460,20 @@ StatusOr<PairOutcome> EvaluatePair(const EvalContext& ctx, const SettingView& vi
       r.failure_reason = "the pipeline rejected a scene of the pair";
     }
     RegistrationRecord rec = MakeRecord(pair, view.moved, "verified", r, putative, geo, src, ref);
-    rec.coarse_icp = r.seed == RegistrationSeed::kCoarseIcp;
+    rec.seed = RegistrationSeedName(r.seed);
     if (verified) rec.align_ms = verified->embed_ms + verified->match_ms;
     out.registrations.push_back(std::move(rec));
   }
   if (cfg.anchors) {
     std::vector<ObjectMatch> matches;
     for (std::int32_t id : pair.anchor_ids) {
-      if (src.FindObject(id) != nullptr && ref.FindObject(id) != nullptr) matches.emplace_back(id, id);
+      if (src.FindObject(id) != nullptr && ref.FindObject(id) != nullptr)
+        matches.emplace_back(id, id);
     }
     SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r,
                              RegisterNodeMatches(ctx, src, ref, matches, src_d, ref_d, &putative));
-    out.registrations.push_back(MakeRecord(pair, view.moved, "anchors", r, putative, geo, src, ref));
+    out.registrations.push_back(
+        MakeRecord(pair, view.moved, "anchors", r, putative, geo, src, ref));
   }
   out.registrations.push_back(
       MakeRecord(pair, view.moved, "full_cloud", full.registration, full_putative, geo, src, ref));
@@ -468,7 +505,8 @@ class DescriptorStore {
       : view_(view), rc_(rc), objects_(objects) {}
   const SceneDescriptors& Get(const std::string& id) {
     auto it = store_.find(id);
-    if (it == store_.end()) it = store_.emplace(id, DescribeScene(view_.Scene(id), rc_, objects_)).first;
+    if (it == store_.end())
+      it = store_.emplace(id, DescribeScene(view_.Scene(id), rc_, objects_)).first;
     return it->second;
   }
 
@@ -517,8 +555,8 @@ StatusOr<std::vector<MosaicRecord>> EvaluateMosaic(const EvalContext& ctx, const
                                    AlignPair(ctx, src, ref, cfg.mosaic_top_k));
           if (aligned) {
             const std::vector<ObjectMatch> matches = TopKObjectMatches(*aligned, cfg.mosaic_top_k);
-            SGALIGN_ASSIGN_OR_RETURN(edge.registration,
-                                     RegisterNodeMatches(ctx, src, ref, matches, src_d, ref_d, nullptr));
+            SGALIGN_ASSIGN_OR_RETURN(edge.registration, RegisterNodeMatches(ctx, src, ref, matches,
+                                                                            src_d, ref_d, nullptr));
             edge.registration.elapsed_ms += aligned->embed_ms + aligned->match_ms;
           } else {
             edge.registration.failure_reason = "the pipeline rejected a scene of the pair";
@@ -580,8 +618,7 @@ struct ScanWork {
 Status EvaluateScan(const EvalContext& ctx, const SettingView& view,
                     const std::vector<const SubscenePair*>& chosen, ScanWork& work) {
   const GeometryEvalConfig& cfg = ctx.config;
-  DescriptorStore descriptors(view, cfg.registration_config,
-                              cfg.registration || cfg.mosaicking);
+  DescriptorStore descriptors(view, cfg.registration_config, cfg.registration || cfg.mosaicking);
   RegistrationCache cache;
   for (std::size_t i : work.pairs) {
     const SubscenePair& pair = *chosen[i];
@@ -596,13 +633,14 @@ Status EvaluateScan(const EvalContext& ctx, const SettingView& view,
     work.outcomes.push_back(std::move(o));
   }
   if (work.mosaic) {
-    SGALIGN_ASSIGN_OR_RETURN(work.mosaics, EvaluateMosaic(ctx, view, *work.scan, cache, descriptors));
+    SGALIGN_ASSIGN_OR_RETURN(work.mosaics,
+                             EvaluateMosaic(ctx, view, *work.scan, cache, descriptors));
   }
   return Status::Ok();
 }
 
-Status EvaluateSetting(const EvalContext& ctx, bool moved,
-                       const std::vector<ScanSubscenes>& scans, GeometryEvalResult* result) {
+Status EvaluateSetting(const EvalContext& ctx, bool moved, const std::vector<ScanSubscenes>& scans,
+                       GeometryEvalResult* result) {
   const GeometryEvalConfig& cfg = ctx.config;
   SettingView view;
   view.moved = moved;
@@ -610,7 +648,8 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved,
   if (moved) {
     view.moved_scenes.reserve(ctx.split.subscenes.size());
     for (const SceneGraph& g : ctx.split.subscenes) {
-      view.moved_scenes.push_back(TransformedSceneGraph(g, ctx.split.moved_transforms.at(g.scene_id)));
+      view.moved_scenes.push_back(
+          TransformedSceneGraph(g, ctx.split.moved_transforms.at(g.scene_id)));
     }
   }
   const std::string setting(SettingName(moved));
@@ -618,10 +657,10 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved,
   // Overlapping pairs (a sample when max_pairs is set), grouped by the scan of their source.
   std::vector<const SubscenePair*> chosen;
   if (cfg.overlap_check || cfg.registration) {
-    for (std::size_t i : SampleIndices(ctx.split.pairs.size(),
-                                       cfg.max_pairs > 0 ? static_cast<std::size_t>(cfg.max_pairs)
-                                                         : ctx.split.pairs.size(),
-                                       cfg.seed)) {
+    for (std::size_t i : SampleIndices(
+             ctx.split.pairs.size(),
+             cfg.max_pairs > 0 ? static_cast<std::size_t>(cfg.max_pairs) : ctx.split.pairs.size(),
+             cfg.seed)) {
       chosen.push_back(&ctx.split.pairs[i]);
     }
   }
@@ -630,7 +669,8 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved,
   std::vector<ScanWork> scan_work(scans.size());
   for (std::size_t s = 0; s < scans.size(); ++s) scan_work[s].scan = &scans[s];
   for (std::size_t i = 0; i < chosen.size(); ++i) {
-    scan_work[scan_position.at(ctx.scan_of_subscene.at(chosen[i]->src_id)->scene_id)].pairs.push_back(i);
+    scan_work[scan_position.at(ctx.scan_of_subscene.at(chosen[i]->src_id)->scene_id)]
+        .pairs.push_back(i);
   }
   if (cfg.mosaicking) {
     int mosaics = 0;
@@ -645,7 +685,9 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved,
   const int num_scans = static_cast<int>(scan_work.size());
   SGALIGN_RETURN_IF_ERROR(ParallelFor(
       num_scans, cfg.threads,
-      [&](int i) { return EvaluateScan(ctx, view, chosen, scan_work[static_cast<std::size_t>(i)]); },
+      [&](int i) {
+        return EvaluateScan(ctx, view, chosen, scan_work[static_cast<std::size_t>(i)]);
+      },
       [&](int done) {
         if (cfg.progress) cfg.progress("scans (" + setting + ")", done, num_scans);
       }));
@@ -653,8 +695,8 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved,
   // As many non-overlapping pairs (different scans) for the overlap check.
   std::vector<const SubscenePair*> negatives;
   if (cfg.overlap_check) {
-    for (std::size_t i : SampleIndices(ctx.split.non_overlapping_pairs.size(), chosen.size(),
-                                       cfg.seed + 1)) {
+    for (std::size_t i :
+         SampleIndices(ctx.split.non_overlapping_pairs.size(), chosen.size(), cfg.seed + 1)) {
       negatives.push_back(&ctx.split.non_overlapping_pairs[i]);
     }
   }
@@ -671,7 +713,8 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved,
         return Status::Ok();
       },
       [&](int done) {
-        if (cfg.progress) cfg.progress("non-overlapping pairs (" + setting + ")", done, num_negatives);
+        if (cfg.progress)
+          cfg.progress("non-overlapping pairs (" + setting + ")", done, num_negatives);
       }));
 
   // Records in the order of the chosen pairs, then the non-overlapping ones, then the mosaics.
@@ -696,7 +739,7 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved,
 // ---- JSON ----
 
 nlohmann::json DecisionJson(const DecisionMetrics& m) {
-  return {{"precision", m.precision}, {"recall", m.recall},       {"f1", m.f1},
+  return {{"precision", m.precision}, {"recall", m.recall},      {"f1", m.f1},
           {"tp", m.true_positives},   {"fp", m.false_positives}, {"fn", m.false_negatives},
           {"tn", m.true_negatives}};
 }
@@ -707,7 +750,8 @@ nlohmann::json CurveJson(std::span<const float> values, std::span<const std::uin
                          const std::vector<float>& thresholds) {
   nlohmann::json j;
   for (float t : thresholds) {
-    j["thresholds"][ThresholdKey(t)] = DecisionJson(ScoreOverlapDecisions(values, labels, t).value());
+    j["thresholds"][ThresholdKey(t)] =
+        DecisionJson(ScoreOverlapDecisions(values, labels, t).value());
   }
   const std::vector<CurvePoint> curve = PrecisionRecallCurve(values, labels).value();
   j["average_precision"] = AveragePrecision(curve);
@@ -725,7 +769,8 @@ nlohmann::json CurveJson(std::span<const float> values, std::span<const std::uin
   return j;
 }
 
-nlohmann::json OverlapJson(const std::vector<OverlapRecord>& records, const GeometryEvalConfig& cfg) {
+nlohmann::json OverlapJson(const std::vector<OverlapRecord>& records,
+                           const GeometryEvalConfig& cfg) {
   nlohmann::json out = nlohmann::json::object();
   for (const bool moved : {false, true}) {
     std::vector<float> xi;
@@ -763,7 +808,8 @@ nlohmann::json OverlapJson(const std::vector<OverlapRecord>& records, const Geom
       double ms = 0.0;
       for (const OverlapRecord& r : records) {
         if (r.moved != moved) continue;
-        const bool enough = r.verified && r.consistent_assigned >= cfg.verified_align.min_consistent;
+        const bool enough =
+            r.verified && r.consistent_assigned >= cfg.verified_align.min_consistent;
         value.push_back(enough ? r.coverage : 0.F);
         decided.push_back(r.verified_overlapping ? 1 : 0);
         ms += r.verified_ms;
@@ -773,7 +819,8 @@ nlohmann::json OverlapJson(const std::vector<OverlapRecord>& records, const Geom
       std::vector<float> as_value(decided.begin(), decided.end());
       s["verified"] = CurveJson(value, labels, {cfg.verified_align.min_coverage});
       s["verified"]["value"] = "coverage";
-      s["verified"]["decision"] = DecisionJson(ScoreOverlapDecisions(as_value, labels, 0.5F).value());
+      s["verified"]["decision"] =
+          DecisionJson(ScoreOverlapDecisions(as_value, labels, 0.5F).value());
       s["verified"]["min_consistent"] = cfg.verified_align.min_consistent;
       s["verified"]["ms_per_pair"] = {{"total", ms / n}};
     }
@@ -854,9 +901,9 @@ nlohmann::json MosaicJson(const std::vector<MosaicRecord>& records) {
   for (const auto& [key, c] : cells) {
     const double n = std::max(1, c.scans);
     out[std::string(SettingName(key.first))][key.second] = {
-        {"scans", c.scans},         {"subscenes", c.subscenes}, {"placed", c.placed},
-        {"acc", c.acc / n},         {"comp", c.comp / n},       {"precision", c.precision / n},
-        {"recall", c.recall / n},   {"f1", c.f1 / n},           {"ms_per_scan", c.ms / n}};
+        {"scans", c.scans},       {"subscenes", c.subscenes}, {"placed", c.placed},
+        {"acc", c.acc / n},       {"comp", c.comp / n},       {"precision", c.precision / n},
+        {"recall", c.recall / n}, {"f1", c.f1 / n},           {"ms_per_scan", c.ms / n}};
   }
   return out;
 }
@@ -893,8 +940,8 @@ const char* MethodTitle(const std::string& method) {
 }
 
 std::vector<std::string> OrderedMethods(const nlohmann::json& setting) {
-  static const char* kOrder[] = {"k1",         "k2",        "k3",          "verified",
-                                 "anchors",    "sgaligner", "full_cloud",  "ground_truth"};
+  static const char* kOrder[] = {"k1",      "k2",        "k3",         "verified",
+                                 "anchors", "sgaligner", "full_cloud", "ground_truth"};
   std::vector<std::string> methods;
   for (const char* m : kOrder) {
     if (setting.contains(m)) methods.emplace_back(m);
@@ -919,16 +966,21 @@ StatusOr<DecisionMetrics> ScoreOverlapDecisions(std::span<const float> values,
                                                 std::span<const std::uint8_t> labels,
                                                 float threshold) {
   if (values.size() != labels.size()) {
-    return InvalidArgument("overlap decisions: {} values but {} labels", values.size(), labels.size());
+    return InvalidArgument("overlap decisions: {} values but {} labels", values.size(),
+                           labels.size());
   }
   DecisionMetrics m;
   for (std::size_t i = 0; i < values.size(); ++i) {
     const bool predicted = values[i] > threshold;
     const bool truth = labels[i] != 0;
-    if (predicted && truth) ++m.true_positives;
-    else if (predicted) ++m.false_positives;
-    else if (truth) ++m.false_negatives;
-    else ++m.true_negatives;
+    if (predicted && truth)
+      ++m.true_positives;
+    else if (predicted)
+      ++m.false_positives;
+    else if (truth)
+      ++m.false_negatives;
+    else
+      ++m.true_negatives;
   }
   m.precision = Ratio(m.true_positives, m.true_positives + m.false_positives);
   m.recall = Ratio(m.true_positives, m.true_positives + m.false_negatives);
@@ -944,9 +996,10 @@ StatusOr<std::vector<CurvePoint>> PrecisionRecallCurve(std::span<const float> va
   }
   std::vector<std::size_t> order(values.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return values[a] > values[b]; });
-  const int positives = static_cast<int>(std::count_if(labels.begin(), labels.end(),
-                                                       [](std::uint8_t l) { return l != 0; }));
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return values[a] > values[b]; });
+  const int positives = static_cast<int>(
+      std::count_if(labels.begin(), labels.end(), [](std::uint8_t l) { return l != 0; }));
   std::vector<CurvePoint> curve;
   int tp = 0;
   int predicted = 0;
@@ -998,7 +1051,8 @@ Status ValidateGeometryEvalConfig(const GeometryEvalConfig& c) {
   if (c.max_pairs < 0 || c.max_scans < 0) {
     return InvalidArgument("geometry eval: max_pairs and max_scans must be >= 0");
   }
-  if (c.threads < 1) return InvalidArgument("geometry eval: threads must be >= 1 (got {})", c.threads);
+  if (c.threads < 1)
+    return InvalidArgument("geometry eval: threads must be >= 1 (got {})", c.threads);
   return ValidateRegistrationConfig(c.registration_config);
 }
 
@@ -1084,7 +1138,9 @@ std::string RenderGeometryMarkdown(const nlohmann::json& report) {
       md += fmt::format("\n### Overlap check ({})\n\n", SettingTitle(setting));
       md += fmt::format("{} overlapping and {} non-overlapping pairs.\n\n",
                         s["pairs"].value("overlapping", 0), s["pairs"].value("non_overlapping", 0));
-      md += "| Method | Threshold | Precision (%) | Recall (%) | F1 (%) | AP | Best F1 (%) | ms per pair |\n";
+      md +=
+          "| Method | Threshold | Precision (%) | Recall (%) | F1 (%) | AP | Best F1 (%) | ms per "
+          "pair |\n";
       md += "|---|---|---|---|---|---|---|---|\n";
       for (const char* method : {"sgaligner", "full_cloud"}) {
         const nlohmann::json& m = s[method];
@@ -1095,24 +1151,26 @@ std::string RenderGeometryMarkdown(const nlohmann::json& report) {
                               Num(t, "embedding"), Num(t, "matching"))
                 : fmt::format("{:.1f}", Num(t, "total"));
         for (const auto& [threshold, d] : m["thresholds"].items()) {
-          md += fmt::format("| {} | {} > {} | {} | {} | {} | {:.3f} | {} | {} |\n",
-                            std::string(method) == "sgaligner" ? "SGAligner" : "Full cloud (FPFH + RANSAC)",
-                            m.value("value", ""), threshold, Pct(Num(d, "precision")),
-                            Pct(Num(d, "recall")), Pct(Num(d, "f1")), Num(m, "average_precision"),
-                            Pct(Num(m["best_f1"], "f1")), ms);
+          md += fmt::format(
+              "| {} | {} > {} | {} | {} | {} | {:.3f} | {} | {} |\n",
+              std::string(method) == "sgaligner" ? "SGAligner" : "Full cloud (FPFH + RANSAC)",
+              m.value("value", ""), threshold, Pct(Num(d, "precision")), Pct(Num(d, "recall")),
+              Pct(Num(d, "f1")), Num(m, "average_precision"), Pct(Num(m["best_f1"], "f1")), ms);
         }
       }
       if (s.contains("verified")) {
         const nlohmann::json& v = s["verified"];
         const nlohmann::json& d = v["decision"];
-        md += fmt::format("| SGAligner, verified | >= {} consistent, coverage > {} | {} | {} | {} | "
-                          "{:.3f} | {} (coverage >= {:.2f}) | {:.1f} |\n",
-                          v.value("min_consistent", 0), v["thresholds"].begin().key(),
-                          Pct(Num(d, "precision")), Pct(Num(d, "recall")), Pct(Num(d, "f1")),
-                          Num(v, "average_precision"), Pct(Num(v["best_f1"], "f1")),
-                          Num(v["best_f1"], "min_value"), Num(v["ms_per_pair"], "total"));
+        md += fmt::format(
+            "| SGAligner, verified | >= {} consistent, coverage > {} | {} | {} | {} | "
+            "{:.3f} | {} (coverage >= {:.2f}) | {:.1f} |\n",
+            v.value("min_consistent", 0), v["thresholds"].begin().key(), Pct(Num(d, "precision")),
+            Pct(Num(d, "recall")), Pct(Num(d, "f1")), Num(v, "average_precision"),
+            Pct(Num(v["best_f1"], "f1")), Num(v["best_f1"], "min_value"),
+            Num(v["ms_per_pair"], "total"));
       }
-      md += fmt::format("\nFull-cloud time / SGAligner time per pair: {:.2f}x.\n", Num(s, "speedup"));
+      md +=
+          fmt::format("\nFull-cloud time / SGAligner time per pair: {:.2f}x.\n", Num(s, "speedup"));
       md += caption;
     }
   }
@@ -1120,7 +1178,9 @@ std::string RenderGeometryMarkdown(const nlohmann::json& report) {
     for (const auto& [setting, section] : Settings(report["registration"])) {
       const nlohmann::json& s = *section;
       md += fmt::format("\n### Registration ({})\n\n", SettingTitle(setting));
-      md += "| Method | Overlap | Pairs | CD | RRE (°) | RTE (cm) | FMR (%) | RR (%) | ms per pair |\n";
+      md +=
+          "| Method | Overlap | Pairs | CD | RRE (°) | RTE (cm) | FMR (%) | RR (%) | ms per pair "
+          "|\n";
       md += "|---|---|---|---|---|---|---|---|---|\n";
       const auto row = [&](const std::string& method, const std::string& range,
                            const nlohmann::json& m, const std::string& ms) {
@@ -1137,9 +1197,10 @@ std::string RenderGeometryMarkdown(const nlohmann::json& report) {
           if (m.value("pairs", 0) > 0) row(method, std::string(range) + " %", m, "");
         }
       }
-      md += "\nCD, RRE and RTE are means over the pairs with an estimate; RR: RMSE < 0.2 m; "
-            "FMR: inlier ratio (10 cm) > 5 %. ms per pair includes embedding and matching for "
-            "SGAligner.\n";
+      md +=
+          "\nCD, RRE and RTE are means over the pairs with an estimate; RR: RMSE < 0.2 m; "
+          "FMR: inlier ratio (10 cm) > 5 %. ms per pair includes embedding and matching for "
+          "SGAligner.\n";
       md += caption;
     }
   }
@@ -1147,7 +1208,9 @@ std::string RenderGeometryMarkdown(const nlohmann::json& report) {
     for (const auto& [setting, section] : Settings(report["mosaicking"])) {
       const nlohmann::json& s = *section;
       md += fmt::format("\n### Mosaicking ({})\n\n", SettingTitle(setting));
-      md += "| Method | Scans | Placed / sub-scenes | Acc (m) | Comp (m) | Precision (%) | Recall (%) | F1 (%) | ms per scan |\n";
+      md +=
+          "| Method | Scans | Placed / sub-scenes | Acc (m) | Comp (m) | Precision (%) | Recall "
+          "(%) | F1 (%) | ms per scan |\n";
       md += "|---|---|---|---|---|---|---|---|---|\n";
       for (const std::string& method : OrderedMethods(s)) {
         const nlohmann::json& m = s[method];

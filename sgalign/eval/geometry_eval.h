@@ -123,6 +123,7 @@ struct GeometryEvalConfig {
   bool verified = true;
   AlignOptions verified_align;
   CoarseSeedConfig coarse_seed;
+  bool full_cloud_fallback = true;  // RegisterOptions::full_cloud_fallback
 
   int max_pairs = 0;  // > 0: a seeded sample of this many overlapping pairs (0 = all)
   int max_scans = 0;  // > 0: mosaics of the first this many scans (0 = all)
@@ -159,7 +160,7 @@ struct RegistrationRecord {
   bool moved = false;
   std::string method;  // "k1", "k2", "k3", "anchors", "verified", "full_cloud"
   bool success = false;
-  bool coarse_icp = false;  // "verified": the transform is ICP from the coarse transform
+  std::string seed;  // "verified": where the transform came from (RegistrationSeedName)
   std::string failure_reason;
   PairRegistrationMetrics metrics;
   int correspondences = 0;
@@ -195,7 +196,8 @@ StatusOr<GeometryEvalResult> EvaluateGeometry(const std::filesystem::path& datas
 //   overlap_check/<setting>/{pairs, sgaligner, full_cloud, verified, speedup}; "verified": the
 //     decision's P/R/F1 and ms, and the curve over value = coverage when verified with at least
 //     min_consistent consistent sources, else 0
-//   registration/<setting>/<k1|k2|k3|anchors|verified|full_cloud>/{pairs, rr, fmr, rre, rte, cd, ...,
+//   registration/<setting>/<k1|k2|k3|anchors|verified|full_cloud>/{pairs, rr, fmr, rre, rte, cd,
+//   ...,
 //                                                        per_overlap/<range>/{...}}
 //   mosaicking/<setting>/<sgaligner|full_cloud|ground_truth>/{acc, comp, precision, ...}
 // Sections of tasks that did not run are absent.

@@ -38,7 +38,7 @@ int OverlapBin(double overlap);
 
 // One model to evaluate, with the pre-processing it was trained with.
 struct EvaluatedModel {
-  std::string name;                     // e.g. "sgaligner"
+  std::string name;  // e.g. "sgaligner"
   const model::SgalignerModel* model = nullptr;
   const AttributeVocabulary* vocabulary = nullptr;
   FeatureOptions features;
@@ -54,7 +54,7 @@ struct NodeMatchingEvalConfig {
   // (AlignOptions). Every pair is also assigned with each kind, verified and plain, at each of
   // `assignment_thresholds` (the dustbin's min_similarity), for the comparison.
   MatchVerificationConfig verification = MatchVerificationConfigFromOptions({}).value();
-  std::vector<float> assignment_thresholds = {0.3F, 0.4F, 0.5F, 0.7F};
+  std::vector<float> assignment_thresholds = {0.3F, 0.4F, 0.5F, 0.6F, 0.7F};
   // Further consistency thresholds (metres) for the verified variants, keyed "verified_r<m>".
   std::vector<float> consistency_thresholds = {};
   // Further size factors (MatchVerificationConfig::size_factor) at the default threshold, keyed

@@ -2,9 +2,9 @@
 
 #include <chrono>
 #include <cmath>
-#include <optional>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -17,7 +17,8 @@ namespace sgalign {
 namespace {
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 RegistrationResult Failure(std::string reason, int correspondences) {
@@ -69,17 +70,22 @@ bool IsPlanarObject(const SceneObject& object, float thickness) {
 Status ValidateRegistrationConfig(const RegistrationConfig& c) {
   const auto positive = [](float v) { return std::isfinite(v) && v > 0.F; };
   if (!positive(c.ransac.inlier_threshold))
-    return InvalidArgument("registration: inlier_threshold must be > 0 (got {})", c.ransac.inlier_threshold);
+    return InvalidArgument("registration: inlier_threshold must be > 0 (got {})",
+                           c.ransac.inlier_threshold);
   if (!(c.ransac.confidence > 0.0 && c.ransac.confidence < 1.0))
-    return InvalidArgument("registration: confidence must be in (0, 1) (got {})", c.ransac.confidence);
+    return InvalidArgument("registration: confidence must be in (0, 1) (got {})",
+                           c.ransac.confidence);
   if (c.ransac.max_iterations < 1)
-    return InvalidArgument("registration: max_iterations must be >= 1 (got {})", c.ransac.max_iterations);
+    return InvalidArgument("registration: max_iterations must be >= 1 (got {})",
+                           c.ransac.max_iterations);
   if (!std::isfinite(c.features.voxel_size))
     return InvalidArgument("registration: voxel_size must be finite");
   if (!positive(c.features.normal_radius))
-    return InvalidArgument("registration: normal_radius must be > 0 (got {})", c.features.normal_radius);
+    return InvalidArgument("registration: normal_radius must be > 0 (got {})",
+                           c.features.normal_radius);
   if (!positive(c.features.feature_radius))
-    return InvalidArgument("registration: feature_radius must be > 0 (got {})", c.features.feature_radius);
+    return InvalidArgument("registration: feature_radius must be > 0 (got {})",
+                           c.features.feature_radius);
   if (c.features.threads < 1)
     return InvalidArgument("registration: threads must be >= 1 (got {})", c.features.threads);
   if (!(c.matching.max_ratio > 0.F))
@@ -153,7 +159,6 @@ RegistrationResult RegisterCorrespondences(std::span<const PointCorrespondence> 
   return r;
 }
 
-
 namespace {
 
 // Descriptors of object `id` of the source (true) or reference (false) scene.
@@ -200,7 +205,8 @@ RegistrationResult RegisterObjects(const SceneGraph& source, const SceneGraph& r
       if (!with_planar && (planar_src.count(sid) || planar_ref.count(rid))) continue;
       described_src.insert(sid);
       described_ref.insert(rid);
-      const auto c = MatchFeatures(descriptors(true, sid), descriptors(false, rid), config.matching);
+      const auto c =
+          MatchFeatures(descriptors(true, sid), descriptors(false, rid), config.matching);
       pooled.insert(pooled.end(), c.begin(), c.end());
     }
     if (coarse_prior) {
@@ -254,9 +260,9 @@ StatusOr<RegistrationResult> RegisterFromObjectMatches(
     const RegistrationConfig& config, const std::optional<Eigen::Matrix4f>& coarse_prior,
     std::vector<PointCorrespondence>* putative) {
   ObjectRegistrationDetail detail;
-  SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r,
-                           RegisterFromObjectMatches(source, reference, matches, config,
-                                                     coarse_prior, &detail));
+  SGALIGN_ASSIGN_OR_RETURN(
+      RegistrationResult r,
+      RegisterFromObjectMatches(source, reference, matches, config, coarse_prior, &detail));
   if (putative != nullptr) *putative = std::move(detail.putative);
   return r;
 }
@@ -338,7 +344,8 @@ RegistrationResult ReconcileWithCoarse(RegistrationResult fit, const Eigen::Matr
   if (fit.success) {
     const Eigen::Vector3f c = Centroid(src_points);
     const Eigen::Matrix3d relative =
-        (fit.transform.topLeftCorner<3, 3>() * coarse.topLeftCorner<3, 3>().transpose()).cast<double>();
+        (fit.transform.topLeftCorner<3, 3>() * coarse.topLeftCorner<3, 3>().transpose())
+            .cast<double>();
     const double angle = RotationAngleDeg(relative);
     const float shift = (TransformPoint(fit.transform, c) - TransformPoint(coarse, c)).norm();
     if (angle <= seed.max_rotation_deg && shift <= seed.max_translation) {
@@ -392,6 +399,55 @@ RegistrationResult ReconcileWithCoarse(RegistrationResult fit, const Eigen::Matr
   };
   const RegistrationResult main_icp = icp_from(coarse);
   if (main_icp.success) successes.push_back(main_icp);
+  // The judge: the mean over the source objects of their points' fitness against the reference.
+  std::vector<std::span<const Eigen::Vector3f>> objects = judge.source_objects;
+  const bool given = !objects.empty();
+  if (!given) objects.push_back(src_points);
+  const std::span<const Eigen::Vector3f> jr = given ? judge.reference : ref_points;
+  std::optional<PointKdTree> judge_tree;
+  const auto score = [&](const Eigen::Matrix4f& m) {
+    if (!judge_tree) judge_tree.emplace(std::vector<Eigen::Vector3f>(jr.begin(), jr.end()));
+    double sum = 0.0;
+    int counted = 0;
+    for (const std::span<const Eigen::Vector3f> o : objects) {
+      if (o.empty()) continue;
+      sum += EvaluateAlignment(o, *judge_tree, m, config.ransac.inlier_threshold).fitness;
+      ++counted;
+    }
+    return counted > 0 ? static_cast<float>(sum / counted) : 0.F;
+  };
+  // Of several, the one the judge scores highest; ties go to the earlier (point fit, then
+  // without prior, unverified). ICP from the coarse transform and the whole clouds (last) have
+  // to beat the earlier ones by icp_margin: where both are right the point fit is kept.
+  std::size_t best = 0;
+  std::optional<float> best_score;             // scored only when there is a choice
+  const auto challenge = [&](std::size_t i) {  // successes[i] against successes[best], i > best
+    if (!best_score) best_score = score(successes[best].transform);
+    const bool late = successes[i].seed == RegistrationSeed::kCoarseIcp ||
+                      successes[i].seed == RegistrationSeed::kFullCloud;
+    const float f = score(successes[i].transform);
+    if (f > *best_score + (late ? seed.icp_margin : 0.F)) {
+      best_score = f;
+      best = i;
+    }
+  };
+  for (std::size_t i = 1; i < successes.size(); ++i) challenge(i);
+  // The last resort, only without a strong node-match estimate (none, ICP from the coarse
+  // transform, or a point fit below recheck_below_fitness): the whole clouds, which hold what
+  // the matched objects do not.
+  std::string full_cloud_why;
+  const bool strong = !successes.empty() && successes[best].seed != RegistrationSeed::kCoarseIcp &&
+                      successes[best].fitness >= seed.recheck_below_fitness;
+  if (fallbacks.full_cloud && !strong) {
+    RegistrationResult r = fallbacks.full_cloud();
+    if (r.success) {
+      mark(r, RegistrationSeed::kFullCloud);
+      successes.push_back(std::move(r));
+      if (successes.size() > 1) challenge(successes.size() - 1);
+    } else {
+      full_cloud_why = "; full-cloud registration failed: " + r.failure_reason;
+    }
+  }
   if (successes.empty()) {
     RegistrationResult failed;
     mark(failed, RegistrationSeed::kCoarseIcp);
@@ -401,37 +457,8 @@ RegistrationResult ReconcileWithCoarse(RegistrationResult fit, const Eigen::Matr
     failed.rmse = main_icp.rmse;
     failed.failure_reason = why + "; ICP from the coarse transform reached fitness " +
                             std::to_string(main_icp.fitness) + " < " +
-                            std::to_string(seed.min_fitness);
+                            std::to_string(seed.min_fitness) + full_cloud_why;
     return failed;
-  }
-  if (successes.size() == 1) return std::move(successes.front());
-  // Several: the one the judge scores highest (by default the matched points); ties go to the
-  // earlier (point fit, then without prior, unverified). ICP from the coarse transform (last)
-  // has to beat the others by icp_margin: where both are right the point fit is kept.
-  std::vector<std::span<const Eigen::Vector3f>> objects = judge.source_objects;
-  const bool given = !objects.empty();
-  if (!given) objects.push_back(src_points);
-  const std::span<const Eigen::Vector3f> jr = given ? judge.reference : ref_points;
-  const PointKdTree judge_tree(std::vector<Eigen::Vector3f>(jr.begin(), jr.end()));
-  const auto score = [&](const Eigen::Matrix4f& m) {
-    double sum = 0.0;
-    int counted = 0;
-    for (const std::span<const Eigen::Vector3f> o : objects) {
-      if (o.empty()) continue;
-      sum += EvaluateAlignment(o, judge_tree, m, config.ransac.inlier_threshold).fitness;
-      ++counted;
-    }
-    return counted > 0 ? static_cast<float>(sum / counted) : 0.F;
-  };
-  std::size_t best = 0;
-  float best_score = -1.F;
-  for (std::size_t i = 0; i < successes.size(); ++i) {
-    const bool is_icp = successes[i].seed == RegistrationSeed::kCoarseIcp;
-    const float f = score(successes[i].transform);
-    if (f > best_score + (is_icp && i > 0 ? seed.icp_margin : 0.F)) {
-      best_score = f;
-      best = i;
-    }
   }
   return std::move(successes[best]);
 }
@@ -454,9 +481,9 @@ StatusOr<FullCloudOverlap> CheckFullCloudOverlap(const PointCloud& source,
   SGALIGN_RETURN_IF_ERROR(ValidateRegistrationConfig(config));
   const LocalFeatures src_features = ComputeFpfhFeatures(source.xyz, config.features);
   const LocalFeatures ref_features = ComputeFpfhFeatures(reference.xyz, config.features);
-  SGALIGN_ASSIGN_OR_RETURN(FullCloudOverlap out,
-                           CheckFullCloudOverlapWithFeatures(source, reference, src_features,
-                                                             ref_features, config, overlap, putative));
+  SGALIGN_ASSIGN_OR_RETURN(FullCloudOverlap out, CheckFullCloudOverlapWithFeatures(
+                                                     source, reference, src_features, ref_features,
+                                                     config, overlap, putative));
   out.registration.elapsed_ms = MillisecondsSince(start);
   return out;
 }

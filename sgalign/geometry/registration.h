@@ -155,9 +155,16 @@ struct CoarseSeedConfig {
   // moved test pairs the wrong optima had 0.22-0.25, 104 of 111 agreeing fits 0.4 or more).
   float recheck_below_fitness = 0.4F;
 };
+// `full_cloud` (the baseline's registration of the whole clouds, seed kFullCloud) is the last
+// resort: asked only when the node matches give no strong estimate (nothing succeeded, ICP from
+// the coarse transform won, or the winning point fit's fitness is below recheck_below_fitness),
+// and it replaces the winner only when the judge scores it higher by more than icp_margin (or
+// nothing else succeeded). Node matches fail where an overlap holds few matched objects; the whole clouds
+// still hold the floor, the walls and the objects the graphs do not agree on.
 struct CoarseFallbacks {
   std::function<RegistrationResult()> without_prior;
   std::function<RegistrationResult()> unverified;
+  std::function<RegistrationResult()> full_cloud;
 };
 // What chooses between candidate transforms: the mean over source objects of the share of the
 // object's points within the registration's inlier threshold of `reference`. Every object

@@ -3,10 +3,12 @@
 // (sgalign/geometry).
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
 #include <set>
+#include <string>
 #include <utility>
 
 #include "sgalign/geometry/mosaic.h"
@@ -73,7 +75,8 @@ std::vector<NodeMatch> MatchesUsed(const AlignResult& aligned,
   std::map<std::int32_t, const NodeMatch*> by_source;
   for (const NodeMatch& m : aligned.matches) by_source.emplace(m.src_id, &m);
   std::map<ObjectMatch, MatchCandidate> known;
-  for (const AssignedMatch& a : aligned.assignment) known[{a.src_id, a.ref_id}] = {a.ref_id, a.score, a.consistent};
+  for (const AssignedMatch& a : aligned.assignment)
+    known[{a.src_id, a.ref_id}] = {a.ref_id, a.score, a.consistent};
   for (const NodeMatch& m : aligned.matches) {
     for (const MatchCandidate& c : m.candidates) known[{m.src_id, c.ref_id}] = c;
   }
@@ -134,7 +137,8 @@ class SgalignerPipeline final : public AlignmentPipeline {
 
   StatusOr<AlignResult> Align(const SceneGraph& source, const SceneGraph& reference,
                               const AlignOptions& options) const override {
-    if (options.top_k < 1) return InvalidArgument("top_k must be at least 1, got {}", options.top_k);
+    if (options.top_k < 1)
+      return InvalidArgument("top_k must be at least 1, got {}", options.top_k);
     if (!options.model_variant.empty() && options.model_variant != model_->info().variant) {
       return InvalidArgument("unknown model variant '{}' (this server has '{}')",
                              options.model_variant, model_->info().variant);
@@ -143,9 +147,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
                              model::Modalities::Parse(options.modalities));
     AlignOptions resolved = options;
     if (!resolved.min_similarity) {
-      resolved.min_similarity = model_->info().variant == model::kInvariantModelVariant
-                                    ? kInvariantDefaultMinSimilarity
-                                    : kDefaultMinSimilarity;
+      resolved.min_similarity = DefaultMinSimilarity(model_->info().variant);
     }
     SGALIGN_ASSIGN_OR_RETURN(const MatchVerificationConfig verification,
                              MatchVerificationConfigFromOptions(resolved));
@@ -157,7 +159,8 @@ class SgalignerPipeline final : public AlignmentPipeline {
     const Eigen::Vector3f origin = src->centre;
     model::SceneEmbeddings src_emb;
     model::SceneEmbeddings ref_emb;
-    SGALIGN_RETURN_IF_ERROR(model_->Embed(*src, origin, modalities, &src_emb).WithContext("source"));
+    SGALIGN_RETURN_IF_ERROR(
+        model_->Embed(*src, origin, modalities, &src_emb).WithContext("source"));
     SGALIGN_RETURN_IF_ERROR(
         model_->Embed(*ref, origin, modalities, &ref_emb).WithContext("reference"));
     AlignResult result;
@@ -192,11 +195,13 @@ class SgalignerPipeline final : public AlignmentPipeline {
     const Clock::time_point start = Clock::now();
     const RegistrationConfig config = RegistrationConfigFromOptions(options);
     SGALIGN_RETURN_IF_ERROR(ValidateRegistrationConfig(config));
-    if (options.method == RegistrationMethod::kFullCloud) {
+    const auto register_full_clouds = [&]() {
       const PointCloud src_cloud = LabelledCloudFromSceneGraph(source).points;
       const PointCloud ref_cloud = LabelledCloudFromSceneGraph(reference).points;
-      SGALIGN_ASSIGN_OR_RETURN(RegistrationResult result,
-                               RegisterFullClouds(src_cloud, ref_cloud, config));
+      return RegisterFullClouds(src_cloud, ref_cloud, config);
+    };
+    if (options.method == RegistrationMethod::kFullCloud) {
+      SGALIGN_ASSIGN_OR_RETURN(RegistrationResult result, register_full_clouds());
       result.elapsed_ms = MillisecondsSince(start);
       return result;
     }
@@ -242,14 +247,36 @@ class SgalignerPipeline final : public AlignmentPipeline {
         r->matches_used = MatchesUsed(aligned, object_matches);
         return std::move(r).value();
       };
-      const std::vector<Eigen::Vector3f> ref_all = MatchedObjectPoints(source, reference, {}).second;
+      const std::vector<Eigen::Vector3f> ref_all =
+          MatchedObjectPoints(source, reference, {}).second;
+      std::function<RegistrationResult()> full_cloud;
+      if (options.full_cloud_fallback) {
+        full_cloud = [&]() -> RegistrationResult {
+          auto r = register_full_clouds();
+          if (!r.ok()) {
+            unverified_error = r.status();
+            return {};
+          }
+          r->matches_used.clear();
+          return std::move(r).value();
+        };
+      }
       RegistrationJudge judge;
       judge.reference = ref_all;
       for (const SceneObject& o : source.objects) judge.source_objects.emplace_back(o.points.xyz);
       result =
           ReconcileWithCoarse(std::move(result), aligned.coarse_transform, src_points, ref_points,
-                              config, seed, {without_prior, unverified}, judge);
+                              config, seed, {without_prior, unverified, full_cloud}, judge);
       SGALIGN_RETURN_IF_ERROR(unverified_error);
+    } else if (!result.success && options.full_cloud_fallback) {
+      // Unverified and the node-match fit failed: the whole clouds, when they succeed.
+      SGALIGN_ASSIGN_OR_RETURN(RegistrationResult full, register_full_clouds());
+      if (full.success) {
+        full.seed = RegistrationSeed::kFullCloud;
+        result = std::move(full);
+      } else {
+        result.failure_reason += "; full-cloud registration failed: " + full.failure_reason;
+      }
     }
     result.elapsed_ms = MillisecondsSince(start);
     return result;
@@ -285,7 +312,8 @@ StatusOr<std::unique_ptr<AlignmentPipeline>> CreateAlignmentPipeline(const Pipel
   }
   model::ModelOptions model_options;
   model_options.threads = config.threads_per_job;
-  SGALIGN_ASSIGN_OR_RETURN(auto model, model::SgalignerModel::Load(config.model_path, model_options));
+  SGALIGN_ASSIGN_OR_RETURN(auto model,
+                           model::SgalignerModel::Load(config.model_path, model_options));
   SGALIGN_ASSIGN_OR_RETURN(AttributeVocabulary vocabulary,
                            AttributeVocabulary::Load(config.vocabulary_path));
   if (vocabulary.size() != model->info().vocab_size) {
@@ -299,8 +327,8 @@ StatusOr<std::unique_ptr<AlignmentPipeline>> CreateAlignmentPipeline(const Pipel
   if (!model->info().structure_edges.empty()) {
     auto edges = ParseStructureEdges(model->info().structure_edges);
     if (!edges) {
-      return FailedPrecondition("model {} records unknown structure_edges '{}'",
-                                config.model_path, model->info().structure_edges);
+      return FailedPrecondition("model {} records unknown structure_edges '{}'", config.model_path,
+                                model->info().structure_edges);
     }
     feature_options.structure_edges = *edges;
   }

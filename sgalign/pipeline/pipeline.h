@@ -13,12 +13,14 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "sgalign/core/scene_graph.h"
 #include "sgalign/core/status.h"
+#include "sgalign/model/model_weights.h"
 
 namespace sgalign {
 
@@ -56,20 +58,25 @@ enum class AssignmentKind {
 // The similarity floor of the assignment when AlignOptions::min_similarity is unset.
 inline constexpr float kDefaultMinSimilarity = 0.4F;           // variant "sgaligner"
 inline constexpr float kInvariantDefaultMinSimilarity = 0.6F;  // variant "sgalign-inv"
+// The floor for a model variant when the options leave it unset.
+inline float DefaultMinSimilarity(std::string_view variant) {
+  return variant == model::kInvariantModelVariant ? kInvariantDefaultMinSimilarity
+                                                  : kDefaultMinSimilarity;
+}
 
 struct AlignOptions {
-  int top_k = 2;                    // candidates reported per source node
-  std::string model_variant;        // empty = the service default
+  int top_k = 2;              // candidates reported per source node
+  std::string model_variant;  // empty = the service default
   std::string modalities = "P,S,R,A";
-  float overlap_threshold = 0.4F;   // on the alignment score xi (method.md section 5)
+  float overlap_threshold = 0.4F;  // on the alignment score xi (method.md section 5)
 
   // Geometric verification of the node matches (coarse_alignment.h): a robust fit on the
   // object centres of each source node's `verify_candidates` best candidates; every source
   // node's candidates are then re-ranked, consistent ones first.
   bool verify = true;
   VerificationModel verification_model = VerificationModel::kYawTranslation;
-  int verify_candidates = 5;        // per source node, 1..50
-  float verify_threshold = 0.3F;    // metres between a moved source centre and its reference centre
+  int verify_candidates = 5;      // per source node, 1..50
+  float verify_threshold = 0.3F;  // metres between a moved source centre and its reference centre
   // After the fit: a (source, reference) pair is consistent with it when the moved source centre
   // lies within this of the reference centre (metres). Wider than verify_threshold: the centre
   // of an object seen in part moves with the part each scene sees.
@@ -77,7 +84,7 @@ struct AlignOptions {
   // ... plus this times the larger of the two objects' radii (0 = a fixed threshold). Measured
   // defaults (docs/geometry.md): 0.3 m + 2 radii, min_similarity 0.4, Hungarian.
   float consistency_size_factor = 2.F;
-  int min_consistent = 3;           // consistent source nodes the fit needs, and the overlap check
+  int min_consistent = 3;  // consistent source nodes the fit needs, and the overlap check
   // One-to-one assignment: pairs whose similarity is not above min_similarity stay unmatched
   // (the dustbin), and so do pairs inconsistent with a verified transform.
   AssignmentKind assignment = AssignmentKind::kHungarian;
@@ -107,7 +114,7 @@ struct AlignResult {
   bool overlapping = false;
   bool overlapping_by_score = false;  // xi > overlap_threshold, whatever the decision used
   double embed_ms = 0.0;
-  double match_ms = 0.0;           // similarities, verification and assignment
+  double match_ms = 0.0;  // similarities, verification and assignment
 
   // The one-to-one (or, for kTopK, best-per-source) assignment, by source id, and the kept
   // objects it leaves unmatched, ascending.
@@ -142,6 +149,11 @@ struct RegisterOptions {
   // these is replaced by ICP from the coarse transform.
   float max_coarse_rotation_deg = 10.F;
   float max_coarse_translation = 0.5F;  // metres
+  // When the node matches give no strong estimate (every fit failed, ICP from the coarse
+  // transform won, or the winning fit's fitness is below 0.4; without verification: the fit
+  // failed), also register the whole clouds and keep that transform when the scenes agree with
+  // it clearly more (seed kFullCloud). Costs a full-cloud registration on those pairs only.
+  bool full_cloud_fallback = true;
 };
 
 // Where a node-match registration's transform came from.
@@ -153,10 +165,31 @@ enum class RegistrationSeed {
                    // disagreed with the coarse transform, and this one succeeded)
   kCoarseIcp,      // ICP from the verified coarse transform (it agreed best with the scenes,
                    // or nothing else succeeded)
+  kFullCloud,      // the full-cloud registration, the last resort (RegisterOptions::
+                   // full_cloud_fallback): the node-match estimates failed or the scenes agreed
+                   // with it clearly more
 };
 
+// The seed's name in the API and the reports: "point_fit", "point_fit_without_prior",
+// "unverified_fit", "coarse_icp", "full_cloud".
+inline std::string_view RegistrationSeedName(RegistrationSeed seed) {
+  switch (seed) {
+    case RegistrationSeed::kPointFit:
+      return "point_fit";
+    case RegistrationSeed::kPointFitWithoutPrior:
+      return "point_fit_without_prior";
+    case RegistrationSeed::kUnverifiedFit:
+      return "unverified_fit";
+    case RegistrationSeed::kCoarseIcp:
+      return "coarse_icp";
+    case RegistrationSeed::kFullCloud:
+      return "full_cloud";
+  }
+  return "point_fit";
+}
+
 struct RegistrationResult {
-  bool success = false;             // false: evidence too weak; transform is identity
+  bool success = false;  // false: evidence too weak; transform is identity
   std::string failure_reason;
   Eigen::Matrix4f transform = Eigen::Matrix4f::Identity();  // maps source into reference frame
   int inliers = 0;
@@ -175,7 +208,7 @@ struct RegistrationResult {
 
 struct MosaicOptions {
   RegisterOptions registration;
-  int origin_index = 0;             // which scene is the common frame
+  int origin_index = 0;  // which scene is the common frame
 };
 
 struct MosaicEdge {
@@ -228,9 +261,9 @@ class AlignmentPipeline {
 };
 
 struct PipelineConfig {
-  std::string model_path;       // safetensors weights (models/...)
-  std::string vocabulary_path;  // attribute vocabulary shipped with the model
-  int threads_per_job = 1;      // threads one Embed() call may use
+  std::string model_path;                    // safetensors weights (models/...)
+  std::string vocabulary_path;               // attribute vocabulary shipped with the model
+  int threads_per_job = 1;                   // threads one Embed() call may use
   std::size_t feature_cache_entries = 1024;  // scenes whose features are kept (LRU)
 };
 

@@ -34,7 +34,8 @@ LShapedPair MakeLShapedPair(std::uint64_t seed, float density = 2000.F) {
   LShapedPair p;
   p.gt = RandomRigidTransform(rng, 2.F);
   p.source = OneObjectScene("src", SampleLShapedObject(density, 0.003F, rng));
-  p.reference = OneObjectScene("ref", TransformPoints(p.gt, SampleLShapedObject(density, 0.003F, rng)));
+  p.reference =
+      OneObjectScene("ref", TransformPoints(p.gt, SampleLShapedObject(density, 0.003F, rng)));
   return p;
 }
 
@@ -79,8 +80,10 @@ TEST(RegisterFromObjectMatches, PureNoiseIsReportedAsAFailureNotATransform) {
   SyntheticRng rng(7);
   std::vector<Eigen::Vector3f> a;
   std::vector<Eigen::Vector3f> b;
-  for (int i = 0; i < 3000; ++i) a.emplace_back(rng.Uniform(0, 1), rng.Uniform(0, 1), rng.Uniform(0, 1));
-  for (int i = 0; i < 3000; ++i) b.emplace_back(rng.Uniform(0, 1), rng.Uniform(0, 1), rng.Uniform(0, 1));
+  for (int i = 0; i < 3000; ++i)
+    a.emplace_back(rng.Uniform(0, 1), rng.Uniform(0, 1), rng.Uniform(0, 1));
+  for (int i = 0; i < 3000; ++i)
+    b.emplace_back(rng.Uniform(0, 1), rng.Uniform(0, 1), rng.Uniform(0, 1));
   const std::vector<ObjectMatch> matches = {{1, 1}};
   const auto r = RegisterFromObjectMatches(OneObjectScene("a", a), OneObjectScene("b", b), matches,
                                            RegistrationConfig{});
@@ -91,7 +94,8 @@ TEST(RegisterFromObjectMatches, PureNoiseIsReportedAsAFailureNotATransform) {
 }
 
 TEST(RegisterCorrespondences, TwoCorrespondencesAreTooWeakEvidence) {
-  const std::vector<PointCorrespondence> c = {{{0, 0, 0}, {1, 0, 0}, 1.F}, {{1, 0, 0}, {2, 0, 0}, 1.F}};
+  const std::vector<PointCorrespondence> c = {{{0, 0, 0}, {1, 0, 0}, 1.F},
+                                              {{1, 0, 0}, {2, 0, 0}, 1.F}};
   const std::vector<Eigen::Vector3f> pts = {{0, 0, 0}, {1, 0, 0}};
   const RegistrationResult r = RegisterCorrespondences(c, pts, pts, RegistrationConfig{});
   EXPECT_FALSE(r.success);
@@ -151,7 +155,8 @@ TEST(RegisterFromObjectMatches, RegistersTwoMovedSubScenesFromGroundTruthAnchors
   const SceneGraph room = MakeSyntheticRoom(room_cfg);
   const SyntheticPair pair = MakeSyntheticPair(room, room_cfg.width, SyntheticPairConfig{});
   ASSERT_GE(pair.anchors.size(), 5U);
-  const auto r = RegisterFromObjectMatches(pair.source, pair.reference, pair.anchors, RegistrationConfig{});
+  const auto r =
+      RegisterFromObjectMatches(pair.source, pair.reference, pair.anchors, RegistrationConfig{});
   ASSERT_TRUE(r.ok());
   ASSERT_TRUE(r->success) << r->failure_reason;
   EXPECT_LT(RelativeRotationErrorDeg(r->transform, pair.gt), 1.0);
@@ -194,16 +199,16 @@ TEST(CheckFullCloudOverlap, ReportsBothDecisionValuesForAnOverlappingPair) {
 TEST(CheckFullCloudOverlap, IsOverlappingOnlyStrictlyAboveTheThresholdAndKeepsTheCorrespondences) {
   const LShapedPair p = MakeLShapedPair(606, 800.F);
   std::vector<PointCorrespondence> putative;
-  const auto first = CheckFullCloudOverlap(p.source.objects[0].points, p.reference.objects[0].points,
-                                           RegistrationConfig{}, {}, &putative);
+  const auto first =
+      CheckFullCloudOverlap(p.source.objects[0].points, p.reference.objects[0].points,
+                            RegistrationConfig{}, {}, &putative);
   ASSERT_TRUE(first.ok());
   ASSERT_TRUE(first->registration.success);
   EXPECT_EQ(static_cast<int>(putative.size()), first->registration.correspondences);
   FullCloudOverlapConfig at_value;
   at_value.threshold = first->value;  // the same deterministic run: value == threshold
-  const auto second = CheckFullCloudOverlap(p.source.objects[0].points,
-                                            p.reference.objects[0].points, RegistrationConfig{},
-                                            at_value);
+  const auto second = CheckFullCloudOverlap(
+      p.source.objects[0].points, p.reference.objects[0].points, RegistrationConfig{}, at_value);
   ASSERT_TRUE(second.ok());
   EXPECT_FLOAT_EQ(second->value, first->value);
   EXPECT_FALSE(second->overlapping);
@@ -268,7 +273,8 @@ TEST(RegisterFromObjectMatches, DescribesPlanarObjectsOnlyWhenTheRestFails) {
 
   const std::vector<ObjectMatch> both = {{1, 1}, {2, 2}};
   ObjectRegistrationDetail detail;
-  const auto r = RegisterFromObjectMatches(src, ref, both, RegistrationConfig{}, std::nullopt, &detail);
+  const auto r =
+      RegisterFromObjectMatches(src, ref, both, RegistrationConfig{}, std::nullopt, &detail);
   ASSERT_TRUE(r.ok());
   ASSERT_TRUE(r->success) << r->failure_reason;
   EXPECT_LT(RelativeRotationErrorDeg(r->transform, gt), 1.0);
@@ -277,7 +283,8 @@ TEST(RegisterFromObjectMatches, DescribesPlanarObjectsOnlyWhenTheRestFails) {
   EXPECT_EQ(detail.described_reference, std::vector<std::int32_t>{2});
 
   const std::vector<ObjectMatch> wall_only = {{1, 1}};
-  const auto w = RegisterFromObjectMatches(src, ref, wall_only, RegistrationConfig{}, std::nullopt, &detail);
+  const auto w =
+      RegisterFromObjectMatches(src, ref, wall_only, RegistrationConfig{}, std::nullopt, &detail);
   ASSERT_TRUE(w.ok());
   EXPECT_TRUE(detail.planar_fallback);
   EXPECT_EQ(detail.described_source, std::vector<std::int32_t>{1});
@@ -303,7 +310,8 @@ Eigen::Matrix4f CoarseOf(const Eigen::Matrix4f& gt) {
 }
 
 // The judge of ReconcileWithCoarse: the source cloud as one object against the reference.
-RegistrationJudge Judge(const std::vector<Eigen::Vector3f>& src, const std::vector<Eigen::Vector3f>& ref) {
+RegistrationJudge Judge(const std::vector<Eigen::Vector3f>& src,
+                        const std::vector<Eigen::Vector3f>& ref) {
   RegistrationJudge j;
   j.source_objects.emplace_back(src);
   j.reference = ref;
@@ -313,10 +321,12 @@ RegistrationJudge Judge(const std::vector<Eigen::Vector3f>& src, const std::vect
 TEST(ReconcileWithCoarse, KeepsAPointFitThatAgreesWithTheCoarseTransform) {
   const LShapedPair p = MakeLShapedPair(404);
   const RegistrationConfig config;
-  auto fit = RegisterFromObjectMatches(p.source, p.reference, std::vector<ObjectMatch>{{1, 1}}, config);
+  auto fit =
+      RegisterFromObjectMatches(p.source, p.reference, std::vector<ObjectMatch>{{1, 1}}, config);
   ASSERT_TRUE(fit.ok() && fit->success);
-  const RegistrationResult r = ReconcileWithCoarse(*fit, CoarseOf(p.gt), p.source.objects[0].points.xyz,
-                                                   p.reference.objects[0].points.xyz, config, {});
+  const RegistrationResult r =
+      ReconcileWithCoarse(*fit, CoarseOf(p.gt), p.source.objects[0].points.xyz,
+                          p.reference.objects[0].points.xyz, config, {});
   EXPECT_TRUE(r.success);
   EXPECT_TRUE(r.verified);
   EXPECT_EQ(r.seed, RegistrationSeed::kPointFit);
@@ -329,8 +339,9 @@ TEST(ReconcileWithCoarse, RefinesFromTheCoarseTransformWhenThePointFitFails) {
   const RegistrationConfig config;
   RegistrationResult failed;
   failed.failure_reason = "too few inliers";
-  const RegistrationResult r = ReconcileWithCoarse(failed, CoarseOf(p.gt), p.source.objects[0].points.xyz,
-                                                   p.reference.objects[0].points.xyz, config, {});
+  const RegistrationResult r =
+      ReconcileWithCoarse(failed, CoarseOf(p.gt), p.source.objects[0].points.xyz,
+                          p.reference.objects[0].points.xyz, config, {});
   ASSERT_TRUE(r.success) << r.failure_reason;
   EXPECT_EQ(r.seed, RegistrationSeed::kCoarseIcp);
   EXPECT_LT(RelativeRotationErrorDeg(r.transform, p.gt), 1.0);
@@ -355,8 +366,9 @@ TEST(ReconcileWithCoarse, TakesTheUnverifiedFitOverAWrongOneAndReportsAFailureWh
   };
   const auto& src = p.source.objects[0].points.xyz;
   const auto& ref = p.reference.objects[0].points.xyz;
-  const RegistrationResult r = ReconcileWithCoarse(far, CoarseOf(p.gt), src, ref, config, {},
-                                                   {.without_prior = nullptr, .unverified = unverified}, Judge(src, ref));
+  const RegistrationResult r = ReconcileWithCoarse(
+      far, CoarseOf(p.gt), src, ref, config, {},
+      {.without_prior = nullptr, .unverified = unverified, .full_cloud = nullptr}, Judge(src, ref));
   EXPECT_EQ(asked, 1);
   ASSERT_TRUE(r.success);
   EXPECT_EQ(r.seed, RegistrationSeed::kUnverifiedFit);
@@ -368,8 +380,9 @@ TEST(ReconcileWithCoarse, TakesTheUnverifiedFitOverAWrongOneAndReportsAFailureWh
     u.transform = p.gt * YawTranslationTransform(2.F, {0.5F, 0.5F, 0.F});
     return u;
   };
-  const RegistrationResult icp = ReconcileWithCoarse(far, CoarseOf(p.gt), src, ref, config, {},
-                                                     {.without_prior = nullptr, .unverified = wrong}, Judge(src, ref));
+  const RegistrationResult icp = ReconcileWithCoarse(
+      far, CoarseOf(p.gt), src, ref, config, {},
+      {.without_prior = nullptr, .unverified = wrong, .full_cloud = nullptr}, Judge(src, ref));
   ASSERT_TRUE(icp.success);
   EXPECT_EQ(icp.seed, RegistrationSeed::kCoarseIcp);
   EXPECT_LT(RelativeRotationErrorDeg(icp.transform, p.gt), 1.0);
@@ -377,8 +390,9 @@ TEST(ReconcileWithCoarse, TakesTheUnverifiedFitOverAWrongOneAndReportsAFailureWh
   RegistrationResult failed;
   failed.failure_reason = "too few inliers";
   const Eigen::Matrix4f elsewhere = YawTranslationTransform(0.F, {50.F, 50.F, 0.F});
-  const RegistrationResult none = ReconcileWithCoarse(failed, elsewhere, p.source.objects[0].points.xyz,
-                                                      p.reference.objects[0].points.xyz, config, {});
+  const RegistrationResult none =
+      ReconcileWithCoarse(failed, elsewhere, p.source.objects[0].points.xyz,
+                          p.reference.objects[0].points.xyz, config, {});
   EXPECT_FALSE(none.success);
   EXPECT_NE(none.failure_reason.find("too few inliers"), std::string::npos) << none.failure_reason;
   EXPECT_NE(none.failure_reason.find("ICP from the coarse transform"), std::string::npos);
@@ -417,7 +431,6 @@ TEST(ReconcileWithCoarse, FitsTheVerifiedPairsWithoutThePriorWhenTheCoarseTransf
   EXPECT_TRUE(r.verified);
   EXPECT_TRUE(r.transform.isApprox(p.gt));
   EXPECT_TRUE(r.coarse_transform.isApprox(flipped));
-
 }
 
 TEST(ReconcileWithCoarse, AnAgreeingPointFitInAWrongOptimumLosesToIcpFromTheCoarseTransform) {
@@ -456,6 +469,69 @@ TEST(ReconcileWithCoarse, AnAgreeingPointFitInAWrongOptimumLosesToIcpFromTheCoar
       ReconcileWithCoarse(near, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
   ASSERT_TRUE(kept.success);
   EXPECT_EQ(kept.seed, RegistrationSeed::kPointFit);
+}
+
+TEST(ReconcileWithCoarse, AsksTheWholeCloudsOnlyWithoutAStrongNodeMatchEstimate) {
+  const LShapedPair p = MakeLShapedPair(909);
+  const RegistrationConfig config;
+  const auto& src = p.source.objects[0].points.xyz;
+  const auto& ref = p.reference.objects[0].points.xyz;
+  int asked = 0;
+  Eigen::Matrix4f whole = p.gt;
+  bool whole_succeeds = true;
+  CoarseFallbacks fallbacks;
+  fallbacks.full_cloud = [&] {
+    ++asked;
+    RegistrationResult u;
+    u.success = whole_succeeds;
+    u.failure_reason = whole_succeeds ? "" : "too few inliers in the whole clouds";
+    if (whole_succeeds) u.transform = whole;
+    return u;
+  };
+  // A strong agreeing point fit is kept without asking.
+  RegistrationResult strong;
+  strong.success = true;
+  strong.transform = p.gt;
+  strong.fitness = CoarseSeedConfig{}.recheck_below_fitness;
+  const RegistrationResult kept =
+      ReconcileWithCoarse(strong, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
+  EXPECT_EQ(asked, 0);
+  EXPECT_EQ(kept.seed, RegistrationSeed::kPointFit);
+
+  // Nothing from the node matches (fit failed, coarse transform of another place): the whole
+  // clouds' transform is taken.
+  RegistrationResult failed;
+  failed.failure_reason = "too few inliers";
+  const Eigen::Matrix4f elsewhere = YawTranslationTransform(0.F, {50.F, 50.F, 0.F});
+  const RegistrationResult rescued =
+      ReconcileWithCoarse(failed, elsewhere, src, ref, config, {}, fallbacks, Judge(src, ref));
+  EXPECT_EQ(asked, 1);
+  ASSERT_TRUE(rescued.success) << rescued.failure_reason;
+  EXPECT_EQ(rescued.seed, RegistrationSeed::kFullCloud);
+  EXPECT_TRUE(rescued.verified);
+  EXPECT_TRUE(rescued.transform.isApprox(p.gt));
+
+  // A weak but right agreeing fit: the whole clouds are asked, but their equally right (or a
+  // wrong) transform does not beat it by the margin.
+  RegistrationResult weak = strong;
+  weak.fitness = 0.F;
+  const RegistrationResult tie =
+      ReconcileWithCoarse(weak, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
+  EXPECT_EQ(asked, 2);
+  EXPECT_EQ(tie.seed, RegistrationSeed::kPointFit);
+  whole = p.gt * YawTranslationTransform(3.F, {1.F, 0.F, 0.F});
+  const RegistrationResult wrong_whole =
+      ReconcileWithCoarse(weak, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
+  EXPECT_EQ(wrong_whole.seed, RegistrationSeed::kPointFit);
+  EXPECT_TRUE(wrong_whole.transform.isApprox(p.gt));
+
+  // Everything fails: the reason names the whole clouds too.
+  whole_succeeds = false;
+  const RegistrationResult none =
+      ReconcileWithCoarse(failed, elsewhere, src, ref, config, {}, fallbacks, Judge(src, ref));
+  EXPECT_FALSE(none.success);
+  EXPECT_NE(none.failure_reason.find("full-cloud registration failed"), std::string::npos)
+      << none.failure_reason;
 }
 
 }  // namespace

@@ -121,11 +121,38 @@ TEST_F(AlignmentPipelineTest, NodeMatchRegistrationReportsTheMatchesItUsed) {
   ASSERT_TRUE(pipeline.ok());
   RegisterOptions options;
   options.align.top_k = 1;
+  options.full_cloud_fallback = false;  // the node matches' own result, whatever it is
   auto result = (*pipeline)->Register(pair_->source, pair_->reference, options);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_FALSE(result->matches_used.empty());
+  EXPECT_NE(result->seed, RegistrationSeed::kFullCloud);
   if (!result->success) {
     EXPECT_FALSE(result->failure_reason.empty());
+  }
+}
+
+TEST_F(AlignmentPipelineTest, WithoutAStrongNodeMatchEstimateTheWholeCloudsAreRegistered) {
+  // The untrained model's node matches are noise: by default the whole clouds give the transform.
+  auto pipeline = CreateAlignmentPipeline(Config());
+  ASSERT_TRUE(pipeline.ok());
+  RegisterOptions options;
+  options.align.top_k = 1;
+  auto result = (*pipeline)->Register(pair_->source, pair_->reference, options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  ASSERT_TRUE(result->success) << result->failure_reason;
+  EXPECT_EQ(result->seed, RegistrationSeed::kFullCloud);
+  EXPECT_TRUE(result->matches_used.empty());  // no node match gave this transform
+  EXPECT_LT(RelativeRotationErrorDeg(result->transform, pair_->gt), 2.0);
+  EXPECT_LT(RelativeTranslationErrorCm(result->transform, pair_->gt), 5.0);
+  // The paper's path (no verification) falls back only when its fit fails.
+  options.align.verify = false;
+  auto plain = (*pipeline)->Register(pair_->source, pair_->reference, options);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  if (plain->seed == RegistrationSeed::kFullCloud) {
+    options.full_cloud_fallback = false;
+    auto alone = (*pipeline)->Register(pair_->source, pair_->reference, options);
+    ASSERT_TRUE(alone.ok());
+    EXPECT_FALSE(alone->success);
   }
 }
 
@@ -193,7 +220,8 @@ class VerifiedAlignmentTest : public ::testing::Test {
     pair_config.seed = 4;
     pair_ = new SyntheticPair(MakeSyntheticPair(room, room_config.width, pair_config));
     for (SceneGraph* g : {&pair_->source, &pair_->reference}) {
-      for (SceneObject& o : g->objects) o.attributes["color"] = {"c" + std::to_string(o.id % kWords)};
+      for (SceneObject& o : g->objects)
+        o.attributes["color"] = {"c" + std::to_string(o.id % kWords)};
     }
   }
   static void TearDownTestSuite() {
@@ -257,7 +285,8 @@ TEST_F(VerifiedAlignmentTest, MovedSceneGetsTheCoarseTransformAndOneToOneMatches
   EXPECT_EQ(r->assignment.size() + r->unmatched_source.size(), r->matches.size());
   for (const NodeMatch& m : r->matches) {
     if (InBoth(m.src_id)) continue;
-    EXPECT_TRUE(std::binary_search(r->unmatched_source.begin(), r->unmatched_source.end(), m.src_id))
+    EXPECT_TRUE(
+        std::binary_search(r->unmatched_source.begin(), r->unmatched_source.end(), m.src_id))
         << m.src_id;
   }
   // Candidates: the consistent counterpart first.
@@ -318,7 +347,8 @@ TEST_F(VerifiedAlignmentTest, NonOverlappingScenesAreNotVerifiedOverlapping) {
   ASSERT_NE(pipeline, nullptr);
   // The reference with every id shifted: no attribute word in common with the source.
   SceneGraph other = pair_->reference;
-  for (SceneObject& o : other.objects) o.attributes["color"] = {"c" + std::to_string((o.id + 31) % kWords)};
+  for (SceneObject& o : other.objects)
+    o.attributes["color"] = {"c" + std::to_string((o.id + 31) % kWords)};
   AlignOptions o = Options();
   o.min_similarity = 0.9F;
   auto r = pipeline->Align(pair_->source, other, o);

@@ -95,6 +95,11 @@ TEST(JobCodec, OutOfRangeVerificationOptionsAreInvalidArgument) {
   ASSERT_TRUE(ok.ok());
   EXPECT_FLOAT_EQ(ok->max_coarse_rotation_deg, 20.F);
   EXPECT_FLOAT_EQ(ok->max_coarse_translation, 1.F);
+  EXPECT_TRUE(ok->full_cloud_fallback);  // unset: on
+  r.set_full_cloud_fallback(false);
+  const auto off = RegisterOptionsFromProto(r);
+  ASSERT_TRUE(off.ok());
+  EXPECT_FALSE(off->full_cloud_fallback);
 }
 
 AlignResult VerifiedResult() {
@@ -186,6 +191,17 @@ TEST(JobCodec, RegistrationResultRoundTripKeepsVerificationAndSeed) {
   RegistrationResultToProto(r, &p);
   EXPECT_EQ(p.seed(), "unverified_fit");
   EXPECT_EQ(RegistrationResultFromProto(p).seed, RegistrationSeed::kUnverifiedFit);
+  for (const RegistrationSeed seed :
+       {RegistrationSeed::kPointFit, RegistrationSeed::kPointFitWithoutPrior,
+        RegistrationSeed::kUnverifiedFit, RegistrationSeed::kCoarseIcp,
+        RegistrationSeed::kFullCloud}) {
+    r.seed = seed;
+    RegistrationResultToProto(r, &p);
+    EXPECT_EQ(RegistrationResultFromProto(p).seed, seed) << p.seed();
+  }
+  r.seed = RegistrationSeed::kFullCloud;
+  RegistrationResultToProto(r, &p);
+  EXPECT_EQ(p.seed(), "full_cloud");
 }
 
 }  // namespace
