@@ -18,8 +18,8 @@ using prometheus::Histogram;
 
 // Seconds: from 1 ms (a cached align) to 10 min (a large mosaic's combine).
 Histogram::BucketBoundaries DurationBuckets() {
-  return {0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30, 60, 120,
-          300, 600};
+  return {0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5,
+          1,     2.5,    5,     10,   30,    60,   120, 300,  600};
 }
 
 }  // namespace
@@ -121,7 +121,12 @@ struct ServiceMetrics::Families {
         uploads(prometheus::BuildCounter()
                     .Name("sgalign_scenes_uploaded_total")
                     .Help("Scenes received (uploaded or inline), by whether they were new")
-                    .Register(r)) {}
+                    .Register(r)),
+        registrations(prometheus::BuildCounter()
+                          .Name("sgalign_registrations_total")
+                          .Help("Registrations run by workers (register jobs and mosaic pairs), "
+                                "by the estimate the transform came from and the outcome")
+                          .Register(r)) {}
 
   Family<Counter>& submitted;
   Family<Counter>& completed;
@@ -144,12 +149,13 @@ struct ServiceMetrics::Families {
   Counter& scene_hits;
   Counter& scene_misses;
   Family<Counter>& uploads;
+  Family<Counter>& registrations;
 
   std::mutex sample_mu;
-  JobQueue* queue = nullptr;          // guarded by sample_mu
-  SceneStore* scenes = nullptr;       // guarded by sample_mu
-  std::uint64_t last_hits = 0;        // guarded by sample_mu
-  std::uint64_t last_misses = 0;      // guarded by sample_mu
+  JobQueue* queue = nullptr;      // guarded by sample_mu
+  SceneStore* scenes = nullptr;   // guarded by sample_mu
+  std::uint64_t last_hits = 0;    // guarded by sample_mu
+  std::uint64_t last_misses = 0;  // guarded by sample_mu
 };
 
 ServiceMetrics::ServiceMetrics(prometheus::Registry& registry)
@@ -213,6 +219,11 @@ void ServiceMetrics::SampleEmbeddingCache(std::uint64_t hits, std::uint64_t miss
 
 void ServiceMetrics::SceneUploaded(bool created) {
   f_->uploads.Add({{"created", created ? "true" : "false"}}).Increment();
+}
+
+void ServiceMetrics::Registration(std::string_view seed, bool success) {
+  f_->registrations.Add({{"seed", std::string(seed)}, {"outcome", success ? "success" : "failed"}})
+      .Increment();
 }
 
 void ServiceMetrics::SetBackendSources(JobQueue* queue, SceneStore* scenes) {

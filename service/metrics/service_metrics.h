@@ -18,6 +18,10 @@
 //   sgalign_embedding_cache_entries
 //   sgalign_scene_cache_hits_total / _misses_total        the worker's decoded-scene cache
 //   sgalign_scenes_uploaded_total{created}
+//   sgalign_registrations_total{seed,outcome}           where each worker registration's
+//                                                        transform came from
+//                                                        (RegistrationSeedName); outcome =
+//                                                        success|failed
 //
 // Task kinds in the per-task metrics: align, overlap, register, mosaic_plan, mosaic_pair,
 // mosaic_combine. Job kinds: align, overlap, register, mosaic.
@@ -61,6 +65,8 @@ class ServiceMetrics {
   // advance by the growth since the previous call.
   void SampleEmbeddingCache(std::uint64_t hits, std::uint64_t misses, std::size_t entries);
   void SceneUploaded(bool created);
+  // One registration finished by a worker (a register job or a mosaic pair).
+  void Registration(std::string_view seed, bool success);
 
   // Sampled gauges: SampleBackend() asks the queue and the scene store (either may be null) for
   // their sizes; the /metrics handler calls it before serialising. The sources are borrowed

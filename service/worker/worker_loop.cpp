@@ -42,16 +42,23 @@ bool IsPipelineRetryable(const Status& s) {
 
 const char* TaskKindName(const internal::Task& task, JobKind kind) {
   switch (task.step_case()) {
-    case internal::Task::kPair: return "mosaic_pair";
-    case internal::Task::kCombine: return "mosaic_combine";
+    case internal::Task::kPair:
+      return "mosaic_pair";
+    case internal::Task::kCombine:
+      return "mosaic_combine";
     case internal::Task::kRun:
-    case internal::Task::STEP_NOT_SET: break;
+    case internal::Task::STEP_NOT_SET:
+      break;
   }
   switch (kind) {
-    case JobKind::kAlign: return "align";
-    case JobKind::kOverlap: return "overlap";
-    case JobKind::kRegister: return "register";
-    case JobKind::kMosaic: return "mosaic_plan";
+    case JobKind::kAlign:
+      return "align";
+    case JobKind::kOverlap:
+      return "overlap";
+    case JobKind::kRegister:
+      return "register";
+    case JobKind::kMosaic:
+      return "mosaic_plan";
   }
   return "unknown";
 }
@@ -98,7 +105,8 @@ class WorkerLoop::Impl {
     if (started_) return FailedPrecondition("worker {} already started", options_.worker_id);
     started_ = true;
     stopping_ = false;
-    for (int i = 0; i < options_.parallel_tasks; ++i) threads_.emplace_back([this] { TaskThread(); });
+    for (int i = 0; i < options_.parallel_tasks; ++i)
+      threads_.emplace_back([this] { TaskThread(); });
     monitor_ = std::thread([this] { MonitorThread(); });
     if (metrics_ != nullptr) metrics_->AddWorkers(options_.parallel_tasks);
     spdlog::info("worker {}: {} task slots", options_.worker_id, options_.parallel_tasks);
@@ -111,8 +119,8 @@ class WorkerLoop::Impl {
     stopping_ = true;
     {
       std::unique_lock run_lock(mu_);
-      const bool drained = idle_cv_.wait_for(run_lock, options_.drain_timeout,
-                                             [this] { return running_.empty(); });
+      const bool drained =
+          idle_cv_.wait_for(run_lock, options_.drain_timeout, [this] { return running_.empty(); });
       if (!drained) {
         for (auto& [id, task] : running_) HandBack(*task);
       }
@@ -138,8 +146,7 @@ class WorkerLoop::Impl {
     while (!stopping_) {
       auto next = backend_.queue->Dequeue(options_.worker_id, options_.dequeue_wait);
       if (!next.ok()) {
-        spdlog::warn("worker {}: dequeue failed: {}", options_.worker_id,
-                     next.status().ToString());
+        spdlog::warn("worker {}: dequeue failed: {}", options_.worker_id, next.status().ToString());
         std::this_thread::sleep_for(options_.dequeue_wait);
         continue;
       }
@@ -167,7 +174,8 @@ class WorkerLoop::Impl {
     std::string task_kind = "unknown";
     TaskEnd end;
     if (!task.ParseFromString(m.payload) || task.job_id().empty()) {
-      end = {TaskEnd::kDeadLetter, DataLoss("task payload of {} bytes is corrupt", m.payload.size())};
+      end = {TaskEnd::kDeadLetter,
+             DataLoss("task payload of {} bytes is corrupt", m.payload.size())};
     } else {
       const auto started = Clock::now();
       end = RunTask(task, *task_ptr, &task_kind);
@@ -248,17 +256,16 @@ class WorkerLoop::Impl {
                                              m.delivery_count - 1))));
       if (!s.ok()) return Retry(s);
       return {TaskEnd::kDeadLetter,
-              Status(StatusCode::kAborted,
-                     fmt::format("delivered {} times (limit {})", m.delivery_count,
-                                 options_.max_deliveries))};
+              Status(StatusCode::kAborted, fmt::format("delivered {} times (limit {})",
+                                                       m.delivery_count, options_.max_deliveries))};
     }
     if (record->deadline && WallClock::now() >= *record->deadline) {
       return FinishOrRetry(*record, DeadlineOutcome());
     }
     v1::JobSpec spec;
     if (!spec.ParseFromString(record->request)) {
-      return FinishOrRetry(*record, Failed(DataLoss("the stored request of job {} is corrupt",
-                                                    job_id)));
+      return FinishOrRetry(*record,
+                           Failed(DataLoss("the stored request of job {} is corrupt", job_id)));
     }
     switch (task.step_case()) {
       case internal::Task::kRun: {
@@ -270,9 +277,12 @@ class WorkerLoop::Impl {
         if (record->kind == JobKind::kMosaic) return PlanMosaic(*started, spec);
         return RunPairJob(*started, spec, running);
       }
-      case internal::Task::kPair: return RunMosaicPair(*record, spec, task.pair(), running);
-      case internal::Task::kCombine: return CombineMosaic(*record, spec, running);
-      case internal::Task::STEP_NOT_SET: break;
+      case internal::Task::kPair:
+        return RunMosaicPair(*record, spec, task.pair(), running);
+      case internal::Task::kCombine:
+        return CombineMosaic(*record, spec, running);
+      case internal::Task::STEP_NOT_SET:
+        break;
     }
     return {TaskEnd::kDeadLetter, DataLoss("task of job {} has no step", job_id)};
   }
@@ -304,10 +314,14 @@ class WorkerLoop::Impl {
   // After a pipeline call: the task's job was cancelled, ran out of time or was handed back.
   std::optional<TaskEnd> Interrupted(const JobRecord& record, const RunningTask& running) {
     switch (static_cast<Interrupt>(running.interrupt.load())) {
-      case Interrupt::kNone: break;
-      case Interrupt::kCancelled: return Ack();  // the record is terminal already
-      case Interrupt::kDeadline: return FinishOrRetry(record, DeadlineOutcome());
-      case Interrupt::kHandedBack: return TaskEnd{TaskEnd::kHandBack, {}};
+      case Interrupt::kNone:
+        break;
+      case Interrupt::kCancelled:
+        return Ack();  // the record is terminal already
+      case Interrupt::kDeadline:
+        return FinishOrRetry(record, DeadlineOutcome());
+      case Interrupt::kHandedBack:
+        return TaskEnd{TaskEnd::kHandBack, {}};
     }
     return std::nullopt;
   }
@@ -349,8 +363,8 @@ class WorkerLoop::Impl {
     switch (spec.kind_case()) {
       case v1::JobSpec::kAlign:
       case v1::JobSpec::kOverlap: {
-        const v1::AlignOptions& po = spec.has_align() ? spec.align().options()
-                                                      : spec.overlap().options();
+        const v1::AlignOptions& po =
+            spec.has_align() ? spec.align().options() : spec.overlap().options();
         auto options = AlignOptionsFromProto(po);
         if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
         auto aligned = pipeline_.Align(**source, **reference, *options);
@@ -372,6 +386,7 @@ class WorkerLoop::Impl {
         if (!registered.ok()) {
           failure = registered.status();
         } else {
+          CountRegistration(*registered);
           RegistrationResultToProto(*registered, result.mutable_registration());
         }
         break;
@@ -409,8 +424,9 @@ class WorkerLoop::Impl {
       pair.mutable_pair()->set_src_index(i);
       pair.mutable_pair()->set_ref_index(origin);
       s = backend_.queue->Enqueue(record.job_id, pair.SerializeAsString(), follow_up);
-      if (!s.ok()) return Retry(s);  // a redelivery enqueues the missing pairs (duplicates are
-                                     // harmless: part results are idempotent)
+      if (!s.ok())
+        return Retry(s);  // a redelivery enqueues the missing pairs (duplicates are
+                          // harmless: part results are idempotent)
     }
     return Ack();
   }
@@ -447,6 +463,7 @@ class WorkerLoop::Impl {
     edge.set_src_index(pair.src_index());
     edge.set_ref_index(pair.ref_index());
     if (registered.ok()) {
+      CountRegistration(*registered);
       RegistrationResultToProto(*registered, edge.mutable_registration());
     } else if (IsPipelineRetryable(registered.status())) {
       return Retry(registered.status());
@@ -456,8 +473,8 @@ class WorkerLoop::Impl {
       failed.failure_reason = registered.status().ToString();
       RegistrationResultToProto(failed, edge.mutable_registration());
     }
-    auto count = backend_.jobs->PutPartResult(record.job_id, pair.part_index(),
-                                              edge.SerializeAsString());
+    auto count =
+        backend_.jobs->PutPartResult(record.job_id, pair.part_index(), edge.SerializeAsString());
     if (!count.ok()) {
       if (count.status().code() == StatusCode::kFailedPrecondition ||
           count.status().code() == StatusCode::kNotFound) {
@@ -480,8 +497,8 @@ class WorkerLoop::Impl {
     auto parts = backend_.jobs->GetPartResults(record.job_id);
     if (!parts.ok()) return Retry(parts.status());
     if (static_cast<int>(parts->size()) < n - 1) {
-      return Retry(Status(StatusCode::kAborted,
-                          fmt::format("{} of {} pairs stored", parts->size(), n - 1)));
+      return Retry(
+          Status(StatusCode::kAborted, fmt::format("{} of {} pairs stored", parts->size(), n - 1)));
     }
     std::vector<MosaicEdge> edges;
     edges.reserve(parts->size());
@@ -490,8 +507,8 @@ class WorkerLoop::Impl {
       if (!pe.ParseFromString(bytes)) {
         return FinishOrRetry(record, Failed(DataLoss("stored pair {} is corrupt", index)));
       }
-      edges.push_back({pe.src_index(), pe.ref_index(),
-                       RegistrationResultFromProto(pe.registration())});
+      edges.push_back(
+          {pe.src_index(), pe.ref_index(), RegistrationResultFromProto(pe.registration())});
     }
     auto combined = pipeline_.CombineMosaic(n, std::move(edges), *options);
     if (auto end = Interrupted(record, running)) return *end;
@@ -536,6 +553,10 @@ class WorkerLoop::Impl {
     }
   }
 
+  void CountRegistration(const RegistrationResult& r) {
+    if (metrics_ != nullptr) metrics_->Registration(RegistrationSeedName(r.seed), r.success);
+  }
+
   void SampleCache() {
     if (metrics_ == nullptr) return;
     const PipelineCacheStats stats = pipeline_.cache_stats();
@@ -568,15 +589,15 @@ class WorkerLoop::Impl {
   WorkerOptions options_;
   SceneCache cache_;
 
-  std::mutex control_mu_;            // serialises Start() and Stop()
-  bool started_ = false;             // guarded by control_mu_
+  std::mutex control_mu_;             // serialises Start() and Stop()
+  bool started_ = false;              // guarded by control_mu_
   std::vector<std::thread> threads_;  // guarded by control_mu_
   std::thread monitor_;               // guarded by control_mu_
   std::atomic<bool> stopping_{false};
   std::atomic<std::int64_t> tasks_done_{0};
 
   std::mutex mu_;
-  std::condition_variable idle_cv_;      // running_ became smaller
+  std::condition_variable idle_cv_;  // running_ became smaller
   std::condition_variable monitor_cv_;
   std::map<std::uint64_t, std::shared_ptr<RunningTask>> running_;  // guarded by mu_
   std::uint64_t next_slot_ = 0;                                    // guarded by mu_

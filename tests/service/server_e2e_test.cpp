@@ -70,7 +70,8 @@ class ServerE2eTest : public testing::ServerFixture {
   void ExpectHealthyAndServing() {
     EXPECT_EQ(testing::HealthStatus(GrpcAddress(), "sgalign.v1.SceneAlignment"), "SERVING");
     auto c = Client();
-    auto job = c->Submit(AlignSpec(SceneInline(MakeScene("ok-src")), SceneInline(MakeScene("ok-ref"))));
+    auto job =
+        c->Submit(AlignSpec(SceneInline(MakeScene("ok-src")), SceneInline(MakeScene("ok-ref"))));
     ASSERT_TRUE(job.ok()) << job.status().ToString();
     EXPECT_EQ(AwaitTerminal(*c, job->job_id()).state(), v1::JOB_STATE_SUCCEEDED);
   }
@@ -89,7 +90,8 @@ TEST_F(ServerE2eTest, GrpcUploadSubmitAndFollowReturnsTheMatches) {
   ASSERT_EQ(job->scene_refs_size(), 2);
   EXPECT_EQ(job->scene_refs(0), uploaded->scene_ref());
   int snapshots = 0;
-  auto done = c->Follow(job->job_id(), [&](const v1::Job&) { ++snapshots; }, std::chrono::seconds(60));
+  auto done = c->Follow(
+      job->job_id(), [&](const v1::Job&) { ++snapshots; }, std::chrono::seconds(60));
   ASSERT_TRUE(done.ok()) << done.status().ToString();
   EXPECT_GE(snapshots, 1);
   EXPECT_EQ(done->state(), v1::JOB_STATE_SUCCEEDED);
@@ -124,7 +126,8 @@ TEST_F(ServerE2eTest, SynchronousCallsGoThroughTheQueue) {
   ASSERT_TRUE(aligned.ok()) << aligned.status().ToString();
   EXPECT_EQ(aligned->matches_size(), 4);
   v1::RegisterJob reg = RegisterSpec(SceneInline(MakeScene("a")),
-                                     SceneInline(MakeScene("b", 4, Eigen::Vector3f(0, 0, 3)))).registration();
+                                     SceneInline(MakeScene("b", 4, Eigen::Vector3f(0, 0, 3))))
+                            .registration();
   auto registered = c->Register(reg, std::chrono::seconds(60));
   ASSERT_TRUE(registered.ok()) << registered.status().ToString();
   EXPECT_TRUE(registered->success());
@@ -148,7 +151,8 @@ TEST_F(ServerE2eTest, MosaicProgressIsVisibleAndEveryScenePlaced) {
   auto c = Client();
   std::vector<v1::SceneInput> scenes;
   for (int i = 0; i < 12; ++i) {
-    auto up = c->UploadScene(MakeScene("part" + std::to_string(i), 3, Eigen::Vector3f(0, static_cast<float>(i), 0)));
+    auto up = c->UploadScene(
+        MakeScene("part" + std::to_string(i), 3, Eigen::Vector3f(0, static_cast<float>(i), 0)));
     ASSERT_TRUE(up.ok());
     scenes.push_back(SceneByRef(up->scene_ref()));
   }
@@ -157,9 +161,10 @@ TEST_F(ServerE2eTest, MosaicProgressIsVisibleAndEveryScenePlaced) {
   auto job = c->Submit(MosaicSpec(scenes, options));
   ASSERT_TRUE(job.ok()) << job.status().ToString();
   int max_total = 0;
-  auto done = c->Follow(job->job_id(),
-                        [&](const v1::Job& j) { max_total = std::max(max_total, j.progress().total()); },
-                        std::chrono::seconds(60));
+  auto done = c->Follow(
+      job->job_id(),
+      [&](const v1::Job& j) { max_total = std::max(max_total, j.progress().total()); },
+      std::chrono::seconds(60));
   ASSERT_TRUE(done.ok());
   EXPECT_EQ(done->state(), v1::JOB_STATE_SUCCEEDED);
   EXPECT_EQ(max_total, 11);
@@ -181,7 +186,8 @@ TEST_F(ServerE2eTest, RestFacadeServesTheSameHandlers) {
   EXPECT_TRUE(uploaded.created());
 
   v1::SubmitJobRequest submit;
-  *submit.mutable_spec() = AlignSpec(SceneByRef(uploaded.scene_ref()), SceneInline(MakeScene("rest-ref")));
+  *submit.mutable_spec() =
+      AlignSpec(SceneByRef(uploaded.scene_ref()), SceneInline(MakeScene("rest-ref")));
   auto posted = http.Post("/v1/jobs", Json(submit), "application/json");
   ASSERT_TRUE(posted);
   ASSERT_EQ(posted->status, 200) << posted->body;
@@ -201,7 +207,8 @@ TEST_F(ServerE2eTest, RestFacadeServesTheSameHandlers) {
   EXPECT_EQ(FromJson<v1::ListJobsResponse>(listed->body).jobs_size(), 1);
 
   // The synchronous call.
-  v1::AlignJob align = AlignSpec(SceneByRef(uploaded.scene_ref()), SceneInline(MakeScene("r2"))).align();
+  v1::AlignJob align =
+      AlignSpec(SceneByRef(uploaded.scene_ref()), SceneInline(MakeScene("r2"))).align();
   auto sync = http.Post("/v1/align?timeout=60s", Json(align), "application/json");
   ASSERT_TRUE(sync);
   ASSERT_EQ(sync->status, 200) << sync->body;
@@ -226,8 +233,7 @@ struct BadScene {
   const char* message_part;
 };
 
-class MalformedSceneTest : public ServerE2eTest,
-                           public ::testing::WithParamInterface<BadScene> {};
+class MalformedSceneTest : public ServerE2eTest, public ::testing::WithParamInterface<BadScene> {};
 
 TEST_P(MalformedSceneTest, IsRejectedWithTheRightCodeAndTheServerStaysHealthy) {
   Configure([](AlignmentServerOptions* o, EmbeddedQueueOptions*) {
@@ -249,8 +255,10 @@ TEST_P(MalformedSceneTest, IsRejectedWithTheRightCodeAndTheServerStaysHealthy) {
     v1::UploadSceneResponse response;
     return stub->UploadScene(&ctx, request, &response);
   }();
-  EXPECT_EQ(static_cast<int>(up.error_code()), static_cast<int>(GetParam().code)) << up.error_message();
-  EXPECT_NE(up.error_message().find(GetParam().message_part), std::string::npos) << up.error_message();
+  EXPECT_EQ(static_cast<int>(up.error_code()), static_cast<int>(GetParam().code))
+      << up.error_message();
+  EXPECT_NE(up.error_message().find(GetParam().message_part), std::string::npos)
+      << up.error_message();
   // ... and inline in a job: nothing is stored, nothing queued.
   v1::SceneInput bad;
   *bad.mutable_scene() = scene;
@@ -265,53 +273,99 @@ TEST_P(MalformedSceneTest, IsRejectedWithTheRightCodeAndTheServerStaysHealthy) {
 INSTANTIATE_TEST_SUITE_P(
     Validation, MalformedSceneTest,
     ::testing::Values(
-        BadScene{"EmptyGraph", [](v1::SceneGraph* s) { s->clear_objects(); s->clear_relationships(); },
+        BadScene{"EmptyGraph",
+                 [](v1::SceneGraph* s) {
+                   s->clear_objects();
+                   s->clear_relationships();
+                 },
                  StatusCode::kInvalidArgument, "no objects"},
         BadScene{"DuplicateObjectId", [](v1::SceneGraph* s) { s->mutable_objects(1)->set_id(1); },
                  StatusCode::kInvalidArgument, "duplicate object id 1"},
-        BadScene{"UnknownSubject", [](v1::SceneGraph* s) { s->mutable_relationships(0)->set_subject_id(77); },
+        BadScene{"UnknownSubject",
+                 [](v1::SceneGraph* s) { s->mutable_relationships(0)->set_subject_id(77); },
                  StatusCode::kInvalidArgument, "subject 77"},
-        BadScene{"UnknownObject", [](v1::SceneGraph* s) { s->mutable_relationships(0)->set_object_id(-3); },
+        BadScene{"UnknownObject",
+                 [](v1::SceneGraph* s) { s->mutable_relationships(0)->set_object_id(-3); },
                  StatusCode::kInvalidArgument, "object -3"},
-        BadScene{"UnknownPredicate", [](v1::SceneGraph* s) { s->mutable_relationships(0)->set_predicate(41); },
+        BadScene{"UnknownPredicate",
+                 [](v1::SceneGraph* s) { s->mutable_relationships(0)->set_predicate(41); },
                  StatusCode::kInvalidArgument, "unknown predicate index 41"},
-        BadScene{"NanPoint", [](v1::SceneGraph* s) {
-                   s->mutable_objects(2)->mutable_points()->set_xyz(4, std::numeric_limits<float>::quiet_NaN()); },
+        BadScene{"NanPoint",
+                 [](v1::SceneGraph* s) {
+                   s->mutable_objects(2)->mutable_points()->set_xyz(
+                       4, std::numeric_limits<float>::quiet_NaN());
+                 },
                  StatusCode::kInvalidArgument, "non-finite"},
-        BadScene{"InfinitePoint", [](v1::SceneGraph* s) {
-                   s->mutable_objects(0)->mutable_points()->set_xyz(0, std::numeric_limits<float>::infinity()); },
+        BadScene{"InfinitePoint",
+                 [](v1::SceneGraph* s) {
+                   s->mutable_objects(0)->mutable_points()->set_xyz(
+                       0, std::numeric_limits<float>::infinity());
+                 },
                  StatusCode::kInvalidArgument, "non-finite"},
-        BadScene{"AbsurdCoordinate", [](v1::SceneGraph* s) { s->mutable_objects(0)->mutable_points()->set_xyz(1, 3e7F); },
-                 StatusCode::kInvalidArgument, "exceeds"},
-        BadScene{"ObjectWithoutPoints", [](v1::SceneGraph* s) { s->mutable_objects(3)->clear_points(); },
+        BadScene{
+            "AbsurdCoordinate",
+            [](v1::SceneGraph* s) { s->mutable_objects(0)->mutable_points()->set_xyz(1, 3e7F); },
+            StatusCode::kInvalidArgument, "exceeds"},
+        BadScene{"ObjectWithoutPoints",
+                 [](v1::SceneGraph* s) { s->mutable_objects(3)->clear_points(); },
                  StatusCode::kInvalidArgument, "has no points"},
-        BadScene{"XyzNotTriples", [](v1::SceneGraph* s) { s->mutable_objects(1)->mutable_points()->add_xyz(0.F); },
+        BadScene{"XyzNotTriples",
+                 [](v1::SceneGraph* s) { s->mutable_objects(1)->mutable_points()->add_xyz(0.F); },
                  StatusCode::kInvalidArgument, "not a multiple of 3"},
-        BadScene{"ColourCountMismatch", [](v1::SceneGraph* s) { s->mutable_objects(1)->mutable_points()->mutable_rgb()->append("abc"); },
+        BadScene{"ColourCountMismatch",
+                 [](v1::SceneGraph* s) {
+                   s->mutable_objects(1)->mutable_points()->mutable_rgb()->append("abc");
+                 },
                  StatusCode::kInvalidArgument, "rgb"},
         BadScene{"EmptyLabel", [](v1::SceneGraph* s) { s->mutable_objects(0)->set_label(""); },
                  StatusCode::kInvalidArgument, "empty label"},
-        BadScene{"HugeLabel", [](v1::SceneGraph* s) { s->mutable_objects(0)->set_label(std::string(300, 'x')); },
+        BadScene{"HugeLabel",
+                 [](v1::SceneGraph* s) { s->mutable_objects(0)->set_label(std::string(300, 'x')); },
                  StatusCode::kInvalidArgument, "label of 300 bytes"},
-        BadScene{"UnknownAttributeKind", [](v1::SceneGraph* s) {
-                   auto* a = s->mutable_objects(0)->add_attributes(); a->set_kind("flavour"); a->add_words("sweet"); },
+        BadScene{"UnknownAttributeKind",
+                 [](v1::SceneGraph* s) {
+                   auto* a = s->mutable_objects(0)->add_attributes();
+                   a->set_kind("flavour");
+                   a->add_words("sweet");
+                 },
                  StatusCode::kInvalidArgument, "unknown attribute kind 'flavour'"},
-        BadScene{"RepeatedAttributeKind", [](v1::SceneGraph* s) {
-                   auto* a = s->mutable_objects(0)->add_attributes(); a->set_kind("color"); },
+        BadScene{"RepeatedAttributeKind",
+                 [](v1::SceneGraph* s) {
+                   auto* a = s->mutable_objects(0)->add_attributes();
+                   a->set_kind("color");
+                 },
                  StatusCode::kInvalidArgument, "given twice"},
-        BadScene{"ScanCloudIdsMismatch", [](v1::SceneGraph* s) {
-                   for (int i = 0; i < 6; ++i) s->mutable_scan_cloud()->mutable_points()->add_xyz(0.5F);
-                   s->mutable_scan_cloud()->add_object_ids(1); },
+        BadScene{"ScanCloudIdsMismatch",
+                 [](v1::SceneGraph* s) {
+                   for (int i = 0; i < 6; ++i)
+                     s->mutable_scan_cloud()->mutable_points()->add_xyz(0.5F);
+                   s->mutable_scan_cloud()->add_object_ids(1);
+                 },
                  StatusCode::kInvalidArgument, "instance ids"},
-        BadScene{"TooManyObjects", [](v1::SceneGraph* s) {
-                   for (int i = 0; i < 30; ++i) { auto* o = s->add_objects(); *o = s->objects(0); o->set_id(100 + i); } },
+        BadScene{"TooManyObjects",
+                 [](v1::SceneGraph* s) {
+                   for (int i = 0; i < 30; ++i) {
+                     auto* o = s->add_objects();
+                     *o = s->objects(0);
+                     o->set_id(100 + i);
+                   }
+                 },
                  StatusCode::kResourceExhausted, "exceed the limit of 20"},
-        BadScene{"TooManyPointsInAnObject", [](v1::SceneGraph* s) {
-                   for (int i = 0; i < 300; ++i) s->mutable_objects(0)->mutable_points()->add_xyz(0.1F);
-                   s->mutable_objects(0)->mutable_points()->clear_rgb(); },
+        BadScene{"TooManyPointsInAnObject",
+                 [](v1::SceneGraph* s) {
+                   for (int i = 0; i < 300; ++i)
+                     s->mutable_objects(0)->mutable_points()->add_xyz(0.1F);
+                   s->mutable_objects(0)->mutable_points()->clear_rgb();
+                 },
                  StatusCode::kResourceExhausted, "per-object limit"},
-        BadScene{"TooManyRelationships", [](v1::SceneGraph* s) {
-                   for (int i = 0; i < 60; ++i) { auto* r = s->add_relationships(); r->set_subject_id(1); r->set_object_id(2); } },
+        BadScene{"TooManyRelationships",
+                 [](v1::SceneGraph* s) {
+                   for (int i = 0; i < 60; ++i) {
+                     auto* r = s->add_relationships();
+                     r->set_subject_id(1);
+                     r->set_object_id(2);
+                   }
+                 },
                  StatusCode::kResourceExhausted, "relationships exceed"}),
     [](const ::testing::TestParamInfo<BadScene>& param_info) {
       return std::string(param_info.param.name);
@@ -343,12 +397,16 @@ TEST_F(ServerE2eTest, UnknownIdsAreNotFoundAndMalformedOnesInvalid) {
   auto job = c->Submit(AlignSpec(SceneByRef(missing), SceneInline(MakeScene("x"))));
   EXPECT_EQ(job.status().code(), StatusCode::kNotFound);
   EXPECT_NE(job.status().message().find("spec.align.source"), std::string::npos);
-  EXPECT_EQ(c->Submit(AlignSpec(SceneByRef("sha256:nothex"), SceneInline(MakeScene("x")))).status().code(),
+  EXPECT_EQ(c->Submit(AlignSpec(SceneByRef("sha256:nothex"), SceneInline(MakeScene("x"))))
+                .status()
+                .code(),
             StatusCode::kInvalidArgument);
   EXPECT_EQ(c->Submit(v1::JobSpec{}).status().code(), StatusCode::kInvalidArgument);
   v1::AlignOptions bad_k;
   bad_k.set_top_k(0);
-  EXPECT_EQ(c->Submit(AlignSpec(SceneInline(MakeScene("a")), SceneInline(MakeScene("b")), bad_k)).status().code(),
+  EXPECT_EQ(c->Submit(AlignSpec(SceneInline(MakeScene("a")), SceneInline(MakeScene("b")), bad_k))
+                .status()
+                .code(),
             StatusCode::kInvalidArgument);
   v1::JobSpec one = MosaicSpec({SceneInline(MakeScene("alone"))});
   EXPECT_EQ(c->Submit(one).status().code(), StatusCode::kInvalidArgument);
@@ -448,7 +506,8 @@ TEST_F(ServerE2eTest, JobTimeoutAndWaitTimeoutAreHonoured) {
   auto c = Client();
   client::SubmitOptions options;
   options.job_timeout = milliseconds(200);
-  auto job = c->Submit(AlignSpec(SceneInline(MakeScene("s")), SceneInline(MakeScene("r"))), options);
+  auto job =
+      c->Submit(AlignSpec(SceneInline(MakeScene("s")), SceneInline(MakeScene("r"))), options);
   ASSERT_TRUE(job.ok());
   EXPECT_TRUE(job->has_deadline());
   // A wait that times out returns the job as it is, not an error.
@@ -492,7 +551,9 @@ TEST_F(ServerE2eTest, MetricsScrapeShowsASubmittedJobMoveCountersAndHistograms) 
   ASSERT_TRUE(job.ok());
   ASSERT_EQ(AwaitTerminal(*c, job->job_id()).state(), v1::JOB_STATE_SUCCEEDED);
   const std::string after = http.Get("/metrics")->body;
-  auto grew = [&](const std::string& series) { return Sample(after, series) - Sample(before, series); };
+  auto grew = [&](const std::string& series) {
+    return Sample(after, series) - Sample(before, series);
+  };
   EXPECT_EQ(grew("sgalign_jobs_submitted_total{kind=\"align\"}"), 1);
   EXPECT_EQ(grew("sgalign_jobs_completed_total{kind=\"align\",outcome=\"succeeded\"}"), 1);
   EXPECT_EQ(grew("sgalign_job_run_seconds_count{kind=\"align\"}"), 1);
@@ -504,7 +565,25 @@ TEST_F(ServerE2eTest, MetricsScrapeShowsASubmittedJobMoveCountersAndHistograms) 
   EXPECT_EQ(Sample(after, "sgalign_queue_depth"), 0);
   EXPECT_EQ(grew("sgalign_scene_cache_misses_total"), 2);
   (void)c->GetJob("job-none");
-  EXPECT_EQ(Sample(http.Get("/metrics")->body, "sgalign_requests_total{code=\"NOT_FOUND\",rpc=\"GetJob\"}"), 1);
+  EXPECT_EQ(Sample(http.Get("/metrics")->body,
+                   "sgalign_requests_total{code=\"NOT_FOUND\",rpc=\"GetJob\"}"),
+            1);
+}
+
+TEST_F(ServerE2eTest, MetricsCountRegistrationsByWhereTheTransformCameFrom) {
+  httplib::Client http("127.0.0.1", RestPort());
+  const std::string before = http.Get("/metrics")->body;
+  auto c = Client();
+  v1::RegisterJob reg = RegisterSpec(SceneInline(MakeScene("a")),
+                                     SceneInline(MakeScene("b", 4, Eigen::Vector3f(0, 0, 3))))
+                            .registration();
+  auto registered = c->Register(reg, std::chrono::seconds(60));
+  ASSERT_TRUE(registered.ok()) << registered.status().ToString();
+  ASSERT_TRUE(registered->success());
+  const std::string after = http.Get("/metrics")->body;
+  const std::string series =
+      "sgalign_registrations_total{outcome=\"success\",seed=\"" + registered->seed() + "\"}";
+  EXPECT_EQ(Sample(after, series) - Sample(before, series), 1) << series;
 }
 
 TEST_F(ServerE2eTest, HealthCheckingAndReflectionAreServed) {
@@ -517,9 +596,10 @@ TEST_F(ServerE2eTest, HealthCheckingAndReflectionAreServed) {
 TEST_F(ServerE2eTest, TlsIsServedWhenConfigured) {
   const std::string dir = ::testing::TempDir() + "sgalign-tls-" + std::to_string(::getpid());
   const std::string make_cert =
-      "mkdir -p " + dir + " && openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost"
-      " -addext subjectAltName=IP:127.0.0.1 -keyout " + dir + "/key.pem -out " + dir +
-      "/cert.pem >/dev/null 2>&1";
+      "mkdir -p " + dir +
+      " && openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost"
+      " -addext subjectAltName=IP:127.0.0.1 -keyout " +
+      dir + "/key.pem -out " + dir + "/cert.pem >/dev/null 2>&1";
   if (std::system(make_cert.c_str()) != 0) GTEST_SKIP() << "no openssl tool to make a certificate";
   Configure([dir](AlignmentServerOptions* o, EmbeddedQueueOptions*) {
     o->tls = TlsFiles{dir + "/cert.pem", dir + "/key.pem", ""};
