@@ -94,6 +94,11 @@ ROWS = [
                    "Time from enqueue until a worker took the task, by task kind."),
         timeseries("Task run time", "s", quantiles("sgalign_job_run_seconds", "kind"),
                    "Worker run time of a task, by task kind."),
+        timeseries("Registrations by estimate", "reqps",
+                   [(f"sum by (seed, outcome) (rate(sgalign_registrations_total[{RATE}]))",
+                     "{{seed}} {{outcome}}")],
+                   "Registrations (register jobs and mosaic pairs) per second by where the "
+                   "transform came from; full_cloud is the costly last resort.", stack=True),
         timeseries("Retries and dead letters", "reqps",
                    [(f"sum by (kind) (rate(sgalign_tasks_retried_total[{RATE}]))", "retried {{kind}}"),
                     (f"sum by (kind) (rate(sgalign_tasks_dead_lettered_total[{RATE}]))",
