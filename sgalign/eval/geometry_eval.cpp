@@ -228,7 +228,7 @@ StatusOr<RegistrationResult> RegisterVerified(const EvalContext& ctx, const Scen
     return std::move(full.registration);
   };
   if (!aligned.verified) {
-    if (r.success || !ctx.config.full_cloud_fallback) return r;
+    if (r.success || !ctx.config.full_cloud_fallback || !aligned.overlapping) return r;
     std::vector<PointCorrespondence> whole_putative;
     SGALIGN_ASSIGN_OR_RETURN(RegistrationResult full, whole_clouds(&whole_putative));
     if (!full.success) return r;
@@ -283,7 +283,7 @@ StatusOr<RegistrationResult> RegisterVerified(const EvalContext& ctx, const Scen
   std::vector<PointCorrespondence> whole_putative;
   double descriptors_ms = 0.0;  // the whole clouds' descriptors, when the fallback asks for them
   std::function<RegistrationResult()> full_cloud;
-  if (ctx.config.full_cloud_fallback) {
+  if (ctx.config.full_cloud_fallback && aligned.overlapping) {  // as the pipeline does
     full_cloud = [&]() -> RegistrationResult {
       descriptors_ms += src_d.cloud_ms + ref_d.cloud_ms;
       auto fit = whole_clouds(&whole_putative);

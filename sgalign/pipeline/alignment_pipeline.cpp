@@ -249,8 +249,11 @@ class SgalignerPipeline final : public AlignmentPipeline {
       };
       const std::vector<Eigen::Vector3f> ref_all =
           MatchedObjectPoints(source, reference, {}).second;
+      // Only for pairs the overlap check accepts: between scenes that do not overlap the whole
+      // clouds' best fit is a false placement, and a mosaic has many such pairs.
+      const bool whole_clouds = options.full_cloud_fallback && aligned.overlapping;
       std::function<RegistrationResult()> full_cloud;
-      if (options.full_cloud_fallback) {
+      if (whole_clouds) {
         full_cloud = [&]() -> RegistrationResult {
           auto r = register_full_clouds();
           if (!r.ok()) {
@@ -268,7 +271,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
           ReconcileWithCoarse(std::move(result), aligned.coarse_transform, src_points, ref_points,
                               config, seed, {without_prior, unverified, full_cloud}, judge);
       SGALIGN_RETURN_IF_ERROR(unverified_error);
-    } else if (!result.success && options.full_cloud_fallback) {
+    } else if (!result.success && options.full_cloud_fallback && aligned.overlapping) {
       // Unverified and the node-match fit failed: the whole clouds, when they succeed.
       SGALIGN_ASSIGN_OR_RETURN(RegistrationResult full, register_full_clouds());
       if (full.success) {

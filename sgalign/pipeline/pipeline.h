@@ -152,7 +152,9 @@ struct RegisterOptions {
   // When the node matches give no strong estimate (every fit failed, ICP from the coarse
   // transform won, or the winning fit's fitness is below 0.4; without verification: the fit
   // failed), also register the whole clouds and keep that transform when the scenes agree with
-  // it clearly more (seed kFullCloud). Costs a full-cloud registration on those pairs only.
+  // it clearly more (seed kFullCloud); only for pairs the overlap check accepts
+  // (AlignResult::overlapping), so scenes that do not overlap are not placed by a false fit.
+  // Costs a full-cloud registration on those pairs only.
   bool full_cloud_fallback = true;
 };
 

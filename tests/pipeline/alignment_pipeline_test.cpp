@@ -144,6 +144,16 @@ TEST_F(AlignmentPipelineTest, WithoutAStrongNodeMatchEstimateTheWholeCloudsAreRe
   EXPECT_TRUE(result->matches_used.empty());  // no node match gave this transform
   EXPECT_LT(RelativeRotationErrorDeg(result->transform, pair_->gt), 2.0);
   EXPECT_LT(RelativeTranslationErrorCm(result->transform, pair_->gt), 5.0);
+  // A pair the overlap check rejects (here: a coverage nobody reaches) never gets the whole
+  // clouds' transform: between scenes that do not overlap it would be a false placement.
+  RegisterOptions rejected = options;
+  rejected.align.min_coverage = 1.F;
+  auto apart = (*pipeline)->Align(pair_->source, pair_->reference, rejected.align);
+  ASSERT_TRUE(apart.ok()) << apart.status().ToString();
+  ASSERT_FALSE(apart->overlapping);
+  auto unplaced = (*pipeline)->Register(pair_->source, pair_->reference, rejected);
+  ASSERT_TRUE(unplaced.ok()) << unplaced.status().ToString();
+  EXPECT_NE(unplaced->seed, RegistrationSeed::kFullCloud);
   // The paper's path (no verification) falls back only when its fit fails.
   options.align.verify = false;
   auto plain = (*pipeline)->Register(pair_->source, pair_->reference, options);
