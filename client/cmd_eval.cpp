@@ -259,20 +259,24 @@ Status LoadModel(const EvalArgs& args, EvalContext* context) {
 nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
   const nlohmann::json manifest = DatasetManifest(args.dataset);
   const model::ModelInfo& info = context.model->info();
-  return {{"command", args.command_line},
-          {"dataset", args.dataset},
-          {"preset", manifest.contains("preset") ? manifest["preset"] : nlohmann::json("unknown")},
-          {"seed", manifest.contains("seed") ? manifest["seed"] : nlohmann::json("unknown")},
-          {"split", args.split},
-          {"model", args.model_path},
-          {"model_variant", info.variant},
-          {"model_num_points", context.evaluated.features.num_points},
-          {"model_structure_edges",
-           std::string(StructureEdgesName(context.evaluated.features.structure_edges))},
-          {"vocabulary", context.vocabulary.Identity()},
-          {"machine", MachineDescription()},
-          {"threads", args.threads},
-          {"date", Today()}};
+  nlohmann::json meta = {
+      {"command", args.command_line},
+      {"dataset", args.dataset},
+      {"preset", manifest.contains("preset") ? manifest["preset"] : nlohmann::json("unknown")},
+      {"seed", manifest.contains("seed") ? manifest["seed"] : nlohmann::json("unknown")},
+      {"split", args.split},
+      {"model", args.model_path},
+      {"model_variant", info.variant},
+      {"model_num_points", context.evaluated.features.num_points},
+      {"model_structure_edges",
+       std::string(StructureEdgesName(context.evaluated.features.structure_edges))},
+      {"vocabulary", context.vocabulary.Identity()},
+      {"machine", MachineDescription()},
+      {"threads", args.threads},
+      {"date", Today()}};
+  // Only what the file records: sgalign-inv's structure features have no root.
+  if (!info.structure_root.empty()) meta["model_structure_root"] = info.structure_root;
+  return meta;
 }
 
 Status RunEval(const EvalArgs& args) {

@@ -11,7 +11,11 @@ every node gets the same embedding) and the smallest cosine between two scenes' 
 embeddings (1 means one vector for all scenes). Per export: how often the structure root (the
 row with c_root - c_i = 0) is the same object in both scenes of a pair, the anchors' structure
 feature differences, and the structure graph's distinct directed edges per node.
-Each scene is embedded with its own centre as origin (as `sgalign embed` does).
+Each scene is embedded with its own centre as origin (as `sgalign embed` does) for the spread.
+Per single modality of the model: node-matching MRR / Hits@1 of that modality alone over every
+anchor of every pair (as `sgalign eval` ranks them: both scenes with the source centre as origin,
+candidates = all other nodes of both graphs), which `sgalign eval` does not report for S, R, A
+alone.
 """
 
 import argparse
@@ -25,7 +29,8 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from sgalign_train.export import load_model  # noqa: E402
-from sgalign_train.features import FeatureSet, build_graph_batch  # noqa: E402
+from sgalign_train.features import FeatureSet, build_graph_batch, build_pair_batch  # noqa: E402
+from sgalign_train.metrics import anchor_ranks, summarise_ranks  # noqa: E402
 
 
 def modality_spread(model, features: FeatureSet, num_points: int) -> dict:
@@ -77,6 +82,26 @@ def structure_consistency(features: FeatureSet) -> dict:
             "share_of_complete_graph_median": float(np.median(density))}
 
 
+@torch.no_grad()
+def single_modality_ranks(model, features: FeatureSet, num_points: int,
+                          batch_pairs: int = 8) -> dict:
+    """{modality: {"mrr", "hits@1", ...}} of each of the model's modalities alone."""
+    model.eval()
+    pairs = [i for i, p in enumerate(features.pairs) if len(p.anchors)]
+    out = {}
+    for modality in model.modalities:
+        ranks = []
+        for start in range(0, len(pairs), batch_pairs):
+            chunk = pairs[start:start + batch_pairs]
+            batch = build_pair_batch(features, chunk, [features.pairs[i].anchors for i in chunk],
+                                     num_points)
+            joint = model(batch.graphs, [modality])["joint"]
+            ranks.append(anchor_ranks(joint, batch.eval_anchors, batch.pair_of_node,
+                                      batch.is_source)["union"].numpy())
+        out[modality] = summarise_ranks(ranks)
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--model", required=True)
@@ -89,7 +114,8 @@ def main(argv=None) -> int:
     num_points = int(metadata.get("num_points", features.num_points))
     report = {"model": args.model, "features": args.features,
               "modalities": modality_spread(model, features, num_points),
-              "structure": structure_consistency(features)}
+              "structure": structure_consistency(features),
+              "single_modality_ranks": single_modality_ranks(model, features, num_points)}
     text = json.dumps(report, indent=2)
     print(text)
     if args.json:

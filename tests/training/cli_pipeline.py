@@ -26,14 +26,15 @@ def run_cli(args: List[str], timeout: int = 600) -> str:
 
 
 def generate_features(sgalign: str, work_dir: str, preset: str = "tiny", seed: int = 3,
-                      split: str = "train") -> str:
-    """Generates a benchmark data set and exports one split's features; returns the feature
-    directory."""
+                      split: str = "train", edges: str = "complete") -> str:
+    """Generates a benchmark data set and exports one split's features with the given structure
+    edges ("complete" or "relationships"); returns the feature directory."""
     data = os.path.join(work_dir, "data")
     if not os.path.isdir(data):
         run_cli([sgalign, "generate", "--preset", preset, "--seed", str(seed), "--out", data])
-    feat = os.path.join(work_dir, f"feat-{split}")
-    run_cli([sgalign, "features", data, "--split", split, "--vocab", VOCABULARY, "--out", feat])
+    feat = os.path.join(work_dir, f"feat-{split}" if edges == "complete" else f"feat-{split}-{edges}")
+    run_cli([sgalign, "features", data, "--split", split, "--vocab", VOCABULARY, "--edges", edges,
+             "--out", feat])
     return feat
 
 

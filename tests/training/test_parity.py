@@ -38,24 +38,25 @@ class ParityTest(unittest.TestCase):
         torch.set_num_threads(2)
         cls.tmp = tempfile.TemporaryDirectory()
         cls.features = generate_features(SGALIGN, cls.tmp.name, preset="tiny", seed=3)
-        cls.feature_set = FeatureSet(cls.features)
 
     @classmethod
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
-    def trained_model(self, name: str, modalities: str,
-                      structure_root: str = "most-related") -> str:
+    def trained_model(self, name: str, modalities: str, structure_root: str = "most-related",
+                      features: str = None) -> str:
         out = os.path.join(self.tmp.name, name)
-        Trainer(TrainConfig(features=self.features, out_dir=out, epochs=1, max_steps=3,
+        Trainer(TrainConfig(features=features or self.features, out_dir=out, epochs=1, max_steps=3,
                             batch_pairs=2, seed=5, modalities=parse_modalities(modalities),
                             structure_root=structure_root, command=["test_parity"])).run()
         return os.path.join(out, "model.safetensors")
 
-    def assert_parity(self, model_path: str, modalities: str, label: str) -> None:
+    def assert_parity(self, model_path: str, modalities: str, label: str,
+                      features: str = None) -> None:
+        features = features or self.features
         model, _ = load_model(model_path)
-        expected = embed_scenes(model, self.feature_set, parse_modalities(modalities))
-        got = embed_with_cli(SGALIGN, model_path, self.features,
+        expected = embed_scenes(model, FeatureSet(features), parse_modalities(modalities))
+        got = embed_with_cli(SGALIGN, model_path, features,
                              os.path.join(self.tmp.name, f"embed-{label}"), modalities)
         for name in ["joint", *parse_modalities(modalities)]:
             self.assertIn(name, got, f"{label}: sgalign embed wrote no {name}.npy")
@@ -76,6 +77,17 @@ class ParityTest(unittest.TestCase):
     def test_centroid_structure_root_matches(self):
         self.assert_parity(self.trained_model("ps-centroid", "P,S", "centroid"), "P,S",
                            "P,S-centroid")
+
+    def test_relationship_edges_with_centroid_root_match(self):
+        # The shipped paper-faithful model's structure graph: each node attends over its own
+        # incoming relationship edges (in-degrees differ), not over the whole scene.
+        features = generate_features(SGALIGN, self.tmp.name, preset="tiny", seed=3,
+                                     edges="relationships")
+        edges = np.load(os.path.join(features, "edges.npy"))
+        self.assertGreater(len(edges), 0)
+        self.assertLess(len(edges), len(np.load(os.path.join(self.features, "edges.npy"))))
+        model = self.trained_model("all-relationships", "P,S,R,A", "centroid", features)
+        self.assert_parity(model, "P,S,R,A", "all-relationships-centroid", features)
 
 
 if __name__ == "__main__":

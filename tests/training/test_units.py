@@ -343,6 +343,25 @@ class TrainerTest(unittest.TestCase):
             self.assertEqual(out["joint"].shape, (fs.total_objects, 200))
             self.assertTrue(np.allclose(np.linalg.norm(out["A"], axis=1), 1.0, atol=1e-5))
 
+    def test_single_modality_ranks_use_each_modality_alone(self):
+        # Every object gets the same attribute words: A alone cannot tell any two nodes apart
+        # (ties count against the truth), while R alone still can; a joint of all modalities
+        # would have ranked A's anchors as well as R's.
+        sys.path.insert(0, os.path.join(SOURCE_ROOT, "training"))
+        from embedding_stats import single_modality_ranks
+        with tempfile.TemporaryDirectory() as tmp:
+            feat = write_feature_fixture(os.path.join(tmp, "feat"), seed=9)
+            np.save(os.path.join(feat, "attributes.npy"),
+                    np.ones_like(np.load(os.path.join(feat, "attributes.npy"))))
+            fs = FeatureSet(feat)
+            torch.manual_seed(0)
+            ranks = single_modality_ranks(SGAligner(fs.vocab_size), fs, fs.num_points)
+            self.assertEqual(sorted(ranks), ["A", "P", "R", "S"])
+            anchors = sum(len(p.anchors) for p in fs.pairs)
+            self.assertEqual(ranks["A"]["anchors"], anchors)
+            self.assertLess(ranks["A"]["mrr"], 0.2)
+            self.assertGreater(ranks["R"]["mrr"], 0.8)
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)
