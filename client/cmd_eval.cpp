@@ -55,6 +55,7 @@ struct EvalArgs {
   // node_matching task: further consistency thresholds (m) of verified variants
   std::vector<float> consistency_variants;
   std::vector<float> size_factor_variants;  // node_matching task: further size factors
+  std::vector<float> bonus_variants;        // node_matching task: further ranking bonuses
   // geometry task: which parts run
   std::vector<std::string> geometry_parts = {"overlap_check", "registration", "mosaicking"};
 };
@@ -82,6 +83,7 @@ Status RunNodeMatchingTask(const EvalContext& context, nlohmann::json* report) {
   config.sets = context.sets;
   config.consistency_thresholds = context.args->consistency_variants;
   config.size_factors = context.args->size_factor_variants;
+  config.consistency_bonuses = context.args->bonus_variants;
   config.settings = context.settings;
   config.threads = context.args->threads;
   // The assignment's floor as the service applies it to this model (pipeline.h).
@@ -361,6 +363,10 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--size-factor-variants", args->size_factor_variants,
                   "node_matching task: also report verification with these consistency size "
                   "factors, e.g. 0.5,1")
+      ->delimiter(',');
+  cmd->add_option("--bonus-variants", args->bonus_variants,
+                  "node_matching task: also report the verified ranking with these consistency "
+                  "bonuses (cosine units), e.g. 0,0.05,0.2")
       ->delimiter(',');
   cmd->add_option("--geometry-parts", args->geometry_parts,
                   "geometry task: overlap_check, registration, mosaicking")

@@ -100,6 +100,13 @@ StatusOr<AlignOptions> AlignOptionsFromProto(const v1::AlignOptions& proto) {
     }
     o.consistency_size_factor = f;
   }
+  if (proto.has_consistency_bonus()) {
+    const float b = proto.consistency_bonus();
+    if (!std::isfinite(b) || b < 0.F || b > 10.F) {
+      return InvalidArgument("options.consistency_bonus {} is out of range 0..10", b);
+    }
+    o.consistency_bonus = b;
+  }
   if (proto.has_min_consistent()) {
     if (proto.min_consistent() < 1 || proto.min_consistent() > 1000) {
       return InvalidArgument("options.min_consistent {} is out of range 1..1000",

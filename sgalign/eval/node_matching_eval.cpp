@@ -67,7 +67,8 @@ StatusOr<std::vector<std::shared_ptr<const SceneFeatures>>> BuildAllFeatures(
 // Row of each object id in a scene's features.
 std::unordered_map<std::int32_t, int> RowIndex(const SceneFeatures& f) {
   std::unordered_map<std::int32_t, int> rows;
-  for (int i = 0; i < f.num_objects(); ++i) rows.emplace(f.object_ids[static_cast<std::size_t>(i)], i);
+  for (int i = 0; i < f.num_objects(); ++i)
+    rows.emplace(f.object_ids[static_cast<std::size_t>(i)], i);
   return rows;
 }
 
@@ -89,8 +90,8 @@ constexpr std::array<std::pair<AssignmentKind, const char*>, 3> kAssignmentKinds
 std::string ThresholdKey(float t) { return fmt::format("{:.2f}", t); }
 
 // The verified ranking and every assignment variant of one pair.
-Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src, const SceneFeatures& ref,
-                       const std::vector<std::array<int, 2>>& anchors,
+Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src,
+                       const SceneFeatures& ref, const std::vector<std::array<int, 2>>& anchors,
                        const NodeMatchingEvalConfig& config, CellAccumulators* acc) {
   MatchVerificationConfig verify = config.verification;
   verify.verify = true;
@@ -101,11 +102,13 @@ Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src, cons
                                              verify, src_radii, ref_radii));
   MatchVerificationConfig plain_config = config.verification;
   plain_config.verify = false;
-  SGALIGN_ASSIGN_OR_RETURN(VerifiedMatching plain,
-                           VerifyNodeMatches(sim.src_ref, src.object_centres, ref.object_centres, plain_config));
+  SGALIGN_ASSIGN_OR_RETURN(
+      VerifiedMatching plain,
+      VerifyNodeMatches(sim.src_ref, src.object_centres, ref.object_centres, plain_config));
   acc->verified.AddPair(config.verification.verify ? verified : plain, anchors);
   VerifiedMatching& chosen = config.verification.verify ? verified : plain;
-  AssignNodeMatches(sim.src_ref, config.verification.assignment, config.verification.min_similarity, &chosen);
+  AssignNodeMatches(sim.src_ref, config.verification.assignment, config.verification.min_similarity,
+                    &chosen);
   acc->assignment.AddPair(chosen, anchors, src.num_objects(), ref.num_objects());
   const auto add_variants = [&](VerifiedMatching* m, const std::string& prefix) {
     for (const auto& [kind, name] : kAssignmentKinds) {
@@ -127,6 +130,10 @@ Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src, cons
     wider.emplace_back("verified_f" + ThresholdKey(factor), verify);
     wider.back().second.size_factor = factor;
   }
+  for (float bonus : config.consistency_bonuses) {
+    wider.emplace_back("verified_b" + ThresholdKey(bonus), verify);
+    wider.back().second.consistency_bonus = bonus;
+  }
   for (const auto& [key, c] : wider) {
     SGALIGN_ASSIGN_OR_RETURN(VerifiedMatching m,
                              VerifyNodeMatches(sim.src_ref, src.object_centres, ref.object_centres,
@@ -138,7 +145,8 @@ Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src, cons
 }
 
 Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting setting,
-                       const EvaluatedModel& evaluated, const std::vector<Modalities>& modality_sets,
+                       const EvaluatedModel& evaluated,
+                       const std::vector<Modalities>& modality_sets,
                        const NodeMatchingEvalConfig& config, int threads,
                        std::vector<NodeMatchingCell>* cells) {
   SGALIGN_ASSIGN_OR_RETURN(auto features, BuildAllFeatures(split, setting, evaluated, threads));
@@ -175,8 +183,10 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
       }
       const int bin = OverlapBin(pair.overlap);
       for (std::size_t m = 0; m < num_sets; ++m) {
-        Status s = evaluated.model->Embed(*src, src->centre, modality_sets[m], &workspace, &src_emb);
-        if (s.ok()) s = evaluated.model->Embed(*ref, src->centre, modality_sets[m], &workspace, &ref_emb);
+        Status s =
+            evaluated.model->Embed(*src, src->centre, modality_sets[m], &workspace, &src_emb);
+        if (s.ok())
+          s = evaluated.model->Embed(*ref, src->centre, modality_sets[m], &workspace, &ref_emb);
         if (!s.ok()) {
           std::lock_guard<std::mutex> lock(error_mutex);
           error = s.WithContext(pair.src_id + " / " + pair.ref_id);
@@ -209,7 +219,8 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
       }
       total.skipped += thread_acc[m].skipped;
       total.verified.Merge(thread_acc[m].verified);
-      for (const auto& [key, v] : thread_acc[m].verified_variants) total.verified_variants[key].Merge(v);
+      for (const auto& [key, v] : thread_acc[m].verified_variants)
+        total.verified_variants[key].Merge(v);
       total.assignment.Merge(thread_acc[m].assignment);
       for (const auto& [key, a] : thread_acc[m].variants) total.variants[key].Merge(a);
     }
@@ -236,7 +247,8 @@ nlohmann::json MetricsJson(const NodeMatchingMetrics& m) {
   j["pairs"] = m.pairs;
   j["anchors"] = m.anchors;
   j["mrr"] = m.mrr;
-  for (int k = 0; k < 5; ++k) j["hits@" + std::to_string(k + 1)] = m.hits[static_cast<std::size_t>(k)];
+  for (int k = 0; k < 5; ++k)
+    j["hits@" + std::to_string(k + 1)] = m.hits[static_cast<std::size_t>(k)];
   j["mrr_ref_only"] = m.mrr_ref_only;
   for (int k = 0; k < 5; ++k) {
     j["hits@" + std::to_string(k + 1) + "_ref_only"] = m.hits_ref_only[static_cast<std::size_t>(k)];
@@ -254,7 +266,8 @@ nlohmann::json VerifiedJson(const VerifiedRankingMetrics& m) {
   j["anchors"] = m.anchors;
   j["verified_pairs"] = m.verified_pairs;
   j["mrr"] = m.mrr;
-  for (int k = 0; k < 5; ++k) j["hits@" + std::to_string(k + 1)] = m.hits[static_cast<std::size_t>(k)];
+  for (int k = 0; k < 5; ++k)
+    j["hits@" + std::to_string(k + 1)] = m.hits[static_cast<std::size_t>(k)];
   return j;
 }
 
@@ -326,7 +339,8 @@ nlohmann::json NodeMatchingJson(const std::vector<NodeMatchingCell>& cells) {
     }
     entry["per_overlap"] = bins;
     entry["verified"] = VerifiedJson(c.verified);
-    for (const auto& [key, v] : c.verified_variants) entry["verified_variants"][key] = VerifiedJson(v);
+    for (const auto& [key, v] : c.verified_variants)
+      entry["verified_variants"][key] = VerifiedJson(v);
     entry["assignment"] = AssignmentJson(c.assignment);
     nlohmann::json variants = nlohmann::json::object();
     for (const auto& [key, a] : c.assignment_variants) {

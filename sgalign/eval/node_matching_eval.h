@@ -60,6 +60,9 @@ struct NodeMatchingEvalConfig {
   // Further size factors (MatchVerificationConfig::size_factor) at the default threshold, keyed
   // "verified_f<factor>".
   std::vector<float> size_factors = {};
+  // Further ranking bonuses (MatchVerificationConfig::consistency_bonus), keyed
+  // "verified_b<bonus>".
+  std::vector<float> consistency_bonuses = {};
 };
 
 struct NodeMatchingCell {

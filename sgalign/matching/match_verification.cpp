@@ -46,6 +46,10 @@ StatusOr<MatchVerificationConfig> MatchVerificationConfigFromOptions(const Align
     return InvalidArgument("consistency_size_factor {} is out of range 0..10",
                            o.consistency_size_factor);
   c.size_factor = o.consistency_size_factor;
+  if (!std::isfinite(o.consistency_bonus) || o.consistency_bonus < 0.F ||
+      o.consistency_bonus > 10.F)
+    return InvalidArgument("consistency_bonus {} is out of range 0..10", o.consistency_bonus);
+  c.consistency_bonus = o.consistency_bonus;
   if (o.min_consistent < 1 || o.min_consistent > 1000)
     return InvalidArgument("min_consistent {} is out of range 1..1000", o.min_consistent);
   c.fit.min_consistent = o.min_consistent;
@@ -146,7 +150,7 @@ StatusOr<VerifiedMatching> VerifyNodeMatches(const RowMatrixXf& sim, const RowPo
     Eigen::Vector3f moved = Eigen::Vector3f::Zero();
     if (out.verified) moved = TransformPoint(out.transform, src_centres.row(i).transpose());
     for (int j : order[static_cast<std::size_t>(i)]) {
-      RankedCandidate c{j, sim(i, j), 0.F, false};
+      RankedCandidate c{j, sim(i, j), 0.F, false, 0.F};
       if (out.verified) {
         const float r = (moved - ref_centres.row(j).transpose()).norm();
         const float tau =
@@ -156,17 +160,23 @@ StatusOr<VerifiedMatching> VerifyNodeMatches(const RowMatrixXf& sim, const RowPo
         if (r < tau) {
           const float u = r / tau;
           c.consistent = true;
-          c.rescored = std::max(0.F, c.score) * (1.F - u * u);
+          c.agreement = 1.F - u * u;
+          c.rescored = std::max(0.F, c.score) * c.agreement;
         }
       }
       ranked.push_back(c);
     }
     if (out.verified) {
-      std::stable_sort(
-          ranked.begin(), ranked.end(), [](const RankedCandidate& a, const RankedCandidate& b) {
-            if (a.consistent != b.consistent) return a.consistent;
-            return a.consistent && a.rescored > b.rescored;  // the rest keep similarity order
-          });
+      // The bonus-weighted value; ties keep similarity order (stable sort of that order).
+      std::vector<std::pair<float, RankedCandidate>> keyed;
+      keyed.reserve(ranked.size());
+      for (const RankedCandidate& c : ranked) {
+        keyed.emplace_back(c.score + (c.consistent ? config.consistency_bonus * c.agreement : 0.F),
+                           c);
+      }
+      std::stable_sort(keyed.begin(), keyed.end(),
+                       [](const auto& a, const auto& b) { return a.first > b.first; });
+      for (std::size_t k = 0; k < keyed.size(); ++k) ranked[k] = keyed[k].second;
     }
   }
   return out;

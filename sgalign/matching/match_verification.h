@@ -7,8 +7,10 @@
 //  3. On success every (source, reference) pair, not only the candidates, is consistent when
 //     ||T c_src - c_ref|| < consistency_threshold; its re-scored value is
 //     max(0, similarity) * (1 - (residual / consistency_threshold)^2). Each source node's reference
-//     nodes are re-ranked: consistent ones first by re-scored value, then the others by similarity.
-//     A true counterpart the model ranked low comes back when its centre agrees.
+//     nodes are re-ranked by similarity + consistency_bonus * (1 - (residual / threshold)^2), the
+//     bonus for consistent pairs only: a look-alike the model ranked first loses to the true
+//     counterpart when only the latter's centre agrees, while a clear similarity winner whose
+//     centre moved with the part of it each scene sees (beyond the threshold) keeps its place.
 //  4. Assignment (assignment.h) on the similarities, with inconsistent pairs forbidden when
 //     verified and pairs not above `min_similarity` left in the dustbin. kTopK takes each source
 //     node's first ranked candidate (not one-to-one).
@@ -42,6 +44,11 @@ struct MatchVerificationConfig {
   // of the two objects' radii (ObjectRadii), as the centre of a partial view moves with the part
   // seen (up to about the object's radius). 0 = a fixed threshold.
   float size_factor = 2.F;
+  // Step 3's ranking bonus (cosine units, >= 0). 0.1 measured best on the val split for both
+  // shipped models (docs/geometry.md); the earlier consistent-first order put every consistent
+  // candidate before every other, which cost the paper-faithful model 0.013 MRR in the same
+  // frame (true counterparts of partial objects fell behind consistent look-alikes).
+  float consistency_bonus = 0.1F;
   AssignmentKind assignment = AssignmentKind::kHungarian;
   float min_similarity = 0.4F;
 };
@@ -54,6 +61,7 @@ struct RankedCandidate {
   float score = 0.F;     // similarity
   float rescored = 0.F;  // consistency-weighted similarity (0 when not consistent)
   bool consistent = false;
+  float agreement = 0.F;  // 1 - (residual / threshold)^2 when consistent, else 0
 };
 
 struct VerifiedMatching {
@@ -61,7 +69,8 @@ struct VerifiedMatching {
   std::string failure_reason;                               // verification ran and failed
   Eigen::Matrix4f transform = Eigen::Matrix4f::Identity();  // source -> reference when verified
   int consistent_sources = 0;
-  // Per source row: every reference row, best first (consistent first when verified).
+  // Per source row: every reference row, best first (by the bonus-weighted value of step 3 when
+  // verified, else by similarity).
   std::vector<std::vector<RankedCandidate>> ranking;
   std::vector<AssignedPair> assignment;     // ascending by source row
   std::vector<char> assignment_consistent;  // per assigned pair

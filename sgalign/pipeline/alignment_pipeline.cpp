@@ -43,7 +43,7 @@ void ApplyVerification(const VerifiedMatching& v, const SceneFeatures& src,
   result->consistent_sources = v.consistent_sources;
   result->coverage = VerifiedCoverage(v, src.num_objects(), ref.num_objects());
   if (v.verified) {
-    // Re-ranked candidates: consistent ones first (match_verification.h).
+    // Re-ranked candidates: similarity plus a consistency bonus (match_verification.h).
     for (std::size_t i = 0; i < result->matches.size(); ++i) {
       NodeMatch& m = result->matches[i];
       const std::size_t k = m.candidates.size();

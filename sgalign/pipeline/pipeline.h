@@ -72,7 +72,7 @@ struct AlignOptions {
 
   // Geometric verification of the node matches (coarse_alignment.h): a robust fit on the
   // object centres of each source node's `verify_candidates` best candidates; every source
-  // node's candidates are then re-ranked, consistent ones first.
+  // node's candidates are then re-ranked, with a bonus for those consistent with the fit.
   bool verify = true;
   VerificationModel verification_model = VerificationModel::kYawTranslation;
   int verify_candidates = 5;      // per source node, 1..50
@@ -84,6 +84,9 @@ struct AlignOptions {
   // ... plus this times the larger of the two objects' radii (0 = a fixed threshold). Measured
   // defaults (docs/geometry.md): 0.3 m + 2 radii, min_similarity 0.4, Hungarian.
   float consistency_size_factor = 2.F;
+  // Re-ranking: similarity + this times (1 - (r / threshold)^2) for consistent pairs, 0..10
+  // (match_verification.h; 0.1 measured on the val split, docs/geometry.md).
+  float consistency_bonus = 0.1F;
   int min_consistent = 3;  // consistent source nodes the fit needs, and the overlap check
   // One-to-one assignment: pairs whose similarity is not above min_similarity stay unmatched
   // (the dustbin), and so do pairs inconsistent with a verified transform.

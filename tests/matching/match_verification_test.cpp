@@ -62,7 +62,10 @@ MatchVerificationConfig Config() {
 TEST(VerifyAndAssign, RecoversTheMotionAndRanksTheConsistentCounterpartFirst) {
   const Eigen::Matrix4f gt = YawTranslationTransform(2.2F, {3.F, -1.5F, 0.2F});
   const Case c = MakeCase(gt, 3);
-  const auto v = VerifyAndAssign(c.sim, c.src, c.ref, Config());
+  // A bonus far above any similarity gap: every consistent candidate before every other.
+  MatchVerificationConfig config = Config();
+  config.consistency_bonus = 10.F;
+  const auto v = VerifyAndAssign(c.sim, c.src, c.ref, config);
   ASSERT_TRUE(v.ok()) << v.status().ToString();
   ASSERT_TRUE(v->verified) << v->failure_reason;
   EXPECT_LT(RelativeRotationErrorDeg(v->transform, gt), 1.0);
@@ -80,6 +83,43 @@ TEST(VerifyAndAssign, RecoversTheMotionAndRanksTheConsistentCounterpartFirst) {
   }
   // The model's wrong favourite of source 0 comes right after the consistent counterpart.
   EXPECT_EQ(v->ranking[0][1].ref_row, 3);
+}
+
+// The default bonus (0.1) weighs consistency against similarity: a look-alike the model prefers
+// by a little loses to the consistent counterpart, a clear favourite keeps its place whether its
+// centre agrees or not.
+TEST(VerifyAndAssign, TheConsistencyBonusDecidesOnlyBetweenCloseSimilarities) {
+  const Eigen::Matrix4f gt = YawTranslationTransform(0.9F, {-2.F, 1.F, 0.F});
+  Case c = MakeCase(gt, 6);
+  const MatchVerificationConfig config = Config();
+  ASSERT_FLOAT_EQ(config.consistency_bonus, 0.1F);
+  c.sim(1, 4) = 0.75F;  // source 1: a look-alike 0.05 above the true counterpart (0.7)
+  // Source 0: the true counterpart is the clear favourite (0.95) but its centre moved 2 m (an
+  // object seen in part); reference 12 sits where source 0 should be and scores 0.7.
+  c.sim(0, 0) = 0.95F;
+  c.sim(0, 3) = 0.2F;  // (MakeCase's wrong favourite of source 0)
+  c.ref.row(0) += Eigen::RowVector3f(2.F, 0.F, 0.F);
+  c.ref.row(12) = TransformPoint(gt, c.src.row(0).transpose()).transpose();
+  c.sim(0, 12) = 0.7F;
+  const auto v = VerifyAndAssign(c.sim, c.src, c.ref, config);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  ASSERT_TRUE(v->verified) << v->failure_reason;
+  const auto& r1 = v->ranking[1];
+  EXPECT_EQ(r1[0].ref_row, 1);
+  EXPECT_TRUE(r1[0].consistent);
+  EXPECT_EQ(r1[1].ref_row, 4);
+  EXPECT_FALSE(r1[1].consistent);
+  EXPECT_GT(r1[0].agreement, 0.5F);
+  EXPECT_LE(r1[0].agreement, 1.F);
+  // Source 4 (favourite 0.9 vs its own 0.7, a gap above the bonus) keeps the model's order.
+  EXPECT_EQ(v->ranking[4][0].ref_row, 7);
+  EXPECT_EQ(v->ranking[4][1].ref_row, 4);
+  const auto& r0 = v->ranking[0];
+  EXPECT_EQ(r0[0].ref_row, 0);
+  EXPECT_FALSE(r0[0].consistent);
+  EXPECT_EQ(r0[0].agreement, 0.F);
+  EXPECT_EQ(r0[1].ref_row, 12);
+  EXPECT_TRUE(r0[1].consistent);
 }
 
 TEST(VerifyAndAssign, HungarianAssignsTheTruePairsOneToOneAndLeavesTheRestUnmatched) {
@@ -195,6 +235,9 @@ TEST(MatchVerificationConfigFromOptions, RejectsOutOfRangeOptionsByName) {
   o = {};
   o.min_coverage = 1.5F;
   EXPECT_NE(code_and_message(o).message().find("min_coverage"), std::string::npos);
+  o = {};
+  o.consistency_bonus = -0.5F;
+  EXPECT_NE(code_and_message(o).message().find("consistency_bonus"), std::string::npos);
   o = {};
   o.assignment = static_cast<AssignmentKind>(9);
   EXPECT_NE(code_and_message(o).message().find("assignment"), std::string::npos);

@@ -20,6 +20,7 @@ TEST(JobCodec, UnsetVerificationOptionsGiveThePipelineDefaults) {
   EXPECT_EQ(o->min_consistent, defaults.min_consistent);
   EXPECT_EQ(o->min_similarity.has_value(), defaults.min_similarity.has_value());
   EXPECT_FLOAT_EQ(o->min_coverage, defaults.min_coverage);
+  EXPECT_FLOAT_EQ(o->consistency_bonus, defaults.consistency_bonus);
 }
 
 TEST(JobCodec, VerificationOptionsAreRead) {
@@ -32,6 +33,7 @@ TEST(JobCodec, VerificationOptionsAreRead) {
   p.set_assignment(v1::ASSIGNMENT_KIND_TOP_K);
   p.set_min_similarity(-0.2F);
   p.set_min_coverage(0.35F);
+  p.set_consistency_bonus(0.25F);
   const auto o = AlignOptionsFromProto(p);
   ASSERT_TRUE(o.ok()) << o.status().ToString();
   EXPECT_FALSE(o->verify);
@@ -42,6 +44,7 @@ TEST(JobCodec, VerificationOptionsAreRead) {
   EXPECT_EQ(o->assignment, AssignmentKind::kTopK);
   EXPECT_FLOAT_EQ(o->min_similarity.value_or(0.F), -0.2F);
   EXPECT_FLOAT_EQ(o->min_coverage, 0.35F);
+  EXPECT_FLOAT_EQ(o->consistency_bonus, 0.25F);
   p.set_assignment(v1::ASSIGNMENT_KIND_MUTUAL_NEAREST);
   EXPECT_EQ(AlignOptionsFromProto(p)->assignment, AssignmentKind::kMutualNearest);
 }
@@ -76,6 +79,12 @@ TEST(JobCodec, OutOfRangeVerificationOptionsAreInvalidArgument) {
   p = {};
   p.set_min_coverage(-0.1F);
   ExpectRejected(p, "min_coverage");
+  p = {};
+  p.set_consistency_bonus(-0.1F);
+  ExpectRejected(p, "consistency_bonus");
+  p = {};
+  p.set_consistency_bonus(std::numeric_limits<float>::infinity());
+  ExpectRejected(p, "consistency_bonus");
   p = {};
   p.set_assignment(static_cast<v1::AssignmentKind>(17));
   ExpectRejected(p, "assignment");
