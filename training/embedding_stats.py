@@ -29,8 +29,8 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from sgalign_train.export import load_model  # noqa: E402
-from sgalign_train.features import FeatureSet, build_graph_batch, build_pair_batch  # noqa: E402
-from sgalign_train.metrics import anchor_ranks, summarise_ranks  # noqa: E402
+from sgalign_train.features import FeatureSet, build_graph_batch  # noqa: E402
+from sgalign_train.trainer import evaluate, select_pairs  # noqa: E402
 
 
 def modality_spread(model, features: FeatureSet, num_points: int) -> dict:
@@ -82,24 +82,13 @@ def structure_consistency(features: FeatureSet) -> dict:
             "share_of_complete_graph_median": float(np.median(density))}
 
 
-@torch.no_grad()
 def single_modality_ranks(model, features: FeatureSet, num_points: int,
                           batch_pairs: int = 8) -> dict:
-    """{modality: {"mrr", "hits@1", ...}} of each of the model's modalities alone."""
-    model.eval()
-    pairs = [i for i, p in enumerate(features.pairs) if len(p.anchors)]
-    out = {}
-    for modality in model.modalities:
-        ranks = []
-        for start in range(0, len(pairs), batch_pairs):
-            chunk = pairs[start:start + batch_pairs]
-            batch = build_pair_batch(features, chunk, [features.pairs[i].anchors for i in chunk],
-                                     num_points)
-            joint = model(batch.graphs, [modality])["joint"]
-            ranks.append(anchor_ranks(joint, batch.eval_anchors, batch.pair_of_node,
-                                      batch.is_source)["union"].numpy())
-        out[modality] = summarise_ranks(ranks)
-    return out
+    """{modality: {"mrr", "hits@1", ...}} of each of the model's modalities alone (the
+    training validation's ranks, trainer.evaluate)."""
+    pairs = select_pairs(features, None, 0)
+    return {m: evaluate(model, features, pairs, batch_pairs, num_points, [m])
+            for m in model.modalities}
 
 
 def main(argv=None) -> int:

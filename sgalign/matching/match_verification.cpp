@@ -168,15 +168,12 @@ StatusOr<VerifiedMatching> VerifyNodeMatches(const RowMatrixXf& sim, const RowPo
     }
     if (out.verified) {
       // The bonus-weighted value; ties keep similarity order (stable sort of that order).
-      std::vector<std::pair<float, RankedCandidate>> keyed;
-      keyed.reserve(ranked.size());
-      for (const RankedCandidate& c : ranked) {
-        keyed.emplace_back(c.score + (c.consistent ? config.consistency_bonus * c.agreement : 0.F),
-                           c);
-      }
-      std::stable_sort(keyed.begin(), keyed.end(),
-                       [](const auto& a, const auto& b) { return a.first > b.first; });
-      for (std::size_t k = 0; k < keyed.size(); ++k) ranked[k] = keyed[k].second;
+      const auto value = [&](const RankedCandidate& c) {
+        return c.score + config.consistency_bonus * c.agreement;  // agreement 0 unless consistent
+      };
+      std::stable_sort(
+          ranked.begin(), ranked.end(),
+          [&](const RankedCandidate& a, const RankedCandidate& b) { return value(a) > value(b); });
     }
   }
   return out;

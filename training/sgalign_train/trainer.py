@@ -103,8 +103,10 @@ def select_pairs(features: FeatureSet, limit: Optional[int], seed: int) -> List[
 
 @torch.no_grad()
 def evaluate(model: SGAligner, features: FeatureSet, pairs: Sequence[int], batch_pairs: int,
-             num_points: Optional[int] = None) -> Dict[str, float]:
-    """Node matching on the given pairs (every ground-truth anchor, source centre as origin)."""
+             num_points: Optional[int] = None,
+             modalities: Optional[Sequence[str]] = None) -> Dict[str, float]:
+    """Node matching on the given pairs (every ground-truth anchor, source centre as origin),
+    with the model's modalities or the given subset."""
     was_training = model.training
     model.eval()
     union, ref_only = [], []
@@ -112,7 +114,7 @@ def evaluate(model: SGAligner, features: FeatureSet, pairs: Sequence[int], batch
         chunk = list(pairs[start:start + batch_pairs])
         batch = build_pair_batch(features, chunk, [features.pairs[i].anchors for i in chunk],
                                  num_points)
-        joint = model(batch.graphs)["joint"]
+        joint = model(batch.graphs, modalities)["joint"]
         ranks = anchor_ranks(joint, batch.eval_anchors, batch.pair_of_node, batch.is_source)
         union.append(ranks["union"].numpy())
         ref_only.append(ranks["ref_only"].numpy())
