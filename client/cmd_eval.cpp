@@ -56,6 +56,9 @@ struct EvalArgs {
   std::vector<float> consistency_variants;
   std::vector<float> size_factor_variants;  // node_matching task: further size factors
   std::vector<float> bonus_variants;        // node_matching task: further ranking bonuses
+  // Shared-frame refinement by a world-frame model (frame_refinement.h); empty: none.
+  std::string refine_model_path;
+  std::vector<float> refine_weights = {1.F};  // node_matching task: the first is reported
   // geometry task: which parts run
   std::vector<std::string> geometry_parts = {"overlap_check", "registration", "mosaicking"};
 };
@@ -66,6 +69,7 @@ struct EvalContext {
   std::vector<GraphSet> sets;
   std::vector<FrameSetting> settings;
   std::unique_ptr<model::SgalignerModel> model;
+  std::unique_ptr<model::SgalignerModel> frame_model;  // --refine-model
   AttributeVocabulary vocabulary;
   EvaluatedModel evaluated;  // points into model and vocabulary
 };
@@ -84,6 +88,10 @@ Status RunNodeMatchingTask(const EvalContext& context, nlohmann::json* report) {
   config.consistency_thresholds = context.args->consistency_variants;
   config.size_factors = context.args->size_factor_variants;
   config.consistency_bonuses = context.args->bonus_variants;
+  config.refine_weights = context.args->refine_weights;
+  if (context.frame_model) {
+    config.refine_min_similarity = DefaultMinSimilarity(context.frame_model->info().variant);
+  }
   config.settings = context.settings;
   config.threads = context.args->threads;
   // The assignment's floor as the service applies it to this model (pipeline.h).
@@ -126,6 +134,7 @@ Status RunGeometryTask(const EvalContext& context, nlohmann::json* report) {
   PipelineConfig pipeline_config;
   pipeline_config.model_path = context.args->model_path;
   pipeline_config.vocabulary_path = context.args->vocab_path;
+  pipeline_config.refinement_model_path = context.args->refine_model_path;
   pipeline_config.feature_cache_entries = 0;
   SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
   const auto start = std::chrono::steady_clock::now();
@@ -229,6 +238,23 @@ Status WriteText(const std::string& path, const std::string& text) {
   return Status::Ok();
 }
 
+// The pre-processing a model's metadata asks for.
+StatusOr<FeatureOptions> ModelFeatureOptions(const model::ModelInfo& info,
+                                             const std::string& path) {
+  FeatureOptions options;
+  options.frame = model::InputFrame(info);
+  if (info.num_points > 0) options.num_points = info.num_points;
+  if (!info.structure_edges.empty()) {
+    const auto edges = ParseStructureEdges(info.structure_edges);
+    if (!edges) {
+      return InvalidArgument("{}: unknown structure_edges '{}' in the model metadata", path,
+                             info.structure_edges);
+    }
+    options.structure_edges = *edges;
+  }
+  return options;
+}
+
 // Loads the model and its vocabulary; the pre-processing follows the model's metadata.
 Status LoadModel(const EvalArgs& args, EvalContext* context) {
   model::ModelOptions model_options;
@@ -245,15 +271,21 @@ Status LoadModel(const EvalArgs& args, EvalContext* context) {
   e.name = info.variant;
   e.model = context->model.get();
   e.vocabulary = &context->vocabulary;
-  e.features.frame = model::InputFrame(info);
-  if (info.num_points > 0) e.features.num_points = info.num_points;
-  if (!info.structure_edges.empty()) {
-    const auto edges = ParseStructureEdges(info.structure_edges);
-    if (!edges) {
-      return InvalidArgument("{}: unknown structure_edges '{}' in the model metadata",
-                             args.model_path, info.structure_edges);
+  SGALIGN_ASSIGN_OR_RETURN(e.features, ModelFeatureOptions(info, args.model_path));
+  if (!args.refine_model_path.empty()) {
+    SGALIGN_ASSIGN_OR_RETURN(context->frame_model,
+                             model::SgalignerModel::Load(args.refine_model_path, model_options));
+    const model::ModelInfo& frame = context->frame_model->info();
+    if (model::InputFrame(frame) != FeatureFrame::kWorld) {
+      return InvalidArgument("--refine-model {} is not a world-frame model (variant '{}')",
+                             args.refine_model_path, frame.variant);
     }
-    e.features.structure_edges = *edges;
+    if (frame.vocab_size != info.vocab_size) {
+      return FailedPrecondition("--refine-model {} expects {} vocabulary terms, the model {}",
+                                args.refine_model_path, frame.vocab_size, info.vocab_size);
+    }
+    e.frame_model = context->frame_model.get();
+    SGALIGN_ASSIGN_OR_RETURN(e.frame_features, ModelFeatureOptions(frame, args.refine_model_path));
   }
   return Status::Ok();
 }
@@ -278,6 +310,11 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
       {"date", Today()}};
   // Only what the file records: sgalign-inv's structure features have no root.
   if (!info.structure_root.empty()) meta["model_structure_root"] = info.structure_root;
+  if (context.frame_model) {
+    meta["refinement_model"] = args.refine_model_path;
+    meta["refinement_model_variant"] = context.frame_model->info().variant;
+    meta["refine_weights"] = args.refine_weights;
+  }
   return meta;
 }
 
@@ -368,6 +405,17 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "node_matching task: also report the verified ranking with these consistency "
                   "bonuses (cosine units), e.g. 0,0.05,0.2")
       ->delimiter(',');
+  cmd->add_option("--refine-model", args->refine_model_path,
+                  "world-frame model (models/sgaligner.safetensors) for the shared-frame "
+                  "refinement of the pose-invariant model's verified pairs, as the service "
+                  "pairs them (node_matching: the 'refined' entries; geometry: the pipeline "
+                  "refines; same vocabulary)");
+  cmd->add_option("--refine-weights", args->refine_weights,
+                  "node_matching task: frame weights of the refinement (0..1); the first is "
+                  "reported, the others are variants")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--geometry-parts", args->geometry_parts,
                   "geometry task: overlap_check, registration, mosaicking")
       ->delimiter(',')

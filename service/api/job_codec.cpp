@@ -107,6 +107,7 @@ StatusOr<AlignOptions> AlignOptionsFromProto(const v1::AlignOptions& proto) {
     }
     o.consistency_bonus = b;
   }
+  if (proto.has_refine()) o.refine = proto.refine();
   if (proto.has_min_consistent()) {
     if (proto.min_consistent() < 1 || proto.min_consistent() > 1000) {
       return InvalidArgument("options.min_consistent {} is out of range 1..1000",
@@ -232,6 +233,8 @@ void VerificationToProto(const AlignResult& result, v1::Verification* out) {
   out->set_coverage(result.coverage);
   out->set_min_similarity(result.min_similarity);
   out->set_verify_ms(result.verify_ms);
+  out->set_refined(result.refined);
+  out->set_refine_ms(result.refine_ms);
 }
 
 void AssignmentToProto(const AlignResult& result,

@@ -97,15 +97,15 @@ std::string ServedModel::Describe() const {
         "transforms are meaningless), vocabulary {}",
         vocabulary_path.empty() ? "of one term" : vocabulary_path);
   }
-  const std::string variants =
-      pipeline == nullptr ? std::string() : fmt::format("{}", fmt::join(pipeline->model_variants(), ", "));
+  const std::string variants = pipeline == nullptr
+                                   ? std::string()
+                                   : fmt::format("{}", fmt::join(pipeline->model_variants(), ", "));
   if (model_paths.size() > 1) {
     return fmt::format("models {} (variants {}; default {}), vocabulary {}",
                        fmt::join(model_paths, ", "), variants, pipeline->model_variant(),
                        vocabulary_path);
   }
-  return fmt::format("model {} (variant {}), vocabulary {}", model_path, variants,
-                     vocabulary_path);
+  return fmt::format("model {} (variant {}), vocabulary {}", model_path, variants, vocabulary_path);
 }
 
 std::vector<fs::path> DefaultModelDirs() {
@@ -154,13 +154,35 @@ StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineC
     }
   }
 
-  std::vector<ServedModel> loaded;
+  // With a pose-invariant and a world-frame model, the invariant one refines its verified pairs
+  // in the shared frame with the world-frame one (AlignOptions::refine, frame_refinement.h).
+  // Both must name one vocabulary.
+  std::vector<model::ModelInfo> infos;
+  fs::path world_model;
+  std::string world_vocabulary;
   for (const fs::path& model_file : model_files) {
+    SGALIGN_ASSIGN_OR_RETURN(const model::ModelWeights weights,
+                             model::LoadModelWeights(model_file));
+    infos.push_back(weights.info);
+    if (model::InputFrame(weights.info) == FeatureFrame::kWorld && world_model.empty()) {
+      world_model = model_file;
+      world_vocabulary = weights.info.vocabulary;
+    }
+  }
+  std::vector<ServedModel> loaded;
+  for (std::size_t i = 0; i < model_files.size(); ++i) {
+    const fs::path& model_file = model_files[i];
     fs::path vocab_file = selection.vocab;
     if (vocab_file.empty()) {
       SGALIGN_ASSIGN_OR_RETURN(vocab_file, FindVocabulary(model_file));
     }
-    SGALIGN_ASSIGN_OR_RETURN(ServedModel one, LoadFiles(model_file, vocab_file, config));
+    PipelineConfig one_config = config;
+    if (model::InputFrame(infos[i]) == FeatureFrame::kInvariant && !world_model.empty() &&
+        infos[i].vocabulary == world_vocabulary &&
+        infos[i].vocab_size == infos.front().vocab_size) {
+      one_config.refinement_model_path = world_model.string();
+    }
+    SGALIGN_ASSIGN_OR_RETURN(ServedModel one, LoadFiles(model_file, vocab_file, one_config));
     loaded.push_back(std::move(one));
   }
   if (loaded.size() == 1) {

@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 
+#include "sgalign/pipeline/frame_refinement.h"
+
 namespace sgalign {
 namespace {
 
@@ -25,8 +27,8 @@ std::vector<Modalities> DefaultModalitySets() {
 
 // Features of every sub-scene of the split in one setting; nullptr for a rejected scene.
 StatusOr<std::vector<std::shared_ptr<const SceneFeatures>>> BuildAllFeatures(
-    const BenchmarkSplit& split, FrameSetting setting, const EvaluatedModel& evaluated,
-    int threads) {
+    const BenchmarkSplit& split, FrameSetting setting, const AttributeVocabulary& vocabulary,
+    const FeatureOptions& options, int threads) {
   std::vector<std::shared_ptr<const SceneFeatures>> features(split.subscenes.size());
   std::atomic<std::size_t> next{0};
   std::mutex error_mutex;
@@ -46,7 +48,7 @@ StatusOr<std::vector<std::shared_ptr<const SceneFeatures>>> BuildAllFeatures(
         moved = TransformedSceneGraph(original, it->second);
         graph = &moved;
       }
-      auto built = BuildSceneFeatures(*graph, *evaluated.vocabulary, evaluated.features);
+      auto built = BuildSceneFeatures(*graph, vocabulary, options);
       if (built.ok()) {
         features[i] = std::make_shared<const SceneFeatures>(std::move(built).value());
       } else if (built.status().code() != StatusCode::kFailedPrecondition) {
@@ -80,6 +82,9 @@ struct CellAccumulators {
   std::map<std::string, VerifiedRankingAccumulator> verified_variants;
   AssignmentAccumulator assignment;
   std::map<std::string, AssignmentAccumulator> variants;
+  VerifiedRankingAccumulator refined;
+  AssignmentAccumulator refined_assignment;
+  int refined_pairs = 0;
 };
 
 constexpr std::array<std::pair<AssignmentKind, const char*>, 3> kAssignmentKinds = {
@@ -92,7 +97,8 @@ std::string ThresholdKey(float t) { return fmt::format("{:.2f}", t); }
 // The verified ranking and every assignment variant of one pair.
 Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src,
                        const SceneFeatures& ref, const std::vector<std::array<int, 2>>& anchors,
-                       const NodeMatchingEvalConfig& config, CellAccumulators* acc) {
+                       const NodeMatchingEvalConfig& config, CellAccumulators* acc,
+                       VerifiedMatching* first_pass) {
   MatchVerificationConfig verify = config.verification;
   verify.verify = true;
   const std::vector<float> src_radii = ObjectRadii(src);
@@ -110,6 +116,7 @@ Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src,
   AssignNodeMatches(sim.src_ref, config.verification.assignment, config.verification.min_similarity,
                     &chosen);
   acc->assignment.AddPair(chosen, anchors, src.num_objects(), ref.num_objects());
+  *first_pass = chosen;  // before the variants below re-assign it
   const auto add_variants = [&](VerifiedMatching* m, const std::string& prefix) {
     for (const auto& [kind, name] : kAssignmentKinds) {
       for (float t : config.assignment_thresholds) {
@@ -144,12 +151,66 @@ Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src,
   return Status::Ok();
 }
 
+// The shared-frame refinement of one pair at every configured frame weight; a pair whose first
+// pass did not verify, or whose refit fails, keeps the first pass (as the pipeline does).
+Status AddRefinedPair(const PairSimilarity& sim, const VerifiedMatching& first_pass,
+                      const SceneFeatures& src_world, const SceneFeatures& ref_world,
+                      const std::vector<std::array<int, 2>>& anchors, model::Modalities modalities,
+                      const EvaluatedModel& evaluated, const NodeMatchingEvalConfig& config,
+                      model::EmbeddingWorkspace* workspace, CellAccumulators* acc) {
+  MatchVerificationConfig refine_verification = config.verification;
+  refine_verification.min_similarity = config.refine_min_similarity;
+  for (std::size_t w = 0; w < config.refine_weights.size(); ++w) {
+    VerifiedMatching m = first_pass;
+    RowMatrixXf refined_similarity;
+    bool refined = false;
+    if (first_pass.verified) {
+      FrameRefinementConfig rc;
+      rc.frame_weight = config.refine_weights[w];
+      SGALIGN_ASSIGN_OR_RETURN(
+          RefinedMatching r,
+          RefineInSharedFrame(*evaluated.frame_model, src_world, ref_world, sim.src_ref, first_pass,
+                              modalities, refine_verification, rc, workspace));
+      if (r.matching.verified) {
+        m = std::move(r.matching);
+        refined_similarity = std::move(r.similarity.src_ref);
+        refined = true;
+      }
+    }
+    if (w == 0) {
+      acc->refined.AddPair(m, anchors);
+      acc->refined_assignment.AddPair(m, anchors, src_world.num_objects(), ref_world.num_objects());
+      if (refined) ++acc->refined_pairs;
+      for (float t : config.assignment_thresholds) {
+        VerifiedMatching v = m;
+        AssignNodeMatches(refined ? refined_similarity : sim.src_ref, AssignmentKind::kHungarian, t,
+                          &v);
+        acc->variants["refined/hungarian/" + ThresholdKey(t)].AddPair(
+            v, anchors, src_world.num_objects(), ref_world.num_objects());
+      }
+    } else {
+      const std::string key = "refined_w" + ThresholdKey(config.refine_weights[w]);
+      acc->verified_variants[key].AddPair(m, anchors);
+      acc->variants[key + "/hungarian/" + ThresholdKey(config.refine_min_similarity)].AddPair(
+          m, anchors, src_world.num_objects(), ref_world.num_objects());
+    }
+  }
+  return Status::Ok();
+}
+
 Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting setting,
                        const EvaluatedModel& evaluated,
                        const std::vector<Modalities>& modality_sets,
                        const NodeMatchingEvalConfig& config, int threads,
                        std::vector<NodeMatchingCell>* cells) {
-  SGALIGN_ASSIGN_OR_RETURN(auto features, BuildAllFeatures(split, setting, evaluated, threads));
+  SGALIGN_ASSIGN_OR_RETURN(auto features, BuildAllFeatures(split, setting, *evaluated.vocabulary,
+                                                           evaluated.features, threads));
+  const bool refine = evaluated.frame_model != nullptr && !config.refine_weights.empty();
+  std::vector<std::shared_ptr<const SceneFeatures>> world;
+  if (refine) {
+    SGALIGN_ASSIGN_OR_RETURN(world, BuildAllFeatures(split, setting, *evaluated.vocabulary,
+                                                     evaluated.frame_features, threads));
+  }
   const std::size_t num_sets = modality_sets.size();
   std::vector<std::vector<CellAccumulators>> per_thread(
       static_cast<std::size_t>(std::max(threads, 1)), std::vector<CellAccumulators>(num_sets));
@@ -195,7 +256,20 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
         const PairSimilarity sim = ComputePairSimilarity(src_emb.joint, ref_emb.joint);
         acc[m].overall.AddPair(sim, anchors);
         if (bin >= 0) acc[m].per_overlap[static_cast<std::size_t>(bin)].AddPair(sim, anchors);
-        s = AddVerifiedPair(sim, *src, *ref, anchors, config, &acc[m]);
+        VerifiedMatching first_pass;
+        s = AddVerifiedPair(sim, *src, *ref, anchors, config, &acc[m], &first_pass);
+        if (s.ok() && refine) {
+          const SceneFeatures* src_world = world[si->second].get();
+          const SceneFeatures* ref_world = world[ri->second].get();
+          if (src_world == nullptr || ref_world == nullptr ||
+              src_world->object_ids != src->object_ids ||
+              ref_world->object_ids != ref->object_ids) {
+            s = FailedPrecondition("the frame model's pre-processing kept other objects");
+          } else {
+            s = AddRefinedPair(sim, first_pass, *src_world, *ref_world, anchors, modality_sets[m],
+                               evaluated, config, &workspace, &acc[m]);
+          }
+        }
         if (!s.ok()) {
           std::lock_guard<std::mutex> lock(error_mutex);
           error = s.WithContext(pair.src_id + " / " + pair.ref_id);
@@ -223,6 +297,9 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
         total.verified_variants[key].Merge(v);
       total.assignment.Merge(thread_acc[m].assignment);
       for (const auto& [key, a] : thread_acc[m].variants) total.variants[key].Merge(a);
+      total.refined.Merge(thread_acc[m].refined);
+      total.refined_assignment.Merge(thread_acc[m].refined_assignment);
+      total.refined_pairs += thread_acc[m].refined_pairs;
     }
     NodeMatchingCell cell;
     cell.set = set;
@@ -237,6 +314,12 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
     for (const auto& [key, v] : total.verified_variants) cell.verified_variants[key] = v.Finish();
     cell.assignment = total.assignment.Finish();
     for (const auto& [key, a] : total.variants) cell.assignment_variants[key] = a.Finish();
+    if (refine) {
+      cell.has_refined = true;
+      cell.refined = total.refined.Finish();
+      cell.refined_assignment = total.refined_assignment.Finish();
+      cell.refined_pairs = total.refined_pairs;
+    }
     cells->push_back(cell);
   }
   return Status::Ok();
@@ -342,6 +425,11 @@ nlohmann::json NodeMatchingJson(const std::vector<NodeMatchingCell>& cells) {
     for (const auto& [key, v] : c.verified_variants)
       entry["verified_variants"][key] = VerifiedJson(v);
     entry["assignment"] = AssignmentJson(c.assignment);
+    if (c.has_refined) {
+      entry["refined"] = VerifiedJson(c.refined);
+      entry["refined"]["refined_pairs"] = c.refined_pairs;
+      entry["refined_assignment"] = AssignmentJson(c.refined_assignment);
+    }
     nlohmann::json variants = nlohmann::json::object();
     for (const auto& [key, a] : c.assignment_variants) {
       variants[nlohmann::json::json_pointer("/" + key)] = AssignmentJson(a);

@@ -42,6 +42,10 @@ struct EvaluatedModel {
   const model::SgalignerModel* model = nullptr;
   const AttributeVocabulary* vocabulary = nullptr;
   FeatureOptions features;
+  // Optional shared-frame refinement (frame_refinement.h): a world-frame model and its
+  // pre-processing. Null: no refinement.
+  const model::SgalignerModel* frame_model = nullptr;
+  FeatureOptions frame_features;
 };
 
 struct NodeMatchingEvalConfig {
@@ -63,6 +67,12 @@ struct NodeMatchingEvalConfig {
   // Further ranking bonuses (MatchVerificationConfig::consistency_bonus), keyed
   // "verified_b<bonus>".
   std::vector<float> consistency_bonuses = {};
+  // With EvaluatedModel::frame_model: the refined ranking and assignment (NodeMatchingCell::
+  // refined) at each of these frame weights (FrameRefinementConfig::frame_weight), the first
+  // the reported one, the others keyed "refined_w<weight>"; the assignment's floor for refined
+  // similarities.
+  std::vector<float> refine_weights = {1.F};
+  float refine_min_similarity = 0.4F;
 };
 
 struct NodeMatchingCell {
@@ -78,6 +88,12 @@ struct NodeMatchingCell {
   std::map<std::string, VerifiedRankingMetrics> verified_variants;  // "r<consistency threshold>"
   AssignmentMetrics assignment;
   std::map<std::string, AssignmentMetrics> assignment_variants;
+  // With a frame model: the ranking and assignment after shared-frame refinement (the first
+  // pass's where it did not verify), and how many pairs were refined.
+  bool has_refined = false;
+  VerifiedRankingMetrics refined;
+  AssignmentMetrics refined_assignment;
+  int refined_pairs = 0;
 };
 
 StatusOr<std::vector<NodeMatchingCell>> EvaluateNodeMatching(

@@ -12,9 +12,6 @@
 #include "sgalign/geometry/voxel_downsample.h"
 
 namespace sgalign {
-namespace {
-
-// Unoriented PCA normals (point-to-plane needs no orientation).
 std::vector<Eigen::Vector3f> PcaNormals(const PointKdTree& tree, int k) {
   const auto& pts = tree.points();
   std::vector<Eigen::Vector3f> normals(pts.size(), Eigen::Vector3f::Zero());
@@ -35,8 +32,6 @@ std::vector<Eigen::Vector3f> PcaNormals(const PointKdTree& tree, int k) {
   }
   return normals;
 }
-
-}  // namespace
 
 IcpResult RefinePointToPlane(std::span<const Eigen::Vector3f> src,
                              std::span<const Eigen::Vector3f> ref, const Eigen::Matrix4f& initial,

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <span>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -18,9 +19,10 @@ struct IcpConfig {
   // Pairs farther apart than this are ignored: twice the RANSAC inlier threshold, so ICP only
   // polishes a transform RANSAC already found and cannot slide onto a different surface.
   float max_correspondence_distance = 0.06F;
-  float voxel_size = 0.02F;          // both clouds are downsampled first; <= 0 keeps every point
-  int normal_neighbours = 12;        // k of the PCA normals of the reference
-  double convergence_delta = 1e-6;   // stop when |rotation update| (rad) + |translation update| (m) < this
+  float voxel_size = 0.02F;    // both clouds are downsampled first; <= 0 keeps every point
+  int normal_neighbours = 12;  // k of the PCA normals of the reference
+  double convergence_delta =
+      1e-6;  // stop when |rotation update| (rad) + |translation update| (m) < this
 };
 
 struct IcpResult {
@@ -29,6 +31,10 @@ struct IcpResult {
   bool converged = false;
   int pairs = 0;  // point pairs used in the last iteration
 };
+
+// Unoriented PCA normals of the tree's points from their k nearest neighbours (point-to-plane
+// needs no orientation); zero where fewer than 3 neighbours exist.
+std::vector<Eigen::Vector3f> PcaNormals(const PointKdTree& tree, int k);
 
 // Refines `initial` (mapping src into ref). Fewer than 6 usable pairs in an iteration stops the
 // refinement and returns the transform reached so far (`initial` at worst).

@@ -122,7 +122,10 @@ StatusOr<VerifiedMatching> VerifyNodeMatches(const RowMatrixXf& sim, const RowPo
   std::vector<std::vector<int>> order(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = RowOrder(sim, i);
 
-  if (config.verify && n > 0 && m > 0) {
+  if (config.verify && config.known_transform) {
+    out.verified = true;
+    out.transform = *config.known_transform;
+  } else if (config.verify && n > 0 && m > 0) {
     std::vector<CandidateMatch> candidates;
     const int per_source = std::min<int>(config.candidates, static_cast<int>(m));
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -165,6 +168,17 @@ StatusOr<VerifiedMatching> VerifyNodeMatches(const RowMatrixXf& sim, const RowPo
         }
       }
       ranked.push_back(c);
+    }
+    if (out.verified && config.known_transform) {
+      // The fit's count for a given transform: sources with a consistent candidate among their
+      // `candidates` most similar.
+      const int per_source = std::min<int>(config.candidates, static_cast<int>(m));
+      for (int c = 0; c < per_source; ++c) {
+        if (ranked[static_cast<std::size_t>(c)].consistent) {
+          ++out.consistent_sources;
+          break;
+        }
+      }
     }
     if (out.verified) {
       // The bonus-weighted value; ties keep similarity order (stable sort of that order).

@@ -21,6 +21,7 @@
 // invalid configuration, are INVALID_ARGUMENT. Pure function; thread-safe.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -51,6 +52,9 @@ struct MatchVerificationConfig {
   float consistency_bonus = 0.1F;
   AssignmentKind assignment = AssignmentKind::kHungarian;
   float min_similarity = 0.4F;
+  // Set: step 2 is skipped and this transform (source -> reference) is taken as verified, e.g.
+  // one already polished on the points (frame_refinement.h).
+  std::optional<Eigen::Matrix4f> known_transform;
 };
 
 // The configuration an AlignOptions asks for (INVALID_ARGUMENT naming a bad field).

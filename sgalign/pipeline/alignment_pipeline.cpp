@@ -18,6 +18,7 @@
 #include "sgalign/matching/node_matching.h"
 #include "sgalign/model/sgaligner_model.h"
 #include "sgalign/pipeline/feature_cache.h"
+#include "sgalign/pipeline/frame_refinement.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/scene_features_builder.h"
@@ -123,14 +124,50 @@ std::pair<std::vector<Eigen::Vector3f>, std::vector<Eigen::Vector3f>> MatchedObj
   return out;
 }
 
+// A model with the pre-processing its metadata asks for.
+struct LoadedModel {
+  std::unique_ptr<model::SgalignerModel> model;
+  FeatureOptions features;
+};
+
+StatusOr<LoadedModel> LoadModel(const std::string& path, const PipelineConfig& config,
+                                const AttributeVocabulary& vocabulary) {
+  model::ModelOptions model_options;
+  model_options.threads = config.threads_per_job;
+  LoadedModel out;
+  SGALIGN_ASSIGN_OR_RETURN(out.model, model::SgalignerModel::Load(path, model_options));
+  const model::ModelInfo& info = out.model->info();
+  if (vocabulary.size() != info.vocab_size) {
+    return FailedPrecondition("vocabulary {} has {} terms but model {} expects {}",
+                              config.vocabulary_path, vocabulary.size(), path, info.vocab_size);
+  }
+  out.features.frame = model::InputFrame(info);
+  if (info.num_points > 0) out.features.num_points = info.num_points;
+  if (!info.structure_edges.empty()) {
+    auto edges = ParseStructureEdges(info.structure_edges);
+    if (!edges) {
+      return FailedPrecondition("model {} records unknown structure_edges '{}'", path,
+                                info.structure_edges);
+    }
+    out.features.structure_edges = *edges;
+  }
+  return out;
+}
+
 class SgalignerPipeline final : public AlignmentPipeline {
  public:
-  SgalignerPipeline(std::unique_ptr<model::SgalignerModel> model, AttributeVocabulary vocabulary,
-                    FeatureOptions feature_options, std::size_t cache_entries)
-      : model_(std::move(model)),
+  SgalignerPipeline(LoadedModel main, std::optional<LoadedModel> frame,
+                    AttributeVocabulary vocabulary, std::size_t cache_entries)
+      : model_(std::move(main.model)),
         vocabulary_(std::move(vocabulary)),
-        feature_options_(feature_options),
-        cache_(cache_entries) {}
+        feature_options_(main.features),
+        cache_(cache_entries),
+        frame_cache_(frame ? cache_entries : 0) {
+    if (frame) {
+      frame_model_ = std::move(frame->model);
+      frame_feature_options_ = frame->features;
+    }
+  }
 
   PipelineCacheStats cache_stats() const override { return cache_.stats(); }
   std::string model_variant() const override { return model_->info().variant; }
@@ -186,6 +223,10 @@ class SgalignerPipeline final : public AlignmentPipeline {
                                              verification, src_radii, ref_radii));
     ApplyVerification(verified, *src, *ref, options, &result);
     result.verify_ms = MillisecondsSince(verify_start);
+    if (options.refine && frame_model_ != nullptr && verified.verified) {
+      SGALIGN_RETURN_IF_ERROR(Refine(source, reference, *src, *ref, sim, verified, modalities,
+                                     verification, options, &result));
+    }
     result.match_ms = MillisecondsSince(match_start);
     return result;
   }
@@ -291,13 +332,58 @@ class SgalignerPipeline final : public AlignmentPipeline {
   }
 
  private:
+  // The shared-frame refinement of a verified first pass (frame_refinement.h): replaces the
+  // ranking, assignment and coarse transform when it verifies; keeps the first pass's overlap
+  // decision (measured on it, docs/geometry.md) and the first pass otherwise.
+  Status Refine(const SceneGraph& source, const SceneGraph& reference, const SceneFeatures& src,
+                const SceneFeatures& ref, const PairSimilarity& sim,
+                const VerifiedMatching& first_pass, model::Modalities modalities,
+                const MatchVerificationConfig& verification, const AlignOptions& options,
+                AlignResult* result) const {
+    const Clock::time_point start = Clock::now();
+    SGALIGN_ASSIGN_OR_RETURN(auto src_world,
+                             Features(source, frame_feature_options_, frame_cache_));
+    SGALIGN_ASSIGN_OR_RETURN(auto ref_world,
+                             Features(reference, frame_feature_options_, frame_cache_));
+    // Both pre-processings keep the objects with enough points, so the rows agree; a model pair
+    // with other options would not, and then the first pass stands.
+    if (src_world->object_ids != src.object_ids || ref_world->object_ids != ref.object_ids) {
+      return Status::Ok();
+    }
+    MatchVerificationConfig c = verification;
+    c.min_similarity =
+        options.min_similarity.value_or(DefaultMinSimilarity(frame_model_->info().variant));
+    model::EmbeddingWorkspace workspace;
+    SGALIGN_ASSIGN_OR_RETURN(
+        const RefinedMatching refined,
+        RefineInSharedFrame(*frame_model_, *src_world, *ref_world, sim.src_ref, first_pass,
+                            modalities, c, FrameRefinementConfig{}, &workspace));
+    if (refined.matching.verified) {
+      const bool overlapping = result->overlapping;
+      result->assignment.clear();
+      result->unmatched_source.clear();
+      result->unmatched_reference.clear();
+      ApplyVerification(refined.matching, *src_world, *ref_world, options, result);
+      result->overlapping = overlapping;
+      result->min_similarity = c.min_similarity;
+      result->refined = true;
+    }
+    result->refine_ms = MillisecondsSince(start);
+    return Status::Ok();
+  }
+
   StatusOr<std::shared_ptr<const SceneFeatures>> Features(const SceneGraph& graph) const {
+    return Features(graph, feature_options_, cache_);
+  }
+  StatusOr<std::shared_ptr<const SceneFeatures>> Features(const SceneGraph& graph,
+                                                          const FeatureOptions& options,
+                                                          FeatureCache& cache) const {
     const std::uint64_t key = SceneFingerprint(graph);
-    if (auto cached = cache_.Find(key)) return cached;
+    if (auto cached = cache.Find(key)) return cached;
     SGALIGN_ASSIGN_OR_RETURN(SceneFeatures features,
-                             BuildSceneFeatures(graph, vocabulary_, feature_options_));
+                             BuildSceneFeatures(graph, vocabulary_, options));
     auto shared = std::make_shared<const SceneFeatures>(std::move(features));
-    cache_.Insert(key, shared);
+    cache.Insert(key, shared);
     return std::shared_ptr<const SceneFeatures>(shared);
   }
 
@@ -305,6 +391,10 @@ class SgalignerPipeline final : public AlignmentPipeline {
   AttributeVocabulary vocabulary_;
   FeatureOptions feature_options_;
   mutable FeatureCache cache_;
+  // The world-frame model of the shared-frame refinement (null: none) and its features' cache.
+  std::unique_ptr<model::SgalignerModel> frame_model_;
+  FeatureOptions frame_feature_options_;
+  mutable FeatureCache frame_cache_;
 };
 
 }  // namespace
@@ -313,30 +403,32 @@ StatusOr<std::unique_ptr<AlignmentPipeline>> CreateAlignmentPipeline(const Pipel
   if (config.threads_per_job < 1) {
     return InvalidArgument("threads_per_job must be at least 1, got {}", config.threads_per_job);
   }
-  model::ModelOptions model_options;
-  model_options.threads = config.threads_per_job;
-  SGALIGN_ASSIGN_OR_RETURN(auto model,
-                           model::SgalignerModel::Load(config.model_path, model_options));
   SGALIGN_ASSIGN_OR_RETURN(AttributeVocabulary vocabulary,
                            AttributeVocabulary::Load(config.vocabulary_path));
-  if (vocabulary.size() != model->info().vocab_size) {
-    return FailedPrecondition("vocabulary {} has {} terms but model {} expects {}",
-                              config.vocabulary_path, vocabulary.size(), config.model_path,
-                              model->info().vocab_size);
-  }
-  FeatureOptions feature_options;
-  feature_options.frame = model::InputFrame(model->info());
-  if (model->info().num_points > 0) feature_options.num_points = model->info().num_points;
-  if (!model->info().structure_edges.empty()) {
-    auto edges = ParseStructureEdges(model->info().structure_edges);
-    if (!edges) {
-      return FailedPrecondition("model {} records unknown structure_edges '{}'", config.model_path,
-                                model->info().structure_edges);
+  SGALIGN_ASSIGN_OR_RETURN(LoadedModel main, LoadModel(config.model_path, config, vocabulary));
+  std::optional<LoadedModel> frame;
+  if (!config.refinement_model_path.empty()) {
+    if (main.features.frame != FeatureFrame::kInvariant) {
+      return InvalidArgument("refinement model {}: model {} is not pose-invariant (variant '{}')",
+                             config.refinement_model_path, config.model_path,
+                             main.model->info().variant);
     }
-    feature_options.structure_edges = *edges;
+    SGALIGN_ASSIGN_OR_RETURN(frame, LoadModel(config.refinement_model_path, config, vocabulary));
+    if (frame->features.frame != FeatureFrame::kWorld) {
+      return InvalidArgument("refinement model {} is not a world-frame model (variant '{}')",
+                             config.refinement_model_path, frame->model->info().variant);
+    }
+    if (frame->features.num_points != main.features.num_points ||
+        frame->features.min_object_points != main.features.min_object_points) {
+      return FailedPrecondition(
+          "refinement model {} samples {} points per object, model {} {}: their rows would "
+          "differ",
+          config.refinement_model_path, frame->features.num_points, config.model_path,
+          main.features.num_points);
+    }
   }
   return std::unique_ptr<AlignmentPipeline>(std::make_unique<SgalignerPipeline>(
-      std::move(model), std::move(vocabulary), feature_options, config.feature_cache_entries));
+      std::move(main), std::move(frame), std::move(vocabulary), config.feature_cache_entries));
 }
 
 }  // namespace sgalign

@@ -99,6 +99,12 @@ struct AlignOptions {
   // Overlap decision when verification is on: verified, at least min_consistent consistent
   // assigned pairs, and coverage = those pairs / min(n_src, n_ref) above this.
   float min_coverage = 0.4F;
+  // Shared-frame refinement (frame_refinement.h), where the server pairs the pose-invariant
+  // model with a world-frame one: a verified pair's source is put into the reference frame by
+  // the transform polished on the matched objects' points, re-embedded there by the world-frame
+  // model, and re-ranked and re-assigned (with that model's similarity floor when
+  // min_similarity is unset). The overlap decision stays the first pass's.
+  bool refine = true;
 };
 
 // One pair of the assignment (object ids) with its similarity.
@@ -138,6 +144,10 @@ struct AlignResult {
   // model's default (kInvariantDefaultMinSimilarity, kDefaultMinSimilarity) when unset.
   float min_similarity = 0.F;
   double verify_ms = 0.0;  // verification + assignment (part of match_ms)
+  // The shared-frame refinement replaced the ranking, assignment and coarse transform (its
+  // time, embedding included, is refine_ms, part of match_ms).
+  bool refined = false;
+  double refine_ms = 0.0;
 };
 
 enum class RegistrationMethod { kNodeMatches, kFullCloud };
@@ -266,8 +276,11 @@ class AlignmentPipeline {
 };
 
 struct PipelineConfig {
-  std::string model_path;                    // safetensors weights (models/...)
-  std::string vocabulary_path;               // attribute vocabulary shipped with the model
+  std::string model_path;       // safetensors weights (models/...)
+  std::string vocabulary_path;  // attribute vocabulary shipped with the model
+  // A world-frame model (variant "sgaligner") for the shared-frame refinement of an invariant
+  // model's verified pairs (AlignOptions::refine); empty: none. Same vocabulary.
+  std::string refinement_model_path;
   int threads_per_job = 1;                   // threads one Embed() call may use
   std::size_t feature_cache_entries = 1024;  // scenes whose features are kept (LRU)
 };

@@ -222,6 +222,9 @@ class VerifiedAlignmentTest : public ::testing::Test {
     init.vocab_size = vocab->size();
     init.vocabulary = "attributes.txt";
     ASSERT_TRUE(model::WriteRandomInitModel(*dir_ / "model.safetensors", init).ok());
+    init.variant = model::kInvariantModelVariant;
+    init.seed = 10;
+    ASSERT_TRUE(model::WriteRandomInitModel(*dir_ / "inv.safetensors", init).ok());
 
     SyntheticRoomConfig room_config;
     room_config.furniture = 24;
@@ -412,6 +415,52 @@ TEST_F(VerifiedAlignmentTest, BadVerificationOptionsAreInvalidArgument) {
   o.assignment = static_cast<AssignmentKind>(7);
   EXPECT_EQ(pipeline->Align(pair_->source, pair_->reference, o).status().code(),
             StatusCode::kInvalidArgument);
+}
+
+// The service's default pair: the pose-invariant model refines its verified pairs with the
+// world-frame one. The attribute words make both models' matches right, so what the test sees
+// is the geometry: the refined coarse transform comes from the matched objects' points, far
+// closer to the truth than the first pass's centre fit.
+TEST_F(VerifiedAlignmentTest, SharedFrameRefinementPolishesTheTransformAndKeepsTrueMatches) {
+  PipelineConfig c;
+  c.model_path = (*dir_ / "inv.safetensors").string();
+  c.vocabulary_path = (*dir_ / "attributes.txt").string();
+  c.refinement_model_path = (*dir_ / "model.safetensors").string();
+  auto pipeline = CreateAlignmentPipeline(c);
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+  AlignOptions off = Options();
+  off.refine = false;
+  auto first = (*pipeline)->Align(pair_->source, pair_->reference, off);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  ASSERT_TRUE(first->verified) << first->verification_failure;
+  EXPECT_FALSE(first->refined);
+
+  auto r = (*pipeline)->Align(pair_->source, pair_->reference, Options());
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_TRUE(r->refined);
+  EXPECT_TRUE(r->verified);
+  EXPECT_GT(r->refine_ms, 0.0);
+  EXPECT_GE(r->match_ms, r->refine_ms);
+  EXPECT_FLOAT_EQ(r->min_similarity, kDefaultMinSimilarity);  // the world-frame model's floor
+  EXPECT_EQ(r->overlapping, first->overlapping);              // the first pass decides
+  EXPECT_LT(RelativeRotationErrorDeg(r->coarse_transform, pair_->gt), 0.5);
+  EXPECT_LT(RelativeTranslationErrorCm(r->coarse_transform, pair_->gt), 3.0);
+  EXPECT_LT(RelativeRotationErrorDeg(r->coarse_transform, pair_->gt),
+            RelativeRotationErrorDeg(first->coarse_transform, pair_->gt) + 1e-3);
+  ASSERT_GE(r->assignment.size(), 5U);
+  for (const AssignedMatch& a : r->assignment) {
+    EXPECT_EQ(a.src_id, a.ref_id);
+    EXPECT_TRUE(a.consistent);
+  }
+  EXPECT_EQ(r->assignment.size() + r->unmatched_source.size(), r->matches.size());
+
+  // A world-frame main model, or an invariant refinement model, is a configuration error.
+  PipelineConfig wrong = c;
+  std::swap(wrong.model_path, wrong.refinement_model_path);
+  EXPECT_EQ(CreateAlignmentPipeline(wrong).status().code(), StatusCode::kInvalidArgument);
+  wrong = c;
+  wrong.refinement_model_path = c.model_path;
+  EXPECT_EQ(CreateAlignmentPipeline(wrong).status().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

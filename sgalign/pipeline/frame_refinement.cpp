@@ -1,0 +1,287 @@
+#include "sgalign/pipeline/frame_refinement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "sgalign/geometry/icp.h"
+#include "sgalign/geometry/point_kdtree.h"
+
+namespace sgalign {
+
+StatusOr<SceneFeatures> TransformedWorldFeatures(const SceneFeatures& features,
+                                                 const Eigen::Matrix4f& transform) {
+  if (features.frame != FeatureFrame::kWorld) {
+    return InvalidArgument("features of scene {} are not in the world frame; they do not move",
+                           features.scene_id);
+  }
+  const Eigen::Matrix3f r = transform.topLeftCorner<3, 3>();
+  const Eigen::RowVector3f t = transform.topRightCorner<3, 1>().transpose();
+  SceneFeatures moved = features;
+  // Row vectors: p' = p R^T + t.
+  moved.points = (features.points * r.transpose()).rowwise() + t;
+  moved.centre = r * features.centre + t.transpose();
+  moved.structure = features.structure * r.transpose();  // differences of centres turn only
+  if (features.object_centres.rows() > 0) {
+    moved.object_centres = (features.object_centres * r.transpose()).rowwise() + t;
+  }
+  return moved;
+}
+
+namespace {
+
+constexpr int kNormalNeighbours = 10;
+
+// The matched objects of the first pass: per consistent assigned pair, a subsample of the
+// source object's samples and a kd-tree of the reference object's.
+struct MatchedObjects {
+  std::vector<std::vector<Eigen::Vector3f>> src;
+  std::vector<PointKdTree> ref;
+  std::vector<std::vector<Eigen::Vector3f>> ref_normals;  // PCA normals of ref's points
+  Eigen::Vector3f src_mean = Eigen::Vector3f::Zero();     // mean of the matched centres
+  Eigen::Vector3f ref_mean = Eigen::Vector3f::Zero();
+};
+
+MatchedObjects CollectMatchedObjects(const SceneFeatures& src_world, const SceneFeatures& ref_world,
+                                     const VerifiedMatching& first_pass, int points_per_object) {
+  MatchedObjects m;
+  const int stride = std::max(1, src_world.num_points / std::max(points_per_object, 1));
+  const auto samples = [](const SceneFeatures& f, int row, int step) {
+    std::vector<Eigen::Vector3f> out;
+    const Eigen::Index first = static_cast<Eigen::Index>(row) * f.num_points;
+    for (int k = 0; k < f.num_points; k += step) out.emplace_back(f.points.row(first + k));
+    return out;
+  };
+  for (std::size_t a = 0; a < first_pass.assignment.size(); ++a) {
+    if (first_pass.assignment_consistent[a] == 0) continue;
+    const int s = first_pass.assignment[a].src_row;
+    const int r = first_pass.assignment[a].ref_row;
+    m.src.push_back(samples(src_world, s, stride));
+    m.ref.emplace_back(samples(ref_world, r, 1));
+    m.ref_normals.push_back(PcaNormals(m.ref.back(), kNormalNeighbours));
+    m.src_mean += src_world.object_centres.row(s).transpose();
+    m.ref_mean += ref_world.object_centres.row(r).transpose();
+  }
+  if (!m.src.empty()) {
+    m.src_mean /= static_cast<float>(m.src.size());
+    m.ref_mean /= static_cast<float>(m.src.size());
+  }
+  return m;
+}
+
+Eigen::Matrix4f YawTranslation(float yaw, const Eigen::Vector3f& src_mean,
+                               const Eigen::Vector3f& ref_mean) {
+  Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
+  t.topLeftCorner<3, 3>() = Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  t.topRightCorner<3, 1>() = ref_mean - t.topLeftCorner<3, 3>() * src_mean;
+  return t;
+}
+
+// Sum over the matched source objects' points of the squared distance to the nearest point of
+// the reference object each is matched to, capped. Per object, not over all matched points: a
+// rectangular room's shell (walls, floor) turned by 180 degrees lies on itself, but each wall
+// then lies on the opposite one.
+float TruncatedCost(const MatchedObjects& m, const Eigen::Matrix4f& t, float cap) {
+  const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
+  const Eigen::Vector3f d = t.topRightCorner<3, 1>();
+  const float cap2 = cap * cap;
+  float cost = 0.F;
+  for (std::size_t o = 0; o < m.src.size(); ++o) {
+    for (const Eigen::Vector3f& p : m.src[o]) {
+      const auto nn = m.ref[o].Nearest(r * p + d);
+      cost += nn ? std::min(nn->squared_distance, cap2) : cap2;
+    }
+  }
+  return cost;
+}
+
+// Mean over one matched source object's points of the capped squared distance to its
+// counterpart.
+float ObjectCost(const MatchedObjects& m, std::size_t o, const Eigen::Matrix4f& t, float cap) {
+  const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
+  const Eigen::Vector3f d = t.topRightCorner<3, 1>();
+  const float cap2 = cap * cap;
+  float cost = 0.F;
+  for (const Eigen::Vector3f& p : m.src[o]) {
+    const auto nn = m.ref[o].Nearest(r * p + d);
+    cost += nn ? std::min(nn->squared_distance, cap2) : cap2;
+  }
+  return m.src[o].empty() ? cap2 : cost / static_cast<float>(m.src[o].size());
+}
+
+// Point-to-plane ICP about gravity (yaw + translation, the verification's motion), each source
+// object's points paired only with its matched reference object; pairs farther than `distance`
+// are left out. Point-to-plane lets the part of a wall one scene sees slide along the part the
+// other sees, where point-to-point would pull the two parts onto each other.
+Eigen::Matrix4f YawIcp(const MatchedObjects& m, Eigen::Matrix4f t, float distance, int iterations) {
+  const float max_d2 = distance * distance;
+  for (int it = 0; it < iterations; ++it) {
+    Eigen::Matrix4d jtj = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d jtr = Eigen::Vector4d::Zero();
+    int pairs = 0;
+    for (std::size_t o = 0; o < m.src.size(); ++o) {
+      for (const Eigen::Vector3f& x : m.src[o]) {
+        const Eigen::Vector3f moved = t.topLeftCorner<3, 3>() * x + t.topRightCorner<3, 1>();
+        const auto nn = m.ref[o].Nearest(moved);
+        if (!nn || nn->squared_distance > max_d2) continue;
+        const Eigen::Vector3d n = m.ref_normals[o][nn->index].cast<double>();
+        if (n.squaredNorm() < 0.5) continue;
+        const Eigen::Vector3d pd = moved.cast<double>();
+        const double r = (pd - m.ref[o].points()[nn->index].cast<double>()).dot(n);
+        // d/d(yaw) of the moved point: z x p = (-p_y, p_x, 0).
+        const Eigen::Vector4d j(n.x() * -pd.y() + n.y() * pd.x(), n.x(), n.y(), n.z());
+        jtj += j * j.transpose();
+        jtr += j * r;
+        ++pairs;
+      }
+    }
+    if (pairs < 6) break;
+    jtj += 1e-6 * static_cast<double>(pairs) * Eigen::Matrix4d::Identity();
+    const Eigen::Vector4d step = jtj.ldlt().solve(-jtr);
+    if (!step.allFinite()) break;
+    Eigen::Matrix4f update = Eigen::Matrix4f::Identity();
+    update.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisf(static_cast<float>(step(0)), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+    update.topRightCorner<3, 1>() = step.tail<3>().cast<float>();
+    t = update * t;
+    if (step.cwiseAbs().maxCoeff() < 1e-6) break;
+  }
+  return t;
+}
+
+}  // namespace
+
+Eigen::Matrix4f PolishedTransform(const SceneFeatures& src_world, const SceneFeatures& ref_world,
+                                  const VerifiedMatching& first_pass,
+                                  const FrameRefinementConfig& config) {
+  // The consistent assigned pairs are the first pass's verified matches; its transform may
+  // still be off, even turned by 90-180 degrees where a few large objects are consistent with
+  // several poses, so the yaw is searched again on the matched objects' points: every yaw of a
+  // grid (with the matched centres' translation) and the first pass's transform are scored, the
+  // best few refined by ICP, and the one that fits best at the finest distance kept.
+  const MatchedObjects m =
+      CollectMatchedObjects(src_world, ref_world, first_pass, config.points_per_object);
+  if (m.src.size() < 3 || config.icp_distances.empty()) return first_pass.transform;
+  std::vector<std::pair<float, Eigen::Matrix4f>> starts;
+  const float coarse = config.icp_distances.front();
+  starts.emplace_back(TruncatedCost(m, first_pass.transform, coarse), first_pass.transform);
+  for (int step = 0; step < config.yaw_steps; ++step) {
+    const float yaw = 2.F * static_cast<float>(M_PI) * static_cast<float>(step) /
+                      static_cast<float>(config.yaw_steps);
+    const Eigen::Matrix4f t = YawTranslation(yaw, m.src_mean, m.ref_mean);
+    starts.emplace_back(TruncatedCost(m, t, coarse), t);
+  }
+  const std::size_t keep =
+      std::min<std::size_t>(starts.size(), static_cast<std::size_t>(config.icp_starts));
+  std::partial_sort(starts.begin(), starts.begin() + static_cast<std::ptrdiff_t>(keep),
+                    starts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  // Each start's ICP result is judged by how many matched objects it lays onto their
+  // counterparts (mean capped squared distance under the finest distance), then by the cost: a
+  // wrong match of the first pass then costs one object, not the pose. The winner is refined
+  // once more on those objects alone.
+  const float fine = config.icp_distances.back();
+  Eigen::Matrix4f best = first_pass.transform;
+  int best_fitting = -1;
+  float best_cost = std::numeric_limits<float>::infinity();
+  std::vector<char> best_mask;
+  for (std::size_t i = 0; i < keep; ++i) {
+    Eigen::Matrix4f t = starts[i].second;
+    for (float distance : config.icp_distances) t = YawIcp(m, t, distance, config.icp_iterations);
+    std::vector<char> mask(m.src.size(), 0);
+    int fitting = 0;
+    float cost = 0.F;
+    for (std::size_t o = 0; o < m.src.size(); ++o) {
+      const float c = ObjectCost(m, o, t, 2.F * fine);
+      cost += c;
+      if (c < fine * fine) {
+        mask[o] = 1;
+        ++fitting;
+      }
+    }
+    if (fitting > best_fitting || (fitting == best_fitting && cost < best_cost)) {
+      best_fitting = fitting;
+      best_cost = cost;
+      best = t;
+      best_mask = std::move(mask);
+    }
+  }
+  if (best_fitting >= 3) {
+    MatchedObjects fitting;
+    for (std::size_t o = 0; o < m.src.size(); ++o) {
+      if (best_mask[o] == 0) continue;
+      fitting.src.push_back(m.src[o]);
+      fitting.ref.emplace_back(m.ref[o].points());
+      fitting.ref_normals.push_back(m.ref_normals[o]);
+    }
+    best = YawIcp(fitting, best, fine, config.icp_iterations);
+  }
+  return best;
+}
+
+StatusOr<RefinedMatching> RefineInSharedFrame(
+    const model::SgalignerModel& frame_model, const SceneFeatures& src_world,
+    const SceneFeatures& ref_world, const RowMatrixXf& invariant,
+    const VerifiedMatching& first_pass, model::Modalities modalities,
+    const MatchVerificationConfig& verification, const FrameRefinementConfig& config,
+    model::EmbeddingWorkspace* workspace) {
+  if (!std::isfinite(config.frame_weight) || config.frame_weight < 0.F ||
+      config.frame_weight > 1.F) {
+    return InvalidArgument("frame_weight {} is out of range 0..1", config.frame_weight);
+  }
+  if (invariant.rows() != src_world.num_objects() || invariant.cols() != ref_world.num_objects()) {
+    return FailedPrecondition(
+        "refinement: the first pass ranked {} x {} objects, the frame model's features hold {} x "
+        "{}",
+        invariant.rows(), invariant.cols(), src_world.num_objects(), ref_world.num_objects());
+  }
+  if (!first_pass.verified) {
+    return FailedPrecondition("refinement needs a verified first pass");
+  }
+  RefinedMatching out;
+  const VerifiedMatching* guide = &first_pass;
+  for (int pass = 0; pass < config.passes; ++pass) {
+    const Eigen::Matrix4f prior = PolishedTransform(src_world, ref_world, *guide, config);
+    SGALIGN_ASSIGN_OR_RETURN(const SceneFeatures moved, TransformedWorldFeatures(src_world, prior));
+    // The paper-faithful model's frame: both scenes relative to the (moved) source's centre.
+    model::SceneEmbeddings src_emb;
+    model::SceneEmbeddings ref_emb;
+    SGALIGN_RETURN_IF_ERROR(frame_model.Embed(moved, moved.centre, modalities, workspace, &src_emb)
+                                .WithContext("refinement, source"));
+    SGALIGN_RETURN_IF_ERROR(
+        frame_model.Embed(ref_world, moved.centre, modalities, workspace, &ref_emb)
+            .WithContext("refinement, reference"));
+    RefinedMatching next;
+    next.similarity = ComputePairSimilarity(src_emb.joint, ref_emb.joint);
+    if (config.frame_weight < 1.F) {
+      const float w = config.frame_weight;
+      next.similarity.src_ref = w * next.similarity.src_ref + (1.F - w) * invariant;
+    }
+    // The polished transform is the verified one: consistency and ranking as in the first pass.
+    MatchVerificationConfig c = verification;
+    c.verify = true;
+    c.known_transform = prior;
+    SGALIGN_ASSIGN_OR_RETURN(
+        next.matching,
+        VerifyAndAssign(next.similarity.src_ref, src_world.object_centres, ref_world.object_centres,
+                        c, ObjectRadii(src_world), ObjectRadii(ref_world)));
+    // Too few consistent matches under the polished transform: keep what the passes before had
+    // (the caller keeps the first pass when no pass is left).
+    if (ConsistentAssigned(next.matching) < verification.fit.min_consistent) {
+      if (pass == 0) {
+        out.matching.verified = false;
+        out.matching.failure_reason = "refinement: too few consistent matches";
+      }
+      break;
+    }
+    out = std::move(next);
+    guide = &out.matching;
+  }
+  return out;
+}
+
+}  // namespace sgalign

@@ -1,0 +1,87 @@
+// Shared-frame refinement: the second pass of the default alignment.
+//
+// The pose-invariant model finds the matches and the coarse transform T (source -> reference)
+// whatever the two scenes' frames; it cannot see where an object sits in its scene, so it
+// confuses look-alikes of one scene (two equal chairs) and the parts of objects a segmentation
+// split differently. Once T is verified the source can be put into the reference's frame, where
+// the paper-faithful model, which sees world-frame points, tells such objects apart by place.
+// The refinement moves the source's world-frame features by T, embeds both scenes with that
+// frame-aware model, mixes its similarities with the invariant ones, and verifies again on the
+// aligned centres (match_verification.h); the result's transform is the refit composed with T.
+// A pair whose first pass did not verify is not refined (no frame to share).
+//
+// The source's features are moved, not re-computed: its farthest-point samples, centres and
+// points move with the motion and the structure rows c_root - c_i turn with it. The moved
+// samples are still a farthest-point sample of the moved object (the greedy choice depends on
+// distances only), from the start the original points seeded, so pre-processing the moved scene
+// would differ only in that start (and by centimetres in the hull barycentres).
+//
+// Thread-safety: pure functions; the model is shared read-only, the workspace is the caller's.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sgalign/core/status.h"
+#include "sgalign/matching/match_verification.h"
+#include "sgalign/matching/node_matching.h"
+#include "sgalign/model/sgaligner_model.h"
+#include "sgalign/preprocess/scene_features.h"
+
+namespace sgalign {
+
+// World-frame features of the scene moved by a rigid transform (rotation part orthonormal).
+// INVALID_ARGUMENT for features of the invariant frame (they do not move).
+StatusOr<SceneFeatures> TransformedWorldFeatures(const SceneFeatures& features,
+                                                 const Eigen::Matrix4f& transform);
+
+struct FrameRefinementConfig {
+  // Weight of the frame-aware model's cosine in the refined similarity, 0..1 (the rest is the
+  // invariant model's); 1 = the frame-aware model alone.
+  float frame_weight = 1.F;
+  // Before the second pass the first pass's transform is polished on the samples of its
+  // consistent assigned pairs (PolishedTransform): the frame-aware model sees absolute
+  // positions, and the centre fit is often off by degrees (partial objects move their centres)
+  // or, where a few large objects fit several poses, by 90-180 degrees. A grid of `yaw_steps`
+  // yaws over the full turn plus the first pass's transform are scored, the `icp_starts` best
+  // refined by ICP about gravity through `icp_distances` (metres, coarse to fine; empty = no
+  // polishing), `icp_iterations` each, on `points_per_object` samples per matched object.
+  std::vector<float> icp_distances = {0.4F, 0.15F, 0.06F};
+  int icp_iterations = 10;
+  int yaw_steps = 36;
+  int icp_starts = 4;
+  int points_per_object = 64;
+  // Passes of polish + embed + re-rank; each after the first polishes on the previous pass's
+  // consistent assigned pairs (more, and more often right, than the first pass's).
+  int passes = 1;
+};
+
+struct RefinedMatching {
+  PairSimilarity similarity;  // the mixed similarities the refined matching ranks by
+  // Ranking and assignment (`verification`'s kind and min_similarity) under the polished
+  // transform, which maps the original source into the reference frame. verified = false when
+  // the polished transform leaves fewer than verification.fit.min_consistent consistent
+  // assigned pairs (then keep the first pass).
+  VerifiedMatching matching;
+};
+
+// The first pass's transform polished on the samples of its consistent assigned pairs
+// (FrameRefinementConfig); the transform itself with fewer than 3 such pairs.
+Eigen::Matrix4f PolishedTransform(const SceneFeatures& src_world, const SceneFeatures& ref_world,
+                                  const VerifiedMatching& first_pass,
+                                  const FrameRefinementConfig& config);
+
+// Refines a verified first pass (its transform, assignment and consistency). `src_world` and
+// `ref_world` are world-frame features of the two scenes with the same rows (object ids, in
+// order) as the first pass's, `invariant` its similarities (n_src x n_ref).
+// FAILED_PRECONDITION when the sizes disagree or the first pass is not verified; the model's
+// errors otherwise.
+StatusOr<RefinedMatching> RefineInSharedFrame(
+    const model::SgalignerModel& frame_model, const SceneFeatures& src_world,
+    const SceneFeatures& ref_world, const RowMatrixXf& invariant,
+    const VerifiedMatching& first_pass, model::Modalities modalities,
+    const MatchVerificationConfig& verification, const FrameRefinementConfig& config,
+    model::EmbeddingWorkspace* workspace);
+
+}  // namespace sgalign

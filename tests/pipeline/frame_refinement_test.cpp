@@ -1,0 +1,178 @@
+#include "sgalign/pipeline/frame_refinement.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include "sgalign/geometry/metrics/registration_metrics.h"
+#include "sgalign/geometry/testing/synthetic_scenes.h"
+#include "sgalign/model/random_init.h"
+#include "sgalign/preprocess/attribute_vocabulary.h"
+#include "sgalign/preprocess/scene_features_builder.h"
+
+namespace sgalign {
+namespace {
+
+Eigen::Matrix4f YawMotion(float yaw, const Eigen::Vector3f& t) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m.topLeftCorner<3, 3>() = Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  m.topRightCorner<3, 1>() = t;
+  return m;
+}
+
+SceneGraph Moved(const SceneGraph& graph, const Eigen::Matrix4f& m) {
+  SceneGraph out = graph;
+  for (SceneObject& o : out.objects) {
+    for (Eigen::Vector3f& p : o.points.xyz)
+      p = m.topLeftCorner<3, 3>() * p + m.topRightCorner<3, 1>();
+  }
+  return out;
+}
+
+class FrameRefinementTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto vocab = AttributeVocabulary::FromTerms({{"color", "white"}});
+    ASSERT_TRUE(vocab.ok());
+    vocab_ = new AttributeVocabulary(std::move(vocab).value());
+    SyntheticRoomConfig room_config;
+    room_config.furniture = 16;
+    const SceneGraph room = MakeSyntheticRoom(room_config);
+    SyntheticPairConfig pair_config;
+    pair_config.seed = 7;
+    pair_ = new SyntheticPair(MakeSyntheticPair(room, room_config.width, pair_config));
+  }
+  static void TearDownTestSuite() {
+    delete vocab_;
+    delete pair_;
+  }
+
+  static SceneFeatures World(const SceneGraph& graph) {
+    FeatureOptions options;
+    options.num_points = 256;
+    auto f = BuildSceneFeatures(graph, *vocab_, options);
+    EXPECT_TRUE(f.ok()) << f.status().ToString();
+    return f.ok() ? std::move(f).value() : SceneFeatures{};
+  }
+
+  // A verified first pass whose assignment holds every object both scenes keep (rows by id),
+  // all consistent, with the given transform.
+  static VerifiedMatching FirstPass(const SceneFeatures& src, const SceneFeatures& ref,
+                                    const Eigen::Matrix4f& transform, std::size_t max_pairs) {
+    VerifiedMatching v;
+    v.verified = true;
+    v.transform = transform;
+    for (int i = 0; i < src.num_objects() && v.assignment.size() < max_pairs; ++i) {
+      for (int j = 0; j < ref.num_objects(); ++j) {
+        if (src.object_ids[static_cast<std::size_t>(i)] !=
+            ref.object_ids[static_cast<std::size_t>(j)])
+          continue;
+        v.assignment.push_back({i, j, 1.F});
+        v.assignment_consistent.push_back(1);
+      }
+    }
+    return v;
+  }
+
+  static AttributeVocabulary* vocab_;
+  static SyntheticPair* pair_;
+};
+
+AttributeVocabulary* FrameRefinementTest::vocab_ = nullptr;
+SyntheticPair* FrameRefinementTest::pair_ = nullptr;
+
+TEST_F(FrameRefinementTest, MovedFeaturesAreTheOriginalSamplesMovedAndTurned) {
+  const Eigen::Matrix4f m = YawMotion(2.3F, {4.F, -7.F, 0.5F});
+  const Eigen::Matrix3f r = m.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = m.topRightCorner<3, 1>();
+  const SceneFeatures original = World(pair_->source);
+  auto moved = TransformedWorldFeatures(original, m);
+  ASSERT_TRUE(moved.ok()) << moved.status().ToString();
+  ASSERT_EQ(moved->object_ids, original.object_ids);
+  ASSERT_EQ(moved->points.rows(), original.points.rows());
+  for (Eigen::Index i = 0; i < original.points.rows(); ++i) {
+    const Eigen::Vector3f expected = r * original.points.row(i).transpose() + t;
+    ASSERT_LT((moved->points.row(i).transpose() - expected).norm(), 1e-4F) << i;
+  }
+  for (Eigen::Index i = 0; i < original.structure.rows(); ++i) {
+    EXPECT_LT(
+        (moved->structure.row(i).transpose() - r * original.structure.row(i).transpose()).norm(),
+        1e-4F);
+    EXPECT_LT((moved->object_centres.row(i).transpose() -
+               (r * original.object_centres.row(i).transpose() + t))
+                  .norm(),
+              1e-4F);
+  }
+  EXPECT_LT((moved->centre - (r * original.centre + t)).norm(), 1e-4F);
+  EXPECT_EQ(moved->edges, original.edges);
+  EXPECT_EQ(moved->attributes, original.attributes);
+  // What pre-processing the moved scene gives keeps the same objects; its samples are another
+  // farthest-point sample of each (the start is seeded by the points themselves).
+  const SceneFeatures direct = World(Moved(pair_->source, m));
+  EXPECT_EQ(direct.object_ids, moved->object_ids);
+  EXPECT_LT((direct.object_centres - moved->object_centres).cwiseAbs().maxCoeff(), 1e-3F);
+}
+
+TEST_F(FrameRefinementTest, InvariantFeaturesDoNotMove) {
+  SceneFeatures f = World(pair_->source);
+  f.frame = FeatureFrame::kInvariant;
+  EXPECT_EQ(TransformedWorldFeatures(f, Eigen::Matrix4f::Identity()).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+TEST_F(FrameRefinementTest, PolishingRecoversTheMotionFromTheMatchedObjectsEvenWhenTurnedAway) {
+  const SceneFeatures src = World(pair_->source);
+  const SceneFeatures ref = World(pair_->reference);
+  FrameRefinementConfig config;
+  // The first pass's transform near the truth, and one turned by 180 degrees about the
+  // reference's centre (what a few large objects allow the centre fit).
+  const Eigen::Matrix4f near = YawMotion(0.03F, {0.15F, -0.1F, 0.F}) * pair_->gt;
+  const Eigen::Matrix4f turned = YawMotion(3.14159F, {0.F, 0.F, 0.F});
+  const Eigen::Vector3f c = ref.centre;
+  const Eigen::Matrix4f about_centre = YawMotion(0.F, c) * turned * YawMotion(0.F, -c) * pair_->gt;
+  for (const Eigen::Matrix4f& start : {near, about_centre}) {
+    const VerifiedMatching first = FirstPass(src, ref, start, 100);
+    ASSERT_GE(first.assignment.size(), 5U);
+    const Eigen::Matrix4f polished = PolishedTransform(src, ref, first, config);
+    EXPECT_LT(RelativeRotationErrorDeg(polished, pair_->gt), 0.3);
+    EXPECT_LT(RelativeTranslationErrorCm(polished, pair_->gt), 2.0);
+  }
+  // Fewer than 3 matched objects: the first pass's transform as it is.
+  const VerifiedMatching two = FirstPass(src, ref, near, 2);
+  EXPECT_TRUE(PolishedTransform(src, ref, two, config).isApprox(near));
+}
+
+TEST_F(FrameRefinementTest, RefusesAnUnverifiedFirstPassAndRowsThatDisagree) {
+  const SceneFeatures src = World(pair_->source);
+  const SceneFeatures ref = World(pair_->reference);
+  model::RandomInitOptions init;
+  init.vocab_size = vocab_->size();
+  init.num_points = 256;
+  auto model = model::SgalignerModel::FromWeights(model::RandomInitWeights(init));
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  model::EmbeddingWorkspace workspace;
+  const RowMatrixXf sim = RowMatrixXf::Zero(src.num_objects(), ref.num_objects());
+  VerifiedMatching unverified = FirstPass(src, ref, pair_->gt, 100);
+  unverified.verified = false;
+  EXPECT_EQ(RefineInSharedFrame(**model, src, ref, sim, unverified, model::Modalities::All(), {},
+                                {}, &workspace)
+                .status()
+                .code(),
+            StatusCode::kFailedPrecondition);
+  const RowMatrixXf wrong = RowMatrixXf::Zero(src.num_objects() + 1, ref.num_objects());
+  EXPECT_EQ(RefineInSharedFrame(**model, src, ref, wrong, FirstPass(src, ref, pair_->gt, 100),
+                                model::Modalities::All(), {}, {}, &workspace)
+                .status()
+                .code(),
+            StatusCode::kFailedPrecondition);
+  FrameRefinementConfig bad;
+  bad.frame_weight = 1.5F;
+  EXPECT_EQ(RefineInSharedFrame(**model, src, ref, sim, FirstPass(src, ref, pair_->gt, 100),
+                                model::Modalities::All(), {}, bad, &workspace)
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace sgalign
