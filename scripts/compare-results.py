@@ -95,7 +95,10 @@ def node_matching(paper, inv, out):
         out.append(row(cells))
     out.append("")
     extra = [(k, n) for k, n in (("verified", "after geometric verification"),
-                                 ("assignment", "one-to-one assignment"))
+                                 ("assignment", "one-to-one assignment"),
+                                 ("refined", "after the shared-frame refinement"),
+                                 ("refined_assignment",
+                                  "one-to-one assignment after the shared-frame refinement"))
              if get(inv, "node_matching", "moved", "gt", "all", k) is not None]
     for key, name in extra:
         out.append(f"Node matching {name} (all modalities, ground-truth graphs):")
@@ -109,6 +112,28 @@ def node_matching(paper, inv, out):
                 if m:
                     out.append(row([SETTING_NAMES[s], label] + [fmt(m.get(x)) for x in metrics]))
         out.append("")
+    if get(inv, "node_matching", "moved", "gt", "all", "refined") is None:
+        return
+    out.append("Every graph set, all modalities: verified MRR / Hits@1 and assignment F1 of the "
+               "paper-faithful model, of the invariant one, and of the invariant one refined in "
+               "the shared frame (the service's default):")
+    out.append("")
+    cells = ["Graphs"]
+    for s in SETTINGS:
+        cells += [f"{m} {SETTING_NAMES[s]}" for m in ("paper", "invariant", "refined")]
+    out += header(cells)
+    for key, name in SETS:
+        cells = [name]
+        for s in SETTINGS:
+            for report, rank, assign in ((paper, "verified", "assignment"),
+                                         (inv, "verified", "assignment"),
+                                         (inv, "refined", "refined_assignment")):
+                v = get(report, "node_matching", s, key, "all", rank)
+                a = get(report, "node_matching", s, key, "all", assign)
+                cells.append(f"{fmt(get(v, 'mrr'))} / {fmt(get(v, 'hits@1'))}, "
+                             f"F1 {fmt(get(a, 'f1'))}" if v and a else "-")
+        out.append(row(cells))
+    out.append("")
 
 
 def overlap_check(paper, inv, out):

@@ -25,7 +25,10 @@
 // Usage: align_verification_timing DATASET --model M.safetensors --vocab V.txt [--split test]
 //          [--pairs N] [--setting same_frame|moved] [--repeats R] [--seed S] [--register] [--k K]
 //          [--overlap] [--min-similarity F] [--verbose] [--pair SRC_ID/REF_ID]
-//          [--tilt-deg D1,D2,...] [--modalities P,S,R,A]
+//          [--tilt-deg D1,D2,...] [--modalities P,S,R,A] [--refine-model W.safetensors]
+// `--refine-model`: the pipeline pairs the (invariant) model with this world-frame one, and a
+// third variant, "refined" (AlignOptions::refine, frame_refinement.h), is timed and registered
+// beside the others; "verified" then has the refinement off.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -80,7 +83,8 @@ struct Options {
   std::vector<float> tilts;  // --tilt-deg: the tilt study instead of the timing (see TiltStudy)
   std::string only;  // --pair SRC_ID/REF_ID: that pair alone (with --verbose, to look at one)
   std::optional<float>
-      min_similarity;  // the verified variant's dustbin floor (default: the model's)
+      min_similarity;        // the verified variant's dustbin floor (default: the model's)
+  std::string refine_model;  // --refine-model: also time and register the refined variant
 };
 
 // The verified overlap decision against xi on overlapping and non-overlapping pairs, over a
@@ -239,7 +243,9 @@ Status Run(const Options& o) {
   PipelineConfig pc;
   pc.model_path = o.model;
   pc.vocabulary_path = o.vocab;
+  pc.refinement_model_path = o.refine_model;
   SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pc));
+  const bool refine = !o.refine_model.empty();
   const auto scene = [&](const std::string& id) {
     const SceneGraph& g = split.subscenes[split.index.at(id)];
     return o.moved ? TransformedSceneGraph(g, split.moved_transforms.at(id)) : g;
@@ -253,6 +259,9 @@ Status Run(const Options& o) {
   plain.top_k = o.k;
   AlignOptions verified;
   if (o.min_similarity) verified.min_similarity = *o.min_similarity;
+  verified.refine = false;
+  AlignOptions refined = verified;  // the service's default with the shipped model pair
+  refined.refine = true;
 
   std::vector<std::size_t> idx(split.pairs.size());
   std::iota(idx.begin(), idx.end(), 0);
@@ -268,9 +277,10 @@ Status Run(const Options& o) {
   }
   if (!o.tilts.empty()) return TiltStudy(o, split, *pipeline, idx);
 
-  std::vector<double> plain_ms, verified_ms, verify_only_ms;
+  std::vector<double> plain_ms, verified_ms, verify_only_ms, refined_ms, refine_only_ms;
   int verified_pairs = 0;
-  RegistrationTally reg_plain, reg_verified_only, reg_verified;
+  int refined_pairs = 0;
+  RegistrationTally reg_plain, reg_verified_only, reg_verified, reg_refined;
   int done = 0;
   for (std::size_t i : idx) {
     const SubscenePair& p = split.pairs[i];
@@ -282,6 +292,7 @@ Status Run(const Options& o) {
       return warm.status();
     }
     SGALIGN_ASSIGN_OR_RETURN(const AlignResult first_verified, pipeline->Align(src, ref, verified));
+    if (refine) SGALIGN_RETURN_IF_ERROR(pipeline->Align(src, ref, refined).status());
     if (o.verbose) {
       // Object ids name the same object in both sub-scenes of a scan.
       int shared = 0;
@@ -309,7 +320,7 @@ Status Run(const Options& o) {
         }
       }
     }
-    std::vector<double> a, b;
+    std::vector<double> a, b, c;
     for (int r = 0; r < o.repeats; ++r) {
       double t = CpuMs();
       SGALIGN_RETURN_IF_ERROR(pipeline->Align(src, ref, plain).status());
@@ -321,25 +332,37 @@ Status Run(const Options& o) {
         verify_only_ms.push_back(v.verify_ms);
         verified_pairs += v.verified ? 1 : 0;
       }
+      if (!refine) continue;
+      t = CpuMs();
+      SGALIGN_ASSIGN_OR_RETURN(AlignResult f, pipeline->Align(src, ref, refined));
+      c.push_back(CpuMs() - t);
+      if (r == 0) {
+        refine_only_ms.push_back(f.refine_ms);
+        refined_pairs += f.refined ? 1 : 0;
+      }
     }
     plain_ms.push_back(Mean(a));
     verified_ms.push_back(Mean(b));
+    if (refine) refined_ms.push_back(Mean(c));
 
     if (o.register_pairs) {
       const Eigen::Matrix4f gt = pose(p.ref_id) * InverseRigidTransform(pose(p.src_id));
       const std::vector<Eigen::Vector3f> shared =
           TransformPoints(pose(p.src_id), SharedPoints(split.subscenes[split.index.at(p.src_id)],
                                                        split.subscenes[split.index.at(p.ref_id)]));
-      // plain: the paper's path; then verified without and with the full-cloud fallback.
-      for (const int path : {0, 1, 2}) {
+      // plain: the paper's path; then verified without and with the full-cloud fallback; then
+      // refined (with --refine-model).
+      for (const int path : {0, 1, 2, 3}) {
+        if (path == 3 && !refine) continue;
         const bool with = path > 0;
         RegisterOptions ro;
-        ro.align = with ? verified : plain;
-        ro.full_cloud_fallback = path == 2;
+        ro.align = path == 3 ? refined : (with ? verified : plain);
+        ro.full_cloud_fallback = path >= 2;
         const double t = CpuMs();
         SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r, pipeline->Register(src, ref, ro));
         RegistrationTally& tally =
-            path == 0 ? reg_plain : (path == 1 ? reg_verified_only : reg_verified);
+            path == 0 ? reg_plain
+                      : (path == 1 ? reg_verified_only : (path == 2 ? reg_verified : reg_refined));
         tally.ms.push_back(CpuMs() - t);
         ++tally.pairs;
         if (r.seed == RegistrationSeed::kCoarseIcp) ++tally.coarse_icp;
@@ -352,8 +375,8 @@ Status Run(const Options& o) {
               " "
               "pairs used %zu  %s\n",
               p.src_id.c_str(), p.ref_id.c_str(),
-              path == 0 ? "plain" : (path == 1 ? "no-fb" : "verified"), r.success ? "ok  " : "fail",
-              rmse_any, r.fitness,
+              path == 0 ? "plain" : (path == 1 ? "no-fb" : (path == 2 ? "verified" : "refined")),
+              r.success ? "ok  " : "fail", rmse_any, r.fitness,
               r.verified ? RelativeRotationErrorDeg(r.coarse_transform, gt) : -1.0,
               r.verified ? RelativeTranslationErrorCm(r.coarse_transform, gt) : -1.0,
               std::string(RegistrationSeedName(r.seed)).c_str(), r.matches_used.size(),
@@ -417,11 +440,22 @@ Status Run(const Options& o) {
       mv, Median(verified_ms), Mean(verify_only_ms), verified_pairs, plain_ms.size());
   std::printf("  overhead: verified / plain = %.3f (%+.1f %%)\n", mv / std::max(1e-9, mp),
               100.0 * (mv / std::max(1e-9, mp) - 1.0));
+  if (refine) {
+    const double mr = Mean(refined_ms);
+    std::printf(
+        "  refined (+ shared-frame refinement)%8.2f / %8.2f   (refinement alone %.2f ms wall, "
+        "its features cached; refined %d/%zu pairs)\n",
+        mr, Median(refined_ms), Mean(refine_only_ms), refined_pairs, plain_ms.size());
+    std::printf("  overhead: refined / plain = %.3f (%+.1f %%), refined / verified = %.3f\n",
+                mr / std::max(1e-9, mp), 100.0 * (mr / std::max(1e-9, mp) - 1.0),
+                mr / std::max(1e-9, mv));
+  }
   if (o.register_pairs) {
     std::printf("Register (node matches), RR = ground-truth RMSE < 0.2 m:\n");
     reg_plain.Print("plain");
     reg_verified_only.Print("verified, no full-cloud fallback");
-    reg_verified.Print("verified (default)");
+    reg_verified.Print(refine ? "verified, not refined" : "verified (default)");
+    if (refine) reg_refined.Print("refined (default with the model pair)");
   }
   return Status::Ok();
 }
@@ -475,6 +509,8 @@ int main(int argc, char** argv) {
       o.only = next();
     else if (a == "--min-similarity")
       o.min_similarity = std::stof(next());
+    else if (a == "--refine-model")
+      o.refine_model = next();
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())
       o.dataset = a;
     else {

@@ -404,9 +404,7 @@ StatusOr<PairOutcome> EvaluatePair(const EvalContext& ctx, const SettingView& vi
     if (verified) {
       o.verified = verified->verified;
       o.consistent_sources = verified->consistent_sources;
-      o.consistent_assigned =
-          static_cast<int>(std::count_if(verified->assignment.begin(), verified->assignment.end(),
-                                         [](const AssignedMatch& a) { return a.consistent; }));
+      o.consistent_assigned = verified->consistent_assigned;  // the overlap decision's count
       o.coverage = verified->coverage;
       o.verified_overlapping = verified->overlapping;
       o.verified_ms = verified->embed_ms + verified->match_ms;

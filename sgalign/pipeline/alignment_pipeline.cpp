@@ -43,6 +43,7 @@ void ApplyVerification(const VerifiedMatching& v, const SceneFeatures& src,
   result->coarse_transform = v.transform;
   result->consistent_sources = v.consistent_sources;
   result->coverage = VerifiedCoverage(v, src.num_objects(), ref.num_objects());
+  result->consistent_assigned = ConsistentAssigned(v);
   if (v.verified) {
     // Re-ranked candidates: similarity plus a consistency bonus (match_verification.h).
     for (std::size_t i = 0; i < result->matches.size(); ++i) {
@@ -359,12 +360,17 @@ class SgalignerPipeline final : public AlignmentPipeline {
         RefineInSharedFrame(*frame_model_, *src_world, *ref_world, sim.src_ref, first_pass,
                             modalities, c, FrameRefinementConfig{}, &workspace));
     if (refined.matching.verified) {
+      // The overlap decision and its inputs stay the first pass's.
       const bool overlapping = result->overlapping;
+      const float coverage = result->coverage;
+      const int consistent_assigned = result->consistent_assigned;
       result->assignment.clear();
       result->unmatched_source.clear();
       result->unmatched_reference.clear();
       ApplyVerification(refined.matching, *src_world, *ref_world, options, result);
       result->overlapping = overlapping;
+      result->coverage = coverage;
+      result->consistent_assigned = consistent_assigned;
       result->min_similarity = c.min_similarity;
       result->refined = true;
     }

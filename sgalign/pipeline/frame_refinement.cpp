@@ -86,14 +86,16 @@ Eigen::Matrix4f YawTranslation(float yaw, const Eigen::Vector3f& src_mean,
 // the reference object each is matched to, capped. Per object, not over all matched points: a
 // rectangular room's shell (walls, floor) turned by 180 degrees lies on itself, but each wall
 // then lies on the opposite one.
-float TruncatedCost(const MatchedObjects& m, const Eigen::Matrix4f& t, float cap) {
+// Every `stride`-th source point only.
+float TruncatedCost(const MatchedObjects& m, const Eigen::Matrix4f& t, float cap,
+                    std::size_t stride) {
   const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
   const Eigen::Vector3f d = t.topRightCorner<3, 1>();
   const float cap2 = cap * cap;
   float cost = 0.F;
   for (std::size_t o = 0; o < m.src.size(); ++o) {
-    for (const Eigen::Vector3f& p : m.src[o]) {
-      const auto nn = m.ref[o].Nearest(r * p + d);
+    for (std::size_t k = 0; k < m.src[o].size(); k += stride) {
+      const auto nn = m.ref[o].Nearest(r * m.src[o][k] + d);
       cost += nn ? std::min(nn->squared_distance, cap2) : cap2;
     }
   }
@@ -149,7 +151,7 @@ Eigen::Matrix4f YawIcp(const MatchedObjects& m, Eigen::Matrix4f t, float distanc
         Eigen::AngleAxisf(static_cast<float>(step(0)), Eigen::Vector3f::UnitZ()).toRotationMatrix();
     update.topRightCorner<3, 1>() = step.tail<3>().cast<float>();
     t = update * t;
-    if (step.cwiseAbs().maxCoeff() < 1e-6) break;
+    if (step.cwiseAbs().maxCoeff() < 1e-5) break;  // radians and metres
   }
   return t;
 }
@@ -160,67 +162,80 @@ Eigen::Matrix4f PolishedTransform(const SceneFeatures& src_world, const SceneFea
                                   const VerifiedMatching& first_pass,
                                   const FrameRefinementConfig& config) {
   // The consistent assigned pairs are the first pass's verified matches; its transform may
-  // still be off, even turned by 90-180 degrees where a few large objects are consistent with
-  // several poses, so the yaw is searched again on the matched objects' points: every yaw of a
-  // grid (with the matched centres' translation) and the first pass's transform are scored, the
-  // best few refined by ICP, and the one that fits best at the finest distance kept.
+  // still be off by degrees, or turned by 90-180 degrees where a few large objects are
+  // consistent with several poses. ICP from it is kept when it lays most matched objects onto
+  // their counterparts; otherwise the yaw is searched again on the matched objects' points:
+  // every yaw of a grid (with the matched centres' translation) is scored, the best few refined
+  // by ICP, and the one that fits the most objects at the finest distance kept.
   const MatchedObjects m =
       CollectMatchedObjects(src_world, ref_world, first_pass, config.points_per_object);
   if (m.src.size() < 3 || config.icp_distances.empty()) return first_pass.transform;
-  std::vector<std::pair<float, Eigen::Matrix4f>> starts;
-  const float coarse = config.icp_distances.front();
-  starts.emplace_back(TruncatedCost(m, first_pass.transform, coarse), first_pass.transform);
-  for (int step = 0; step < config.yaw_steps; ++step) {
-    const float yaw = 2.F * static_cast<float>(M_PI) * static_cast<float>(step) /
-                      static_cast<float>(config.yaw_steps);
-    const Eigen::Matrix4f t = YawTranslation(yaw, m.src_mean, m.ref_mean);
-    starts.emplace_back(TruncatedCost(m, t, coarse), t);
-  }
-  const std::size_t keep =
-      std::min<std::size_t>(starts.size(), static_cast<std::size_t>(config.icp_starts));
-  std::partial_sort(starts.begin(), starts.begin() + static_cast<std::ptrdiff_t>(keep),
-                    starts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  // Each start's ICP result is judged by how many matched objects it lays onto their
-  // counterparts (mean capped squared distance under the finest distance), then by the cost: a
-  // wrong match of the first pass then costs one object, not the pose. The winner is refined
-  // once more on those objects alone.
+  // A start's ICP result is judged by how many matched objects it lays onto their counterparts
+  // (mean capped squared distance under the finest distance), then by the cost: a wrong match
+  // of the first pass then costs one object, not the pose.
   const float fine = config.icp_distances.back();
-  Eigen::Matrix4f best = first_pass.transform;
-  int best_fitting = -1;
-  float best_cost = std::numeric_limits<float>::infinity();
-  std::vector<char> best_mask;
-  for (std::size_t i = 0; i < keep; ++i) {
-    Eigen::Matrix4f t = starts[i].second;
+  struct Candidate {
+    Eigen::Matrix4f transform = Eigen::Matrix4f::Identity();
+    int fitting = -1;
+    float cost = std::numeric_limits<float>::infinity();
+    std::vector<char> mask;
+  };
+  const auto from = [&](Eigen::Matrix4f t) {
     for (float distance : config.icp_distances) t = YawIcp(m, t, distance, config.icp_iterations);
-    std::vector<char> mask(m.src.size(), 0);
-    int fitting = 0;
-    float cost = 0.F;
+    Candidate c;
+    c.transform = t;
+    c.fitting = 0;
+    c.cost = 0.F;
+    c.mask.assign(m.src.size(), 0);
     for (std::size_t o = 0; o < m.src.size(); ++o) {
-      const float c = ObjectCost(m, o, t, 2.F * fine);
-      cost += c;
-      if (c < fine * fine) {
-        mask[o] = 1;
-        ++fitting;
+      const float v = ObjectCost(m, o, t, 2.F * fine);
+      c.cost += v;
+      if (v < fine * fine) {
+        c.mask[o] = 1;
+        ++c.fitting;
       }
     }
-    if (fitting > best_fitting || (fitting == best_fitting && cost < best_cost)) {
-      best_fitting = fitting;
-      best_cost = cost;
-      best = t;
-      best_mask = std::move(mask);
+    return c;
+  };
+  const auto better = [](const Candidate& a, const Candidate& b) {
+    return a.fitting > b.fitting || (a.fitting == b.fitting && a.cost < b.cost);
+  };
+  // ICP from the first pass's transform; the yaw grid only when that fits too few objects.
+  Candidate best = from(first_pass.transform);
+  const int enough =
+      static_cast<int>(std::ceil(config.accept_fitting_share * static_cast<float>(m.src.size())));
+  if (best.fitting < enough) {
+    std::vector<std::pair<float, Eigen::Matrix4f>> starts;
+    const float coarse = config.icp_distances.front();
+    const std::size_t stride = static_cast<std::size_t>(
+        std::max(1, config.points_per_object / std::max(1, config.search_points_per_object)));
+    for (int step = 0; step < config.yaw_steps; ++step) {
+      const float yaw = 2.F * static_cast<float>(M_PI) * static_cast<float>(step) /
+                        static_cast<float>(config.yaw_steps);
+      const Eigen::Matrix4f t = YawTranslation(yaw, m.src_mean, m.ref_mean);
+      starts.emplace_back(TruncatedCost(m, t, coarse, stride), t);
+    }
+    const std::size_t keep =
+        std::min<std::size_t>(starts.size(), static_cast<std::size_t>(config.icp_starts));
+    std::partial_sort(starts.begin(), starts.begin() + static_cast<std::ptrdiff_t>(keep),
+                      starts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t i = 0; i < keep; ++i) {
+      Candidate c = from(starts[i].second);
+      if (better(c, best)) best = std::move(c);
     }
   }
-  if (best_fitting >= 3) {
+  // The winner once more on the objects it fits alone.
+  if (best.fitting >= 3) {
     MatchedObjects fitting;
     for (std::size_t o = 0; o < m.src.size(); ++o) {
-      if (best_mask[o] == 0) continue;
+      if (best.mask[o] == 0) continue;
       fitting.src.push_back(m.src[o]);
       fitting.ref.emplace_back(m.ref[o].points());
       fitting.ref_normals.push_back(m.ref_normals[o]);
     }
-    best = YawIcp(fitting, best, fine, config.icp_iterations);
+    best.transform = YawIcp(fitting, best.transform, fine, config.icp_iterations);
   }
-  return best;
+  return best.transform;
 }
 
 StatusOr<RefinedMatching> RefineInSharedFrame(

@@ -43,15 +43,21 @@ struct FrameRefinementConfig {
   // Before the second pass the first pass's transform is polished on the samples of its
   // consistent assigned pairs (PolishedTransform): the frame-aware model sees absolute
   // positions, and the centre fit is often off by degrees (partial objects move their centres)
-  // or, where a few large objects fit several poses, by 90-180 degrees. A grid of `yaw_steps`
-  // yaws over the full turn plus the first pass's transform are scored, the `icp_starts` best
-  // refined by ICP about gravity through `icp_distances` (metres, coarse to fine; empty = no
-  // polishing), `icp_iterations` each, on `points_per_object` samples per matched object.
+  // or, where a few large objects fit several poses, by 90-180 degrees. ICP about gravity runs
+  // from the first pass's transform through `icp_distances` (metres, coarse to fine; empty = no
+  // polishing), `icp_iterations` each, on `points_per_object` samples per matched object, each
+  // paired with its counterpart only. When the result lays fewer than `accept_fitting_share` of
+  // the matched objects onto their counterparts, a grid of `yaw_steps` yaws over the full turn
+  // is scored on `search_points_per_object` samples per object and ICP runs from the
+  // `icp_starts` best as well; the result fitting the most objects wins. Measured choices:
+  // docs/geometry.md, "Shared-frame refinement".
   std::vector<float> icp_distances = {0.4F, 0.15F, 0.06F};
   int icp_iterations = 10;
+  int points_per_object = 32;
+  float accept_fitting_share = 0.8F;
   int yaw_steps = 36;
-  int icp_starts = 4;
-  int points_per_object = 64;
+  int search_points_per_object = 16;
+  int icp_starts = 2;
   // Passes of polish + embed + re-rank; each after the first polishes on the previous pass's
   // consistent assigned pairs (more, and more often right, than the first pass's).
   int passes = 1;

@@ -138,8 +138,10 @@ struct AlignResult {
   std::string verification_failure;
   Eigen::Matrix4f coarse_transform = Eigen::Matrix4f::Identity();  // source -> reference
   int consistent_sources = 0;
-  // Consistent pairs of the assignment / min(n_src, n_ref) (the overlap decision's value).
+  // Consistent pairs of the assignment / min(n_src, n_ref) (the overlap decision's value), and
+  // their count; both of the first pass when the refinement ran (it keeps that decision).
   float coverage = 0.F;
+  int consistent_assigned = 0;
   // The assignment's similarity floor this call used: AlignOptions::min_similarity, or the
   // model's default (kInvariantDefaultMinSimilarity, kDefaultMinSimilarity) when unset.
   float min_similarity = 0.F;

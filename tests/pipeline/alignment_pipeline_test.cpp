@@ -443,6 +443,8 @@ TEST_F(VerifiedAlignmentTest, SharedFrameRefinementPolishesTheTransformAndKeepsT
   EXPECT_GE(r->match_ms, r->refine_ms);
   EXPECT_FLOAT_EQ(r->min_similarity, kDefaultMinSimilarity);  // the world-frame model's floor
   EXPECT_EQ(r->overlapping, first->overlapping);              // the first pass decides
+  EXPECT_FLOAT_EQ(r->coverage, first->coverage);
+  EXPECT_EQ(r->consistent_assigned, first->consistent_assigned);
   EXPECT_LT(RelativeRotationErrorDeg(r->coarse_transform, pair_->gt), 0.5);
   EXPECT_LT(RelativeTranslationErrorCm(r->coarse_transform, pair_->gt), 3.0);
   EXPECT_LT(RelativeRotationErrorDeg(r->coarse_transform, pair_->gt),
