@@ -101,9 +101,13 @@ std::string ServedModel::Describe() const {
                                    ? std::string()
                                    : fmt::format("{}", fmt::join(pipeline->model_variants(), ", "));
   if (model_paths.size() > 1) {
-    return fmt::format("models {} (variants {}; default {}), vocabulary {}",
+    const std::string refinement =
+        refinement_model_path.empty()
+            ? std::string()
+            : fmt::format("; shared-frame refinement by {}", refinement_model_path);
+    return fmt::format("models {} (variants {}; default {}{}), vocabulary {}",
                        fmt::join(model_paths, ", "), variants, pipeline->model_variant(),
-                       vocabulary_path);
+                       refinement, vocabulary_path);
   }
   return fmt::format("model {} (variant {}), vocabulary {}", model_path, variants, vocabulary_path);
 }
@@ -160,6 +164,8 @@ StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineC
   std::vector<model::ModelInfo> infos;
   fs::path world_model;
   std::string world_vocabulary;
+  int world_vocab_size = 0;
+  std::string refinement;  // the default model's refinement model, if any
   for (const fs::path& model_file : model_files) {
     SGALIGN_ASSIGN_OR_RETURN(const model::ModelWeights weights,
                              model::LoadModelWeights(model_file));
@@ -167,6 +173,7 @@ StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineC
     if (model::InputFrame(weights.info) == FeatureFrame::kWorld && world_model.empty()) {
       world_model = model_file;
       world_vocabulary = weights.info.vocabulary;
+      world_vocab_size = weights.info.vocab_size;
     }
   }
   std::vector<ServedModel> loaded;
@@ -178,9 +185,9 @@ StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineC
     }
     PipelineConfig one_config = config;
     if (model::InputFrame(infos[i]) == FeatureFrame::kInvariant && !world_model.empty() &&
-        infos[i].vocabulary == world_vocabulary &&
-        infos[i].vocab_size == infos.front().vocab_size) {
+        infos[i].vocabulary == world_vocabulary && infos[i].vocab_size == world_vocab_size) {
       one_config.refinement_model_path = world_model.string();
+      if (i == 0) refinement = one_config.refinement_model_path;
     }
     SGALIGN_ASSIGN_OR_RETURN(ServedModel one, LoadFiles(model_file, vocab_file, one_config));
     loaded.push_back(std::move(one));
@@ -190,6 +197,7 @@ StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineC
     return std::move(loaded.front());
   }
   ServedModel served;
+  served.refinement_model_path = refinement;
   served.model_path = loaded.front().model_path;
   served.vocabulary_path = loaded.front().vocabulary_path;
   std::vector<std::unique_ptr<AlignmentPipeline>> pipelines;

@@ -26,9 +26,9 @@
 #pragma once
 
 #include <filesystem>
-#include <string_view>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sgalign/core/status.h"
@@ -51,9 +51,12 @@ struct ModelSelection {
 struct ServedModel {
   std::unique_ptr<AlignmentPipeline> pipeline;
   bool random_init = false;
-  std::string model_path;        // the default model's file; empty for a random-init model
-  std::string vocabulary_path;   // its vocabulary; empty for a random-init model's built-in one
+  std::string model_path;       // the default model's file; empty for a random-init model
+  std::string vocabulary_path;  // its vocabulary; empty for a random-init model's built-in one
   std::vector<std::string> model_paths;  // every model file loaded, the default first
+  // The world-frame model the invariant one refines its verified pairs with (AlignOptions::
+  // refine); empty when none is served beside it.
+  std::string refinement_model_path;
   std::string Describe() const;  // one line for the log
 };
 

@@ -21,6 +21,7 @@ TEST(JobCodec, UnsetVerificationOptionsGiveThePipelineDefaults) {
   EXPECT_EQ(o->min_similarity.has_value(), defaults.min_similarity.has_value());
   EXPECT_FLOAT_EQ(o->min_coverage, defaults.min_coverage);
   EXPECT_FLOAT_EQ(o->consistency_bonus, defaults.consistency_bonus);
+  EXPECT_TRUE(o->refine);
 }
 
 TEST(JobCodec, VerificationOptionsAreRead) {
@@ -34,6 +35,7 @@ TEST(JobCodec, VerificationOptionsAreRead) {
   p.set_min_similarity(-0.2F);
   p.set_min_coverage(0.35F);
   p.set_consistency_bonus(0.25F);
+  p.set_refine(false);
   const auto o = AlignOptionsFromProto(p);
   ASSERT_TRUE(o.ok()) << o.status().ToString();
   EXPECT_FALSE(o->verify);
@@ -45,6 +47,7 @@ TEST(JobCodec, VerificationOptionsAreRead) {
   EXPECT_FLOAT_EQ(o->min_similarity.value_or(0.F), -0.2F);
   EXPECT_FLOAT_EQ(o->min_coverage, 0.35F);
   EXPECT_FLOAT_EQ(o->consistency_bonus, 0.25F);
+  EXPECT_FALSE(o->refine);
   p.set_assignment(v1::ASSIGNMENT_KIND_MUTUAL_NEAREST);
   EXPECT_EQ(AlignOptionsFromProto(p)->assignment, AssignmentKind::kMutualNearest);
 }
@@ -127,6 +130,8 @@ AlignResult VerifiedResult() {
   r.min_similarity = 0.6F;
   r.coverage = 2.F / 3.F;
   r.verify_ms = 1.5;
+  r.refined = true;
+  r.refine_ms = 12.5;
   return r;
 }
 
@@ -155,6 +160,8 @@ TEST(JobCodec, AlignResultCarriesAssignmentUnmatchedIdsAndVerification) {
   ASSERT_TRUE(coarse.ok());
   EXPECT_FLOAT_EQ((*coarse)(0, 3), 2.5F);
   EXPECT_DOUBLE_EQ(p.verification().verify_ms(), 1.5);
+  EXPECT_TRUE(p.verification().refined());
+  EXPECT_DOUBLE_EQ(p.verification().refine_ms(), 12.5);
   EXPECT_TRUE(p.overlapping_by_score());
   // The REST gateway's JSON mapping names the new fields in lowerCamelCase.
   std::string json;

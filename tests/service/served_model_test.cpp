@@ -89,6 +89,10 @@ TEST_F(ServedModelTest, BothShippedModelsAreServedWithTheInvariantOneAsTheDefaul
   EXPECT_EQ(served->pipeline->model_variant(), model::kInvariantModelVariant);
   EXPECT_NE(served->Describe().find("default sgalign-inv"), std::string::npos)
       << served->Describe();
+  // The invariant default refines its verified pairs with the paper-faithful model.
+  EXPECT_EQ(fs::path(served->refinement_model_path).filename(), kShippedModelFile);
+  EXPECT_NE(served->Describe().find("shared-frame refinement by"), std::string::npos)
+      << served->Describe();
   ExpectAligns(*served->pipeline);
 }
 
