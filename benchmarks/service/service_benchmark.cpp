@@ -155,9 +155,7 @@ StatusOr<ServiceUnderTest> StartService(service::ServiceBackend& backend,
   return s;
 }
 
-v1::JobSpec AlignJobSpec(const ServiceUnderTest& s, int top_k) {
-  v1::AlignOptions options;
-  options.set_top_k(top_k);
+v1::JobSpec AlignJobSpec(const ServiceUnderTest& s, const v1::AlignOptions& options) {
   return client::AlignSpec(client::SceneByRef(s.src_ref), client::SceneByRef(s.ref_ref), options);
 }
 
@@ -175,29 +173,29 @@ StatusOr<v1::Job> WaitTerminal(client::AlignmentClient& c, const std::string& id
 }
 
 // One align job: submit, wait until it has succeeded. Milliseconds, client side.
-StatusOr<double> TimeJob(ServiceUnderTest& s, int top_k) {
+StatusOr<double> TimeJob(ServiceUnderTest& s, const v1::AlignOptions& options) {
   const auto start = Clock::now();
-  SGALIGN_ASSIGN_OR_RETURN(const v1::Job submitted, s.client->Submit(AlignJobSpec(s, top_k)));
+  SGALIGN_ASSIGN_OR_RETURN(const v1::Job submitted, s.client->Submit(AlignJobSpec(s, options)));
   SGALIGN_RETURN_IF_ERROR(WaitTerminal(*s.client, submitted.job_id()).status());
   return Ms(Clock::now() - start);
 }
 
-StatusOr<double> TimeSyncAlign(ServiceUnderTest& s, int top_k) {
+StatusOr<double> TimeSyncAlign(ServiceUnderTest& s, const v1::AlignOptions& options) {
   v1::AlignJob job;
   *job.mutable_source() = client::SceneByRef(s.src_ref);
   *job.mutable_reference() = client::SceneByRef(s.ref_ref);
-  job.mutable_options()->set_top_k(top_k);
+  *job.mutable_options() = options;
   const auto start = Clock::now();
   SGALIGN_RETURN_IF_ERROR(s.client->Align(job, std::chrono::seconds(120)).status());
   return Ms(Clock::now() - start);
 }
 
 // `jobs` align jobs submitted at once, then all waited for: pairs per second.
-StatusOr<double> Burst(ServiceUnderTest& s, int jobs, int top_k) {
+StatusOr<double> Burst(ServiceUnderTest& s, int jobs, const v1::AlignOptions& options) {
   const auto start = Clock::now();
   std::vector<std::string> ids;
   for (int i = 0; i < jobs; ++i) {
-    SGALIGN_ASSIGN_OR_RETURN(const v1::Job submitted, s.client->Submit(AlignJobSpec(s, top_k)));
+    SGALIGN_ASSIGN_OR_RETURN(const v1::Job submitted, s.client->Submit(AlignJobSpec(s, options)));
     ids.push_back(submitted.job_id());
   }
   for (const std::string& id : ids) SGALIGN_RETURN_IF_ERROR(WaitTerminal(*s.client, id).status());
@@ -218,6 +216,7 @@ struct Args {
   int burst = 40;
   int rounds = 5;
   int top_k = 2;
+  bool no_refine = false;  // AlignOptions.refine = false on every path
   std::string redis_server = "redis-server";
   bool no_redis = false;
   std::string json;
@@ -276,8 +275,9 @@ int Run(const Args& a) {
   }
   const AlignmentPipeline& pipeline = *served->pipeline;
   fmt::print("model: {}\n", served->Describe());
-  fmt::print("pair: {} ({} objects) -> {} ({} objects); top_k {}\n", source.scene_id,
-             source.objects.size(), reference.scene_id, reference.objects.size(), a.top_k);
+  fmt::print("pair: {} ({} objects) -> {} ({} objects); top_k {}; refine {}\n", source.scene_id,
+             source.objects.size(), reference.scene_id, reference.objects.size(), a.top_k,
+             !a.no_refine);
   fmt::print("machine: {} hardware threads\n", std::thread::hardware_concurrency());
 
   std::unique_ptr<RedisServerProcess> redis_process;
@@ -301,6 +301,10 @@ int Run(const Args& a) {
 
   AlignOptions direct_options;
   direct_options.top_k = a.top_k;
+  direct_options.refine = !a.no_refine;
+  v1::AlignOptions job_options;
+  job_options.set_top_k(a.top_k);
+  job_options.set_refine(!a.no_refine);
   nlohmann::json report;
   report["model_random_init"] = served->random_init;
   report["source_objects"] = source.objects.size();
@@ -337,11 +341,11 @@ int Run(const Args& a) {
       const auto direct = pipeline.Align(source, reference, direct_options);
       t.emplace_back(direct.ok() ? StatusOr<double>(Ms(Clock::now() - start))
                                  : StatusOr<double>(direct.status()));
-      t.push_back(TimeJob(*embedded, a.top_k));
-      t.push_back(TimeSyncAlign(*embedded, a.top_k));
+      t.push_back(TimeJob(*embedded, job_options));
+      t.push_back(TimeSyncAlign(*embedded, job_options));
       if (over_redis) {
-        t.push_back(TimeJob(*over_redis, a.top_k));
-        t.push_back(TimeSyncAlign(*over_redis, a.top_k));
+        t.push_back(TimeJob(*over_redis, job_options));
+        t.push_back(TimeSyncAlign(*over_redis, job_options));
       }
       for (std::size_t r = 0; r < rows.size(); ++r) {
         if (!t[r].ok()) {
@@ -405,7 +409,7 @@ int Run(const Args& a) {
         return 1;
       }
       c.service = std::move(started).value();
-      if (auto warm = Burst(*c.service, std::max(2, a.burst / 10), a.top_k); !warm.ok()) {
+      if (auto warm = Burst(*c.service, std::max(2, a.burst / 10), job_options); !warm.ok()) {
         std::cerr << "service_benchmark: warm-up: " << warm.status().ToString() << "\n";
         return 1;
       }
@@ -431,7 +435,7 @@ int Run(const Args& a) {
   for (int round = 0; round < a.rounds; ++round) {
     for (int threads : {1, 2}) direct_rates[threads - 1].push_back(direct_burst(threads));
     for (ThroughputConfig& c : configs) {
-      auto rate = Burst(*c.service, a.burst, a.top_k);
+      auto rate = Burst(*c.service, a.burst, job_options);
       if (!rate.ok()) {
         std::cerr << "service_benchmark: burst: " << rate.status().ToString() << "\n";
         return 1;
@@ -478,6 +482,8 @@ int main(int argc, char** argv) {
   app.add_option("--rounds", a.rounds, "throughput rounds (median reported)")
       ->capture_default_str();
   app.add_option("--top-k", a.top_k, "candidates per node")->capture_default_str();
+  app.add_flag("--no-refine", a.no_refine,
+               "align without the shared-frame refinement (AlignOptions.refine = false)");
   app.add_option("--redis-server", a.redis_server, "redis-server binary")->capture_default_str();
   app.add_flag("--no-redis", a.no_redis, "skip the Redis backend");
   app.add_option("--json", a.json, "also write the figures as JSON");
