@@ -238,23 +238,6 @@ Status WriteText(const std::string& path, const std::string& text) {
   return Status::Ok();
 }
 
-// The pre-processing a model's metadata asks for.
-StatusOr<FeatureOptions> ModelFeatureOptions(const model::ModelInfo& info,
-                                             const std::string& path) {
-  FeatureOptions options;
-  options.frame = model::InputFrame(info);
-  if (info.num_points > 0) options.num_points = info.num_points;
-  if (!info.structure_edges.empty()) {
-    const auto edges = ParseStructureEdges(info.structure_edges);
-    if (!edges) {
-      return InvalidArgument("{}: unknown structure_edges '{}' in the model metadata", path,
-                             info.structure_edges);
-    }
-    options.structure_edges = *edges;
-  }
-  return options;
-}
-
 // Loads the model and its vocabulary; the pre-processing follows the model's metadata.
 Status LoadModel(const EvalArgs& args, EvalContext* context) {
   model::ModelOptions model_options;
@@ -271,7 +254,7 @@ Status LoadModel(const EvalArgs& args, EvalContext* context) {
   e.name = info.variant;
   e.model = context->model.get();
   e.vocabulary = &context->vocabulary;
-  SGALIGN_ASSIGN_OR_RETURN(e.features, ModelFeatureOptions(info, args.model_path));
+  e.features = model::ModelFeatureOptions(info);
   if (!args.refine_model_path.empty()) {
     SGALIGN_ASSIGN_OR_RETURN(context->frame_model,
                              model::SgalignerModel::Load(args.refine_model_path, model_options));
@@ -285,7 +268,7 @@ Status LoadModel(const EvalArgs& args, EvalContext* context) {
                                 args.refine_model_path, frame.vocab_size, info.vocab_size);
     }
     e.frame_model = context->frame_model.get();
-    SGALIGN_ASSIGN_OR_RETURN(e.frame_features, ModelFeatureOptions(frame, args.refine_model_path));
+    e.frame_features = model::ModelFeatureOptions(frame);
   }
   return Status::Ok();
 }

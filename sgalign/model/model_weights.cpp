@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sgalign/model/encoder_kernels.h"
+#include "sgalign/preprocess/structure_graph.h"
 
 namespace sgalign::model {
 namespace {
@@ -108,8 +109,8 @@ StatusOr<ModelInfo> ParseInfo(const std::map<std::string, std::string>& metadata
     SGALIGN_ASSIGN_OR_RETURN(const int declared, ParsePositiveInt("vocab_size", *v));
     if (declared != vocab_size) {
       return InvalidArgument(
-          "metadata \"vocab_size\" = {} disagrees with attribute_encoder.weight [{}, {}]",
-          declared, kEmbeddingDims, vocab_size);
+          "metadata \"vocab_size\" = {} disagrees with attribute_encoder.weight [{}, {}]", declared,
+          kEmbeddingDims, vocab_size);
     }
   }
   if (const std::string* e = get("structure_edges")) {
@@ -168,15 +169,17 @@ ModelWeights ModelWeights::Zeros(int vocab_size) {
 StatusOr<ModelWeights> ModelWeights::FromSafetensors(const SafetensorsFile& file) {
   const auto attribute = file.tensors.find("attribute_encoder.weight");
   if (attribute == file.tensors.end()) {
-    return InvalidArgument("missing tensor 'attribute_encoder.weight' (it fixes the vocabulary "
-                           "size)");
+    return InvalidArgument(
+        "missing tensor 'attribute_encoder.weight' (it fixes the vocabulary "
+        "size)");
   }
   const std::vector<std::int64_t>& attribute_shape = attribute->second.shape;
   if (attribute_shape.size() != 2 || attribute_shape[0] != kEmbeddingDims ||
       attribute_shape[1] < 1 || attribute_shape[1] > 1'000'000) {
-    return InvalidArgument("tensor 'attribute_encoder.weight' has shape {}, expected [{}, V] "
-                           "with V the attribute vocabulary size",
-                           ShapeText(attribute_shape), kEmbeddingDims);
+    return InvalidArgument(
+        "tensor 'attribute_encoder.weight' has shape {}, expected [{}, V] "
+        "with V the attribute vocabulary size",
+        ShapeText(attribute_shape), kEmbeddingDims);
   }
   const int vocab_size = static_cast<int>(attribute_shape[1]);
   SGALIGN_ASSIGN_OR_RETURN(ModelInfo info, ParseInfo(file.metadata, vocab_size));
@@ -199,8 +202,8 @@ StatusOr<ModelWeights> ModelWeights::FromSafetensors(const SafetensorsFile& file
     }
     for (std::size_t i = 0; i < tensor.values.size(); ++i) {
       if (!std::isfinite(tensor.values[i])) {
-        return InvalidArgument("tensor '{}' holds a non-finite value at flat index {}",
-                               slot.name, i);
+        return InvalidArgument("tensor '{}' holds a non-finite value at flat index {}", slot.name,
+                               i);
       }
       slot.data[i] = tensor.values[i];
     }
@@ -208,9 +211,10 @@ StatusOr<ModelWeights> ModelWeights::FromSafetensors(const SafetensorsFile& file
   if (!missing.empty()) return InvalidArgument("missing tensor(s) {}", missing);
   for (const auto& [name, tensor] : file.tensors) {
     if (expected.count(name) == 0) {
-      return InvalidArgument("unexpected tensor '{}' (shape {}) is not part of the {} "
-                             "architecture",
-                             name, ShapeText(tensor.shape), kModelVariant);
+      return InvalidArgument(
+          "unexpected tensor '{}' (shape {}) is not part of the {} "
+          "architecture",
+          name, ShapeText(tensor.shape), kModelVariant);
     }
   }
   return w;
@@ -240,6 +244,14 @@ SafetensorsFile ModelWeights::ToSafetensors() const {
 
 FeatureFrame InputFrame(const ModelInfo& info) {
   return info.variant == kInvariantModelVariant ? FeatureFrame::kInvariant : FeatureFrame::kWorld;
+}
+
+FeatureOptions ModelFeatureOptions(const ModelInfo& info) {
+  FeatureOptions options;
+  options.frame = InputFrame(info);
+  if (info.num_points > 0) options.num_points = info.num_points;
+  if (auto edges = ParseStructureEdges(info.structure_edges)) options.structure_edges = *edges;
+  return options;
 }
 
 StatusOr<ModelWeights> LoadModelWeights(const std::filesystem::path& file) {

@@ -20,17 +20,18 @@
 #include "sgalign/model/safetensors.h"
 #include "sgalign/preprocess/invariant_frame.h"
 #include "sgalign/preprocess/scene_features.h"
+#include "sgalign/preprocess/scene_features_builder.h"
 
 namespace sgalign::model {
 
 // Architecture constants of the "sgaligner" variant.
-inline constexpr int kEmbeddingDims = 100;       // every modality's output
-inline constexpr int kPointFeatureDims = 256;    // PointNet after max-pool
-inline constexpr int kStructureInputDims = 3;    // c_root - c_i
+inline constexpr int kEmbeddingDims = 100;     // every modality's output
+inline constexpr int kPointFeatureDims = 256;  // PointNet after max-pool
+inline constexpr int kStructureInputDims = 3;  // c_root - c_i
 inline constexpr int kGatHeads = 2;
 inline constexpr int kGatHeadDims = 128;
 inline constexpr int kGatDims = kGatHeads * kGatHeadDims;  // heads concatenated
-inline constexpr int kRelationshipDims = 41;     // 3DSSG predicates incl. "none"
+inline constexpr int kRelationshipDims = 41;               // 3DSSG predicates incl. "none"
 inline constexpr float kGatNegativeSlope = 0.2F;
 
 inline constexpr const char* kModelFormat = "sgalign-model";
@@ -95,6 +96,9 @@ struct ModelWeights {
 
 // The frame of the inputs a variant was trained on: kInvariant for kInvariantModelVariant.
 FeatureFrame InputFrame(const ModelInfo& info);
+// The pre-processing the model's metadata asks for: its frame, points per object and structure
+// edges (library defaults where the file records none; Load() has already checked the names).
+FeatureOptions ModelFeatureOptions(const ModelInfo& info);
 
 // Reads and checks a weights file; errors start with the file's path.
 StatusOr<ModelWeights> LoadModelWeights(const std::filesystem::path& file);

@@ -142,16 +142,7 @@ StatusOr<LoadedModel> LoadModel(const std::string& path, const PipelineConfig& c
     return FailedPrecondition("vocabulary {} has {} terms but model {} expects {}",
                               config.vocabulary_path, vocabulary.size(), path, info.vocab_size);
   }
-  out.features.frame = model::InputFrame(info);
-  if (info.num_points > 0) out.features.num_points = info.num_points;
-  if (!info.structure_edges.empty()) {
-    auto edges = ParseStructureEdges(info.structure_edges);
-    if (!edges) {
-      return FailedPrecondition("model {} records unknown structure_edges '{}'", path,
-                                info.structure_edges);
-    }
-    out.features.structure_edges = *edges;
-  }
+  out.features = model::ModelFeatureOptions(info);
   return out;
 }
 
@@ -191,8 +182,11 @@ class SgalignerPipeline final : public AlignmentPipeline {
                              MatchVerificationConfigFromOptions(resolved));
 
     const Clock::time_point start = Clock::now();
-    SGALIGN_ASSIGN_OR_RETURN(auto src, Features(source));
-    SGALIGN_ASSIGN_OR_RETURN(auto ref, Features(reference));
+    // One fingerprint per scene, for both models' feature caches.
+    const std::uint64_t src_key = SceneFingerprint(source);
+    const std::uint64_t ref_key = SceneFingerprint(reference);
+    SGALIGN_ASSIGN_OR_RETURN(auto src, Features(source, src_key, feature_options_, cache_));
+    SGALIGN_ASSIGN_OR_RETURN(auto ref, Features(reference, ref_key, feature_options_, cache_));
     // The paper-faithful model sees both scenes relative to the source's centre (method.md 2).
     const Eigen::Vector3f origin = src->centre;
     model::SceneEmbeddings src_emb;
@@ -225,8 +219,8 @@ class SgalignerPipeline final : public AlignmentPipeline {
     ApplyVerification(verified, *src, *ref, options, &result);
     result.verify_ms = MillisecondsSince(verify_start);
     if (options.refine && frame_model_ != nullptr && verified.verified) {
-      SGALIGN_RETURN_IF_ERROR(Refine(source, reference, *src, *ref, sim, verified, modalities,
-                                     verification, options, &result));
+      SGALIGN_RETURN_IF_ERROR(Refine({source, src_key}, {reference, ref_key}, *src, *ref, sim,
+                                     verified, modalities, verification, options, &result));
     }
     result.match_ms = MillisecondsSince(match_start);
     return result;
@@ -336,16 +330,20 @@ class SgalignerPipeline final : public AlignmentPipeline {
   // The shared-frame refinement of a verified first pass (frame_refinement.h): replaces the
   // ranking, assignment and coarse transform when it verifies; keeps the first pass's overlap
   // decision (measured on it, docs/geometry.md) and the first pass otherwise.
-  Status Refine(const SceneGraph& source, const SceneGraph& reference, const SceneFeatures& src,
+  struct KeyedScene {
+    const SceneGraph& graph;
+    std::uint64_t key;  // SceneFingerprint(graph)
+  };
+  Status Refine(KeyedScene source, KeyedScene reference, const SceneFeatures& src,
                 const SceneFeatures& ref, const PairSimilarity& sim,
                 const VerifiedMatching& first_pass, model::Modalities modalities,
                 const MatchVerificationConfig& verification, const AlignOptions& options,
                 AlignResult* result) const {
     const Clock::time_point start = Clock::now();
-    SGALIGN_ASSIGN_OR_RETURN(auto src_world,
-                             Features(source, frame_feature_options_, frame_cache_));
-    SGALIGN_ASSIGN_OR_RETURN(auto ref_world,
-                             Features(reference, frame_feature_options_, frame_cache_));
+    SGALIGN_ASSIGN_OR_RETURN(
+        auto src_world, Features(source.graph, source.key, frame_feature_options_, frame_cache_));
+    SGALIGN_ASSIGN_OR_RETURN(auto ref_world, Features(reference.graph, reference.key,
+                                                      frame_feature_options_, frame_cache_));
     // Both pre-processings keep the objects with enough points, so the rows agree; a model pair
     // with other options would not, and then the first pass stands.
     if (src_world->object_ids != src.object_ids || ref_world->object_ids != ref.object_ids) {
@@ -378,13 +376,11 @@ class SgalignerPipeline final : public AlignmentPipeline {
     return Status::Ok();
   }
 
-  StatusOr<std::shared_ptr<const SceneFeatures>> Features(const SceneGraph& graph) const {
-    return Features(graph, feature_options_, cache_);
-  }
+  // `key` = SceneFingerprint(graph).
   StatusOr<std::shared_ptr<const SceneFeatures>> Features(const SceneGraph& graph,
+                                                          std::uint64_t key,
                                                           const FeatureOptions& options,
                                                           FeatureCache& cache) const {
-    const std::uint64_t key = SceneFingerprint(graph);
     if (auto cached = cache.Find(key)) return cached;
     SGALIGN_ASSIGN_OR_RETURN(SceneFeatures features,
                              BuildSceneFeatures(graph, vocabulary_, options));

@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <span>
 #include <utility>
 #include <vector>
 
-#include <Eigen/Geometry>
+#include <Eigen/Cholesky>
 
 #include "sgalign/geometry/icp.h"
 #include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/geometry/rigid_transform.h"
 
 namespace sgalign {
 
@@ -74,12 +74,11 @@ MatchedObjects CollectMatchedObjects(const SceneFeatures& src_world, const Scene
   return m;
 }
 
+// The yaw about gravity with the translation that takes src_mean onto ref_mean.
 Eigen::Matrix4f YawTranslation(float yaw, const Eigen::Vector3f& src_mean,
                                const Eigen::Vector3f& ref_mean) {
-  Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
-  t.topLeftCorner<3, 3>() = Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix();
-  t.topRightCorner<3, 1>() = ref_mean - t.topLeftCorner<3, 3>() * src_mean;
-  return t;
+  const Eigen::Matrix4f turn = YawTranslationTransform(yaw, Eigen::Vector3f::Zero());
+  return YawTranslationTransform(yaw, ref_mean - turn.topLeftCorner<3, 3>() * src_mean);
 }
 
 // Sum over the matched source objects' points of the squared distance to the nearest point of
@@ -146,11 +145,7 @@ Eigen::Matrix4f YawIcp(const MatchedObjects& m, Eigen::Matrix4f t, float distanc
     jtj += 1e-6 * static_cast<double>(pairs) * Eigen::Matrix4d::Identity();
     const Eigen::Vector4d step = jtj.ldlt().solve(-jtr);
     if (!step.allFinite()) break;
-    Eigen::Matrix4f update = Eigen::Matrix4f::Identity();
-    update.topLeftCorner<3, 3>() =
-        Eigen::AngleAxisf(static_cast<float>(step(0)), Eigen::Vector3f::UnitZ()).toRotationMatrix();
-    update.topRightCorner<3, 1>() = step.tail<3>().cast<float>();
-    t = update * t;
+    t = YawTranslationTransform(static_cast<float>(step(0)), step.tail<3>().cast<float>()) * t;
     if (step.cwiseAbs().maxCoeff() < 1e-5) break;  // radians and metres
   }
   return t;
@@ -257,44 +252,34 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
   if (!first_pass.verified) {
     return FailedPrecondition("refinement needs a verified first pass");
   }
+  const Eigen::Matrix4f prior = PolishedTransform(src_world, ref_world, first_pass, config);
+  SGALIGN_ASSIGN_OR_RETURN(const SceneFeatures moved, TransformedWorldFeatures(src_world, prior));
+  // The paper-faithful model's frame: both scenes relative to the (moved) source's centre.
+  model::SceneEmbeddings src_emb;
+  model::SceneEmbeddings ref_emb;
+  SGALIGN_RETURN_IF_ERROR(frame_model.Embed(moved, moved.centre, modalities, workspace, &src_emb)
+                              .WithContext("refinement, source"));
+  SGALIGN_RETURN_IF_ERROR(
+      frame_model.Embed(ref_world, moved.centre, modalities, workspace, &ref_emb)
+          .WithContext("refinement, reference"));
   RefinedMatching out;
-  const VerifiedMatching* guide = &first_pass;
-  for (int pass = 0; pass < config.passes; ++pass) {
-    const Eigen::Matrix4f prior = PolishedTransform(src_world, ref_world, *guide, config);
-    SGALIGN_ASSIGN_OR_RETURN(const SceneFeatures moved, TransformedWorldFeatures(src_world, prior));
-    // The paper-faithful model's frame: both scenes relative to the (moved) source's centre.
-    model::SceneEmbeddings src_emb;
-    model::SceneEmbeddings ref_emb;
-    SGALIGN_RETURN_IF_ERROR(frame_model.Embed(moved, moved.centre, modalities, workspace, &src_emb)
-                                .WithContext("refinement, source"));
-    SGALIGN_RETURN_IF_ERROR(
-        frame_model.Embed(ref_world, moved.centre, modalities, workspace, &ref_emb)
-            .WithContext("refinement, reference"));
-    RefinedMatching next;
-    next.similarity = ComputePairSimilarity(src_emb.joint, ref_emb.joint);
-    if (config.frame_weight < 1.F) {
-      const float w = config.frame_weight;
-      next.similarity.src_ref = w * next.similarity.src_ref + (1.F - w) * invariant;
-    }
-    // The polished transform is the verified one: consistency and ranking as in the first pass.
-    MatchVerificationConfig c = verification;
-    c.verify = true;
-    c.known_transform = prior;
-    SGALIGN_ASSIGN_OR_RETURN(
-        next.matching,
-        VerifyAndAssign(next.similarity.src_ref, src_world.object_centres, ref_world.object_centres,
-                        c, ObjectRadii(src_world), ObjectRadii(ref_world)));
-    // Too few consistent matches under the polished transform: keep what the passes before had
-    // (the caller keeps the first pass when no pass is left).
-    if (ConsistentAssigned(next.matching) < verification.fit.min_consistent) {
-      if (pass == 0) {
-        out.matching.verified = false;
-        out.matching.failure_reason = "refinement: too few consistent matches";
-      }
-      break;
-    }
-    out = std::move(next);
-    guide = &out.matching;
+  out.similarity = ComputePairSimilarity(src_emb.joint, ref_emb.joint);
+  if (config.frame_weight < 1.F) {
+    const float w = config.frame_weight;
+    out.similarity.src_ref = w * out.similarity.src_ref + (1.F - w) * invariant;
+  }
+  // The polished transform is the verified one: consistency and ranking as in the first pass.
+  MatchVerificationConfig c = verification;
+  c.verify = true;
+  c.known_transform = prior;
+  SGALIGN_ASSIGN_OR_RETURN(
+      out.matching,
+      VerifyAndAssign(out.similarity.src_ref, src_world.object_centres, ref_world.object_centres, c,
+                      ObjectRadii(src_world), ObjectRadii(ref_world)));
+  // Too few consistent matches under the polished transform: the caller keeps the first pass.
+  if (ConsistentAssigned(out.matching) < verification.fit.min_consistent) {
+    out.matching.verified = false;
+    out.matching.failure_reason = "refinement: too few consistent matches";
   }
   return out;
 }

@@ -58,9 +58,6 @@ struct FrameRefinementConfig {
   int yaw_steps = 36;
   int search_points_per_object = 16;
   int icp_starts = 2;
-  // Passes of polish + embed + re-rank; each after the first polishes on the previous pass's
-  // consistent assigned pairs (more, and more often right, than the first pass's).
-  int passes = 1;
 };
 
 struct RefinedMatching {

@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Geometry>
-
+#include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
+#include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/geometry/testing/synthetic_scenes.h"
 #include "sgalign/model/random_init.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
@@ -12,22 +12,6 @@
 
 namespace sgalign {
 namespace {
-
-Eigen::Matrix4f YawMotion(float yaw, const Eigen::Vector3f& t) {
-  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
-  m.topLeftCorner<3, 3>() = Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix();
-  m.topRightCorner<3, 1>() = t;
-  return m;
-}
-
-SceneGraph Moved(const SceneGraph& graph, const Eigen::Matrix4f& m) {
-  SceneGraph out = graph;
-  for (SceneObject& o : out.objects) {
-    for (Eigen::Vector3f& p : o.points.xyz)
-      p = m.topLeftCorner<3, 3>() * p + m.topRightCorner<3, 1>();
-  }
-  return out;
-}
 
 class FrameRefinementTest : public ::testing::Test {
  protected:
@@ -82,7 +66,7 @@ AttributeVocabulary* FrameRefinementTest::vocab_ = nullptr;
 SyntheticPair* FrameRefinementTest::pair_ = nullptr;
 
 TEST_F(FrameRefinementTest, MovedFeaturesAreTheOriginalSamplesMovedAndTurned) {
-  const Eigen::Matrix4f m = YawMotion(2.3F, {4.F, -7.F, 0.5F});
+  const Eigen::Matrix4f m = YawTranslationTransform(2.3F, {4.F, -7.F, 0.5F});
   const Eigen::Matrix3f r = m.topLeftCorner<3, 3>();
   const Eigen::Vector3f t = m.topRightCorner<3, 1>();
   const SceneFeatures original = World(pair_->source);
@@ -108,7 +92,7 @@ TEST_F(FrameRefinementTest, MovedFeaturesAreTheOriginalSamplesMovedAndTurned) {
   EXPECT_EQ(moved->attributes, original.attributes);
   // What pre-processing the moved scene gives keeps the same objects; its samples are another
   // farthest-point sample of each (the start is seeded by the points themselves).
-  const SceneFeatures direct = World(Moved(pair_->source, m));
+  const SceneFeatures direct = World(TransformedSceneGraph(pair_->source, m));
   EXPECT_EQ(direct.object_ids, moved->object_ids);
   EXPECT_LT((direct.object_centres - moved->object_centres).cwiseAbs().maxCoeff(), 1e-3F);
 }
@@ -126,10 +110,11 @@ TEST_F(FrameRefinementTest, PolishingRecoversTheMotionFromTheMatchedObjectsEvenW
   FrameRefinementConfig config;
   // The first pass's transform near the truth, and one turned by 180 degrees about the
   // reference's centre (what a few large objects allow the centre fit).
-  const Eigen::Matrix4f near = YawMotion(0.03F, {0.15F, -0.1F, 0.F}) * pair_->gt;
-  const Eigen::Matrix4f turned = YawMotion(3.14159F, {0.F, 0.F, 0.F});
+  const Eigen::Matrix4f near = YawTranslationTransform(0.03F, {0.15F, -0.1F, 0.F}) * pair_->gt;
+  const Eigen::Matrix4f turned = YawTranslationTransform(3.14159F, {0.F, 0.F, 0.F});
   const Eigen::Vector3f c = ref.centre;
-  const Eigen::Matrix4f about_centre = YawMotion(0.F, c) * turned * YawMotion(0.F, -c) * pair_->gt;
+  const Eigen::Matrix4f about_centre =
+      YawTranslationTransform(0.F, c) * turned * YawTranslationTransform(0.F, -c) * pair_->gt;
   for (const Eigen::Matrix4f& start : {near, about_centre}) {
     const VerifiedMatching first = FirstPass(src, ref, start, 100);
     ASSERT_GE(first.assignment.size(), 5U);
