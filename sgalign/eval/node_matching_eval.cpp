@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 
+#include "sgalign/geometry/metrics/registration_metrics.h"
+#include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/pipeline/frame_refinement.h"
 
 namespace sgalign {
@@ -85,6 +87,9 @@ struct CellAccumulators {
   VerifiedRankingAccumulator refined;
   AssignmentAccumulator refined_assignment;
   int refined_pairs = 0;
+  // Per verified pair: the first pass's and the refined (polished) transform's errors against the
+  // ground truth, degrees and metres.
+  std::vector<std::array<double, 4>> transform_errors;
 };
 
 constexpr std::array<std::pair<AssignmentKind, const char*>, 3> kAssignmentKinds = {
@@ -157,7 +162,8 @@ Status AddRefinedPair(const PairSimilarity& sim, const VerifiedMatching& first_p
                       const SceneFeatures& src_world, const SceneFeatures& ref_world,
                       const std::vector<std::array<int, 2>>& anchors, model::Modalities modalities,
                       const EvaluatedModel& evaluated, const NodeMatchingEvalConfig& config,
-                      model::EmbeddingWorkspace* workspace, CellAccumulators* acc) {
+                      const Eigen::Matrix4f& truth, model::EmbeddingWorkspace* workspace,
+                      CellAccumulators* acc) {
   MatchVerificationConfig refine_verification = config.verification;
   refine_verification.min_similarity = config.refine_min_similarity;
   for (std::size_t w = 0; w < config.refine_weights.size(); ++w) {
@@ -171,6 +177,13 @@ Status AddRefinedPair(const PairSimilarity& sim, const VerifiedMatching& first_p
           RefinedMatching r,
           RefineInSharedFrame(*evaluated.frame_model, src_world, ref_world, sim.src_ref, first_pass,
                               modalities, refine_verification, rc, workspace));
+      if (w == 0) {
+        acc->transform_errors.push_back(
+            {RelativeRotationErrorDeg(first_pass.transform, truth),
+             RelativeTranslationErrorCm(first_pass.transform, truth) / 100.0,
+             RelativeRotationErrorDeg(r.matching.transform, truth),
+             RelativeTranslationErrorCm(r.matching.transform, truth) / 100.0});
+      }
       if (r.matching.verified) {
         m = std::move(r.matching);
         refined_similarity = std::move(r.similarity.src_ref);
@@ -266,8 +279,13 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
               ref_world->object_ids != ref->object_ids) {
             s = FailedPrecondition("the frame model's pre-processing kept other objects");
           } else {
+            const Eigen::Matrix4f truth =
+                setting == FrameSetting::kMoved
+                    ? Eigen::Matrix4f(split.moved_transforms.at(pair.ref_id) *
+                                      InverseRigidTransform(split.moved_transforms.at(pair.src_id)))
+                    : Eigen::Matrix4f::Identity();
             s = AddRefinedPair(sim, first_pass, *src_world, *ref_world, anchors, modality_sets[m],
-                               evaluated, config, &workspace, &acc[m]);
+                               evaluated, config, truth, &workspace, &acc[m]);
           }
         }
         if (!s.ok()) {
@@ -300,6 +318,9 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
       total.refined.Merge(thread_acc[m].refined);
       total.refined_assignment.Merge(thread_acc[m].refined_assignment);
       total.refined_pairs += thread_acc[m].refined_pairs;
+      total.transform_errors.insert(total.transform_errors.end(),
+                                    thread_acc[m].transform_errors.begin(),
+                                    thread_acc[m].transform_errors.end());
     }
     NodeMatchingCell cell;
     cell.set = set;
@@ -319,6 +340,7 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
       cell.refined = total.refined.Finish();
       cell.refined_assignment = total.refined_assignment.Finish();
       cell.refined_pairs = total.refined_pairs;
+      cell.transform_errors = std::move(total.transform_errors);
     }
     cells->push_back(cell);
   }
@@ -351,6 +373,35 @@ nlohmann::json VerifiedJson(const VerifiedRankingMetrics& m) {
   j["mrr"] = m.mrr;
   for (int k = 0; k < 5; ++k)
     j["hits@" + std::to_string(k + 1)] = m.hits[static_cast<std::size_t>(k)];
+  return j;
+}
+
+// Summary of the verified pairs' transform errors: columns 0/1 the first pass's (degrees,
+// metres), 2/3 the polished one's.
+nlohmann::json TransformErrorsJson(std::vector<std::array<double, 4>> e) {
+  nlohmann::json j;
+  j["pairs"] = e.size();
+  const auto summary = [&](std::size_t rot, std::size_t trans) {
+    std::vector<double> deg;
+    int off = 0;
+    int turned = 0;
+    for (const auto& x : e) {
+      deg.push_back(x[rot]);
+      off += x[rot] > 1.0 || x[trans] > 0.1 ? 1 : 0;
+      turned += x[rot] > 30.0 ? 1 : 0;
+    }
+    std::sort(deg.begin(), deg.end());
+    const auto at = [&](double q) {
+      return deg.empty() ? 0.0
+                         : deg[static_cast<std::size_t>(q * static_cast<double>(deg.size() - 1))];
+    };
+    return nlohmann::json{{"median_deg", at(0.5)},
+                          {"p90_deg", at(0.9)},
+                          {"over_1deg_or_10cm", off},
+                          {"over_30deg", turned}};
+  };
+  j["first_pass"] = summary(0, 1);
+  j["polished"] = summary(2, 3);
   return j;
 }
 
@@ -429,6 +480,7 @@ nlohmann::json NodeMatchingJson(const std::vector<NodeMatchingCell>& cells) {
       entry["refined"] = VerifiedJson(c.refined);
       entry["refined"]["refined_pairs"] = c.refined_pairs;
       entry["refined_assignment"] = AssignmentJson(c.refined_assignment);
+      entry["refined"]["transform_errors"] = TransformErrorsJson(c.transform_errors);
     }
     nlohmann::json variants = nlohmann::json::object();
     for (const auto& [key, a] : c.assignment_variants) {

@@ -94,6 +94,9 @@ struct NodeMatchingCell {
   VerifiedRankingMetrics refined;
   AssignmentMetrics refined_assignment;
   int refined_pairs = 0;
+  // Per verified pair: {first pass rotation error (deg), translation error (m), the same for
+  // the polished transform} against the ground truth; JSON refined/transform_errors.
+  std::vector<std::array<double, 4>> transform_errors;
 };
 
 StatusOr<std::vector<NodeMatchingCell>> EvaluateNodeMatching(
