@@ -26,15 +26,19 @@
 //          [--pairs N] [--setting same_frame|moved] [--repeats R] [--seed S] [--register] [--k K]
 //          [--overlap] [--min-similarity F] [--verbose] [--pair SRC_ID/REF_ID]
 //          [--tilt-deg D1,D2,...] [--modalities P,S,R,A] [--refine-model W.safetensors]
+//          [--gravity-only-too]
 // `--refine-model`: the pipeline pairs the (invariant) model with this world-frame one, and a
 // third variant, "refined" (AlignOptions::refine, frame_refinement.h), is timed and registered
-// beside the others; "verified" then has the refinement off.
+// beside the others; "verified" then has the refinement off. `--gravity-only-too` (with
+// --refine-model): a second pipeline whose refinement polishes about gravity only
+// (FrameRefinementConfig::max_tilt = 0) is timed as a fourth variant in the same loop.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <functional>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <random>
@@ -83,8 +87,9 @@ struct Options {
   std::vector<float> tilts;  // --tilt-deg: the tilt study instead of the timing (see TiltStudy)
   std::string only;  // --pair SRC_ID/REF_ID: that pair alone (with --verbose, to look at one)
   std::optional<float>
-      min_similarity;        // the verified variant's dustbin floor (default: the model's)
-  std::string refine_model;  // --refine-model: also time and register the refined variant
+      min_similarity;             // the verified variant's dustbin floor (default: the model's)
+  std::string refine_model;       // --refine-model: also time and register the refined variant
+  bool gravity_only_too = false;  // --gravity-only-too: also the refinement without its tilt
 };
 
 // The verified overlap decision against xi on overlapping and non-overlapping pairs, over a
@@ -246,6 +251,13 @@ Status Run(const Options& o) {
   pc.refinement_model_path = o.refine_model;
   SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pc));
   const bool refine = !o.refine_model.empty();
+  std::unique_ptr<AlignmentPipeline> gravity_only;
+  if (o.gravity_only_too) {
+    if (!refine) return InvalidArgument("--gravity-only-too needs --refine-model");
+    PipelineConfig g = pc;
+    g.refinement.max_tilt = 0.F;
+    SGALIGN_ASSIGN_OR_RETURN(gravity_only, CreateAlignmentPipeline(g));
+  }
   const auto scene = [&](const std::string& id) {
     const SceneGraph& g = split.subscenes[split.index.at(id)];
     return o.moved ? TransformedSceneGraph(g, split.moved_transforms.at(id)) : g;
@@ -278,6 +290,7 @@ Status Run(const Options& o) {
   if (!o.tilts.empty()) return TiltStudy(o, split, *pipeline, idx);
 
   std::vector<double> plain_ms, verified_ms, verify_only_ms, refined_ms, refine_only_ms;
+  std::vector<double> gravity_ms, gravity_refine_only_ms;
   int verified_pairs = 0;
   int refined_pairs = 0;
   RegistrationTally reg_plain, reg_verified_only, reg_verified, reg_refined;
@@ -293,6 +306,7 @@ Status Run(const Options& o) {
     }
     SGALIGN_ASSIGN_OR_RETURN(const AlignResult first_verified, pipeline->Align(src, ref, verified));
     if (refine) SGALIGN_RETURN_IF_ERROR(pipeline->Align(src, ref, refined).status());
+    if (gravity_only) SGALIGN_RETURN_IF_ERROR(gravity_only->Align(src, ref, refined).status());
     if (o.verbose) {
       // Object ids name the same object in both sub-scenes of a scan.
       int shared = 0;
@@ -320,7 +334,7 @@ Status Run(const Options& o) {
         }
       }
     }
-    std::vector<double> a, b, c;
+    std::vector<double> a, b, c, g;
     for (int r = 0; r < o.repeats; ++r) {
       double t = CpuMs();
       SGALIGN_RETURN_IF_ERROR(pipeline->Align(src, ref, plain).status());
@@ -340,10 +354,16 @@ Status Run(const Options& o) {
         refine_only_ms.push_back(f.refine_ms);
         refined_pairs += f.refined ? 1 : 0;
       }
+      if (!gravity_only) continue;
+      t = CpuMs();
+      SGALIGN_ASSIGN_OR_RETURN(AlignResult go, gravity_only->Align(src, ref, refined));
+      g.push_back(CpuMs() - t);
+      if (r == 0) gravity_refine_only_ms.push_back(go.refine_ms);
     }
     plain_ms.push_back(Mean(a));
     verified_ms.push_back(Mean(b));
     if (refine) refined_ms.push_back(Mean(c));
+    if (gravity_only) gravity_ms.push_back(Mean(g));
 
     if (o.register_pairs) {
       const Eigen::Matrix4f gt = pose(p.ref_id) * InverseRigidTransform(pose(p.src_id));
@@ -449,6 +469,14 @@ Status Run(const Options& o) {
     std::printf("  overhead: refined / plain = %.3f (%+.1f %%), refined / verified = %.3f\n",
                 mr / std::max(1e-9, mp), 100.0 * (mr / std::max(1e-9, mp) - 1.0),
                 mr / std::max(1e-9, mv));
+    if (gravity_only) {
+      const double mg = Mean(gravity_ms);
+      std::printf(
+          "  refined, polish about gravity only %8.2f / %8.2f   (refinement alone %.2f ms wall)\n",
+          mg, Median(gravity_ms), Mean(gravity_refine_only_ms));
+      std::printf("  the tilt's cost: refined / refined about gravity only = %.3f (%+.1f %%)\n",
+                  mr / std::max(1e-9, mg), 100.0 * (mr / std::max(1e-9, mg) - 1.0));
+    }
   }
   if (o.register_pairs) {
     std::printf("Register (node matches), RR = ground-truth RMSE < 0.2 m:\n");
@@ -511,6 +539,8 @@ int main(int argc, char** argv) {
       o.min_similarity = std::stof(next());
     else if (a == "--refine-model")
       o.refine_model = next();
+    else if (a == "--gravity-only-too")
+      o.gravity_only_too = true;
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())
       o.dataset = a;
     else {

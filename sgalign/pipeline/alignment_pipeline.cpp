@@ -149,11 +149,13 @@ StatusOr<LoadedModel> LoadModel(const std::string& path, const PipelineConfig& c
 class SgalignerPipeline final : public AlignmentPipeline {
  public:
   SgalignerPipeline(LoadedModel main, std::optional<LoadedModel> frame,
-                    AttributeVocabulary vocabulary, std::size_t cache_entries)
+                    FrameRefinementConfig refinement, AttributeVocabulary vocabulary,
+                    std::size_t cache_entries)
       : model_(std::move(main.model)),
         vocabulary_(std::move(vocabulary)),
         feature_options_(main.features),
         cache_(cache_entries),
+        refinement_(std::move(refinement)),
         frame_cache_(frame ? cache_entries : 0) {
     if (frame) {
       frame_model_ = std::move(frame->model);
@@ -356,7 +358,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
     SGALIGN_ASSIGN_OR_RETURN(
         const RefinedMatching refined,
         RefineInSharedFrame(*frame_model_, *src_world, *ref_world, sim.src_ref, first_pass,
-                            modalities, c, FrameRefinementConfig{}, &workspace));
+                            modalities, c, refinement_, &workspace));
     if (refined.matching.verified) {
       // The overlap decision and its inputs stay the first pass's.
       const bool overlapping = result->overlapping;
@@ -395,6 +397,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
   mutable FeatureCache cache_;
   // The world-frame model of the shared-frame refinement (null: none) and its features' cache.
   std::unique_ptr<model::SgalignerModel> frame_model_;
+  FrameRefinementConfig refinement_;
   FeatureOptions frame_feature_options_;
   mutable FeatureCache frame_cache_;
 };
@@ -405,6 +408,7 @@ StatusOr<std::unique_ptr<AlignmentPipeline>> CreateAlignmentPipeline(const Pipel
   if (config.threads_per_job < 1) {
     return InvalidArgument("threads_per_job must be at least 1, got {}", config.threads_per_job);
   }
+  SGALIGN_RETURN_IF_ERROR(ValidateFrameRefinementConfig(config.refinement));
   SGALIGN_ASSIGN_OR_RETURN(AttributeVocabulary vocabulary,
                            AttributeVocabulary::Load(config.vocabulary_path));
   SGALIGN_ASSIGN_OR_RETURN(LoadedModel main, LoadModel(config.model_path, config, vocabulary));
@@ -429,8 +433,9 @@ StatusOr<std::unique_ptr<AlignmentPipeline>> CreateAlignmentPipeline(const Pipel
           main.features.num_points);
     }
   }
-  return std::unique_ptr<AlignmentPipeline>(std::make_unique<SgalignerPipeline>(
-      std::move(main), std::move(frame), std::move(vocabulary), config.feature_cache_entries));
+  return std::unique_ptr<AlignmentPipeline>(
+      std::make_unique<SgalignerPipeline>(std::move(main), std::move(frame), config.refinement,
+                                          std::move(vocabulary), config.feature_cache_entries));
 }
 
 }  // namespace sgalign

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 
 #include "sgalign/geometry/icp.h"
 #include "sgalign/geometry/point_kdtree.h"
@@ -115,40 +116,158 @@ float ObjectCost(const MatchedObjects& m, std::size_t o, const Eigen::Matrix4f& 
   return m.src[o].empty() ? cap2 : cost / static_cast<float>(m.src[o].size());
 }
 
-// Point-to-plane ICP about gravity (yaw + translation, the verification's motion), each source
-// object's points paired only with its matched reference object; pairs farther than `distance`
-// are left out. Point-to-plane lets the part of a wall one scene sees slide along the part the
-// other sees, where point-to-point would pull the two parts onto each other.
-Eigen::Matrix4f YawIcp(const MatchedObjects& m, Eigen::Matrix4f t, float distance, int iterations) {
+// The motion a polish step may make: yaw about gravity + translation (4 DoF), or any small
+// rotation + translation (6 DoF, which takes out a tilt of gravity between the two scans).
+enum class PolishMotion { kYaw, kFull };
+
+// The point-to-plane normal equations at transform t: each source object's points paired with
+// the nearest point of its matched reference object only, pairs farther than `distance` left
+// out. The unknowns are a rotation about the moved points' mean (wx, wy, wz for kFull, wz only
+// for kYaw), then a translation. Linearising about that mean rather than the frame's origin
+// keeps the rotation and the translation apart where the scenes lie far from their origin.
+struct NormalEquations {
+  int dim = 0;
+  Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> jtr = Eigen::Matrix<double, 6, 1>::Zero();
+  double squared_residuals = 0.0;
+  std::size_t pairs = 0;
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+};
+
+NormalEquations BuildNormalEquations(const MatchedObjects& m, const Eigen::Matrix4f& t,
+                                     float distance, PolishMotion motion) {
   const float max_d2 = distance * distance;
-  for (int it = 0; it < iterations; ++it) {
-    Eigen::Matrix4d jtj = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d jtr = Eigen::Vector4d::Zero();
-    int pairs = 0;
-    for (std::size_t o = 0; o < m.src.size(); ++o) {
-      for (const Eigen::Vector3f& x : m.src[o]) {
-        const Eigen::Vector3f moved = t.topLeftCorner<3, 3>() * x + t.topRightCorner<3, 1>();
-        const auto nn = m.ref[o].Nearest(moved);
-        if (!nn || nn->squared_distance > max_d2) continue;
-        const Eigen::Vector3d n = m.ref_normals[o][nn->index].cast<double>();
-        if (n.squaredNorm() < 0.5) continue;
-        const Eigen::Vector3d pd = moved.cast<double>();
-        const double r = (pd - m.ref[o].points()[nn->index].cast<double>()).dot(n);
-        // d/d(yaw) of the moved point: z x p = (-p_y, p_x, 0).
-        const Eigen::Vector4d j(n.x() * -pd.y() + n.y() * pd.x(), n.x(), n.y(), n.z());
-        jtj += j * j.transpose();
-        jtr += j * r;
-        ++pairs;
-      }
+  const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
+  const Eigen::Vector3f d = t.topRightCorner<3, 1>();
+  struct Pair {
+    Eigen::Vector3d p, q, n;
+  };
+  std::vector<Pair> pairs;
+  NormalEquations eq;
+  const int rot = motion == PolishMotion::kFull ? 3 : 1;
+  eq.dim = rot + 3;
+  for (std::size_t o = 0; o < m.src.size(); ++o) {
+    for (const Eigen::Vector3f& x : m.src[o]) {
+      const Eigen::Vector3f moved = r * x + d;
+      const auto nn = m.ref[o].Nearest(moved);
+      if (!nn || nn->squared_distance > max_d2) continue;
+      const Eigen::Vector3d n = m.ref_normals[o][nn->index].cast<double>();
+      if (n.squaredNorm() < 0.5) continue;
+      pairs.push_back({moved.cast<double>(), m.ref[o].points()[nn->index].cast<double>(), n});
+      eq.pivot += pairs.back().p;
     }
-    if (pairs < 6) break;
-    jtj += 1e-6 * static_cast<double>(pairs) * Eigen::Matrix4d::Identity();
-    const Eigen::Vector4d step = jtj.ldlt().solve(-jtr);
+  }
+  eq.pairs = pairs.size();
+  if (pairs.empty()) return eq;
+  eq.pivot /= static_cast<double>(pairs.size());
+  for (const Pair& pr : pairs) {
+    // d/dw of the moved point: w x (p - pivot); of the residual: (p - pivot) x n.
+    const Eigen::Vector3d arm = (pr.p - eq.pivot).cross(pr.n);
+    Eigen::Matrix<double, 6, 1> j = Eigen::Matrix<double, 6, 1>::Zero();
+    if (rot == 3) {
+      j.head<3>() = arm;
+    } else {
+      j(0) = arm.z();
+    }
+    j.segment<3>(rot) = pr.n;
+    const double res = (pr.p - pr.q).dot(pr.n);
+    eq.jtj += j * j.transpose();
+    eq.jtr += j * res;
+    eq.squared_residuals += res * res;
+  }
+  return eq;
+}
+
+// Point-to-plane ICP (BuildNormalEquations), `iterations` Gauss-Newton steps at most. Point-to-
+// plane lets the part of a wall one scene sees slide along the part the other sees, where
+// point-to-point would pull the two parts onto each other.
+Eigen::Matrix4f PlaneIcp(const MatchedObjects& m, Eigen::Matrix4f t, float distance, int iterations,
+                         PolishMotion motion) {
+  for (int it = 0; it < iterations; ++it) {
+    const NormalEquations eq = BuildNormalEquations(m, t, distance, motion);
+    const int dim = eq.dim;
+    if (eq.pairs < static_cast<std::size_t>(2 * dim)) break;
+    const Eigen::MatrixXd lhs =
+        eq.jtj.topLeftCorner(dim, dim) +
+        1e-6 * static_cast<double>(eq.pairs) * Eigen::MatrixXd::Identity(dim, dim);
+    const Eigen::VectorXd step = lhs.ldlt().solve(-eq.jtr.head(dim));
     if (!step.allFinite()) break;
-    t = YawTranslationTransform(static_cast<float>(step(0)), step.tail<3>().cast<float>()) * t;
-    if (step.cwiseAbs().maxCoeff() < 1e-5) break;  // radians and metres
+    const int rot = dim - 3;
+    Eigen::Vector3d w = Eigen::Vector3d::Zero();
+    if (rot == 3) {
+      w = step.head<3>();
+    } else {
+      w.z() = step(0);
+    }
+    const Eigen::Vector3d shift = step.segment<3>(rot);
+    const double angle = w.norm();
+    const Eigen::Matrix3d turn = angle > 0.0
+                                     ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
+                                     : Eigen::Matrix3d::Identity();
+    // p' = turn (p - pivot) + pivot + shift.
+    Eigen::Matrix4f update = Eigen::Matrix4f::Identity();
+    update.topLeftCorner<3, 3>() = turn.cast<float>();
+    update.topRightCorner<3, 1>() = (eq.pivot + shift - turn * eq.pivot).cast<float>();
+    t = update * t;
+    if (std::max(angle, shift.cwiseAbs().maxCoeff()) < 1e-5) break;  // radians and metres
   }
   return t;
+}
+
+// The angle between gravity moved by the transform and gravity, radians.
+float Tilt(const Eigen::Matrix4f& t) { return std::acos(std::clamp(t(2, 2), -1.F, 1.F)); }
+
+// How far the tilt of a 6-DoF result stands out of the fit's own noise: the squared Mahalanobis
+// length of its tilt (the rotation about the horizontal axes) under the covariance
+// sigma^2 (J^T J)^-1 of the point-to-plane fit at that result, sigma^2 the residuals' variance.
+// Few objects, or objects that do not pin "up" (no floor, no tops), leave the tilt loose and
+// this small.
+double TiltSignificance(const MatchedObjects& m, const Eigen::Matrix4f& t, float distance) {
+  const NormalEquations eq = BuildNormalEquations(m, t, distance, PolishMotion::kFull);
+  if (eq.pairs <= 6) return 0.0;
+  const double sigma2 = eq.squared_residuals / static_cast<double>(eq.pairs - 6);
+  const Eigen::Matrix<double, 6, 6> info =
+      eq.jtj + 1e-9 * static_cast<double>(eq.pairs) * Eigen::Matrix<double, 6, 6>::Identity();
+  const Eigen::Matrix<double, 6, 6> cov = sigma2 * info.inverse();
+  // Small tilt: R e_z = (wy, -wx, 1).
+  const Eigen::Vector2d w(-static_cast<double>(t(1, 2)), static_cast<double>(t(0, 2)));
+  const Eigen::Matrix2d c = cov.topLeftCorner<2, 2>();
+  const Eigen::Vector2d x = c.ldlt().solve(w);
+  return x.allFinite() ? w.dot(x) : 0.0;
+}
+
+// Whether a 6-DoF result's tilt is kept: within max_tilt and standing out of the fit's noise.
+bool KeepTilt(const MatchedObjects& m, const Eigen::Matrix4f& t,
+              const FrameRefinementConfig& config) {
+  return Tilt(t) <= config.max_tilt &&
+         TiltSignificance(m, t, config.icp_distances.back()) >= config.min_tilt_significance;
+}
+
+// ICP about gravity through the distances, then, where a tilt is allowed, with any rotation
+// through all but the coarsest distance (KeepTilt decides which of the two is returned).
+Eigen::Matrix4f Polish(const MatchedObjects& m, Eigen::Matrix4f t,
+                       const FrameRefinementConfig& config) {
+  for (float distance : config.icp_distances) {
+    t = PlaneIcp(m, t, distance, config.icp_iterations, PolishMotion::kYaw);
+  }
+  if (config.max_tilt <= 0.F) return t;
+  Eigen::Matrix4f tilted = t;
+  for (std::size_t i = config.icp_distances.size() > 1 ? 1 : 0; i < config.icp_distances.size();
+       ++i) {
+    tilted =
+        PlaneIcp(m, tilted, config.icp_distances[i], config.icp_iterations, PolishMotion::kFull);
+  }
+  return KeepTilt(m, tilted, config) ? tilted : t;
+}
+
+// The winner once more at the finest distance, with any rotation where a tilt is allowed.
+Eigen::Matrix4f FinalPolish(const MatchedObjects& m, const Eigen::Matrix4f& t,
+                            const FrameRefinementConfig& config) {
+  const float fine = config.icp_distances.back();
+  const Eigen::Matrix4f yaw = PlaneIcp(m, t, fine, config.icp_iterations, PolishMotion::kYaw);
+  if (config.max_tilt <= 0.F) return yaw;
+  const Eigen::Matrix4f full = PlaneIcp(m, t, fine, config.icp_iterations, PolishMotion::kFull);
+  return KeepTilt(m, full, config) ? full : yaw;
 }
 
 }  // namespace
@@ -176,7 +295,7 @@ Eigen::Matrix4f PolishedTransform(const SceneFeatures& src_world, const SceneFea
     std::vector<char> mask;
   };
   const auto from = [&](Eigen::Matrix4f t) {
-    for (float distance : config.icp_distances) t = YawIcp(m, t, distance, config.icp_iterations);
+    t = Polish(m, t, config);
     Candidate c;
     c.transform = t;
     c.fitting = 0;
@@ -228,9 +347,23 @@ Eigen::Matrix4f PolishedTransform(const SceneFeatures& src_world, const SceneFea
       fitting.ref.emplace_back(m.ref[o].points());
       fitting.ref_normals.push_back(m.ref_normals[o]);
     }
-    best.transform = YawIcp(fitting, best.transform, fine, config.icp_iterations);
+    best.transform = FinalPolish(fitting, best.transform, config);
   }
   return best.transform;
+}
+
+Status ValidateFrameRefinementConfig(const FrameRefinementConfig& config) {
+  if (!std::isfinite(config.frame_weight) || config.frame_weight < 0.F ||
+      config.frame_weight > 1.F) {
+    return InvalidArgument("frame_weight {} is out of range 0..1", config.frame_weight);
+  }
+  if (!std::isfinite(config.max_tilt) || config.max_tilt < 0.F) {
+    return InvalidArgument("max_tilt {} is not a non-negative angle in radians", config.max_tilt);
+  }
+  if (!std::isfinite(config.min_tilt_significance) || config.min_tilt_significance < 0.F) {
+    return InvalidArgument("min_tilt_significance {} is negative", config.min_tilt_significance);
+  }
+  return Status::Ok();
 }
 
 StatusOr<RefinedMatching> RefineInSharedFrame(
@@ -239,10 +372,7 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
     const VerifiedMatching& first_pass, model::Modalities modalities,
     const MatchVerificationConfig& verification, const FrameRefinementConfig& config,
     model::EmbeddingWorkspace* workspace) {
-  if (!std::isfinite(config.frame_weight) || config.frame_weight < 0.F ||
-      config.frame_weight > 1.F) {
-    return InvalidArgument("frame_weight {} is out of range 0..1", config.frame_weight);
-  }
+  SGALIGN_RETURN_IF_ERROR(ValidateFrameRefinementConfig(config));
   if (invariant.rows() != src_world.num_objects() || invariant.cols() != ref_world.num_objects()) {
     return FailedPrecondition(
         "refinement: the first pass ranked {} x {} objects, the frame model's features hold {} x "

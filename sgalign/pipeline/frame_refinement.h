@@ -27,6 +27,7 @@
 #include "sgalign/matching/match_verification.h"
 #include "sgalign/matching/node_matching.h"
 #include "sgalign/model/sgaligner_model.h"
+#include "sgalign/pipeline/frame_refinement_config.h"
 #include "sgalign/preprocess/scene_features.h"
 
 namespace sgalign {
@@ -36,29 +37,8 @@ namespace sgalign {
 StatusOr<SceneFeatures> TransformedWorldFeatures(const SceneFeatures& features,
                                                  const Eigen::Matrix4f& transform);
 
-struct FrameRefinementConfig {
-  // Weight of the frame-aware model's cosine in the refined similarity, 0..1 (the rest is the
-  // invariant model's); 1 = the frame-aware model alone.
-  float frame_weight = 1.F;
-  // Before the second pass the first pass's transform is polished on the samples of its
-  // consistent assigned pairs (PolishedTransform): the frame-aware model sees absolute
-  // positions, and the centre fit is often off by degrees (partial objects move their centres)
-  // or, where a few large objects fit several poses, by 90-180 degrees. ICP about gravity runs
-  // from the first pass's transform through `icp_distances` (metres, coarse to fine; empty = no
-  // polishing), `icp_iterations` each, on `points_per_object` samples per matched object, each
-  // paired with its counterpart only. When the result lays fewer than `accept_fitting_share` of
-  // the matched objects onto their counterparts, a grid of `yaw_steps` yaws over the full turn
-  // is scored on `search_points_per_object` samples per object and ICP runs from the
-  // `icp_starts` best as well; the result fitting the most objects wins. Measured choices:
-  // docs/geometry.md, "Shared-frame refinement".
-  std::vector<float> icp_distances = {0.4F, 0.15F, 0.06F};
-  int icp_iterations = 10;
-  int points_per_object = 32;
-  float accept_fitting_share = 0.8F;
-  int yaw_steps = 36;
-  int search_points_per_object = 16;
-  int icp_starts = 2;
-};
+// INVALID_ARGUMENT for a frame weight outside 0..1 or a negative (or not finite) tilt bound.
+Status ValidateFrameRefinementConfig(const FrameRefinementConfig& config);
 
 struct RefinedMatching {
   PairSimilarity similarity;  // the mixed similarities the refined matching ranks by

@@ -21,6 +21,7 @@
 #include "sgalign/core/scene_graph.h"
 #include "sgalign/core/status.h"
 #include "sgalign/model/model_weights.h"
+#include "sgalign/pipeline/frame_refinement_config.h"
 
 namespace sgalign {
 
@@ -283,6 +284,7 @@ struct PipelineConfig {
   // A world-frame model (variant "sgaligner") for the shared-frame refinement of an invariant
   // model's verified pairs (AlignOptions::refine); empty: none. Same vocabulary.
   std::string refinement_model_path;
+  FrameRefinementConfig refinement;          // its polish and mix (frame_refinement.h)
   int threads_per_job = 1;                   // threads one Embed() call may use
   std::size_t feature_cache_entries = 1024;  // scenes whose features are kept (LRU)
 };

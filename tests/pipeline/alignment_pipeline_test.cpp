@@ -463,6 +463,13 @@ TEST_F(VerifiedAlignmentTest, SharedFrameRefinementPolishesTheTransformAndKeepsT
   wrong = c;
   wrong.refinement_model_path = c.model_path;
   EXPECT_EQ(CreateAlignmentPipeline(wrong).status().code(), StatusCode::kInvalidArgument);
+  // So is a refinement setting out of range, refused before any model is read.
+  wrong = c;
+  wrong.refinement.max_tilt = -0.01F;
+  EXPECT_EQ(CreateAlignmentPipeline(wrong).status().code(), StatusCode::kInvalidArgument);
+  wrong = c;
+  wrong.refinement.frame_weight = 2.F;
+  EXPECT_EQ(CreateAlignmentPipeline(wrong).status().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

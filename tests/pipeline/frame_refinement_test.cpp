@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/rigid_transform.h"
@@ -157,6 +159,40 @@ TEST_F(FrameRefinementTest, RefusesAnUnverifiedFirstPassAndRowsThatDisagree) {
                 .status()
                 .code(),
             StatusCode::kInvalidArgument);
+  FrameRefinementConfig negative_tilt;
+  negative_tilt.max_tilt = -0.1F;
+  EXPECT_EQ(RefineInSharedFrame(**model, src, ref, sim, FirstPass(src, ref, pair_->gt, 100),
+                                model::Modalities::All(), {}, negative_tilt, &workspace)
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+}
+
+TEST_F(FrameRefinementTest, PolishingTakesOutATiltOfGravityFarFromTheOrigin) {
+  // The source scanned with gravity tilted by 2.5 degrees, 40 m from its frame's origin.
+  Eigen::Matrix4f move = YawTranslationTransform(1.1F, {40.F, -25.F, 0.2F});
+  move.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisf(0.0436F, Eigen::Vector3f(0.6F, 0.8F, 0.F)).toRotationMatrix() *
+      move.topLeftCorner<3, 3>();
+  const SceneFeatures src = World(TransformedSceneGraph(pair_->source, move));
+  const SceneFeatures ref = World(pair_->reference);
+  const Eigen::Matrix4f gt = pair_->gt * InverseRigidTransform(move);
+  // The first pass fits yaw and translation only.
+  const float yaw = std::atan2(gt(1, 0), gt(0, 0));
+  const Eigen::Matrix4f start = YawTranslationTransform(yaw + 0.02F, gt.topRightCorner<3, 1>());
+  const VerifiedMatching first = FirstPass(src, ref, start, 100);
+  ASSERT_GE(first.assignment.size(), 5U);
+  FrameRefinementConfig config;
+  const Eigen::Matrix4f polished = PolishedTransform(src, ref, first, config);
+  EXPECT_LT(RelativeRotationErrorDeg(polished, gt), 0.3);
+  // The transform's translation mixes with its rotation 40 m out; the objects are what must land.
+  for (Eigen::Index i = 0; i < src.object_centres.rows(); ++i) {
+    const Eigen::Vector3f c = src.object_centres.row(i).transpose();
+    EXPECT_LT((TransformPoint(polished, c) - TransformPoint(gt, c)).norm(), 0.02F) << i;
+  }
+  // About gravity only, the tilt stays.
+  config.max_tilt = 0.F;
+  EXPECT_GT(RelativeRotationErrorDeg(PolishedTransform(src, ref, first, config), gt), 2.0);
 }
 
 }  // namespace

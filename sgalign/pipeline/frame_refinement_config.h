@@ -1,0 +1,43 @@
+// The shared-frame refinement's settings (frame_refinement.h), apart so that the pipeline's
+// configuration (pipeline.h) can hold them without the refinement's dependencies.
+#pragma once
+
+#include <vector>
+
+namespace sgalign {
+
+struct FrameRefinementConfig {
+  // Weight of the frame-aware model's cosine in the refined similarity, 0..1 (the rest is the
+  // invariant model's); 1 = the frame-aware model alone.
+  float frame_weight = 1.F;
+  // Before the second pass the first pass's transform is polished on the samples of its
+  // consistent assigned pairs (PolishedTransform): the frame-aware model sees absolute
+  // positions, and the centre fit is often off by degrees (partial objects move their centres)
+  // or, where a few large objects fit several poses, by 90-180 degrees. ICP about gravity runs
+  // from the first pass's transform through `icp_distances` (metres, coarse to fine; empty = no
+  // polishing), `icp_iterations` each, on `points_per_object` samples per matched object, each
+  // paired with its counterpart only. When the result lays fewer than `accept_fitting_share` of
+  // the matched objects onto their counterparts, a grid of `yaw_steps` yaws over the full turn
+  // is scored on `search_points_per_object` samples per object and ICP runs from the
+  // `icp_starts` best as well; the result fitting the most objects wins. Measured choices:
+  // docs/geometry.md, "Shared-frame refinement".
+  std::vector<float> icp_distances = {0.4F, 0.15F, 0.06F};
+  int icp_iterations = 10;
+  int points_per_object = 32;
+  float accept_fitting_share = 0.8F;
+  int yaw_steps = 36;
+  int search_points_per_object = 16;
+  int icp_starts = 2;
+  // Two scans need not agree on gravity to the degree (IMU drift, a tilted mount): each ICP
+  // result is polished once more with any rotation through all but the coarsest distance. The
+  // tilted result is kept when its tilt (the angle between the moved and the reference gravity)
+  // is at most `max_tilt` radians and stands out of the fit's noise: its squared Mahalanobis
+  // length under the point-to-plane fit's covariance at least `min_tilt_significance` (the
+  // residuals of neighbouring samples are correlated, so this is no chi-square quantile; it
+  // grows with points_per_object). Otherwise the result about gravity stands: with few matched
+  // objects, or none that pins "up", a free tilt fits noise. max_tilt 0 = about gravity only.
+  float max_tilt = 0.1F;
+  float min_tilt_significance = 30.F;
+};
+
+}  // namespace sgalign
