@@ -3,7 +3,8 @@
 //   sgalign eval DATASET --model M.safetensors --vocab data/vocab/attributes-v1.txt
 //                [--tasks node_matching] [--split test] [--sets all] [--settings same_frame,moved]
 //                [--json docs/results.json] [--markdown docs/results.md] [--notes FILE]
-//                [--threads N]
+//                [--threads N] [--refine-model W.safetensors [--refine-weights 1,0.8]
+//                 [--refine-max-tilt RAD] [--refine-tilt-significance S]]
 //
 // The report is one JSON document: "meta" (command, data set, preset, seed, model, machine)
 // plus one section per task; the markdown is rendered from that JSON only (sgalign/eval/
@@ -59,6 +60,7 @@ struct EvalArgs {
   // Shared-frame refinement by a world-frame model (frame_refinement.h); empty: none.
   std::string refine_model_path;
   std::vector<float> refine_weights = {1.F};  // node_matching task: the first is reported
+  FrameRefinementConfig refinement;           // --refine-max-tilt, --refine-tilt-significance
   // geometry task: which parts run
   std::vector<std::string> geometry_parts = {"overlap_check", "registration", "mosaicking"};
 };
@@ -89,6 +91,7 @@ Status RunNodeMatchingTask(const EvalContext& context, nlohmann::json* report) {
   config.size_factors = context.args->size_factor_variants;
   config.consistency_bonuses = context.args->bonus_variants;
   config.refine_weights = context.args->refine_weights;
+  config.refinement = context.args->refinement;
   if (context.frame_model) {
     config.refine_min_similarity = DefaultMinSimilarity(context.frame_model->info().variant);
   }
@@ -135,6 +138,7 @@ Status RunGeometryTask(const EvalContext& context, nlohmann::json* report) {
   pipeline_config.model_path = context.args->model_path;
   pipeline_config.vocabulary_path = context.args->vocab_path;
   pipeline_config.refinement_model_path = context.args->refine_model_path;
+  pipeline_config.refinement = context.args->refinement;
   pipeline_config.feature_cache_entries = 0;
   SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
   const auto start = std::chrono::steady_clock::now();
@@ -297,6 +301,8 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
     meta["refinement_model"] = args.refine_model_path;
     meta["refinement_model_variant"] = context.frame_model->info().variant;
     meta["refine_weights"] = args.refine_weights;
+    meta["refine_max_tilt"] = args.refinement.max_tilt;
+    meta["refine_tilt_significance"] = args.refinement.min_tilt_significance;
   }
   return meta;
 }
@@ -393,6 +399,14 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "refinement of the pose-invariant model's verified pairs, as the service "
                   "pairs them (node_matching: the 'refined' entries; geometry: the pipeline "
                   "refines; same vocabulary)");
+  cmd->add_option("--refine-max-tilt", args->refinement.max_tilt,
+                  "largest tilt of gravity (radians) the refinement's polish may take out; 0: "
+                  "about gravity only")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--refine-tilt-significance", args->refinement.min_tilt_significance,
+                  "how far a polished tilt must stand out of the fit's noise to be kept "
+                  "(squared Mahalanobis length; 0: always kept)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--refine-weights", args->refine_weights,
                   "node_matching task: frame weights of the refinement (0..1); the first is "
                   "reported, the others are variants")

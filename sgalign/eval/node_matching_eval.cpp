@@ -171,7 +171,7 @@ Status AddRefinedPair(const PairSimilarity& sim, const VerifiedMatching& first_p
     RowMatrixXf refined_similarity;
     bool refined = false;
     if (first_pass.verified) {
-      FrameRefinementConfig rc;
+      FrameRefinementConfig rc = config.refinement;
       rc.frame_weight = config.refine_weights[w];
       SGALIGN_ASSIGN_OR_RETURN(
           RefinedMatching r,

@@ -23,6 +23,7 @@
 #include "sgalign/eval/verified_matching_metrics.h"
 #include "sgalign/matching/match_verification.h"
 #include "sgalign/model/sgaligner_model.h"
+#include "sgalign/pipeline/frame_refinement_config.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/scene_features_builder.h"
 
@@ -73,6 +74,8 @@ struct NodeMatchingEvalConfig {
   // similarities.
   std::vector<float> refine_weights = {1.F};
   float refine_min_similarity = 0.4F;
+  // The refinement's other settings (its polish); frame_weight is taken from refine_weights.
+  FrameRefinementConfig refinement;
 };
 
 struct NodeMatchingCell {
