@@ -102,20 +102,6 @@ float TruncatedCost(const MatchedObjects& m, const Eigen::Matrix4f& t, float cap
   return cost;
 }
 
-// Mean over one matched source object's points of the capped squared distance to its
-// counterpart.
-float ObjectCost(const MatchedObjects& m, std::size_t o, const Eigen::Matrix4f& t, float cap) {
-  const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
-  const Eigen::Vector3f d = t.topRightCorner<3, 1>();
-  const float cap2 = cap * cap;
-  float cost = 0.F;
-  for (const Eigen::Vector3f& p : m.src[o]) {
-    const auto nn = m.ref[o].Nearest(r * p + d);
-    cost += nn ? std::min(nn->squared_distance, cap2) : cap2;
-  }
-  return m.src[o].empty() ? cap2 : cost / static_cast<float>(m.src[o].size());
-}
-
 // The motion a polish step may make: yaw about gravity + translation (4 DoF), or any small
 // rotation + translation (6 DoF, which takes out a tilt of gravity between the two scans).
 enum class PolishMotion { kYaw, kFull };
@@ -176,6 +162,22 @@ NormalEquations BuildNormalEquations(const MatchedObjects& m, const Eigen::Matri
     eq.squared_residuals += res * res;
   }
   return eq;
+}
+
+// The share of one matched source object's samples that the transform lays within `distance` of
+// its counterpart's points. Where the two scans see different parts of an object even the true
+// pose leaves some samples far from the counterpart, so this, not a mean distance, says whether
+// the object fits.
+float ObjectInlierShare(const MatchedObjects& m, std::size_t o, const Eigen::Matrix4f& t,
+                        float distance) {
+  const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
+  const Eigen::Vector3f d = t.topRightCorner<3, 1>();
+  int in = 0;
+  for (const Eigen::Vector3f& p : m.src[o]) {
+    const auto nn = m.ref[o].Nearest(r * p + d);
+    in += nn && nn->squared_distance < distance * distance ? 1 : 0;
+  }
+  return m.src[o].empty() ? 0.F : static_cast<float>(in) / static_cast<float>(m.src[o].size());
 }
 
 // Point-to-plane ICP (BuildNormalEquations), `iterations` Gauss-Newton steps at most. Point-to-
@@ -280,39 +282,35 @@ Eigen::Matrix4f PolishedTransform(const SceneFeatures& src_world, const SceneFea
   // consistent with several poses. ICP from it is kept when it lays most matched objects onto
   // their counterparts; otherwise the yaw is searched again on the matched objects' points:
   // every yaw of a grid (with the matched centres' translation) is scored, the best few refined
-  // by ICP, and the one that fits the most objects at the finest distance kept.
+  // by ICP, and the one with the highest inlier score kept.
   const MatchedObjects m =
       CollectMatchedObjects(src_world, ref_world, first_pass, config.points_per_object);
   if (m.src.size() < 3 || config.icp_distances.empty()) return first_pass.transform;
-  // A start's ICP result is judged by how many matched objects it lays onto their counterparts
-  // (mean capped squared distance under the finest distance), then by the cost: a wrong match
-  // of the first pass then costs one object, not the pose.
+  // A start's ICP result is judged by the sum over the matched objects of their inlier shares
+  // within twice the finest distance (each object weighs the same: a wrong match of the first
+  // pass then costs one object, not the pose); an object whose share is at least a half fits.
   const float fine = config.icp_distances.back();
   struct Candidate {
     Eigen::Matrix4f transform = Eigen::Matrix4f::Identity();
-    int fitting = -1;
-    float cost = std::numeric_limits<float>::infinity();
+    float score = -1.F;
+    int fitting = 0;
     std::vector<char> mask;
   };
   const auto from = [&](Eigen::Matrix4f t) {
     t = Polish(m, t, config);
     Candidate c;
     c.transform = t;
-    c.fitting = 0;
-    c.cost = 0.F;
+    c.score = 0.F;
     c.mask.assign(m.src.size(), 0);
     for (std::size_t o = 0; o < m.src.size(); ++o) {
-      const float v = ObjectCost(m, o, t, 2.F * fine);
-      c.cost += v;
-      if (v < fine * fine) {
+      const float share = ObjectInlierShare(m, o, t, 2.F * fine);
+      c.score += share;
+      if (share >= 0.5F) {
         c.mask[o] = 1;
         ++c.fitting;
       }
     }
     return c;
-  };
-  const auto better = [](const Candidate& a, const Candidate& b) {
-    return a.fitting > b.fitting || (a.fitting == b.fitting && a.cost < b.cost);
   };
   // ICP from the first pass's transform; the yaw grid only when that fits too few objects.
   Candidate best = from(first_pass.transform);
@@ -335,7 +333,7 @@ Eigen::Matrix4f PolishedTransform(const SceneFeatures& src_world, const SceneFea
                       starts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     for (std::size_t i = 0; i < keep; ++i) {
       Candidate c = from(starts[i].second);
-      if (better(c, best)) best = std::move(c);
+      if (c.score > best.score) best = std::move(c);
     }
   }
   // The winner once more on the objects it fits alone.

@@ -19,7 +19,9 @@ struct FrameRefinementConfig {
   // paired with its counterpart only. When the result lays fewer than `accept_fitting_share` of
   // the matched objects onto their counterparts, a grid of `yaw_steps` yaws over the full turn
   // is scored on `search_points_per_object` samples per object and ICP runs from the
-  // `icp_starts` best as well; the result fitting the most objects wins. Measured choices:
+  // `icp_starts` best as well; the result with the highest sum of per-object inlier shares
+  // (samples within twice the finest distance of the counterpart) wins, and an object fits when
+  // at least half its samples are inliers. Measured choices:
   // docs/geometry.md, "Shared-frame refinement".
   std::vector<float> icp_distances = {0.4F, 0.15F, 0.06F};
   int icp_iterations = 10;
