@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <utility>
 #include <vector>
 
@@ -108,11 +107,11 @@ enum class PolishMotion { kYaw, kFull };
 
 // The point-to-plane normal equations at transform t: each source object's points paired with
 // the nearest point of its matched reference object only, pairs farther than `distance` left
-// out. The unknowns are a rotation about the moved points' mean (wx, wy, wz for kFull, wz only
-// for kYaw), then a translation. Linearising about that mean rather than the frame's origin
-// keeps the rotation and the translation apart where the scenes lie far from their origin.
+// out. The unknowns are a rotation (wx, wy, wz) about the moved points' mean, then a
+// translation; kYaw leaves wx and wy out (their rows stay zero). Linearising about that mean rather
+// than the frame's origin keeps the rotation and the translation apart where the scenes lie far
+// from their origin.
 struct NormalEquations {
-  int dim = 0;
   Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> jtr = Eigen::Matrix<double, 6, 1>::Zero();
   double squared_residuals = 0.0;
@@ -130,8 +129,6 @@ NormalEquations BuildNormalEquations(const MatchedObjects& m, const Eigen::Matri
   };
   std::vector<Pair> pairs;
   NormalEquations eq;
-  const int rot = motion == PolishMotion::kFull ? 3 : 1;
-  eq.dim = rot + 3;
   for (std::size_t o = 0; o < m.src.size(); ++o) {
     for (const Eigen::Vector3f& x : m.src[o]) {
       const Eigen::Vector3f moved = r * x + d;
@@ -149,13 +146,9 @@ NormalEquations BuildNormalEquations(const MatchedObjects& m, const Eigen::Matri
   for (const Pair& pr : pairs) {
     // d/dw of the moved point: w x (p - pivot); of the residual: (p - pivot) x n.
     const Eigen::Vector3d arm = (pr.p - eq.pivot).cross(pr.n);
-    Eigen::Matrix<double, 6, 1> j = Eigen::Matrix<double, 6, 1>::Zero();
-    if (rot == 3) {
-      j.head<3>() = arm;
-    } else {
-      j(0) = arm.z();
-    }
-    j.segment<3>(rot) = pr.n;
+    Eigen::Matrix<double, 6, 1> j;
+    j << arm, pr.n;
+    if (motion == PolishMotion::kYaw) j.head<2>().setZero();
     const double res = (pr.p - pr.q).dot(pr.n);
     eq.jtj += j * j.transpose();
     eq.jtr += j * res;
@@ -187,21 +180,15 @@ Eigen::Matrix4f PlaneIcp(const MatchedObjects& m, Eigen::Matrix4f t, float dista
                          PolishMotion motion) {
   for (int it = 0; it < iterations; ++it) {
     const NormalEquations eq = BuildNormalEquations(m, t, distance, motion);
-    const int dim = eq.dim;
-    if (eq.pairs < static_cast<std::size_t>(2 * dim)) break;
-    const Eigen::MatrixXd lhs =
-        eq.jtj.topLeftCorner(dim, dim) +
-        1e-6 * static_cast<double>(eq.pairs) * Eigen::MatrixXd::Identity(dim, dim);
-    const Eigen::VectorXd step = lhs.ldlt().solve(-eq.jtr.head(dim));
+    const std::size_t unknowns = motion == PolishMotion::kFull ? 6 : 4;
+    if (eq.pairs < 2 * unknowns) break;
+    // The damping also keeps kYaw's zero rows solvable (their step is then exactly zero).
+    const Eigen::Matrix<double, 6, 6> lhs =
+        eq.jtj + 1e-6 * static_cast<double>(eq.pairs) * Eigen::Matrix<double, 6, 6>::Identity();
+    const Eigen::Matrix<double, 6, 1> step = lhs.ldlt().solve(-eq.jtr);
     if (!step.allFinite()) break;
-    const int rot = dim - 3;
-    Eigen::Vector3d w = Eigen::Vector3d::Zero();
-    if (rot == 3) {
-      w = step.head<3>();
-    } else {
-      w.z() = step(0);
-    }
-    const Eigen::Vector3d shift = step.segment<3>(rot);
+    const Eigen::Vector3d w = step.head<3>();
+    const Eigen::Vector3d shift = step.tail<3>();
     const double angle = w.norm();
     const Eigen::Matrix3d turn = angle > 0.0
                                      ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
@@ -266,10 +253,11 @@ Eigen::Matrix4f Polish(const MatchedObjects& m, Eigen::Matrix4f t,
 Eigen::Matrix4f FinalPolish(const MatchedObjects& m, const Eigen::Matrix4f& t,
                             const FrameRefinementConfig& config) {
   const float fine = config.icp_distances.back();
-  const Eigen::Matrix4f yaw = PlaneIcp(m, t, fine, config.icp_iterations, PolishMotion::kYaw);
-  if (config.max_tilt <= 0.F) return yaw;
-  const Eigen::Matrix4f full = PlaneIcp(m, t, fine, config.icp_iterations, PolishMotion::kFull);
-  return KeepTilt(m, full, config) ? full : yaw;
+  if (config.max_tilt > 0.F) {
+    const Eigen::Matrix4f full = PlaneIcp(m, t, fine, config.icp_iterations, PolishMotion::kFull);
+    if (KeepTilt(m, full, config)) return full;
+  }
+  return PlaneIcp(m, t, fine, config.icp_iterations, PolishMotion::kYaw);
 }
 
 }  // namespace
