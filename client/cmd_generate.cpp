@@ -1,7 +1,8 @@
 // `sgalign generate --preset {tiny,small,full} --seed N --out DIR [--difficulty {standard,hard}]
-// [--threads N] [--overwrite]`: generates the 3RScan-like benchmark into DIR with the layout of
-// docs/benchmark-data.md ("hard": identical copies, partial and noisy objects, plain clutter,
-// sparser attributes; the manifest records it).
+// [--labels-only-noise] [--threads N] [--overwrite]`: generates the 3RScan-like benchmark into DIR
+// with the layout of docs/benchmark-data.md ("hard": identical copies, partial and noisy objects,
+// plain clutter, sparser attributes; the manifest records it). --labels-only-noise gives the
+// earlier noise scenarios (iv)/(v), where a wrong label leaves the attribute words as they were.
 // Progress (scans done / total, elapsed, ETA) goes to stderr; a summary of the counts per split
 // to stdout. The same preset and seed give byte-identical files.
 #include <cstdio>
@@ -24,6 +25,7 @@ struct GenerateOptions {
   int threads = 2;
   bool overwrite = false;
   bool quiet = false;
+  bool labels_only_noise = false;
 };
 
 int RunGenerate(const GenerateOptions& options) {
@@ -37,6 +39,7 @@ int RunGenerate(const GenerateOptions& options) {
     return 2;
   }
   config->threads = options.threads;
+  config->noise.wrong_label_attributes = !options.labels_only_noise;
   config->overwrite = options.overwrite;
   const bool quiet = options.quiet;
   auto progress = [quiet](const generator::GenerationProgress& p) {
@@ -79,6 +82,8 @@ void AddGenerateCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--out", options->out, "output folder (must be empty unless --overwrite)")->required();
   cmd->add_option("--threads", options->threads, "worker threads (0: all cores)")
       ->check(CLI::Range(0, 256));
+  cmd->add_flag("--labels-only-noise", options->labels_only_noise,
+                "noise (iv)/(v): a wrong label keeps the object's attribute words (earlier sets)");
   cmd->add_flag("--overwrite", options->overwrite, "replace a benchmark already in the folder");
   cmd->add_flag("--quiet", options->quiet, "no progress on stderr");
   cmd->callback([options, exit_code] { *exit_code = RunGenerate(*options); });

@@ -499,6 +499,7 @@ StatusOr<BenchmarkSummary> GenerateBenchmark(const BenchmarkConfig& config, cons
   nlohmann::ordered_json scenarios = nlohmann::ordered_json::array();
   for (NoiseScenario s : kNoiseScenarios) scenarios.push_back(std::string(NoiseScenarioName(s)));
   manifest["noise_scenarios"] = scenarios;
+  manifest["wrong_label_attributes"] = config.noise.wrong_label_attributes;
   manifest["predicted_pairs"] = predicted_pairs.size();
   SGALIGN_RETURN_IF_ERROR(WriteTextFile(out_dir / "manifest.json", manifest.dump(1) + "\n"));
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

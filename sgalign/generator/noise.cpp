@@ -10,6 +10,7 @@
 
 #include "sgalign/core/predicates.h"
 #include "sgalign/generator/catalogue.h"
+#include "sgalign/generator/object_designs.h"
 
 namespace sgalign::generator {
 namespace {
@@ -58,6 +59,27 @@ void RemoveObjects(SceneGraph& g, const NoiseParams& params, Rng& rng) {
   });
 }
 
+// The attribute words an annotator gives a freshly drawn object of `label`, in typical sizes.
+AttributeMap FreshObjectWords(Label label, Rng& rng) {
+  switch (label) {
+    case Label::kWall:
+      return BuildWall(rng.UniformF(1.0F, 4.0F), 2.6F, "white", rng).attributes;
+    case Label::kFloor:
+      return BuildFloor(rng.UniformF(3.0F, 6.0F), rng.UniformF(3.0F, 6.0F), rng).attributes;
+    case Label::kCeiling:
+      return BuildCeiling(rng.UniformF(3.0F, 6.0F), rng.UniformF(3.0F, 6.0F), rng).attributes;
+    case Label::kDoor:
+      return BuildDoor(rng.UniformF(1.0F, 3.0F), rng).attributes;
+    case Label::kWindow:
+      return BuildWindow(rng.UniformF(1.0F, 3.0F), 2.6F, rng).attributes;
+    default:
+      break;
+  }
+  DesignRequest request;
+  request.label = label;
+  return BuildDesign(request, rng).attributes;
+}
+
 void WrongLabels(SceneGraph& g, const NoiseParams& params, Rng& rng) {
   const std::size_t n = CountFor(DrawPercent(params, rng), g.objects.size());
   for (std::size_t i : SampleWithoutReplacement(rng, g.objects.size(), n)) {
@@ -66,6 +88,7 @@ void WrongLabels(SceneGraph& g, const NoiseParams& params, Rng& rng) {
     Label to = static_cast<Label>(rng.Index(static_cast<std::size_t>(kNumLabels)));
     while (current && to == *current) to = static_cast<Label>(rng.Index(static_cast<std::size_t>(kNumLabels)));
     SetLabel(o, to);
+    if (params.wrong_label_attributes) o.attributes = FreshObjectWords(to, rng);
   }
 }
 

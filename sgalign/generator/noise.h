@@ -7,7 +7,10 @@
 //         relationship that includes them (points stay in the cloud, unlabelled by the graph);
 //   (iii) kRelationshipsAndObjectsRemoved: (ii) then (i), each with its own fraction;
 //   (iv)  kWrongLabels: that fraction of the objects get a random other label of the catalogue
-//         (a chair may become floor), class ids follow the new label;
+//         (a chair may become floor), class ids follow the new label, and (by default) the
+//         attribute words follow it too: those an annotator gives a fresh object of the new
+//         label, as a predictor that takes a chair for the floor describes a floor. With
+//         labels alone the scenario changes no model input (labels are not one);
 //   (v)   kWrongLabelsAndRelationships: (iv) plus that fraction of the relationships get a random
 //         other predicate (never "none" or "inside").
 // Counts are floor(fraction * n) for relationships and removed/relabelled objects.
@@ -51,6 +54,7 @@ std::string_view NoiseScenarioName(NoiseScenario scenario);
 struct NoiseParams {
   int min_percent = 15;
   int max_percent = 40;
+  bool wrong_label_attributes = true;  // (iv), (v): the words follow the wrong label
 };
 
 // The graph with the scenario's noise. Object points are kept as they are (objects that stay

@@ -115,6 +115,47 @@ TEST(SemanticNoise, WrongPredicatesAreNeverNoneOrInside) {
   }
 }
 
+TEST(SemanticNoise, WrongLabelsBringTheAttributeWordsOfTheNewLabel) {
+  // Every object of the synthetic graph is a red chair: a relabelled one must be described as
+  // what its new label says, an unchanged one keeps its words.
+  std::size_t relabelled = 0, redescribed = 0;
+  std::set<std::string> words;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const SceneGraph g = SyntheticGraph(40, 100, seed);
+    Rng rng(seed + 7);
+    const SceneGraph n = ApplySemanticNoise(g, NoiseScenario::kWrongLabels, NoiseParams{}, rng);
+    ASSERT_EQ(n.objects.size(), g.objects.size());
+    for (std::size_t i = 0; i < g.objects.size(); ++i) {
+      if (n.objects[i].label == g.objects[i].label) {
+        ASSERT_EQ(n.objects[i].attributes, g.objects[i].attributes);
+        continue;
+      }
+      ++relabelled;
+      redescribed += n.objects[i].attributes != g.objects[i].attributes;
+      for (const auto& [kind, list] : n.objects[i].attributes)
+        words.insert(list.begin(), list.end());
+    }
+  }
+  ASSERT_GT(relabelled, 100U);
+  EXPECT_GT(static_cast<double>(redescribed), 0.9 * static_cast<double>(relabelled));
+  EXPECT_GT(words.size(), 20U) << "words of many classes, not one fixed replacement";
+}
+
+TEST(SemanticNoise, LabelsOnlyWrongLabelsKeepTheAttributeWords) {
+  const SceneGraph g = SyntheticGraph(40, 100, 3);
+  NoiseParams params;
+  params.wrong_label_attributes = false;
+  Rng rng(11);
+  const SceneGraph n =
+      ApplySemanticNoise(g, NoiseScenario::kWrongLabelsAndRelationships, params, rng);
+  std::size_t relabelled = 0;
+  for (std::size_t i = 0; i < g.objects.size(); ++i) {
+    relabelled += n.objects[i].label != g.objects[i].label;
+    EXPECT_EQ(n.objects[i].attributes, g.objects[i].attributes);
+  }
+  EXPECT_GE(relabelled, Lo(40));
+}
+
 // The test split of the tiny benchmark: ground truth and every noise set, by sub-scene id.
 class GeneratedNoiseSets : public ::testing::Test {
  protected:
@@ -219,6 +260,7 @@ TEST_F(GeneratedNoiseSets, WrongLabelSetsRelabelFifteenToFortyPercentOfObjects) 
     const auto noise = Noise(set);
     ASSERT_EQ(noise.size(), gt_.size()) << set;
     double changed_edges = 0, edges = 0;
+    std::size_t relabelled_total = 0, redescribed = 0;
     for (const auto& [id, g] : gt_) {
       const SceneGraph& n = noise.at(id);
       ASSERT_EQ(n.objects.size(), g.objects.size()) << set << " " << id;
@@ -226,13 +268,18 @@ TEST_F(GeneratedNoiseSets, WrongLabelSetsRelabelFifteenToFortyPercentOfObjects) 
       for (const SceneObject& o : n.objects) {
         const SceneObject* truth = g.FindObject(o.id);
         ASSERT_NE(truth, nullptr);
-        if (o.label == truth->label) continue;
+        if (o.label == truth->label) {
+          EXPECT_EQ(o.attributes, truth->attributes) << set << " " << id << " object " << o.id;
+          continue;
+        }
         ++relabelled;
+        redescribed += o.attributes != truth->attributes;
         ASSERT_TRUE(LabelFromName(o.label).has_value()) << o.label << " is a catalogue label";
         EXPECT_EQ(o.global_id, Info(*LabelFromName(o.label)).global_id) << "class ids follow the new label";
       }
       EXPECT_GE(relabelled, Lo(g.objects.size())) << set << " " << id;
       EXPECT_LE(relabelled, Hi(g.objects.size())) << set << " " << id;
+      relabelled_total += relabelled;
       if (std::string(set) == "wrong_labels") {
         EXPECT_EQ(n.relationships, g.relationships) << id;
         continue;
@@ -250,6 +297,9 @@ TEST_F(GeneratedNoiseSets, WrongLabelSetsRelabelFifteenToFortyPercentOfObjects) 
       changed_edges += static_cast<double>(changed);
       edges += static_cast<double>(g.relationships.size());
     }
+    ASSERT_GT(relabelled_total, 0U) << set;
+    EXPECT_GT(static_cast<double>(redescribed), 0.8 * static_cast<double>(relabelled_total))
+        << set << ": the attribute words follow the wrong label";
     if (std::string(set) == "wrong_labels_rels") {
       ASSERT_GT(edges, 0);
       EXPECT_GT(changed_edges / edges, 0.10) << "wrong relationships in (v)";
