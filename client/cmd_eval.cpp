@@ -295,6 +295,11 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
       {"machine", MachineDescription()},
       {"threads", args.threads},
       {"date", Today()}};
+  if (manifest.contains("difficulty")) meta["difficulty"] = manifest["difficulty"];
+  // Generated sets made before the key existed have labels-only noise (iv)/(v).
+  if (manifest.contains("generator")) {
+    meta["noise_wrong_label_attributes"] = manifest.value("wrong_label_attributes", false);
+  }
   // Only what the file records: sgalign-inv's structure features have no root.
   if (!info.structure_root.empty()) meta["model_structure_root"] = info.structure_root;
   if (context.frame_model) {
@@ -303,6 +308,7 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
     meta["refine_weights"] = args.refine_weights;
     meta["refine_max_tilt"] = args.refinement.max_tilt;
     meta["refine_tilt_significance"] = args.refinement.min_tilt_significance;
+    meta["refine_rounds"] = args.refinement.rounds;
   }
   return meta;
 }
@@ -407,6 +413,17 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "how far a polished tilt must stand out of the fit's noise to be kept "
                   "(squared Mahalanobis length; 0: always kept)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--refine-rounds", args->refinement.rounds,
+                  "polish-embed-verify rounds of the refinement (each from the last one's "
+                  "consistent pairs)")
+      ->check(CLI::Range(1, 5));
+  cmd->add_option("--refine-alternatives", args->refinement.alternatives,
+                  "other poses of the first pass's candidates the refinement tries")
+      ->check(CLI::Range(0, 5));
+  cmd->add_option("--refine-alternative-support", args->refinement.alternative_support,
+                  "an alternative pose is tried when its support is at least this share of the "
+                  "first pass's")
+      ->check(CLI::Range(0.0, 10.0));
   cmd->add_option("--refine-weights", args->refine_weights,
                   "node_matching task: frame weights of the refinement (0..1); the first is "
                   "reported, the others are variants")

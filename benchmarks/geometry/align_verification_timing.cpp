@@ -26,12 +26,14 @@
 //          [--pairs N] [--setting same_frame|moved] [--repeats R] [--seed S] [--register] [--k K]
 //          [--overlap] [--min-similarity F] [--verbose] [--pair SRC_ID/REF_ID]
 //          [--tilt-deg D1,D2,...] [--modalities P,S,R,A] [--refine-model W.safetensors]
-//          [--gravity-only-too]
+//          [--gravity-only-too] [--single-round-too]
 // `--refine-model`: the pipeline pairs the (invariant) model with this world-frame one, and a
 // third variant, "refined" (AlignOptions::refine, frame_refinement.h), is timed and registered
 // beside the others; "verified" then has the refinement off. `--gravity-only-too` (with
 // --refine-model): a second pipeline whose refinement polishes about gravity only
 // (FrameRefinementConfig::max_tilt = 0) is timed as a fourth variant in the same loop.
+// `--single-round-too` (with --refine-model): likewise a refinement of one round and no other
+// pose (FrameRefinementConfig::rounds = 1, alternatives = 0).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -89,6 +91,7 @@ struct Options {
   std::optional<float>
       min_similarity;             // the verified variant's dustbin floor (default: the model's)
   std::string refine_model;       // --refine-model: also time and register the refined variant
+  bool single_round_too = false;  // --single-round-too: also one round, no alternative pose
   bool gravity_only_too = false;  // --gravity-only-too: also the refinement without its tilt
 };
 
@@ -258,6 +261,14 @@ Status Run(const Options& o) {
     g.refinement.max_tilt = 0.F;
     SGALIGN_ASSIGN_OR_RETURN(gravity_only, CreateAlignmentPipeline(g));
   }
+  std::unique_ptr<AlignmentPipeline> single_round;
+  if (o.single_round_too) {
+    if (!refine) return InvalidArgument("--single-round-too needs --refine-model");
+    PipelineConfig g = pc;
+    g.refinement.rounds = 1;
+    g.refinement.alternatives = 0;
+    SGALIGN_ASSIGN_OR_RETURN(single_round, CreateAlignmentPipeline(g));
+  }
   const auto scene = [&](const std::string& id) {
     const SceneGraph& g = split.subscenes[split.index.at(id)];
     return o.moved ? TransformedSceneGraph(g, split.moved_transforms.at(id)) : g;
@@ -290,7 +301,7 @@ Status Run(const Options& o) {
   if (!o.tilts.empty()) return TiltStudy(o, split, *pipeline, idx);
 
   std::vector<double> plain_ms, verified_ms, verify_only_ms, refined_ms, refine_only_ms;
-  std::vector<double> gravity_ms, gravity_refine_only_ms;
+  std::vector<double> gravity_ms, gravity_refine_only_ms, single_round_ms;
   int verified_pairs = 0;
   int refined_pairs = 0;
   RegistrationTally reg_plain, reg_verified_only, reg_verified, reg_refined;
@@ -307,6 +318,7 @@ Status Run(const Options& o) {
     SGALIGN_ASSIGN_OR_RETURN(const AlignResult first_verified, pipeline->Align(src, ref, verified));
     if (refine) SGALIGN_RETURN_IF_ERROR(pipeline->Align(src, ref, refined).status());
     if (gravity_only) SGALIGN_RETURN_IF_ERROR(gravity_only->Align(src, ref, refined).status());
+    if (single_round) SGALIGN_RETURN_IF_ERROR(single_round->Align(src, ref, refined).status());
     if (o.verbose) {
       // Object ids name the same object in both sub-scenes of a scan.
       int shared = 0;
@@ -334,7 +346,7 @@ Status Run(const Options& o) {
         }
       }
     }
-    std::vector<double> a, b, c, g;
+    std::vector<double> a, b, c, g, one;
     for (int r = 0; r < o.repeats; ++r) {
       double t = CpuMs();
       SGALIGN_RETURN_IF_ERROR(pipeline->Align(src, ref, plain).status());
@@ -354,6 +366,11 @@ Status Run(const Options& o) {
         refine_only_ms.push_back(f.refine_ms);
         refined_pairs += f.refined ? 1 : 0;
       }
+      if (single_round) {
+        t = CpuMs();
+        SGALIGN_RETURN_IF_ERROR(single_round->Align(src, ref, refined).status());
+        one.push_back(CpuMs() - t);
+      }
       if (!gravity_only) continue;
       t = CpuMs();
       SGALIGN_ASSIGN_OR_RETURN(AlignResult go, gravity_only->Align(src, ref, refined));
@@ -364,6 +381,7 @@ Status Run(const Options& o) {
     verified_ms.push_back(Mean(b));
     if (refine) refined_ms.push_back(Mean(c));
     if (gravity_only) gravity_ms.push_back(Mean(g));
+    if (single_round) single_round_ms.push_back(Mean(one));
 
     if (o.register_pairs) {
       const Eigen::Matrix4f gt = pose(p.ref_id) * InverseRigidTransform(pose(p.src_id));
@@ -469,6 +487,13 @@ Status Run(const Options& o) {
     std::printf("  overhead: refined / plain = %.3f (%+.1f %%), refined / verified = %.3f\n",
                 mr / std::max(1e-9, mp), 100.0 * (mr / std::max(1e-9, mp) - 1.0),
                 mr / std::max(1e-9, mv));
+    if (single_round) {
+      const double m1 = Mean(single_round_ms);
+      std::printf("  refined, one round and no other pose %8.2f / %8.2f\n", m1,
+                  Median(single_round_ms));
+      std::printf("  the rounds' and other poses' cost: refined / one round = %.3f (%+.1f %%)\n",
+                  mr / std::max(1e-9, m1), 100.0 * (mr / std::max(1e-9, m1) - 1.0));
+    }
     if (gravity_only) {
       const double mg = Mean(gravity_ms);
       std::printf(
@@ -541,6 +566,8 @@ int main(int argc, char** argv) {
       o.refine_model = next();
     else if (a == "--gravity-only-too")
       o.gravity_only_too = true;
+    else if (a == "--single-round-too")
+      o.single_round_too = true;
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())
       o.dataset = a;
     else {

@@ -338,37 +338,39 @@ Eigen::Matrix4f PolishedTransform(const SceneFeatures& src_world, const SceneFea
   return best.transform;
 }
 
-Status ValidateFrameRefinementConfig(const FrameRefinementConfig& config) {
-  if (!std::isfinite(config.frame_weight) || config.frame_weight < 0.F ||
-      config.frame_weight > 1.F) {
-    return InvalidArgument("frame_weight {} is out of range 0..1", config.frame_weight);
+namespace {
+
+// The consistent assigned pairs (source row, reference row), ascending.
+std::vector<std::pair<int, int>> ConsistentPairs(const VerifiedMatching& matching) {
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t a = 0; a < matching.assignment.size(); ++a) {
+    if (matching.assignment_consistent[a] != 0) {
+      out.emplace_back(matching.assignment[a].src_row, matching.assignment[a].ref_row);
+    }
   }
-  if (!std::isfinite(config.max_tilt) || config.max_tilt < 0.F) {
-    return InvalidArgument("max_tilt {} is not a non-negative angle in radians", config.max_tilt);
-  }
-  if (!std::isfinite(config.min_tilt_significance) || config.min_tilt_significance < 0.F) {
-    return InvalidArgument("min_tilt_significance {} is negative", config.min_tilt_significance);
-  }
-  return Status::Ok();
+  return out;
 }
 
-StatusOr<RefinedMatching> RefineInSharedFrame(
-    const model::SgalignerModel& frame_model, const SceneFeatures& src_world,
-    const SceneFeatures& ref_world, const RowMatrixXf& invariant,
-    const VerifiedMatching& first_pass, model::Modalities modalities,
-    const MatchVerificationConfig& verification, const FrameRefinementConfig& config,
-    model::EmbeddingWorkspace* workspace) {
-  SGALIGN_RETURN_IF_ERROR(ValidateFrameRefinementConfig(config));
-  if (invariant.rows() != src_world.num_objects() || invariant.cols() != ref_world.num_objects()) {
-    return FailedPrecondition(
-        "refinement: the first pass ranked {} x {} objects, the frame model's features hold {} x "
-        "{}",
-        invariant.rows(), invariant.cols(), src_world.num_objects(), ref_world.num_objects());
-  }
-  if (!first_pass.verified) {
-    return FailedPrecondition("refinement needs a verified first pass");
-  }
-  const Eigen::Matrix4f prior = PolishedTransform(src_world, ref_world, first_pass, config);
+// How well a refined matching agrees with the pose-free evidence: the invariant similarities
+// of its consistent assigned pairs, summed. The world-frame model matches by place, so under
+// any pose its pairs are consistent with that pose; the invariant model says whether they are
+// the same objects.
+float Agreement(const VerifiedMatching& matching, const RowMatrixXf& invariant) {
+  float sum = 0.F;
+  for (const auto& [s, r] : ConsistentPairs(matching)) sum += std::max(0.F, invariant(s, r));
+  return sum;
+}
+
+// One round: polish the previous pass's transform on its consistent pairs, embed both scenes in
+// the shared frame, verify and assign under the polished transform.
+StatusOr<RefinedMatching> RefineOnce(const model::SgalignerModel& frame_model,
+                                     const SceneFeatures& src_world, const SceneFeatures& ref_world,
+                                     const RowMatrixXf& invariant, const VerifiedMatching& previous,
+                                     model::Modalities modalities,
+                                     const MatchVerificationConfig& verification,
+                                     const FrameRefinementConfig& config,
+                                     model::EmbeddingWorkspace* workspace) {
+  const Eigen::Matrix4f prior = PolishedTransform(src_world, ref_world, previous, config);
   SGALIGN_ASSIGN_OR_RETURN(const SceneFeatures moved, TransformedWorldFeatures(src_world, prior));
   // The paper-faithful model's frame: both scenes relative to the (moved) source's centre.
   model::SceneEmbeddings src_emb;
@@ -396,6 +398,103 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
   if (ConsistentAssigned(out.matching) < verification.fit.min_consistent) {
     out.matching.verified = false;
     out.matching.failure_reason = "refinement: too few consistent matches";
+  }
+  return out;
+}
+
+}  // namespace
+
+Status ValidateFrameRefinementConfig(const FrameRefinementConfig& config) {
+  if (!std::isfinite(config.frame_weight) || config.frame_weight < 0.F ||
+      config.frame_weight > 1.F) {
+    return InvalidArgument("frame_weight {} is out of range 0..1", config.frame_weight);
+  }
+  if (!std::isfinite(config.max_tilt) || config.max_tilt < 0.F) {
+    return InvalidArgument("max_tilt {} is not a non-negative angle in radians", config.max_tilt);
+  }
+  if (!std::isfinite(config.min_tilt_significance) || config.min_tilt_significance < 0.F) {
+    return InvalidArgument("min_tilt_significance {} is negative", config.min_tilt_significance);
+  }
+  if (config.rounds < 1) return InvalidArgument("rounds {} is below 1", config.rounds);
+  if (config.alternatives < 0) {
+    return InvalidArgument("alternatives {} is negative", config.alternatives);
+  }
+  if (!std::isfinite(config.alternative_support) || config.alternative_support < 0.F) {
+    return InvalidArgument("alternative_support {} is negative", config.alternative_support);
+  }
+  return Status::Ok();
+}
+
+StatusOr<RefinedMatching> RefineInSharedFrame(
+    const model::SgalignerModel& frame_model, const SceneFeatures& src_world,
+    const SceneFeatures& ref_world, const RowMatrixXf& invariant,
+    const VerifiedMatching& first_pass, model::Modalities modalities,
+    const MatchVerificationConfig& verification, const FrameRefinementConfig& config,
+    model::EmbeddingWorkspace* workspace) {
+  SGALIGN_RETURN_IF_ERROR(ValidateFrameRefinementConfig(config));
+  if (invariant.rows() != src_world.num_objects() || invariant.cols() != ref_world.num_objects()) {
+    return FailedPrecondition(
+        "refinement: the first pass ranked {} x {} objects, the frame model's features hold {} x "
+        "{}",
+        invariant.rows(), invariant.cols(), src_world.num_objects(), ref_world.num_objects());
+  }
+  if (!first_pass.verified) {
+    return FailedPrecondition("refinement needs a verified first pass");
+  }
+  const auto refine_from = [&](const VerifiedMatching& start) -> StatusOr<RefinedMatching> {
+    RefinedMatching out;
+    const VerifiedMatching* previous = &start;
+    for (int round = 0; round < config.rounds; ++round) {
+      SGALIGN_ASSIGN_OR_RETURN(RefinedMatching next,
+                               RefineOnce(frame_model, src_world, ref_world, invariant, *previous,
+                                          modalities, verification, config, workspace));
+      if (round > 0 && !next.matching.verified) break;
+      const bool same_pairs = ConsistentPairs(next.matching) == ConsistentPairs(*previous);
+      out = std::move(next);
+      // The same consistent pairs would polish the same transform again.
+      if (!out.matching.verified || same_pairs) break;
+      previous = &out.matching;
+    }
+    return out;
+  };
+  SGALIGN_ASSIGN_OR_RETURN(RefinedMatching out, refine_from(first_pass));
+  // Other poses the first pass's candidates support: the fit again without every candidate
+  // consistent with the poses tried so far. A room's shell fits itself turned by 90 or 180
+  // degrees, and a few wrong matches may outvote the right ones. The refined result whose
+  // consistent assigned pairs the invariant model finds most alike is kept (Agreement).
+  RowMatrixXf masked = invariant;
+  const std::vector<float> src_radii = ObjectRadii(src_world);
+  const std::vector<float> ref_radii = ObjectRadii(ref_world);
+  const VerifiedMatching* tried = &first_pass;
+  VerifiedMatching alternative;
+  for (int a = 0; a < config.alternatives; ++a) {
+    for (std::size_t i = 0; i < tried->ranking.size(); ++i) {
+      for (const RankedCandidate& c : tried->ranking[i]) {
+        if (c.consistent) masked(static_cast<Eigen::Index>(i), c.ref_row) = -1.F;
+      }
+    }
+    MatchVerificationConfig fit = verification;
+    fit.known_transform.reset();
+    SGALIGN_ASSIGN_OR_RETURN(
+        const VerifiedMatching pose,
+        VerifyNodeMatches(masked, src_world.object_centres, ref_world.object_centres, fit,
+                          src_radii, ref_radii));
+    if (!pose.verified ||
+        static_cast<float>(pose.consistent_sources) <
+            config.alternative_support * static_cast<float>(first_pass.consistent_sources)) {
+      break;
+    }
+    fit.known_transform = pose.transform;
+    SGALIGN_ASSIGN_OR_RETURN(
+        alternative, VerifyAndAssign(invariant, src_world.object_centres, ref_world.object_centres,
+                                     fit, src_radii, ref_radii));
+    SGALIGN_ASSIGN_OR_RETURN(RefinedMatching other, refine_from(alternative));
+    if (other.matching.verified &&
+        (!out.matching.verified ||
+         Agreement(other.matching, invariant) > Agreement(out.matching, invariant))) {
+      out = std::move(other);
+    }
+    tried = &alternative;
   }
   return out;
 }

@@ -7,8 +7,11 @@
 // the paper-faithful model, which sees world-frame points, tells such objects apart by place.
 // The refinement moves the source's world-frame features by T, embeds both scenes with that
 // frame-aware model, mixes its similarities with the invariant ones, and verifies again on the
-// aligned centres (match_verification.h); the result's transform is the refit composed with T.
-// A pair whose first pass did not verify is not refined (no frame to share).
+// aligned centres (match_verification.h). That is one round; the next polishes on the new
+// consistent pairs until they stop changing (FrameRefinementConfig::rounds), and other poses
+// the first pass's candidates support are refined too, the result whose consistent pairs the
+// invariant model finds most alike kept (alternatives). A pair whose first pass did not verify is
+// not refined (no frame to share).
 //
 // The source's features are moved, not re-computed: its farthest-point samples, centres and
 // points move with the motion and the structure rows c_root - c_i turn with it. The moved
@@ -37,7 +40,8 @@ namespace sgalign {
 StatusOr<SceneFeatures> TransformedWorldFeatures(const SceneFeatures& features,
                                                  const Eigen::Matrix4f& transform);
 
-// INVALID_ARGUMENT for a frame weight outside 0..1 or a negative (or not finite) tilt bound.
+// INVALID_ARGUMENT for a frame weight outside 0..1, a negative (or not finite) tilt bound,
+// rounds below 1, or negative alternatives or support.
 Status ValidateFrameRefinementConfig(const FrameRefinementConfig& config);
 
 struct RefinedMatching {

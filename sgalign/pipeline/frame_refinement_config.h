@@ -40,6 +40,19 @@ struct FrameRefinementConfig {
   // objects, or none that pins "up", a free tilt fits noise. max_tilt 0 = about gravity only.
   float max_tilt = 0.1F;
   float min_tilt_significance = 30.F;
+  // Rounds: the refined matching's consistent pairs (more, and more of them right, than the
+  // first pass's) are polished on again, the scenes embedded again under the new transform and
+  // the matches verified again, until the consistent pairs stop changing, at most `rounds`
+  // times in all.
+  int rounds = 5;
+  // Other poses: the fit on the first pass's candidates runs again without every candidate
+  // consistent with the poses tried so far, up to `alternatives` times; a pose whose support
+  // (consistent source objects) is at least `alternative_support` times the first pass's is
+  // refined as well, and the refined result whose consistent assigned pairs have the larger sum
+  // of invariant similarities is kept (the frame-aware model matches by place, so its pairs
+  // agree with any pose; the invariant model says whether they are the same objects).
+  int alternatives = 1;
+  float alternative_support = 0.5F;
 };
 
 }  // namespace sgalign

@@ -60,6 +60,14 @@ class FrameRefinementTest : public ::testing::Test {
     return v;
   }
 
+  // A random-init world-frame model for the fixture's vocabulary and 256 points per object.
+  static auto RandomFrameModel() {
+    model::RandomInitOptions init;
+    init.vocab_size = vocab_->size();
+    init.num_points = 256;
+    return model::SgalignerModel::FromWeights(model::RandomInitWeights(init));
+  }
+
   static AttributeVocabulary* vocab_;
   static SyntheticPair* pair_;
 };
@@ -132,10 +140,7 @@ TEST_F(FrameRefinementTest, PolishingRecoversTheMotionFromTheMatchedObjectsEvenW
 TEST_F(FrameRefinementTest, RefusesAnUnverifiedFirstPassAndRowsThatDisagree) {
   const SceneFeatures src = World(pair_->source);
   const SceneFeatures ref = World(pair_->reference);
-  model::RandomInitOptions init;
-  init.vocab_size = vocab_->size();
-  init.num_points = 256;
-  auto model = model::SgalignerModel::FromWeights(model::RandomInitWeights(init));
+  auto model = RandomFrameModel();
   ASSERT_TRUE(model.ok()) << model.status().ToString();
   model::EmbeddingWorkspace workspace;
   const RowMatrixXf sim = RowMatrixXf::Zero(src.num_objects(), ref.num_objects());
@@ -166,6 +171,70 @@ TEST_F(FrameRefinementTest, RefusesAnUnverifiedFirstPassAndRowsThatDisagree) {
                 .status()
                 .code(),
             StatusCode::kInvalidArgument);
+}
+
+TEST_F(FrameRefinementTest, RefusesBadRoundsAndAlternatives) {
+  for (const auto& change : std::vector<void (*)(FrameRefinementConfig&)>{
+           [](FrameRefinementConfig& c) { c.rounds = 0; },
+           [](FrameRefinementConfig& c) { c.alternatives = -1; },
+           [](FrameRefinementConfig& c) { c.alternative_support = -0.5F; },
+       }) {
+    FrameRefinementConfig config;
+    change(config);
+    EXPECT_EQ(ValidateFrameRefinementConfig(config).code(), StatusCode::kInvalidArgument);
+  }
+  EXPECT_TRUE(ValidateFrameRefinementConfig(FrameRefinementConfig{}).ok());
+}
+
+TEST_F(FrameRefinementTest, AnotherPoseTheCandidatesSupportReplacesAWrongFirstPass) {
+  // The first pass verified the reference's pose turned by 180 degrees about the room's middle;
+  // the invariant similarities single out the true pairs (0.8 against 0.1), of which only a few
+  // large objects stay consistent under that pose. Only the other pose's refinement (the fit
+  // without the candidates the wrong pose explains) finds the truth.
+  const SceneFeatures src = World(pair_->source);
+  const SceneFeatures ref = World(pair_->reference);
+  RowMatrixXf invariant = RowMatrixXf::Constant(src.num_objects(), ref.num_objects(), 0.1F);
+  int true_pairs = 0;
+  for (int i = 0; i < src.num_objects(); ++i) {
+    for (int j = 0; j < ref.num_objects(); ++j) {
+      if (src.object_ids[static_cast<std::size_t>(i)] ==
+          ref.object_ids[static_cast<std::size_t>(j)]) {
+        invariant(i, j) = 0.8F;
+        ++true_pairs;
+      }
+    }
+  }
+  ASSERT_GE(true_pairs, 8);
+  const Eigen::Vector3f middle = ref.object_centres.colwise().mean().transpose();
+  const Eigen::Matrix4f turn = YawTranslationTransform(
+      static_cast<float>(M_PI),
+      middle - Eigen::AngleAxisf(static_cast<float>(M_PI), Eigen::Vector3f::UnitZ()) * middle);
+  const Eigen::Matrix4f wrong = turn * pair_->gt;
+  MatchVerificationConfig verification;
+  verification.known_transform = wrong;
+  auto first = VerifyAndAssign(invariant, src.object_centres, ref.object_centres, verification,
+                               ObjectRadii(src), ObjectRadii(ref));
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  verification.known_transform.reset();
+  first->consistent_sources = std::max(first->consistent_sources, 3);
+  auto model = RandomFrameModel();
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  model::EmbeddingWorkspace workspace;
+  FrameRefinementConfig config;
+  config.alternatives = 1;
+  config.alternative_support = 0.F;
+  auto refined = RefineInSharedFrame(**model, src, ref, invariant, *first, model::Modalities::All(),
+                                     verification, config, &workspace);
+  ASSERT_TRUE(refined.ok()) << refined.status().ToString();
+  ASSERT_TRUE(refined->matching.verified);
+  EXPECT_LT(RelativeRotationErrorDeg(refined->matching.transform, pair_->gt), 2.0);
+  config.alternatives = 0;
+  auto kept = RefineInSharedFrame(**model, src, ref, invariant, *first, model::Modalities::All(),
+                                  verification, config, &workspace);
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  // Without the alternative the wrong pose stands (else this test would show nothing).
+  ASSERT_TRUE(kept->matching.verified);
+  EXPECT_GT(RelativeRotationErrorDeg(kept->matching.transform, pair_->gt), 20.0);
 }
 
 TEST_F(FrameRefinementTest, PolishingTakesOutATiltOfGravityFarFromTheOrigin) {
