@@ -4,7 +4,8 @@
 //                [--tasks node_matching] [--split test] [--sets all] [--settings same_frame,moved]
 //                [--json docs/results.json] [--markdown docs/results.md] [--notes FILE]
 //                [--threads N] [--refine-model W.safetensors [--refine-weights 1,0.8]
-//                 [--refine-max-tilt RAD] [--refine-tilt-significance S]]
+//                 [--refine-max-tilt RAD] [--refine-tilt-significance S] [--refine-rounds N]
+//                 [--refine-alternatives N] [--refine-alternative-support F]]
 //
 // The report is one JSON document: "meta" (command, data set, preset, seed, model, machine)
 // plus one section per task; the markdown is rendered from that JSON only (sgalign/eval/
@@ -60,7 +61,7 @@ struct EvalArgs {
   // Shared-frame refinement by a world-frame model (frame_refinement.h); empty: none.
   std::string refine_model_path;
   std::vector<float> refine_weights = {1.F};  // node_matching task: the first is reported
-  FrameRefinementConfig refinement;           // --refine-max-tilt, --refine-tilt-significance
+  FrameRefinementConfig refinement;           // --refine-max-tilt ... --refine-alternative-support
   // geometry task: which parts run
   std::vector<std::string> geometry_parts = {"overlap_check", "registration", "mosaicking"};
 };
@@ -309,6 +310,8 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
     meta["refine_max_tilt"] = args.refinement.max_tilt;
     meta["refine_tilt_significance"] = args.refinement.min_tilt_significance;
     meta["refine_rounds"] = args.refinement.rounds;
+    meta["refine_alternatives"] = args.refinement.alternatives;
+    meta["refine_alternative_support"] = args.refinement.alternative_support;
   }
   return meta;
 }
