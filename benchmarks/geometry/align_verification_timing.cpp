@@ -254,21 +254,35 @@ Status Run(const Options& o) {
   pc.refinement_model_path = o.refine_model;
   SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pc));
   const bool refine = !o.refine_model.empty();
-  std::unique_ptr<AlignmentPipeline> gravity_only;
-  if (o.gravity_only_too) {
-    if (!refine) return InvalidArgument("--gravity-only-too needs --refine-model");
+  // Other refinement settings timed beside the default, each by its own pipeline.
+  struct RefineVariant {
+    const char* name;  // how the table names it
+    const char* cost;  // what the default's ratio to it measures
+    std::unique_ptr<AlignmentPipeline> pipeline;
+    std::vector<double> ms, refine_only_ms;
+  };
+  std::vector<RefineVariant> variants;
+  const auto add_variant =
+      [&](bool wanted, const char* flag, const char* name, const char* cost,
+          const std::function<void(FrameRefinementConfig&)>& change) -> Status {
+    if (!wanted) return Status::Ok();
+    if (!refine) return InvalidArgument("{} needs --refine-model", flag);
     PipelineConfig g = pc;
-    g.refinement.max_tilt = 0.F;
-    SGALIGN_ASSIGN_OR_RETURN(gravity_only, CreateAlignmentPipeline(g));
-  }
-  std::unique_ptr<AlignmentPipeline> single_round;
-  if (o.single_round_too) {
-    if (!refine) return InvalidArgument("--single-round-too needs --refine-model");
-    PipelineConfig g = pc;
-    g.refinement.rounds = 1;
-    g.refinement.alternatives = 0;
-    SGALIGN_ASSIGN_OR_RETURN(single_round, CreateAlignmentPipeline(g));
-  }
+    change(g.refinement);
+    SGALIGN_ASSIGN_OR_RETURN(auto p, CreateAlignmentPipeline(g));
+    variants.push_back({name, cost, std::move(p), {}, {}});
+    return Status::Ok();
+  };
+  SGALIGN_RETURN_IF_ERROR(add_variant(
+      o.single_round_too, "--single-round-too", "refined, one round and no other pose",
+      "the rounds' and other poses' cost: refined / one round", [](FrameRefinementConfig& r) {
+        r.rounds = 1;
+        r.alternatives = 0;
+      }));
+  SGALIGN_RETURN_IF_ERROR(add_variant(o.gravity_only_too, "--gravity-only-too",
+                                      "refined, polish about gravity only",
+                                      "the tilt's cost: refined / refined about gravity only",
+                                      [](FrameRefinementConfig& r) { r.max_tilt = 0.F; }));
   const auto scene = [&](const std::string& id) {
     const SceneGraph& g = split.subscenes[split.index.at(id)];
     return o.moved ? TransformedSceneGraph(g, split.moved_transforms.at(id)) : g;
@@ -301,7 +315,6 @@ Status Run(const Options& o) {
   if (!o.tilts.empty()) return TiltStudy(o, split, *pipeline, idx);
 
   std::vector<double> plain_ms, verified_ms, verify_only_ms, refined_ms, refine_only_ms;
-  std::vector<double> gravity_ms, gravity_refine_only_ms, single_round_ms;
   int verified_pairs = 0;
   int refined_pairs = 0;
   RegistrationTally reg_plain, reg_verified_only, reg_verified, reg_refined;
@@ -317,8 +330,9 @@ Status Run(const Options& o) {
     }
     SGALIGN_ASSIGN_OR_RETURN(const AlignResult first_verified, pipeline->Align(src, ref, verified));
     if (refine) SGALIGN_RETURN_IF_ERROR(pipeline->Align(src, ref, refined).status());
-    if (gravity_only) SGALIGN_RETURN_IF_ERROR(gravity_only->Align(src, ref, refined).status());
-    if (single_round) SGALIGN_RETURN_IF_ERROR(single_round->Align(src, ref, refined).status());
+    for (RefineVariant& v : variants) {
+      SGALIGN_RETURN_IF_ERROR(v.pipeline->Align(src, ref, refined).status());
+    }
     if (o.verbose) {
       // Object ids name the same object in both sub-scenes of a scan.
       int shared = 0;
@@ -346,7 +360,8 @@ Status Run(const Options& o) {
         }
       }
     }
-    std::vector<double> a, b, c, g, one;
+    std::vector<double> a, b, c;
+    std::vector<std::vector<double>> per_variant(variants.size());
     for (int r = 0; r < o.repeats; ++r) {
       double t = CpuMs();
       SGALIGN_RETURN_IF_ERROR(pipeline->Align(src, ref, plain).status());
@@ -366,22 +381,18 @@ Status Run(const Options& o) {
         refine_only_ms.push_back(f.refine_ms);
         refined_pairs += f.refined ? 1 : 0;
       }
-      if (single_round) {
+      for (std::size_t k = 0; k < variants.size(); ++k) {
         t = CpuMs();
-        SGALIGN_RETURN_IF_ERROR(single_round->Align(src, ref, refined).status());
-        one.push_back(CpuMs() - t);
+        SGALIGN_ASSIGN_OR_RETURN(AlignResult vr, variants[k].pipeline->Align(src, ref, refined));
+        per_variant[k].push_back(CpuMs() - t);
+        if (r == 0) variants[k].refine_only_ms.push_back(vr.refine_ms);
       }
-      if (!gravity_only) continue;
-      t = CpuMs();
-      SGALIGN_ASSIGN_OR_RETURN(AlignResult go, gravity_only->Align(src, ref, refined));
-      g.push_back(CpuMs() - t);
-      if (r == 0) gravity_refine_only_ms.push_back(go.refine_ms);
     }
     plain_ms.push_back(Mean(a));
     verified_ms.push_back(Mean(b));
     if (refine) refined_ms.push_back(Mean(c));
-    if (gravity_only) gravity_ms.push_back(Mean(g));
-    if (single_round) single_round_ms.push_back(Mean(one));
+    for (std::size_t k = 0; k < variants.size(); ++k)
+      variants[k].ms.push_back(Mean(per_variant[k]));
 
     if (o.register_pairs) {
       const Eigen::Matrix4f gt = pose(p.ref_id) * InverseRigidTransform(pose(p.src_id));
@@ -487,20 +498,12 @@ Status Run(const Options& o) {
     std::printf("  overhead: refined / plain = %.3f (%+.1f %%), refined / verified = %.3f\n",
                 mr / std::max(1e-9, mp), 100.0 * (mr / std::max(1e-9, mp) - 1.0),
                 mr / std::max(1e-9, mv));
-    if (single_round) {
-      const double m1 = Mean(single_round_ms);
-      std::printf("  refined, one round and no other pose %8.2f / %8.2f\n", m1,
-                  Median(single_round_ms));
-      std::printf("  the rounds' and other poses' cost: refined / one round = %.3f (%+.1f %%)\n",
-                  mr / std::max(1e-9, m1), 100.0 * (mr / std::max(1e-9, m1) - 1.0));
-    }
-    if (gravity_only) {
-      const double mg = Mean(gravity_ms);
-      std::printf(
-          "  refined, polish about gravity only %8.2f / %8.2f   (refinement alone %.2f ms wall)\n",
-          mg, Median(gravity_ms), Mean(gravity_refine_only_ms));
-      std::printf("  the tilt's cost: refined / refined about gravity only = %.3f (%+.1f %%)\n",
-                  mr / std::max(1e-9, mg), 100.0 * (mr / std::max(1e-9, mg) - 1.0));
+    for (const RefineVariant& v : variants) {
+      const double variant_mean = Mean(v.ms);
+      std::printf("  %s %8.2f / %8.2f   (refinement alone %.2f ms wall)\n", v.name, variant_mean,
+                  Median(v.ms), Mean(v.refine_only_ms));
+      std::printf("  %s = %.3f (%+.1f %%)\n", v.cost, mr / std::max(1e-9, variant_mean),
+                  100.0 * (mr / std::max(1e-9, variant_mean) - 1.0));
     }
   }
   if (o.register_pairs) {

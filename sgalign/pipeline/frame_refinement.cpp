@@ -361,15 +361,25 @@ float Agreement(const VerifiedMatching& matching, const RowMatrixXf& invariant) 
   return sum;
 }
 
+// The two scenes of a refinement and what every round needs of them.
+struct RefinementScenes {
+  const SceneFeatures& src_world;
+  const SceneFeatures& ref_world;
+  const RowMatrixXf& invariant;  // the first pass's similarities
+  std::vector<float> src_radii;  // ObjectRadii, once per pair
+  std::vector<float> ref_radii;
+};
+
 // One round: polish the previous pass's transform on its consistent pairs, embed both scenes in
 // the shared frame, verify and assign under the polished transform.
 StatusOr<RefinedMatching> RefineOnce(const model::SgalignerModel& frame_model,
-                                     const SceneFeatures& src_world, const SceneFeatures& ref_world,
-                                     const RowMatrixXf& invariant, const VerifiedMatching& previous,
-                                     model::Modalities modalities,
+                                     const RefinementScenes& scenes,
+                                     const VerifiedMatching& previous, model::Modalities modalities,
                                      const MatchVerificationConfig& verification,
                                      const FrameRefinementConfig& config,
                                      model::EmbeddingWorkspace* workspace) {
+  const SceneFeatures& src_world = scenes.src_world;
+  const SceneFeatures& ref_world = scenes.ref_world;
   const Eigen::Matrix4f prior = PolishedTransform(src_world, ref_world, previous, config);
   SGALIGN_ASSIGN_OR_RETURN(const SceneFeatures moved, TransformedWorldFeatures(src_world, prior));
   // The paper-faithful model's frame: both scenes relative to the (moved) source's centre.
@@ -384,7 +394,7 @@ StatusOr<RefinedMatching> RefineOnce(const model::SgalignerModel& frame_model,
   out.similarity = ComputePairSimilarity(src_emb.joint, ref_emb.joint);
   if (config.frame_weight < 1.F) {
     const float w = config.frame_weight;
-    out.similarity.src_ref = w * out.similarity.src_ref + (1.F - w) * invariant;
+    out.similarity.src_ref = w * out.similarity.src_ref + (1.F - w) * scenes.invariant;
   }
   // The polished transform is the verified one: consistency and ranking as in the first pass.
   MatchVerificationConfig c = verification;
@@ -393,7 +403,7 @@ StatusOr<RefinedMatching> RefineOnce(const model::SgalignerModel& frame_model,
   SGALIGN_ASSIGN_OR_RETURN(
       out.matching,
       VerifyAndAssign(out.similarity.src_ref, src_world.object_centres, ref_world.object_centres, c,
-                      ObjectRadii(src_world), ObjectRadii(ref_world)));
+                      scenes.src_radii, scenes.ref_radii));
   // Too few consistent matches under the polished transform: the caller keeps the first pass.
   if (ConsistentAssigned(out.matching) < verification.fit.min_consistent) {
     out.matching.verified = false;
@@ -441,19 +451,24 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
   if (!first_pass.verified) {
     return FailedPrecondition("refinement needs a verified first pass");
   }
+  const RefinementScenes scenes{src_world, ref_world, invariant, ObjectRadii(src_world),
+                                ObjectRadii(ref_world)};
   const auto refine_from = [&](const VerifiedMatching& start) -> StatusOr<RefinedMatching> {
     RefinedMatching out;
     const VerifiedMatching* previous = &start;
+    std::vector<std::pair<int, int>> previous_pairs = ConsistentPairs(start);
     for (int round = 0; round < config.rounds; ++round) {
-      SGALIGN_ASSIGN_OR_RETURN(RefinedMatching next,
-                               RefineOnce(frame_model, src_world, ref_world, invariant, *previous,
-                                          modalities, verification, config, workspace));
+      SGALIGN_ASSIGN_OR_RETURN(
+          RefinedMatching next,
+          RefineOnce(frame_model, scenes, *previous, modalities, verification, config, workspace));
       if (round > 0 && !next.matching.verified) break;
-      const bool same_pairs = ConsistentPairs(next.matching) == ConsistentPairs(*previous);
+      std::vector<std::pair<int, int>> pairs = ConsistentPairs(next.matching);
+      const bool same_pairs = pairs == previous_pairs;
       out = std::move(next);
       // The same consistent pairs would polish the same transform again.
       if (!out.matching.verified || same_pairs) break;
       previous = &out.matching;
+      previous_pairs = std::move(pairs);
     }
     return out;
   };
@@ -462,12 +477,11 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
   // consistent with the poses tried so far. A room's shell fits itself turned by 90 or 180
   // degrees, and a few wrong matches may outvote the right ones. The refined result whose
   // consistent assigned pairs the invariant model finds most alike is kept (Agreement).
-  RowMatrixXf masked = invariant;
-  const std::vector<float> src_radii = ObjectRadii(src_world);
-  const std::vector<float> ref_radii = ObjectRadii(ref_world);
+  RowMatrixXf masked;  // the first pass's similarities less the candidates tried
   const VerifiedMatching* tried = &first_pass;
   VerifiedMatching alternative;
   for (int a = 0; a < config.alternatives; ++a) {
+    if (a == 0) masked = invariant;
     for (std::size_t i = 0; i < tried->ranking.size(); ++i) {
       for (const RankedCandidate& c : tried->ranking[i]) {
         if (c.consistent) masked(static_cast<Eigen::Index>(i), c.ref_row) = -1.F;
@@ -478,7 +492,7 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
     SGALIGN_ASSIGN_OR_RETURN(
         const VerifiedMatching pose,
         VerifyNodeMatches(masked, src_world.object_centres, ref_world.object_centres, fit,
-                          src_radii, ref_radii));
+                          scenes.src_radii, scenes.ref_radii));
     if (!pose.verified ||
         static_cast<float>(pose.consistent_sources) <
             config.alternative_support * static_cast<float>(first_pass.consistent_sources)) {
@@ -487,7 +501,7 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
     fit.known_transform = pose.transform;
     SGALIGN_ASSIGN_OR_RETURN(
         alternative, VerifyAndAssign(invariant, src_world.object_centres, ref_world.object_centres,
-                                     fit, src_radii, ref_radii));
+                                     fit, scenes.src_radii, scenes.ref_radii));
     SGALIGN_ASSIGN_OR_RETURN(RefinedMatching other, refine_from(alternative));
     if (other.matching.verified &&
         (!out.matching.verified ||
