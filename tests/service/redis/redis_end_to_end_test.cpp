@@ -1,7 +1,7 @@
 // The service end to end over Redis: the front end's AlignmentApi in this process, jobs run by
 // separate worker processes, everything shared through a real redis-server.
+#include <chrono>
 #include <set>
-#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -73,15 +73,7 @@ TEST_F(RedisServiceTest, CancelledRunningJobEndsCancelledAndLeavesTheQueue) {
   EXPECT_EQ(done.state, JobState::kCancelled);
   EXPECT_EQ(done.error.code(), StatusCode::kCancelled);
   // The worker notices, discards its result and acks: the queue empties.
-  for (int i = 0; i < 400; ++i) {
-    auto stats = backend_->queue->Stats();
-    ASSERT_TRUE(stats.ok());
-    if (stats->depth() == 0) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  }
-  auto stats = backend_->queue->Stats();
-  ASSERT_TRUE(stats.ok());
-  EXPECT_EQ(stats->depth(), 0);
+  EXPECT_EQ(WaitUntilQueueIsEmpty().depth(), 0);
   auto after = backend_->jobs->Get(job);
   ASSERT_TRUE(after.ok());
   EXPECT_EQ(after->state, JobState::kCancelled);
@@ -95,9 +87,7 @@ TEST_F(RedisServiceTest, SubmitWithAnIdempotencyKeyRunsTheJobOnce) {
   EXPECT_EQ(first, again);
   ChildProcess worker = StartWorker({.worker_id = "worker-a"});
   EXPECT_EQ(WaitUntilTerminal(first).state, JobState::kSucceeded);
-  auto stats = backend_->queue->Stats();
-  ASSERT_TRUE(stats.ok());
-  EXPECT_EQ(stats->depth(), 0);
+  EXPECT_EQ(WaitUntilQueueIsEmpty().depth(), 0);
   auto count = backend_->jobs->Count();
   ASSERT_TRUE(count.ok());
   EXPECT_EQ(*count, 1);

@@ -32,10 +32,9 @@ TEST_F(RedisServiceTest, JobOfAWorkerKilledMidJobIsCompletedByAnotherWorkerExact
   EXPECT_EQ(done.worker_id, "worker-rescuer");
   EXPECT_EQ(AlignResultPid(done), rescuer.pid());
 
-  auto stats = backend_->queue->Stats();
-  ASSERT_TRUE(stats.ok());
-  EXPECT_EQ(stats->depth(), 0);
-  EXPECT_EQ(stats->dead_lettered, 0);
+  const service::QueueStats stats = WaitUntilQueueIsEmpty();
+  EXPECT_EQ(stats.depth(), 0);
+  EXPECT_EQ(stats.dead_lettered, 0);
 }
 
 TEST_F(RedisServiceTest, HungWorkerWakingUpLateDoesNotOverwriteTheStoredResult) {
@@ -59,9 +58,7 @@ TEST_F(RedisServiceTest, HungWorkerWakingUpLateDoesNotOverwriteTheStoredResult) 
   EXPECT_EQ(after->version, done.version);
   EXPECT_EQ(after->end_time, done.end_time);
   EXPECT_EQ(AlignResultPid(*after), rescuer.pid());
-  auto stats = backend_->queue->Stats();
-  ASSERT_TRUE(stats.ok());
-  EXPECT_EQ(stats->depth(), 0);
+  EXPECT_EQ(WaitUntilQueueIsEmpty().depth(), 0);
 }
 
 TEST_F(RedisServiceTest, SigtermHandsARunningJobBackForAnotherWorker) {
@@ -87,15 +84,12 @@ TEST_F(RedisServiceTest, RepeatedlyFailingJobLandsInTheDeadLetterStreamAfterTheR
   EXPECT_EQ(failed.error.code(), StatusCode::kAborted);
   EXPECT_EQ(failed.attempts, 3);
 
-  auto letters = backend_->queue->ListDeadLetters(10);
-  ASSERT_TRUE(letters.ok()) << letters.status().ToString();
-  ASSERT_EQ(letters->size(), 1U);
-  EXPECT_EQ((*letters)[0].message.job_id, job);
-  EXPECT_EQ((*letters)[0].message.delivery_count, 4);
-  EXPECT_EQ((*letters)[0].reason.code(), StatusCode::kAborted);
-  auto stats = backend_->queue->Stats();
-  ASSERT_TRUE(stats.ok());
-  EXPECT_EQ(stats->depth(), 0);
+  const std::vector<service::DeadLetter> letters = WaitForDeadLetters(1);
+  ASSERT_EQ(letters.size(), 1U);
+  EXPECT_EQ(letters[0].message.job_id, job);
+  EXPECT_EQ(letters[0].message.delivery_count, 4);
+  EXPECT_EQ(letters[0].reason.code(), StatusCode::kAborted);
+  EXPECT_EQ(WaitUntilQueueIsEmpty().depth(), 0);
 
   // The worker is still healthy: the next job succeeds.
   const JobRecord next = WaitUntilTerminal(Submit(AlignRequest({"chair"})));
@@ -125,10 +119,9 @@ TEST_F(RedisServiceTest, JobThatCrashesEveryWorkerIsDeadLetteredAfterTheRetryBou
   EXPECT_EQ(record->state, JobState::kFailed);
   EXPECT_EQ(record->error.code(), StatusCode::kAborted);
   EXPECT_EQ(restarts, 2);  // deliveries 1 and 2 crashed; the 3rd is over the bound
-  auto letters = backend_->queue->ListDeadLetters(10);
-  ASSERT_TRUE(letters.ok());
-  ASSERT_EQ(letters->size(), 1U);
-  EXPECT_EQ((*letters)[0].message.job_id, job);
+  const std::vector<service::DeadLetter> letters = WaitForDeadLetters(1);
+  ASSERT_EQ(letters.size(), 1U);
+  EXPECT_EQ(letters[0].message.job_id, job);
 }
 
 class RedisDurabilityTest : public RedisServiceTest {
@@ -154,10 +147,9 @@ TEST_F(RedisDurabilityTest, QueuedJobsSurviveARedisCrashAndRestart) {
     EXPECT_EQ(done.state, JobState::kSucceeded) << job << ": " << done.error.ToString();
     EXPECT_EQ(done.attempts, 1) << job;
   }
-  auto stats = backend_->queue->Stats();
-  ASSERT_TRUE(stats.ok());
-  EXPECT_EQ(stats->depth(), 0);
-  EXPECT_EQ(stats->dead_lettered, 0);
+  const service::QueueStats stats = WaitUntilQueueIsEmpty();
+  EXPECT_EQ(stats.depth(), 0);
+  EXPECT_EQ(stats.dead_lettered, 0);
 }
 
 TEST_F(RedisServiceTest, JobsInFlightSurviveARedisRestartWhileWorkersRun) {
@@ -172,10 +164,9 @@ TEST_F(RedisServiceTest, JobsInFlightSurviveARedisRestartWhileWorkersRun) {
     const JobRecord done = WaitUntilTerminal(job);
     EXPECT_EQ(done.state, JobState::kSucceeded) << job << ": " << done.error.ToString();
   }
-  auto stats = backend_->queue->Stats();
-  ASSERT_TRUE(stats.ok());
-  EXPECT_EQ(stats->depth(), 0);
-  EXPECT_EQ(stats->dead_lettered, 0);
+  const service::QueueStats stats = WaitUntilQueueIsEmpty();
+  EXPECT_EQ(stats.depth(), 0);
+  EXPECT_EQ(stats.dead_lettered, 0);
   EXPECT_EQ(first.HasExited(), false);
   EXPECT_EQ(second.HasExited(), false);
 }

@@ -119,6 +119,40 @@ service::JobRecord RedisServiceTest::WaitUntilTerminal(const std::string& job_id
   return WaitUntil(job_id, [](const service::JobRecord& r) { return service::IsTerminal(r.state); });
 }
 
+service::QueueStats RedisServiceTest::WaitUntilQueueIsEmpty() {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  service::QueueStats last;
+  while (std::chrono::steady_clock::now() < give_up) {
+    auto stats = backend_->queue->Stats();
+    if (!stats.ok()) {
+      ADD_FAILURE() << "queue stats: " << stats.status().ToString();
+      return last;
+    }
+    last = *stats;
+    if (last.depth() == 0) return last;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ADD_FAILURE() << "the queue still holds " << last.depth() << " tasks after 30 s";
+  return last;
+}
+
+std::vector<service::DeadLetter> RedisServiceTest::WaitForDeadLetters(std::size_t count) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  std::vector<service::DeadLetter> last;
+  while (std::chrono::steady_clock::now() < give_up) {
+    auto letters = backend_->queue->ListDeadLetters(static_cast<int>(count) + 10);
+    if (!letters.ok()) {
+      ADD_FAILURE() << "dead letters: " << letters.status().ToString();
+      return last;
+    }
+    last = std::move(*letters);
+    if (last.size() >= count) return last;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ADD_FAILURE() << "only " << last.size() << " dead letters after 30 s, expected " << count;
+  return last;
+}
+
 int RedisServiceTest::AlignResultPid(const service::JobRecord& record) {
   v1::JobResult result;
   if (!result.ParseFromString(record.result) || !result.has_align()) return -1;

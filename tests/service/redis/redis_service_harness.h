@@ -6,12 +6,14 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "service/api/alignment_api.h"
+#include "service/queue/job_queue.h"
 #include "service/redis/redis_backend.h"
 #include "tests/service/redis/child_process.h"
 #include "tests/service/redis/redis_server_fixture.h"
@@ -54,6 +56,13 @@ class RedisServiceTest : public RedisServerTest {
   // Waits (bounded) until `done(record)` holds.
   service::JobRecord WaitUntil(const std::string& job_id,
                                const std::function<bool(const service::JobRecord&)>& done);
+  // A worker stores a job's end before it settles the job's task in the queue (so that a crash
+  // in between never loses the end), so the queue lags the record by a moment. These wait
+  // (bounded: 30 s) for the queue to catch up.
+  // Until no task is queued, delayed or in flight; returns the stats then.
+  service::QueueStats WaitUntilQueueIsEmpty();
+  // Until the dead-letter stream holds at least `count` letters; returns the newest first.
+  std::vector<service::DeadLetter> WaitForDeadLetters(std::size_t count);
   // The pid stored in a ScriptedPipeline align result.
   static int AlignResultPid(const service::JobRecord& record);
 
