@@ -5,7 +5,8 @@
 //                [--json docs/results.json] [--markdown docs/results.md] [--notes FILE]
 //                [--threads N] [--refine-model W.safetensors [--refine-weights 1,0.8]
 //                 [--refine-max-tilt RAD] [--refine-tilt-significance S] [--refine-rounds N]
-//                 [--refine-alternatives N] [--refine-alternative-support F]]
+//                 [--refine-alternatives N] [--refine-alternative-support F]
+//                 [--refine-turns N] [--refine-turn-support F]]
 //
 // The report is one JSON document: "meta" (command, data set, preset, seed, model, machine)
 // plus one section per task; the markdown is rendered from that JSON only (sgalign/eval/
@@ -312,6 +313,8 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
     meta["refine_rounds"] = args.refinement.rounds;
     meta["refine_alternatives"] = args.refinement.alternatives;
     meta["refine_alternative_support"] = args.refinement.alternative_support;
+    meta["refine_turns"] = args.refinement.turns;
+    meta["refine_turn_support"] = args.refinement.turn_support;
   }
   return meta;
 }
@@ -426,6 +429,14 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--refine-alternative-support", args->refinement.alternative_support,
                   "an alternative pose is tried when its support is at least this share of the "
                   "first pass's")
+      ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--refine-turns", args->refinement.turns,
+                  "turned poses of the kept result the refinement tries (multiples of "
+                  "360/(N+1) degrees about gravity; 0: none)")
+      ->check(CLI::Range(0, 7));
+  cmd->add_option("--refine-turn-support", args->refinement.turn_support,
+                  "a turned pose is refined when the invariant agreement under it is at least "
+                  "this share of the kept pose's")
       ->check(CLI::Range(0.0, 10.0));
   cmd->add_option("--refine-weights", args->refine_weights,
                   "node_matching task: frame weights of the refinement (0..1); the first is "

@@ -432,6 +432,10 @@ Status ValidateFrameRefinementConfig(const FrameRefinementConfig& config) {
   if (!std::isfinite(config.alternative_support) || config.alternative_support < 0.F) {
     return InvalidArgument("alternative_support {} is negative", config.alternative_support);
   }
+  if (config.turns < 0) return InvalidArgument("turns {} is negative", config.turns);
+  if (!std::isfinite(config.turn_support) || config.turn_support < 0.F) {
+    return InvalidArgument("turn_support {} is negative", config.turn_support);
+  }
   return Status::Ok();
 }
 
@@ -509,6 +513,50 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
       out = std::move(other);
     }
     tried = &alternative;
+  }
+  // Turned poses of the kept result (FrameRefinementConfig::turns), judged by the invariant
+  // model's own assignment under each transform (invariant_agreement: no embedding); a turned
+  // pose is refined where that comes near the kept pose's, and kept where it beats it after
+  // refinement.
+  if (config.turns > 0 && out.matching.verified) {
+    const auto invariant_agreement = [&](const Eigen::Matrix4f& t) -> StatusOr<float> {
+      MatchVerificationConfig fit = verification;
+      fit.known_transform = t;
+      SGALIGN_ASSIGN_OR_RETURN(
+          const VerifiedMatching m,
+          VerifyAndAssign(invariant, src_world.object_centres, ref_world.object_centres, fit,
+                          scenes.src_radii, scenes.ref_radii));
+      return Agreement(m, invariant);
+    };
+    SGALIGN_ASSIGN_OR_RETURN(float best_agreement, invariant_agreement(out.matching.transform));
+    Eigen::Vector3f pivot = Eigen::Vector3f::Zero();
+    const std::vector<std::pair<int, int>> pairs = ConsistentPairs(out.matching);
+    for (const auto& pair : pairs) pivot += ref_world.object_centres.row(pair.second).transpose();
+    pivot /= static_cast<float>(std::max<std::size_t>(1, pairs.size()));
+    const Eigen::Matrix4f base = out.matching.transform;
+    const float gate = config.turn_support * best_agreement;
+    for (int k = 1; k <= config.turns; ++k) {
+      const float yaw = 2.F * static_cast<float>(M_PI) * static_cast<float>(k) /
+                        static_cast<float>(config.turns + 1);
+      MatchVerificationConfig fit = verification;
+      fit.known_transform = YawTranslation(yaw, pivot, pivot) * base;
+      SGALIGN_ASSIGN_OR_RETURN(
+          const VerifiedMatching turned,
+          VerifyAndAssign(invariant, src_world.object_centres, ref_world.object_centres, fit,
+                          scenes.src_radii, scenes.ref_radii));
+      if (ConsistentAssigned(turned) < verification.fit.min_consistent ||
+          Agreement(turned, invariant) < gate) {
+        continue;
+      }
+      SGALIGN_ASSIGN_OR_RETURN(RefinedMatching other, refine_from(turned));
+      if (!other.matching.verified) continue;
+      SGALIGN_ASSIGN_OR_RETURN(const float agreement,
+                               invariant_agreement(other.matching.transform));
+      if (agreement > best_agreement) {
+        best_agreement = agreement;
+        out = std::move(other);
+      }
+    }
   }
   return out;
 }

@@ -53,6 +53,16 @@ struct FrameRefinementConfig {
   // agree with any pose; the invariant model says whether they are the same objects).
   int alternatives = 1;
   float alternative_support = 0.5F;
+  // Turned poses: a room's shell (floor, walls, ceiling) lies on itself turned by 90 or 180
+  // degrees, and where it outweighs the furniture the polish may settle on such a turn. The
+  // kept result is turned about gravity by each multiple of 360 / (turns + 1) degrees about its
+  // matched reference centres' mean; a turned pose under which the invariant model's own
+  // assignment (the first pass's similarities, consistency under that pose) finds at least
+  // `turn_support` times the invariant similarity (Agreement) it finds under the kept pose is
+  // refined too, and kept when that agreement under its refined transform is larger. Off by
+  // default (0): on the benchmark it helps some sets and costs others (docs/geometry.md).
+  int turns = 0;
+  float turn_support = 0.7F;
 };
 
 }  // namespace sgalign

@@ -173,11 +173,13 @@ TEST_F(FrameRefinementTest, RefusesAnUnverifiedFirstPassAndRowsThatDisagree) {
             StatusCode::kInvalidArgument);
 }
 
-TEST_F(FrameRefinementTest, RefusesBadRoundsAndAlternatives) {
+TEST_F(FrameRefinementTest, RefusesBadRoundsAlternativesAndTurns) {
   for (const auto& change : std::vector<void (*)(FrameRefinementConfig&)>{
            [](FrameRefinementConfig& c) { c.rounds = 0; },
            [](FrameRefinementConfig& c) { c.alternatives = -1; },
            [](FrameRefinementConfig& c) { c.alternative_support = -0.5F; },
+           [](FrameRefinementConfig& c) { c.turns = -1; },
+           [](FrameRefinementConfig& c) { c.turn_support = -0.5F; },
        }) {
     FrameRefinementConfig config;
     change(config);
@@ -235,6 +237,17 @@ TEST_F(FrameRefinementTest, AnotherPoseTheCandidatesSupportReplacesAWrongFirstPa
   // Without the alternative the wrong pose stands (else this test would show nothing).
   ASSERT_TRUE(kept->matching.verified);
   EXPECT_GT(RelativeRotationErrorDeg(kept->matching.transform, pair_->gt), 20.0);
+
+  // The result turned by 180 degrees about its matched centres, which the invariant
+  // similarities agree with far more, replaces it (from a start farther off than the other
+  // pose's, as the matched centres' mean is not the room's middle).
+  config.turns = 1;
+  config.turn_support = 0.F;
+  auto turned = RefineInSharedFrame(**model, src, ref, invariant, *first, model::Modalities::All(),
+                                    verification, config, &workspace);
+  ASSERT_TRUE(turned.ok()) << turned.status().ToString();
+  ASSERT_TRUE(turned->matching.verified);
+  EXPECT_LT(RelativeRotationErrorDeg(turned->matching.transform, pair_->gt), 5.0);
 }
 
 TEST_F(FrameRefinementTest, PolishingTakesOutATiltOfGravityFarFromTheOrigin) {
