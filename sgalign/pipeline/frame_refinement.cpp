@@ -476,6 +476,13 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
     }
     return out;
   };
+  // The invariant model's own ranking and assignment under a given transform (no embedding).
+  const auto invariant_under = [&](const Eigen::Matrix4f& t) -> StatusOr<VerifiedMatching> {
+    MatchVerificationConfig fit = verification;
+    fit.known_transform = t;
+    return VerifyAndAssign(invariant, src_world.object_centres, ref_world.object_centres, fit,
+                           scenes.src_radii, scenes.ref_radii);
+  };
   SGALIGN_ASSIGN_OR_RETURN(RefinedMatching out, refine_from(first_pass));
   // Other poses the first pass's candidates support: the fit again without every candidate
   // consistent with the poses tried so far. A room's shell fits itself turned by 90 or 180
@@ -502,10 +509,7 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
             config.alternative_support * static_cast<float>(first_pass.consistent_sources)) {
       break;
     }
-    fit.known_transform = pose.transform;
-    SGALIGN_ASSIGN_OR_RETURN(
-        alternative, VerifyAndAssign(invariant, src_world.object_centres, ref_world.object_centres,
-                                     fit, scenes.src_radii, scenes.ref_radii));
+    SGALIGN_ASSIGN_OR_RETURN(alternative, invariant_under(pose.transform));
     SGALIGN_ASSIGN_OR_RETURN(RefinedMatching other, refine_from(alternative));
     if (other.matching.verified &&
         (!out.matching.verified ||
@@ -515,20 +519,11 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
     tried = &alternative;
   }
   // Turned poses of the kept result (FrameRefinementConfig::turns), judged by the invariant
-  // model's own assignment under each transform (invariant_agreement: no embedding); a turned
-  // pose is refined where that comes near the kept pose's, and kept where it beats it after
-  // refinement.
+  // model's own assignment under each transform (invariant_under); a turned pose is refined
+  // where that comes near the kept pose's, and kept where it beats it after refinement.
   if (config.turns > 0 && out.matching.verified) {
-    const auto invariant_agreement = [&](const Eigen::Matrix4f& t) -> StatusOr<float> {
-      MatchVerificationConfig fit = verification;
-      fit.known_transform = t;
-      SGALIGN_ASSIGN_OR_RETURN(
-          const VerifiedMatching m,
-          VerifyAndAssign(invariant, src_world.object_centres, ref_world.object_centres, fit,
-                          scenes.src_radii, scenes.ref_radii));
-      return Agreement(m, invariant);
-    };
-    SGALIGN_ASSIGN_OR_RETURN(float best_agreement, invariant_agreement(out.matching.transform));
+    SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching kept, invariant_under(out.matching.transform));
+    float best_agreement = Agreement(kept, invariant);
     Eigen::Vector3f pivot = Eigen::Vector3f::Zero();
     const std::vector<std::pair<int, int>> pairs = ConsistentPairs(out.matching);
     for (const auto& pair : pairs) pivot += ref_world.object_centres.row(pair.second).transpose();
@@ -538,20 +533,17 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
     for (int k = 1; k <= config.turns; ++k) {
       const float yaw = 2.F * static_cast<float>(M_PI) * static_cast<float>(k) /
                         static_cast<float>(config.turns + 1);
-      MatchVerificationConfig fit = verification;
-      fit.known_transform = YawTranslation(yaw, pivot, pivot) * base;
-      SGALIGN_ASSIGN_OR_RETURN(
-          const VerifiedMatching turned,
-          VerifyAndAssign(invariant, src_world.object_centres, ref_world.object_centres, fit,
-                          scenes.src_radii, scenes.ref_radii));
+      SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching turned,
+                               invariant_under(YawTranslation(yaw, pivot, pivot) * base));
       if (ConsistentAssigned(turned) < verification.fit.min_consistent ||
           Agreement(turned, invariant) < gate) {
         continue;
       }
       SGALIGN_ASSIGN_OR_RETURN(RefinedMatching other, refine_from(turned));
       if (!other.matching.verified) continue;
-      SGALIGN_ASSIGN_OR_RETURN(const float agreement,
-                               invariant_agreement(other.matching.transform));
+      SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching judged,
+                               invariant_under(other.matching.transform));
+      const float agreement = Agreement(judged, invariant);
       if (agreement > best_agreement) {
         best_agreement = agreement;
         out = std::move(other);
