@@ -6,7 +6,8 @@
 //                [--threads N] [--refine-model W.safetensors [--refine-weights 1,0.8]
 //                 [--refine-max-tilt RAD] [--refine-tilt-significance S] [--refine-rounds N]
 //                 [--refine-alternatives N] [--refine-alternative-support F]
-//                 [--refine-turns N] [--refine-turn-support F]]
+//                 [--refine-turns N] [--refine-turn-support F]
+//                 [--refine-input-frame BOOL] [--refine-input-frame-support F]]
 //
 // The report is one JSON document: "meta" (command, data set, preset, seed, model, machine)
 // plus one section per task; the markdown is rendered from that JSON only (sgalign/eval/
@@ -315,6 +316,8 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
     meta["refine_alternative_support"] = args.refinement.alternative_support;
     meta["refine_turns"] = args.refinement.turns;
     meta["refine_turn_support"] = args.refinement.turn_support;
+    meta["refine_input_frame"] = args.refinement.input_frame;
+    meta["refine_input_frame_support"] = args.refinement.input_frame_support;
   }
   return meta;
 }
@@ -437,6 +440,15 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--refine-turn-support", args->refinement.turn_support,
                   "a turned pose is refined when the invariant agreement under it is at least "
                   "this share of the kept pose's")
+      ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--refine-input-frame", args->refinement.input_frame,
+                  "take the frame the scans came in as given where it lays the invariant "
+                  "model's pairs onto each other on the points at least as well as the pose "
+                  "found (true/false)")
+      ->capture_default_str();
+  cmd->add_option("--refine-input-frame-support", args->refinement.input_frame_support,
+                  "the input frame is taken when its point agreement is at least this share of "
+                  "the kept pose's")
       ->check(CLI::Range(0.0, 10.0));
   cmd->add_option("--refine-weights", args->refine_weights,
                   "node_matching task: frame weights of the refinement (0..1); the first is "

@@ -26,14 +26,15 @@
 //          [--pairs N] [--setting same_frame|moved] [--repeats R] [--seed S] [--register] [--k K]
 //          [--overlap] [--min-similarity F] [--verbose] [--pair SRC_ID/REF_ID]
 //          [--tilt-deg D1,D2,...] [--modalities P,S,R,A] [--refine-model W.safetensors]
-//          [--gravity-only-too] [--single-round-too]
+//          [--gravity-only-too] [--single-round-too] [--no-input-frame-too]
 // `--refine-model`: the pipeline pairs the (invariant) model with this world-frame one, and a
 // third variant, "refined" (AlignOptions::refine, frame_refinement.h), is timed and registered
 // beside the others; "verified" then has the refinement off. `--gravity-only-too` (with
 // --refine-model): a second pipeline whose refinement polishes about gravity only
 // (FrameRefinementConfig::max_tilt = 0) is timed as a fourth variant in the same loop.
 // `--single-round-too` (with --refine-model): likewise a refinement of one round and no other
-// pose (FrameRefinementConfig::rounds = 1, alternatives = 0).
+// pose (FrameRefinementConfig::rounds = 1, alternatives = 0). `--no-input-frame-too`: likewise
+// the refinement without its input-frame step (FrameRefinementConfig::input_frame = false).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -89,10 +90,11 @@ struct Options {
   std::vector<float> tilts;  // --tilt-deg: the tilt study instead of the timing (see TiltStudy)
   std::string only;  // --pair SRC_ID/REF_ID: that pair alone (with --verbose, to look at one)
   std::optional<float>
-      min_similarity;             // the verified variant's dustbin floor (default: the model's)
-  std::string refine_model;       // --refine-model: also time and register the refined variant
-  bool single_round_too = false;  // --single-round-too: also one round, no alternative pose
-  bool gravity_only_too = false;  // --gravity-only-too: also the refinement without its tilt
+      min_similarity;               // the verified variant's dustbin floor (default: the model's)
+  std::string refine_model;         // --refine-model: also time and register the refined variant
+  bool single_round_too = false;    // --single-round-too: also one round, no alternative pose
+  bool gravity_only_too = false;    // --gravity-only-too: also the refinement without its tilt
+  bool no_input_frame_too = false;  // --no-input-frame-too: also without the input frame
 };
 
 // The verified overlap decision against xi on overlapping and non-overlapping pairs, over a
@@ -283,6 +285,10 @@ Status Run(const Options& o) {
                                       "refined, polish about gravity only",
                                       "the tilt's cost: refined / refined about gravity only",
                                       [](FrameRefinementConfig& r) { r.max_tilt = 0.F; }));
+  SGALIGN_RETURN_IF_ERROR(add_variant(o.no_input_frame_too, "--no-input-frame-too",
+                                      "refined, no input frame",
+                                      "the input frame's cost: refined / refined without it",
+                                      [](FrameRefinementConfig& r) { r.input_frame = false; }));
   const auto scene = [&](const std::string& id) {
     const SceneGraph& g = split.subscenes[split.index.at(id)];
     return o.moved ? TransformedSceneGraph(g, split.moved_transforms.at(id)) : g;
@@ -571,6 +577,8 @@ int main(int argc, char** argv) {
       o.gravity_only_too = true;
     else if (a == "--single-round-too")
       o.single_round_too = true;
+    else if (a == "--no-input-frame-too")
+      o.no_input_frame_too = true;
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())
       o.dataset = a;
     else {

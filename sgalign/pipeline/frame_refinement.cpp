@@ -48,7 +48,8 @@ struct MatchedObjects {
 };
 
 MatchedObjects CollectMatchedObjects(const SceneFeatures& src_world, const SceneFeatures& ref_world,
-                                     const VerifiedMatching& first_pass, int points_per_object) {
+                                     const VerifiedMatching& first_pass, int points_per_object,
+                                     bool normals = true) {
   MatchedObjects m;
   const int stride = std::max(1, src_world.num_points / std::max(points_per_object, 1));
   const auto samples = [](const SceneFeatures& f, int row, int step) {
@@ -63,7 +64,7 @@ MatchedObjects CollectMatchedObjects(const SceneFeatures& src_world, const Scene
     const int r = first_pass.assignment[a].ref_row;
     m.src.push_back(samples(src_world, s, stride));
     m.ref.emplace_back(samples(ref_world, r, 1));
-    m.ref_normals.push_back(PcaNormals(m.ref.back(), kNormalNeighbours));
+    if (normals) m.ref_normals.push_back(PcaNormals(m.ref.back(), kNormalNeighbours));
     m.src_mean += src_world.object_centres.row(s).transpose();
     m.ref_mean += ref_world.object_centres.row(r).transpose();
   }
@@ -173,6 +174,33 @@ float ObjectInlierShare(const MatchedObjects& m, std::size_t o, const Eigen::Mat
   return m.src[o].empty() ? 0.F : static_cast<float>(in) / static_cast<float>(m.src[o].size());
 }
 
+// The distance within which a polished sample counts as lying on its counterpart: twice the
+// finest ICP distance (the polish's own inlier test), 0.12 m without polishing.
+float InlierDistance(const FrameRefinementConfig& config) {
+  return config.icp_distances.empty() ? 0.12F : 2.F * config.icp_distances.back();
+}
+
+// How well a transform lays the consistent assigned pairs of a matching onto each other: per
+// pair, the invariant similarity times the share of the source object's samples within
+// `distance` of its counterpart's points, summed. The centre test that makes a pair consistent
+// grows with the objects' size (a partial wall's centre moves with the part seen), so under a
+// wrong pose many pairs stay consistent; their points do not lie on each other.
+float PointAgreement(const SceneFeatures& src_world, const SceneFeatures& ref_world,
+                     const VerifiedMatching& matching, const RowMatrixXf& invariant,
+                     const Eigen::Matrix4f& t, int points_per_object, float distance) {
+  const MatchedObjects m =
+      CollectMatchedObjects(src_world, ref_world, matching, points_per_object, false);
+  float sum = 0.F;
+  std::size_t o = 0;
+  for (std::size_t a = 0; a < matching.assignment.size(); ++a) {
+    if (matching.assignment_consistent[a] == 0) continue;
+    const float sim =
+        std::max(0.F, invariant(matching.assignment[a].src_row, matching.assignment[a].ref_row));
+    sum += sim * ObjectInlierShare(m, o++, t, distance);
+  }
+  return sum;
+}
+
 // Point-to-plane ICP (BuildNormalEquations), `iterations` Gauss-Newton steps at most. Point-to-
 // plane lets the part of a wall one scene sees slide along the part the other sees, where
 // point-to-point would pull the two parts onto each other.
@@ -275,9 +303,9 @@ Eigen::Matrix4f PolishedTransform(const SceneFeatures& src_world, const SceneFea
       CollectMatchedObjects(src_world, ref_world, first_pass, config.points_per_object);
   if (m.src.size() < 3 || config.icp_distances.empty()) return first_pass.transform;
   // A start's ICP result is judged by the sum over the matched objects of their inlier shares
-  // within twice the finest distance (each object weighs the same: a wrong match of the first
-  // pass then costs one object, not the pose); an object whose share is at least a half fits.
-  const float fine = config.icp_distances.back();
+  // within InlierDistance (each object weighs the same: a wrong match of the first pass then
+  // costs one object, not the pose); an object whose share is at least a half fits.
+  const float inlier_distance = InlierDistance(config);
   struct Candidate {
     Eigen::Matrix4f transform = Eigen::Matrix4f::Identity();
     float score = -1.F;
@@ -291,7 +319,7 @@ Eigen::Matrix4f PolishedTransform(const SceneFeatures& src_world, const SceneFea
     c.score = 0.F;
     c.mask.assign(m.src.size(), 0);
     for (std::size_t o = 0; o < m.src.size(); ++o) {
-      const float share = ObjectInlierShare(m, o, t, 2.F * fine);
+      const float share = ObjectInlierShare(m, o, t, inlier_distance);
       c.score += share;
       if (share >= 0.5F) {
         c.mask[o] = 1;
@@ -436,6 +464,9 @@ Status ValidateFrameRefinementConfig(const FrameRefinementConfig& config) {
   if (!std::isfinite(config.turn_support) || config.turn_support < 0.F) {
     return InvalidArgument("turn_support {} is negative", config.turn_support);
   }
+  if (!std::isfinite(config.input_frame_support) || config.input_frame_support < 0.F) {
+    return InvalidArgument("input_frame_support {} is negative", config.input_frame_support);
+  }
   return Status::Ok();
 }
 
@@ -547,6 +578,31 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
       if (agreement > best_agreement) {
         best_agreement = agreement;
         out = std::move(other);
+      }
+    }
+  }
+  // The input frame (FrameRefinementConfig::input_frame): one more pose, judged by how well it
+  // lays the invariant model's own pairs onto each other on the points, against the kept pose;
+  // taken as given (no polish) where it does at least as well.
+  if (config.input_frame) {
+    const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+    SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching at_input, invariant_under(identity));
+    if (ConsistentAssigned(at_input) >= verification.fit.min_consistent) {
+      const Eigen::Matrix4f kept =
+          out.matching.verified ? out.matching.transform : first_pass.transform;
+      SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching at_kept, invariant_under(kept));
+      const float distance = InlierDistance(config);
+      const float fit_input = PointAgreement(src_world, ref_world, at_input, invariant, identity,
+                                             config.points_per_object, distance);
+      const float fit_kept = PointAgreement(src_world, ref_world, at_kept, invariant, kept,
+                                            config.points_per_object, distance);
+      if (fit_input > 0.F && fit_input >= config.input_frame_support * fit_kept) {
+        FrameRefinementConfig as_given = config;
+        as_given.icp_distances.clear();  // PolishedTransform keeps the identity
+        SGALIGN_ASSIGN_OR_RETURN(RefinedMatching given,
+                                 RefineOnce(frame_model, scenes, at_input, modalities, verification,
+                                            as_given, workspace));
+        if (given.matching.verified) out = std::move(given);
       }
     }
   }

@@ -10,8 +10,10 @@
 // aligned centres (match_verification.h). That is one round; the next polishes on the new
 // consistent pairs until they stop changing (FrameRefinementConfig::rounds), and other poses
 // the first pass's candidates support are refined too, the result whose consistent pairs the
-// invariant model finds most alike kept (alternatives; turned poses as an option, turns). A pair
-// whose first pass did not verify is not refined (no frame to share).
+// invariant model finds most alike kept (alternatives; turned poses as an option, turns), and
+// the frame the scans came in is taken as given where it lays the invariant model's pairs onto
+// each other at least as well as the kept pose (input_frame). A pair whose first pass did not
+// verify is not refined (no frame to share).
 //
 // The source's features are moved, not re-computed: its farthest-point samples, centres and
 // points move with the motion and the structure rows c_root - c_i turn with it. The moved
@@ -41,7 +43,7 @@ StatusOr<SceneFeatures> TransformedWorldFeatures(const SceneFeatures& features,
                                                  const Eigen::Matrix4f& transform);
 
 // INVALID_ARGUMENT for a frame weight outside 0..1, a negative (or not finite) tilt bound,
-// rounds below 1, or negative alternatives, turns or supports.
+// rounds below 1, or negative alternatives, turns or supports (input frame's included).
 Status ValidateFrameRefinementConfig(const FrameRefinementConfig& config);
 
 struct RefinedMatching {

@@ -60,6 +60,40 @@ class FrameRefinementTest : public ::testing::Test {
     return v;
   }
 
+  // Invariant similarities that single out the true pairs (same id): 0.8 against 0.1.
+  static RowMatrixXf TruePairSimilarities(const SceneFeatures& src, const SceneFeatures& ref) {
+    RowMatrixXf sim = RowMatrixXf::Constant(src.num_objects(), ref.num_objects(), 0.1F);
+    for (int i = 0; i < src.num_objects(); ++i) {
+      for (int j = 0; j < ref.num_objects(); ++j) {
+        if (src.object_ids[static_cast<std::size_t>(i)] ==
+            ref.object_ids[static_cast<std::size_t>(j)]) {
+          sim(i, j) = 0.8F;
+        }
+      }
+    }
+    return sim;
+  }
+
+  // The matching the invariant similarities give under a known transform.
+  static StatusOr<VerifiedMatching> AssignedUnder(const RowMatrixXf& sim, const SceneFeatures& src,
+                                                  const SceneFeatures& ref,
+                                                  const Eigen::Matrix4f& transform) {
+    MatchVerificationConfig verification;
+    verification.known_transform = transform;
+    return VerifyAndAssign(sim, src.object_centres, ref.object_centres, verification,
+                           ObjectRadii(src), ObjectRadii(ref));
+  }
+
+  // The reference's pose turned by 180 degrees about the room's middle, after `transform`.
+  static Eigen::Matrix4f TurnedAboutTheMiddle(const SceneFeatures& ref,
+                                              const Eigen::Matrix4f& transform) {
+    const Eigen::Vector3f middle = ref.object_centres.colwise().mean().transpose();
+    const Eigen::Matrix4f turn = YawTranslationTransform(
+        static_cast<float>(M_PI),
+        middle - Eigen::AngleAxisf(static_cast<float>(M_PI), Eigen::Vector3f::UnitZ()) * middle);
+    return turn * transform;
+  }
+
   // A random-init world-frame model for the fixture's vocabulary and 256 points per object.
   static auto RandomFrameModel() {
     model::RandomInitOptions init;
@@ -173,13 +207,14 @@ TEST_F(FrameRefinementTest, RefusesAnUnverifiedFirstPassAndRowsThatDisagree) {
             StatusCode::kInvalidArgument);
 }
 
-TEST_F(FrameRefinementTest, RefusesBadRoundsAlternativesAndTurns) {
+TEST_F(FrameRefinementTest, RefusesBadRoundsAlternativesTurnsAndSupports) {
   for (const auto& change : std::vector<void (*)(FrameRefinementConfig&)>{
            [](FrameRefinementConfig& c) { c.rounds = 0; },
            [](FrameRefinementConfig& c) { c.alternatives = -1; },
            [](FrameRefinementConfig& c) { c.alternative_support = -0.5F; },
            [](FrameRefinementConfig& c) { c.turns = -1; },
            [](FrameRefinementConfig& c) { c.turn_support = -0.5F; },
+           [](FrameRefinementConfig& c) { c.input_frame_support = -0.5F; },
        }) {
     FrameRefinementConfig config;
     change(config);
@@ -195,29 +230,11 @@ TEST_F(FrameRefinementTest, AnotherPoseTheCandidatesSupportReplacesAWrongFirstPa
   // without the candidates the wrong pose explains) finds the truth.
   const SceneFeatures src = World(pair_->source);
   const SceneFeatures ref = World(pair_->reference);
-  RowMatrixXf invariant = RowMatrixXf::Constant(src.num_objects(), ref.num_objects(), 0.1F);
-  int true_pairs = 0;
-  for (int i = 0; i < src.num_objects(); ++i) {
-    for (int j = 0; j < ref.num_objects(); ++j) {
-      if (src.object_ids[static_cast<std::size_t>(i)] ==
-          ref.object_ids[static_cast<std::size_t>(j)]) {
-        invariant(i, j) = 0.8F;
-        ++true_pairs;
-      }
-    }
-  }
-  ASSERT_GE(true_pairs, 8);
-  const Eigen::Vector3f middle = ref.object_centres.colwise().mean().transpose();
-  const Eigen::Matrix4f turn = YawTranslationTransform(
-      static_cast<float>(M_PI),
-      middle - Eigen::AngleAxisf(static_cast<float>(M_PI), Eigen::Vector3f::UnitZ()) * middle);
-  const Eigen::Matrix4f wrong = turn * pair_->gt;
-  MatchVerificationConfig verification;
-  verification.known_transform = wrong;
-  auto first = VerifyAndAssign(invariant, src.object_centres, ref.object_centres, verification,
-                               ObjectRadii(src), ObjectRadii(ref));
+  const RowMatrixXf invariant = TruePairSimilarities(src, ref);
+  ASSERT_GE((invariant.array() > 0.5F).count(), 8);
+  auto first = AssignedUnder(invariant, src, ref, TurnedAboutTheMiddle(ref, pair_->gt));
   ASSERT_TRUE(first.ok()) << first.status().ToString();
-  verification.known_transform.reset();
+  const MatchVerificationConfig verification;
   first->consistent_sources = std::max(first->consistent_sources, 3);
   auto model = RandomFrameModel();
   ASSERT_TRUE(model.ok()) << model.status().ToString();
@@ -248,6 +265,57 @@ TEST_F(FrameRefinementTest, AnotherPoseTheCandidatesSupportReplacesAWrongFirstPa
   ASSERT_TRUE(turned.ok()) << turned.status().ToString();
   ASSERT_TRUE(turned->matching.verified);
   EXPECT_LT(RelativeRotationErrorDeg(turned->matching.transform, pair_->gt), 5.0);
+}
+
+TEST_F(FrameRefinementTest, TheInputFrameReplacesAWrongPoseOnlyWhereTheScansShareAFrame) {
+  // The source put into the reference's frame: the truth is the identity. The first pass kept
+  // the pose turned by 180 degrees about the room's middle, and no other pose is tried.
+  const SceneFeatures shared = World(TransformedSceneGraph(pair_->source, pair_->gt));
+  const SceneFeatures ref = World(pair_->reference);
+  const RowMatrixXf invariant = TruePairSimilarities(shared, ref);
+  const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+  auto first = AssignedUnder(invariant, shared, ref, TurnedAboutTheMiddle(ref, identity));
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  first->consistent_sources = std::max(first->consistent_sources, 3);
+  auto model = RandomFrameModel();
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  model::EmbeddingWorkspace workspace;
+  const MatchVerificationConfig verification;
+  FrameRefinementConfig config;
+  config.alternatives = 0;
+  config.input_frame = false;
+  auto kept = RefineInSharedFrame(**model, shared, ref, invariant, *first, model::Modalities::All(),
+                                  verification, config, &workspace);
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  ASSERT_TRUE(kept->matching.verified);
+  ASSERT_GT(RelativeRotationErrorDeg(kept->matching.transform, identity), 20.0);
+  // The input frame lays the true pairs onto each other: taken as given, not polished.
+  config.input_frame = true;
+  auto given = RefineInSharedFrame(**model, shared, ref, invariant, *first,
+                                   model::Modalities::All(), verification, config, &workspace);
+  ASSERT_TRUE(given.ok()) << given.status().ToString();
+  ASSERT_TRUE(given->matching.verified);
+  EXPECT_TRUE(given->matching.transform.isApprox(identity));
+  EXPECT_GE(ConsistentAssigned(given->matching), 8);
+
+  // The scans in their own frames: the input frame lays nothing onto anything, and the result
+  // is the one without it.
+  const SceneFeatures src = World(pair_->source);
+  ASSERT_GT(RelativeRotationErrorDeg(pair_->gt, identity), 20.0);
+  const RowMatrixXf moved_invariant = TruePairSimilarities(src, ref);
+  const Eigen::Matrix4f near = YawTranslationTransform(0.03F, {0.15F, -0.1F, 0.F}) * pair_->gt;
+  auto near_first = AssignedUnder(moved_invariant, src, ref, near);
+  ASSERT_TRUE(near_first.ok()) << near_first.status().ToString();
+  near_first->consistent_sources = std::max(near_first->consistent_sources, 3);
+  auto with = RefineInSharedFrame(**model, src, ref, moved_invariant, *near_first,
+                                  model::Modalities::All(), verification, config, &workspace);
+  config.input_frame = false;
+  auto without = RefineInSharedFrame(**model, src, ref, moved_invariant, *near_first,
+                                     model::Modalities::All(), verification, config, &workspace);
+  ASSERT_TRUE(with.ok() && without.ok());
+  ASSERT_TRUE(with->matching.verified);
+  EXPECT_TRUE(with->matching.transform.isApprox(without->matching.transform));
+  EXPECT_LT(RelativeRotationErrorDeg(with->matching.transform, pair_->gt), 0.5);
 }
 
 TEST_F(FrameRefinementTest, PolishingTakesOutATiltOfGravityFarFromTheOrigin) {
