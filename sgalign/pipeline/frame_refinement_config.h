@@ -73,7 +73,8 @@ struct FrameRefinementConfig {
   // measured on the points: per pair, the invariant similarity times the share of the source
   // object's samples within twice the finest ICP distance of its counterpart, summed. The
   // centre test cannot judge it, as it grows with the objects' size: under a wrong pose many
-  // pairs stay consistent. Measured: docs/geometry.md, "The input frame".
+  // pairs stay consistent. Measured: docs/geometry.md, "Shared-frame refinement" (step 6, "The
+  // input frame's support").
   bool input_frame = true;
   float input_frame_support = 0.6F;
 };
