@@ -514,6 +514,45 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
     return VerifyAndAssign(invariant, src_world.object_centres, ref_world.object_centres, fit,
                            scenes.src_radii, scenes.ref_radii);
   };
+  // The input frame (FrameRefinementConfig::input_frame): one more pose, judged by how well the
+  // invariant model's own pairs under it lie on each other (PointAgreement) against a pose the
+  // first pass's candidates give, and taken as given (no polish) where it comes near enough.
+  // It is checked first against the first pass's polished pose (a polish, no embedding): where
+  // it does at least as well the pose search is skipped. Otherwise it is checked against the
+  // kept result of that search, with `input_frame_support`: a polished first pass that is wrong
+  // may fit less well than the search's result, so the prior's margin is kept for that.
+  const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+  const float inlier_distance = InlierDistance(config);
+  VerifiedMatching at_input;
+  float fit_input = 0.F;
+  if (config.input_frame) {
+    SGALIGN_ASSIGN_OR_RETURN(at_input, invariant_under(identity));
+    if (ConsistentAssigned(at_input) >= verification.fit.min_consistent) {
+      fit_input = PointAgreement(src_world, ref_world, at_input, invariant, identity,
+                                 config.points_per_object, inlier_distance);
+    }
+  }
+  const auto input_frame_beats = [&](const Eigen::Matrix4f& pose, float support) -> StatusOr<bool> {
+    SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching at_pose, invariant_under(pose));
+    const float fit_pose = PointAgreement(src_world, ref_world, at_pose, invariant, pose,
+                                          config.points_per_object, inlier_distance);
+    return fit_input >= support * fit_pose;
+  };
+  const auto in_input_frame = [&]() -> StatusOr<RefinedMatching> {
+    FrameRefinementConfig as_given = config;
+    as_given.icp_distances.clear();  // PolishedTransform keeps the identity
+    return RefineOnce(frame_model, scenes, at_input, modalities, verification, as_given, workspace);
+  };
+  bool input_frame_refused = false;  // taken, but the world-frame model found too few pairs
+  if (fit_input > 0.F) {
+    const Eigen::Matrix4f polished = PolishedTransform(src_world, ref_world, first_pass, config);
+    SGALIGN_ASSIGN_OR_RETURN(const bool beats, input_frame_beats(polished, 1.F));
+    if (beats) {
+      SGALIGN_ASSIGN_OR_RETURN(RefinedMatching given, in_input_frame());
+      if (given.matching.verified) return given;
+      input_frame_refused = true;
+    }
+  }
   SGALIGN_ASSIGN_OR_RETURN(RefinedMatching out, refine_from(first_pass));
   // Other poses the first pass's candidates support: the fit again without every candidate
   // consistent with the poses tried so far. A room's shell fits itself turned by 90 or 180
@@ -581,29 +620,14 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
       }
     }
   }
-  // The input frame (FrameRefinementConfig::input_frame): one more pose, judged by how well it
-  // lays the invariant model's own pairs onto each other on the points, against the kept pose;
-  // taken as given (no polish) where it does at least as well.
-  if (config.input_frame) {
-    const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
-    SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching at_input, invariant_under(identity));
-    if (ConsistentAssigned(at_input) >= verification.fit.min_consistent) {
-      const Eigen::Matrix4f kept =
-          out.matching.verified ? out.matching.transform : first_pass.transform;
-      SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching at_kept, invariant_under(kept));
-      const float distance = InlierDistance(config);
-      const float fit_input = PointAgreement(src_world, ref_world, at_input, invariant, identity,
-                                             config.points_per_object, distance);
-      const float fit_kept = PointAgreement(src_world, ref_world, at_kept, invariant, kept,
-                                            config.points_per_object, distance);
-      if (fit_input > 0.F && fit_input >= config.input_frame_support * fit_kept) {
-        FrameRefinementConfig as_given = config;
-        as_given.icp_distances.clear();  // PolishedTransform keeps the identity
-        SGALIGN_ASSIGN_OR_RETURN(RefinedMatching given,
-                                 RefineOnce(frame_model, scenes, at_input, modalities, verification,
-                                            as_given, workspace));
-        if (given.matching.verified) out = std::move(given);
-      }
+  // The input frame against the kept pose, where the first pass's polished pose held it off.
+  if (fit_input > 0.F && !input_frame_refused) {
+    const Eigen::Matrix4f kept =
+        out.matching.verified ? out.matching.transform : first_pass.transform;
+    SGALIGN_ASSIGN_OR_RETURN(const bool beats, input_frame_beats(kept, config.input_frame_support));
+    if (beats) {
+      SGALIGN_ASSIGN_OR_RETURN(RefinedMatching given, in_input_frame());
+      if (given.matching.verified) out = std::move(given);
     }
   }
   return out;

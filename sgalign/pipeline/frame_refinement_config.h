@@ -65,11 +65,13 @@ struct FrameRefinementConfig {
   float turn_support = 0.7F;
   // The input frame: scans that already share a frame (one device's map, rescans registered to
   // their reference as 3RScan ships them) need no pose from the graph, and the polish only
-  // moves such a pose off by noise. Once a result is kept, the invariant model's own assignment
-  // is run under the identity (consistency judged in the frames the scans came in); where it
-  // finds enough consistent pairs (verification.fit.min_consistent) and lays them onto each
-  // other at least `input_frame_support` times as well as the kept pose lays its own, the
-  // refinement runs once in the input frame as given and that result is kept. "As well" is
+  // moves such a pose off by noise. The invariant model's own assignment is run under the
+  // identity (consistency judged in the frames the scans came in); where it finds enough
+  // consistent pairs (verification.fit.min_consistent) and lays them onto each other at least
+  // as well as under the first pass's polished pose, the refinement runs once in the input
+  // frame as given and the pose search is skipped; otherwise, once a result is kept, the input
+  // frame is taken where it does at least `input_frame_support` times as well as the kept pose
+  // (a prior's margin: a turned room keeps part of the right pose's agreement). "As well" is
   // measured on the points: per pair, the invariant similarity times the share of the source
   // object's samples within twice the finest ICP distance of its counterpart, summed. The
   // centre test cannot judge it, as it grows with the objects' size: under a wrong pose many
