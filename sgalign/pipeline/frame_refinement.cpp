@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -398,17 +399,16 @@ struct RefinementScenes {
   std::vector<float> ref_radii;
 };
 
-// One round: polish the previous pass's transform on its consistent pairs, embed both scenes in
-// the shared frame, verify and assign under the polished transform.
-StatusOr<RefinedMatching> RefineOnce(const model::SgalignerModel& frame_model,
-                                     const RefinementScenes& scenes,
-                                     const VerifiedMatching& previous, model::Modalities modalities,
-                                     const MatchVerificationConfig& verification,
-                                     const FrameRefinementConfig& config,
-                                     model::EmbeddingWorkspace* workspace) {
+// One round under a transform (the previous pass's, polished on its consistent pairs; or the
+// input frame): embed both scenes in the shared frame, verify and assign under it.
+StatusOr<RefinedMatching> RefineAt(const model::SgalignerModel& frame_model,
+                                   const RefinementScenes& scenes, const Eigen::Matrix4f& prior,
+                                   model::Modalities modalities,
+                                   const MatchVerificationConfig& verification,
+                                   const FrameRefinementConfig& config,
+                                   model::EmbeddingWorkspace* workspace) {
   const SceneFeatures& src_world = scenes.src_world;
   const SceneFeatures& ref_world = scenes.ref_world;
-  const Eigen::Matrix4f prior = PolishedTransform(src_world, ref_world, previous, config);
   SGALIGN_ASSIGN_OR_RETURN(const SceneFeatures moved, TransformedWorldFeatures(src_world, prior));
   // The paper-faithful model's frame: both scenes relative to the (moved) source's centre.
   model::SceneEmbeddings src_emb;
@@ -488,14 +488,21 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
   }
   const RefinementScenes scenes{src_world, ref_world, invariant, ObjectRadii(src_world),
                                 ObjectRadii(ref_world)};
-  const auto refine_from = [&](const VerifiedMatching& start) -> StatusOr<RefinedMatching> {
+  // The rounds from a start; `polished_start`: the start's polished transform where the caller
+  // has it already.
+  const auto refine_from =
+      [&](const VerifiedMatching& start,
+          const std::optional<Eigen::Matrix4f>& polished_start) -> StatusOr<RefinedMatching> {
     RefinedMatching out;
     const VerifiedMatching* previous = &start;
     std::vector<std::pair<int, int>> previous_pairs = ConsistentPairs(start);
     for (int round = 0; round < config.rounds; ++round) {
+      const Eigen::Matrix4f prior =
+          round == 0 && polished_start ? *polished_start
+                                       : PolishedTransform(src_world, ref_world, *previous, config);
       SGALIGN_ASSIGN_OR_RETURN(
           RefinedMatching next,
-          RefineOnce(frame_model, scenes, *previous, modalities, verification, config, workspace));
+          RefineAt(frame_model, scenes, prior, modalities, verification, config, workspace));
       if (round > 0 && !next.matching.verified) break;
       std::vector<std::pair<int, int>> pairs = ConsistentPairs(next.matching);
       const bool same_pairs = pairs == previous_pairs;
@@ -539,21 +546,20 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
     return fit_input >= support * fit_pose;
   };
   const auto in_input_frame = [&]() -> StatusOr<RefinedMatching> {
-    FrameRefinementConfig as_given = config;
-    as_given.icp_distances.clear();  // PolishedTransform keeps the identity
-    return RefineOnce(frame_model, scenes, at_input, modalities, verification, as_given, workspace);
+    return RefineAt(frame_model, scenes, identity, modalities, verification, config, workspace);
   };
   bool input_frame_refused = false;  // taken, but the world-frame model found too few pairs
+  std::optional<Eigen::Matrix4f> polished_first;  // the first round's prior, once computed
   if (fit_input > 0.F) {
-    const Eigen::Matrix4f polished = PolishedTransform(src_world, ref_world, first_pass, config);
-    SGALIGN_ASSIGN_OR_RETURN(const bool beats, input_frame_beats(polished, 1.F));
+    polished_first = PolishedTransform(src_world, ref_world, first_pass, config);
+    SGALIGN_ASSIGN_OR_RETURN(const bool beats, input_frame_beats(*polished_first, 1.F));
     if (beats) {
       SGALIGN_ASSIGN_OR_RETURN(RefinedMatching given, in_input_frame());
       if (given.matching.verified) return given;
       input_frame_refused = true;
     }
   }
-  SGALIGN_ASSIGN_OR_RETURN(RefinedMatching out, refine_from(first_pass));
+  SGALIGN_ASSIGN_OR_RETURN(RefinedMatching out, refine_from(first_pass, polished_first));
   // Other poses the first pass's candidates support: the fit again without every candidate
   // consistent with the poses tried so far. A room's shell fits itself turned by 90 or 180
   // degrees, and a few wrong matches may outvote the right ones. The refined result whose
@@ -580,7 +586,7 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
       break;
     }
     SGALIGN_ASSIGN_OR_RETURN(alternative, invariant_under(pose.transform));
-    SGALIGN_ASSIGN_OR_RETURN(RefinedMatching other, refine_from(alternative));
+    SGALIGN_ASSIGN_OR_RETURN(RefinedMatching other, refine_from(alternative, std::nullopt));
     if (other.matching.verified &&
         (!out.matching.verified ||
          Agreement(other.matching, invariant) > Agreement(out.matching, invariant))) {
@@ -609,7 +615,7 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
           Agreement(turned, invariant) < gate) {
         continue;
       }
-      SGALIGN_ASSIGN_OR_RETURN(RefinedMatching other, refine_from(turned));
+      SGALIGN_ASSIGN_OR_RETURN(RefinedMatching other, refine_from(turned, std::nullopt));
       if (!other.matching.verified) continue;
       SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching judged,
                                invariant_under(other.matching.transform));

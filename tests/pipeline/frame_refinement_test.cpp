@@ -94,6 +94,17 @@ class FrameRefinementTest : public ::testing::Test {
     return turn * transform;
   }
 
+  // The refinement with every modality and the default verification.
+  static StatusOr<RefinedMatching> Refine(const model::SgalignerModel& model,
+                                          const SceneFeatures& src, const SceneFeatures& ref,
+                                          const RowMatrixXf& invariant,
+                                          const VerifiedMatching& first,
+                                          const FrameRefinementConfig& config) {
+    model::EmbeddingWorkspace workspace;
+    return RefineInSharedFrame(model, src, ref, invariant, first, model::Modalities::All(), {},
+                               config, &workspace);
+  }
+
   // A random-init world-frame model for the fixture's vocabulary and 256 points per object.
   static auto RandomFrameModel() {
     model::RandomInitOptions init;
@@ -234,22 +245,18 @@ TEST_F(FrameRefinementTest, AnotherPoseTheCandidatesSupportReplacesAWrongFirstPa
   ASSERT_GE((invariant.array() > 0.5F).count(), 8);
   auto first = AssignedUnder(invariant, src, ref, TurnedAboutTheMiddle(ref, pair_->gt));
   ASSERT_TRUE(first.ok()) << first.status().ToString();
-  const MatchVerificationConfig verification;
   first->consistent_sources = std::max(first->consistent_sources, 3);
   auto model = RandomFrameModel();
   ASSERT_TRUE(model.ok()) << model.status().ToString();
-  model::EmbeddingWorkspace workspace;
   FrameRefinementConfig config;
   config.alternatives = 1;
   config.alternative_support = 0.F;
-  auto refined = RefineInSharedFrame(**model, src, ref, invariant, *first, model::Modalities::All(),
-                                     verification, config, &workspace);
+  auto refined = Refine(**model, src, ref, invariant, *first, config);
   ASSERT_TRUE(refined.ok()) << refined.status().ToString();
   ASSERT_TRUE(refined->matching.verified);
   EXPECT_LT(RelativeRotationErrorDeg(refined->matching.transform, pair_->gt), 2.0);
   config.alternatives = 0;
-  auto kept = RefineInSharedFrame(**model, src, ref, invariant, *first, model::Modalities::All(),
-                                  verification, config, &workspace);
+  auto kept = Refine(**model, src, ref, invariant, *first, config);
   ASSERT_TRUE(kept.ok()) << kept.status().ToString();
   // Without the alternative the wrong pose stands (else this test would show nothing).
   ASSERT_TRUE(kept->matching.verified);
@@ -260,8 +267,7 @@ TEST_F(FrameRefinementTest, AnotherPoseTheCandidatesSupportReplacesAWrongFirstPa
   // pose's, as the matched centres' mean is not the room's middle).
   config.turns = 1;
   config.turn_support = 0.F;
-  auto turned = RefineInSharedFrame(**model, src, ref, invariant, *first, model::Modalities::All(),
-                                    verification, config, &workspace);
+  auto turned = Refine(**model, src, ref, invariant, *first, config);
   ASSERT_TRUE(turned.ok()) << turned.status().ToString();
   ASSERT_TRUE(turned->matching.verified);
   EXPECT_LT(RelativeRotationErrorDeg(turned->matching.transform, pair_->gt), 5.0);
@@ -279,20 +285,16 @@ TEST_F(FrameRefinementTest, TheInputFrameReplacesAWrongPoseOnlyWhereTheScansShar
   first->consistent_sources = std::max(first->consistent_sources, 3);
   auto model = RandomFrameModel();
   ASSERT_TRUE(model.ok()) << model.status().ToString();
-  model::EmbeddingWorkspace workspace;
-  const MatchVerificationConfig verification;
   FrameRefinementConfig config;
   config.alternatives = 0;
   config.input_frame = false;
-  auto kept = RefineInSharedFrame(**model, shared, ref, invariant, *first, model::Modalities::All(),
-                                  verification, config, &workspace);
+  auto kept = Refine(**model, shared, ref, invariant, *first, config);
   ASSERT_TRUE(kept.ok()) << kept.status().ToString();
   ASSERT_TRUE(kept->matching.verified);
   ASSERT_GT(RelativeRotationErrorDeg(kept->matching.transform, identity), 20.0);
   // The input frame lays the true pairs onto each other: taken as given, not polished.
   config.input_frame = true;
-  auto given = RefineInSharedFrame(**model, shared, ref, invariant, *first,
-                                   model::Modalities::All(), verification, config, &workspace);
+  auto given = Refine(**model, shared, ref, invariant, *first, config);
   ASSERT_TRUE(given.ok()) << given.status().ToString();
   ASSERT_TRUE(given->matching.verified);
   EXPECT_TRUE(given->matching.transform.isApprox(identity));
@@ -307,11 +309,9 @@ TEST_F(FrameRefinementTest, TheInputFrameReplacesAWrongPoseOnlyWhereTheScansShar
   auto near_first = AssignedUnder(moved_invariant, src, ref, near);
   ASSERT_TRUE(near_first.ok()) << near_first.status().ToString();
   near_first->consistent_sources = std::max(near_first->consistent_sources, 3);
-  auto with = RefineInSharedFrame(**model, src, ref, moved_invariant, *near_first,
-                                  model::Modalities::All(), verification, config, &workspace);
+  auto with = Refine(**model, src, ref, moved_invariant, *near_first, config);
   config.input_frame = false;
-  auto without = RefineInSharedFrame(**model, src, ref, moved_invariant, *near_first,
-                                     model::Modalities::All(), verification, config, &workspace);
+  auto without = Refine(**model, src, ref, moved_invariant, *near_first, config);
   ASSERT_TRUE(with.ok() && without.ok());
   ASSERT_TRUE(with->matching.verified);
   EXPECT_TRUE(with->matching.transform.isApprox(without->matching.transform));

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
 #include "sgalign/v1/sgalign.pb.h"
 
@@ -65,17 +66,25 @@ redis::RedisBackendOptions RedisServiceTest::FrontEndOptions() const {
 }
 
 ChildProcess RedisServiceTest::StartWorker(const WorkerProcessOptions& options) {
-  std::vector<std::string> argv = {
-      SGALIGN_SCRIPTED_WORKER_BINARY,
-      "--redis", server_->url(),
-      "--worker-id", options.worker_id,
-      "--concurrency", std::to_string(options.concurrency),
-      "--visibility-timeout-s", std::to_string(options.visibility_timeout_s),
-      "--heartbeat-s", std::to_string(options.heartbeat_s),
-      "--drain-timeout-s", std::to_string(options.drain_timeout_s),
-      "--max-deliveries", std::to_string(options.max_deliveries),
-      "--metrics-listen", options.metrics_listen,
-      "--log-level", "debug"};
+  std::vector<std::string> argv = {SGALIGN_SCRIPTED_WORKER_BINARY,
+                                   "--redis",
+                                   server_->url(),
+                                   "--worker-id",
+                                   options.worker_id,
+                                   "--concurrency",
+                                   std::to_string(options.concurrency),
+                                   "--visibility-timeout-s",
+                                   std::to_string(options.visibility_timeout_s),
+                                   "--heartbeat-s",
+                                   std::to_string(options.heartbeat_s),
+                                   "--drain-timeout-s",
+                                   std::to_string(options.drain_timeout_s),
+                                   "--max-deliveries",
+                                   std::to_string(options.max_deliveries),
+                                   "--metrics-listen",
+                                   options.metrics_listen,
+                                   "--log-level",
+                                   "debug"};
   auto child = ChildProcess::Spawn(argv, logs_->path() / (options.worker_id + ".log"),
                                    {"SGALIGN_TEST_SLOW_MS=" + std::to_string(options.slow_ms)});
   EXPECT_TRUE(child.ok()) << child.status().ToString();
@@ -116,41 +125,52 @@ service::JobRecord RedisServiceTest::WaitUntil(
 }
 
 service::JobRecord RedisServiceTest::WaitUntilTerminal(const std::string& job_id) {
-  return WaitUntil(job_id, [](const service::JobRecord& r) { return service::IsTerminal(r.state); });
+  return WaitUntil(job_id,
+                   [](const service::JobRecord& r) { return service::IsTerminal(r.state); });
 }
 
-service::QueueStats RedisServiceTest::WaitUntilQueueIsEmpty() {
+namespace {
+
+// Reads `fetch` every 20 ms until `done` holds of what it returns, 30 s at most, and returns
+// the last value read; a failed read is a test failure (`what` names the read). The caller says
+// what is missing when `done` still does not hold.
+template <typename Fetch, typename Done>
+auto PollQueue(const char* what, Fetch fetch, Done done) {
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  service::QueueStats last;
+  std::decay_t<decltype(*fetch())> last{};
   while (std::chrono::steady_clock::now() < give_up) {
-    auto stats = backend_->queue->Stats();
-    if (!stats.ok()) {
-      ADD_FAILURE() << "queue stats: " << stats.status().ToString();
+    auto value = fetch();
+    if (!value.ok()) {
+      ADD_FAILURE() << what << ": " << value.status().ToString();
       return last;
     }
-    last = *stats;
-    if (last.depth() == 0) return last;
+    last = std::move(*value);
+    if (done(last)) return last;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  ADD_FAILURE() << "the queue still holds " << last.depth() << " tasks after 30 s";
   return last;
+}
+
+}  // namespace
+
+service::QueueStats RedisServiceTest::WaitUntilQueueIsEmpty() {
+  const service::QueueStats stats = PollQueue(
+      "queue stats", [&] { return backend_->queue->Stats(); },
+      [](const service::QueueStats& s) { return s.depth() == 0; });
+  if (stats.depth() != 0)
+    ADD_FAILURE() << "the queue still holds " << stats.depth() << " tasks after 30 s";
+  return stats;
 }
 
 std::vector<service::DeadLetter> RedisServiceTest::WaitForDeadLetters(std::size_t count) {
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  std::vector<service::DeadLetter> last;
-  while (std::chrono::steady_clock::now() < give_up) {
-    auto letters = backend_->queue->ListDeadLetters(static_cast<int>(count) + 10);
-    if (!letters.ok()) {
-      ADD_FAILURE() << "dead letters: " << letters.status().ToString();
-      return last;
-    }
-    last = std::move(*letters);
-    if (last.size() >= count) return last;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::vector<service::DeadLetter> letters = PollQueue(
+      "dead letters",
+      [&] { return backend_->queue->ListDeadLetters(static_cast<int>(count) + 10); },
+      [&](const std::vector<service::DeadLetter>& l) { return l.size() >= count; });
+  if (letters.size() < count) {
+    ADD_FAILURE() << "only " << letters.size() << " dead letters after 30 s, expected " << count;
   }
-  ADD_FAILURE() << "only " << last.size() << " dead letters after 30 s, expected " << count;
-  return last;
+  return letters;
 }
 
 int RedisServiceTest::AlignResultPid(const service::JobRecord& record) {
