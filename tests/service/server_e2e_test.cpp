@@ -3,6 +3,7 @@
 // REST with an HTTP client.
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -550,7 +551,14 @@ TEST_F(ServerE2eTest, MetricsScrapeShowsASubmittedJobMoveCountersAndHistograms) 
   auto job = c->Submit(AlignSpec(SceneInline(MakeScene("s")), SceneInline(MakeScene("r"))));
   ASSERT_TRUE(job.ok());
   ASSERT_EQ(AwaitTerminal(*c, job->job_id()).state(), v1::JOB_STATE_SUCCEEDED);
-  const std::string after = http.Get("/metrics")->body;
+  // A worker stores the job's end before it settles the job's queue task (a crash between the
+  // two must not lose the end), so the scrape waits, 30 s at most, for the queue to settle.
+  std::string after = http.Get("/metrics")->body;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (Sample(after, "sgalign_queue_depth") != 0 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    after = http.Get("/metrics")->body;
+  }
   auto grew = [&](const std::string& series) {
     return Sample(after, series) - Sample(before, series);
   };
