@@ -399,11 +399,17 @@ struct RefinementScenes {
   std::vector<float> ref_radii;
 };
 
+// What a round's transform must leave for its matching to stand (else the caller keeps what it
+// had): `verification.fit.min_consistent` consistent pairs among the assigned ones, as a polished
+// transform must (it came from the previous pass's pairs and may have drifted off them), or
+// among the sources' candidates, the count the centre fit itself verifies by.
+enum class RoundSupport { kAssigned, kCandidates };
+
 // One round under a transform (the previous pass's, polished on its consistent pairs; or the
 // input frame): embed both scenes in the shared frame, verify and assign under it.
 StatusOr<RefinedMatching> RefineAt(const model::SgalignerModel& frame_model,
                                    const RefinementScenes& scenes, const Eigen::Matrix4f& prior,
-                                   model::Modalities modalities,
+                                   RoundSupport support, model::Modalities modalities,
                                    const MatchVerificationConfig& verification,
                                    const FrameRefinementConfig& config,
                                    model::EmbeddingWorkspace* workspace) {
@@ -432,8 +438,10 @@ StatusOr<RefinedMatching> RefineAt(const model::SgalignerModel& frame_model,
       out.matching,
       VerifyAndAssign(out.similarity.src_ref, src_world.object_centres, ref_world.object_centres, c,
                       scenes.src_radii, scenes.ref_radii));
-  // Too few consistent matches under the polished transform: the caller keeps the first pass.
-  if (ConsistentAssigned(out.matching) < verification.fit.min_consistent) {
+  // Too few consistent matches under the transform: the caller keeps the first pass.
+  const int consistent = support == RoundSupport::kAssigned ? ConsistentAssigned(out.matching)
+                                                            : out.matching.consistent_sources;
+  if (consistent < verification.fit.min_consistent) {
     out.matching.verified = false;
     out.matching.failure_reason = "refinement: too few consistent matches";
   }
@@ -500,9 +508,9 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
       const Eigen::Matrix4f prior =
           round == 0 && polished_start ? *polished_start
                                        : PolishedTransform(src_world, ref_world, *previous, config);
-      SGALIGN_ASSIGN_OR_RETURN(
-          RefinedMatching next,
-          RefineAt(frame_model, scenes, prior, modalities, verification, config, workspace));
+      SGALIGN_ASSIGN_OR_RETURN(RefinedMatching next,
+                               RefineAt(frame_model, scenes, prior, RoundSupport::kAssigned,
+                                        modalities, verification, config, workspace));
       if (round > 0 && !next.matching.verified) break;
       std::vector<std::pair<int, int>> pairs = ConsistentPairs(next.matching);
       const bool same_pairs = pairs == previous_pairs;
@@ -545,8 +553,13 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
                                           config.points_per_object, inlier_distance);
     return fit_input >= support * fit_pose;
   };
+  // The world-frame model's matching in the input frame stands as the paper-faithful pipeline's
+  // own verification would: enough sources with a consistent candidate. Its similarities of
+  // partial objects are often below the assignment's threshold, and where the assigned pairs
+  // had to be consistent its ranking was lost to the first pass's on small and predicted graphs.
   const auto in_input_frame = [&]() -> StatusOr<RefinedMatching> {
-    return RefineAt(frame_model, scenes, identity, modalities, verification, config, workspace);
+    return RefineAt(frame_model, scenes, identity, RoundSupport::kCandidates, modalities,
+                    verification, config, workspace);
   };
   bool input_frame_refused = false;  // taken, but the world-frame model found too few pairs
   std::optional<Eigen::Matrix4f> polished_first;  // the first round's prior, once computed

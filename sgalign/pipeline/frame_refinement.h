@@ -51,7 +51,8 @@ struct RefinedMatching {
   // Ranking and assignment (`verification`'s kind and min_similarity) under the polished
   // transform, which maps the original source into the reference frame. verified = false when
   // the polished transform leaves fewer than verification.fit.min_consistent consistent
-  // assigned pairs (then keep the first pass).
+  // assigned pairs, or the input frame fewer sources with a consistent candidate (then keep the
+  // first pass).
   VerifiedMatching matching;
 };
 

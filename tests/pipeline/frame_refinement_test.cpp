@@ -318,6 +318,45 @@ TEST_F(FrameRefinementTest, TheInputFrameReplacesAWrongPoseOnlyWhereTheScansShar
   EXPECT_LT(RelativeRotationErrorDeg(with->matching.transform, pair_->gt), 0.5);
 }
 
+TEST_F(FrameRefinementTest, TheInputFrameStandsWhereTheFrameModelAssignsNoPair) {
+  // As above, the source in the reference's frame and a first pass turned by 180 degrees. The
+  // assignment's threshold is the world-frame model's largest cosine in that frame, so it
+  // assigns no pair there, while the invariant similarities of the true pairs stay above it.
+  const SceneFeatures shared = World(TransformedSceneGraph(pair_->source, pair_->gt));
+  const SceneFeatures ref = World(pair_->reference);
+  auto model = RandomFrameModel();
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  model::EmbeddingWorkspace workspace;
+  model::SceneEmbeddings src_emb;
+  model::SceneEmbeddings ref_emb;
+  ASSERT_TRUE(
+      (*model)->Embed(shared, shared.centre, model::Modalities::All(), &workspace, &src_emb).ok());
+  ASSERT_TRUE(
+      (*model)->Embed(ref, shared.centre, model::Modalities::All(), &workspace, &ref_emb).ok());
+  const float highest = ComputePairSimilarity(src_emb.joint, ref_emb.joint).src_ref.maxCoeff();
+  ASSERT_LT(highest, 0.999F);
+  RowMatrixXf invariant = TruePairSimilarities(shared, ref);
+  invariant = (invariant.array() > 0.5F)
+                  .select(RowMatrixXf::Ones(invariant.rows(), invariant.cols()), invariant);
+  const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+  auto first = AssignedUnder(invariant, shared, ref, TurnedAboutTheMiddle(ref, identity));
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  first->consistent_sources = std::max(first->consistent_sources, 3);
+  FrameRefinementConfig config;
+  config.alternatives = 0;
+  MatchVerificationConfig verification;
+  verification.min_similarity = highest;
+  auto given = RefineInSharedFrame(**model, shared, ref, invariant, *first,
+                                   model::Modalities::All(), verification, config, &workspace);
+  ASSERT_TRUE(given.ok()) << given.status().ToString();
+  // No pair assigned, yet the input frame stands: its sources' candidates are consistent with
+  // it, as the centre fit counts them.
+  ASSERT_TRUE(given->matching.assignment.empty());
+  ASSERT_TRUE(given->matching.verified) << given->matching.failure_reason;
+  EXPECT_TRUE(given->matching.transform.isApprox(identity));
+  EXPECT_GE(given->matching.consistent_sources, 8);
+}
+
 TEST_F(FrameRefinementTest, PolishingTakesOutATiltOfGravityFarFromTheOrigin) {
   // The source scanned with gravity tilted by 2.5 degrees, 40 m from its frame's origin.
   Eigen::Matrix4f move = YawTranslationTransform(1.1F, {40.F, -25.F, 0.2F});
