@@ -318,6 +318,7 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
     meta["refine_turn_support"] = args.refinement.turn_support;
     meta["refine_input_frame"] = args.refinement.input_frame;
     meta["refine_input_frame_support"] = args.refinement.input_frame_support;
+    meta["refine_point_ranking"] = args.refinement.point_ranking;
   }
   return meta;
 }
@@ -450,6 +451,11 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "the input frame is taken when its point agreement is at least this share of "
                   "the kept pose's")
       ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--refine-point-ranking", args->refinement.point_ranking,
+                  "the refined ranking's consistency bonus from the points: the share of the "
+                  "source object's samples on the candidate's points, not the centre test's "
+                  "residual (true/false)")
+      ->capture_default_str();
   cmd->add_option("--refine-weights", args->refine_weights,
                   "node_matching task: frame weights of the refinement (0..1); the first is "
                   "reported, the others are variants")

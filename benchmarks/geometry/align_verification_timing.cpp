@@ -27,6 +27,7 @@
 //          [--overlap] [--min-similarity F] [--verbose] [--pair SRC_ID/REF_ID]
 //          [--tilt-deg D1,D2,...] [--modalities P,S,R,A] [--refine-model W.safetensors]
 //          [--gravity-only-too] [--single-round-too] [--no-input-frame-too]
+//          [--no-point-ranking-too]
 // `--refine-model`: the pipeline pairs the (invariant) model with this world-frame one, and a
 // third variant, "refined" (AlignOptions::refine, frame_refinement.h), is timed and registered
 // beside the others; "verified" then has the refinement off. `--gravity-only-too` (with
@@ -34,7 +35,8 @@
 // (FrameRefinementConfig::max_tilt = 0) is timed as a fourth variant in the same loop.
 // `--single-round-too` (with --refine-model): likewise a refinement of one round and no other
 // pose (FrameRefinementConfig::rounds = 1, alternatives = 0). `--no-input-frame-too`: likewise
-// the refinement without its input-frame step (FrameRefinementConfig::input_frame = false).
+// the refinement without its input-frame step (FrameRefinementConfig::input_frame = false), and
+// `--no-point-ranking-too` without the ranking's bonus from the points (point_ranking = false).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -90,11 +92,12 @@ struct Options {
   std::vector<float> tilts;  // --tilt-deg: the tilt study instead of the timing (see TiltStudy)
   std::string only;  // --pair SRC_ID/REF_ID: that pair alone (with --verbose, to look at one)
   std::optional<float>
-      min_similarity;               // the verified variant's dustbin floor (default: the model's)
-  std::string refine_model;         // --refine-model: also time and register the refined variant
-  bool single_round_too = false;    // --single-round-too: also one round, no alternative pose
-  bool gravity_only_too = false;    // --gravity-only-too: also the refinement without its tilt
-  bool no_input_frame_too = false;  // --no-input-frame-too: also without the input frame
+      min_similarity;                 // the verified variant's dustbin floor (default: the model's)
+  std::string refine_model;           // --refine-model: also time and register the refined variant
+  bool single_round_too = false;      // --single-round-too: also one round, no alternative pose
+  bool gravity_only_too = false;      // --gravity-only-too: also the refinement without its tilt
+  bool no_input_frame_too = false;    // --no-input-frame-too: also without the input frame
+  bool no_point_ranking_too = false;  // --no-point-ranking-too: also the centre-test bonus
 };
 
 // The verified overlap decision against xi on overlapping and non-overlapping pairs, over a
@@ -289,6 +292,10 @@ Status Run(const Options& o) {
                                       "refined, no input frame",
                                       "the input frame's cost: refined / refined without it",
                                       [](FrameRefinementConfig& r) { r.input_frame = false; }));
+  SGALIGN_RETURN_IF_ERROR(add_variant(o.no_point_ranking_too, "--no-point-ranking-too",
+                                      "refined, centre-test bonus",
+                                      "the point ranking's cost: refined / refined without it",
+                                      [](FrameRefinementConfig& r) { r.point_ranking = false; }));
   const auto scene = [&](const std::string& id) {
     const SceneGraph& g = split.subscenes[split.index.at(id)];
     return o.moved ? TransformedSceneGraph(g, split.moved_transforms.at(id)) : g;
@@ -579,6 +586,8 @@ int main(int argc, char** argv) {
       o.single_round_too = true;
     else if (a == "--no-input-frame-too")
       o.no_input_frame_too = true;
+    else if (a == "--no-point-ranking-too")
+      o.no_point_ranking_too = true;
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())
       o.dataset = a;
     else {

@@ -397,7 +397,59 @@ struct RefinementScenes {
   const RowMatrixXf& invariant;  // the first pass's similarities
   std::vector<float> src_radii;  // ObjectRadii, once per pair
   std::vector<float> ref_radii;
+  // Each reference object's points (FrameRefinementConfig::point_ranking; empty when off).
+  std::vector<PointKdTree> ref_trees;
 };
+
+std::vector<PointKdTree> ObjectTrees(const SceneFeatures& features) {
+  std::vector<PointKdTree> trees;
+  trees.reserve(static_cast<std::size_t>(features.num_objects()));
+  for (int j = 0; j < features.num_objects(); ++j) {
+    const Eigen::Index first = static_cast<Eigen::Index>(j) * features.num_points;
+    std::vector<Eigen::Vector3f> points;
+    points.reserve(static_cast<std::size_t>(features.num_points));
+    for (int k = 0; k < features.num_points; ++k)
+      points.emplace_back(features.points.row(first + k));
+    trees.emplace_back(std::move(points));
+  }
+  return trees;
+}
+
+// FrameRefinementConfig::point_ranking: under transform t each consistent candidate's agreement
+// becomes the share of the source object's samples within `distance` of the candidate's points,
+// and the ranking is sorted again by similarity + bonus * agreement (the order the verification
+// uses, match_verification.h). The centre test stays what makes a pair consistent.
+void RankByPointOverlap(const SceneFeatures& src_world, const RefinementScenes& scenes,
+                        const Eigen::Matrix4f& t, const FrameRefinementConfig& config,
+                        float distance, float bonus, VerifiedMatching* matching) {
+  const int stride = std::max(1, src_world.num_points / std::max(config.points_per_object, 1));
+  const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
+  const Eigen::Vector3f d = t.topRightCorner<3, 1>();
+  std::vector<Eigen::Vector3f> moved;
+  for (std::size_t i = 0; i < matching->ranking.size(); ++i) {
+    std::vector<RankedCandidate>& ranked = matching->ranking[i];
+    moved.clear();
+    const Eigen::Index first = static_cast<Eigen::Index>(i) * src_world.num_points;
+    for (int k = 0; k < src_world.num_points; k += stride) {
+      moved.push_back(r * src_world.points.row(first + k).transpose() + d);
+    }
+    for (RankedCandidate& c : ranked) {
+      if (!c.consistent) continue;
+      const PointKdTree& tree = scenes.ref_trees[static_cast<std::size_t>(c.ref_row)];
+      int in = 0;
+      for (const Eigen::Vector3f& x : moved) {
+        const auto nn = tree.Nearest(x);
+        in += nn && nn->squared_distance < distance * distance ? 1 : 0;
+      }
+      c.agreement = moved.empty() ? 0.F : static_cast<float>(in) / static_cast<float>(moved.size());
+      c.rescored = std::max(0.F, c.score) * c.agreement;
+    }
+    const auto value = [&](const RankedCandidate& c) { return c.score + bonus * c.agreement; };
+    std::stable_sort(
+        ranked.begin(), ranked.end(),
+        [&](const RankedCandidate& a, const RankedCandidate& b) { return value(a) > value(b); });
+  }
+}
 
 // What a round's transform must leave for its matching to stand (else the caller keeps what it
 // had): `verification.fit.min_consistent` consistent pairs among the assigned ones, as a polished
@@ -438,6 +490,10 @@ StatusOr<RefinedMatching> RefineAt(const model::SgalignerModel& frame_model,
       out.matching,
       VerifyAndAssign(out.similarity.src_ref, src_world.object_centres, ref_world.object_centres, c,
                       scenes.src_radii, scenes.ref_radii));
+  if (config.point_ranking) {
+    RankByPointOverlap(src_world, scenes, prior, config, InlierDistance(config),
+                       verification.consistency_bonus, &out.matching);
+  }
   // Too few consistent matches under the transform: the caller keeps the first pass.
   const int consistent = support == RoundSupport::kAssigned ? ConsistentAssigned(out.matching)
                                                             : out.matching.consistent_sources;
@@ -494,8 +550,13 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
   if (!first_pass.verified) {
     return FailedPrecondition("refinement needs a verified first pass");
   }
-  const RefinementScenes scenes{src_world, ref_world, invariant, ObjectRadii(src_world),
-                                ObjectRadii(ref_world)};
+  const RefinementScenes scenes{
+      src_world,
+      ref_world,
+      invariant,
+      ObjectRadii(src_world),
+      ObjectRadii(ref_world),
+      config.point_ranking ? ObjectTrees(ref_world) : std::vector<PointKdTree>{}};
   // The rounds from a start; `polished_start`: the start's polished transform where the caller
   // has it already.
   const auto refine_from =

@@ -79,6 +79,15 @@ struct FrameRefinementConfig {
   // input frame's support").
   bool input_frame = true;
   float input_frame_support = 0.6F;
+  // The refined ranking's consistency bonus from the points: under the polished transform (or
+  // the input frame) a consistent candidate's agreement is the share of the source object's
+  // `points_per_object` samples within twice the finest ICP distance of the candidate's points,
+  // not 1 - (centre residual / threshold)^2. The centre test grows with the objects' size, so
+  // a look-alike a metre away still earns part of the bonus; its points do not lie on the
+  // source's. The consistency itself (which pairs the assignment may take) stays the centre
+  // test's. Measured: docs/geometry.md, "Shared-frame refinement" ("The ranking's bonus from
+  // the points").
+  bool point_ranking = true;
 };
 
 }  // namespace sgalign

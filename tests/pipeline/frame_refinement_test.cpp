@@ -1,5 +1,8 @@
 #include "sgalign/pipeline/frame_refinement.h"
 
+#include <algorithm>
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -355,6 +358,90 @@ TEST_F(FrameRefinementTest, TheInputFrameStandsWhereTheFrameModelAssignsNoPair) 
   ASSERT_TRUE(given->matching.verified) << given->matching.failure_reason;
   EXPECT_TRUE(given->matching.transform.isApprox(identity));
   EXPECT_GE(given->matching.consistent_sources, 8);
+}
+
+TEST_F(FrameRefinementTest, ThePointsRankTheTrueCounterpartAboveANearbyLookAlike) {
+  // The source in the reference's frame (the truth is the identity) and the refined similarity
+  // the invariant one alone (frame weight 0), so the ranking's bonus is all that differs. One
+  // source object's look-alike: a reference object whose centre lies well inside the
+  // consistency radius but none of whose points lies near the source object's.
+  const SceneFeatures shared = World(TransformedSceneGraph(pair_->source, pair_->gt));
+  const SceneFeatures ref = World(pair_->reference);
+  RowMatrixXf invariant = TruePairSimilarities(shared, ref);
+  const std::vector<float> src_radii = ObjectRadii(shared);
+  const std::vector<float> ref_radii = ObjectRadii(ref);
+  const MatchVerificationConfig verification;
+  const auto row_of = [&](int id) {
+    const auto it = std::find(ref.object_ids.begin(), ref.object_ids.end(), id);
+    return it == ref.object_ids.end() ? -1 : static_cast<int>(it - ref.object_ids.begin());
+  };
+  const auto nearest_sq = [&](const Eigen::Vector3f& x, int j) {
+    float best = std::numeric_limits<float>::max();
+    for (int k = 0; k < ref.num_points; ++k) {
+      const Eigen::Vector3f q = ref.points.row(static_cast<Eigen::Index>(j) * ref.num_points + k);
+      best = std::min(best, (q - x).squaredNorm());
+    }
+    return best;
+  };
+  int src_row = -1;
+  int true_row = -1;
+  int look_alike = -1;
+  // The share of the source object's samples (every 8th: the refinement's 32 of 256) within
+  // `distance` of reference object j's points.
+  const auto share_within = [&](int i, int j, float distance) {
+    int in = 0;
+    int all = 0;
+    for (int k = 0; k < shared.num_points; k += 8, ++all) {
+      const Eigen::Vector3f x =
+          shared.points.row(static_cast<Eigen::Index>(i) * shared.num_points + k);
+      in += nearest_sq(x, j) < distance * distance ? 1 : 0;
+    }
+    return static_cast<float>(in) / static_cast<float>(all);
+  };
+  for (int i = 0; i < shared.num_objects() && look_alike < 0; ++i) {
+    const int t = row_of(shared.object_ids[static_cast<std::size_t>(i)]);
+    // A counterpart the source object lies on for the most part (not a wall seen in part).
+    if (t < 0 || share_within(i, t, 0.12F) < 0.6F) continue;
+    for (int j = 0; j < ref.num_objects() && look_alike < 0; ++j) {
+      if (j == t) continue;
+      const float tau = verification.consistency_threshold +
+                        verification.size_factor * std::max(src_radii[static_cast<std::size_t>(i)],
+                                                            ref_radii[static_cast<std::size_t>(j)]);
+      const float r = (shared.object_centres.row(i) - ref.object_centres.row(j)).norm();
+      if (r < 0.5F * tau && share_within(i, j, 0.3F) == 0.F) {
+        src_row = i;
+        true_row = t;
+        look_alike = j;
+      }
+    }
+  }
+  ASSERT_GE(look_alike, 0) << "no look-alike inside the consistency radius in the fixture";
+  // The look-alike a little more similar than the true counterpart: under the centre test's
+  // bonus (at least 0.75 inside half the radius) it stays first.
+  invariant(src_row, look_alike) = invariant(src_row, true_row) + 0.03F;
+  auto first = AssignedUnder(invariant, shared, ref, Eigen::Matrix4f::Identity());
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  first->consistent_sources = std::max(first->consistent_sources, 3);
+  auto model = RandomFrameModel();
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  FrameRefinementConfig config;
+  config.frame_weight = 0.F;
+  config.alternatives = 0;
+  const auto first_ranked = [&](const FrameRefinementConfig& c) {
+    auto refined = Refine(**model, shared, ref, invariant, *first, c);
+    EXPECT_TRUE(refined.ok()) << refined.status().ToString();
+    EXPECT_TRUE(refined.ok() && refined->matching.verified);
+    if (!refined.ok() || !refined->matching.verified) return -1;
+    const RankedCandidate& top = refined->matching.ranking[static_cast<std::size_t>(src_row)][0];
+    if (top.ref_row == true_row) {
+      EXPECT_GT(top.agreement, 0.5F);
+    }
+    return top.ref_row;
+  };
+  config.point_ranking = false;
+  ASSERT_EQ(first_ranked(config), look_alike);
+  config.point_ranking = true;
+  EXPECT_EQ(first_ranked(config), true_row);
 }
 
 TEST_F(FrameRefinementTest, PolishingTakesOutATiltOfGravityFarFromTheOrigin) {
