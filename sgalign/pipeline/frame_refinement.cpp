@@ -397,51 +397,59 @@ struct RefinementScenes {
   const RowMatrixXf& invariant;  // the first pass's similarities
   std::vector<float> src_radii;  // ObjectRadii, once per pair
   std::vector<float> ref_radii;
-  // Each reference object's points (FrameRefinementConfig::point_ranking; empty when off).
-  std::vector<PointKdTree> ref_trees;
+  // All of the reference's object points, object j's at [j * num_points, (j + 1) *
+  // num_points) as in its features (FrameRefinementConfig::point_ranking; empty when off).
+  std::vector<PointKdTree> ref_points;
 };
 
-std::vector<PointKdTree> ObjectTrees(const SceneFeatures& features) {
-  std::vector<PointKdTree> trees;
-  trees.reserve(static_cast<std::size_t>(features.num_objects()));
-  for (int j = 0; j < features.num_objects(); ++j) {
-    const Eigen::Index first = static_cast<Eigen::Index>(j) * features.num_points;
-    std::vector<Eigen::Vector3f> points;
-    points.reserve(static_cast<std::size_t>(features.num_points));
-    for (int k = 0; k < features.num_points; ++k)
-      points.emplace_back(features.points.row(first + k));
-    trees.emplace_back(std::move(points));
+std::vector<PointKdTree> AllObjectPoints(const SceneFeatures& features) {
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(static_cast<std::size_t>(features.points.rows()));
+  for (Eigen::Index k = 0; k < features.points.rows(); ++k) {
+    points.emplace_back(features.points.row(k));
   }
-  return trees;
+  std::vector<PointKdTree> tree;
+  tree.emplace_back(std::move(points));
+  return tree;
 }
 
 // FrameRefinementConfig::point_ranking: under transform t each consistent candidate's agreement
 // becomes the share of the source object's samples within `distance` of the candidate's points,
 // and the ranking is sorted again by similarity + bonus * agreement (the order the verification
-// uses, match_verification.h). The centre test stays what makes a pair consistent.
+// uses, match_verification.h). The centre test stays what makes a pair consistent. One radius
+// search per sample over all reference points gives every object's share at once.
 void RankByPointOverlap(const SceneFeatures& src_world, const RefinementScenes& scenes,
                         const Eigen::Matrix4f& t, const FrameRefinementConfig& config,
                         float distance, float bonus, VerifiedMatching* matching) {
+  const PointKdTree& tree = scenes.ref_points.front();
+  const int per_object = scenes.ref_world.num_points;
   const int stride = std::max(1, src_world.num_points / std::max(config.points_per_object, 1));
   const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
   const Eigen::Vector3f d = t.topRightCorner<3, 1>();
-  std::vector<Eigen::Vector3f> moved;
+  const std::size_t m = static_cast<std::size_t>(scenes.ref_world.num_objects());
+  std::vector<int> hits(m);
+  std::vector<int> last_sample(m);
+  std::vector<Neighbour> near;
   for (std::size_t i = 0; i < matching->ranking.size(); ++i) {
     std::vector<RankedCandidate>& ranked = matching->ranking[i];
-    moved.clear();
+    std::fill(hits.begin(), hits.end(), 0);
+    std::fill(last_sample.begin(), last_sample.end(), -1);
+    int samples = 0;
     const Eigen::Index first = static_cast<Eigen::Index>(i) * src_world.num_points;
-    for (int k = 0; k < src_world.num_points; k += stride) {
-      moved.push_back(r * src_world.points.row(first + k).transpose() + d);
+    for (int k = 0; k < src_world.num_points; k += stride, ++samples) {
+      tree.WithinRadius(r * src_world.points.row(first + k).transpose() + d, distance, near);
+      for (const Neighbour& n : near) {
+        const std::size_t j = n.index / static_cast<std::uint32_t>(per_object);
+        if (last_sample[j] == samples) continue;  // this sample already counted for j
+        last_sample[j] = samples;
+        ++hits[j];
+      }
     }
     for (RankedCandidate& c : ranked) {
       if (!c.consistent) continue;
-      const PointKdTree& tree = scenes.ref_trees[static_cast<std::size_t>(c.ref_row)];
-      int in = 0;
-      for (const Eigen::Vector3f& x : moved) {
-        const auto nn = tree.Nearest(x);
-        in += nn && nn->squared_distance < distance * distance ? 1 : 0;
-      }
-      c.agreement = moved.empty() ? 0.F : static_cast<float>(in) / static_cast<float>(moved.size());
+      c.agreement = samples == 0 ? 0.F
+                                 : static_cast<float>(hits[static_cast<std::size_t>(c.ref_row)]) /
+                                       static_cast<float>(samples);
       c.rescored = std::max(0.F, c.score) * c.agreement;
     }
     const auto value = [&](const RankedCandidate& c) { return c.score + bonus * c.agreement; };
@@ -556,7 +564,7 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
       invariant,
       ObjectRadii(src_world),
       ObjectRadii(ref_world),
-      config.point_ranking ? ObjectTrees(ref_world) : std::vector<PointKdTree>{}};
+      config.point_ranking ? AllObjectPoints(ref_world) : std::vector<PointKdTree>{}};
   // The rounds from a start; `polished_start`: the start's polished transform where the caller
   // has it already.
   const auto refine_from =
