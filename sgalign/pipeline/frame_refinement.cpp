@@ -399,18 +399,16 @@ struct RefinementScenes {
   std::vector<float> ref_radii;
   // All of the reference's object points, object j's at [j * num_points, (j + 1) *
   // num_points) as in its features (FrameRefinementConfig::point_ranking; empty when off).
-  std::vector<PointKdTree> ref_points;
+  std::optional<PointKdTree> ref_points;
 };
 
-std::vector<PointKdTree> AllObjectPoints(const SceneFeatures& features) {
+PointKdTree AllObjectPoints(const SceneFeatures& features) {
   std::vector<Eigen::Vector3f> points;
   points.reserve(static_cast<std::size_t>(features.points.rows()));
   for (Eigen::Index k = 0; k < features.points.rows(); ++k) {
     points.emplace_back(features.points.row(k));
   }
-  std::vector<PointKdTree> tree;
-  tree.emplace_back(std::move(points));
-  return tree;
+  return PointKdTree(std::move(points));
 }
 
 // FrameRefinementConfig::point_ranking: under transform t each consistent candidate's agreement
@@ -421,7 +419,7 @@ std::vector<PointKdTree> AllObjectPoints(const SceneFeatures& features) {
 void RankByPointOverlap(const SceneFeatures& src_world, const RefinementScenes& scenes,
                         const Eigen::Matrix4f& t, const FrameRefinementConfig& config,
                         float distance, float bonus, VerifiedMatching* matching) {
-  const PointKdTree& tree = scenes.ref_points.front();
+  const PointKdTree& tree = *scenes.ref_points;
   const int per_object = scenes.ref_world.num_points;
   const int stride = std::max(1, src_world.num_points / std::max(config.points_per_object, 1));
   const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
@@ -564,7 +562,7 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
       invariant,
       ObjectRadii(src_world),
       ObjectRadii(ref_world),
-      config.point_ranking ? AllObjectPoints(ref_world) : std::vector<PointKdTree>{}};
+      config.point_ranking ? std::optional<PointKdTree>(AllObjectPoints(ref_world)) : std::nullopt};
   // The rounds from a start; `polished_start`: the start's polished transform where the caller
   // has it already.
   const auto refine_from =

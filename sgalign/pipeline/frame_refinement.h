@@ -7,7 +7,9 @@
 // the paper-faithful model, which sees world-frame points, tells such objects apart by place.
 // The refinement moves the source's world-frame features by T, embeds both scenes with that
 // frame-aware model, mixes its similarities with the invariant ones, and verifies again on the
-// aligned centres (match_verification.h). That is one round; the next polishes on the new
+// aligned centres (match_verification.h), the ranking's consistency bonus then judged on the
+// points (how much of each source object lies on the candidate's points: point_ranking). That
+// is one round; the next polishes on the new
 // consistent pairs until they stop changing (FrameRefinementConfig::rounds), and other poses
 // the first pass's candidates support are refined too, the result whose consistent pairs the
 // invariant model finds most alike kept (alternatives; turned poses as an option, turns), and
