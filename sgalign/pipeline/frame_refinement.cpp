@@ -397,34 +397,29 @@ struct RefinementScenes {
   const RowMatrixXf& invariant;  // the first pass's similarities
   std::vector<float> src_radii;  // ObjectRadii, once per pair
   std::vector<float> ref_radii;
-  // All of the reference's object points, object j's at [j * num_points, (j + 1) *
-  // num_points) as in its features (FrameRefinementConfig::point_ranking; empty when off).
-  std::optional<PointKdTree> ref_points;
 };
 
-PointKdTree AllObjectPoints(const SceneFeatures& features) {
-  std::vector<Eigen::Vector3f> points;
-  points.reserve(static_cast<std::size_t>(features.points.rows()));
-  for (Eigen::Index k = 0; k < features.points.rows(); ++k) {
-    points.emplace_back(features.points.row(k));
-  }
-  return PointKdTree(std::move(points));
-}
-
-// FrameRefinementConfig::point_ranking: under transform t each consistent candidate's agreement
-// becomes the share of the source object's samples within `distance` of the candidate's points,
-// and the ranking is sorted again by similarity + bonus * agreement (the order the verification
-// uses, match_verification.h). The centre test stays what makes a pair consistent. One radius
-// search per sample over all reference points gives every object's share at once.
-void RankByPointOverlap(const SceneFeatures& src_world, const RefinementScenes& scenes,
-                        const Eigen::Matrix4f& t, const FrameRefinementConfig& config,
-                        float distance, float bonus, VerifiedMatching* matching) {
-  const PointKdTree& tree = *scenes.ref_points;
-  const int per_object = scenes.ref_world.num_points;
+// FrameRefinementConfig::point_ranking, on the refinement's result (the ranking is its output
+// only: the rounds and poses go by the assignment): under the matching's transform each
+// consistent candidate's agreement becomes the share of the source object's samples within
+// `distance` of the candidate's points, and the ranking is sorted again by similarity + bonus *
+// agreement (the order the verification uses, match_verification.h). The centre test stays
+// what makes a pair consistent. One radius search per sample over all of the reference's
+// object points (object j's at [j * num_points, (j + 1) * num_points)) gives every object's
+// share at once.
+void RankByPointOverlap(const SceneFeatures& src_world, const SceneFeatures& ref_world,
+                        const FrameRefinementConfig& config, float distance, float bonus,
+                        VerifiedMatching* matching) {
+  std::vector<Eigen::Vector3f> all;
+  all.reserve(static_cast<std::size_t>(ref_world.points.rows()));
+  for (Eigen::Index k = 0; k < ref_world.points.rows(); ++k)
+    all.emplace_back(ref_world.points.row(k));
+  const PointKdTree tree(std::move(all));
+  const int per_object = ref_world.num_points;
   const int stride = std::max(1, src_world.num_points / std::max(config.points_per_object, 1));
-  const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
-  const Eigen::Vector3f d = t.topRightCorner<3, 1>();
-  const std::size_t m = static_cast<std::size_t>(scenes.ref_world.num_objects());
+  const Eigen::Matrix3f r = matching->transform.topLeftCorner<3, 3>();
+  const Eigen::Vector3f d = matching->transform.topRightCorner<3, 1>();
+  const std::size_t m = static_cast<std::size_t>(ref_world.num_objects());
   std::vector<int> hits(m);
   std::vector<int> last_sample(m);
   std::vector<Neighbour> near;
@@ -496,10 +491,6 @@ StatusOr<RefinedMatching> RefineAt(const model::SgalignerModel& frame_model,
       out.matching,
       VerifyAndAssign(out.similarity.src_ref, src_world.object_centres, ref_world.object_centres, c,
                       scenes.src_radii, scenes.ref_radii));
-  if (config.point_ranking) {
-    RankByPointOverlap(src_world, scenes, prior, config, InlierDistance(config),
-                       verification.consistency_bonus, &out.matching);
-  }
   // Too few consistent matches under the transform: the caller keeps the first pass.
   const int consistent = support == RoundSupport::kAssigned ? ConsistentAssigned(out.matching)
                                                             : out.matching.consistent_sources;
@@ -556,13 +547,16 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
   if (!first_pass.verified) {
     return FailedPrecondition("refinement needs a verified first pass");
   }
-  const RefinementScenes scenes{
-      src_world,
-      ref_world,
-      invariant,
-      ObjectRadii(src_world),
-      ObjectRadii(ref_world),
-      config.point_ranking ? std::optional<PointKdTree>(AllObjectPoints(ref_world)) : std::nullopt};
+  const RefinementScenes scenes{src_world, ref_world, invariant, ObjectRadii(src_world),
+                                ObjectRadii(ref_world)};
+  // The kept result, its ranking's bonus from the points where it stands.
+  const auto finish = [&](RefinedMatching kept) -> RefinedMatching {
+    if (config.point_ranking && kept.matching.verified) {
+      RankByPointOverlap(src_world, ref_world, config, InlierDistance(config),
+                         verification.consistency_bonus, &kept.matching);
+    }
+    return kept;
+  };
   // The rounds from a start; `polished_start`: the start's polished transform where the caller
   // has it already.
   const auto refine_from =
@@ -635,7 +629,7 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
     SGALIGN_ASSIGN_OR_RETURN(const bool beats, input_frame_beats(*polished_first, 1.F));
     if (beats) {
       SGALIGN_ASSIGN_OR_RETURN(RefinedMatching given, in_input_frame());
-      if (given.matching.verified) return given;
+      if (given.matching.verified) return finish(std::move(given));
       input_frame_refused = true;
     }
   }
@@ -716,7 +710,7 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
       if (given.matching.verified) out = std::move(given);
     }
   }
-  return out;
+  return finish(std::move(out));
 }
 
 }  // namespace sgalign
