@@ -7,7 +7,8 @@
 //                 [--refine-max-tilt RAD] [--refine-tilt-significance S] [--refine-rounds N]
 //                 [--refine-alternatives N] [--refine-alternative-support F]
 //                 [--refine-turns N] [--refine-turn-support F]
-//                 [--refine-input-frame BOOL] [--refine-input-frame-support F]]
+//                 [--refine-input-frame BOOL] [--refine-input-frame-support F]
+//                 [--refine-input-frame-similarity BOOL] [--refine-point-ranking BOOL]]
 //
 // The report is one JSON document: "meta" (command, data set, preset, seed, model, machine)
 // plus one section per task; the markdown is rendered from that JSON only (sgalign/eval/
@@ -318,6 +319,7 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
     meta["refine_turn_support"] = args.refinement.turn_support;
     meta["refine_input_frame"] = args.refinement.input_frame;
     meta["refine_input_frame_support"] = args.refinement.input_frame_support;
+    meta["refine_input_frame_similarity"] = args.refinement.input_frame_similarity_judge;
     meta["refine_point_ranking"] = args.refinement.point_ranking;
   }
   return meta;
@@ -451,6 +453,11 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "the input frame is taken when its point agreement is at least this share of "
                   "the kept pose's")
       ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--refine-input-frame-similarity", args->refinement.input_frame_similarity_judge,
+                  "below that support the input frame is still taken where the frame-aware "
+                  "model's similarities of its consistent pairs sum higher than the kept pose's "
+                  "(true/false)")
+      ->capture_default_str();
   cmd->add_option("--refine-point-ranking", args->refinement.point_ranking,
                   "the refined ranking's consistency bonus from the points: the share of the "
                   "source object's samples on the candidate's points, not the centre test's "

@@ -27,7 +27,7 @@
 //          [--overlap] [--min-similarity F] [--verbose] [--pair SRC_ID/REF_ID]
 //          [--tilt-deg D1,D2,...] [--modalities P,S,R,A] [--refine-model W.safetensors]
 //          [--gravity-only-too] [--single-round-too] [--no-input-frame-too]
-//          [--no-point-ranking-too]
+//          [--no-point-ranking-too] [--no-similarity-judge-too]
 // `--refine-model`: the pipeline pairs the (invariant) model with this world-frame one, and a
 // third variant, "refined" (AlignOptions::refine, frame_refinement.h), is timed and registered
 // beside the others; "verified" then has the refinement off. `--gravity-only-too` (with
@@ -36,7 +36,9 @@
 // `--single-round-too` (with --refine-model): likewise a refinement of one round and no other
 // pose (FrameRefinementConfig::rounds = 1, alternatives = 0). `--no-input-frame-too`: likewise
 // the refinement without its input-frame step (FrameRefinementConfig::input_frame = false), and
-// `--no-point-ranking-too` without the ranking's bonus from the points (point_ranking = false).
+// `--no-point-ranking-too` without the ranking's bonus from the points (point_ranking = false),
+// `--no-similarity-judge-too` without the input frame's second judge (the frame-aware model's
+// similarities; input_frame_similarity_judge = false).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -98,6 +100,7 @@ struct Options {
   bool gravity_only_too = false;      // --gravity-only-too: also the refinement without its tilt
   bool no_input_frame_too = false;    // --no-input-frame-too: also without the input frame
   bool no_point_ranking_too = false;  // --no-point-ranking-too: also the centre-test bonus
+  bool no_similarity_judge_too = false;  // --no-similarity-judge-too: also the support alone
 };
 
 // The verified overlap decision against xi on overlapping and non-overlapping pairs, over a
@@ -296,6 +299,10 @@ Status Run(const Options& o) {
                                       "refined, centre-test bonus",
                                       "the point ranking's cost: refined / refined without it",
                                       [](FrameRefinementConfig& r) { r.point_ranking = false; }));
+  SGALIGN_RETURN_IF_ERROR(add_variant(
+      o.no_similarity_judge_too, "--no-similarity-judge-too", "refined, input frame by support",
+      "the similarity judge's cost: refined / refined without it",
+      [](FrameRefinementConfig& r) { r.input_frame_similarity_judge = false; }));
   const auto scene = [&](const std::string& id) {
     const SceneGraph& g = split.subscenes[split.index.at(id)];
     return o.moved ? TransformedSceneGraph(g, split.moved_transforms.at(id)) : g;
@@ -588,6 +595,8 @@ int main(int argc, char** argv) {
       o.no_input_frame_too = true;
     else if (a == "--no-point-ranking-too")
       o.no_point_ranking_too = true;
+    else if (a == "--no-similarity-judge-too")
+      o.no_similarity_judge_too = true;
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())
       o.dataset = a;
     else {

@@ -390,6 +390,18 @@ float Agreement(const VerifiedMatching& matching, const RowMatrixXf& invariant) 
   return sum;
 }
 
+// How alike the frame-aware model finds a refined matching's consistent assigned pairs: their
+// refined similarities, summed (FrameRefinementConfig::input_frame_similarity_judge). Unlike
+// Agreement this judges the frame: the frame-aware model's cosine of a pair drops where the
+// transform turns the source object against its counterpart.
+float FrameAgreement(const RefinedMatching& refined) {
+  float sum = 0.F;
+  for (const auto& [s, r] : ConsistentPairs(refined.matching)) {
+    sum += std::max(0.F, refined.similarity.src_ref(s, r));
+  }
+  return sum;
+}
+
 // The two scenes of a refinement and what every round needs of them.
 struct RefinementScenes {
   const SceneFeatures& src_world;
@@ -700,14 +712,19 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
       }
     }
   }
-  // The input frame against the kept pose, where the first pass's polished pose held it off.
+  // The input frame against the kept pose, where the first pass's polished pose held it off:
+  // taken where it has the support on the points, or, below it, where the frame-aware model
+  // finds its pairs more alike than the kept pose's.
   if (fit_input > 0.F && !input_frame_refused) {
     const Eigen::Matrix4f kept =
         out.matching.verified ? out.matching.transform : first_pass.transform;
     SGALIGN_ASSIGN_OR_RETURN(const bool beats, input_frame_beats(kept, config.input_frame_support));
-    if (beats) {
+    const bool judge = config.input_frame_similarity_judge && out.matching.verified;
+    if (beats || judge) {
       SGALIGN_ASSIGN_OR_RETURN(RefinedMatching given, in_input_frame());
-      if (given.matching.verified) out = std::move(given);
+      if (given.matching.verified && (beats || FrameAgreement(given) > FrameAgreement(out))) {
+        out = std::move(given);
+      }
     }
   }
   return finish(std::move(out));

@@ -79,6 +79,14 @@ struct FrameRefinementConfig {
   // input frame's support").
   bool input_frame = true;
   float input_frame_support = 0.6F;
+  // Below that support the input frame still wins where the frame-aware model's similarities
+  // of its consistent assigned pairs, summed, exceed the kept pose's (FrameAgreement). The
+  // frame-aware model sees the points as they lie: under a turned room a wall or a bed faces
+  // another way than its counterpart, so the cosines drop, while the invariant model's pairs
+  // and their point agreement may favour the turned shell. Costs one more embedding of both
+  // scenes where the input frame falls below the support. Measured: docs/geometry.md,
+  // "Shared-frame refinement" ("The input frame judged by the frame-aware model").
+  bool input_frame_similarity_judge = true;
   // The refined ranking's consistency bonus from the points: under the polished transform (or
   // the input frame) a consistent candidate's agreement is the share of the source object's
   // `points_per_object` samples within twice the finest ICP distance of the candidate's points,

@@ -1,6 +1,7 @@
 #include "sgalign/pipeline/frame_refinement.h"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -442,6 +443,89 @@ TEST_F(FrameRefinementTest, ThePointsRankTheTrueCounterpartAboveANearbyLookAlike
   ASSERT_EQ(first_ranked(config), look_alike);
   config.point_ranking = true;
   EXPECT_EQ(first_ranked(config), true_row);
+}
+
+// A rectangular room's shell (a floor 6 m x 4 m and four walls), which the turn by 180 degrees
+// about its middle (3, 2) lays onto itself, and three L-shaped objects that it does not.
+SceneGraph ShellAndThreeObjects() {
+  SyntheticRng rng(11);
+  SceneGraph g;
+  g.scene_id = "shell";
+  const auto add = [&g](const char* label, std::vector<Eigen::Vector3f> points) {
+    SceneObject o;
+    o.id = static_cast<std::int32_t>(g.objects.size()) + 1;
+    o.label = label;
+    o.points.xyz = std::move(points);
+    g.objects.push_back(std::move(o));
+  };
+  const float density = 200.F;
+  const float noise = 0.005F;
+  const Eigen::Vector3f up(0.F, 0.F, 2.5F);
+  add("floor",
+      SamplePlanarPatch({0.F, 0.F, 0.F}, {6.F, 0.F, 0.F}, {0.F, 4.F, 0.F}, density, noise, rng));
+  add("wall", SamplePlanarPatch({0.F, 0.F, 0.F}, {6.F, 0.F, 0.F}, up, density, noise, rng));
+  add("wall", SamplePlanarPatch({0.F, 4.F, 0.F}, {6.F, 0.F, 0.F}, up, density, noise, rng));
+  add("wall", SamplePlanarPatch({0.F, 0.F, 0.F}, {0.F, 4.F, 0.F}, up, density, noise, rng));
+  add("wall", SamplePlanarPatch({6.F, 0.F, 0.F}, {0.F, 4.F, 0.F}, up, density, noise, rng));
+  const std::array<Eigen::Vector3f, 3> places = {Eigen::Vector3f(1.F, 1.F, 0.45F),
+                                                 Eigen::Vector3f(4.5F, 1.2F, 0.45F),
+                                                 Eigen::Vector3f(2.F, 3.F, 0.45F)};
+  for (std::size_t k = 0; k < places.size(); ++k) {
+    const Eigen::Matrix4f pose = YawTranslationTransform(0.7F * static_cast<float>(k), places[k]);
+    std::vector<Eigen::Vector3f> points = SampleLShapedObject(density, noise, rng);
+    for (Eigen::Vector3f& p : points) {
+      p = pose.topLeftCorner<3, 3>() * p + pose.topRightCorner<3, 1>();
+    }
+    add("chair", std::move(points));
+  }
+  return g;
+}
+
+TEST_F(FrameRefinementTest, TheFrameModelTakesTheInputFrameWhereTheInvariantPairsFavourATurn) {
+  // One scan in the same frame twice (the truth is the identity). The invariant similarities
+  // favour the turned room: the floor and each wall with the wall the turn lays it onto are the
+  // most alike (0.95), a wall with itself below the assignment's floor (0.2), the three objects
+  // with themselves just above it (0.45). The first pass kept the turned pose. The invariant
+  // pairs then lie on each other under the turn (floor and walls: 5 x 0.95) about twice as well
+  // as in the input frame (floor and objects: 0.95 + 3 x 0.45), below the input frame's
+  // support; the frame-aware model, which sees the objects as they lie, finds every pair alike
+  // in the input frame and the objects apart under the turn.
+  const SceneGraph scan = ShellAndThreeObjects();
+  SceneGraph again = scan;
+  again.scene_id = "shell again";
+  const SceneFeatures src = World(again);
+  const SceneFeatures ref = World(scan);
+  ASSERT_EQ(src.num_objects(), 8);
+  RowMatrixXf invariant = RowMatrixXf::Constant(8, 8, 0.1F);
+  invariant(0, 0) = 0.95F;
+  for (const auto& [a, b] : {std::pair(1, 2), std::pair(3, 4)}) {
+    invariant(a, b) = invariant(b, a) = 0.95F;
+    invariant(a, a) = invariant(b, b) = 0.2F;
+  }
+  for (int k = 5; k < 8; ++k) invariant(k, k) = 0.45F;
+  const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+  const Eigen::Matrix4f turned =
+      YawTranslationTransform(static_cast<float>(M_PI), Eigen::Vector3f(6.F, 4.F, 0.F));
+  auto first = AssignedUnder(invariant, src, ref, turned);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  ASSERT_EQ(ConsistentAssigned(*first), 5);
+  first->consistent_sources = std::max(first->consistent_sources, 3);
+  auto model = RandomFrameModel();
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  FrameRefinementConfig config;
+  config.alternatives = 0;
+  config.input_frame_similarity_judge = false;
+  auto kept = Refine(**model, src, ref, invariant, *first, config);
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  ASSERT_TRUE(kept->matching.verified);
+  // Without the judge the turned pose stands (else this test would show nothing).
+  ASSERT_GT(RelativeRotationErrorDeg(kept->matching.transform, identity), 170.0);
+  config.input_frame_similarity_judge = true;
+  auto given = Refine(**model, src, ref, invariant, *first, config);
+  ASSERT_TRUE(given.ok()) << given.status().ToString();
+  ASSERT_TRUE(given->matching.verified);
+  EXPECT_TRUE(given->matching.transform.isApprox(identity));
+  EXPECT_EQ(ConsistentAssigned(given->matching), 8);
 }
 
 TEST_F(FrameRefinementTest, PolishingTakesOutATiltOfGravityFarFromTheOrigin) {
