@@ -14,8 +14,10 @@
 // the first pass's candidates support are refined too, the result whose consistent pairs the
 // invariant model finds most alike kept (alternatives; turned poses as an option, turns), and
 // the frame the scans came in is taken as given where it lays the invariant model's pairs onto
-// each other about as well as the poses the first pass's candidates give (input_frame). A pair
-// whose first pass did not verify is not refined (no frame to share).
+// each other about as well as the poses the first pass's candidates give (input_frame), or
+// where the frame-aware model finds its pairs there more alike than the kept pose's
+// (input_frame_similarity_judge). A pair whose first pass did not verify is not refined (no
+// frame to share).
 //
 // The source's features are moved, not re-computed: its farthest-point samples, centres and
 // points move with the motion and the structure rows c_root - c_i turn with it. The moved

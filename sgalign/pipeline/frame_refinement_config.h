@@ -85,7 +85,7 @@ struct FrameRefinementConfig {
   // another way than its counterpart, so the cosines drop, while the invariant model's pairs
   // and their point agreement may favour the turned shell. Costs one more embedding of both
   // scenes where the input frame falls below the support. Measured: docs/geometry.md,
-  // "Shared-frame refinement" ("The input frame judged by the frame-aware model").
+  // "Shared-frame refinement" ("The input frame judged by the world-frame model").
   bool input_frame_similarity_judge = true;
   // The refined ranking's consistency bonus from the points: under the polished transform (or
   // the input frame) a consistent candidate's agreement is the share of the source object's
