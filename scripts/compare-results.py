@@ -118,10 +118,7 @@ def node_matching(paper, inv, out):
                "paper-faithful model, of the invariant one, and of the invariant one refined in "
                "the shared frame (the service's default):")
     out.append("")
-    cells = ["Graphs"]
-    for s in SETTINGS:
-        cells += [f"{m} {SETTING_NAMES[s]}" for m in ("paper", "invariant", "refined")]
-    out += header(cells)
+    out += header(cells_header(SETTINGS))
     for key, name in SETS:
         cells = [name]
         for s in SETTINGS:
@@ -134,6 +131,28 @@ def node_matching(paper, inv, out):
                              f"F1 {fmt(get(a, 'f1'))}" if v and a else "-")
         out.append(row(cells))
     out.append("")
+    out.append("Every graph set, all modalities: SGAR R@top-2 / R@top-50% / R@all of the same "
+               "verified and refined rankings (each anchor's top-1 among the reference's nodes):")
+    out.append("")
+    out += header(cells_header(SETTINGS))
+    for key, name in SETS:
+        cells = [name]
+        for s in SETTINGS:
+            for report, rank in ((paper, "verified"), (inv, "verified"), (inv, "refined")):
+                v = get(report, "node_matching", s, key, "all", rank)
+                cells.append(" / ".join(fmt(get(v, k)) for k in ("sgar_top2", "sgar_top50",
+                                                                  "sgar_all"))
+                             if v and get(v, "sgar_all") is not None else "-")
+        out.append(row(cells))
+    out.append("")
+
+
+def cells_header(settings):
+    """The header of the every-set tables: paper, invariant and refined per setting."""
+    cells = ["Graphs"]
+    for s in settings:
+        cells += [f"{m} {SETTING_NAMES[s]}" for m in ("paper", "invariant", "refined")]
+    return cells
 
 
 def overlap_check(paper, inv, out):

@@ -5,7 +5,7 @@ sgalign_library(sgalign_eval
 # Verified ranking and assignment metrics (verified_matching_metrics.h).
 sgalign_library(sgalign_eval_verified
   SOURCES verified_matching_metrics.cpp
-  PUBLIC_DEPS sgalign_match_verification)
+  PUBLIC_DEPS sgalign_match_verification sgalign_eval)
 
 # The benchmark evaluation behind `sgalign eval`: needs the data set reader and the model.
 if(TARGET sgalign_dataset)

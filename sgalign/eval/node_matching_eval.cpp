@@ -373,6 +373,9 @@ nlohmann::json VerifiedJson(const VerifiedRankingMetrics& m) {
   j["mrr"] = m.mrr;
   for (int k = 0; k < 5; ++k)
     j["hits@" + std::to_string(k + 1)] = m.hits[static_cast<std::size_t>(k)];
+  j["sgar_top2"] = m.sgar_top2;
+  j["sgar_top50"] = m.sgar_top50;
+  j["sgar_all"] = m.sgar_all;
   return j;
 }
 

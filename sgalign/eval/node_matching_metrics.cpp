@@ -39,22 +39,18 @@ std::vector<AnchorRanking> RankAnchors(const PairSimilarity& sim,
   return out;
 }
 
-namespace {
-
 // SGAR: sort the pair's anchors by the confidence of their top-1 prediction, most confident
 // first; the pair counts as aligned at level m if all of the first m predictions are correct.
 double AllCorrectAmongMostConfident(std::vector<AnchorRanking> ranked, std::size_t m) {
-  std::stable_sort(ranked.begin(), ranked.end(), [](const AnchorRanking& a, const AnchorRanking& b) {
-    return a.top1_score > b.top1_score;
-  });
+  std::stable_sort(
+      ranked.begin(), ranked.end(),
+      [](const AnchorRanking& a, const AnchorRanking& b) { return a.top1_score > b.top1_score; });
   m = std::min(m, ranked.size());
   for (std::size_t i = 0; i < m; ++i) {
     if (!ranked[i].top1_correct) return 0.0;
   }
   return 1.0;
 }
-
-}  // namespace
 
 void NodeMatchingAccumulator::AddPair(const PairSimilarity& sim,
                                       const std::vector<std::array<int, 2>>& anchors) {

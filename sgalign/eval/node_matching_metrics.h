@@ -16,14 +16,14 @@ namespace sgalign {
 struct NodeMatchingMetrics {
   int pairs = 0;
   int anchors = 0;
-  double mrr = 0.0;                    // union candidates (the paper's protocol)
-  std::array<double, 5> hits{};        // Hits@1..5, union candidates
-  double mrr_ref_only = 0.0;           // candidates = reference nodes only
+  double mrr = 0.0;              // union candidates (the paper's protocol)
+  std::array<double, 5> hits{};  // Hits@1..5, union candidates
+  double mrr_ref_only = 0.0;     // candidates = reference nodes only
   std::array<double, 5> hits_ref_only{};
-  double sgar_top2 = 0.0;              // SGAR R@top-2
-  double sgar_top50 = 0.0;             // SGAR R@top-50% (floor(n/2), at least 1)
-  double sgar_all = 0.0;               // SGAR R@all
-  double igar = 0.0;                   // mean over pairs of self-matched anchors / anchors
+  double sgar_top2 = 0.0;   // SGAR R@top-2
+  double sgar_top50 = 0.0;  // SGAR R@top-50% (floor(n/2), at least 1)
+  double sgar_all = 0.0;    // SGAR R@all
+  double igar = 0.0;        // mean over pairs of self-matched anchors / anchors
 };
 
 // Rank (1-based) of the true counterpart among the candidates: 1 + the number of other
@@ -41,6 +41,11 @@ struct AnchorRanking {
 // Ranks every anchor (src_row, ref_row) of one pair.
 std::vector<AnchorRanking> RankAnchors(const PairSimilarity& sim,
                                        const std::vector<std::array<int, 2>>& anchors);
+
+// SGAR of one pair at level m: 1 when the m anchors whose top-1 predictions are the most
+// confident (top1_score, ties in the given order) all have a correct top-1, else 0; m is capped
+// at the number of anchors. Reads top1_correct and top1_score only.
+double AllCorrectAmongMostConfident(std::vector<AnchorRanking> ranked, std::size_t m);
 
 class NodeMatchingAccumulator {
  public:

@@ -1,8 +1,12 @@
 #include "sgalign/eval/verified_matching_metrics.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <set>
 #include <utility>
+#include <vector>
+
+#include "sgalign/eval/node_matching_metrics.h"
 
 namespace sgalign {
 
@@ -11,8 +15,16 @@ void VerifiedRankingAccumulator::AddPair(const VerifiedMatching& matching,
   if (anchors.empty()) return;
   ++pairs_;
   if (matching.verified) ++verified_;
+  std::vector<AnchorRanking> top1;
+  top1.reserve(anchors.size());
   for (const auto& [src, ref] : anchors) {
     const auto& ranked = matching.ranking[static_cast<std::size_t>(src)];
+    AnchorRanking a;
+    if (!ranked.empty()) {
+      a.top1_correct = ranked.front().ref_row == ref;
+      a.top1_score = ranked.front().score;
+    }
+    top1.push_back(a);
     const auto it = std::find_if(ranked.begin(), ranked.end(),
                                  [&](const RankedCandidate& c) { return c.ref_row == ref; });
     const long rank = it == ranked.end() ? static_cast<long>(ranked.size()) + 1
@@ -23,6 +35,9 @@ void VerifiedRankingAccumulator::AddPair(const VerifiedMatching& matching,
       if (rank <= k + 1) ++hits_[static_cast<std::size_t>(k)];
     }
   }
+  sgar_top2_ += AllCorrectAmongMostConfident(top1, 2);
+  sgar_top50_ += AllCorrectAmongMostConfident(top1, std::max<std::size_t>(1, top1.size() / 2));
+  sgar_all_ += AllCorrectAmongMostConfident(std::move(top1), anchors.size());
 }
 
 void VerifiedRankingAccumulator::Merge(const VerifiedRankingAccumulator& o) {
@@ -31,6 +46,9 @@ void VerifiedRankingAccumulator::Merge(const VerifiedRankingAccumulator& o) {
   anchors_ += o.anchors_;
   rr_sum_ += o.rr_sum_;
   for (std::size_t k = 0; k < 5; ++k) hits_[k] += o.hits_[k];
+  sgar_top2_ += o.sgar_top2_;
+  sgar_top50_ += o.sgar_top50_;
+  sgar_all_ += o.sgar_all_;
 }
 
 VerifiedRankingMetrics VerifiedRankingAccumulator::Finish() const {
@@ -42,6 +60,9 @@ VerifiedRankingMetrics VerifiedRankingAccumulator::Finish() const {
   m.mrr = rr_sum_ / static_cast<double>(anchors_);
   for (std::size_t k = 0; k < 5; ++k)
     m.hits[k] = static_cast<double>(hits_[k]) / static_cast<double>(anchors_);
+  m.sgar_top2 = sgar_top2_ / pairs_;
+  m.sgar_top50 = sgar_top50_ / pairs_;
+  m.sgar_all = sgar_all_ / pairs_;
   return m;
 }
 

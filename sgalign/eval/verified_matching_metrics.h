@@ -25,6 +25,11 @@ struct VerifiedRankingMetrics {
   double verified_pairs = 0.0;
   double mrr = 0.0;
   std::array<double, 5> hits{};
+  // SGAR (node_matching_metrics.h) on the verified ranking: each anchor's top-1 reference
+  // candidate and its similarity; the candidates are the reference's nodes only.
+  double sgar_top2 = 0.0;
+  double sgar_top50 = 0.0;
+  double sgar_all = 0.0;
 };
 
 struct AssignmentMetrics {
@@ -52,6 +57,7 @@ class VerifiedRankingAccumulator {
   long anchors_ = 0;
   double rr_sum_ = 0.0;
   std::array<long, 5> hits_{};
+  double sgar_top2_ = 0.0, sgar_top50_ = 0.0, sgar_all_ = 0.0;
 };
 
 class AssignmentAccumulator {

@@ -1,5 +1,7 @@
 #include "sgalign/eval/verified_matching_metrics.h"
 
+#include <utility>
+
 #include <gtest/gtest.h>
 
 namespace sgalign {
@@ -25,6 +27,29 @@ TEST(VerifiedRankingAccumulator, RanksTheTrueCounterpartInTheReRankedList) {
   EXPECT_DOUBLE_EQ(m.hits[0], 0.5);
   EXPECT_DOUBLE_EQ(m.hits[1], 1.0);
   EXPECT_DOUBLE_EQ(m.verified_pairs, 1.0);
+}
+
+TEST(VerifiedRankingAccumulator, AlignsAPairWhereItsMostConfidentTopOnesAreRight) {
+  // Matching(): the most confident top-1 (0.9) is wrong, so the pair aligns at no level.
+  // Second pair: the more confident top-1 right, the other wrong: aligned at top-50% (1 of 2)
+  // only. Third: both right.
+  VerifiedMatching half;
+  half.verified = true;
+  half.ranking = {{{0, 0.95F, 0.F, false}, {1, 0.1F, 0.F, false}, {2, 0.1F, 0.F, false}},
+                  {{0, 0.5F, 0.F, false}, {2, 0.4F, 0.F, false}, {1, 0.1F, 0.F, false}}};
+  VerifiedMatching right = half;
+  std::swap(right.ranking[1][0], right.ranking[1][1]);
+  VerifiedRankingAccumulator acc;
+  acc.AddPair(Matching(), kAnchors);
+  VerifiedRankingAccumulator other;
+  other.AddPair(half, kAnchors);
+  other.AddPair(right, kAnchors);
+  acc.Merge(other);
+  const VerifiedRankingMetrics m = acc.Finish();
+  EXPECT_EQ(m.pairs, 3);
+  EXPECT_DOUBLE_EQ(m.sgar_top2, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(m.sgar_top50, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(m.sgar_all, 1.0 / 3.0);
 }
 
 TEST(AssignmentAccumulator, ScoresPairsAgainstAnchorsAndCountsUnmatchedNodesWithoutCounterpart) {
