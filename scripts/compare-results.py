@@ -114,45 +114,47 @@ def node_matching(paper, inv, out):
         out.append("")
     if get(inv, "node_matching", "moved", "gt", "all", "refined") is None:
         return
-    out.append("Every graph set, all modalities: verified MRR / Hits@1 and assignment F1 of the "
-               "paper-faithful model, of the invariant one, and of the invariant one refined in "
-               "the shared frame (the service's default):")
+
+    def ranking_cell(report, s, key, rank, assign):
+        v = get(report, "node_matching", s, key, "all", rank)
+        a = get(report, "node_matching", s, key, "all", assign)
+        return (f"{fmt(get(v, 'mrr'))} / {fmt(get(v, 'hits@1'))}, F1 {fmt(get(a, 'f1'))}"
+                if v and a else "-")
+
+    def sgar_cell(report, s, key, rank, _assign):
+        v = get(report, "node_matching", s, key, "all", rank)
+        if not v or get(v, "sgar_all") is None:
+            return "-"
+        return " / ".join(fmt(get(v, k)) for k in ("sgar_top2", "sgar_top50", "sgar_all"))
+
+    every_set_table(paper, inv, out,
+                    "Every graph set, all modalities: verified MRR / Hits@1 and assignment F1 of "
+                    "the paper-faithful model, of the invariant one, and of the invariant one "
+                    "refined in the shared frame (the service's default):", ranking_cell)
+    every_set_table(paper, inv, out,
+                    "Every graph set, all modalities: SGAR R@top-2 / R@top-50% / R@all of the "
+                    "same verified and refined rankings (each anchor's top-1 among the "
+                    "reference's nodes):", sgar_cell)
+
+
+def every_set_table(paper, inv, out, caption, cell):
+    """One row per graph set; per setting the paper-faithful and invariant verified rankings and
+    the refined one, each cell(report, setting, set, ranking key, assignment key)."""
+    out.append(caption)
     out.append("")
-    out += header(cells_header(SETTINGS))
+    cells = ["Graphs"]
+    for s in SETTINGS:
+        cells += [f"{m} {SETTING_NAMES[s]}" for m in ("paper", "invariant", "refined")]
+    out += header(cells)
     for key, name in SETS:
         cells = [name]
         for s in SETTINGS:
             for report, rank, assign in ((paper, "verified", "assignment"),
                                          (inv, "verified", "assignment"),
                                          (inv, "refined", "refined_assignment")):
-                v = get(report, "node_matching", s, key, "all", rank)
-                a = get(report, "node_matching", s, key, "all", assign)
-                cells.append(f"{fmt(get(v, 'mrr'))} / {fmt(get(v, 'hits@1'))}, "
-                             f"F1 {fmt(get(a, 'f1'))}" if v and a else "-")
+                cells.append(cell(report, s, key, rank, assign))
         out.append(row(cells))
     out.append("")
-    out.append("Every graph set, all modalities: SGAR R@top-2 / R@top-50% / R@all of the same "
-               "verified and refined rankings (each anchor's top-1 among the reference's nodes):")
-    out.append("")
-    out += header(cells_header(SETTINGS))
-    for key, name in SETS:
-        cells = [name]
-        for s in SETTINGS:
-            for report, rank in ((paper, "verified"), (inv, "verified"), (inv, "refined")):
-                v = get(report, "node_matching", s, key, "all", rank)
-                cells.append(" / ".join(fmt(get(v, k)) for k in ("sgar_top2", "sgar_top50",
-                                                                  "sgar_all"))
-                             if v and get(v, "sgar_all") is not None else "-")
-        out.append(row(cells))
-    out.append("")
-
-
-def cells_header(settings):
-    """The header of the every-set tables: paper, invariant and refined per setting."""
-    cells = ["Graphs"]
-    for s in settings:
-        cells += [f"{m} {SETTING_NAMES[s]}" for m in ("paper", "invariant", "refined")]
-    return cells
 
 
 def overlap_check(paper, inv, out):

@@ -380,25 +380,16 @@ std::vector<std::pair<int, int>> ConsistentPairs(const VerifiedMatching& matchin
   return out;
 }
 
-// How well a refined matching agrees with the pose-free evidence: the invariant similarities
-// of its consistent assigned pairs, summed. The world-frame model matches by place, so under
-// any pose its pairs are consistent with that pose; the invariant model says whether they are
-// the same objects.
-float Agreement(const VerifiedMatching& matching, const RowMatrixXf& invariant) {
+// The similarities of a matching's consistent assigned pairs, summed (negative ones as 0).
+// With the invariant model's similarities this says how well a refined matching agrees with the
+// pose-free evidence: the world-frame model matches by place, so under any pose its pairs are
+// consistent with that pose; the invariant model says whether they are the same objects. With
+// the refined (frame-aware) similarities it judges the frame instead
+// (FrameRefinementConfig::input_frame_similarity_judge): the frame-aware model's cosine of a
+// pair drops where the transform turns the source object against its counterpart.
+float Agreement(const VerifiedMatching& matching, const RowMatrixXf& similarity) {
   float sum = 0.F;
-  for (const auto& [s, r] : ConsistentPairs(matching)) sum += std::max(0.F, invariant(s, r));
-  return sum;
-}
-
-// How alike the frame-aware model finds a refined matching's consistent assigned pairs: their
-// refined similarities, summed (FrameRefinementConfig::input_frame_similarity_judge). Unlike
-// Agreement this judges the frame: the frame-aware model's cosine of a pair drops where the
-// transform turns the source object against its counterpart.
-float FrameAgreement(const RefinedMatching& refined) {
-  float sum = 0.F;
-  for (const auto& [s, r] : ConsistentPairs(refined.matching)) {
-    sum += std::max(0.F, refined.similarity.src_ref(s, r));
-  }
+  for (const auto& [s, r] : ConsistentPairs(matching)) sum += std::max(0.F, similarity(s, r));
   return sum;
 }
 
@@ -722,7 +713,9 @@ StatusOr<RefinedMatching> RefineInSharedFrame(
     const bool judge = config.input_frame_similarity_judge && out.matching.verified;
     if (beats || judge) {
       SGALIGN_ASSIGN_OR_RETURN(RefinedMatching given, in_input_frame());
-      if (given.matching.verified && (beats || FrameAgreement(given) > FrameAgreement(out))) {
+      if (given.matching.verified &&
+          (beats || Agreement(given.matching, given.similarity.src_ref) >
+                        Agreement(out.matching, out.similarity.src_ref))) {
         out = std::move(given);
       }
     }

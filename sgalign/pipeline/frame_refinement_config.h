@@ -80,7 +80,7 @@ struct FrameRefinementConfig {
   bool input_frame = true;
   float input_frame_support = 0.6F;
   // Below that support the input frame still wins where the frame-aware model's similarities
-  // of its consistent assigned pairs, summed, exceed the kept pose's (FrameAgreement). The
+  // of its consistent assigned pairs, summed, exceed the kept pose's (Agreement on them). The
   // frame-aware model sees the points as they lie: under a turned room a wall or a bed faces
   // another way than its counterpart, so the cosines drop, while the invariant model's pairs
   // and their point agreement may favour the turned shell. Costs one more embedding of both
