@@ -6,7 +6,10 @@
 #   Prometheus: promtool check config / check rules, and the alert rule unit tests;
 #   Grafana: the dashboard is what deploy/grafana/make_dashboard.py writes, and every metric
 #     that service/metrics/service_metrics.cpp defines has a panel;
-#   compose.yaml: what podman-compose would run (a stand-in podman records the commands).
+#   compose.yaml: what podman-compose would run (a stand-in podman records the commands);
+#   deploy/lib/podman-env.sh: the Debian mirror its base image is built from, chosen from
+#     SGALIGN_DEBIAN_MIRROR or the apt sources, and a failure without either
+#     (deploy/lib/test-podman-env.sh, on apt sources of a temporary folder).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -97,4 +100,7 @@ done
 grep -qx "deploy_redis_1 /bin/sh -c 'redis-cli ping'" "$tmp/compose.log.health" ||
   { echo "compose: redis has no health check 'redis-cli ping'" >&2; exit 1; }
 echo "compose.yaml: podman-compose would start redis, frontend, 2 workers, prometheus, grafana"
+
+echo "== podman-env mirror selection"
+bash deploy/lib/test-podman-env.sh
 echo "deploy manifests: all checks passed"

@@ -2,7 +2,9 @@
 # daemon, registry or systemd, and the local Debian 12 base image.
 #
 #   podman_configure DIR    writes DIR/containers.conf and exports CONTAINERS_CONF
-#   debian_mirror           the Debian mirror named in the machine's apt sources
+#   debian_mirror           the Debian mirror: $SGALIGN_DEBIAN_MIRROR, else the one the
+#                           machine's apt sources name for bookworm; fails if neither
+#   debian_security_mirror  the same for bookworm-security ($SGALIGN_DEBIAN_SECURITY_MIRROR)
 #   base_image_import TAG   imports a debootstrap minbase bookworm rootfs as TAG; the rootfs
 #                           tarball is cached in $SGALIGN_DEPLOY_CACHE (refreshed after
 #                           $SGALIGN_BASE_MAX_AGE_DAYS days, or always with SGALIGN_REFRESH_BASE=1)
@@ -26,32 +28,93 @@ CONF
   export CONTAINERS_CONF=$dir/containers.conf
 }
 
-debian_mirror() {
-  local uri
-  uri=$( {
-    grep -hsE '^[[:space:]]*URIs:' /etc/apt/sources.list.d/*.sources | awk '{for (i = 2; i <= NF; i++) print $i}'
-    grep -hsE '^[[:space:]]*deb[[:space:]]' /etc/apt/sources.list /etc/apt/sources.list.d/*.list |
-      awk '{for (i = 2; i <= NF; i++) if ($i ~ /^[a-z+]+:\/\//) { print $i; break }}'
-  } | grep -E '/debian/?$' | head -n 1)
-  echo "${uri:-http://deb.debian.org/debian}"
+# The apt sources read: ${SGALIGN_APT_ROOT}/etc/apt/sources.list, then the *.list (one-line)
+# and *.sources (deb822) files of ${SGALIGN_APT_ROOT}/etc/apt/sources.list.d by name, as apt
+# reads them. SGALIGN_APT_ROOT is empty (the machine's own /etc/apt) but for tests.
+#
+# apt_source_uri SUITE prints the first URI of an enabled `deb` source (not deb-src) that has
+# SUITE and the component main, or nothing. The suite, not the URL's path, tells the Debian
+# archive from the other repositories a machine may have (a third-party repository named
+# .../debian with suite bookworm has its own components, not main).
+apt_source_uri() {
+  local suite=$1 etc=${SGALIGN_APT_ROOT:-}/etc/apt file
+  for file in "$etc/sources.list" "$etc"/sources.list.d/*; do
+    [ -f "$file" ] || continue
+    case $file in
+      *.list)
+        # deb [options] URI SUITE COMPONENT...; everything from a # on is a comment.
+        awk -v suite="$suite" '
+          { sub(/#.*/, "") }
+          $1 == "deb" {
+            i = 2
+            if ($i ~ /^\[/) { while (i <= NF && $i !~ /\]$/) i++; i++ }
+            if ($(i + 1) != suite) next
+            for (j = i + 2; j <= NF; j++) if ($j == "main") { print $i; next }
+          }' "$file" ;;
+      *.sources)
+        # Stanzas of Field: value lines, separated by blank lines; a line that starts with
+        # a space continues the field before it; # lines are comments.
+        awk -v suite="$suite" '
+          function has(list, word,   n, a, k) {
+            n = split(list, a)
+            for (k = 1; k <= n; k++) if (a[k] == word) return 1
+            return 0
+          }
+          function flush(   a) {
+            if (has(f["types"], "deb") && has(f["suites"], suite) && has(f["components"], "main") &&
+                tolower(f["enabled"]) != "no" && split(f["uris"], a) > 0) print a[1]
+            split("", f); field = ""
+          }
+          /^#/ { next }
+          /^[ \t]*$/ { flush(); next }
+          /^[ \t]/ { if (field != "") f[field] = f[field] " " $0; next }
+          index($0, ":") > 0 {
+            field = tolower(substr($0, 1, index($0, ":") - 1))
+            value = substr($0, index($0, ":") + 1)
+            sub(/^[ \t]+/, "", value); sub(/[ \t]+$/, "", value)
+            f[field] = value
+          }
+          END { flush() }' "$file" ;;
+    esac
+  done | sed -n 1p
 }
 
+# The Debian mirror that debootstrap and the image's apt use: SGALIGN_DEBIAN_MIRROR when set,
+# else the apt sources' bookworm main source. The repository names no mirror of its own, so
+# with neither there is no mirror: the message says which variable to set, and it fails.
+debian_mirror() {
+  local uri=${SGALIGN_DEBIAN_MIRROR:-}
+  [ -n "$uri" ] || uri=$(apt_source_uri bookworm)
+  if [ -z "$uri" ]; then
+    echo "no Debian mirror: the apt sources in ${SGALIGN_APT_ROOT:-}/etc/apt have no bookworm" \
+         "source with main; set SGALIGN_DEBIAN_MIRROR to the URL of a Debian archive mirror" >&2
+    return 1
+  fi
+  echo "$uri"
+}
+
+# The same for the security archive (suite bookworm-security): SGALIGN_DEBIAN_SECURITY_MIRROR,
+# else the apt sources' bookworm-security main source, else a failure. It is not derived from
+# the main mirror: a mirror of the Debian archive need not carry the security archive.
 debian_security_mirror() {
-  local uri
-  uri=$( {
-    grep -hsE '^[[:space:]]*URIs:' /etc/apt/sources.list.d/*.sources | awk '{for (i = 2; i <= NF; i++) print $i}'
-    grep -hsE '^[[:space:]]*deb[[:space:]]' /etc/apt/sources.list /etc/apt/sources.list.d/*.list |
-      awk '{for (i = 2; i <= NF; i++) if ($i ~ /^[a-z+]+:\/\//) { print $i; break }}'
-  } | grep -E '/debian-security/?$' | head -n 1)
-  echo "${uri:-http://deb.debian.org/debian-security}"
+  local uri=${SGALIGN_DEBIAN_SECURITY_MIRROR:-}
+  [ -n "$uri" ] || uri=$(apt_source_uri bookworm-security)
+  if [ -z "$uri" ]; then
+    echo "no Debian security mirror: the apt sources in ${SGALIGN_APT_ROOT:-}/etc/apt have no" \
+         "bookworm-security source with main; set SGALIGN_DEBIAN_SECURITY_MIRROR to the URL" \
+         "of a Debian security archive mirror" >&2
+    return 1
+  fi
+  echo "$uri"
 }
 
 # Builds the minbase rootfs tarball at $1 (the same sources as the official slim image:
 # bookworm, bookworm-updates, bookworm-security; apt caches and lists stripped).
 base_rootfs_build() {
   local tarball=$1 mirror security rootfs
-  mirror=$(debian_mirror)
-  security=$(debian_security_mirror)
+  # Both before anything is made, so that a missing mirror fails with its message only.
+  mirror=$(debian_mirror) || return 1
+  security=$(debian_security_mirror) || return 1
   rootfs=$(mktemp -d "${tarball}.rootfs.XXXXXX")
   echo "debootstrap --variant=minbase bookworm from $mirror"
   debootstrap --variant=minbase bookworm "$rootfs" "$mirror" >"${tarball}.log" 2>&1 ||
