@@ -2,8 +2,9 @@
 # The container deployment, built and run for real with podman (no daemon, no registry, no
 # systemd needed):
 #   1. deploy/check-manifests.sh (yamllint, Kubernetes, Prometheus, Grafana, compose);
-#   2. a Debian 12 base image from debootstrap (--variant=minbase, the machine's apt mirror),
-#      imported as localhost/debian:bookworm; its rootfs tarball is cached between runs;
+#   2. a Debian 12 base image from debootstrap (--variant=minbase, the machine's apt mirror
+#      or SGALIGN_DEBIAN_MIRROR), imported as localhost/debian:bookworm; its rootfs tarball is
+#      cached between runs;
 #   3. deploy/Dockerfile built on it (--network=host), plus a Debian Redis image: by default
 #      the image compiles the binaries itself (over an hour on 2 cores); with
 #      SGALIGN_PREBUILT=BUILD_DIR it takes the three binaries of a scripts/build.sh build
@@ -30,7 +31,10 @@
 # compiling; built by scripts/build.sh from this checkout on this Debian 12 machine),
 # SGALIGN_BUILD_JOBS (compile jobs, default nproc), SGALIGN_HOST_CCACHE=0 (do not lend the
 # host's ccache to the image build; both only without SGALIGN_PREBUILT),
-# SGALIGN_SKIP_MANIFESTS=1 (skip step 1), SGALIGN_COMPOSE=1 (also run the compose step, off by
+# SGALIGN_DEBIAN_MIRROR and SGALIGN_DEBIAN_SECURITY_MIRROR (the Debian and Debian security
+# mirrors of step 2, taken from the machine's apt sources when unset; with neither, step 2
+# fails naming the variable: docs/deploy.md), SGALIGN_SKIP_MANIFESTS=1 (skip step 1),
+# SGALIGN_COMPOSE=1 (also run the compose step, off by
 # default: it needs the ports 50051 and 8080 of 127.0.0.1 and podman's bridge network, which
 # leaves empty firewall chains on the host, so CI, which runs on the host network only, skips it), SGALIGN_KEEP=1 (keep containers and images),
 # SGALIGN_TEST_MODEL_DIR (a folder with sgaligner.safetensors and attributes.txt that the
