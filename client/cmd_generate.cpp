@@ -1,7 +1,7 @@
-// `sgalign generate --preset {tiny,small,full} --seed N --out DIR [--difficulty {standard,hard}]
-// [--labels-only-noise] [--threads N] [--overwrite]`: generates the 3RScan-like benchmark into DIR
-// with the layout of docs/benchmark-data.md ("hard": identical copies, partial and noisy objects,
-// plain clutter, sparser attributes; the manifest records it). --labels-only-noise gives the
+// `sgalign generate --preset {tiny,small,full} --seed N --out DIR [--labels-only-noise]
+// [--threads N] [--overwrite]`: generates the 3RScan-like benchmark into DIR with the layout of
+// docs/benchmark-data.md, calibrated to real 3RScan (`sgalign stats` prints the realism rows next
+// to the real figures). --labels-only-noise gives the
 // earlier noise scenarios (iv)/(v), where a wrong label leaves the attribute words as they were.
 // Progress (scans done / total, elapsed, ETA) goes to stderr; a summary of the counts per split
 // to stdout. The same preset and seed give byte-identical files.
@@ -20,7 +20,6 @@ namespace {
 struct GenerateOptions {
   std::string preset = "small";
   std::uint64_t seed = 1;
-  std::string difficulty = "standard";
   std::string out;
   int threads = 2;
   bool overwrite = false;
@@ -32,10 +31,6 @@ int RunGenerate(const GenerateOptions& options) {
   auto config = generator::PresetConfig(options.preset, options.seed);
   if (!config.ok()) {
     fmt::print(stderr, "generate: {}\n", config.status().message());
-    return 2;
-  }
-  if (Status s = generator::ApplyDifficulty(*config, options.difficulty); !s.ok()) {
-    fmt::print(stderr, "generate: {}\n", s.message());
     return 2;
   }
   config->threads = options.threads;
@@ -56,13 +51,12 @@ int RunGenerate(const GenerateOptions& options) {
     fmt::print(stderr, "\ngenerate: {}\n", summary.status().ToString());
     return 1;
   }
-  fmt::print("benchmark {} (preset {}, seed {}{}): {} rooms in {:.1f} s\n", options.out, options.preset,
-             options.seed, options.difficulty == "standard" ? "" : ", difficulty " + options.difficulty,
-             summary->rooms, summary->seconds);
+  fmt::print("benchmark {} (preset {}, seed {}): {} rooms in {:.1f} s\n", options.out, options.preset,
+             options.seed, summary->rooms, summary->seconds);
   for (const char* split : {"train", "val", "test"}) {
     const auto& c = summary->splits.at(split);
-    fmt::print("  {:<5} scans {:>5}  sub-scenes {:>6}  pairs {:>6}  non-overlapping pairs {:>6}\n", split,
-               c.scans, c.subscenes, c.pairs, c.non_overlapping_pairs);
+    fmt::print("  {:<5} rooms {:>4}  scans {:>5}  sub-scenes {:>6}  pairs {:>6}  non-overlapping pairs {:>6}\n",
+               split, c.rooms, c.scans, c.subscenes, c.pairs, c.non_overlapping_pairs);
   }
   return 0;
 }
@@ -76,9 +70,6 @@ void AddGenerateCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--preset", options->preset, "tiny, small or full")
       ->check(CLI::IsMember({"tiny", "small", "full"}));
   cmd->add_option("--seed", options->seed, "random seed (same seed, same bytes)");
-  cmd->add_option("--difficulty", options->difficulty,
-                  "standard (calibrated to 3RScan) or hard (more duplicates, partial and noisy objects)")
-      ->check(CLI::IsMember({"standard", "hard"}));
   cmd->add_option("--out", options->out, "output folder (must be empty unless --overwrite)")->required();
   cmd->add_option("--threads", options->threads, "worker threads (0: all cores)")
       ->check(CLI::Range(0, 256));

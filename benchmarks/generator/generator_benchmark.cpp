@@ -129,8 +129,8 @@ void BM_GenerateTinyPreset(benchmark::State& state) {
   }
   std::error_code ignored;
   std::filesystem::remove_all(dir, ignored);
-  state.SetItemsProcessed(state.iterations() * (config->train_scans + config->val_scans + config->test_scans));
-  state.SetLabel("scans");
+  state.SetItemsProcessed(state.iterations() * (config->train_rooms + config->val_rooms + config->test_rooms));
+  state.SetLabel("rooms");
 }
 BENCHMARK(BM_GenerateTinyPreset)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

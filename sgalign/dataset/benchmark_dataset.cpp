@@ -13,6 +13,12 @@
 namespace sgalign {
 namespace {
 
+// "<scan>_<k>" -> "<scan>" (an id without '_' is its own scan).
+std::string ScanOfSubscene(const std::string& id) {
+  const auto cut = id.rfind('_');
+  return cut == std::string::npos ? id : id.substr(0, cut);
+}
+
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
@@ -118,13 +124,19 @@ StatusOr<std::vector<SubscenePair>> ReadPairFile(const fs::path& file) {
   return pairs;
 }
 
+std::string RoomOf(const BenchmarkSplit& split, const std::string& subscene_id) {
+  const auto it = split.rooms.find(subscene_id);
+  return it != split.rooms.end() ? it->second : ScanOfSubscene(subscene_id);
+}
+
 StatusOr<BenchmarkSplit> LoadBenchmarkSplit(const fs::path& root, std::string_view split, GraphSet set,
                                             const BenchmarkLoadOptions& options) {
   if (!ValidSplit(split)) return InvalidArgument("unknown split \"{}\" (train, val, test)", split);
   const fs::path sub = root / "subscenes";
   const std::string s(split);
-  if (set != GraphSet::kGroundTruth && split != "test") {
-    return NotFound("{}: the {} graphs exist for the test split only", root.string(), GraphSetName(set));
+  if (set != GraphSet::kGroundTruth && split == "train") {
+    return NotFound("{}: the {} graphs exist for the validation and test splits only", root.string(),
+                    GraphSetName(set));
   }
   fs::path objects = sub / ("objects_" + s + ".json");
   fs::path relationships = sub / ("relationships_" + s + ".json");
@@ -134,7 +146,7 @@ StatusOr<BenchmarkSplit> LoadBenchmarkSplit(const fs::path& root, std::string_vi
     objects = sub / "predicted" / "objects.json";
     relationships = sub / "predicted" / "relationships.json";
     clouds = sub / "predicted" / "scenes";
-    anchors = sub / "predicted" / "anchors_test.json";
+    anchors = sub / "predicted" / ("anchors_" + s + ".json");
   } else if (set != GraphSet::kGroundTruth) {
     const fs::path dir = sub / "noise" / std::string(GraphSetName(set));
     objects = dir / "objects.json";
@@ -160,6 +172,19 @@ StatusOr<BenchmarkSplit> LoadBenchmarkSplit(const fs::path& root, std::string_vi
     }
     out.index[id] = out.subscenes.size();
     out.subscenes.push_back(std::move(graphs[it->second]));
+  }
+  std::error_code index_ec;
+  if (fs::exists(root / "3RScan" / "3RScan.json", index_ec)) {
+    SGALIGN_ASSIGN_OR_RETURN(const std::vector<ScanIndexEntry> index, LoadScanIndex(root));
+    std::unordered_map<std::string, std::string> room_of_scan;
+    for (const ScanIndexEntry& e : index) {
+      room_of_scan[e.reference_id] = e.reference_id;
+      for (const RescanInfo& r : e.rescans) room_of_scan[r.scan_id] = e.reference_id;
+    }
+    for (const std::string& id : ids) {
+      const auto it = room_of_scan.find(ScanOfSubscene(id));
+      if (it != room_of_scan.end()) out.rooms[id] = it->second;
+    }
   }
   SGALIGN_ASSIGN_OR_RETURN(out.pairs, ReadPairFile(anchors));
   for (const SubscenePair& p : out.pairs) {

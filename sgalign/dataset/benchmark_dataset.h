@@ -31,7 +31,7 @@
 namespace sgalign {
 
 // Which scene graphs of the sub-scenes to load: ground truth, one of the paper's semantic-noise
-// scenarios (i)-(v) (test split only), or the predicted graphs (test split only).
+// scenarios (i)-(v) or the predicted graphs (validation and test splits).
 enum class GraphSet {
   kGroundTruth,
   kRelationshipsRemoved,            // (i)
@@ -61,7 +61,14 @@ struct BenchmarkSplit {
   std::vector<SubscenePair> pairs;                        // overlapping pairs
   std::vector<SubscenePair> non_overlapping_pairs;        // sub-scenes of different rooms
   std::unordered_map<std::string, Eigen::Matrix4f> moved_transforms;  // "moved" setting
+  // Sub-scene id -> its room (the reference scan of its scan, 3RScan/3RScan.json), the unit of
+  // the report's confidence intervals; empty where the data set has no scan index.
+  std::unordered_map<std::string, std::string> rooms;
 };
+
+// The room of a sub-scene of `split`; where the split does not know it, the sub-scene's scan
+// ("<scan>_<k>" -> "<scan>").
+std::string RoomOf(const BenchmarkSplit& split, const std::string& subscene_id);
 
 struct BenchmarkLoadOptions {
   bool keep_scan_cloud = true;  // each sub-scene's whole cloud as SceneGraph::scan_cloud
@@ -70,7 +77,7 @@ struct BenchmarkLoadOptions {
 // Loads split "train", "val" or "test" from a benchmark root. For noise sets where objects were
 // removed, each pair's anchors are filtered to the objects still present in both graphs (a pair
 // left without anchors is dropped); for the predicted set the anchors are those of the predicted
-// instances (subscenes/predicted/anchors_test.json). Sub-scene points are in the scan's frame
+// instances (subscenes/predicted/anchors_<split>.json). Sub-scene points are in the scan's frame
 // (the "same frame" setting); apply moved_transforms with TransformedSceneGraph for "moved".
 StatusOr<BenchmarkSplit> LoadBenchmarkSplit(const std::filesystem::path& root,
                                             std::string_view split,

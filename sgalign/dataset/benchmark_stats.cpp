@@ -105,6 +105,9 @@ StatusOr<BenchmarkStats> ComputeBenchmarkStats(const fs::path& root) {
   }
   BenchmarkLoadOptions options;
   options.keep_scan_cloud = false;
+  BenchmarkLoadOptions with_clouds;
+  with_clouds.keep_scan_cloud = true;
+  RealismInputs realism;
   std::vector<double> objects_per_scan, points_per_scan, rels_per_scan;
   std::map<std::string, double> predicates, labels, kinds;
   double objects = 0, relationships = 0, words = 0, lookalikes = 0;
@@ -133,12 +136,13 @@ StatusOr<BenchmarkStats> ComputeBenchmarkStats(const fs::path& root) {
           }
           ++keys[AttributeKey(o)];
         }
+        MeasureAttributeBags(g, realism.bags);
         for (const SceneObject& o : g.objects) {
           if (keys[AttributeKey(o)] > 1 && o.label != "wall") lookalikes += 1;
         }
       }
     }
-    SGALIGN_ASSIGN_OR_RETURN(BenchmarkSplit data, LoadBenchmarkSplit(root, split, GraphSet::kGroundTruth, options));
+    SGALIGN_ASSIGN_OR_RETURN(BenchmarkSplit data, LoadBenchmarkSplit(root, split, GraphSet::kGroundTruth, with_clouds));
     ss.subscenes = data.subscenes.size();
     ss.pairs = data.pairs.size();
     ss.non_overlapping_pairs = data.non_overlapping_pairs.size();
@@ -162,6 +166,24 @@ StatusOr<BenchmarkStats> ComputeBenchmarkStats(const fs::path& root) {
       if (!box.isEmpty()) sub_extent.push_back(std::max(box.sizes().x(), box.sizes().y()));
       sub_rel += static_cast<double>(g.relationships.size());
       sub_obj += static_cast<double>(g.objects.size());
+      if (g.scan_cloud) {
+        realism.subscene_points += g.scan_cloud->points.size();
+        realism.repeated_points += RepeatedPoints(g.scan_cloud->points.xyz);
+        realism.unannotated_points += static_cast<std::size_t>(
+            std::count(g.scan_cloud->object_ids.begin(), g.scan_cloud->object_ids.end(), 0));
+      }
+    }
+    const std::size_t measured = std::min(kRealismPairsPerSplit, data.pairs.size());
+    for (std::size_t k = 0; k < measured; ++k) {
+      const SubscenePair& p = data.pairs[k * data.pairs.size() / measured];
+      const SceneGraph& a = data.subscenes[data.index.at(p.src_id)];
+      const SceneGraph& b = data.subscenes[data.index.at(p.ref_id)];
+      const std::vector<double> ratios = SharedObjectCountRatios(a, b);
+      realism.count_ratios.insert(realism.count_ratios.end(), ratios.begin(), ratios.end());
+      if (a.scan_cloud && b.scan_cloud) {
+        MeasurePairPoints(a.scan_cloud->points.xyz, a.scan_cloud->object_ids, b.scan_cloud->points.xyz,
+                          SharedObjectIds(a, b), realism.pairs);
+      }
     }
     for (const SubscenePair& p : data.pairs) {
       const auto bin = std::min<std::size_t>(9, static_cast<std::size_t>(p.overlap * 10.0));
@@ -191,7 +213,22 @@ StatusOr<BenchmarkStats> ComputeBenchmarkStats(const fs::path& root) {
   stats.subscene_extent = Summarize(sub_extent);
   stats.subscene_relationships_per_object = sub_obj > 0 ? sub_rel / sub_obj : 0;
   stats.anchors_per_pair = Summarize(anchors);
+  realism.points_per_object = obj_points;
+  realism.relationships_per_object = stats.relationships_per_object;
+  auto share = [&predicates](const char* name) {
+    auto it = predicates.find(name);
+    return it == predicates.end() ? 0.0 : it->second;
+  };
+  realism.same_color = share("same color");
+  realism.same_shape = share("same shape");
+  realism.same_object_type = share("same object type");
+  stats.realism = RealismRows(realism);
   return stats;
+}
+
+bool BenchmarkStats::RealismInside() const {
+  return !realism.empty() &&
+         std::all_of(realism.begin(), realism.end(), [](const RealismRow& r) { return r.inside; });
 }
 
 std::string FormatBenchmarkStats(const BenchmarkStats& s) {
@@ -250,6 +287,13 @@ std::string FormatBenchmarkStats(const BenchmarkStats& s) {
   out += fmt::format("- per sub-scene minimum points per object: {}  | real: 3-10\n", Dist(s.subscene_min_points));
   out += fmt::format("- per sub-scene maximum points per object: {}  | real: 2k-4k\n", Dist(s.subscene_max_points));
   out += fmt::format("- relationships per object (sub-scenes): {:.2f}\n", s.subscene_relationships_per_object);
+  out += "\n## Realism (generated next to real 3RScan sub-scans and 3DSSG annotations)\n\n";
+  out += "| statistic | generated | real | tolerance | inside |\n|---|---|---|---|---|\n";
+  for (const RealismRow& r : s.realism) {
+    out += fmt::format("| {} | {:.3f}{} | {} | {:.3f}-{:.3f} | {} |\n", r.name, r.value,
+                       r.detail.empty() ? "" : " (" + r.detail + ")", r.real, r.lo, r.hi, r.inside ? "yes" : "**no**");
+  }
+  out += fmt::format("\nAll realism rows inside their tolerance: {}\n", s.RealismInside() ? "yes" : "no");
   out += "\n## Pairs\n\n";
   out += fmt::format("- anchors per pair: {}\n", Dist(s.anchors_per_pair));
   out += "- overlap histogram:";
@@ -289,6 +333,15 @@ std::string BenchmarkStatsJson(const BenchmarkStats& s) {
                     {"max_points_per_object", DistJson(s.subscene_max_points)},
                     {"relationships_per_object", s.subscene_relationships_per_object}};
   j["pairs"] = {{"overlap_histogram", s.overlap_histogram}, {"anchors_per_pair", DistJson(s.anchors_per_pair)}};
+  Json rows = Json::array();
+  for (const RealismRow& r : s.realism) {
+    Json row = {{"key", r.key}, {"name", r.name}, {"value", r.value}, {"real", r.real},
+                {"tolerance", {r.lo, r.hi}}, {"inside", r.inside}};
+    if (!r.detail.empty()) row["detail"] = r.detail;
+    rows.push_back(std::move(row));
+  }
+  j["realism"] = {{"rows", rows}, {"all_inside", s.RealismInside()},
+                  {"pairs_measured_per_split", kRealismPairsPerSplit}};
   Json real;
   real["paper"] = {{"scans", 1335}, {"train_scans", 1178}, {"test_scans", 157},
                    {"train_subscenes", 6731}, {"test_subscenes", 843}, {"train_pairs", 15102}, {"test_pairs", 1932}};

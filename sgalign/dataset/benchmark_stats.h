@@ -3,9 +3,12 @@
 // benchmark.md: scans, sub-scenes and pairs per split, objects per scan and per sub-scene,
 // points per sub-scene and per object, sub-scene extent, overlap histogram, relationships per
 // object, predicate shares, label shares, attribute words per object, and look-alike objects
-// (same label and same attribute words in one scan, the duplicates the paper fails on).
+// (same label and same attribute words in one scan, the duplicates the paper fails on); and the
+// realism table (realism_stats.h), each row next to real 3RScan's figure and its tolerance. The
+// pair rows are measured on at most kRealismPairsPerSplit pairs of each split, evenly spaced in
+// the split's pair list.
 //
-// Splits are loaded one at a time (object points only, no scan clouds) to bound memory.
+// Splits are loaded one at a time to bound memory.
 // Failure: the loaders' Status. Thread-safety: no shared state.
 #pragma once
 
@@ -16,8 +19,11 @@
 #include <vector>
 
 #include "sgalign/core/status.h"
+#include "sgalign/dataset/realism_stats.h"
 
 namespace sgalign {
+
+inline constexpr std::size_t kRealismPairsPerSplit = 150;
 
 struct Distribution {
   std::size_t count = 0;
@@ -62,6 +68,9 @@ struct BenchmarkStats {
   // Pairs (all splits).
   std::vector<std::size_t> overlap_histogram;  // 10 bins of 0.1
   Distribution anchors_per_pair;
+
+  std::vector<RealismRow> realism;
+  bool RealismInside() const;  // every row inside its tolerance
 };
 
 StatusOr<BenchmarkStats> ComputeBenchmarkStats(const std::filesystem::path& root);

@@ -10,12 +10,14 @@
 #include <system_error>
 #include <thread>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "sgalign/core/predicates.h"
 #include "sgalign/generator/benchmark_writer.h"
+#include "sgalign/generator/catalogue.h"
 #include "sgalign/io/labelled_cloud.h"
 #include "sgalign/io/npy.h"
 #include "sgalign/io/ply.h"
@@ -29,7 +31,7 @@ namespace fs = std::filesystem;
 // Stream tags for DeriveSeed: every purpose has its own stream.
 enum Stream : std::uint64_t {
   kRoomStream = 1, kScanIdStream = 2, kScanStream = 3, kNoiseStream = 4, kPredictionStream = 5,
-  kNonOverlapStream = 6, kPlanStream = 7, kPartialStream = 8,
+  kNonOverlapStream = 6, kPlanStream = 7, kPartialStream = 8, kClutterStream = 9, kCaptureStream = 10,
 };
 
 constexpr std::array<const char*, 3> kSplits = {"train", "val", "test"};
@@ -47,8 +49,8 @@ struct ScanResult {
   std::vector<SceneGraph> subscenes;    // without points
   std::vector<Eigen::Matrix4f> moved;   // per sub-scene
   std::vector<PairRecord> pairs;
-  std::array<std::vector<SceneGraph>, kNoiseScenarios.size()> noise;  // test split only
-  std::vector<SceneGraph> predicted;    // test split only, without points
+  std::array<std::vector<SceneGraph>, kNoiseScenarios.size()> noise;  // val and test splits
+  std::vector<SceneGraph> predicted;    // val and test splits, without points
   std::vector<PairRecord> predicted_pairs;
 };
 
@@ -77,32 +79,6 @@ SceneGraph WithoutPoints(const SceneGraph& g) {
   return out;
 }
 
-LabelledCloud SelectPoints(const LabelledCloud& cloud, const std::vector<std::uint32_t>& indices) {
-  LabelledCloud out;
-  out.points.xyz.reserve(indices.size());
-  const bool colour = cloud.points.has_color();
-  auto pick8 = [&](const std::vector<std::uint8_t>& v, std::vector<std::uint8_t>& o) {
-    if (v.empty()) return;
-    o.reserve(indices.size());
-    for (std::uint32_t i : indices) o.push_back(v[i]);
-  };
-  auto pick32 = [&](const std::vector<std::int32_t>& v, std::vector<std::int32_t>& o) {
-    if (v.empty()) return;
-    o.reserve(indices.size());
-    for (std::uint32_t i : indices) o.push_back(v[i]);
-  };
-  for (std::uint32_t i : indices) {
-    out.points.xyz.push_back(cloud.points.xyz[i]);
-    if (colour) out.points.rgb.push_back(cloud.points.rgb[i]);
-  }
-  pick32(cloud.object_id, out.object_id);
-  pick32(cloud.global_id, out.global_id);
-  pick8(cloud.nyu40, out.nyu40);
-  pick8(cloud.eigen13, out.eigen13);
-  pick8(cloud.rio27, out.rio27);
-  return out;
-}
-
 Status MakeDirs(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -119,8 +95,13 @@ StatusOr<RoomResult> GenerateRoomScans(const BenchmarkConfig& config, const Room
   RoomResult result;
   Rng rng(plan.seed);
   const RoomType type = DrawRoomType(rng);
-  const Room reference = GenerateRoom(type, config.layout, rng);
-  const bool test = plan.split == "test";
+  Room reference = GenerateRoom(type, config.layout, rng);
+  {
+    Rng clutter_rng(DeriveSeed(plan.seed, {kClutterStream}));
+    AddUnannotatedClutter(reference, config.clutter, clutter_rng);
+  }
+  // Validation gets every set test has, so that anything can be tuned on it.
+  const bool evaluated = plan.split != "train";
 
   std::vector<Room> states = {reference};
   std::vector<RescanChanges> changes = {RescanChanges{}};
@@ -163,49 +144,69 @@ StatusOr<RoomResult> GenerateRoomScans(const BenchmarkConfig& config, const Room
     }
     sr.meta = WithoutPoints(scan);
 
-    // Sub-scenes along the walk.
+    // Sub-scenes along the walk: the surface each group of frames saw (cut on the scan's
+    // vertices), then an independent capture of it.
     std::vector<SubsceneCut> cuts = CutSubscenes(scan.scan_cloud->points.xyz, trajectory, config.camera,
                                                  config.depth, config.subscenes, srng);
     if (config.subscenes.partial_object_probability > 0.0) {
+      // Partial views are a walk passing furniture from one side; how much of a floor, wall or
+      // ceiling a sub-scene holds is already the frames' cut, so structure is never cut again.
+      std::unordered_set<std::int32_t> structural;
+      for (const PlacedObject& o : room.objects) {
+        if (IsStructural(o.design->label)) structural.insert(o.id);
+      }
+      std::vector<std::int32_t> cuttable = scan.scan_cloud->object_ids;
+      for (std::int32_t& id : cuttable) {
+        if (structural.count(id) != 0) id = 0;
+      }
       Rng partial_rng(DeriveSeed(plan.seed, {kPartialStream, k}));
       for (SubsceneCut& cut : cuts) {
-        MakeObjectsPartial(cut, scan.scan_cloud->points.xyz, scan.scan_cloud->object_ids, config.subscenes,
-                           partial_rng);
+        MakeObjectsPartial(cut, scan.scan_cloud->points.xyz, cuttable, config.subscenes, partial_rng);
       }
     }
+    const PointKdTree scan_tree(scan.scan_cloud->points.xyz);
     std::vector<SubsceneCut> kept_cuts;
+    std::vector<std::vector<std::uint32_t>> kept_vertices;  // per captured point: its scan vertex
     std::vector<SceneGraph> graphs;
     for (SubsceneCut& cut : cuts) {
-      SceneGraph g = SubsceneGraph(scan, cut, fmt::format("{}_{}", scan_id, cut.index), config.subscenes);
+      Rng capture_rng(DeriveSeed(plan.seed, {kCaptureStream, k, static_cast<std::uint64_t>(cut.index)}));
+      Capture capture = CaptureSubscene(room, frames[k], sampling, *scan.scan_cloud, scan_tree, cut,
+                                        config.capture, capture_rng);
+      SceneGraph g = SubsceneGraph(scan, std::move(capture.cloud), fmt::format("{}_{}", scan_id, cut.index),
+                                   config.subscenes);
       if (static_cast<int>(PresentObjects(g, config.subscenes.min_object_points).size()) <
           config.subscenes.min_objects) {
         continue;
       }
       kept_cuts.push_back(std::move(cut));
+      kept_vertices.push_back(std::move(capture.scan_vertex));
       graphs.push_back(std::move(g));
     }
     if (static_cast<int>(graphs.size()) > config.subscenes.max_per_scan) {
       const auto keep = SampleWithoutReplacement(srng, graphs.size(), static_cast<std::size_t>(config.subscenes.max_per_scan));
       std::vector<SubsceneCut> c2;
+      std::vector<std::vector<std::uint32_t>> v2;
       std::vector<SceneGraph> g2;
       for (std::size_t i : keep) {
         c2.push_back(std::move(kept_cuts[i]));
+        v2.push_back(std::move(kept_vertices[i]));
         g2.push_back(std::move(graphs[i]));
       }
       kept_cuts.swap(c2);
+      kept_vertices.swap(v2);
       graphs.swap(g2);
     }
     for (std::size_t i = 0; i < graphs.size(); ++i) {
       const fs::path dir = out / "subscenes" / "scenes" / graphs[i].scene_id;
       SGALIGN_RETURN_IF_ERROR(MakeDirs(dir));
-      SGALIGN_RETURN_IF_ERROR(WriteSubscanNpy(dir / std::string(kSubscanDumpFile), SelectPoints(labelled, kept_cuts[i].points)));
+      SGALIGN_RETURN_IF_ERROR(WriteSubscanNpy(dir / std::string(kSubscanDumpFile), LabelledCloudFromSceneGraph(graphs[i])));
       sr.moved.push_back(RandomRigidTransform(config.move, srng));
     }
     for (const SubscenePairInfo& p : FindPairs(kept_cuts, graphs, config.subscenes)) {
       sr.pairs.push_back({graphs[p.src].scene_id, graphs[p.ref].scene_id, p.overlap, p.anchor_ids});
     }
 
-    if (test) {
+    if (evaluated) {
       for (std::size_t s = 0; s < kNoiseScenarios.size(); ++s) {
         for (std::size_t i = 0; i < graphs.size(); ++i) {
           Rng nrng(DeriveSeed(plan.seed, {kNoiseStream, k, i, s}));
@@ -222,7 +223,7 @@ StatusOr<RoomResult> GenerateRoomScans(const BenchmarkConfig& config, const Room
           PredictSegmentation(scan, supports, room.MaxId() + 1000, config.prediction, prng);
       std::vector<SceneGraph> predicted;
       for (std::size_t i = 0; i < graphs.size(); ++i) {
-        SceneGraph pg = PredictSubsceneGraph(graphs[i], kept_cuts[i].points, seg, config.prediction,
+        SceneGraph pg = PredictSubsceneGraph(graphs[i], kept_vertices[i], seg, config.prediction,
                                              config.subscenes.min_listed_points,
                                              config.subscenes.min_object_points, prng);
         const fs::path dir = out / "subscenes" / "predicted" / "scenes" / pg.scene_id;
@@ -251,23 +252,16 @@ StatusOr<RoomResult> GenerateRoomScans(const BenchmarkConfig& config, const Room
 std::vector<RoomPlan> PlanRooms(const BenchmarkConfig& config) {
   std::vector<RoomPlan> plans;
   Rng rng(DeriveSeed(config.seed, {kPlanStream}));
-  const std::array<int, 3> targets = {config.train_scans, config.val_scans, config.test_scans};
+  const std::array<int, 3> targets = {config.train_rooms, config.val_rooms, config.test_rooms};
   int room = 0;
   for (std::size_t s = 0; s < kSplits.size(); ++s) {
-    int left = targets[s];
-    bool first = true;
-    while (left > 0) {
+    for (int r = 0; r < targets[s]; ++r) {
       RoomPlan plan;
       plan.index = room;
       plan.split = kSplits[s];
       plan.seed = DeriveSeed(config.seed, {kRoomStream, static_cast<std::uint64_t>(room)});
-      int scans = std::min(left, 1 + static_cast<int>(rng.Weighted(config.rescan_weights)));
-      // Every split with two scans or more spans two rooms at least (non-overlapping pairs are
-      // sub-scenes of different rooms).
-      if (first && targets[s] >= 2) scans = std::min(scans, targets[s] - 1);
-      first = false;
+      const int scans = 1 + static_cast<int>(rng.Weighted(config.rescan_weights));
       for (int k = 0; k < scans; ++k) plan.scan_ids.push_back(ScanUuid(config.seed, room, k));
-      left -= scans;
       plans.push_back(std::move(plan));
       ++room;
     }
@@ -317,58 +311,35 @@ StatusOr<BenchmarkConfig> PresetConfig(std::string_view preset, std::uint64_t se
   c.preset = std::string(preset);
   c.seed = seed;
   if (preset == "tiny") {
-    c.train_scans = 4;
-    c.val_scans = 2;
-    c.test_scans = 4;
+    c.train_rooms = 2;
+    c.val_rooms = 2;
+    c.test_rooms = 2;
   } else if (preset == "small") {
-    c.train_scans = 64;
-    c.val_scans = 8;
-    c.test_scans = 24;
+    c.train_rooms = 21;
+    c.val_rooms = 12;
+    c.test_rooms = 24;
   } else if (preset == "full") {
-    c.train_scans = 1178;
-    c.val_scans = 78;
-    c.test_scans = 157;
+    c.train_rooms = 386;
+    c.val_rooms = 26;
+    c.test_rooms = 52;
   } else {
     return InvalidArgument("unknown preset \"{}\" (tiny, small, full)", preset);
   }
   return c;
 }
 
-Status ApplyDifficulty(BenchmarkConfig& config, std::string_view difficulty) {
-  if (difficulty == "standard") {
-    config.difficulty = "standard";
-    return Status::Ok();
-  }
-  if (difficulty != "hard") return InvalidArgument("unknown difficulty \"{}\" (standard, hard)", difficulty);
-  config.difficulty = "hard";
-  // Rooms: sets of identical copies and plain clutter take some filler slots.
-  config.layout.duplicate_set_probability = 0.12;
-  config.layout.plain_clutter_probability = 0.15;
-  // Sensor: more noise everywhere, small things noisier and sparser.
-  config.sampling.position_noise = 0.009F;
-  config.sampling.small_object_noise = 1.5F;
-  config.sampling.small_object_density = 0.55F;
-  // Annotation: fewer words, colours confused.
-  config.sampling.attribute_drop = 0.35;
-  config.sampling.attribute_color_confusion = 0.2;
-  // Sub-scenes: fewer frames each, and objects seen from one side only.
-  config.subscenes.min_fraction = 0.12;
-  config.subscenes.max_fraction = 0.35;
-  config.subscenes.partial_object_probability = 0.3;
-  return Status::Ok();
-}
-
 StatusOr<BenchmarkSummary> GenerateBenchmark(const BenchmarkConfig& config, const fs::path& out_dir,
                                              const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
-  if (config.train_scans < 0 || config.val_scans < 0 || config.test_scans < 0 ||
-      config.train_scans + config.val_scans + config.test_scans == 0) {
-    return InvalidArgument("the benchmark needs at least one scan");
+  if (config.train_rooms < 0 || config.val_rooms < 0 || config.test_rooms < 0 ||
+      config.train_rooms + config.val_rooms + config.test_rooms == 0) {
+    return InvalidArgument("the benchmark needs at least one room");
   }
   if (config.rescan_weights.empty()) return InvalidArgument("rescan_weights is empty");
   SGALIGN_RETURN_IF_ERROR(PrepareOutput(out_dir, config.overwrite));
   const std::vector<RoomPlan> plans = PlanRooms(config);
-  const int total_scans = config.train_scans + config.val_scans + config.test_scans;
+  int total_scans = 0;
+  for (const RoomPlan& plan : plans) total_scans += static_cast<int>(plan.scan_ids.size());
 
   std::vector<std::optional<RoomResult>> results(plans.size());
   std::atomic<std::size_t> next{0};
@@ -416,7 +387,7 @@ StatusOr<BenchmarkSummary> GenerateBenchmark(const BenchmarkConfig& config, cons
   std::vector<std::pair<std::string, Eigen::Matrix4f>> moved;
   std::array<std::vector<SceneGraph>, kNoiseScenarios.size()> noise;
   std::vector<SceneGraph> predicted;
-  std::vector<PairRecord> predicted_pairs;
+  std::map<std::string, std::vector<PairRecord>> predicted_pairs;
   for (std::size_t r = 0; r < plans.size(); ++r) {
     for (ScanResult& s : results[r]->scans) {
       const std::string& split = plans[r].split;
@@ -436,7 +407,7 @@ StatusOr<BenchmarkSummary> GenerateBenchmark(const BenchmarkConfig& config, cons
         for (SceneGraph& g : s.noise[k]) noise[k].push_back(std::move(g));
       }
       for (SceneGraph& g : s.predicted) predicted.push_back(std::move(g));
-      for (PairRecord& p : s.predicted_pairs) predicted_pairs.push_back(std::move(p));
+      for (PairRecord& p : s.predicted_pairs) predicted_pairs[split].push_back(std::move(p));
     }
     results[r].reset();
   }
@@ -461,6 +432,8 @@ StatusOr<BenchmarkSummary> GenerateBenchmark(const BenchmarkConfig& config, cons
     SGALIGN_RETURN_IF_ERROR(WritePairs(sub / ("anchors_" + split + ".json"), split_pairs[split]));
     SplitCounts& counts = summary.splits[split];
     counts.scans = static_cast<int>(split_scan_ids[split].size());
+    counts.rooms = static_cast<int>(std::count_if(plans.begin(), plans.end(),
+                                                  [&split](const RoomPlan& p) { return p.split == split; }));
     counts.subscenes = static_cast<int>(split_subscene_ids[split].size());
     counts.pairs = static_cast<int>(split_pairs[split].size());
     if (split != "train") {
@@ -479,20 +452,21 @@ StatusOr<BenchmarkSummary> GenerateBenchmark(const BenchmarkConfig& config, cons
   SGALIGN_RETURN_IF_ERROR(MakeDirs(sub / "predicted"));
   SGALIGN_RETURN_IF_ERROR(WriteRScanObjectsJson(sub / "predicted" / "objects.json", predicted));
   SGALIGN_RETURN_IF_ERROR(WriteRScanRelationshipsJson(sub / "predicted" / "relationships.json", predicted));
-  SGALIGN_RETURN_IF_ERROR(WritePairs(sub / "predicted" / "anchors_test.json", predicted_pairs));
+  for (const char* split : {"val", "test"}) {
+    SGALIGN_RETURN_IF_ERROR(WritePairs(sub / "predicted" / (std::string("anchors_") + split + ".json"),
+                                       predicted_pairs[split]));
+  }
 
   nlohmann::ordered_json manifest;
   manifest["generator"] = std::string(kGeneratorVersion);
-  manifest["layout_version"] = 1;
+  manifest["layout_version"] = 2;
   manifest["preset"] = config.preset;
-  // The standard benchmark's manifest stays as it was: no key means "standard".
-  if (config.difficulty != "standard") manifest["difficulty"] = config.difficulty;
   manifest["seed"] = config.seed;
   manifest["rooms"] = summary.rooms;
   nlohmann::ordered_json splits = nlohmann::ordered_json::object();
   for (const char* split : kSplits) {
     const SplitCounts& c = summary.splits[split];
-    splits[split] = {{"scans", c.scans}, {"subscenes", c.subscenes}, {"pairs", c.pairs},
+    splits[split] = {{"rooms", c.rooms}, {"scans", c.scans}, {"subscenes", c.subscenes}, {"pairs", c.pairs},
                      {"non_overlapping_pairs", c.non_overlapping_pairs}};
   }
   manifest["splits"] = splits;
@@ -500,7 +474,7 @@ StatusOr<BenchmarkSummary> GenerateBenchmark(const BenchmarkConfig& config, cons
   for (NoiseScenario s : kNoiseScenarios) scenarios.push_back(std::string(NoiseScenarioName(s)));
   manifest["noise_scenarios"] = scenarios;
   manifest["wrong_label_attributes"] = config.noise.wrong_label_attributes;
-  manifest["predicted_pairs"] = predicted_pairs.size();
+  manifest["predicted_pairs"] = {{"val", predicted_pairs["val"].size()}, {"test", predicted_pairs["test"].size()}};
   SGALIGN_RETURN_IF_ERROR(WriteTextFile(out_dir / "manifest.json", manifest.dump(1) + "\n"));
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;

@@ -25,6 +25,7 @@
 
 #include "sgalign/core/status.h"
 #include "sgalign/generator/camera.h"
+#include "sgalign/generator/capture.h"
 #include "sgalign/generator/noise.h"
 #include "sgalign/generator/relationships.h"
 #include "sgalign/generator/rescans.h"
@@ -34,22 +35,25 @@
 
 namespace sgalign::generator {
 
-inline constexpr std::string_view kGeneratorVersion = "sgalign-benchmark-generator 1.0";
+inline constexpr std::string_view kGeneratorVersion = "sgalign-benchmark-generator 2.0";
 
 struct BenchmarkConfig {
   std::string preset = "custom";
-  std::string difficulty = "standard";  // see ApplyDifficulty
   std::uint64_t seed = 0;
-  int train_scans = 4;
-  int val_scans = 2;
-  int test_scans = 4;
+  // Splits are made of rooms (a reference scan and its rescans stay in one split, as 3RScan's);
+  // each room has 1 + a draw of rescan_weights scans.
+  int train_rooms = 2;
+  int val_rooms = 2;
+  int test_rooms = 2;
   int threads = 2;
   bool overwrite = false;
   // Rescans per room: weights of 0, 1, 2, ... rescans (3RScan: about 3.1 scans per room).
   std::vector<double> rescan_weights = {0.10, 0.20, 0.35, 0.25, 0.10};
   LayoutParams layout;
+  ClutterParams clutter;
   RelationshipParams relationships;
   ScanSamplingParams sampling;
+  CaptureParams capture;
   TrajectoryParams trajectory;
   PinholeCamera camera;
   DepthTestParams depth;
@@ -60,17 +64,11 @@ struct BenchmarkConfig {
   PredictionParams prediction;
 };
 
-// "tiny" (10 scans: unit tests, seconds), "small" (96 scans: CI-size evaluation, under a minute
-// on two cores), "full" (the paper's split sizes: 1178 train and 157 test scans, plus 78
-// validation scans). INVALID_ARGUMENT for another name.
+// "tiny" (2 + 2 + 2 rooms: unit tests, seconds), "small" (21 train, 12 validation and 24 test
+// rooms, about 175 scans: CI-size evaluation whose test figures move by less than 0.01 between
+// seeds), "full" (about the paper's split sizes: 386 train, 26 validation and 52 test rooms,
+// about 1180 / 80 / 160 scans). INVALID_ARGUMENT for another name.
 StatusOr<BenchmarkConfig> PresetConfig(std::string_view preset, std::uint64_t seed);
-
-// Difficulties: "standard" (the calibrated benchmark, unchanged) and "hard", which makes the
-// benchmark harder where real scans are hard: more sets of identical copies (2-6 equal chairs,
-// cabinets, boxes, pillows), more plain clutter without distinctive shape, shorter sub-scenes
-// with more partially seen objects, stronger sensor noise and fewer points on small objects,
-// sparser and noisier attribute words. Sets config.difficulty; INVALID_ARGUMENT for another name.
-Status ApplyDifficulty(BenchmarkConfig& config, std::string_view difficulty);
 
 struct GenerationProgress {
   int scans_done = 0;
@@ -81,6 +79,7 @@ struct GenerationProgress {
 using ProgressCallback = std::function<void(const GenerationProgress&)>;
 
 struct SplitCounts {
+  int rooms = 0;
   int scans = 0;
   int subscenes = 0;
   int pairs = 0;

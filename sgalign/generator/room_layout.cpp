@@ -1139,4 +1139,41 @@ int RestingPredicate(const ObjectDesign& design, const ObjectDesign& support, Rn
   }
 }
 
+void AddUnannotatedClutter(Room& room, const ClutterParams& params, Rng& rng) {
+  if (params.pieces_per_m2 <= 0.0) return;
+  const int pieces = rng.Poisson(params.pieces_per_m2 * static_cast<double>(room.width * room.depth));
+  for (int k = 0; k < pieces; ++k) {
+    for (int attempt = 0; attempt < 8; ++attempt) {
+      auto design = std::make_shared<ObjectDesign>();
+      design->label = Label::kObject;
+      const int boxes = rng.Bernoulli(0.3) ? 2 : 1;
+      for (int b = 0; b < boxes; ++b) {
+        Primitive box;
+        box.kind = PrimitiveKind::kBox;
+        box.size = Eigen::Vector3f(rng.UniformF(params.min_size, params.max_size),
+                                   rng.UniformF(params.min_size, params.max_size),
+                                   rng.UniformF(0.02F, 0.6F * params.max_size));
+        box.center = Eigen::Vector3f(b == 0 ? 0.0F : rng.UniformF(-0.5F, 0.5F) * box.size.x(),
+                                     b == 0 ? 0.0F : rng.UniformF(-0.5F, 0.5F) * box.size.y(),
+                                     0.5F * box.size.z());
+        box.yaw = b == 0 ? 0.0F : rng.UniformF(0.0F, 3.14159F);
+        box.faces = static_cast<std::uint8_t>(kAllFaces & ~kBottom);
+        const auto grey = static_cast<std::uint8_t>(rng.UniformF(60.0F, 200.0F));
+        box.color = Rgb{grey, static_cast<std::uint8_t>(grey - 10), static_cast<std::uint8_t>(grey - 20)};
+        box.solid = true;
+        design->parts.push_back(box);
+      }
+      design->bounds = PartsBounds(design->parts);
+      PlacedObject candidate;
+      candidate.id = -1;
+      candidate.design = design;
+      candidate.pose = YawPose(rng.UniformF(0.1F, room.width - 0.1F), rng.UniformF(0.1F, room.depth - 0.1F),
+                               0.0F, rng.UniformF(0.0F, 6.2832F));
+      if (!FitsInRoom(room, candidate, {})) continue;
+      room.clutter.push_back({design->parts, candidate.pose});
+      break;
+    }
+  }
+}
+
 }  // namespace sgalign::generator

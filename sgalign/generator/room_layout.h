@@ -34,6 +34,14 @@ struct PlacedObject {
   Eigen::AlignedBox3f WorldBounds() const;
 };
 
+// A piece of unannotated clutter: a surface a sensor sees that no annotator labelled (things on the
+// floor, cables, scanning debris). Its points carry object id 0, as 4-9 % of a real sub-scan's
+// points do (benchmark.md). A closed block: it hides the floor under it.
+struct ClutterPiece {
+  std::vector<Primitive> parts;                             // piece frame, base at z = 0
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();  // piece frame -> room frame
+};
+
 struct Room {
   RoomType type = RoomType::kLivingRoom;
   float width = 4.0F;
@@ -43,6 +51,7 @@ struct Room {
   // Viewpoint for left/right/front/behind (3DSSG annotates them as seen from a viewer): inside
   // the room near the entrance, looking in. x right, y forward, z up (room frame).
   Eigen::Isometry3f viewpoint = Eigen::Isometry3f::Identity();
+  std::vector<ClutterPiece> clutter;  // unannotated, kept by rescans
 
   const PlacedObject* Find(std::int32_t id) const;
   std::int32_t MaxId() const;
@@ -63,6 +72,14 @@ struct LayoutParams {
   double plain_clutter_probability = 0.0;
 };
 
+// Unannotated clutter (ClutterPiece): a Poisson number of pieces per square metre of floor, each a
+// low box or two of min_size..max_size across, placed on the free floor.
+struct ClutterParams {
+  double pieces_per_m2 = 0.5;
+  float min_size = 0.06F;
+  float max_size = 0.40F;
+};
+
 RoomType DrawRoomType(Rng& rng);
 int DrawObjectCount(RoomType type, const LayoutParams& params, Rng& rng);
 
@@ -70,6 +87,10 @@ int DrawObjectCount(RoomType type, const LayoutParams& params, Rng& rng);
 // and clutter until the object count drawn for it (or the free space) is used up. Object ids are
 // a random permutation of 1..N.
 Room GenerateRoom(RoomType type, const LayoutParams& params, Rng& rng);
+
+// Adds ClutterParams' pieces to room.clutter where they intersect no object (nothing when
+// pieces_per_m2 is 0).
+void AddUnannotatedClutter(Room& room, const ClutterParams& params, Rng& rng);
 
 // Placement checks used by the layout and by rescans (moving or adding objects).
 // True when `candidate` (pose + design) stays inside the room and intersects no object of the

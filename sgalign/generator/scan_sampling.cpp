@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <span>
 
 #include <fmt/format.h>
@@ -45,31 +46,39 @@ void SortSpatially(std::vector<SurfaceSample>& samples) {
   samples.swap(sorted);
 }
 
-struct SolidBox {
-  std::int32_t owner;
-  OrientedBox box;
-  Eigen::AlignedBox3f bounds;
-};
+// The annotator of one scan. An annotator describes the objects of one label alike: whether a
+// word of the design is written down is decided once per (label, kind, word) and scan, so that
+// identical copies get identical bags, as in 3DSSG. Some objects get no word at all.
+class Annotator {
+ public:
+  explicit Annotator(const ScanSamplingParams& params) : params_(params) {}
 
-// A sparser, less reliable annotation of the same object: words dropped, colour words confused.
-AttributeMap NoisyAnnotation(const AttributeMap& words, const ScanSamplingParams& params, Rng& rng) {
-  AttributeMap out;
-  const std::span<const ColorWord> colors = ColorWords();
-  for (const auto& [kind, list] : words) {
-    for (const std::string& w : list) {
-      if (rng.Bernoulli(params.attribute_drop)) continue;
-      std::string word = w;
-      if (kind == "color" && rng.Bernoulli(params.attribute_color_confusion)) {
-        const std::string_view other = colors[rng.Index(colors.size())].word;
-        if (other != word) word = std::string(other);
+  AttributeMap Annotate(const std::string& label, const AttributeMap& words, Rng& rng) {
+    AttributeMap out;
+    if (rng.Bernoulli(params_.empty_annotation)) return out;
+    const std::span<const ColorWord> colors = ColorWords();
+    for (const auto& [kind, list] : words) {
+      for (const std::string& w : list) {
+        auto [it, fresh] = written_.try_emplace(label + "|" + kind + "|" + w, false);
+        if (fresh) it->second = !rng.Bernoulli(params_.attribute_drop);
+        if (!it->second) continue;
+        std::string word = w;
+        if (kind == "color" && rng.Bernoulli(params_.attribute_color_confusion)) {
+          const std::string_view other = colors[rng.Index(colors.size())].word;
+          if (other != word) word = std::string(other);
+        }
+        std::vector<std::string>& dest = out[kind];
+        if (std::find(dest.begin(), dest.end(), word) == dest.end()) dest.push_back(word);
       }
-      std::vector<std::string>& dest = out[kind];
-      if (std::find(dest.begin(), dest.end(), word) == dest.end()) dest.push_back(word);
     }
+    std::erase_if(out, [](const auto& entry) { return entry.second.empty(); });
+    return out;
   }
-  std::erase_if(out, [](const auto& entry) { return entry.second.empty(); });
-  return out;
-}
+
+ private:
+  const ScanSamplingParams& params_;
+  std::map<std::string, bool> written_;
+};
 
 }  // namespace
 
@@ -97,89 +106,116 @@ std::string InstanceColor(std::int32_t id) {
                      static_cast<int>(b * 255));
 }
 
+std::vector<SolidBlock> SolidBlocks(const Room& room, float carve_margin) {
+  std::vector<SolidBlock> solids;
+  auto add = [&](std::int32_t owner, const std::vector<Primitive>& parts, const Eigen::Isometry3f& pose) {
+    for (const Primitive& part : parts) {
+      if (!part.solid || part.kind != PrimitiveKind::kBox) continue;
+      SolidBlock s;
+      s.owner = owner;
+      s.box = PrimitiveBox(part, pose);
+      s.bounds = s.box.Bounds();
+      s.bounds.min().array() -= carve_margin;
+      s.bounds.max().array() += carve_margin;
+      solids.push_back(s);
+    }
+  };
+  for (const PlacedObject& o : room.objects) add(o.id, o.design->parts, o.pose);
+  for (const ClutterPiece& c : room.clutter) add(0, c.parts, c.pose);
+  return solids;
+}
+
+SamplingParams ObjectSampling(const std::vector<Primitive>& parts, bool structural, bool small,
+                              const ScanSamplingParams& params) {
+  SamplingParams sp;
+  float area = 0.0F;
+  for (const Primitive& part : parts) area += part.Area() * part.density_scale;
+  area = std::max(area, 0.01F);
+  sp.density = params.vertices_per_m2 * std::pow(area, params.area_exponent - 1.0F) *
+               (structural ? params.structure_factor : 1.0F);
+  sp.position_noise = params.position_noise;
+  if (small) {
+    sp.density *= params.small_object_density;
+    sp.position_noise *= params.small_object_noise;
+  }
+  sp.brightness = params.brightness;
+  return sp;
+}
+
+void SampleVisibleSurface(const std::vector<Primitive>& parts, const Eigen::Isometry3f& pose,
+                          const SamplingParams& sampling, const std::vector<SolidBlock>& solids,
+                          std::int32_t owner, float carve_margin, Rng& rng,
+                          std::vector<SurfaceSample>& out) {
+  std::vector<SurfaceSample> samples;
+  SampleSurface(parts, pose, sampling, rng, samples);
+  for (const SurfaceSample& s : samples) {
+    bool hidden = false;
+    for (const SolidBlock& sb : solids) {
+      if (sb.owner == owner || !sb.bounds.contains(s.xyz)) continue;
+      if (sb.box.Contains(s.xyz, carve_margin)) {
+        hidden = true;
+        break;
+      }
+    }
+    if (!hidden) out.push_back(s);
+  }
+}
+
 SceneGraph SampleScan(const std::string& scan_id, const Room& room,
                       const Eigen::Isometry3f& scan_from_room,
                       const std::vector<Relationship>& relationships,
                       const ScanSamplingParams& params, Rng& rng) {
-  std::vector<SolidBox> solids;
-  for (const PlacedObject& o : room.objects) {
-    for (const Primitive& part : o.design->parts) {
-      if (!part.solid || part.kind != PrimitiveKind::kBox) continue;
-      SolidBox s;
-      s.owner = o.id;
-      s.box = PrimitiveBox(part, o.pose);
-      s.bounds = s.box.Bounds();
-      s.bounds.min().array() -= params.carve_margin;
-      s.bounds.max().array() += params.carve_margin;
-      solids.push_back(s);
-    }
-  }
-
+  const std::vector<SolidBlock> solids = SolidBlocks(room, params.carve_margin);
   SceneGraph graph;
   graph.scene_id = scan_id;
   graph.relationships = relationships;
   ScanCloud cloud;
+  Annotator annotator(params);
   std::vector<SurfaceSample> samples;
+  auto append = [&](std::int32_t id, PointCloud* points) {
+    for (const SurfaceSample& s : samples) {
+      const Eigen::Vector3f p = scan_from_room * s.xyz;
+      if (points != nullptr) {
+        points->xyz.push_back(p);
+        points->rgb.push_back(s.rgb);
+      }
+      cloud.points.xyz.push_back(p);
+      cloud.points.rgb.push_back(s.rgb);
+      cloud.object_ids.push_back(id);
+    }
+  };
   for (const PlacedObject& o : room.objects) {
     const LabelInfo& info = Info(o.label);
     SceneObject obj;
     obj.id = o.id;
     obj.label = std::string(info.name);
-    obj.attributes = o.design->attributes;
-    if (params.attribute_drop > 0.0 || params.attribute_color_confusion > 0.0) {
-      obj.attributes = NoisyAnnotation(obj.attributes, params, rng);
-    }
+    obj.attributes = annotator.Annotate(obj.label, o.design->attributes, rng);
     obj.global_id = info.global_id;
     obj.nyu40 = info.nyu40;
     obj.eigen13 = info.eigen13;
     obj.rio27 = info.rio27;
     obj.ply_color = InstanceColor(o.id);
 
-    SamplingParams sp;
-    float area = 0.0F;
-    for (const Primitive& part : o.design->parts) area += part.Area() * part.density_scale;
-    area = std::max(area, 0.01F);
-    sp.density = params.vertices_per_m2 * std::pow(area, params.area_exponent - 1.0F) *
-                 (IsStructural(o.design->label) ? params.structure_factor : 1.0F);
-    sp.position_noise = params.position_noise;
-    if (o.design->small) {
-      sp.density *= params.small_object_density;
-      sp.position_noise *= params.small_object_noise;
-    }
-    sp.brightness = params.brightness;
+    SamplingParams sp = ObjectSampling(o.design->parts, IsStructural(o.design->label), o.design->small, params);
     for (int attempt = 0; attempt < 4; ++attempt) {
       samples.clear();
-      SampleSurface(o.design->parts, o.pose, sp, rng, samples);
-      std::vector<SurfaceSample> kept;
-      kept.reserve(samples.size());
-      for (const SurfaceSample& s : samples) {
-        bool hidden = false;
-        for (const SolidBox& sb : solids) {
-          if (sb.owner == o.id || !sb.bounds.contains(s.xyz)) continue;
-          if (sb.box.Contains(s.xyz, params.carve_margin)) {
-            hidden = true;
-            break;
-          }
-        }
-        if (!hidden) kept.push_back(s);
-      }
-      samples.swap(kept);
+      SampleVisibleSurface(o.design->parts, o.pose, sp, solids, o.id, params.carve_margin, rng, samples);
       if (static_cast<int>(samples.size()) >= params.min_points_per_object) break;
       sp.density *= 2.5F;
     }
     SortSpatially(samples);
     obj.points.xyz.reserve(samples.size());
     obj.points.rgb.reserve(samples.size());
-    for (const SurfaceSample& s : samples) {
-      const Eigen::Vector3f p = scan_from_room * s.xyz;
-      obj.points.xyz.push_back(p);
-      obj.points.rgb.push_back(s.rgb);
-      cloud.points.xyz.push_back(p);
-      cloud.points.rgb.push_back(s.rgb);
-      cloud.object_ids.push_back(o.id);
-    }
+    append(o.id, &obj.points);
     if (obj.points.empty()) continue;  // hidden completely: not part of the scan
     graph.objects.push_back(std::move(obj));
+  }
+  for (const ClutterPiece& c : room.clutter) {
+    samples.clear();
+    const SamplingParams sp = ObjectSampling(c.parts, false, false, params);
+    SampleVisibleSurface(c.parts, c.pose, sp, solids, 0, params.carve_margin, rng, samples);
+    SortSpatially(samples);
+    append(0, nullptr);
   }
   graph.scan_cloud = std::move(cloud);
   // Relationships of objects that got no points are not part of the scan either.

@@ -17,6 +17,7 @@
 #include "sgalign/core/scene_graph.h"
 #include "sgalign/generator/random.h"
 #include "sgalign/generator/room_layout.h"
+#include "sgalign/generator/shapes.h"
 
 namespace sgalign::generator {
 
@@ -32,23 +33,43 @@ struct ScanSamplingParams {
   float brightness = 1.0F;           // lighting of this scan (rescans differ)
   float carve_margin = 0.015F;       // m
   int min_points_per_object = 5;
-  // Harder benchmarks (1 and 0 in the standard one, which then draws nothing more): small
-  // objects (things resting on furniture) get their vertex count scaled by small_object_density
-  // and their position noise by small_object_noise; each annotated attribute word is dropped
-  // with attribute_drop, and a colour word is replaced by another colour with
-  // attribute_color_confusion (per object and scan, as rescans are annotated separately).
-  float small_object_density = 1.0F;
-  float small_object_noise = 1.0F;
-  double attribute_drop = 0.0;
+  float small_object_density = 1.0F;  // vertex count factor of small objects (things on furniture)
+  float small_object_noise = 1.0F;    // position noise factor of small objects
+  // Annotation (per object and scan, as rescans are annotated separately): the annotator gives
+  // no attribute word at all with empty_annotation, otherwise drops each word of the design with
+  // attribute_drop and replaces a colour word by another colour with attribute_color_confusion.
+  // Calibrated to real 3DSSG (benchmark.md): 18 % of objects without a word, 59 % with a bag of
+  // words unique in their scan, 76 % unique by label and bag.
+  double empty_annotation = 0.10;
+  double attribute_drop = 0.35;
   double attribute_color_confusion = 0.0;
 };
+
+// A closed block of a room (in the room frame) that hides the surfaces of other objects inside it.
+struct SolidBlock {
+  std::int32_t owner = 0;  // object id; 0 for unannotated clutter
+  OrientedBox box;
+  Eigen::AlignedBox3f bounds;  // of the box, grown by the carve margin
+};
+std::vector<SolidBlock> SolidBlocks(const Room& room, float carve_margin);
+
+// The sensor parameters of one object's surface (density by area, noise, lighting).
+SamplingParams ObjectSampling(const std::vector<Primitive>& parts, bool structural, bool small,
+                              const ScanSamplingParams& params);
+
+// Samples parts (at pose, room frame) and keeps the samples no solid block of another owner
+// hides. Appends to out.
+void SampleVisibleSurface(const std::vector<Primitive>& parts, const Eigen::Isometry3f& pose,
+                          const SamplingParams& sampling, const std::vector<SolidBlock>& solids,
+                          std::int32_t owner, float carve_margin, Rng& rng,
+                          std::vector<SurfaceSample>& out);
 
 // The 3RScan instance colour of an object id ("ply_color"), fixed per id.
 std::string InstanceColor(std::int32_t id);
 
 // Samples the room and returns its scene graph in the scan frame: objects (points, label,
 // attributes, class ids), `relationships`, and the scan cloud with the instance id of every
-// point (objects' points concatenated in object order).
+// point (objects' points concatenated in object order, then the unannotated clutter's with id 0).
 SceneGraph SampleScan(const std::string& scan_id, const Room& room,
                       const Eigen::Isometry3f& scan_from_room,
                       const std::vector<Relationship>& relationships,

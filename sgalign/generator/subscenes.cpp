@@ -50,7 +50,9 @@ void MakeObjectsPartial(SubsceneCut& cut, const std::vector<Eigen::Vector3f>& sc
   if (params.partial_object_probability <= 0.0 || cut.points.empty()) return;
   // The cut's points per object, objects in id order (deterministic draws).
   std::map<std::int32_t, std::vector<std::uint32_t>> by_object;
-  for (std::uint32_t i : cut.points) by_object[point_object[i]].push_back(i);
+  for (std::uint32_t i : cut.points) {
+    if (point_object[i] != 0) by_object[point_object[i]].push_back(i);
+  }
   std::vector<std::uint8_t> drop(scan_points.size(), 0);
   bool any = false;
   for (const auto& [id, indices] : by_object) {
@@ -60,7 +62,8 @@ void MakeObjectsPartial(SubsceneCut& cut, const std::vector<Eigen::Vector3f>& sc
                         0.3F * static_cast<float>(rng.Normal()));
     if (dir.norm() < 1e-6F) dir = Eigen::Vector3f::UnitX();
     dir.normalize();
-    const double keep = rng.Uniform(params.partial_keep_min, params.partial_keep_max);
+    const double keep = params.partial_keep_min *
+                        std::pow(params.partial_keep_max / params.partial_keep_min, rng.Uniform(0.0, 1.0));
     std::vector<float> proj;
     proj.reserve(indices.size());
     for (std::uint32_t i : indices) proj.push_back(dir.dot(scan_points[i]));
@@ -79,28 +82,19 @@ void MakeObjectsPartial(SubsceneCut& cut, const std::vector<Eigen::Vector3f>& sc
   if (any) std::erase_if(cut.points, [&drop](std::uint32_t i) { return drop[i] != 0; });
 }
 
-SceneGraph SubsceneGraph(const SceneGraph& scan, const SubsceneCut& cut, const std::string& id,
+SceneGraph SubsceneGraph(const SceneGraph& scan, ScanCloud visible, const std::string& id,
                          const SubsceneParams& params) {
   SceneGraph out;
   out.scene_id = id;
-  const ScanCloud& cloud = *scan.scan_cloud;
-  ScanCloud visible;
-  visible.points.xyz.reserve(cut.points.size());
-  visible.points.rgb.reserve(cut.points.size());
-  visible.object_ids.reserve(cut.points.size());
   std::unordered_map<std::int32_t, std::size_t> index;
   for (std::size_t i = 0; i < scan.objects.size(); ++i) index[scan.objects[i].id] = i;
   std::vector<PointCloud> per_object(scan.objects.size());
-  for (std::uint32_t p : cut.points) {
-    visible.points.xyz.push_back(cloud.points.xyz[p]);
-    if (cloud.points.has_color()) visible.points.rgb.push_back(cloud.points.rgb[p]);
-    const std::int32_t oid = cloud.object_ids[p];
-    visible.object_ids.push_back(oid);
-    auto it = index.find(oid);
+  for (std::size_t p = 0; p < visible.points.size(); ++p) {
+    auto it = index.find(visible.object_ids[p]);
     if (it == index.end()) continue;
     PointCloud& pc = per_object[it->second];
-    pc.xyz.push_back(cloud.points.xyz[p]);
-    if (cloud.points.has_color()) pc.rgb.push_back(cloud.points.rgb[p]);
+    pc.xyz.push_back(visible.points.xyz[p]);
+    if (visible.points.has_color()) pc.rgb.push_back(visible.points.rgb[p]);
   }
   std::unordered_map<std::int32_t, std::size_t> counts;
   for (std::size_t i = 0; i < scan.objects.size(); ++i) {

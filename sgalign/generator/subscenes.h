@@ -30,12 +30,15 @@ struct SubsceneParams {
   int min_listed_points = 1;    // objects with fewer visible points are not listed at all
   double min_overlap = 0.1;
   double max_overlap = 0.9;
-  // Harder benchmarks (0 in the standard one): per object seen by a sub-scene, the probability
-  // that the sub-scene keeps only the part of its points on one side of a random plane
-  // (a keep_min..keep_max share of them), as a walk that passes an object from one side.
-  double partial_object_probability = 0.0;
-  double partial_keep_min = 0.25;
-  double partial_keep_max = 0.75;
+  // Partial views: per object seen by a sub-scene, the probability that the sub-scene sees only
+  // the part of its surface on one side of a random plane, as a walk that passes an object from
+  // one side. The kept share is log-uniform in [keep_min, keep_max]: glimpses of a few per cent
+  // are as likely as halves, which gives the heavy low tail of real pairs. Calibrated so that a
+  // shared object's point counts in two sub-scenes differ as in real pairs (min/max: median 0.34,
+  // 25th percentile 0.07).
+  double partial_object_probability = 0.6;
+  double partial_keep_min = 0.02;
+  double partial_keep_max = 0.9;
 };
 
 // One group of consecutive frames and the scan points it saw (sorted indices).
@@ -51,19 +54,21 @@ std::vector<SubsceneCut> CutSubscenes(const std::vector<Eigen::Vector3f>& scan_p
                                       const PinholeCamera& camera, const DepthTestParams& depth,
                                       const SubsceneParams& params, Rng& rng);
 
-// Applies partial_object_probability to a cut: for each object (point_object[i] is the object
-// id of scan point i) chosen, drops the cut's points of that object beyond a random plane so
-// that a keep_min..keep_max share of them stays. cut.points stays sorted. No draw when the
+// Applies partial_object_probability to a cut: for each object chosen (point_object[i] is the
+// object id of scan point i; points with id 0 are never cut: the caller maps unannotated points
+// and structure to 0), drops the cut's points of that object beyond a random plane so that a
+// log-uniform keep_min..keep_max share of them stays. cut.points stays sorted. No draw when the
 // probability is 0.
 void MakeObjectsPartial(SubsceneCut& cut, const std::vector<Eigen::Vector3f>& scan_points,
                         const std::vector<std::int32_t>& point_object, const SubsceneParams& params,
                         Rng& rng);
 
-// The scene graph of a sub-scene: the scan's objects restricted to the visible points (objects
-// with fewer than min_listed_points visible points are left out), the relationships whose two
-// ends are present (min_object_points each, as the reference implementation keeps them), and the
-// visible part of the scan cloud. Same frame as the scan.
-SceneGraph SubsceneGraph(const SceneGraph& scan, const SubsceneCut& cut, const std::string& id,
+// The scene graph of a sub-scene from its points (a capture, capture.h: object id per point, 0
+// for unannotated points): the scan's objects with their captured points (objects with fewer
+// than min_listed_points are left out), the relationships whose two ends are present
+// (min_object_points each, as the reference implementation keeps them), and the points as the
+// sub-scene's cloud. Same frame as the scan.
+SceneGraph SubsceneGraph(const SceneGraph& scan, ScanCloud visible, const std::string& id,
                          const SubsceneParams& params);
 
 // Ids of objects with at least min_points points, sorted.

@@ -5,11 +5,10 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io features registration kdtree
              sample_consensus)
 find_package(nanoflann REQUIRED)
 
-# kd-tree, rigid transforms, voxel grid: no PCL.
+# Rigid transforms, voxel grid: no PCL.
 sgalign_library(sgalign_geometry_base
-  SOURCES point_kdtree.cpp rigid_transform.cpp voxel_downsample.cpp
-  PUBLIC_DEPS sgalign_core Eigen3::Eigen
-  PRIVATE_DEPS nanoflann::nanoflann)
+  SOURCES rigid_transform.cpp voxel_downsample.cpp
+  PUBLIC_DEPS sgalign_core Eigen3::Eigen)
 
 # The paper's registration and reconstruction metrics: no PCL, for the evaluation report.
 sgalign_library(sgalign_eval_geometry

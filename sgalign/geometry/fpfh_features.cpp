@@ -11,7 +11,7 @@
 #include <pcl/search/kdtree.h>
 
 #include "sgalign/geometry/local_features.h"
-#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/geometry/voxel_downsample.h"
 

@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/core/point_kdtree.h"
 
 namespace sgalign {
 

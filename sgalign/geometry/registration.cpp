@@ -10,7 +10,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/rigid_transform.h"
 
 namespace sgalign {

@@ -10,7 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "sgalign/geometry/icp.h"
-#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/rigid_transform.h"
 
 namespace sgalign {

@@ -132,7 +132,10 @@ TEST(BenchmarkGenerator, UnknownPresetIsInvalidArgument) {
   EXPECT_EQ(config.status().code(), StatusCode::kInvalidArgument);
   for (const char* preset : {"tiny", "small", "full"}) EXPECT_TRUE(PresetConfig(preset, 1).ok()) << preset;
   auto full = PresetConfig("full", 1);
-  EXPECT_EQ(full->train_scans + full->test_scans, 1335) << "the paper's 1178 train + 157 test scans";
+  EXPECT_EQ(full->train_rooms + full->val_rooms + full->test_rooms, 464);
+  auto small = PresetConfig("small", 1);
+  EXPECT_GE(small->test_rooms, 24) << "a test figure must not move by 0.01 between seeds";
+  EXPECT_GE(small->val_rooms, 12);
 }
 
 TEST(BenchmarkGenerator, WritesEveryFileOfTheDocumentedLayout) {
@@ -183,19 +186,20 @@ TEST(BenchmarkGenerator, ManifestCountsTheFilesOnDisk) {
   const nlohmann::json manifest = ReadJsonFile(bench.root() / "manifest.json");
   EXPECT_EQ(manifest["preset"], "tiny");
   EXPECT_EQ(manifest["seed"], testing::kTinySeed);
-  int scans = 0;
+  auto config = PresetConfig("tiny", 1);
+  const std::map<std::string, int> rooms = {
+      {"train", config->train_rooms}, {"val", config->val_rooms}, {"test", config->test_rooms}};
   for (const char* split : {"train", "val", "test"}) {
     const std::string s = split;
     const auto& m = manifest["splits"][s];
+    EXPECT_EQ(m["rooms"], rooms.at(s)) << s;
+    EXPECT_GE(m["scans"].get<int>(), m["rooms"].get<int>()) << s;
     EXPECT_EQ(m["scans"], Ids(bench.root() / "splits" / (s + "_scans.txt")).size()) << s;
     EXPECT_EQ(m["subscenes"], Ids(bench.root() / "subscenes" / (s + "_subscenes.txt")).size()) << s;
     EXPECT_EQ(m["pairs"], ReadJsonFile(bench.root() / "subscenes" / ("anchors_" + s + ".json")).size()) << s;
     EXPECT_GT(m["subscenes"].get<int>(), 0) << s;
     EXPECT_GT(m["pairs"].get<int>(), 0) << s;
-    scans += m["scans"].get<int>();
   }
-  auto config = PresetConfig("tiny", 1);
-  EXPECT_EQ(scans, config->train_scans + config->val_scans + config->test_scans);
 }
 
 TEST(BenchmarkGenerator, ScansLoadThroughThe3RScanLoaderAndValidate) {

@@ -156,7 +156,8 @@ TEST(SemanticNoise, LabelsOnlyWrongLabelsKeepTheAttributeWords) {
   EXPECT_GE(relabelled, Lo(40));
 }
 
-// The test split of the tiny benchmark: ground truth and every noise set, by sub-scene id.
+// The validation and test splits of the tiny benchmark: ground truth and every noise set, by
+// sub-scene id.
 class GeneratedNoiseSets : public ::testing::Test {
  protected:
   static std::map<std::string, SceneGraph> Load(const fs::path& objects, const fs::path& relationships,
@@ -177,8 +178,12 @@ class GeneratedNoiseSets : public ::testing::Test {
     const TinyBenchmark& bench = TinyBenchmark::Get();
     ASSERT_TRUE(bench.ok());
     sub_ = bench.root() / "subscenes";
+    // The noise and predicted sets cover the validation and the test split.
     gt_ = Load(sub_ / "objects_test.json", sub_ / "relationships_test.json", sub_ / "scenes");
+    auto val = Load(sub_ / "objects_val.json", sub_ / "relationships_val.json", sub_ / "scenes");
     ASSERT_FALSE(gt_.empty());
+    ASSERT_FALSE(val.empty());
+    gt_.merge(val);
   }
   std::map<std::string, SceneGraph> Noise(const char* set) const {
     return Load(sub_ / "noise" / set / "objects.json", sub_ / "noise" / set / "relationships.json", sub_ / "scenes");
@@ -357,10 +362,14 @@ TEST_F(GeneratedNoiseSets, PredictedGraphsConfuseLabelsSegmentAndMissOrInventEdg
   EXPECT_GT(missed / kept_candidates, 0.15);
   EXPECT_LT(missed / kept_candidates, 0.6);
   // Anchors of the predicted pairs are predicted instances present in both graphs.
-  auto pairs = ReadPairFile(sub_ / "predicted" / "anchors_test.json");
-  ASSERT_TRUE(pairs.ok()) << pairs.status().ToString();
-  EXPECT_FALSE(pairs->empty());
-  for (const SubscenePair& pair : *pairs) {
+  std::vector<SubscenePair> all_pairs;
+  for (const char* split : {"val", "test"}) {
+    auto pairs = ReadPairFile(sub_ / "predicted" / (std::string("anchors_") + split + ".json"));
+    ASSERT_TRUE(pairs.ok()) << pairs.status().ToString();
+    EXPECT_FALSE(pairs->empty()) << split;
+    all_pairs.insert(all_pairs.end(), pairs->begin(), pairs->end());
+  }
+  for (const SubscenePair& pair : all_pairs) {
     const SceneGraph& a = predicted.at(pair.src_id);
     const SceneGraph& b = predicted.at(pair.ref_id);
     std::vector<std::int32_t> both;

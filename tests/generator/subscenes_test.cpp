@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <set>
 #include <string>
@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/generator/camera.h"
 #include "sgalign/io/file_io.h"
@@ -55,25 +56,37 @@ std::vector<SceneGraph> LoadSubscenes(const fs::path& root, const std::string& s
 }
 
 // Points as exact bit patterns, sorted: sub-scenes of one scan share the scan's vertices.
-std::vector<std::array<std::uint32_t, 3>> PointKeys(const SceneGraph& g) {
-  std::vector<std::array<std::uint32_t, 3>> keys;
-  for (const Eigen::Vector3f& p : g.scan_cloud->points.xyz) {
-    std::array<std::uint32_t, 3> k;
-    std::memcpy(k.data(), p.data(), sizeof(k));
-    keys.push_back(k);
-  }
-  std::sort(keys.begin(), keys.end());
-  return keys;
-}
-
-double OverlapOfClouds(const std::vector<std::array<std::uint32_t, 3>>& src,
-                       const std::vector<std::array<std::uint32_t, 3>>& ref) {
-  std::vector<std::array<std::uint32_t, 3>> common;
-  std::set_intersection(src.begin(), src.end(), ref.begin(), ref.end(), std::back_inserter(common));
-  return static_cast<double>(common.size()) / static_cast<double>(src.size());
-}
-
 std::vector<std::int32_t> Present(const SceneGraph& g) { return PresentObjects(g, 50); }
+
+// A sub-scene is an independent capture of the surface its frames saw: the scan vertices it saw
+// are, per stored point, the nearest vertex of its scan (sorted, distinct).
+std::vector<std::uint32_t> SeenVertices(const SceneGraph& subscene, const PointKdTree& scan_tree) {
+  std::vector<std::uint32_t> seen;
+  for (const Eigen::Vector3f& p : subscene.scan_cloud->points.xyz) {
+    const auto nearest = scan_tree.Nearest(p);
+    if (nearest) seen.push_back(static_cast<std::uint32_t>(nearest->index));
+  }
+  std::sort(seen.begin(), seen.end());
+  seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+  return seen;
+}
+
+// The whole scans of the tiny benchmark with a kd-tree over each one's vertices.
+struct ScanTrees {
+  std::map<std::string, std::size_t> points;
+  std::map<std::string, std::unique_ptr<PointKdTree>> trees;
+};
+ScanTrees LoadScanTrees(const std::filesystem::path& root) {
+  ScanTrees out;
+  auto scans = LoadRScanRoot(root / "3DSSG" / "objects.json", root / "3DSSG" / "relationships.json", root / "3RScan");
+  EXPECT_TRUE(scans.ok());
+  if (!scans.ok()) return out;
+  for (const SceneGraph& g : *scans) {
+    out.points[g.scene_id] = g.scan_cloud->points.size();
+    out.trees[g.scene_id] = std::make_unique<PointKdTree>(g.scan_cloud->points.xyz);
+  }
+  return out;
+}
 
 TEST(Overlap, IsTheFractionOfSourcePointsAlsoInTheReference) {
   EXPECT_DOUBLE_EQ(Overlap({1, 2, 3, 4}, {3, 4, 5}), 0.5);
@@ -84,6 +97,43 @@ TEST(Overlap, IsTheFractionOfSourcePointsAlsoInTheReference) {
 
 // Two planes in front of an identity camera (x right, y down, z forward): a small near one
 // and a large far one. Points of the far plane behind the near one are occluded.
+// Pairs are defined on the cuts' scan vertices, and every couple in range with an anchor is one.
+TEST(FindPairs, ListsEveryCoupleInRangeWithAnAnchorOnTheCutsVertices) {
+  auto cut = [](std::uint32_t first, std::uint32_t last) {
+    SubsceneCut c;
+    for (std::uint32_t i = first; i < last; ++i) c.points.push_back(i);
+    return c;
+  };
+  // 0: [0, 100), 1: [50, 150) (overlap 0.5), 2: [95, 195) (0.05 with 0, 0.55 with 1),
+  // 3: [0, 100) again (overlap 1.0 with 0, out of range).
+  const std::vector<SubsceneCut> cuts = {cut(0, 100), cut(50, 150), cut(95, 195), cut(0, 100)};
+  auto graph = [](std::vector<std::int32_t> ids) {
+    SceneGraph g;
+    for (std::int32_t id : ids) {
+      SceneObject o;
+      o.id = id;
+      o.points.xyz.assign(60, Eigen::Vector3f::Zero());
+      g.objects.push_back(o);
+    }
+    return g;
+  };
+  std::vector<SceneGraph> graphs = {graph({1, 2}), graph({2, 3}), graph({4}), graph({1, 2})};
+  const std::vector<SubscenePairInfo> pairs = FindPairs(cuts, graphs, SubsceneParams{});
+  // 0-1 and 1-3 (0.5, object 2); 1-2 has no anchor, 0-2 and 2-3 too little overlap, 0-3 too much.
+  ASSERT_EQ(pairs.size(), 2U);
+  EXPECT_EQ(pairs[0].src, 0U);
+  EXPECT_EQ(pairs[0].ref, 1U);
+  EXPECT_DOUBLE_EQ(pairs[0].overlap, 0.5);
+  EXPECT_EQ(pairs[0].anchor_ids, (std::vector<std::int32_t>{2}));
+  EXPECT_EQ(pairs[1].src, 1U);
+  EXPECT_EQ(pairs[1].ref, 3U);
+  graphs[2] = graph({3});
+  const auto more = FindPairs(cuts, graphs, SubsceneParams{});
+  ASSERT_EQ(more.size(), 3U) << "1-2 now shares object 3";
+  EXPECT_EQ(more[1].ref, 2U);
+  EXPECT_DOUBLE_EQ(more[1].overlap, 0.55);
+}
+
 TEST(DepthBuffer, HidesPointsBehindANearerSurface) {
   std::vector<Eigen::Vector3f> points;
   for (float x = -0.2F; x <= 0.2F + 1e-6F; x += 0.01F) {
@@ -183,21 +233,21 @@ TEST(RandomRigidTransform, RotatesAboutGravityByAnyAngleWithASmallTilt) {
 TEST(GeneratedSubscenes, CoverTwentyPercentOfTheirScanOrMoreAtMostSevenPerScan) {
   const TinyBenchmark& bench = TinyBenchmark::Get();
   ASSERT_TRUE(bench.ok());
-  auto scans = LoadRScanRoot(bench.root() / "3DSSG" / "objects.json", bench.root() / "3DSSG" / "relationships.json",
-                             bench.root() / "3RScan");
-  ASSERT_TRUE(scans.ok());
-  std::map<std::string, std::size_t> scan_points;
-  for (const SceneGraph& g : *scans) scan_points[g.scene_id] = g.scan_cloud->points.size();
+  const ScanTrees scans = LoadScanTrees(bench.root());
   std::vector<double> fractions;
   for (const char* split : kSplits) {
     std::map<std::string, int> per_scan;
     for (const SceneGraph& g : LoadSubscenes(bench.root(), split)) {
       const std::string scan = ScanOf(g.scene_id);
-      ASSERT_TRUE(scan_points.count(scan)) << g.scene_id;
+      ASSERT_TRUE(scans.points.count(scan)) << g.scene_id;
       ++per_scan[scan];
-      const double f = static_cast<double>(g.scan_cloud->points.size()) / static_cast<double>(scan_points[scan]);
-      EXPECT_GE(f, 0.2) << g.scene_id;
-      EXPECT_LE(f, 1.0) << g.scene_id;
+      // The cut holds 20-50 % of the scan's vertices; the capture's samples land near part of
+      // the cut's vertices (its own tessellation is sparser than the mesh, partial views cut
+      // objects).
+      const double f = static_cast<double>(SeenVertices(g, *scans.trees.at(scan)).size()) /
+                       static_cast<double>(scans.points.at(scan));
+      EXPECT_GE(f, 0.05) << g.scene_id;
+      EXPECT_LE(f, 0.6) << g.scene_id;
       fractions.push_back(f);
       EXPECT_GE(Present(g).size(), 2U) << g.scene_id;
     }
@@ -206,29 +256,31 @@ TEST(GeneratedSubscenes, CoverTwentyPercentOfTheirScanOrMoreAtMostSevenPerScan) 
   ASSERT_FALSE(fractions.empty());
   std::sort(fractions.begin(), fractions.end());
   const double median = fractions[fractions.size() / 2];
-  EXPECT_GT(median, 0.25);
-  EXPECT_LT(median, 0.6);
+  EXPECT_GT(median, 0.1);
+  EXPECT_LT(median, 0.45);
 }
 
-// Every pair: same scan, overlap (recomputed from the stored points) in [0.1, 0.9] and equal to
-// the recorded one, anchors = the objects present in both. And every such couple of sub-scenes
-// of a scan is listed.
-TEST(GeneratedPairs, HaveOverlapInRangeAndAnchorsPresentInBothAndAreComplete) {
+// Every pair: same scan, overlap in [0.1, 0.9], anchors = the objects present in both. The
+// recorded overlap is on the cuts' scan vertices, which the stored points only sample, so it is
+// checked against the overlap of the vertices the two captures saw by rank: pairs recorded
+// above 0.5 overlap more in their captures than pairs recorded below 0.3.
+TEST(GeneratedPairs, HaveOverlapInRangeAndAnchorsPresentInBoth) {
   const TinyBenchmark& bench = TinyBenchmark::Get();
   ASSERT_TRUE(bench.ok());
+  const ScanTrees scans = LoadScanTrees(bench.root());
   std::size_t checked = 0;
+  std::vector<double> high, low;  // seen overlap of pairs recorded above 0.5 / below 0.3
   for (const char* split : kSplits) {
     const std::string s = split;
     const std::vector<SceneGraph> subscenes = LoadSubscenes(bench.root(), s);
     std::map<std::string, std::size_t> at;
-    std::vector<std::vector<std::array<std::uint32_t, 3>>> keys;
+    std::vector<std::vector<std::uint32_t>> seen;
     for (std::size_t i = 0; i < subscenes.size(); ++i) {
       at[subscenes[i].scene_id] = i;
-      keys.push_back(PointKeys(subscenes[i]));
+      seen.push_back(SeenVertices(subscenes[i], *scans.trees.at(ScanOf(subscenes[i].scene_id))));
     }
     auto pairs = ReadPairFile(bench.root() / "subscenes" / ("anchors_" + s + ".json"));
     ASSERT_TRUE(pairs.ok()) << pairs.status().ToString();
-    std::set<std::pair<std::size_t, std::size_t>> listed;
     for (const SubscenePair& p : *pairs) {
       ASSERT_TRUE(at.count(p.src_id) && at.count(p.ref_id)) << p.src_id << " " << p.ref_id;
       const std::size_t a = at[p.src_id];
@@ -236,7 +288,9 @@ TEST(GeneratedPairs, HaveOverlapInRangeAndAnchorsPresentInBothAndAreComplete) {
       EXPECT_EQ(ScanOf(p.src_id), ScanOf(p.ref_id)) << "pairs are sub-scenes of one scan";
       EXPECT_GE(p.overlap, 0.1);
       EXPECT_LE(p.overlap, 0.9);
-      EXPECT_NEAR(OverlapOfClouds(keys[a], keys[b]), p.overlap, 1e-9) << p.src_id << " / " << p.ref_id;
+      const double seen_overlap = Overlap(seen[a], seen[b]);
+      if (p.overlap > 0.5) high.push_back(seen_overlap);
+      if (p.overlap < 0.3) low.push_back(seen_overlap);
       std::vector<std::int32_t> both;
       const auto pa = Present(subscenes[a]);
       const auto pb = Present(subscenes[b]);
@@ -248,25 +302,18 @@ TEST(GeneratedPairs, HaveOverlapInRangeAndAnchorsPresentInBothAndAreComplete) {
       for (std::int32_t id : anchors) {
         EXPECT_EQ(subscenes[a].FindObject(id)->label, subscenes[b].FindObject(id)->label);
       }
-      listed.insert({a, b});
       ++checked;
-    }
-    // Completeness: couples of one scan (earlier one as source) not listed are out of range.
-    for (std::size_t a = 0; a < subscenes.size(); ++a) {
-      for (std::size_t b = a + 1; b < subscenes.size(); ++b) {
-        if (ScanOf(subscenes[a].scene_id) != ScanOf(subscenes[b].scene_id) || listed.count({a, b})) continue;
-        const double overlap = OverlapOfClouds(keys[a], keys[b]);
-        std::vector<std::int32_t> both;
-        const auto pa = Present(subscenes[a]);
-        const auto pb = Present(subscenes[b]);
-        std::set_intersection(pa.begin(), pa.end(), pb.begin(), pb.end(), std::back_inserter(both));
-        EXPECT_TRUE(overlap < 0.1 || overlap > 0.9 || both.empty())
-            << subscenes[a].scene_id << " / " << subscenes[b].scene_id << " overlap " << overlap
-            << " is missing from the pair list";
-      }
     }
   }
   EXPECT_GT(checked, 10U);
+  ASSERT_FALSE(high.empty());
+  ASSERT_FALSE(low.empty());
+  const auto mean = [](const std::vector<double>& v) {
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    return sum / static_cast<double>(v.size());
+  };
+  EXPECT_GT(mean(high), mean(low) + 0.1);
 }
 
 TEST(GeneratedPairs, NonOverlappingPairsAreSubscenesOfDifferentRooms) {

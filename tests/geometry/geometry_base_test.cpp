@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/testing/synthetic_scenes.h"

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <vector>
 
-#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/core/point_kdtree.h"
 
 namespace sgalign {
 namespace {

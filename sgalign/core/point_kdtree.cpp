@@ -1,4 +1,4 @@
-#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/core/point_kdtree.h"
 
 #include <utility>
 

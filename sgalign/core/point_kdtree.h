@@ -1,5 +1,6 @@
 // Nearest neighbours among 3-D points: a kd-tree (nanoflann) behind a small value-type interface,
-// shared by the reconstruction metrics, the modified Chamfer distance, ICP and normal estimation.
+// shared by the reconstruction metrics, the modified Chamfer distance, ICP, normal estimation,
+// the benchmark generator (captures) and its realism statistics.
 //
 // Ownership: the tree keeps its own copy of the points. Thread-safety: after construction every
 // query is const and may run from any number of threads at once.
