@@ -1,7 +1,8 @@
 // `sgalign eval`: the benchmark report of benchmark.md for a model on one split.
 //
 //   sgalign eval DATASET --model M.safetensors --vocab data/vocab/attributes-v1.txt
-//                [--tasks node_matching] [--split test] [--sets all] [--settings same_frame,moved]
+//                [--tasks node_matching] [--split val | --split test --final] [--sets all]
+//                [--settings same_frame,moved]
 //                [--json docs/results.json] [--markdown docs/results.md] [--notes FILE]
 //                [--threads N] [--refine-model W.safetensors [--refine-weights 1,0.8]
 //                 [--refine-max-tilt RAD] [--refine-tilt-significance S] [--refine-rounds N]
@@ -12,17 +13,22 @@
 //
 // The report is one JSON document: "meta" (command, data set, preset, seed, model, machine)
 // plus one section per task; the markdown is rendered from that JSON only (sgalign/eval/
-// report.h). A task is an entry of kTasks: its name for --tasks, the function that adds its
+// report.h). Discipline (benchmark.md "Splits and discipline"): the default split is validation,
+// where anything may be tuned; the test split runs only with --final, and every such run is
+// appended to DATASET/test-runs.jsonl (model fingerprint, command, date), so that the report can
+// say how many times test was run for this model (meta.test_runs_of_model). A task is an entry of kTasks: its name for --tasks, the function that adds its
 // section to the report and the renderer of its markdown section. Tasks run in the order given.
 #include <fmt/format.h>
 #include <sys/utsname.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <thread>
 
@@ -32,6 +38,7 @@
 #include "sgalign/eval/report.h"
 #include "sgalign/io/file_io.h"
 #include "sgalign/pipeline/pipeline.h"
+#include "sgalign/preprocess/deterministic_random.h"
 
 namespace sgalign::cli {
 namespace {
@@ -50,7 +57,8 @@ struct EvalArgs {
   std::string markdown_path;
   std::string notes_path;
   std::vector<std::string> tasks = {"node_matching"};
-  std::string split = "test";
+  std::string split = "val";
+  bool final_run = false;  // --final: the one run on test this model gets
   std::vector<std::string> sets = {"all"};
   std::vector<std::string> settings = {"same_frame", "moved"};
   int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
@@ -299,7 +307,6 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
       {"machine", MachineDescription()},
       {"threads", args.threads},
       {"date", Today()}};
-  if (manifest.contains("difficulty")) meta["difficulty"] = manifest["difficulty"];
   // Generated sets made before the key existed have labels-only noise (iv)/(v).
   if (manifest.contains("generator")) {
     meta["noise_wrong_label_attributes"] = manifest.value("wrong_label_attributes", false);
@@ -325,12 +332,59 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
   return meta;
 }
 
+constexpr const char* kTestLedger = "test-runs.jsonl";
+
+// "fnv1a64:<hex>" of the model file's bytes: the same weights under any path or name.
+StatusOr<std::string> ModelFingerprint(const std::string& path) {
+  SGALIGN_ASSIGN_OR_RETURN(const std::string bytes, ReadFileBytes(path, std::uintmax_t{1} << 32));
+  return fmt::format("fnv1a64:{:016x}", Fnv1a64(bytes));
+}
+
+// Test runs of the ledger per model fingerprint (lines that do not parse are skipped).
+std::map<std::string, int> ReadTestLedger(const std::filesystem::path& dataset) {
+  std::map<std::string, int> runs;
+  std::ifstream in(dataset / kTestLedger);
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_object() && j.contains("model_fingerprint") && j["model_fingerprint"].is_string()) {
+      ++runs[j["model_fingerprint"].get<std::string>()];
+    }
+  }
+  return runs;
+}
+
+Status AppendTestLedger(const std::filesystem::path& dataset, const nlohmann::json& entry) {
+  std::ofstream out(dataset / kTestLedger, std::ios::app | std::ios::binary);
+  out << entry.dump() << "\n";
+  out.flush();
+  if (!out) return IoError("cannot append to {}", (dataset / kTestLedger).string());
+  return Status::Ok();
+}
+
+// The split discipline: test only with --final; returns the model's test runs so far.
+StatusOr<int> CheckSplitDiscipline(const EvalArgs& args, const std::string& fingerprint) {
+  if (args.split == "test" && !args.final_run) {
+    return FailedPrecondition(
+        "the test split is for the final run of a model: tune on --split val, then run test "
+        "once with --final (each --final run is recorded in {}/{})",
+        args.dataset, kTestLedger);
+  }
+  if (args.final_run && args.split != "test") {
+    return InvalidArgument("--final is for --split test (this run is on {})", args.split);
+  }
+  const auto runs = ReadTestLedger(args.dataset);
+  const auto it = runs.find(fingerprint);
+  return it == runs.end() ? 0 : it->second;
+}
+
 Status RunEval(const EvalArgs& args) {
   SGALIGN_ASSIGN_OR_RETURN(const std::vector<const EvalTask*> tasks, ParseTasks(args.tasks));
   EvalContext context;
   context.args = &args;
   SGALIGN_ASSIGN_OR_RETURN(context.sets, ParseSets(args.sets));
   SGALIGN_ASSIGN_OR_RETURN(context.settings, ParseSettings(args.settings));
+  SGALIGN_ASSIGN_OR_RETURN(const std::string fingerprint, ModelFingerprint(args.model_path));
+  SGALIGN_ASSIGN_OR_RETURN(const int earlier_test_runs, CheckSplitDiscipline(args, fingerprint));
   SGALIGN_RETURN_IF_ERROR(LoadModel(args, &context));
   if (!args.notes_path.empty() && !std::filesystem::exists(args.notes_path)) {
     return NotFound("--notes {}: no such file", args.notes_path);
@@ -338,6 +392,20 @@ Status RunEval(const EvalArgs& args) {
 
   nlohmann::json report;
   report["meta"] = MetaJson(args, context);
+  report["meta"]["model_fingerprint"] = fingerprint;
+  report["meta"]["final"] = args.final_run;
+  // Counting this run: a report of the test split says how often test has been looked at.
+  report["meta"]["test_runs_of_model"] = earlier_test_runs + (args.final_run ? 1 : 0);
+  if (args.final_run) {
+    // Recorded before the figures exist: a run that is stopped half-way has still seen test.
+    SGALIGN_RETURN_IF_ERROR(AppendTestLedger(
+        args.dataset, {{"model_fingerprint", fingerprint},
+                       {"model", args.model_path},
+                       {"refinement_model", args.refine_model_path},
+                       {"tasks", args.tasks},
+                       {"command", args.command_line},
+                       {"date", Today()}}));
+  }
   std::vector<ReportSectionRenderer> renderers;
   for (const EvalTask* task : tasks) {
     SGALIGN_RETURN_IF_ERROR(task->run(context, &report));
@@ -358,7 +426,218 @@ Status RunEval(const EvalArgs& args) {
   return Status::Ok();
 }
 
+// --- sgalign tune ------------------------------------------------------------------------------
+//
+// The pipeline's matching thresholds chosen on the validation split, through the same
+// evaluation as the report (EvaluateNodeMatching, EvaluateGeometry): one parameter at a time,
+// every other at its shipped value (a coordinate step around the shipped point), each with the
+// criterion the parameter serves. Ties go to the shipped value, then to the smaller one.
+
+struct TuneArgs {
+  std::string dataset;
+  std::string model_path;
+  std::string vocab_path;
+  std::string json_path;
+  int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  int overlap_pairs = 200;  // overlapping (and as many non-overlapping) pairs of the overlap grid
+  std::string command_line;
+};
+
+struct TunedParameter {
+  std::string name;       // the AlignOptions field
+  std::string criterion;  // what the grid maximises, on validation
+  float shipped = 0.F;
+  std::vector<std::pair<float, double>> grid;  // value -> criterion
+  float chosen = 0.F;
+};
+
+float ChooseOnGrid(const std::vector<std::pair<float, double>>& grid, float shipped) {
+  float chosen = shipped;
+  double best = -1.0;
+  for (const auto& [value, score] : grid) {
+    const bool better = score > best + 1e-12;
+    const bool tie = std::abs(score - best) <= 1e-12;
+    if (better || (tie && value == shipped)) {
+      chosen = value;
+      best = std::max(best, score);
+    }
+  }
+  return chosen;
+}
+
+// Mean of a metric over the cells (the frame settings), read by `get`.
+template <typename Get>
+double MeanOverCells(const std::vector<NodeMatchingCell>& cells, Get get) {
+  double sum = 0.0;
+  for (const NodeMatchingCell& c : cells) sum += get(c);
+  return cells.empty() ? 0.0 : sum / static_cast<double>(cells.size());
+}
+
+Status RunTune(const TuneArgs& args) {
+  EvalArgs eval_args;
+  eval_args.dataset = args.dataset;
+  eval_args.model_path = args.model_path;
+  eval_args.vocab_path = args.vocab_path;
+  EvalContext context;
+  context.args = &eval_args;
+  SGALIGN_RETURN_IF_ERROR(LoadModel(eval_args, &context));
+  SGALIGN_ASSIGN_OR_RETURN(const std::string fingerprint, ModelFingerprint(args.model_path));
+  const std::string variant = context.model->info().variant;
+  const AlignOptions shipped;
+
+  const std::vector<float> similarity_grid = {0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F};
+  const std::vector<float> radius_grid = {0.2F, 0.3F, 0.45F, 0.6F};
+  const std::vector<float> factor_grid = {0.F, 1.F, 2.F, 3.F};
+  const std::vector<float> bonus_grid = {0.F, 0.05F, 0.1F, 0.2F, 0.4F};
+
+  NodeMatchingEvalConfig config;
+  config.split = "val";
+  config.sets = {GraphSet::kGroundTruth};
+  config.settings = {FrameSetting::kSameFrame, FrameSetting::kMoved};
+  config.modality_sets = {model::Modalities::All()};
+  config.threads = args.threads;
+  config.verification.min_similarity = DefaultMinSimilarity(variant);
+  config.assignment_thresholds = similarity_grid;
+  config.consistency_thresholds = radius_grid;
+  config.size_factors = factor_grid;
+  config.consistency_bonuses = bonus_grid;
+  std::cerr << "tune: node matching on the validation split\n";
+  SGALIGN_ASSIGN_OR_RETURN(const std::vector<NodeMatchingCell> cells,
+                           EvaluateNodeMatching(args.dataset, context.evaluated, config));
+
+  std::vector<TunedParameter> tuned;
+  {
+    TunedParameter t{"min_similarity", "F1 of the verified Hungarian assignment",
+                     DefaultMinSimilarity(variant), {}, 0.F};
+    for (float v : similarity_grid) {
+      t.grid.emplace_back(v, MeanOverCells(cells, [&](const NodeMatchingCell& c) {
+                            const auto it = c.assignment_variants.find("verified/hungarian/" +
+                                                                       fmt::format("{:.2f}", v));
+                            return it == c.assignment_variants.end() ? 0.0 : it->second.f1;
+                          }));
+    }
+    tuned.push_back(std::move(t));
+  }
+  const auto verified_mrr_grid = [&](const char* name, const char* prefix, float shipped_value,
+                                     const std::vector<float>& grid) {
+    TunedParameter t{name, "MRR of the verified ranking", shipped_value, {}, 0.F};
+    for (float v : grid) {
+      t.grid.emplace_back(v, MeanOverCells(cells, [&](const NodeMatchingCell& c) {
+                            const auto it =
+                                c.verified_variants.find(prefix + fmt::format("{:.2f}", v));
+                            return it == c.verified_variants.end() ? 0.0 : it->second.mrr;
+                          }));
+    }
+    tuned.push_back(std::move(t));
+  };
+  verified_mrr_grid("consistency_threshold", "verified_r", shipped.consistency_threshold,
+                    radius_grid);
+  verified_mrr_grid("consistency_size_factor", "verified_f", shipped.consistency_size_factor,
+                    factor_grid);
+  verified_mrr_grid("consistency_bonus", "verified_b", shipped.consistency_bonus, bonus_grid);
+
+  // The overlap decision's coverage floor, on the pipeline's verified Align of val pairs.
+  {
+    GeometryEvalConfig geometry;
+    geometry.split = "val";
+    geometry.overlap_check = true;
+    geometry.registration = false;
+    geometry.mosaicking = false;
+    geometry.max_pairs = args.overlap_pairs;
+    geometry.threads = args.threads;
+    PipelineConfig pipeline_config;
+    pipeline_config.model_path = args.model_path;
+    pipeline_config.vocabulary_path = args.vocab_path;
+    pipeline_config.feature_cache_entries = 0;
+    SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
+    std::cerr << "tune: overlap check on the validation split\n";
+    SGALIGN_ASSIGN_OR_RETURN(const GeometryEvalResult result,
+                             EvaluateGeometry(args.dataset, *pipeline, geometry));
+    TunedParameter t{"min_coverage", "F1 of the verified overlap decision", shipped.min_coverage,
+                     {}, 0.F};
+    for (float v : {0.1F, 0.2F, 0.3F, 0.4F, 0.5F, 0.6F}) {
+      std::vector<float> decided;
+      std::vector<std::uint8_t> labels;
+      for (const OverlapRecord& r : result.overlap) {
+        const bool yes = r.verified && r.consistent_assigned >= shipped.min_consistent &&
+                         r.coverage > v;
+        decided.push_back(yes ? 1.F : 0.F);
+        labels.push_back(r.overlapping ? 1 : 0);
+      }
+      SGALIGN_ASSIGN_OR_RETURN(const DecisionMetrics m,
+                               ScoreOverlapDecisions(decided, labels, 0.5F));
+      t.grid.emplace_back(v, m.f1);
+    }
+    tuned.push_back(std::move(t));
+  }
+
+  bool reproduces = true;
+  nlohmann::json out = {{"command", args.command_line},
+                        {"dataset", args.dataset},
+                        {"split", "val"},
+                        {"model", args.model_path},
+                        {"model_variant", variant},
+                        {"model_fingerprint", fingerprint},
+                        {"machine", MachineDescription()},
+                        {"date", Today()}};
+  std::string md = fmt::format(
+      "| parameter | criterion on val | grid (value: criterion) | chosen | shipped |\n"
+      "|---|---|---|---|---|\n");
+  for (TunedParameter& t : tuned) {
+    t.chosen = ChooseOnGrid(t.grid, t.shipped);
+    if (std::abs(t.chosen - t.shipped) > 1e-6F) reproduces = false;
+    nlohmann::json grid = nlohmann::json::object();
+    std::string cells_md;
+    for (const auto& [v, score] : t.grid) {
+      grid[fmt::format("{:.2f}", v)] = score;
+      cells_md += fmt::format("{}{:.2f}: {:.4f}", cells_md.empty() ? "" : ", ", v, score);
+    }
+    out["parameters"][t.name] = {{"criterion", t.criterion},
+                                 {"grid", grid},
+                                 {"chosen", t.chosen},
+                                 {"shipped", t.shipped}};
+    md += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} |\n", t.name, t.criterion, cells_md,
+                      t.chosen, t.shipped);
+  }
+  out["reproduces_shipped"] = reproduces;
+  md += fmt::format("\nThe shipped values are {}the ones chosen on validation.\n",
+                    reproduces ? "" : "NOT ");
+  std::cout << md;
+  if (!args.json_path.empty()) {
+    SGALIGN_RETURN_IF_ERROR(WriteText(args.json_path, out.dump(2) + "\n"));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
+
+void AddTuneCommand(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<TuneArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "tune",
+      "Choose the pipeline's matching thresholds on the validation split (never test) and say "
+      "whether the shipped values are the chosen ones");
+  cmd->add_option("dataset", args->dataset, "benchmark folder (sgalign generate)")->required();
+  cmd->add_option("--model", args->model_path, "model weights (safetensors)")->required();
+  cmd->add_option("--vocab", args->vocab_path, "attribute vocabulary shipped with the model")
+      ->required();
+  cmd->add_option("--json", args->json_path, "write the grids and the choices as JSON here");
+  cmd->add_option("--overlap-pairs", args->overlap_pairs,
+                  "overlapping pairs (and as many non-overlapping ones) of the overlap grid")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads, "worker threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->callback([args, exit_code] {
+    args->command_line = Invocation();
+    const Status s = RunTune(*args);
+    if (!s.ok()) {
+      std::cerr << "tune: " << s.ToString() << "\n";
+      *exit_code = 1;
+    }
+  });
+}
 
 void AddEvalCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<EvalArgs>();
@@ -377,12 +656,16 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--markdown", args->markdown_path, "write the report as markdown here");
   cmd->add_option("--notes", args->notes_path,
                   "markdown file appended to the markdown report (observations on the figures)");
-  cmd->add_option("--split", args->split, "split to evaluate")
+  cmd->add_option("--split", args->split,
+                  "split to evaluate (tune on val; test only with --final)")
       ->check(CLI::IsMember({"train", "val", "test"}))
       ->capture_default_str();
+  cmd->add_flag("--final", args->final_run,
+                "the final run of this model on the test split (recorded in "
+                "DATASET/test-runs.jsonl; the report counts the runs)");
   cmd->add_option("--sets", args->sets,
                   "graph sets: gt, rel_removed, obj_removed, rel_obj_removed, wrong_labels, "
-                  "wrong_labels_rels, predicted, or all (noise and predicted: test split)")
+                  "wrong_labels_rels, predicted, or all (noise and predicted: val and test splits)")
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--settings", args->settings, "frame settings: same_frame, moved")

@@ -18,6 +18,7 @@ void AddStatsCommand(CLI::App& app, int* exit_code);     // stats DIR [--json]
 void AddFeaturesCommand(CLI::App& app, int* exit_code);  // features: export model inputs
 void AddEmbedCommand(CLI::App& app, int* exit_code);     // embed: run the model on features
 void AddEvalCommand(CLI::App& app, int* exit_code);      // eval: the benchmark report
+void AddTuneCommand(CLI::App& app, int* exit_code);      // tune: thresholds chosen on val
 // Service clients (--server, --token; docs/service.md):
 void AddUploadCommand(CLI::App& app, int* exit_code);    // upload FILE...
 void AddAlignCommand(CLI::App& app, int* exit_code);     // align SOURCE REFERENCE

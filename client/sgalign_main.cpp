@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   sgalign::cli::AddFeaturesCommand(app, &exit_code);
   sgalign::cli::AddEmbedCommand(app, &exit_code);
   sgalign::cli::AddEvalCommand(app, &exit_code);
+  sgalign::cli::AddTuneCommand(app, &exit_code);
   sgalign::cli::AddUploadCommand(app, &exit_code);
   sgalign::cli::AddAlignCommand(app, &exit_code);
   sgalign::cli::AddOverlapCommand(app, &exit_code);

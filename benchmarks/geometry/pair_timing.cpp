@@ -29,7 +29,7 @@
 
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
-#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/registration.h"
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/model/random_init.h"
@@ -120,16 +120,9 @@ std::vector<ObjectMatch> TopK(const AlignResult& aligned, int k) {
   return matches;
 }
 
-// The source points that the reference also holds (sub-scenes of one scan share them), in the
-// scan's frame.
+// The source points in the pair's overlap, in the scan's frame (registration_metrics.h).
 std::vector<Eigen::Vector3f> SharedPoints(const SceneGraph& src, const SceneGraph& ref) {
-  const PointKdTree tree(ref.scan_cloud->points.xyz);
-  std::vector<Eigen::Vector3f> shared;
-  for (const auto& p : src.scan_cloud->points.xyz) {
-    const auto n = tree.Nearest(p);
-    if (n && n->squared_distance < 1e-10F) shared.push_back(p);
-  }
-  return shared;
+  return OverlapSourcePoints(src.scan_cloud->points.xyz, ref.scan_cloud->points.xyz);
 }
 
 struct Side {

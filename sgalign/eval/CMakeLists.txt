@@ -1,5 +1,5 @@
 sgalign_library(sgalign_eval
-  SOURCES node_matching_metrics.cpp
+  SOURCES node_matching_metrics.cpp bootstrap.cpp
   PUBLIC_DEPS sgalign_matching)
 
 # Verified ranking and assignment metrics (verified_matching_metrics.h).
@@ -22,5 +22,5 @@ if(TARGET sgalign_dataset)
     SOURCES geometry_eval.cpp
     PUBLIC_DEPS sgalign_pipeline sgalign_geometry sgalign_eval_geometry sgalign_dataset
                 nlohmann_json::nlohmann_json
-    PRIVATE_DEPS sgalign_matching fmt::fmt Threads::Threads)
+    PRIVATE_DEPS sgalign_eval sgalign_matching fmt::fmt Threads::Threads)
 endif()

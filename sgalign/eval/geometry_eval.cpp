@@ -18,8 +18,9 @@
 #include <fmt/format.h>
 
 #include "sgalign/dataset/benchmark_dataset.h"
+#include "sgalign/eval/bootstrap.h"
 #include "sgalign/geometry/mosaic.h"
-#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/matching/node_matching.h"
 
@@ -111,15 +112,9 @@ struct EvalContext {
   std::unordered_map<std::string, const SceneGraph*> scan_of_subscene;  // whole scan, scan frame
 };
 
-// The source points (scan frame) that the reference sub-scene also holds.
+// The source points (scan frame) in the pair's overlap (OverlapSourcePoints).
 std::vector<Eigen::Vector3f> SharedSourcePoints(const SceneGraph& src, const SceneGraph& ref) {
-  const PointKdTree tree(CloudOf(ref));
-  std::vector<Eigen::Vector3f> shared;
-  for (const Eigen::Vector3f& p : CloudOf(src)) {
-    const auto n = tree.Nearest(p);
-    if (n && n->squared_distance < 1e-10F) shared.push_back(p);
-  }
-  return shared;
+  return OverlapSourcePoints(CloudOf(src), CloudOf(ref));
 }
 
 // Node matches of the pair, or nullopt when the pipeline rejects one of the scenes.
@@ -723,7 +718,10 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved, const std::vector<Sca
   for (PairOutcome* o : by_pair) {
     if (o->overlap) result->overlap.push_back(std::move(*o->overlap));
     if (o->skipped) ++result->skipped_pairs;
-    for (auto& r : o->registrations) result->registration.push_back(std::move(r));
+    for (auto& r : o->registrations) {
+      r.room = RoomOf(ctx.split, r.src_id);
+      result->registration.push_back(std::move(r));
+    }
   }
   for (PairOutcome& o : negative_outcomes) {
     if (o.overlap) result->overlap.push_back(std::move(*o.overlap));
@@ -847,6 +845,7 @@ nlohmann::json SummaryJson(const RegistrationSummary& s) {
 nlohmann::json RegistrationJson(const std::vector<RegistrationRecord>& records) {
   struct Cell {
     RegistrationMetricsAccumulator overall;
+    GroupedSums registered_by_room;  // RR's 95 % interval by room
     std::array<RegistrationMetricsAccumulator, kRegistrationOverlapRanges.size()> per_range;
     double align_ms = 0.0;
     double registration_ms = 0.0;
@@ -856,6 +855,7 @@ nlohmann::json RegistrationJson(const std::vector<RegistrationRecord>& records) 
   for (const RegistrationRecord& r : records) {
     Cell& c = cells[{r.moved, r.method}];
     c.overall.Add(r.metrics);
+    c.registered_by_room.Add(r.room, r.metrics.registered ? 1.0 : 0.0);
     const int range = RegistrationOverlapRange(r.overlap);
     if (range >= 0) c.per_range[static_cast<std::size_t>(range)].Add(r.metrics);
     c.align_ms += r.align_ms;
@@ -865,6 +865,7 @@ nlohmann::json RegistrationJson(const std::vector<RegistrationRecord>& records) 
   nlohmann::json out = nlohmann::json::object();
   for (const auto& [key, c] : cells) {
     nlohmann::json j = SummaryJson(c.overall.Finish());
+    j["rr_ci"] = c.registered_by_room.Bootstrap95();
     const double n = std::max(1, c.n);
     j["ms_per_pair"] = (c.align_ms + c.registration_ms) / n;
     j["align_ms_per_pair"] = c.align_ms / n;
@@ -924,6 +925,16 @@ double Num(const nlohmann::json& j, const char* key) {
 }
 
 std::string Pct(double fraction) { return fmt::format("{:.2f}", 100.0 * fraction); }
+
+// RR in per cent and, where the section has it, its 95 % interval by room.
+std::string RecallPct(const nlohmann::json& m) {
+  std::string out = Pct(m.value("rr", 0.0));
+  const auto it = m.find("rr_ci");
+  if (it != m.end() && it->is_array() && it->size() == 2) {
+    out += fmt::format(" [{}, {}]", Pct((*it)[0].get<double>()), Pct((*it)[1].get<double>()));
+  }
+  return out;
+}
 
 const char* MethodTitle(const std::string& method) {
   if (method == "k1") return "SGAligner, K = 1";
@@ -1184,7 +1195,7 @@ std::string RenderGeometryMarkdown(const nlohmann::json& report) {
                            const nlohmann::json& m, const std::string& ms) {
         md += fmt::format("| {} | {} | {} | {:.5f} | {:.3f} | {:.2f} | {} | {} | {} |\n",
                           MethodTitle(method), range, m.value("pairs", 0), Num(m, "cd"),
-                          Num(m, "rre"), Num(m, "rte"), Pct(Num(m, "fmr")), Pct(Num(m, "rr")), ms);
+                          Num(m, "rre"), Num(m, "rte"), Pct(Num(m, "fmr")), RecallPct(m), ms);
       };
       for (const std::string& method : OrderedMethods(s)) {
         row(method, "all", s[method], fmt::format("{:.1f}", Num(s[method], "ms_per_pair")));

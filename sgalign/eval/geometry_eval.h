@@ -17,8 +17,8 @@
 //    on the top-K candidates of every source node; "anchors": on the ground-truth node matches
 //    (the node-match method's upper bound); "full_cloud": FPFH + RANSAC on the two whole
 //    sub-scene clouds, the same parameters (registration.h). Ground truth: identity in the same
-//    frame, M_ref M_src^-1 when moved. RMSE over the source points that the reference also
-//    holds (sub-scenes cut from one scan share their overlap's points). Modified Chamfer
+//    frame, M_ref M_src^-1 when moved. RMSE over the source points in the overlap (within
+//    kOverlapPointRadius of a reference point in the true frame: OverlapSourcePoints). Modified Chamfer
 //    distance with the whole scan, in each sub-scene's frame, as the raw clouds P_raw, Q_raw.
 //    A pair whose scene the pipeline rejects (FAILED_PRECONDITION from pre-processing) is a
 //    failed registration for the node-match methods, and xi = 0; it is counted.
@@ -156,6 +156,7 @@ struct OverlapRecord {
 
 struct RegistrationRecord {
   std::string src_id, ref_id;
+  std::string room;  // of the pair (RoomOf), the unit of RR's confidence interval
   double overlap = 0.0;
   bool moved = false;
   std::string method;  // "k1", "k2", "k3", "anchors", "verified", "full_cloud"

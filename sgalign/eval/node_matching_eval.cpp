@@ -102,8 +102,8 @@ std::string ThresholdKey(float t) { return fmt::format("{:.2f}", t); }
 // The verified ranking and every assignment variant of one pair.
 Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src,
                        const SceneFeatures& ref, const std::vector<std::array<int, 2>>& anchors,
-                       const NodeMatchingEvalConfig& config, CellAccumulators* acc,
-                       VerifiedMatching* first_pass) {
+                       const NodeMatchingEvalConfig& config, const std::string& room,
+                       CellAccumulators* acc, VerifiedMatching* first_pass) {
   MatchVerificationConfig verify = config.verification;
   verify.verify = true;
   const std::vector<float> src_radii = ObjectRadii(src);
@@ -116,7 +116,7 @@ Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src,
   SGALIGN_ASSIGN_OR_RETURN(
       VerifiedMatching plain,
       VerifyNodeMatches(sim.src_ref, src.object_centres, ref.object_centres, plain_config));
-  acc->verified.AddPair(config.verification.verify ? verified : plain, anchors);
+  acc->verified.AddPair(config.verification.verify ? verified : plain, anchors, room);
   VerifiedMatching& chosen = config.verification.verify ? verified : plain;
   AssignNodeMatches(sim.src_ref, config.verification.assignment, config.verification.min_similarity,
                     &chosen);
@@ -162,8 +162,8 @@ Status AddRefinedPair(const PairSimilarity& sim, const VerifiedMatching& first_p
                       const SceneFeatures& src_world, const SceneFeatures& ref_world,
                       const std::vector<std::array<int, 2>>& anchors, model::Modalities modalities,
                       const EvaluatedModel& evaluated, const NodeMatchingEvalConfig& config,
-                      const Eigen::Matrix4f& truth, model::EmbeddingWorkspace* workspace,
-                      CellAccumulators* acc) {
+                      const Eigen::Matrix4f& truth, const std::string& room,
+                      model::EmbeddingWorkspace* workspace, CellAccumulators* acc) {
   MatchVerificationConfig refine_verification = config.verification;
   refine_verification.min_similarity = config.refine_min_similarity;
   for (std::size_t w = 0; w < config.refine_weights.size(); ++w) {
@@ -191,7 +191,7 @@ Status AddRefinedPair(const PairSimilarity& sim, const VerifiedMatching& first_p
       }
     }
     if (w == 0) {
-      acc->refined.AddPair(m, anchors);
+      acc->refined.AddPair(m, anchors, room);
       acc->refined_assignment.AddPair(m, anchors, src_world.num_objects(), ref_world.num_objects());
       if (refined) ++acc->refined_pairs;
       for (float t : config.assignment_thresholds) {
@@ -256,6 +256,7 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
         continue;
       }
       const int bin = OverlapBin(pair.overlap);
+      const std::string& room = RoomOf(split, pair.src_id);
       for (std::size_t m = 0; m < num_sets; ++m) {
         Status s =
             evaluated.model->Embed(*src, src->centre, modality_sets[m], &workspace, &src_emb);
@@ -267,10 +268,10 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
           return;
         }
         const PairSimilarity sim = ComputePairSimilarity(src_emb.joint, ref_emb.joint);
-        acc[m].overall.AddPair(sim, anchors);
+        acc[m].overall.AddPair(sim, anchors, room);
         if (bin >= 0) acc[m].per_overlap[static_cast<std::size_t>(bin)].AddPair(sim, anchors);
         VerifiedMatching first_pass;
-        s = AddVerifiedPair(sim, *src, *ref, anchors, config, &acc[m], &first_pass);
+        s = AddVerifiedPair(sim, *src, *ref, anchors, config, room, &acc[m], &first_pass);
         if (s.ok() && refine) {
           const SceneFeatures* src_world = world[si->second].get();
           const SceneFeatures* ref_world = world[ri->second].get();
@@ -285,7 +286,7 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
                                       InverseRigidTransform(split.moved_transforms.at(pair.src_id)))
                     : Eigen::Matrix4f::Identity();
             s = AddRefinedPair(sim, first_pass, *src_world, *ref_world, anchors, modality_sets[m],
-                               evaluated, config, truth, &workspace, &acc[m]);
+                               evaluated, config, truth, room, &workspace, &acc[m]);
           }
         }
         if (!s.ok()) {
@@ -354,6 +355,8 @@ nlohmann::json MetricsJson(const NodeMatchingMetrics& m) {
   j["mrr"] = m.mrr;
   for (int k = 0; k < 5; ++k)
     j["hits@" + std::to_string(k + 1)] = m.hits[static_cast<std::size_t>(k)];
+  j["mrr_ci"] = m.mrr_ci;
+  j["hits@1_ci"] = m.hits1_ci;
   j["mrr_ref_only"] = m.mrr_ref_only;
   for (int k = 0; k < 5; ++k) {
     j["hits@" + std::to_string(k + 1) + "_ref_only"] = m.hits_ref_only[static_cast<std::size_t>(k)];
@@ -373,6 +376,8 @@ nlohmann::json VerifiedJson(const VerifiedRankingMetrics& m) {
   j["mrr"] = m.mrr;
   for (int k = 0; k < 5; ++k)
     j["hits@" + std::to_string(k + 1)] = m.hits[static_cast<std::size_t>(k)];
+  j["mrr_ci"] = m.mrr_ci;
+  j["hits@1_ci"] = m.hits1_ci;
   j["sgar_top2"] = m.sgar_top2;
   j["sgar_top50"] = m.sgar_top50;
   j["sgar_all"] = m.sgar_all;

@@ -53,7 +53,8 @@ double AllCorrectAmongMostConfident(std::vector<AnchorRanking> ranked, std::size
 }
 
 void NodeMatchingAccumulator::AddPair(const PairSimilarity& sim,
-                                      const std::vector<std::array<int, 2>>& anchors) {
+                                      const std::vector<std::array<int, 2>>& anchors,
+                                      const std::string& room) {
   if (anchors.empty()) return;
   const std::vector<AnchorRanking> ranked = RankAnchors(sim, anchors);
   ++pairs_;
@@ -62,6 +63,8 @@ void NodeMatchingAccumulator::AddPair(const PairSimilarity& sim,
     ++anchors_;
     rr_sum_ += 1.0 / a.rank_union;
     rr_ref_sum_ += 1.0 / a.rank_ref_only;
+    rr_by_room_.Add(room, 1.0 / a.rank_union);
+    hits1_by_room_.Add(room, a.rank_union <= 1 ? 1.0 : 0.0);
     for (int k = 0; k < 5; ++k) {
       if (a.rank_union <= k + 1) ++hits_[static_cast<std::size_t>(k)];
       if (a.rank_ref_only <= k + 1) ++hits_ref_[static_cast<std::size_t>(k)];
@@ -88,6 +91,8 @@ void NodeMatchingAccumulator::Merge(const NodeMatchingAccumulator& o) {
   sgar_top50_ += o.sgar_top50_;
   sgar_all_ += o.sgar_all_;
   igar_sum_ += o.igar_sum_;
+  rr_by_room_.Merge(o.rr_by_room_);
+  hits1_by_room_.Merge(o.hits1_by_room_);
 }
 
 NodeMatchingMetrics NodeMatchingAccumulator::Finish() const {
@@ -107,6 +112,8 @@ NodeMatchingMetrics NodeMatchingAccumulator::Finish() const {
   m.sgar_top50 = sgar_top50_ / np;
   m.sgar_all = sgar_all_ / np;
   m.igar = igar_sum_ / np;
+  m.mrr_ci = rr_by_room_.Bootstrap95();
+  m.hits1_ci = hits1_by_room_.Bootstrap95();
   return m;
 }
 

@@ -7,8 +7,10 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <vector>
 
+#include "sgalign/eval/bootstrap.h"
 #include "sgalign/matching/node_matching.h"
 
 namespace sgalign {
@@ -24,6 +26,10 @@ struct NodeMatchingMetrics {
   double sgar_top50 = 0.0;  // SGAR R@top-50% (floor(n/2), at least 1)
   double sgar_all = 0.0;    // SGAR R@all
   double igar = 0.0;        // mean over pairs of self-matched anchors / anchors
+  // 95 % intervals by room (bootstrap.h) of mrr and hits[0]; pairs added without a room form
+  // one group.
+  Interval mrr_ci{};
+  Interval hits1_ci{};
 };
 
 // Rank (1-based) of the true counterpart among the candidates: 1 + the number of other
@@ -49,7 +55,9 @@ double AllCorrectAmongMostConfident(std::vector<AnchorRanking> ranked, std::size
 
 class NodeMatchingAccumulator {
  public:
-  void AddPair(const PairSimilarity& sim, const std::vector<std::array<int, 2>>& anchors);
+  // room: the pair's room, the unit the confidence intervals resample.
+  void AddPair(const PairSimilarity& sim, const std::vector<std::array<int, 2>>& anchors,
+               const std::string& room = {});
   void Merge(const NodeMatchingAccumulator& other);
   NodeMatchingMetrics Finish() const;
 
@@ -59,6 +67,7 @@ class NodeMatchingAccumulator {
   double rr_sum_ = 0.0, rr_ref_sum_ = 0.0;
   std::array<long, 5> hits_{}, hits_ref_{};
   double sgar_top2_ = 0.0, sgar_top50_ = 0.0, sgar_all_ = 0.0, igar_sum_ = 0.0;
+  GroupedSums rr_by_room_, hits1_by_room_;
 };
 
 }  // namespace sgalign

@@ -15,6 +15,15 @@ std::string Num(const json& v, int digits = 3) {
   return fmt::format("{:.{}f}", v.get<double>(), digits);
 }
 
+// A figure and, where the report has it (key + "_ci"), its 95 % interval by room.
+std::string NumCi(const json& m, const std::string& key) {
+  const std::string value = Num(m.is_object() && m.contains(key) ? m[key] : json());
+  if (!m.is_object() || !m.contains(key + "_ci")) return value;
+  const json& ci = m[key + "_ci"];
+  if (!ci.is_array() || ci.size() != 2 || !ci[0].is_number() || !ci[1].is_number()) return value;
+  return fmt::format("{} [{:.3f}, {:.3f}]", value, ci[0].get<double>(), ci[1].get<double>());
+}
+
 std::string Int(const json& v) {
   return v.is_number_integer() ? std::to_string(v.get<long>()) : "–";
 }
@@ -46,9 +55,11 @@ const std::vector<std::pair<const char*, const char*>> kSetRows = {
     {"predicted", "Predicted graphs"}};
 
 void HitsRow(std::string& md, const std::string& label, const json& m, const std::string& suffix) {
-  md += fmt::format("| {} | {} ", label, Num(Field(m, "mrr" + suffix)));
-  for (int k = 1; k <= 5; ++k)
-    md += fmt::format("| {} ", Num(Field(m, fmt::format("hits@{}{}", k, suffix))));
+  md += fmt::format("| {} | {} ", label, NumCi(m, "mrr" + suffix));
+  for (int k = 1; k <= 5; ++k) {
+    const std::string key = fmt::format("hits@{}{}", k, suffix);
+    md += fmt::format("| {} ", k == 1 ? NumCi(m, key) : Num(Field(m, key)));
+  }
   md += fmt::format("| {} | {} |\n", Int(Field(m, "pairs")), Int(Field(m, "anchors")));
 }
 
@@ -133,8 +144,8 @@ void RefinedTable(std::string& md, const json& nm, const char* setting, const ch
     const json* a = Find(nm, {setting, set, key, "refined_assignment"});
     if (v == nullptr || r == nullptr || a == nullptr) continue;
     md += fmt::format(
-        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", label, Num(Field(*v, "mrr")),
-        Num(Field(*r, "mrr")), Num(Field(*v, "hits@1")), Num(Field(*r, "hits@1")),
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", label, NumCi(*v, "mrr"),
+        NumCi(*r, "mrr"), NumCi(*v, "hits@1"), NumCi(*r, "hits@1"),
         Num(Field(*r, "hits@3")), Num(Field(*r, "refined_pairs")), Num(Field(*a, "precision")),
         Num(Field(*a, "recall")), Num(Field(*a, "f1")), Num(Field(*a, "unmatched_accuracy")));
   }

@@ -11,7 +11,8 @@
 namespace sgalign {
 
 void VerifiedRankingAccumulator::AddPair(const VerifiedMatching& matching,
-                                         const std::vector<std::array<int, 2>>& anchors) {
+                                         const std::vector<std::array<int, 2>>& anchors,
+                                         const std::string& room) {
   if (anchors.empty()) return;
   ++pairs_;
   if (matching.verified) ++verified_;
@@ -31,6 +32,8 @@ void VerifiedRankingAccumulator::AddPair(const VerifiedMatching& matching,
                                          : static_cast<long>(it - ranked.begin()) + 1;
     ++anchors_;
     rr_sum_ += 1.0 / static_cast<double>(rank);
+    rr_by_room_.Add(room, 1.0 / static_cast<double>(rank));
+    hits1_by_room_.Add(room, rank <= 1 ? 1.0 : 0.0);
     for (int k = 0; k < 5; ++k) {
       if (rank <= k + 1) ++hits_[static_cast<std::size_t>(k)];
     }
@@ -49,6 +52,8 @@ void VerifiedRankingAccumulator::Merge(const VerifiedRankingAccumulator& o) {
   sgar_top2_ += o.sgar_top2_;
   sgar_top50_ += o.sgar_top50_;
   sgar_all_ += o.sgar_all_;
+  rr_by_room_.Merge(o.rr_by_room_);
+  hits1_by_room_.Merge(o.hits1_by_room_);
 }
 
 VerifiedRankingMetrics VerifiedRankingAccumulator::Finish() const {
@@ -63,6 +68,8 @@ VerifiedRankingMetrics VerifiedRankingAccumulator::Finish() const {
   m.sgar_top2 = sgar_top2_ / pairs_;
   m.sgar_top50 = sgar_top50_ / pairs_;
   m.sgar_all = sgar_all_ / pairs_;
+  m.mrr_ci = rr_by_room_.Bootstrap95();
+  m.hits1_ci = hits1_by_room_.Bootstrap95();
   return m;
 }
 

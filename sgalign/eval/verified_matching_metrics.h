@@ -13,8 +13,10 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <vector>
 
+#include "sgalign/eval/bootstrap.h"
 #include "sgalign/matching/match_verification.h"
 
 namespace sgalign {
@@ -30,6 +32,8 @@ struct VerifiedRankingMetrics {
   double sgar_top2 = 0.0;
   double sgar_top50 = 0.0;
   double sgar_all = 0.0;
+  Interval mrr_ci{};  // 95 % intervals by room (bootstrap.h)
+  Interval hits1_ci{};
 };
 
 struct AssignmentMetrics {
@@ -48,7 +52,8 @@ struct AssignmentMetrics {
 class VerifiedRankingAccumulator {
  public:
   // anchors: (source row, reference row) of the true pairs.
-  void AddPair(const VerifiedMatching& matching, const std::vector<std::array<int, 2>>& anchors);
+  void AddPair(const VerifiedMatching& matching, const std::vector<std::array<int, 2>>& anchors,
+               const std::string& room = {});
   void Merge(const VerifiedRankingAccumulator& other);
   VerifiedRankingMetrics Finish() const;
 
@@ -58,6 +63,7 @@ class VerifiedRankingAccumulator {
   double rr_sum_ = 0.0;
   std::array<long, 5> hits_{};
   double sgar_top2_ = 0.0, sgar_top50_ = 0.0, sgar_all_ = 0.0;
+  GroupedSums rr_by_room_, hits1_by_room_;
 };
 
 class AssignmentAccumulator {

@@ -1,4 +1,4 @@
-sgalign_test(eval_test SOURCES node_matching_metrics_test.cpp DEPS sgalign_eval)
+sgalign_test(eval_test SOURCES node_matching_metrics_test.cpp bootstrap_test.cpp DEPS sgalign_eval)
 sgalign_test(verified_matching_metrics_test SOURCES verified_matching_metrics_test.cpp
   DEPS sgalign_eval_verified)
 

@@ -160,13 +160,14 @@ TEST(EvaluateGeometry, ReportsEverySectionWithTheKnownOutcomesOnATinyBenchmark) 
       EXPECT_LE(m["rr"].get<double>(), 1.0);
       EXPECT_TRUE(m["per_overlap"].contains("10-30"));
     }
-    // Sub-scenes cut from one scan share their overlap's points, so the true object matches
-    // register every pair, in the scan's frame and with each sub-scene moved: this checks the
-    // ground-truth transform M_ref M_src^-1 and the RMSE's point set as much as the registration.
+    // Whether the true object matches register two independent, partial captures is the
+    // benchmark's question, not this test's; the ground-truth transform M_ref M_src^-1 is
+    // checked by the ground-truth mosaic below. RR comes with its interval by room.
     const nlohmann::json& anchors = r["registration"][setting]["anchors"];
-    EXPECT_DOUBLE_EQ(anchors["rr"].get<double>(), 1.0);
-    EXPECT_LT(anchors["rre"].get<double>(), 2.0);
-    EXPECT_LT(anchors["rte"].get<double>(), 5.0);
+    EXPECT_EQ(anchors["pairs"].get<int>(), 2);
+    EXPECT_EQ(anchors["rr_ci"].size(), 2U);
+    EXPECT_LE(anchors["rr_ci"][0].get<double>(), anchors["rr"].get<double>());
+    EXPECT_GE(anchors["rr_ci"][1].get<double>(), anchors["rr"].get<double>());
 
     // The overlap check: as many non-overlapping pairs as overlapping ones, both methods, the
     // paper's thresholds, times split into embedding and matching.
@@ -186,14 +187,15 @@ TEST(EvaluateGeometry, ReportsEverySectionWithTheKnownOutcomesOnATinyBenchmark) 
     EXPECT_GT(o["verified"]["ms_per_pair"]["total"].get<double>(), 0.0);
     EXPECT_TRUE(o["verified"].contains("curve"));
 
-    // Mosaics: merging with the true poses puts every sub-scene point exactly on a scan point.
+    // Mosaics: merging with the true poses puts every sub-scene point on the scan's surface,
+    // within the spacing of an independent capture's samples (a few centimetres).
     for (const char* method : {"sgaligner", "full_cloud", "ground_truth"}) {
       EXPECT_EQ(r["mosaicking"][setting][method]["scans"].get<int>(), 1) << method;
     }
     const nlohmann::json& truth = r["mosaicking"][setting]["ground_truth"];
     EXPECT_EQ(truth["placed"].get<int>(), truth["subscenes"].get<int>());
-    EXPECT_NEAR(truth["acc"].get<double>(), 0.0, 1e-5);
-    EXPECT_DOUBLE_EQ(truth["precision"].get<double>(), 1.0);
+    EXPECT_LT(truth["acc"].get<double>(), 0.05);
+    EXPECT_GT(truth["precision"].get<double>(), 0.95);
     EXPECT_GT(truth["recall"].get<double>(), 0.0);
   }
 

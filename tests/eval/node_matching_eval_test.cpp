@@ -134,7 +134,15 @@ TEST_F(NodeMatchingEvalTest, ReportJsonNamesTaskSettingSetModalitiesAndMarkdownS
   const std::string md = RenderReportMarkdown(report, sections);
   EXPECT_NE(md.find("**preset**: `tiny`"), std::string::npos);
   EXPECT_NE(md.find("## Node matching"), std::string::npos);
-  EXPECT_NE(md.find(fmt::format("| SGAligner (all) | {:.3f} |", cells[3].overall.mrr)),
+  // Each MRR and Hits@1 with its 95 % interval by room, which holds the figure.
+  const Interval ci = cells[3].overall.mrr_ci;
+  EXPECT_LE(ci[0], cells[3].overall.mrr);
+  EXPECT_GE(ci[1], cells[3].overall.mrr);
+  EXPECT_LE(cells[3].overall.hits1_ci[0], cells[3].overall.hits[0]);
+  EXPECT_GE(cells[3].overall.hits1_ci[1], cells[3].overall.hits[0]);
+  EXPECT_EQ(all["mrr_ci"].size(), 2U);
+  EXPECT_NE(md.find(fmt::format("| SGAligner (all) | {:.3f} [{:.3f}, {:.3f}] |", cells[3].overall.mrr,
+                                ci[0], ci[1])),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("Geometric verification"), std::string::npos);

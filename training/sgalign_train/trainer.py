@@ -5,8 +5,11 @@ Outputs in config.out_dir:
   checkpoint.pt          model + loss weights + optimiser + epoch + RNG state (resumable)
   log.jsonl              one JSON object per epoch: losses, uncertainty weights s_k, modality
                          weights, validation MRR / Hits@K, seconds
-  model.safetensors      the final model, contract format (export.py)
-  training_record.json   command, data preset, seed, epochs, wall time, machine, final metrics
+  best.pt                the weights of the epoch with the best validation MRR so far
+  model.safetensors      the exported model, contract format (export.py): the epoch selected on
+                         validation (best MRR, the earlier on ties), the last without validation
+  training_record.json   command, data preset, seed, epochs, wall time, machine, the selected
+                         epoch and its validation metrics
 
 Single-threaded use only (one Trainer per process).
 """
@@ -19,7 +22,7 @@ import shlex
 import sys
 import time
 from dataclasses import asdict, dataclass, field
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import torch
@@ -170,6 +173,9 @@ class Trainer:
         self.wall_seconds = 0.0  # training + validation time over all (resumed) runs
         os.makedirs(config.out_dir, exist_ok=True)
         self.checkpoint_path = os.path.join(config.out_dir, "checkpoint.pt")
+        # The epoch the exported model comes from: the best validation MRR so far (ties: the
+        # earlier epoch), its weights in best.pt. Without validation: the last epoch.
+        self.best_path = os.path.join(config.out_dir, "best.pt")
         self.log_path = os.path.join(config.out_dir, "log.jsonl")
 
     # --- checkpoints -------------------------------------------------------------------------
@@ -249,10 +255,26 @@ class Trainer:
         return {k[len("val_"):]: v for k, v in last.items()
                 if k.startswith("val_") and k != "val_seconds"}
 
+    def best_logged(self) -> Tuple[int, Dict[str, float]]:
+        """(epoch, validation metrics) of the best validation MRR in the log; (0, {}) without."""
+        best_epoch, best = 0, {}
+        try:
+            with open(self.log_path, "r", encoding="utf-8") as f:
+                entries = [json.loads(line) for line in f if line.strip()]
+        except OSError:
+            return best_epoch, best
+        for e in entries:
+            if "val_mrr" in e and (not best or e["val_mrr"] > best["mrr"]):
+                best_epoch = int(e["epoch"])
+                best = {k[len("val_"):]: v for k, v in e.items()
+                        if k.startswith("val_") and k != "val_seconds"}
+        return best_epoch, best
+
     def run(self) -> Dict[str, object]:
-        """Trains up to config.epochs (continuing after a resume), then exports. Returns the
-        training record."""
+        """Trains up to config.epochs (continuing after a resume), then exports the epoch with
+        the best validation MRR. Returns the training record."""
         last_val: Dict[str, float] = self.logged_validation()
+        best_epoch, best_val = self.best_logged()
         while self.epoch < self.config.epochs:
             t0 = time.time()
             losses = self.train_epoch()
@@ -268,6 +290,11 @@ class Trainer:
                                     self.config.batch_pairs, self.config.num_points)
                 entry.update({f"val_{k}": v for k, v in last_val.items()})
                 entry["val_seconds"] = round(time.time() - t1, 3)
+                if not best_val or last_val["mrr"] > best_val["mrr"]:
+                    best_epoch, best_val = self.epoch, dict(last_val)
+                    tmp = self.best_path + ".tmp"
+                    torch.save({"model": self.model.state_dict(), "epoch": self.epoch}, tmp)
+                    os.replace(tmp, self.best_path)
             self.wall_seconds += time.time() - t0
             with open(self.log_path, "a", encoding="utf-8") as f:
                 f.write(json.dumps(entry) + "\n")
@@ -278,9 +305,13 @@ class Trainer:
                   flush=True)
             if self.config.max_steps is not None and self.step >= self.config.max_steps:
                 break
-        return self.finish(last_val)
+        if best_val and os.path.exists(self.best_path):
+            state = torch.load(self.best_path)
+            self.model.load_state_dict(state["model"])
+            return self.finish(best_val, int(state["epoch"]))
+        return self.finish(last_val, self.epoch)
 
-    def finish(self, val: Dict[str, float]) -> Dict[str, object]:
+    def finish(self, val: Dict[str, float], selected_epoch: int) -> Dict[str, object]:
         c = self.config
         training = {"command": shlex.join(c.command), "preset": c.data_preset or
                     self.train_set.options.get("preset", ""), "seed": c.seed, "epochs": self.epoch}
@@ -300,7 +331,9 @@ class Trainer:
             "num_points": trained_points, "lr": c.lr, "structure_root": c.structure_root,
             "weight_decay": c.weight_decay, "steps": self.step,
             "wall_seconds": round(self.wall_seconds, 1),
-            "machine": machine_description(c.threads), "final_val": val, "model": model_path})
+            "machine": machine_description(c.threads), "final_val": val, "model": model_path,
+            "selected_epoch": selected_epoch,
+            "selected_by": "best validation MRR" if c.val_features else "last epoch"})
         with open(os.path.join(c.out_dir, "training_record.json"), "w", encoding="utf-8") as f:
             json.dump(record, f, indent=2, sort_keys=True)
         return record

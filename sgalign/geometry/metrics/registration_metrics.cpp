@@ -5,7 +5,7 @@
 #include <limits>
 #include <numbers>
 
-#include "sgalign/geometry/point_kdtree.h"
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/rigid_transform.h"
 
 namespace sgalign {
@@ -126,6 +126,20 @@ RegistrationSummary RegistrationMetricsAccumulator::Finish() const {
     s.mean_rte_cm_recalled = rte_rec_ / registered_;
   }
   return s;
+}
+
+std::vector<Eigen::Vector3f> OverlapSourcePoints(std::span<const Eigen::Vector3f> source,
+                                                 std::span<const Eigen::Vector3f> reference,
+                                                 float radius) {
+  std::vector<Eigen::Vector3f> shared;
+  if (reference.empty()) return shared;
+  const PointKdTree tree(std::vector<Eigen::Vector3f>(reference.begin(), reference.end()));
+  const float r2 = radius * radius;
+  for (const Eigen::Vector3f& p : source) {
+    const auto n = tree.Nearest(p);
+    if (n && n->squared_distance <= r2) shared.push_back(p);
+  }
+  return shared;
 }
 
 }  // namespace sgalign

@@ -47,6 +47,15 @@ double ModifiedChamferDistance(std::span<const Eigen::Vector3f> p, std::span<con
                                std::span<const Eigen::Vector3f> q_raw, const Eigen::Matrix4f& est);
 
 // Everything the tables report for one pair.
+// The overlap of a pair, as the ground-truth RMSE measures it: the source points whose nearest
+// reference point (both in one frame) lies within `radius`. Independent captures of one surface
+// share no point exactly, so the overlap is a neighbourhood: 10 cm, about twice the median
+// distance from a shared object's point to the other sub-scene in real 3RScan pairs (3.8 cm).
+inline constexpr float kOverlapPointRadius = 0.10F;
+std::vector<Eigen::Vector3f> OverlapSourcePoints(std::span<const Eigen::Vector3f> source,
+                                                 std::span<const Eigen::Vector3f> reference,
+                                                 float radius = kOverlapPointRadius);
+
 struct PairRegistrationMetrics {
   bool estimated = false;   // the registration returned a transform (success = true)
   double rre_deg = 0.0;
