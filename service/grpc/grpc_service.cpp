@@ -117,11 +117,11 @@ class ProgressStreamReactor final : public grpc::ServerWriteReactor<v1::Job> {
 
   void Begin(const std::string& job_id) {
     std::lock_guard lock(mu_);
-    watch_id_ = watcher_.Watch(job_id, 0,
-                               std::chrono::steady_clock::now() + std::chrono::hours(24 * 30),
-                               [this](JobWatcher::Event event, const StatusOr<JobRecord>& record) {
-                                 return OnEvent(event, record);
-                               });
+    watch_id_ =
+        watcher_.Watch(job_id, 0, std::chrono::steady_clock::now() + std::chrono::hours(24 * 30),
+                       [this](JobWatcher::Event event, const StatusOr<JobRecord>& record) {
+                         return OnEvent(event, record);
+                       });
   }
 
   void OnWriteDone(bool ok) override {
@@ -232,11 +232,18 @@ grpc::ServerUnaryReactor* SceneAlignmentGrpcService::Unary(const char* rpc,
   if (!auth.ok()) {
     status = ToGrpcStatus(auth);
   } else {
-    auto result = call();
-    if (result.ok()) {
-      *response = std::move(result).value();
-    } else {
-      status = ToGrpcStatus(result.status());
+    try {
+      auto result = call();
+      if (result.ok()) {
+        *response = std::move(result).value();
+      } else {
+        status = ToGrpcStatus(result.status());
+      }
+    } catch (const std::exception& e) {  // no exception may end the process
+      status = grpc::Status(grpc::StatusCode::INTERNAL,
+                            std::string("the request could not be handled: ") + e.what());
+    } catch (...) {
+      status = grpc::Status(grpc::StatusCode::INTERNAL, "the request could not be handled");
     }
   }
   counter.Done(status.error_code());
@@ -256,8 +263,9 @@ grpc::ServerUnaryReactor* SceneAlignmentGrpcService::GetScene(grpc::CallbackServ
   return Unary("GetScene", context, response, [&] { return api_.GetScene(*request); });
 }
 
-grpc::ServerUnaryReactor* SceneAlignmentGrpcService::SubmitJob(
-    grpc::CallbackServerContext* context, const v1::SubmitJobRequest* request, v1::Job* response) {
+grpc::ServerUnaryReactor* SceneAlignmentGrpcService::SubmitJob(grpc::CallbackServerContext* context,
+                                                               const v1::SubmitJobRequest* request,
+                                                               v1::Job* response) {
   return Unary("SubmitJob", context, response, [&] { return api_.SubmitJob(*request); });
 }
 
@@ -267,8 +275,9 @@ grpc::ServerUnaryReactor* SceneAlignmentGrpcService::GetJob(grpc::CallbackServer
   return Unary("GetJob", context, response, [&] { return api_.GetJob(*request); });
 }
 
-grpc::ServerUnaryReactor* SceneAlignmentGrpcService::CancelJob(
-    grpc::CallbackServerContext* context, const v1::CancelJobRequest* request, v1::Job* response) {
+grpc::ServerUnaryReactor* SceneAlignmentGrpcService::CancelJob(grpc::CallbackServerContext* context,
+                                                               const v1::CancelJobRequest* request,
+                                                               v1::Job* response) {
   return Unary("CancelJob", context, response, [&] { return api_.CancelJob(*request); });
 }
 
@@ -325,8 +334,8 @@ grpc::ServerUnaryReactor* SceneAlignmentGrpcService::SyncCall(
   const RequestCounter counter(metrics_, rpc);
   const std::optional<SteadyTime> deadline = CallDeadline(context);
   Status ok = Authenticate(context);
-  StatusOr<v1::Job> job = ok.ok() ? api_.SubmitForCall(std::move(spec), deadline)
-                                  : StatusOr<v1::Job>(ok);
+  StatusOr<v1::Job> job =
+      ok.ok() ? api_.SubmitForCall(std::move(spec), deadline) : StatusOr<v1::Job>(ok);
   if (!job.ok()) {
     grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
     const grpc::Status status = ToGrpcStatus(job.status());

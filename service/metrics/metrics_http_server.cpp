@@ -38,6 +38,22 @@ MetricsHttpServer::MetricsHttpServer(prometheus::Registry& registry, ServiceMetr
     res.status = ready.ok() ? 200 : 503;
     res.set_content(ready.ok() ? "ready\n" : ready.ToString() + "\n", "text/plain");
   });
+  // Plain-text errors that echo nothing of the request (its path may be any bytes).
+  impl->server.set_error_handler([](const httplib::Request&, httplib::Response& res) noexcept {
+    if (!res.body.empty()) return;
+    try {
+      res.set_content(res.status == 404 ? "not found\n" : "bad request\n", "text/plain");
+    } catch (...) {
+    }
+  });
+  impl->server.set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr) noexcept {
+        res.status = 500;
+        try {
+          res.set_content("internal error\n", "text/plain");
+        } catch (...) {
+        }
+      });
 }
 
 MetricsHttpServer::~MetricsHttpServer() { Stop(); }

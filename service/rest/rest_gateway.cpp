@@ -15,12 +15,30 @@ namespace {
 
 using SteadyTime = std::chrono::steady_clock::time_point;
 
-void WriteError(const Status& status, httplib::Response* res) {
+// Renders any error as its JSON body. Never throws: the message may carry request bytes (a path,
+// an id, a header) that are not UTF-8; they are replaced with U+FFFD rather than rejected.
+void WriteError(const Status& status, httplib::Response* res) noexcept {
   res->status = HttpStatusOf(status.code());
-  nlohmann::json body = {{"code", static_cast<int>(status.code())},
-                         {"status", std::string(StatusCodeName(status.code()))},
-                         {"message", status.message()}};
-  res->set_content(body.dump() + "\n", "application/json");
+  try {
+    nlohmann::json body = {{"code", static_cast<int>(status.code())},
+                           {"status", std::string(StatusCodeName(status.code()))},
+                           {"message", status.message()}};
+    res->set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
+                     "application/json");
+  } catch (...) {  // allocation failure: a fixed body
+    res->body = "{\"code\":13,\"status\":\"INTERNAL\",\"message\":\"error\"}\n";
+  }
+}
+
+// The message of an exception that escaped a handler (for the log-free error body).
+std::string ExceptionMessage(const std::exception_ptr& error) {
+  try {
+    if (error) std::rethrow_exception(error);
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+  }
+  return "unknown exception";
 }
 
 void WriteMessage(const google::protobuf::Message& message, httplib::Response* res) {
@@ -52,8 +70,7 @@ StatusOr<std::optional<std::chrono::nanoseconds>> TimeoutParam(const httplib::Re
   if (!req.has_param("timeout")) return std::optional<std::chrono::nanoseconds>{};
   google::protobuf::Duration d;
   const std::string text = req.get_param_value("timeout");
-  if (!google::protobuf::util::TimeUtil::FromString(text, &d) || d.seconds() < 0 ||
-      d.nanos() < 0) {
+  if (!google::protobuf::util::TimeUtil::FromString(text, &d) || d.seconds() < 0 || d.nanos() < 0) {
     return InvalidArgument("timeout '{}' is not a duration like 30s or 0.5s", text);
   }
   return std::optional<std::chrono::nanoseconds>(
@@ -64,23 +81,35 @@ StatusOr<std::optional<std::chrono::nanoseconds>> TimeoutParam(const httplib::Re
 
 int HttpStatusOf(StatusCode code) {
   switch (code) {
-    case StatusCode::kOk: return 200;
-    case StatusCode::kCancelled: return 499;
+    case StatusCode::kOk:
+      return 200;
+    case StatusCode::kCancelled:
+      return 499;
     case StatusCode::kInvalidArgument:
     case StatusCode::kFailedPrecondition:
-    case StatusCode::kOutOfRange: return 400;
-    case StatusCode::kUnauthenticated: return 401;
-    case StatusCode::kPermissionDenied: return 403;
-    case StatusCode::kNotFound: return 404;
+    case StatusCode::kOutOfRange:
+      return 400;
+    case StatusCode::kUnauthenticated:
+      return 401;
+    case StatusCode::kPermissionDenied:
+      return 403;
+    case StatusCode::kNotFound:
+      return 404;
     case StatusCode::kAlreadyExists:
-    case StatusCode::kAborted: return 409;
-    case StatusCode::kResourceExhausted: return 429;
-    case StatusCode::kUnimplemented: return 501;
-    case StatusCode::kUnavailable: return 503;
-    case StatusCode::kDeadlineExceeded: return 504;
+    case StatusCode::kAborted:
+      return 409;
+    case StatusCode::kResourceExhausted:
+      return 429;
+    case StatusCode::kUnimplemented:
+      return 501;
+    case StatusCode::kUnavailable:
+      return 503;
+    case StatusCode::kDeadlineExceeded:
+      return 504;
     case StatusCode::kUnknown:
     case StatusCode::kInternal:
-    case StatusCode::kDataLoss: return 500;
+    case StatusCode::kDataLoss:
+      return 500;
   }
   return 500;
 }
@@ -88,7 +117,11 @@ int HttpStatusOf(StatusCode code) {
 struct RestGateway::Impl {
   Impl(AlignmentApi& a, const TokenAuthenticator& t, ServiceMetrics* m, prometheus::Registry& r,
        std::function<Status()> ready, RestOptions o)
-      : api(a), auth(t), metrics(m), registry(r), readiness(std::move(ready)),
+      : api(a),
+        auth(t),
+        metrics(m),
+        registry(r),
+        readiness(std::move(ready)),
         options(std::move(o)) {}
   AlignmentApi& api;
   const TokenAuthenticator& auth;
@@ -100,16 +133,25 @@ struct RestGateway::Impl {
   std::thread thread;
 
   // Authenticates, runs `handler`, counts the request as `rpc` with its gRPC code.
+  // No exception leaves it: one thrown by the handler (or by anything it calls) answers
+  // INTERNAL with the exception's message, as the job API would.
   void Serve(const char* rpc, const httplib::Request& req, httplib::Response& res,
              const std::function<Status(httplib::Response*)>& handler) {
     const auto start = std::chrono::steady_clock::now();
     Status status = auth.Check(req.get_header_value("Authorization"));
-    if (status.ok()) status = handler(&res);
+    if (status.ok()) {
+      try {
+        status = handler(&res);
+      } catch (...) {
+        status = Internal("the request could not be handled: {}",
+                          ExceptionMessage(std::current_exception()));
+      }
+    }
     if (!status.ok()) WriteError(status, &res);
     if (metrics != nullptr) {
-      metrics->Request(std::string("rest.") + rpc, StatusCodeName(status.code()),
-                       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-                           .count());
+      metrics->Request(
+          std::string("rest.") + rpc, StatusCodeName(status.code()),
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     }
   }
 
@@ -136,9 +178,9 @@ struct RestGateway::Impl {
       SGALIGN_RETURN_IF_ERROR(ParseBody(req, request));
       SGALIGN_ASSIGN_OR_RETURN(auto timeout, TimeoutParam(req));
       std::optional<SteadyTime> deadline;
-      if (timeout) deadline = std::chrono::steady_clock::now() +
-                              std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                  *timeout);
+      if (timeout)
+        deadline = std::chrono::steady_clock::now() +
+                   std::chrono::duration_cast<std::chrono::steady_clock::duration>(*timeout);
       SGALIGN_ASSIGN_OR_RETURN(v1::JobResult result, api.CallBlocking(std::move(spec), deadline));
       WriteMessage(pick(result), out);
       return Status::Ok();
@@ -229,33 +271,30 @@ struct RestGateway::Impl {
     };
     s.Get(R"(/v1/jobs/([^/:]+):wait)", wait);
     s.Post(R"(/v1/jobs/([^/:]+):wait)", wait);
-    s.Post(R"(/v1/jobs/([^/:]+):cancel)", [this](const httplib::Request& req,
-                                                 httplib::Response& res) {
-      Serve("CancelJob", req, res, [&](httplib::Response* out) -> Status {
-        v1::CancelJobRequest request;
-        request.set_job_id(req.matches[1]);
-        SGALIGN_ASSIGN_OR_RETURN(auto response, api.CancelJob(request));
-        WriteMessage(response, out);
-        return Status::Ok();
-      });
-    });
+    s.Post(R"(/v1/jobs/([^/:]+):cancel)",
+           [this](const httplib::Request& req, httplib::Response& res) {
+             Serve("CancelJob", req, res, [&](httplib::Response* out) -> Status {
+               v1::CancelJobRequest request;
+               request.set_job_id(req.matches[1]);
+               SGALIGN_ASSIGN_OR_RETURN(auto response, api.CancelJob(request));
+               WriteMessage(response, out);
+               return Status::Ok();
+             });
+           });
     s.Post("/v1/align", [this](const httplib::Request& req, httplib::Response& res) {
-      Sync<v1::AlignJob>("Align", req, res, &v1::JobSpec::set_allocated_align,
-                         [](v1::JobResult& r) -> const google::protobuf::Message& {
-                           return r.align();
-                         });
+      Sync<v1::AlignJob>(
+          "Align", req, res, &v1::JobSpec::set_allocated_align,
+          [](v1::JobResult& r) -> const google::protobuf::Message& { return r.align(); });
     });
     s.Post("/v1/overlap", [this](const httplib::Request& req, httplib::Response& res) {
-      Sync<v1::OverlapJob>("CheckOverlap", req, res, &v1::JobSpec::set_allocated_overlap,
-                           [](v1::JobResult& r) -> const google::protobuf::Message& {
-                             return r.overlap();
-                           });
+      Sync<v1::OverlapJob>(
+          "CheckOverlap", req, res, &v1::JobSpec::set_allocated_overlap,
+          [](v1::JobResult& r) -> const google::protobuf::Message& { return r.overlap(); });
     });
     s.Post("/v1/register", [this](const httplib::Request& req, httplib::Response& res) {
-      Sync<v1::RegisterJob>("Register", req, res, &v1::JobSpec::set_allocated_registration,
-                            [](v1::JobResult& r) -> const google::protobuf::Message& {
-                              return r.registration();
-                            });
+      Sync<v1::RegisterJob>(
+          "Register", req, res, &v1::JobSpec::set_allocated_registration,
+          [](v1::JobResult& r) -> const google::protobuf::Message& { return r.registration(); });
     });
     s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
       res.set_content(RenderMetrics(registry, metrics), "text/plain; version=0.0.4; charset=utf-8");
@@ -268,25 +307,52 @@ struct RestGateway::Impl {
       res.status = ready.ok() ? 200 : 503;
       res.set_content(ready.ok() ? "ready\n" : ready.ToString() + "\n", "text/plain");
     });
-    s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    // httplib calls the error handler outside its own try/catch (while writing the response),
+    // so nothing in it may throw: an exception here would end the process.
+    s.set_error_handler([](const httplib::Request& req, httplib::Response& res) noexcept {
       if (!res.body.empty()) return;  // a handler already wrote its error
-      if (res.status == 413) {
-        WriteError(ResourceExhausted("the request body exceeds the size limit"), &res);
-        res.status = 413;
-      } else if (res.status == 404) {
-        WriteError(NotFound("no route {} {}", req.method, req.path), &res);
+      const int http_status = res.status;
+      try {
+        switch (http_status) {
+          case 404:
+            WriteError(NotFound("no route {} {}", req.method, req.path), &res);
+            break;
+          case 413:
+            WriteError(ResourceExhausted("the request body exceeds the size limit"), &res);
+            break;
+          case 414:
+            WriteError(InvalidArgument("the request URI is too long"), &res);
+            break;
+          case 400:
+            WriteError(InvalidArgument("the request is not valid HTTP"), &res);
+            break;
+          default:
+            WriteError(
+                Status(http_status >= 500 ? StatusCode::kInternal : StatusCode::kInvalidArgument,
+                       fmt::format("HTTP {}", http_status)),
+                &res);
+            break;
+        }
+      } catch (...) {
+        WriteError(Internal("the request could not be handled"), &res);
       }
+      res.status = http_status;  // keep httplib's own status (405, 414, 416, ...)
     });
-    s.set_exception_handler([](const httplib::Request&, httplib::Response& res,
-                               std::exception_ptr) {
-      WriteError(Internal("the request could not be handled"), &res);
-    });
+    s.set_exception_handler(
+        [](const httplib::Request&, httplib::Response& res, std::exception_ptr error) noexcept {
+          std::string what;
+          try {
+            what = ExceptionMessage(error);
+          } catch (...) {
+          }
+          WriteError(Internal("the request could not be handled: {}", what), &res);
+        });
   }
 };
 
-RestGateway::RestGateway(AlignmentApi& api, const TokenAuthenticator& auth,
-                         ServiceMetrics* metrics, prometheus::Registry& registry,
-                         std::function<Status()> readiness, RestOptions options)
+RestGateway::RestGateway(AlignmentApi& api, const TokenAuthenticator& auth, ServiceMetrics* metrics,
+                         prometheus::Registry& registry, std::function<Status()> readiness,
+                         RestOptions options)
     : impl_(std::make_unique<Impl>(api, auth, metrics, registry, std::move(readiness),
                                    std::move(options))) {}
 

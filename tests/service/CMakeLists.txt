@@ -35,6 +35,11 @@ sgalign_test(service_e2e_test
   DEPS sgalign_service_frontend sgalign_service_testing sgalign_client PkgConfig::HTTPLIB
        nlohmann_json::nlohmann_json)
 
+# Hostile bytes at the REST gateway over loopback (invalid UTF-8, not HTTP).
+sgalign_test(service_rest_robustness_test
+  SOURCES rest_robustness_test.cpp server_fixture.cpp
+  DEPS sgalign_service_frontend sgalign_service_testing sgalign_client nlohmann_json::nlohmann_json)
+
 # With the real pipeline and a randomly initialised model.
 sgalign_test(service_real_pipeline_test
   SOURCES real_pipeline_e2e_test.cpp
