@@ -29,9 +29,9 @@ Status Positive(std::int64_t value, const char* flag) {
 
 void AddWorkerFlags(CLI::App& app, WorkerFlags* f) {
   Flag(app, "redis", &f->redis, "Redis URL redis://[:password@]host[:port][/db] (required)");
-  Flag(app, "concurrency", &f->concurrency,
-       "tasks run in parallel; 0 = one per hardware thread");
-  Flag(app, "metrics-listen", &f->metrics_listen, "Prometheus /metrics address host:port, or 'off'");
+  Flag(app, "concurrency", &f->concurrency, "tasks run in parallel; 0 = one per hardware thread");
+  Flag(app, "metrics-listen", &f->metrics_listen,
+       "Prometheus /metrics address host:port, or 'off'");
   Flag(app, "model", &f->model,
        "model file(s) (safetensors, comma-separated: the first is the default), or "
        "'random-init'; empty: the shipped models/sgalign-inv.safetensors and "
@@ -49,6 +49,14 @@ void AddWorkerFlags(CLI::App& app, WorkerFlags* f) {
        "seconds between visibility renewals of a running task (below half the timeout)");
   Flag(app, "drain-timeout-s", &f->drain_timeout_s,
        "seconds running tasks may finish at shutdown before they are handed back");
+  Flag(app, "max-align-s", &f->max_align_s,
+       "seconds one align task may run before its job fails with DEADLINE_EXCEEDED");
+  Flag(app, "max-overlap-s", &f->max_overlap_s,
+       "seconds one overlap task may run before its job fails with DEADLINE_EXCEEDED");
+  Flag(app, "max-register-s", &f->max_register_s,
+       "seconds one register task may run before its job fails with DEADLINE_EXCEEDED");
+  Flag(app, "max-mosaic-task-s", &f->max_mosaic_task_s,
+       "seconds one task of a mosaic (plan, pair, combine) may run before the job fails");
   Flag(app, "result-ttl-s", &f->result_ttl_s,
        "seconds a finished job and its result are kept (as the front end's)");
   Flag(app, "scene-ttl-s", &f->scene_ttl_s, "seconds an unused scene is kept (as the front end's)");
@@ -71,11 +79,13 @@ Status CheckListenAddress(const std::string& address, const char* flag) {
 StatusOr<WorkerSettings> WorkerSettingsFromFlags(const WorkerFlags& f) {
   WorkerSettings s;
   if (f.redis.empty()) {
-    return InvalidArgument("--redis (or SGALIGN_REDIS) is required: sgalign-worker takes its "
-                           "jobs from a Redis backend shared with the front end");
+    return InvalidArgument(
+        "--redis (or SGALIGN_REDIS) is required: sgalign-worker takes its "
+        "jobs from a Redis backend shared with the front end");
   }
   SGALIGN_ASSIGN_OR_RETURN(s.backend.redis.endpoint, redis::ParseRedisUrl(f.redis));
-  if (f.concurrency < 0) return InvalidArgument("--concurrency {} must be 0 or more", f.concurrency);
+  if (f.concurrency < 0)
+    return InvalidArgument("--concurrency {} must be 0 or more", f.concurrency);
   const int slots = f.concurrency == 0
                         ? static_cast<int>(std::max(1U, std::thread::hardware_concurrency()))
                         : f.concurrency;
@@ -84,12 +94,17 @@ StatusOr<WorkerSettings> WorkerSettingsFromFlags(const WorkerFlags& f) {
   SGALIGN_RETURN_IF_ERROR(Positive(f.visibility_timeout_s, "visibility-timeout-s"));
   SGALIGN_RETURN_IF_ERROR(Positive(f.heartbeat_s, "heartbeat-s"));
   SGALIGN_RETURN_IF_ERROR(Positive(f.drain_timeout_s, "drain-timeout-s"));
+  SGALIGN_RETURN_IF_ERROR(Positive(f.max_align_s, "max-align-s"));
+  SGALIGN_RETURN_IF_ERROR(Positive(f.max_overlap_s, "max-overlap-s"));
+  SGALIGN_RETURN_IF_ERROR(Positive(f.max_register_s, "max-register-s"));
+  SGALIGN_RETURN_IF_ERROR(Positive(f.max_mosaic_task_s, "max-mosaic-task-s"));
   SGALIGN_RETURN_IF_ERROR(Positive(f.result_ttl_s, "result-ttl-s"));
   SGALIGN_RETURN_IF_ERROR(Positive(f.scene_ttl_s, "scene-ttl-s"));
   if (2 * f.heartbeat_s > f.visibility_timeout_s) {
-    return InvalidArgument("--heartbeat-s {} must be at most half of --visibility-timeout-s {}, "
-                           "or running tasks are delivered again while they run",
-                           f.heartbeat_s, f.visibility_timeout_s);
+    return InvalidArgument(
+        "--heartbeat-s {} must be at most half of --visibility-timeout-s {}, "
+        "or running tasks are delivered again while they run",
+        f.heartbeat_s, f.visibility_timeout_s);
   }
   if (f.metrics_listen.empty() || f.metrics_listen == "off") {
     s.metrics_listen.reset();
@@ -110,6 +125,10 @@ StatusOr<WorkerSettings> WorkerSettingsFromFlags(const WorkerFlags& f) {
   s.loop.max_deliveries = f.max_deliveries;
   s.loop.heartbeat_interval = std::chrono::seconds(f.heartbeat_s);
   s.loop.drain_timeout = std::chrono::seconds(f.drain_timeout_s);
+  s.loop.runtime_limits.align = std::chrono::seconds(f.max_align_s);
+  s.loop.runtime_limits.overlap = std::chrono::seconds(f.max_overlap_s);
+  s.loop.runtime_limits.registration = std::chrono::seconds(f.max_register_s);
+  s.loop.runtime_limits.mosaic = std::chrono::seconds(f.max_mosaic_task_s);
 
   s.pipeline.model_path = f.model;
   s.pipeline.vocabulary_path = f.vocab;

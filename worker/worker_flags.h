@@ -14,6 +14,9 @@
 //   --visibility-timeout-s S   a silent worker's task is delivered again after this    [60]
 //   --heartbeat-s S            a running task's visibility is renewed this often       [10]
 //   --drain-timeout-s S        on SIGTERM, running tasks may finish this long          [30]
+//   --max-align-s S --max-overlap-s S --max-register-s S --max-mosaic-task-s S
+//                              the longest one task of the kind may run; then its job FAILS
+//                              with DEADLINE_EXCEEDED and the slot is freed   [300 300 600 600]
 //   --result-ttl-s S --scene-ttl-s S   lifetimes, the same as the front end's     [86400]
 //   --log-level LEVEL          trace, debug, info, warn, error                       [info]
 #pragma once
@@ -43,6 +46,10 @@ struct WorkerFlags {
   std::int64_t visibility_timeout_s = 60;
   std::int64_t heartbeat_s = 10;
   std::int64_t drain_timeout_s = 30;
+  std::int64_t max_align_s = 300;
+  std::int64_t max_overlap_s = 300;
+  std::int64_t max_register_s = 600;
+  std::int64_t max_mosaic_task_s = 600;
   std::int64_t result_ttl_s = 24 * 3600;
   std::int64_t scene_ttl_s = 24 * 3600;
   std::string log_level = "info";

@@ -54,6 +54,14 @@ void AddServerFlags(CLI::App& app, ServerFlags* f) {
        "seconds running tasks may finish at shutdown before they are handed back");
   Flag(app, "max-deliveries", &f->max_deliveries,
        "deliveries of a task before its job fails and the task is dead-lettered");
+  Flag(app, "max-align-s", &f->max_align_s,
+       "seconds one align task may run before its job fails with DEADLINE_EXCEEDED");
+  Flag(app, "max-overlap-s", &f->max_overlap_s,
+       "seconds one overlap task may run before its job fails with DEADLINE_EXCEEDED");
+  Flag(app, "max-register-s", &f->max_register_s,
+       "seconds one register task may run before its job fails with DEADLINE_EXCEEDED");
+  Flag(app, "max-mosaic-task-s", &f->max_mosaic_task_s,
+       "seconds one task of a mosaic (plan, pair, combine) may run before the job fails");
   Flag(app, "port-file", &f->port_file,
        "once serving, write the bound ports here (lines 'grpc N', 'rest N', 'metrics N')");
   Flag(app, "log-level", &f->log_level, "trace, debug, info, warn, error");
@@ -72,8 +80,9 @@ StatusOr<AlignmentServerOptions> ServerOptionsFromFlags(const ServerFlags& f,
     SGALIGN_ASSIGN_OR_RETURN(o.metrics, ParseListenAddress(f.metrics_listen));
   }
   if (f.workers < -1) return InvalidArgument("--workers {} must be -1, 0 or more", f.workers);
-  o.worker_slots = f.workers == -1 ? static_cast<int>(std::max(1U, std::thread::hardware_concurrency()))
-                                   : f.workers;
+  o.worker_slots = f.workers == -1
+                       ? static_cast<int>(std::max(1U, std::thread::hardware_concurrency()))
+                       : f.workers;
   auto positive = [](std::int64_t v, const char* name) -> Status {
     if (v <= 0) return InvalidArgument("--{} must be positive, got {}", name, v);
     return Status::Ok();
@@ -88,6 +97,10 @@ StatusOr<AlignmentServerOptions> ServerOptionsFromFlags(const ServerFlags& f,
   SGALIGN_RETURN_IF_ERROR(positive(f.scene_ttl_s, "scene-ttl-s"));
   SGALIGN_RETURN_IF_ERROR(positive(f.visibility_timeout_s, "visibility-timeout-s"));
   SGALIGN_RETURN_IF_ERROR(positive(f.max_deliveries, "max-deliveries"));
+  SGALIGN_RETURN_IF_ERROR(positive(f.max_align_s, "max-align-s"));
+  SGALIGN_RETURN_IF_ERROR(positive(f.max_overlap_s, "max-overlap-s"));
+  SGALIGN_RETURN_IF_ERROR(positive(f.max_register_s, "max-register-s"));
+  SGALIGN_RETURN_IF_ERROR(positive(f.max_mosaic_task_s, "max-mosaic-task-s"));
   if (f.max_message_mb > 2047) return InvalidArgument("--max-message-mb is at most 2047");
   if (f.drain_timeout_s < 0) return InvalidArgument("--drain-timeout-s must not be negative");
 
@@ -100,6 +113,10 @@ StatusOr<AlignmentServerOptions> ServerOptionsFromFlags(const ServerFlags& f,
 
   o.worker.max_deliveries = f.max_deliveries;
   o.worker.drain_timeout = std::chrono::seconds(f.drain_timeout_s);
+  o.worker.runtime_limits.align = std::chrono::seconds(f.max_align_s);
+  o.worker.runtime_limits.overlap = std::chrono::seconds(f.max_overlap_s);
+  o.worker.runtime_limits.registration = std::chrono::seconds(f.max_register_s);
+  o.worker.runtime_limits.mosaic = std::chrono::seconds(f.max_mosaic_task_s);
   o.worker.heartbeat_interval =
       std::chrono::milliseconds(std::max<std::int64_t>(1, f.visibility_timeout_s * 1000 / 3));
 

@@ -18,6 +18,9 @@
 //           --max-points-per-object --max-request-points
 //   lifetimes: --result-ttl-s --scene-ttl-s --visibility-timeout-s --drain-timeout-s
 //   retries: --max-deliveries
+//   task runtime (the longest one task may run, whatever the job's timeout; past it the job
+//   FAILS with DEADLINE_EXCEEDED and its slot is freed): --max-align-s [300] --max-overlap-s
+//           [300] --max-register-s [600] --max-mosaic-task-s [600] (each plan/pair/combine)
 //   --port-file FILE              once serving, write the bound ports (lines "grpc N", "rest N",
 //                                 "metrics N"): for scripts that listen on port 0
 //   --log-level LEVEL             trace, debug, info, warn, error   [info]
@@ -55,6 +58,10 @@ struct ServerFlags {
   std::int64_t visibility_timeout_s = 60;
   std::int64_t drain_timeout_s = 30;
   int max_deliveries = 5;
+  std::int64_t max_align_s = 300;
+  std::int64_t max_overlap_s = 300;
+  std::int64_t max_register_s = 600;
+  std::int64_t max_mosaic_task_s = 600;
   std::string port_file;
   std::string log_level = "info";
 };

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <exception>
+#include <list>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -63,22 +65,41 @@ const char* TaskKindName(const internal::Task& task, JobKind kind) {
   return "unknown";
 }
 
-// Why the result of a running pipeline call must be discarded.
-enum class Interrupt : int { kNone = 0, kCancelled = 1, kDeadline = 2, kHandedBack = 3 };
+// Why the result of a running pipeline call must be discarded. kOverrun: the monitor ended the
+// task (its job failed, its message acked) because it ran past a deadline.
+enum class Interrupt : int { kNone = 0, kCancelled = 1, kOverrun = 2, kHandedBack = 3 };
 
 // One task being processed; shared between its task thread and the monitor.
 struct RunningTask {
   QueueMessage message;
-  std::optional<WallTime> deadline;
   std::atomic<int> interrupt{0};
+  std::atomic<bool> replaced{false};  // the monitor started a thread to take over its slot
   Clock::time_point last_touch = Clock::now();  // monitor thread only
+
+  // Set by the task thread once its job is known, read by the monitor.
+  std::mutex mu;
+  std::optional<WallTime> deadline;           // the job's own; guarded by mu
+  std::optional<Clock::time_point> limit_at;  // the server's runtime limit; guarded by mu
+  std::chrono::milliseconds limit{0};         // guarded by mu
+  std::string task_kind;                      // guarded by mu
+  std::optional<JobKind> job_kind;            // guarded by mu
 };
 
-// What processing a task came to.
+// What processing a task came to. kOverrun: the monitor settled it already.
 struct TaskEnd {
-  enum Kind { kAck, kRetry, kHandBack, kDeadLetter } kind = kAck;
+  enum Kind { kAck, kRetry, kHandBack, kDeadLetter, kOverrun } kind = kAck;
   Status reason;  // kRetry / kDeadLetter
 };
+
+std::string ExceptionMessage(const std::exception_ptr& error) {
+  try {
+    if (error) std::rethrow_exception(error);
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+  }
+  return "an exception of unknown type";
+}
 
 TaskEnd Ack() { return {}; }
 TaskEnd Retry(Status s) { return {TaskEnd::kRetry, std::move(s)}; }
@@ -105,8 +126,11 @@ class WorkerLoop::Impl {
     if (started_) return FailedPrecondition("worker {} already started", options_.worker_id);
     started_ = true;
     stopping_ = false;
-    for (int i = 0; i < options_.parallel_tasks; ++i)
-      threads_.emplace_back([this] { TaskThread(); });
+    {
+      std::lock_guard run_lock(mu_);
+      for (int i = 0; i < options_.parallel_tasks; ++i)
+        threads_.emplace_back([this] { TaskThread(); });
+    }
     monitor_ = std::thread([this] { MonitorThread(); });
     if (metrics_ != nullptr) metrics_->AddWorkers(options_.parallel_tasks);
     spdlog::info("worker {}: {} task slots", options_.worker_id, options_.parallel_tasks);
@@ -125,8 +149,16 @@ class WorkerLoop::Impl {
         for (auto& [id, task] : running_) HandBack(*task);
       }
     }
-    for (std::thread& t : threads_) t.join();
-    threads_.clear();
+    // The monitor may add replacement threads until it sees stopping_: join until none is left.
+    for (;;) {
+      std::list<std::thread> threads;
+      {
+        std::lock_guard run_lock(mu_);
+        threads.swap(threads_);
+      }
+      if (threads.empty()) break;
+      for (std::thread& t : threads) t.join();
+    }
     {
       std::lock_guard run_lock(mu_);
       monitor_stop_ = true;
@@ -140,27 +172,40 @@ class WorkerLoop::Impl {
 
   const std::string& worker_id() const { return options_.worker_id; }
   std::int64_t tasks_done() const { return tasks_done_.load(); }
+  std::int64_t tasks_overrun() const { return tasks_overrun_.load(); }
 
  private:
   void TaskThread() {
     while (!stopping_) {
-      auto next = backend_.queue->Dequeue(options_.worker_id, options_.dequeue_wait);
-      if (!next.ok()) {
-        spdlog::warn("worker {}: dequeue failed: {}", options_.worker_id, next.status().ToString());
+      try {
+        auto next = backend_.queue->Dequeue(options_.worker_id, options_.dequeue_wait);
+        if (!next.ok()) {
+          spdlog::warn("worker {}: dequeue failed: {}", options_.worker_id,
+                       next.status().ToString());
+          std::this_thread::sleep_for(options_.dequeue_wait);
+          continue;
+        }
+        if (!next->has_value()) continue;
+        if (stopping_) {  // taken while Stop() began: give it straight back
+          (void)backend_.queue->Release(**next, std::chrono::milliseconds(0));
+          break;
+        }
+        if (!Process(std::move(**next))) {  // another thread has this slot now
+          std::lock_guard lock(mu_);
+          --overrun_threads_;
+          return;
+        }
+      } catch (...) {  // the backend threw (out of memory, ...): log, back off, go on
+        spdlog::error("worker {}: task thread: {}", options_.worker_id,
+                      ExceptionMessage(std::current_exception()));
         std::this_thread::sleep_for(options_.dequeue_wait);
-        continue;
       }
-      if (!next->has_value()) continue;
-      if (stopping_) {  // taken while Stop() began: give it straight back
-        (void)backend_.queue->Release(**next, std::chrono::milliseconds(0));
-        break;
-      }
-      Process(std::move(**next));
     }
   }
 
-  // Takes a task through to ack, retry, hand-back or dead letter.
-  void Process(QueueMessage message) {
+  // Takes a task through to ack, retry, hand-back or dead letter. False when the task overran
+  // and a replacement thread took its slot: the calling thread must end.
+  bool Process(QueueMessage message) {
     auto task_ptr = std::make_shared<RunningTask>();
     task_ptr->message = std::move(message);
     const QueueMessage& m = task_ptr->message;
@@ -178,13 +223,22 @@ class WorkerLoop::Impl {
              DataLoss("task payload of {} bytes is corrupt", m.payload.size())};
     } else {
       const auto started = Clock::now();
-      end = RunTask(task, *task_ptr, &task_kind);
+      try {
+        end = RunTask(task, *task_ptr, &task_kind);
+      } catch (...) {
+        end = FailAfterException(task, task_kind, std::current_exception());
+      }
       if (metrics_ != nullptr && task_kind != "skipped") {
         metrics_->TaskFinished(task_kind,
                                std::chrono::duration<double>(Clock::now() - started).count());
       }
     }
-    Settle(*task_ptr, task, task_kind, end);
+    try {
+      Settle(*task_ptr, task, task_kind, end);
+    } catch (...) {  // unsettled: the message comes back after its visibility timeout
+      spdlog::error("worker {}: settling job {} threw: {}", options_.worker_id, m.job_id,
+                    ExceptionMessage(std::current_exception()));
+    }
     SampleCache();
     {
       std::lock_guard lock(mu_);
@@ -192,6 +246,22 @@ class WorkerLoop::Impl {
     }
     idle_cv_.notify_all();
     ++tasks_done_;
+    return !task_ptr->replaced.load();
+  }
+
+  // A task threw: its job FAILS with INTERNAL and the exception's message.
+  TaskEnd FailAfterException(const internal::Task& task, const std::string& task_kind,
+                             const std::exception_ptr& error) {
+    const std::string what = ExceptionMessage(error);
+    spdlog::error("worker {}: job {} task {} threw: {}", options_.worker_id, task.job_id(),
+                  task_kind, what);
+    auto record = backend_.jobs->Get(task.job_id());
+    if (!record.ok()) {
+      if (record.status().code() == StatusCode::kNotFound) return Ack();
+      return Retry(record.status());
+    }
+    return FinishOrRetry(
+        *record, Failed(Internal("the {} task failed with an exception: {}", task_kind, what)));
   }
 
   // Acknowledges, releases or dead-letters the message as `end` says.
@@ -199,7 +269,11 @@ class WorkerLoop::Impl {
               const TaskEnd& end) {
     const QueueMessage& m = running.message;
     JobQueue& queue = *backend_.queue;
-    if (running.interrupt.load() == static_cast<int>(Interrupt::kHandedBack)) return;
+    const int interrupt = running.interrupt.load();
+    if (interrupt == static_cast<int>(Interrupt::kHandedBack) ||
+        interrupt == static_cast<int>(Interrupt::kOverrun) || end.kind == TaskEnd::kOverrun) {
+      return;  // the monitor or Stop() settled it
+    }
     Status s;
     switch (end.kind) {
       case TaskEnd::kAck:
@@ -218,6 +292,8 @@ class WorkerLoop::Impl {
       case TaskEnd::kHandBack:
         if (task.has_run()) (void)backend_.jobs->MarkQueued(task.job_id());
         s = queue.Release(m, std::chrono::milliseconds(0));
+        break;
+      case TaskEnd::kOverrun:
         break;
       case TaskEnd::kDeadLetter:
         spdlog::error("worker {}: job {} task dead-lettered: {}", options_.worker_id, m.job_id,
@@ -247,7 +323,14 @@ class WorkerLoop::Impl {
       metrics_->TaskStarted(*task_kind, SecondsSince(m.enqueue_time));
     }
     if (IsTerminal(record->state)) return Ack();  // cancelled, or done by an earlier delivery
-    running.deadline = record->deadline;
+    {
+      std::lock_guard lock(running.mu);
+      running.deadline = record->deadline;
+      running.limit = options_.runtime_limits.For(record->kind);
+      running.limit_at = Clock::now() + running.limit;
+      running.task_kind = *task_kind;
+      running.job_kind = record->kind;
+    }
     if (m.delivery_count > options_.max_deliveries) {
       Status s = FinishJob(
           *record, Failed(Status(StatusCode::kAborted,
@@ -312,14 +395,14 @@ class WorkerLoop::Impl {
   }
 
   // After a pipeline call: the task's job was cancelled, ran out of time or was handed back.
-  std::optional<TaskEnd> Interrupted(const JobRecord& record, const RunningTask& running) {
+  static std::optional<TaskEnd> Interrupted(const RunningTask& running) {
     switch (static_cast<Interrupt>(running.interrupt.load())) {
       case Interrupt::kNone:
         break;
       case Interrupt::kCancelled:
         return Ack();  // the record is terminal already
-      case Interrupt::kDeadline:
-        return FinishOrRetry(record, DeadlineOutcome());
+      case Interrupt::kOverrun:
+        return TaskEnd{TaskEnd::kOverrun, {}};  // failed and acked by the monitor
       case Interrupt::kHandedBack:
         return TaskEnd{TaskEnd::kHandBack, {}};
     }
@@ -368,7 +451,7 @@ class WorkerLoop::Impl {
         auto options = AlignOptionsFromProto(po);
         if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
         auto aligned = pipeline_.Align(**source, **reference, *options);
-        if (auto end = Interrupted(record, running)) return *end;
+        if (auto end = Interrupted(running)) return *end;
         if (!aligned.ok()) {
           failure = aligned.status();
         } else if (spec.has_align()) {
@@ -382,7 +465,7 @@ class WorkerLoop::Impl {
         auto options = RegisterOptionsFromProto(spec.registration().options());
         if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
         auto registered = pipeline_.Register(**source, **reference, *options);
-        if (auto end = Interrupted(record, running)) return *end;
+        if (auto end = Interrupted(running)) return *end;
         if (!registered.ok()) {
           failure = registered.status();
         } else {
@@ -458,7 +541,7 @@ class WorkerLoop::Impl {
     if (!reference.ok()) return SceneFailure(record, reference.status());
 
     auto registered = pipeline_.Register(**source, **reference, options->registration);
-    if (auto end = Interrupted(record, running)) return *end;
+    if (auto end = Interrupted(running)) return *end;
     v1::MosaicEdge edge;
     edge.set_src_index(pair.src_index());
     edge.set_ref_index(pair.ref_index());
@@ -511,7 +594,7 @@ class WorkerLoop::Impl {
           {pe.src_index(), pe.ref_index(), RegistrationResultFromProto(pe.registration())});
     }
     auto combined = pipeline_.CombineMosaic(n, std::move(edges), *options);
-    if (auto end = Interrupted(record, running)) return *end;
+    if (auto end = Interrupted(running)) return *end;
     if (!combined.ok()) {
       if (IsPipelineRetryable(combined.status())) return Retry(combined.status());
       return FinishOrRetry(record, Failed(combined.status()));
@@ -522,6 +605,43 @@ class WorkerLoop::Impl {
     outcome.state = JobState::kSucceeded;
     result.SerializeToString(&outcome.result);
     return FinishOrRetry(record, outcome);
+  }
+
+  // Monitor thread: fails the job of a task that overran, acks its message and frees its slot
+  // with a replacement thread. The task thread's own outcome is discarded when its call returns.
+  void EndOverrun(const std::shared_ptr<RunningTask>& task_ptr, const Status& why) {
+    RunningTask& task = *task_ptr;
+    int expected = static_cast<int>(Interrupt::kNone);
+    if (!task.interrupt.compare_exchange_strong(expected, static_cast<int>(Interrupt::kOverrun))) {
+      return;
+    }
+    ++tasks_overrun_;
+    JobRecord record;
+    record.job_id = task.message.job_id;
+    {
+      std::lock_guard lock(task.mu);
+      if (task.job_kind) record.kind = *task.job_kind;
+    }
+    spdlog::warn("worker {}: job {}: {}", options_.worker_id, record.job_id, why.ToString());
+    Status s = FinishJob(record, Failed(why));
+    s = s.ok() ? backend_.queue->Ack(task.message)
+               : backend_.queue->Release(task.message, options_.retry_backoff);
+    if (!s.ok() && s.code() != StatusCode::kNotFound) {
+      spdlog::warn("worker {}: settling overrun job {} failed: {}", options_.worker_id,
+                   record.job_id, s.ToString());
+    }
+    std::lock_guard lock(mu_);
+    for (auto it = running_.begin(); it != running_.end(); ++it) {
+      if (it->second == task_ptr) {
+        running_.erase(it);
+        break;
+      }
+    }
+    idle_cv_.notify_all();
+    if (stopping_ || overrun_threads_ >= options_.parallel_tasks) return;
+    ++overrun_threads_;
+    task.replaced = true;
+    threads_.emplace_back([this] { TaskThread(); });
   }
 
   // Under mu_: gives a task that overstayed the drain back to the queue.
@@ -547,7 +667,7 @@ class WorkerLoop::Impl {
       tasks.reserve(running_.size());
       for (auto& [id, task] : running_) tasks.push_back(task);
       lock.unlock();
-      for (const auto& task : tasks) Check(*task);
+      for (const auto& task : tasks) Check(task);
       SampleCache();
       lock.lock();
     }
@@ -564,11 +684,23 @@ class WorkerLoop::Impl {
   }
 
   // Cancellation, deadline and heartbeat of one running task (monitor thread).
-  void Check(RunningTask& task) {
+  void Check(const std::shared_ptr<RunningTask>& task_ptr) {
+    RunningTask& task = *task_ptr;
     if (task.interrupt.load() != static_cast<int>(Interrupt::kNone)) return;
-    if (task.deadline && WallClock::now() >= *task.deadline) {
-      int expected = 0;
-      task.interrupt.compare_exchange_strong(expected, static_cast<int>(Interrupt::kDeadline));
+    std::optional<Status> overrun;
+    {
+      std::lock_guard lock(task.mu);
+      if (task.deadline && WallClock::now() >= *task.deadline) {
+        overrun = Status(StatusCode::kDeadlineExceeded, "the job's deadline passed");
+      } else if (task.limit_at && Clock::now() >= *task.limit_at) {
+        overrun =
+            Status(StatusCode::kDeadlineExceeded,
+                   fmt::format("the {} task ran longer than the server's limit of {} s",
+                               task.task_kind, std::chrono::duration<double>(task.limit).count()));
+      }
+    }
+    if (overrun) {
+      EndOverrun(task_ptr, *overrun);
       return;
     }
     auto record = backend_.jobs->Get(task.message.job_id);
@@ -589,19 +721,21 @@ class WorkerLoop::Impl {
   WorkerOptions options_;
   SceneCache cache_;
 
-  std::mutex control_mu_;             // serialises Start() and Stop()
-  bool started_ = false;              // guarded by control_mu_
-  std::vector<std::thread> threads_;  // guarded by control_mu_
-  std::thread monitor_;               // guarded by control_mu_
+  std::mutex control_mu_;  // serialises Start() and Stop()
+  bool started_ = false;   // guarded by control_mu_
+  std::thread monitor_;    // guarded by control_mu_
   std::atomic<bool> stopping_{false};
   std::atomic<std::int64_t> tasks_done_{0};
+  std::atomic<std::int64_t> tasks_overrun_{0};
 
   std::mutex mu_;
   std::condition_variable idle_cv_;  // running_ became smaller
   std::condition_variable monitor_cv_;
   std::map<std::uint64_t, std::shared_ptr<RunningTask>> running_;  // guarded by mu_
-  std::uint64_t next_slot_ = 0;                                    // guarded by mu_
-  bool monitor_stop_ = false;                                      // guarded by mu_
+  std::list<std::thread> threads_;  // task threads, replacements included; guarded by mu_
+  int overrun_threads_ = 0;         // threads whose slot was given to a replacement; guarded by mu_
+  std::uint64_t next_slot_ = 0;     // guarded by mu_
+  bool monitor_stop_ = false;       // guarded by mu_
 };
 
 WorkerLoop::WorkerLoop(ServiceBackend& backend, const AlignmentPipeline& pipeline,
@@ -614,5 +748,20 @@ Status WorkerLoop::Start() { return impl_->Start(); }
 void WorkerLoop::Stop() { impl_->Stop(); }
 const std::string& WorkerLoop::worker_id() const { return impl_->worker_id(); }
 std::int64_t WorkerLoop::tasks_done() const { return impl_->tasks_done(); }
+std::int64_t WorkerLoop::tasks_overrun() const { return impl_->tasks_overrun(); }
+
+std::chrono::milliseconds TaskRuntimeLimits::For(JobKind kind) const {
+  switch (kind) {
+    case JobKind::kAlign:
+      return align;
+    case JobKind::kOverlap:
+      return overlap;
+    case JobKind::kRegister:
+      return registration;
+    case JobKind::kMosaic:
+      return mosaic;
+  }
+  return align;
+}
 
 }  // namespace sgalign::service

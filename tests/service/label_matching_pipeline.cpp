@@ -1,6 +1,7 @@
 #include "tests/service/label_matching_pipeline.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace sgalign::service::testing {
 namespace {
@@ -18,8 +19,15 @@ Status LabelMatchingPipeline::Enter() const {
   std::unique_lock lock(mu_);
   ++waiting_;
   cv_.notify_all();
-  cv_.wait(lock, [this] { return !closed_; });
+  const bool held = hold_left_ > 0;
+  if (held) --hold_left_;
+  const std::uint64_t opened = open_count_;
+  cv_.wait(lock, [&] { return !closed_ && (!held || open_count_ != opened); });
   --waiting_;
+  if (throw_left_ > 0) {
+    --throw_left_;
+    throw std::runtime_error(throw_what_);
+  }
   if (fail_left_ > 0) {
     --fail_left_;
     return fail_status_;
@@ -35,6 +43,7 @@ void LabelMatchingPipeline::Close() {
 void LabelMatchingPipeline::Open() {
   std::lock_guard lock(mu_);
   closed_ = false;
+  ++open_count_;
   cv_.notify_all();
 }
 
@@ -49,6 +58,17 @@ void LabelMatchingPipeline::FailNext(int n, Status status) {
   fail_status_ = std::move(status);
 }
 
+void LabelMatchingPipeline::ThrowNext(int n, std::string what) {
+  std::lock_guard lock(mu_);
+  throw_left_ = n;
+  throw_what_ = std::move(what);
+}
+
+void LabelMatchingPipeline::HoldNext(int n) {
+  std::lock_guard lock(mu_);
+  hold_left_ = n;
+}
+
 StatusOr<AlignResult> LabelMatchingPipeline::Align(const SceneGraph& source,
                                                    const SceneGraph& reference,
                                                    const AlignOptions& options) const {
@@ -61,8 +81,9 @@ StatusOr<AlignResult> LabelMatchingPipeline::Align(const SceneGraph& source,
     for (const SceneObject& r : reference.objects) {
       m.candidates.push_back({r.id, r.label == s.label ? 1.F : 0.F});
     }
-    std::stable_sort(m.candidates.begin(), m.candidates.end(),
-                     [](const MatchCandidate& a, const MatchCandidate& b) { return a.score > b.score; });
+    std::stable_sort(
+        m.candidates.begin(), m.candidates.end(),
+        [](const MatchCandidate& a, const MatchCandidate& b) { return a.score > b.score; });
     if (static_cast<int>(m.candidates.size()) > options.top_k) {
       m.candidates.resize(static_cast<std::size_t>(options.top_k));
     }
@@ -70,8 +91,9 @@ StatusOr<AlignResult> LabelMatchingPipeline::Align(const SceneGraph& source,
     result.matches.push_back(std::move(m));
   }
   result.alignment_score =
-      reference.objects.empty() ? 0.F
-                                : static_cast<float>(matched) / static_cast<float>(reference.objects.size());
+      reference.objects.empty()
+          ? 0.F
+          : static_cast<float>(matched) / static_cast<float>(reference.objects.size());
   result.overlapping = result.alignment_score > options.overlap_threshold;
   return result;
 }

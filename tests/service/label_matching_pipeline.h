@@ -10,6 +10,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
+#include <string>
 
 #include "sgalign/pipeline/pipeline.h"
 
@@ -30,6 +31,10 @@ class LabelMatchingPipeline final : public AlignmentPipeline {
   int waiting() const;
   // The next `n` calls fail with `status` (after passing the gate).
   void FailNext(int n, Status status);
+  // The next `n` calls throw std::runtime_error(`what`) (after passing the gate).
+  void ThrowNext(int n, std::string what);
+  // The next `n` calls wait (counted in waiting()) until Open(); later calls pass.
+  void HoldNext(int n);
   int calls() const { return calls_.load(); }
 
  private:
@@ -37,10 +42,14 @@ class LabelMatchingPipeline final : public AlignmentPipeline {
 
   mutable std::mutex mu_;
   mutable std::condition_variable cv_;
-  bool closed_ = false;          // guarded by mu_
-  mutable int waiting_ = 0;      // guarded by mu_
-  mutable int fail_left_ = 0;    // guarded by mu_
-  Status fail_status_;           // guarded by mu_
+  bool closed_ = false;           // guarded by mu_
+  mutable int waiting_ = 0;       // guarded by mu_
+  mutable int fail_left_ = 0;     // guarded by mu_
+  Status fail_status_;            // guarded by mu_
+  mutable int throw_left_ = 0;    // guarded by mu_
+  std::string throw_what_;        // guarded by mu_
+  mutable int hold_left_ = 0;     // guarded by mu_
+  std::uint64_t open_count_ = 0;  // Open() calls; guarded by mu_
   mutable std::atomic<int> calls_{0};
 };
 

@@ -47,6 +47,22 @@ TEST(ServerFlags, FlagsSetAddressesLimitsAndWorkers) {
   EXPECT_EQ(o->api.limits.max_message_bytes, 8U << 20);
 }
 
+TEST(ServerFlags, TaskRuntimeLimitsHaveDefaultsAndFlags) {
+  auto defaults = Parse({});
+  ASSERT_TRUE(defaults.ok());
+  EXPECT_EQ(defaults->worker.runtime_limits.align, std::chrono::seconds(300));
+  EXPECT_EQ(defaults->worker.runtime_limits.registration, std::chrono::seconds(600));
+  EXPECT_EQ(defaults->worker.runtime_limits.For(JobKind::kMosaic), std::chrono::seconds(600));
+  auto o = Parse({"--max-align-s", "7", "--max-overlap-s", "8", "--max-register-s", "9",
+                  "--max-mosaic-task-s", "10"});
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->worker.runtime_limits.For(JobKind::kAlign), std::chrono::seconds(7));
+  EXPECT_EQ(o->worker.runtime_limits.For(JobKind::kOverlap), std::chrono::seconds(8));
+  EXPECT_EQ(o->worker.runtime_limits.For(JobKind::kRegister), std::chrono::seconds(9));
+  EXPECT_EQ(o->worker.runtime_limits.For(JobKind::kMosaic), std::chrono::seconds(10));
+  EXPECT_EQ(Parse({"--max-align-s", "0"}).status().code(), StatusCode::kInvalidArgument);
+}
+
 TEST(ServerFlags, EnvironmentVariablesSetFlags) {
   ::setenv("SGALIGN_LISTEN", "127.0.0.1:6001", 1);
   ::setenv("SGALIGN_MAX_DELIVERIES", "9", 1);

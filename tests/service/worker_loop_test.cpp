@@ -45,7 +45,8 @@ class WorkerLoopTest : public ::testing::Test {
     *request.mutable_spec()->mutable_align()->mutable_source() = Inline(MakeScene("src", 4));
     *request.mutable_spec()->mutable_align()->mutable_reference() =
         Inline(MakeScene("ref", 3, Eigen::Vector3f(1, 0, 0)));
-    if (timeout) request.mutable_timeout()->set_nanos(static_cast<int>(timeout->count() * 1'000'000));
+    if (timeout)
+      request.mutable_timeout()->set_nanos(static_cast<int>(timeout->count() * 1'000'000));
     auto job = api_.SubmitJob(request);
     EXPECT_TRUE(job.ok()) << job.status().ToString();
     return job.ok() ? job->job_id() : "";
@@ -87,8 +88,8 @@ TEST_F(WorkerLoopTest, MosaicOf200ScenesFansOutAndPlacesEveryScene) {
   v1::SubmitJobRequest request;
   std::vector<std::string> refs;
   for (int i = 0; i < 200; ++i) {
-    SceneGraph scene = MakeScene("part-" + std::to_string(i), 3,
-                                 Eigen::Vector3f(static_cast<float>(i), 0, 0), 4);
+    SceneGraph scene =
+        MakeScene("part-" + std::to_string(i), 3, Eigen::Vector3f(static_cast<float>(i), 0, 0), 4);
     v1::UploadSceneRequest upload;
     SceneToProto(scene, upload.mutable_scene());
     auto uploaded = api_.UploadScene(upload);
@@ -200,6 +201,61 @@ TEST_F(WorkerLoopTest, StopHandsBackATaskThatOutlastsTheDrainAndAnotherWorkerFin
   const JobRecord done = AwaitTerminal(id);
   EXPECT_EQ(done.state, JobState::kSucceeded);
   EXPECT_EQ(done.attempts, 2);
+}
+
+TEST_F(WorkerLoopTest, PipelineExceptionFailsThatJobWithInternalAndTheWorkerGoesOn) {
+  pipeline_.ThrowNext(1, "scripted pipeline exception");
+  WorkerLoop loop(backend_, pipeline_, &metrics_, Options(1));
+  ASSERT_TRUE(loop.Start().ok());
+  const JobRecord thrown = AwaitTerminal(SubmitAlign());
+  EXPECT_EQ(thrown.state, JobState::kFailed);
+  EXPECT_EQ(thrown.error.code(), StatusCode::kInternal);
+  EXPECT_NE(thrown.error.message().find("scripted pipeline exception"), std::string::npos)
+      << thrown.error.ToString();
+  EXPECT_EQ(thrown.attempts, 1);  // failed, not retried
+  const JobRecord next = AwaitTerminal(SubmitAlign());
+  EXPECT_EQ(next.state, JobState::kSucceeded) << next.error.ToString();
+  loop.Stop();
+  EXPECT_EQ(backend_.queue->Stats()->depth(), 0);
+}
+
+TEST_F(WorkerLoopTest, TaskPastTheServerRuntimeLimitFailsAndItsSlotIsFreed) {
+  WorkerOptions options = Options(1);  // one slot: the second job runs only if it is freed
+  options.runtime_limits.align = milliseconds(200);
+  WorkerLoop loop(backend_, pipeline_, &metrics_, options);
+  ASSERT_TRUE(loop.Start().ok());
+  pipeline_.HoldNext(1);  // the first call never returns until Open()
+  const auto start = std::chrono::steady_clock::now();
+  const std::string stuck = SubmitAlign();  // submitted without a timeout
+  const JobRecord overrun = AwaitTerminal(stuck);
+  EXPECT_EQ(overrun.state, JobState::kFailed);
+  EXPECT_EQ(overrun.error.code(), StatusCode::kDeadlineExceeded);
+  EXPECT_NE(overrun.error.message().find("server's limit"), std::string::npos)
+      << overrun.error.ToString();
+  EXPECT_GE(std::chrono::steady_clock::now() - start, milliseconds(200));
+  EXPECT_EQ(pipeline_.waiting(), 1);  // its call is still running
+  const JobRecord next = AwaitTerminal(SubmitAlign());
+  EXPECT_EQ(next.state, JobState::kSucceeded) << next.error.ToString();
+  EXPECT_EQ(loop.tasks_overrun(), 1);
+  pipeline_.Open();  // the late result is discarded
+  loop.Stop();
+  EXPECT_EQ(backend_.jobs->Get(stuck)->state, JobState::kFailed);
+  EXPECT_EQ(backend_.queue->Stats()->depth(), 0);
+}
+
+TEST_F(WorkerLoopTest, RunningTaskPastItsJobDeadlineFailsAtOnceAndFreesItsSlot) {
+  WorkerLoop loop(backend_, pipeline_, &metrics_, Options(1));
+  ASSERT_TRUE(loop.Start().ok());
+  pipeline_.HoldNext(1);
+  const std::string stuck = SubmitAlign(milliseconds(300));
+  const JobRecord overrun = AwaitTerminal(stuck);
+  EXPECT_EQ(overrun.state, JobState::kFailed);
+  EXPECT_EQ(overrun.error.code(), StatusCode::kDeadlineExceeded);
+  EXPECT_EQ(pipeline_.waiting(), 1);
+  EXPECT_EQ(AwaitTerminal(SubmitAlign()).state, JobState::kSucceeded);
+  pipeline_.Open();
+  loop.Stop();
+  EXPECT_EQ(backend_.queue->Stats()->depth(), 0);
 }
 
 TEST_F(WorkerLoopTest, CorruptTaskPayloadIsDeadLettered) {
