@@ -7,9 +7,10 @@
 
 # Interfaces and the embedded backend. No protobuf dependency: payloads are opaque bytes.
 sgalign_library(sgalign_service_store
-  SOURCES job_record.cpp backend.cpp queue/embedded_job_queue.cpp store/embedded_stores.cpp
-          store/job_store.cpp
-  PUBLIC_DEPS sgalign_core Threads::Threads)
+  SOURCES job_record.cpp backend.cpp queue/embedded_job_queue.cpp queue/job_admission.cpp
+          store/embedded_stores.cpp store/job_store.cpp
+  PUBLIC_DEPS sgalign_core Threads::Threads
+  PRIVATE_DEPS OpenSSL::Crypto fmt::fmt)
 
 # sgalign.v1 messages <-> scene graphs, options and results; scene refs (SHA-256).
 sgalign_library(sgalign_service_codec

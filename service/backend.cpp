@@ -8,6 +8,7 @@ ServiceBackend NewEmbeddedBackend(const EmbeddedQueueOptions& queue_options,
   backend.queue = NewEmbeddedJobQueue(queue_options);
   backend.jobs = NewEmbeddedJobStore(store_options);
   backend.scenes = NewEmbeddedSceneStore(store_options);
+  backend.admission = NewLockedJobAdmission(*backend.jobs, *backend.queue);
   return backend;
 }
 

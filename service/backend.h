@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "service/queue/embedded_job_queue.h"
+#include "service/queue/job_admission.h"
 #include "service/queue/job_queue.h"
 #include "service/store/embedded_stores.h"
 #include "service/store/job_store.h"
@@ -21,6 +22,9 @@ struct ServiceBackend {
   std::unique_ptr<JobQueue> queue;
   std::unique_ptr<JobStore> jobs;
   std::unique_ptr<SceneStore> scenes;
+  // Record + first task in one step (job_admission.h). Null: the front end makes a locked
+  // admission over `jobs` and `queue` itself (atomic within its process only).
+  std::unique_ptr<JobAdmission> admission;
 };
 
 ServiceBackend NewEmbeddedBackend(const EmbeddedQueueOptions& queue_options = {},

@@ -33,12 +33,31 @@ AlignmentApi::AlignmentApi(ServiceBackend& backend, ServiceMetrics* metrics, Api
     : backend_(backend),
       metrics_(metrics),
       options_(std::move(options)),
-      watcher_(std::make_unique<JobWatcher>(*backend.jobs, options_.watch_poll_interval)) {}
+      watcher_(std::make_unique<JobWatcher>(*backend.jobs, options_.watch_poll_interval)) {
+  if (backend.admission == nullptr) {
+    own_admission_ = NewLockedJobAdmission(*backend.jobs, *backend.queue);
+  }
+  admission_ = backend.admission != nullptr ? backend.admission.get() : own_admission_.get();
+}
+
+void AlignmentApi::StopAcceptingJobs() { accepting_ = false; }
+
+namespace {
+std::string FirstTaskOf(const std::string& job_id) {
+  internal::Task task;
+  task.set_job_id(job_id);
+  task.mutable_run();
+  return task.SerializeAsString();
+}
+}  // namespace
+
+StatusOr<std::vector<std::string>> AlignmentApi::SweepOrphanJobs() {
+  return admission_->SweepOrphans(options_.orphan_grace, FirstTaskOf);
+}
 
 AlignmentApi::~AlignmentApi() { watcher_->Stop(); }
 
-StatusOr<v1::UploadSceneResponse> AlignmentApi::UploadScene(
-    const v1::UploadSceneRequest& request) {
+StatusOr<v1::UploadSceneResponse> AlignmentApi::UploadScene(const v1::UploadSceneRequest& request) {
   if (!request.has_scene()) return InvalidArgument("scene: missing");
   SGALIGN_ASSIGN_OR_RETURN(SceneGraph scene,
                            ValidatedScene(request.scene(), options_.limits, "scene"));
@@ -85,9 +104,10 @@ Status AlignmentApi::ResolveScene(v1::SceneInput* input, const std::string& wher
       }
       SGALIGN_ASSIGN_OR_RETURN(bool known, backend_.scenes->Contains(ref));
       if (!known) {
-        return NotFound("{}: scene {} not found (never uploaded, or expired): upload it again "
-                        "or send it inline",
-                        where, ref);
+        return NotFound(
+            "{}: scene {} not found (never uploaded, or expired): upload it again "
+            "or send it inline",
+            where, ref);
       }
       return Status::Ok();
     }
@@ -97,21 +117,26 @@ Status AlignmentApi::ResolveScene(v1::SceneInput* input, const std::string& wher
       *points += scene.TotalObjectPoints();
       if (scene.scan_cloud) *points += scene.scan_cloud->points.size();
       if (*points > options_.limits.max_request_points) {
-        return ResourceExhausted("{}: the request's inline scenes hold more than {} points; "
-                                 "upload the scenes first and refer to them by scene_ref",
-                                 where, options_.limits.max_request_points);
+        return ResourceExhausted(
+            "{}: the request's inline scenes hold more than {} points; "
+            "upload the scenes first and refer to them by scene_ref",
+            where, options_.limits.max_request_points);
       }
       std::string ref = SceneRefOf(scene);
       input->set_scene_ref(ref);  // the stored spec refers to scenes by ref only
       pending->push_back({std::move(ref), std::move(scene)});
       return Status::Ok();
     }
-    case v1::SceneInput::SOURCE_NOT_SET: break;
+    case v1::SceneInput::SOURCE_NOT_SET:
+      break;
   }
   return InvalidArgument("{}: no scene given (set scene_ref or scene)", where);
 }
 
 StatusOr<v1::Job> AlignmentApi::SubmitJob(const v1::SubmitJobRequest& request) {
+  if (!accepting_.load()) {
+    return Status(StatusCode::kUnavailable, "the server is shutting down; submit elsewhere");
+  }
   SGALIGN_RETURN_IF_ERROR(CheckIdempotencyKey(request.idempotency_key(), options_.limits));
   SGALIGN_ASSIGN_OR_RETURN(JobKind kind, KindOfSpec(request.spec()));
   std::optional<WallTime> deadline;
@@ -170,8 +195,7 @@ StatusOr<v1::Job> AlignmentApi::SubmitJob(const v1::SubmitJobRequest& request) {
 
   // The request is valid: store its inline scenes, then the job, then enqueue.
   for (PendingScene& p : pending) {
-    SGALIGN_ASSIGN_OR_RETURN(bool created,
-                             backend_.scenes->Put(p.ref, EncodeStoredScene(p.scene)));
+    SGALIGN_ASSIGN_OR_RETURN(bool created, backend_.scenes->Put(p.ref, EncodeStoredScene(p.scene)));
     if (metrics_ != nullptr) metrics_->SceneUploaded(created);
   }
   JobRecord record;
@@ -180,17 +204,10 @@ StatusOr<v1::Job> AlignmentApi::SubmitJob(const v1::SubmitJobRequest& request) {
   record.request_digest = Sha256Hex(record.request);
   record.idempotency_key = request.idempotency_key();
   record.deadline = deadline;
-  SGALIGN_ASSIGN_OR_RETURN(CreateJobResult created, backend_.jobs->Create(std::move(record)));
+  // The record and its first task in one step: never a record without a task.
+  SGALIGN_ASSIGN_OR_RETURN(CreateJobResult created,
+                           admission_->Admit(std::move(record), FirstTaskOf));
   if (!created.created) return JobOf(created.record);  // the idempotency key's job
-
-  internal::Task task;
-  task.set_job_id(created.record.job_id);
-  task.mutable_run();
-  Status enqueued = backend_.queue->Enqueue(created.record.job_id, task.SerializeAsString());
-  if (!enqueued.ok()) {
-    (void)backend_.jobs->Erase(created.record.job_id);  // as if never submitted
-    return enqueued;
-  }
   if (metrics_ != nullptr) metrics_->JobSubmitted(JobKindName(kind));
   return JobOf(created.record);
 }
@@ -215,11 +232,13 @@ StatusOr<v1::ListJobsResponse> AlignmentApi::ListJobs(const v1::ListJobsRequest&
   JobListFilter filter;
   if (request.state() != v1::JOB_STATE_UNSPECIFIED) {
     filter.state = JobStateFromProto(request.state());
-    if (!filter.state) return InvalidArgument("state {} is unknown", static_cast<int>(request.state()));
+    if (!filter.state)
+      return InvalidArgument("state {} is unknown", static_cast<int>(request.state()));
   }
   if (request.kind() != v1::JOB_KIND_UNSPECIFIED) {
     filter.kind = JobKindFromProto(request.kind());
-    if (!filter.kind) return InvalidArgument("kind {} is unknown", static_cast<int>(request.kind()));
+    if (!filter.kind)
+      return InvalidArgument("kind {} is unknown", static_cast<int>(request.kind()));
   }
   if (request.page_size() < 0 || request.page_size() > 1000) {
     return InvalidArgument("page_size {} is out of range 0..1000", request.page_size());
@@ -260,8 +279,8 @@ StatusOr<v1::Job> AlignmentApi::SubmitForCall(v1::JobSpec spec,
                                               std::optional<SteadyTime> call_deadline) {
   v1::SubmitJobRequest request;
   *request.mutable_spec() = std::move(spec);
-  auto remaining = std::chrono::duration_cast<std::chrono::nanoseconds>(
-      options_.limits.default_sync_timeout);
+  auto remaining =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(options_.limits.default_sync_timeout);
   if (call_deadline) {
     remaining = std::chrono::duration_cast<std::chrono::nanoseconds>(
         *call_deadline - std::chrono::steady_clock::now());
@@ -288,7 +307,8 @@ StatusOr<v1::JobResult> AlignmentApi::CallOutcome(const JobRecord& record) {
       if (!record.error.ok()) return record.error.WithContext("job " + record.job_id);
       return Status(StatusCode::kCancelled, "job " + record.job_id + " was cancelled");
     case JobState::kQueued:
-    case JobState::kRunning: break;
+    case JobState::kRunning:
+      break;
   }
   return Status(StatusCode::kDeadlineExceeded,
                 fmt::format("job {} did not finish within the call's deadline", record.job_id));
@@ -297,8 +317,8 @@ StatusOr<v1::JobResult> AlignmentApi::CallOutcome(const JobRecord& record) {
 StatusOr<v1::JobResult> AlignmentApi::CallBlocking(v1::JobSpec spec,
                                                    std::optional<SteadyTime> call_deadline) {
   SGALIGN_ASSIGN_OR_RETURN(v1::Job job, SubmitForCall(std::move(spec), call_deadline));
-  const SteadyTime until =
-      call_deadline.value_or(std::chrono::steady_clock::now() + options_.limits.default_sync_timeout);
+  const SteadyTime until = call_deadline.value_or(std::chrono::steady_clock::now() +
+                                                  options_.limits.default_sync_timeout);
   SGALIGN_ASSIGN_OR_RETURN(JobRecord record, watcher_->WaitBlocking(job.job_id(), until));
   if (!IsTerminal(record.state)) AbandonJob(record.job_id);
   return CallOutcome(record);

@@ -10,9 +10,12 @@
 // null) are borrowed and must outlive the API.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "service/api/job_watcher.h"
 #include "service/api/request_validation.h"
@@ -27,6 +30,10 @@ namespace sgalign::service {
 struct ApiOptions {
   RequestLimits limits;
   std::chrono::milliseconds watch_poll_interval{50};  // how often waiters look at their jobs
+  // The orphan sweep (JobAdmission::SweepOrphans): a QUEUED record this old without a task is
+  // given a new one. AlignmentServer sweeps every orphan_sweep_interval (0: never).
+  std::chrono::milliseconds orphan_grace{60'000};
+  std::chrono::milliseconds orphan_sweep_interval{30'000};
 };
 
 class AlignmentApi {
@@ -47,22 +54,20 @@ class AlignmentApi {
   StatusOr<std::chrono::steady_clock::time_point> WaitUntil(const v1::WaitJobRequest& request);
   // Blocking WaitJob for thread-per-request transports (REST); `call_deadline` ends it with
   // DEADLINE_EXCEEDED.
-  StatusOr<v1::Job> WaitJobBlocking(const v1::WaitJobRequest& request,
-                                    std::optional<std::chrono::steady_clock::time_point>
-                                        call_deadline);
+  StatusOr<v1::Job> WaitJobBlocking(
+      const v1::WaitJobRequest& request,
+      std::optional<std::chrono::steady_clock::time_point> call_deadline);
 
   // Synchronous calls: submits `spec` as a job whose own deadline is the call's (the default
   // sync timeout when the call has none). Returns the job as submitted.
-  StatusOr<v1::Job> SubmitForCall(v1::JobSpec spec,
-                                  std::optional<std::chrono::steady_clock::time_point>
-                                      call_deadline);
+  StatusOr<v1::Job> SubmitForCall(
+      v1::JobSpec spec, std::optional<std::chrono::steady_clock::time_point> call_deadline);
   // The terminal record's result, or its error as the call's status.
   static StatusOr<v1::JobResult> CallOutcome(const JobRecord& record);
   // Blocking synchronous call (REST): SubmitForCall + wait + CallOutcome; the job is cancelled
   // when the deadline passes first.
-  StatusOr<v1::JobResult> CallBlocking(v1::JobSpec spec,
-                                       std::optional<std::chrono::steady_clock::time_point>
-                                           call_deadline);
+  StatusOr<v1::JobResult> CallBlocking(
+      v1::JobSpec spec, std::optional<std::chrono::steady_clock::time_point> call_deadline);
   // Cancels a job that the caller gave up on (sync call ended); errors are ignored.
   void AbandonJob(const std::string& job_id);
 
@@ -71,6 +76,14 @@ class AlignmentApi {
 
   // OK when the backend answers (readiness).
   Status CheckBackend();
+
+  // From now on every submit (SubmitJob, the synchronous calls) is UNAVAILABLE; everything else
+  // is served as before. Shutdown calls it before the workers stop, so no job is accepted that
+  // no worker would run. Irreversible.
+  void StopAcceptingJobs();
+
+  // One pass of the orphan sweep (see ApiOptions): the ids of the jobs given a new first task.
+  StatusOr<std::vector<std::string>> SweepOrphanJobs();
 
   JobWatcher& watcher() { return *watcher_; }
   const RequestLimits& limits() const { return options_.limits; }
@@ -84,6 +97,9 @@ class AlignmentApi {
   ServiceMetrics* const metrics_;
   const ApiOptions options_;
   std::unique_ptr<JobWatcher> watcher_;
+  std::unique_ptr<JobAdmission> own_admission_;  // when the backend brings none
+  JobAdmission* admission_ = nullptr;
+  std::atomic<bool> accepting_{true};
 };
 
 }  // namespace sgalign::service

@@ -18,10 +18,10 @@ struct Entry {
   std::string job_id;
   std::string payload;
   WallTime enqueue_time{};
-  std::int32_t deliveries = 0;      // deliveries so far
+  std::int32_t deliveries = 0;  // deliveries so far
   bool in_flight = false;
-  SteadyTime visible_at{};          // delayed: becomes ready; in flight: visibility expires
-  bool timed = false;               // waiting in timed_ (delayed or in flight)
+  SteadyTime visible_at{};  // delayed: becomes ready; in flight: visibility expires
+  bool timed = false;       // waiting in timed_ (delayed or in flight)
 };
 
 std::string DeliveryId(std::uint64_t seq, std::int32_t delivery) {
@@ -170,6 +170,14 @@ class EmbeddedJobQueue final : public JobQueue {
     }
     s.dead_lettered = static_cast<std::int64_t>(dead_.size());
     return s;
+  }
+
+  StatusOr<bool> HoldsTaskOf(const std::string& job_id) override {
+    std::lock_guard lock(mu_);
+    for (const auto& [seq, e] : entries_) {
+      if (e.job_id == job_id) return true;
+    }
+    return false;
   }
 
   StatusOr<std::vector<sgalign::service::DeadLetter>> ListDeadLetters(int limit) override {

@@ -40,11 +40,11 @@
 namespace sgalign::service {
 
 struct QueueMessage {
-  std::string delivery_id;     // backend id of the message (Redis: the stream entry id)
-  std::string job_id;          // the job it belongs to (for logs and metrics; also in payload)
-  std::string payload;         // opaque task bytes
+  std::string delivery_id;  // backend id of the message (Redis: the stream entry id)
+  std::string job_id;       // the job it belongs to (for logs and metrics; also in payload)
+  std::string payload;      // opaque task bytes
   std::int32_t delivery_count = 1;
-  WallTime enqueue_time{};     // when Enqueue() accepted it (queue wait = now - enqueue_time)
+  WallTime enqueue_time{};  // when Enqueue() accepted it (queue wait = now - enqueue_time)
 };
 
 struct EnqueueOptions {
@@ -99,6 +99,14 @@ class JobQueue {
   virtual Status Touch(const QueueMessage& message) = 0;
 
   virtual StatusOr<QueueStats> Stats() = 0;
+
+  // Whether a message of `job_id` is in the queue (ready, delayed or in flight). For the
+  // embedded orphan sweep (job_admission.h); backends that track tasks otherwise (Redis: the
+  // job record names its task) answer UNIMPLEMENTED.
+  virtual StatusOr<bool> HoldsTaskOf(const std::string& job_id) {
+    (void)job_id;
+    return Status(StatusCode::kUnimplemented, "this queue does not index tasks by job");
+  }
 
   // The most recent dead letters, newest first, at most `limit`.
   virtual StatusOr<std::vector<sgalign::service::DeadLetter>> ListDeadLetters(int limit) = 0;

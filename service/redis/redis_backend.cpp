@@ -1,5 +1,7 @@
 #include "service/redis/redis_backend.h"
 
+#include "service/redis/redis_job_admission.h"
+
 namespace sgalign::redis {
 
 StatusOr<service::ServiceBackend> CreateRedisBackend(const RedisBackendOptions& options) {
@@ -8,6 +10,7 @@ StatusOr<service::ServiceBackend> CreateRedisBackend(const RedisBackendOptions& 
   SGALIGN_ASSIGN_OR_RETURN(backend.queue, CreateRedisJobQueue(pool, options.queue));
   SGALIGN_ASSIGN_OR_RETURN(backend.jobs, CreateRedisJobStore(pool, options.store));
   SGALIGN_ASSIGN_OR_RETURN(backend.scenes, CreateRedisSceneStore(pool, options.store));
+  backend.admission = CreateRedisJobAdmission(pool, options.queue, *backend.jobs);
   return backend;
 }
 

@@ -13,9 +13,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-Status Unavailable(std::string message) {
-  return {StatusCode::kUnavailable, std::move(message)};
-}
+Status Unavailable(std::string message) { return {StatusCode::kUnavailable, std::move(message)}; }
 
 timeval ToTimeval(std::chrono::milliseconds ms) {
   timeval tv{};
@@ -79,8 +77,7 @@ ReplyPtr SendArgv(redisContext* context, const std::vector<std::string>& args) {
     argv.push_back(arg.data());
     lengths.push_back(arg.size());
   }
-  void* raw = redisCommandArgv(context, static_cast<int>(argv.size()), argv.data(),
-                               lengths.data());
+  void* raw = redisCommandArgv(context, static_cast<int>(argv.size()), argv.data(), lengths.data());
   return ReplyPtr(static_cast<redisReply*>(raw));
 }
 
@@ -113,8 +110,8 @@ Status RedisConnection::ConnectOnce() {
                                              ToTimeval(config_.connect_timeout)));
   if (context == nullptr) return Unavailable("redis: cannot allocate a connection context");
   if (context->err != 0) {
-    return Unavailable(fmt::format("redis {}: connect failed: {}", endpoint.ToString(),
-                                   context->errstr));
+    return Unavailable(
+        fmt::format("redis {}: connect failed: {}", endpoint.ToString(), context->errstr));
   }
   if (redisSetTimeout(context.get(), ToTimeval(config_.command_timeout)) != REDIS_OK) {
     return Unavailable(fmt::format("redis {}: cannot set the command timeout: {}",
@@ -125,8 +122,8 @@ Status RedisConnection::ConnectOnce() {
   auto handshake = [&](const std::vector<std::string>& args) -> Status {
     ReplyPtr reply = SendArgv(context.get(), args);
     if (reply == nullptr) {
-      return Unavailable(fmt::format("redis {}: {} failed: {}", endpoint.ToString(), args[0],
-                                     context->errstr));
+      return Unavailable(
+          fmt::format("redis {}: {} failed: {}", endpoint.ToString(), args[0], context->errstr));
     }
     if (reply->type == REDIS_REPLY_ERROR) {
       // A wrong password or database is a configuration error, not an outage.
@@ -153,8 +150,8 @@ Status RedisConnection::EnsureConnected() {
     if (status.ok() || status.code() != StatusCode::kUnavailable) return status;
     if (interrupted_.load()) return status.WithContext("interrupted");
     if (Clock::now() + backoff > deadline) {
-      return status.WithContext(fmt::format("gave up reconnecting after {} ms",
-                                            policy.deadline.count()));
+      return status.WithContext(
+          fmt::format("gave up reconnecting after {} ms", policy.deadline.count()));
     }
     std::this_thread::sleep_for(backoff);
     backoff = std::min(backoff * 2, policy.max_backoff);
@@ -173,8 +170,8 @@ StatusOr<RedisReply> RedisConnection::Command(const std::vector<std::string>& ar
       // A restarted Redis answers LOADING until it has replayed its AOF: wait as for an outage.
       if (!IsTransientError(copy)) return copy;
       if (interrupted_.load() || Clock::now() + backoff > deadline) {
-        return Unavailable(fmt::format("redis {}: {}: {}", config_.endpoint.ToString(), args[0],
-                                       copy.str));
+        return Unavailable(
+            fmt::format("redis {}: {}: {}", config_.endpoint.ToString(), args[0], copy.str));
       }
       std::this_thread::sleep_for(backoff);
       backoff = std::min(backoff * 2, config_.reconnect.max_backoff);
@@ -182,9 +179,8 @@ StatusOr<RedisReply> RedisConnection::Command(const std::vector<std::string>& ar
     }
 
     // Transport failure: the context is unusable. Drop it and send again on a new one.
-    Status failure = Unavailable(fmt::format("redis {}: {} failed: {}",
-                                             config_.endpoint.ToString(), args[0],
-                                             context_->errstr));
+    Status failure = Unavailable(fmt::format("redis {}: {} failed: {}", config_.endpoint.ToString(),
+                                             args[0], context_->errstr));
     context_.reset();
     if (interrupted_.load()) return failure.WithContext("interrupted");
     if (Clock::now() + backoff > deadline) return failure;
@@ -195,7 +191,12 @@ StatusOr<RedisReply> RedisConnection::Command(const std::vector<std::string>& ar
 
 StatusOr<RedisReply> RedisConnection::Call(const std::vector<std::string>& args) {
   SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, Command(args));
-  if (reply.is_error()) return Internal("redis {}: {}", args[0], reply.str);
+  if (reply.is_error()) {
+    if (reply.ErrorCode() == "OOM") {  // maxmemory reached: the client may retry later
+      return ResourceExhausted("redis {}: out of memory ({})", args[0], reply.str);
+    }
+    return Internal("redis {}: {}", args[0], reply.str);
+  }
   return reply;
 }
 

@@ -9,7 +9,10 @@ Status StatusFromErrorReply(const RedisReply& reply, std::string_view what) {
   const auto make = [&](StatusCode status_code) {
     return Status(status_code, fmt::format("{}: {}", what, message));
   };
-  if (code == "QUEUE_FULL" || code == "STORE_FULL") return make(StatusCode::kResourceExhausted);
+  // OOM: Redis reached its maxmemory and refuses writes; the request may be retried later.
+  if (code == "QUEUE_FULL" || code == "STORE_FULL" || code == "OOM") {
+    return make(StatusCode::kResourceExhausted);
+  }
   if (code == "NOT_FOUND") return make(StatusCode::kNotFound);
   if (code == "TERMINAL") return make(StatusCode::kFailedPrecondition);
   if (code == "CONFLICT") return make(StatusCode::kAlreadyExists);

@@ -6,6 +6,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "service/queue/job_admission.h"
 #include "service/redis/redis_errors.h"
 #include "service/redis/redis_keys.h"
 #include "service/redis/redis_script.h"
@@ -26,12 +27,6 @@ using service::JobState;
 using service::WallClock;
 using service::WallTime;
 
-// 96 random bits as hex, like the embedded store's ids.
-std::string NewJobId() {
-  thread_local std::mt19937_64 rng{std::random_device{}()};
-  return fmt::format("job-{:016x}{:08x}", rng(), static_cast<std::uint32_t>(rng()));
-}
-
 std::string Micros(WallTime t) {
   return std::to_string(
       std::chrono::duration_cast<std::chrono::microseconds>(t.time_since_epoch()).count());
@@ -41,16 +36,14 @@ WallTime FromMicros(std::int64_t us) {
   return WallTime(std::chrono::duration_cast<WallClock::duration>(std::chrono::microseconds(us)));
 }
 
-std::string WithStorePrelude(const char* body) {
-  return std::string(lua::kStorePrelude) + body;
-}
+std::string WithStorePrelude(const char* body) { return std::string(lua::kStorePrelude) + body; }
 
 // Record fields without the (large) request and result: what List() returns.
 const std::vector<std::string>& SummaryFields() {
   static const std::vector<std::string> fields = {
-      "kind",           "state",      "attempts",   "error_code",      "error_message",
-      "progress_done",  "progress_total", "idempotency_key", "request_digest", "create_us",
-      "start_us",       "end_us",     "deadline_us", "worker_id",      "version"};
+      "kind",          "state",          "attempts",        "error_code",     "error_message",
+      "progress_done", "progress_total", "idempotency_key", "request_digest", "create_us",
+      "start_us",      "end_us",         "deadline_us",     "worker_id",      "version"};
   return fields;
 }
 
@@ -93,9 +86,9 @@ StatusOr<JobRecord> RecordFromFields(const std::string& job_id, const FieldMap& 
   record.attempts = static_cast<std::int32_t>(number("attempts"));
   const auto code = number("error_code");
   if (code != 0) {
-    record.error = Status(code >= 1 && code <= 16 ? static_cast<StatusCode>(code)
-                                                  : StatusCode::kUnknown,
-                          text("error_message"));
+    record.error =
+        Status(code >= 1 && code <= 16 ? static_cast<StatusCode>(code) : StatusCode::kUnknown,
+               text("error_message"));
   }
   record.progress.done = static_cast<std::int32_t>(number("progress_done"));
   record.progress.total = static_cast<std::int32_t>(number("progress_total"));
@@ -140,15 +133,14 @@ class RedisJobStore final : public service::JobStore {
         list_("job_list", WithStorePrelude(lua::kListJobs)) {}
 
   StatusOr<CreateJobResult> Create(JobRecord record) override {
-    const std::string id = NewJobId();
-    SGALIGN_ASSIGN_OR_RETURN(
-        RedisReply reply,
-        Run(create_, {keys_.JobIndex()},
-            {keys_.prefix(), id, std::to_string(static_cast<int>(record.kind)),
-             record.idempotency_key, record.request_digest, record.request,
-             record.deadline ? Micros(*record.deadline) : std::string(),
-             std::to_string(std::max(0, record.progress.done)),
-             std::to_string(std::max(0, record.progress.total))}));
+    SGALIGN_ASSIGN_OR_RETURN(const std::string id, service::NewJobId());
+    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
+                             Run(create_, {keys_.JobIndex()},
+                                 {keys_.prefix(), id, std::to_string(static_cast<int>(record.kind)),
+                                  record.idempotency_key, record.request_digest, record.request,
+                                  record.deadline ? Micros(*record.deadline) : std::string(),
+                                  std::to_string(std::max(0, record.progress.done)),
+                                  std::to_string(std::max(0, record.progress.total))}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "create job");
     if (!reply.is_array() || reply.elements.size() != 2) {
       return Internal("create job: unexpected reply {}", reply.Describe());
@@ -240,12 +232,10 @@ class RedisJobStore final : public service::JobStore {
     return Status::Ok();
   }
 
-  Status UpdateProgress(const std::string& job_id, std::int32_t done,
-                        std::int32_t total) override {
-    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
-                             Run(update_progress_, {},
-                                 {keys_.prefix(), job_id, std::to_string(done),
-                                  std::to_string(total)}));
+  Status UpdateProgress(const std::string& job_id, std::int32_t done, std::int32_t total) override {
+    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, Run(update_progress_, {},
+                                                   {keys_.prefix(), job_id, std::to_string(done),
+                                                    std::to_string(total)}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "update progress");
     NotifyChanged(job_id);
     return Status::Ok();
@@ -304,16 +294,14 @@ class RedisJobStore final : public service::JobStore {
 
   StatusOr<std::int32_t> PutPartResult(const std::string& job_id, std::int32_t part_index,
                                        std::string bytes) override {
-    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
-                             Run(put_part_, {},
-                                 {keys_.prefix(), job_id, std::to_string(part_index),
-                                  std::move(bytes)}));
+    SGALIGN_ASSIGN_OR_RETURN(
+        RedisReply reply,
+        Run(put_part_, {}, {keys_.prefix(), job_id, std::to_string(part_index), std::move(bytes)}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "put part result");
     return static_cast<std::int32_t>(reply.AsInteger().value_or(0));
   }
 
-  StatusOr<std::map<std::int32_t, std::string>> GetPartResults(
-      const std::string& job_id) override {
+  StatusOr<std::map<std::int32_t, std::string>> GetPartResults(const std::string& job_id) override {
     SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, Run(get_parts_, {}, {keys_.prefix(), job_id}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "get part results");
     if (!reply.is_array() || reply.elements.size() % 2 != 0) {
@@ -338,7 +326,8 @@ class RedisJobStore final : public service::JobStore {
 
  private:
   static std::int64_t TtlMillis(std::chrono::seconds ttl) {
-    return std::max<std::int64_t>(1, std::chrono::duration_cast<std::chrono::milliseconds>(ttl).count());
+    return std::max<std::int64_t>(
+        1, std::chrono::duration_cast<std::chrono::milliseconds>(ttl).count());
   }
 
   StatusOr<RedisReply> Run(const RedisScript& script, const std::vector<std::string>& keys,

@@ -34,6 +34,10 @@ StatusOr<RedisReply> RedisScript::Run(RedisConnection& connection,
     SGALIGN_ASSIGN_OR_RETURN(command[1], Load(connection));
     SGALIGN_ASSIGN_OR_RETURN(reply, connection.Command(command));
   }
+  if (reply.is_error() && reply.ErrorCode() == "ERR" &&
+      reply.str.find("OOM command not allowed") != std::string::npos) {
+    return ResourceExhausted("redis script {}: out of memory ({})", name_, reply.str);
+  }
   if (reply.is_error() && reply.ErrorCode() == "ERR") {
     return Internal("redis script {}: {}", name_, reply.str);
   }

@@ -74,6 +74,95 @@ redis.call('ZADD', index, now, id)
 return {'CREATED', id}
 )lua";
 
+// Job admission (service/queue/job_admission.h): kCreateJob and the queue's kEnqueue in one
+// script, run with kStorePrelude and kQueuePrelude. KEYS: index, stream, delayed.
+// ARGV: prefix, job_id, kind, idempotency_key, request_digest, request, deadline_us,
+// progress_done, progress_total, mid, payload, max_depth.
+// Order: an existing job of the idempotency key is returned ({'EXISTING', id}: it was admitted
+// with its task); a full queue is refused (QUEUE_FULL) before anything is written; then the
+// key, the record, the index entry and the stream entry are written together. The record's field
+// task_mid names its first task's message (the orphan sweep below checks it still exists).
+inline constexpr const char* kAdmitJob = R"lua(
+local index, stream, delayed = KEYS[1], KEYS[2], KEYS[3]
+local prefix, id, idem, mid = ARGV[1], ARGV[2], ARGV[4], ARGV[10]
+local key = job_key(prefix, id)
+if redis.call('EXISTS', key) == 1 then return {'CREATED', id} end
+local idem_key = prefix .. 'idem:' .. idem
+if idem ~= '' then
+  local existing = redis.call('GET', idem_key)
+  if existing and redis.call('EXISTS', job_key(prefix, existing)) == 1 then
+    if redis.call('HGET', job_key(prefix, existing), 'request_digest') ~= ARGV[5] then
+      return redis.error_reply("CONFLICT idempotency key '" .. idem .. "' was used for job " ..
+                               existing .. " with a different request")
+    end
+    return {'EXISTING', existing}
+  end
+end
+local depth = redis.call('XLEN', stream) + redis.call('ZCARD', delayed)
+if depth >= tonumber(ARGV[12]) then return redis.error_reply('QUEUE_FULL ' .. depth) end
+if idem ~= '' then redis.call('SET', idem_key, id) end
+local now = fmt(now_us())
+redis.call('HSET', key, 'kind', ARGV[3], 'state', '1', 'attempts', '0', 'error_code', '0',
+           'error_message', '', 'progress_done', ARGV[8], 'progress_total', ARGV[9],
+           'idempotency_key', idem, 'request_digest', ARGV[5], 'request', ARGV[6],
+           'result', '', 'create_us', now, 'start_us', '', 'end_us', '', 'deadline_us', ARGV[7],
+           'worker_id', '', 'version', '1', 'task_mid', mid)
+redis.call('ZADD', index, now, id)
+local mkey = msg_key(prefix, mid)
+redis.call('HSET', mkey, 'job_id', id, 'payload', ARGV[11], 'enqueue_ms', fmt(now_ms()),
+           'deliveries', '0', 'entry', '')
+redis.call('HSET', mkey, 'entry', redis.call('XADD', stream, '*', 'mid', mid))
+return {'CREATED', id}
+)lua";
+
+// The orphan sweep, step 1 (run with kStorePrelude and kQueuePrelude). KEYS: index.
+// ARGV: prefix, cutoff_us, batch. Looks at up to `batch` index entries created before cutoff_us,
+// resuming after the last entry the previous call looked at (prefix .. 'sweep:cursor', a create
+// time; wraps around at the end). Returns the ids of QUEUED records whose task message is gone
+// (or that never named one).
+inline constexpr const char* kFindOrphanJobs = R"lua(
+local index = KEYS[1]
+local prefix, cutoff, batch = ARGV[1], ARGV[2], tonumber(ARGV[3])
+local cursor_key = prefix .. 'sweep:cursor'
+local from = redis.call('GET', cursor_key) or '-inf'
+if from ~= '-inf' then from = '(' .. from end
+local entries = redis.call('ZRANGEBYSCORE', index, from, cutoff, 'WITHSCORES', 'LIMIT', 0, batch)
+local orphans = {}
+for i = 1, #entries, 2 do
+  local id = entries[i]
+  local m = redis.call('HMGET', job_key(prefix, id), 'state', 'task_mid')
+  if m[1] == '1' and (not m[2] or m[2] == '' or
+                      redis.call('EXISTS', msg_key(prefix, m[2])) == 0) then
+    orphans[#orphans + 1] = id
+  end
+end
+if #entries < 2 * batch then
+  redis.call('DEL', cursor_key)
+else
+  redis.call('SET', cursor_key, entries[#entries])
+end
+return orphans
+)lua";
+
+// The orphan sweep, step 2 (with kStorePrelude and kQueuePrelude). KEYS: stream.
+// ARGV: prefix, job_id, mid, payload. If the record is still QUEUED without a live task, enqueues
+// `payload` as its new task (never refused for depth: the job was accepted) and names it in
+// task_mid. Returns 1 when it enqueued, 0 when the record no longer needed it.
+inline constexpr const char* kReattachJobTask = R"lua(
+local stream = KEYS[1]
+local prefix, id, mid = ARGV[1], ARGV[2], ARGV[3]
+local key = job_key(prefix, id)
+local m = redis.call('HMGET', key, 'state', 'task_mid')
+if m[1] ~= '1' then return 0 end
+if m[2] and m[2] ~= '' and redis.call('EXISTS', msg_key(prefix, m[2])) == 1 then return 0 end
+local mkey = msg_key(prefix, mid)
+redis.call('HSET', mkey, 'job_id', id, 'payload', ARGV[4], 'enqueue_ms', fmt(now_ms()),
+           'deliveries', '0', 'entry', '')
+redis.call('HSET', mkey, 'entry', redis.call('XADD', stream, '*', 'mid', mid))
+redis.call('HSET', key, 'task_mid', mid)
+return 1
+)lua";
+
 // KEYS: index, expiry. ARGV: prefix, job_id. Removes the record, its parts and its
 // idempotency key (if the key still names this job).
 inline constexpr const char* kEraseJob = R"lua(

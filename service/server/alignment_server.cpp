@@ -1,8 +1,11 @@
 #include "service/server/alignment_server.h"
 
 #include <atomic>
+#include <condition_variable>
 #include <fstream>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
@@ -39,8 +42,7 @@ StatusOr<std::shared_ptr<grpc::ServerCredentials>> GrpcCredentials(const TlsFile
   options.pem_key_cert_pairs.push_back(std::move(pair));
   if (!tls.client_ca_file.empty()) {
     SGALIGN_ASSIGN_OR_RETURN(options.pem_root_certs, ReadFile(tls.client_ca_file, "client CA"));
-    options.client_certificate_request =
-        GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+    options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
   return grpc::SslServerCredentials(options);
 }
@@ -74,6 +76,28 @@ struct AlignmentServer::Impl {
   int metrics_port = 0;
   std::atomic<bool> serving{false};
   bool shut_down = false;
+  // The orphan sweep thread (ApiOptions::orphan_sweep_interval).
+  std::thread sweeper;
+  std::mutex sweeper_mu;
+  std::condition_variable sweeper_cv;
+  bool sweeper_stop = false;  // guarded by sweeper_mu
+
+  void RunSweeper() {
+    const auto interval = options.api.orphan_sweep_interval;
+    std::unique_lock lock(sweeper_mu);
+    while (!sweeper_cv.wait_for(lock, interval, [&] { return sweeper_stop; })) {
+      lock.unlock();
+      auto swept = api.SweepOrphanJobs();
+      if (!swept.ok()) {
+        spdlog::warn("orphan job sweep: {}", swept.status().ToString());
+      } else {
+        for (const std::string& id : *swept) {
+          spdlog::warn("job {} was queued without a task: enqueued it again", id);
+        }
+      }
+      lock.lock();
+    }
+  }
 };
 
 AlignmentServer::AlignmentServer(ServiceBackend& backend, const AlignmentPipeline* pipeline,
@@ -94,8 +118,8 @@ Status AlignmentServer::Start() {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   builder.AddListeningPort(s.options.grpc.ToString(), credentials, &s.grpc_port);
-  const int max_bytes = static_cast<int>(
-      std::min<std::size_t>(s.options.api.limits.max_message_bytes, INT32_MAX));
+  const int max_bytes =
+      static_cast<int>(std::min<std::size_t>(s.options.api.limits.max_message_bytes, INT32_MAX));
   builder.SetMaxReceiveMessageSize(max_bytes);
   builder.SetMaxSendMessageSize(max_bytes);
   builder.RegisterService(&s.grpc_service);
@@ -111,8 +135,8 @@ Status AlignmentServer::Start() {
     rest_options.tls_cert_file = s.options.tls.cert_file;
     rest_options.tls_key_file = s.options.tls.key_file;
     rest_options.threads = s.options.rest_threads;
-    s.rest = std::make_unique<RestGateway>(s.api, s.options.auth, &s.metrics, s.registry,
-                                           readiness, rest_options);
+    s.rest = std::make_unique<RestGateway>(s.api, s.options.auth, &s.metrics, s.registry, readiness,
+                                           rest_options);
     SGALIGN_ASSIGN_OR_RETURN(s.rest_port, s.rest->Start(*s.options.rest));
   }
   if (s.options.metrics) {
@@ -124,6 +148,9 @@ Status AlignmentServer::Start() {
     worker.parallel_tasks = s.options.worker_slots;
     s.workers = std::make_unique<WorkerLoop>(s.backend, *s.pipeline, &s.metrics, worker);
     SGALIGN_RETURN_IF_ERROR(s.workers->Start());
+  }
+  if (s.options.api.orphan_sweep_interval.count() > 0) {
+    s.sweeper = std::thread([&s] { s.RunSweeper(); });
   }
   s.grpc_server->GetHealthCheckService()->SetServingStatus(true);
   s.grpc_server->GetHealthCheckService()->SetServingStatus(kServiceName, true);
@@ -146,6 +173,16 @@ void AlignmentServer::Shutdown(std::chrono::milliseconds grace) {
     s.grpc_server->GetHealthCheckService()->SetServingStatus(false);
     s.grpc_server->GetHealthCheckService()->SetServingStatus(kServiceName, false);
   }
+  // Submits end first: a job accepted now would wait for workers that are stopping.
+  s.api.StopAcceptingJobs();
+  if (s.sweeper.joinable()) {
+    {
+      std::lock_guard lock(s.sweeper_mu);
+      s.sweeper_stop = true;
+    }
+    s.sweeper_cv.notify_all();
+    s.sweeper.join();
+  }
   if (s.workers) s.workers->Stop();
   if (s.grpc_server) {
     s.grpc_server->Shutdown(std::chrono::system_clock::now() + grace);
@@ -163,7 +200,8 @@ prometheus::Registry& AlignmentServer::registry() { return impl_->registry; }
 AlignmentApi& AlignmentServer::api() { return impl_->api; }
 
 Status AlignmentServer::Ready() {
-  if (!impl_->serving) return Status(StatusCode::kUnavailable, "not serving (starting or stopping)");
+  if (!impl_->serving)
+    return Status(StatusCode::kUnavailable, "not serving (starting or stopping)");
   return impl_->api.CheckBackend();
 }
 

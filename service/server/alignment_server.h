@@ -5,7 +5,8 @@
 // flag parsing (server_config.h); tests run it in-process on free ports.
 //
 // Shutdown (SIGTERM in sgalign-server): Shutdown() marks the server not ready (health
-// NOT_SERVING, /readyz 503), stops the workers taking tasks and lets in-flight tasks finish or
+// NOT_SERVING, /readyz 503), refuses further submits (UNAVAILABLE), then stops the workers taking
+// tasks and lets in-flight tasks finish or
 // hands them back (WorkerLoop::Stop), then stops the gRPC server (open calls get until `grace`)
 // and the HTTP servers.
 //

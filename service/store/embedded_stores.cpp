@@ -4,20 +4,15 @@
 #include <condition_variable>
 #include <map>
 #include <mutex>
-#include <random>
 #include <tuple>
 #include <unordered_map>
 
 #include <fmt/format.h>
 
+#include "service/queue/job_admission.h"
+
 namespace sgalign::service {
 namespace {
-
-// 96 random bits as hex: unguessable enough that one client cannot stumble on another's job.
-std::string NewJobId() {
-  thread_local std::mt19937_64 rng{std::random_device{}()};
-  return fmt::format("job-{:016x}{:08x}", rng(), static_cast<std::uint32_t>(rng()));
-}
 
 std::int64_t Nanos(WallTime t) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
@@ -65,8 +60,10 @@ class EmbeddedJobStore final : public JobStore {
         return CreateJobResult{existing, false};
       }
     }
-    std::string id = NewJobId();
-    while (jobs_.contains(id)) id = NewJobId();
+    SGALIGN_ASSIGN_OR_RETURN(std::string id, NewJobId());  // 128 bits of the CSPRNG
+    while (jobs_.contains(id)) {
+      SGALIGN_ASSIGN_OR_RETURN(id, NewJobId());
+    }
     record.job_id = id;
     record.state = JobState::kQueued;
     record.attempts = 0;
@@ -164,8 +161,7 @@ class EmbeddedJobStore final : public JobStore {
     return Status::Ok();
   }
 
-  Status UpdateProgress(const std::string& job_id, std::int32_t done,
-                        std::int32_t total) override {
+  Status UpdateProgress(const std::string& job_id, std::int32_t done, std::int32_t total) override {
     std::lock_guard lock(mu_);
     SGALIGN_ASSIGN_OR_RETURN(Slot * slot, Find(job_id));
     JobRecord& r = slot->record;
@@ -234,8 +230,7 @@ class EmbeddedJobStore final : public JobStore {
     return static_cast<std::int32_t>(slot->parts.size());
   }
 
-  StatusOr<std::map<std::int32_t, std::string>> GetPartResults(
-      const std::string& job_id) override {
+  StatusOr<std::map<std::int32_t, std::string>> GetPartResults(const std::string& job_id) override {
     std::lock_guard lock(mu_);
     SGALIGN_ASSIGN_OR_RETURN(Slot * slot, Find(job_id));
     return slot->parts;

@@ -7,7 +7,7 @@ sgalign_library(sgalign_service_testing
   PUBLIC_DEPS sgalign_core)
 
 sgalign_test(service_store_test
-  SOURCES embedded_job_queue_test.cpp embedded_stores_test.cpp
+  SOURCES embedded_job_queue_test.cpp embedded_stores_test.cpp job_admission_test.cpp
   DEPS sgalign_service_store)
 
 sgalign_test(service_codec_test

@@ -639,5 +639,26 @@ TEST_F(ServerE2eTest, ShutdownMarksTheServerNotReady) {
   EXPECT_EQ(Server().Ready().code(), StatusCode::kUnavailable);
 }
 
+TEST_F(ServerE2eTest, ShutdownRefusesSubmitsWhileTheWorkersStillRunAcceptedJobs) {
+  auto c = Client();
+  auto accepted = c->Submit(
+      AlignSpec(SceneInline(MakeScene("before-src")), SceneInline(MakeScene("before-ref"))));
+  ASSERT_TRUE(accepted.ok()) << accepted.status().ToString();
+  // The first step of Shutdown(): from here on no job is accepted that no worker would run.
+  Server().api().StopAcceptingJobs();
+  auto refused = c->Submit(
+      AlignSpec(SceneInline(MakeScene("after-src")), SceneInline(MakeScene("after-ref"))));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kUnavailable);
+  httplib::Client rest("127.0.0.1", RestPort());
+  auto posted = rest.Post("/v1/jobs", "{}", "application/json");
+  ASSERT_TRUE(posted);
+  EXPECT_EQ(posted->status, 503) << posted->body;
+  // What was accepted still runs to the end.
+  auto done = c->WaitJob(accepted->job_id(), std::chrono::seconds(30));
+  ASSERT_TRUE(done.ok()) << done.status().ToString();
+  EXPECT_EQ(done->state(), v1::JOB_STATE_SUCCEEDED);
+}
+
 }  // namespace
 }  // namespace sgalign::service

@@ -19,7 +19,7 @@ sgalign_test(redis_job_queue_test
   DEPS sgalign_redis sgalign_redis_test_fixture)
 
 sgalign_test(redis_stores_test
-  SOURCES redis_job_store_test.cpp redis_scene_store_test.cpp
+  SOURCES redis_job_store_test.cpp redis_scene_store_test.cpp redis_job_admission_test.cpp
   DEPS sgalign_redis sgalign_redis_test_fixture)
 
 # The service end to end over Redis: the front end in the test process, worker processes of
