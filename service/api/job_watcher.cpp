@@ -36,6 +36,7 @@ std::uint64_t JobWatcher::Watch(std::string job_id, std::uint64_t known_version,
 }
 
 void JobWatcher::Unwatch(std::uint64_t watch_id) {
+  if (watch_id == 0) return;  // no watch (0 is never an id): nothing to wait for
   std::unique_lock lock(mu_);
   watches_.erase(watch_id);
   if (std::this_thread::get_id() == watcher_thread_) return;

@@ -9,8 +9,10 @@ namespace sgalign::service {
 namespace {
 
 std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r'))
+    s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -55,13 +57,20 @@ StatusOr<TokenAuthenticator> TokenAuthenticator::Create(const std::string& token
 Status TokenAuthenticator::Check(std::string_view authorization) const {
   if (!enabled()) return Status::Ok();
   if (authorization.empty()) {
-    return {StatusCode::kUnauthenticated, "missing credentials: send 'authorization: Bearer <token>'"};
+    return {StatusCode::kUnauthenticated,
+            "missing credentials: send 'authorization: Bearer <token>'"};
   }
   constexpr std::string_view kScheme = "Bearer ";
-  if (authorization.size() <= kScheme.size() || authorization.substr(0, kScheme.size()) != kScheme) {
+  if (authorization.size() <= kScheme.size() ||
+      authorization.substr(0, kScheme.size()) != kScheme) {
     return {StatusCode::kUnauthenticated, "the authorization value must be 'Bearer <token>'"};
   }
-  const std::string digest = Sha256Hex(Trim(authorization.substr(kScheme.size())));
+  // Exactly one token after exactly one space: no padding, no second word.
+  const std::string_view token = authorization.substr(kScheme.size());
+  if (token.find_first_of(" \t\r\n") != std::string_view::npos) {
+    return {StatusCode::kUnauthenticated, "the authorization value must be 'Bearer <token>'"};
+  }
+  const std::string digest = Sha256Hex(token);
   if (!digests_.contains(digest)) return {StatusCode::kUnauthenticated, "invalid token"};
   return Status::Ok();
 }

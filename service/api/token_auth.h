@@ -30,8 +30,9 @@ class TokenAuthenticator {
   bool enabled() const { return !digests_.empty(); }
   std::size_t token_count() const { return digests_.size(); }
 
-  // OK, or UNAUTHENTICATED with the reason. `authorization` is the header's value
-  // ("Bearer <token>"); empty when the call had none.
+  // OK, or UNAUTHENTICATED with the reason. `authorization` is the header's value, exactly
+  // "Bearer <token>" (one space, nothing around the token); empty when the call had none.
+  // Callers refuse a request that carries the header more than once before asking.
   Status Check(std::string_view authorization) const;
 
  private:

@@ -76,7 +76,7 @@ class WatchReactor final : public grpc::ServerUnaryReactor {
       std::lock_guard lock(mu_);
       id = watch_id_;
     }
-    watcher_.Unwatch(id);
+    if (id != 0) watcher_.Unwatch(id);  // a stream refused before Begin() has no watch
     delete this;
   }
 
@@ -145,7 +145,7 @@ class ProgressStreamReactor final : public grpc::ServerWriteReactor<v1::Job> {
       std::lock_guard lock(mu_);
       id = watch_id_;
     }
-    watcher_.Unwatch(id);
+    if (id != 0) watcher_.Unwatch(id);  // a stream refused before Begin() has no watch
     delete this;
   }
 
@@ -216,6 +216,9 @@ SceneAlignmentGrpcService::SceneAlignmentGrpcService(AlignmentApi& api,
 Status SceneAlignmentGrpcService::Authenticate(grpc::CallbackServerContext* context) const {
   if (!auth_.enabled()) return Status::Ok();
   const auto& metadata = context->client_metadata();
+  if (metadata.count("authorization") > 1) {
+    return {StatusCode::kUnauthenticated, "more than one authorization value"};
+  }
   auto it = metadata.find("authorization");
   if (it == metadata.end()) return auth_.Check("");
   return auth_.Check(std::string_view(it->second.data(), it->second.size()));

@@ -132,13 +132,24 @@ struct RestGateway::Impl {
   std::unique_ptr<httplib::Server> server;
   std::thread thread;
 
+  // The bearer token of the request (exactly one Authorization header).
+  Status Authenticate(const httplib::Request& req) const {
+    if (req.get_header_value_count("Authorization") > 1) {
+      return {StatusCode::kUnauthenticated, "more than one Authorization header"};
+    }
+    return auth.Check(req.get_header_value("Authorization"));
+  }
+
+  // The API routes need a token; /healthz, /readyz and /metrics do not.
+  static bool NeedsToken(const httplib::Request& req) { return req.path.rfind("/v1/", 0) == 0; }
+
   // Authenticates, runs `handler`, counts the request as `rpc` with its gRPC code.
   // No exception leaves it: one thrown by the handler (or by anything it calls) answers
   // INTERNAL with the exception's message, as the job API would.
   void Serve(const char* rpc, const httplib::Request& req, httplib::Response& res,
              const std::function<Status(httplib::Response*)>& handler) {
     const auto start = std::chrono::steady_clock::now();
-    Status status = auth.Check(req.get_header_value("Authorization"));
+    Status status = Authenticate(req);
     if (status.ok()) {
       try {
         status = handler(&res);
@@ -338,6 +349,25 @@ struct RestGateway::Impl {
       }
       res.status = http_status;  // keep httplib's own status (405, 414, 416, ...)
     });
+    // Authentication before the body is read: httplib runs the pre-routing handler after the
+    // headers and before it reads any content, and asks the expect handler before it answers
+    // "100 Continue". An unauthenticated request therefore costs its headers only.
+    s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      if (!NeedsToken(req)) return httplib::Server::HandlerResponse::Unhandled;
+      const Status status = Authenticate(req);
+      if (status.ok()) return httplib::Server::HandlerResponse::Unhandled;
+      WriteError(status, &res);
+      res.set_header("Connection", "close");
+      if (metrics != nullptr) metrics->Request("rest.unauthenticated", "UNAUTHENTICATED", 0.0);
+      return httplib::Server::HandlerResponse::Handled;
+    });
+    s.set_expect_100_continue_handler([this](const httplib::Request& req, httplib::Response& res) {
+      if (!NeedsToken(req)) return 100;
+      const Status status = Authenticate(req);
+      if (status.ok()) return 100;
+      WriteError(status, &res);
+      return res.status;
+    });
     s.set_exception_handler(
         [](const httplib::Request&, httplib::Response& res, std::exception_ptr error) noexcept {
           std::string what;
@@ -376,6 +406,10 @@ StatusOr<int> RestGateway::Start(const ListenAddress& address) {
     return new httplib::ThreadPool(static_cast<std::size_t>(threads));
   };
   impl.server->set_payload_max_length(impl.api.limits().max_message_bytes);
+  // A client that sends its request slowly holds a thread for at most this long per read, so
+  // `threads` bounds the requests in flight, authenticated or not.
+  impl.server->set_read_timeout(std::chrono::seconds(10));
+  impl.server->set_keep_alive_max_count(100);
   impl.AddRoutes();
   int port = address.port;
   if (port == 0) {

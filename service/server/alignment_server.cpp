@@ -10,6 +10,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/resource_quota.h>
 #include <spdlog/spdlog.h>
 
 #include "service/grpc/grpc_service.h"
@@ -120,6 +121,12 @@ Status AlignmentServer::Start() {
   builder.AddListeningPort(s.options.grpc.ToString(), credentials, &s.grpc_port);
   const int max_bytes =
       static_cast<int>(std::min<std::size_t>(s.options.api.limits.max_message_bytes, INT32_MAX));
+  grpc::ResourceQuota quota("sgalign-server");
+  quota.Resize(s.options.grpc_memory_quota_bytes);
+  quota.SetMaxThreads(s.options.grpc_max_threads);
+  builder.SetResourceQuota(quota);
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS,
+                             s.options.grpc_max_concurrent_streams);
   builder.SetMaxReceiveMessageSize(max_bytes);
   builder.SetMaxSendMessageSize(max_bytes);
   builder.RegisterService(&s.grpc_service);

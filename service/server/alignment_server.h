@@ -47,6 +47,11 @@ struct AlignmentServerOptions {
   TokenAuthenticator auth;
   TlsFiles tls;
   int rest_threads = 32;
+  // gRPC transport limits: HTTP/2 streams one connection may have open at once, and the memory
+  // and threads the server's resource quota allows in all.
+  int grpc_max_concurrent_streams = 256;
+  std::size_t grpc_memory_quota_bytes = std::size_t{2} << 30;
+  int grpc_max_threads = 256;
 };
 
 class AlignmentServer {

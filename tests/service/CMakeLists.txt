@@ -40,6 +40,11 @@ sgalign_test(service_rest_robustness_test
   SOURCES rest_robustness_test.cpp server_fixture.cpp
   DEPS sgalign_service_frontend sgalign_service_testing sgalign_client nlohmann_json::nlohmann_json)
 
+# Every gRPC method and REST route against every kind of bad credentials.
+sgalign_test(service_auth_matrix_test
+  SOURCES auth_matrix_test.cpp server_fixture.cpp
+  DEPS sgalign_service_frontend sgalign_service_testing sgalign_client PkgConfig::HTTPLIB)
+
 # With the real pipeline and a randomly initialised model.
 sgalign_test(service_real_pipeline_test
   SOURCES real_pipeline_e2e_test.cpp

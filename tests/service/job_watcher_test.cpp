@@ -140,6 +140,15 @@ TEST(JobWatcher, AWatchWhoseTimeIsUpEndsTimedOutWithTheCurrentRecord) {
   EXPECT_EQ(record->state, JobState::kQueued);
 }
 
+TEST(JobWatcher, UnwatchOfNoWatchReturnsAtOnce) {
+  auto store = NewEmbeddedJobStore();
+  JobWatcher watcher(*store, milliseconds(10));
+  // 0 is what a caller holds when it never began a watch (a stream refused before it started).
+  auto done = std::async(std::launch::async, [&] { watcher.Unwatch(0); });
+  EXPECT_EQ(done.wait_for(std::chrono::seconds(5)), std::future_status::ready);
+  watcher.Stop();
+}
+
 TEST(JobWatcher, AnUnknownJobEndsTheWatchWithNotFound) {
   auto store = NewEmbeddedJobStore();
   JobWatcher watcher(*store, kNeverPolls);
