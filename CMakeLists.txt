@@ -22,6 +22,16 @@ endif()
 option(SGALIGN_WERROR "Treat compiler warnings as errors" OFF)
 option(SGALIGN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SGALIGN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# Sanitizers for every target of the build, e.g. -DSGALIGN_SANITIZE=address,undefined (docs/
+# reliability.md). Any undefined behaviour ends the test that hit it instead of being reported.
+set(SGALIGN_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list; empty: none")
+if(SGALIGN_SANITIZE)
+  add_compile_options(-fsanitize=${SGALIGN_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${SGALIGN_SANITIZE})
+  if(SGALIGN_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SgalignWarnings)
