@@ -5,6 +5,7 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -58,6 +59,7 @@ class EmbeddedJobQueue final : public JobQueue {
     }
     const std::uint64_t seq = next_seq_++;
     Entry& e = entries_[seq];
+    ++tasks_of_job_[job_id];
     e.job_id = job_id;
     e.payload = std::move(payload);
     e.enqueue_time = WallClock::now();
@@ -113,7 +115,9 @@ class EmbeddedJobQueue final : public JobQueue {
       return InvalidArgument("malformed delivery id '{}'", message.delivery_id);
     }
     // Any delivery may ack: the work is done and its result stored.
-    if (entries_.erase(seq) == 0) return NotFound("message {} is not in the queue", seq);
+    auto it = entries_.find(seq);
+    if (it == entries_.end()) return NotFound("message {} is not in the queue", seq);
+    Erase(it);
     return Status::Ok();
   }
 
@@ -143,7 +147,7 @@ class EmbeddedJobQueue final : public JobQueue {
     dead_.push_back(std::move(letter));
     while (static_cast<std::int64_t>(dead_.size()) > options_.max_dead_letters) dead_.pop_front();
     ++dead_total_;
-    entries_.erase(seq);
+    Erase(entries_.find(seq));
     return Status::Ok();
   }
 
@@ -174,10 +178,7 @@ class EmbeddedJobQueue final : public JobQueue {
 
   StatusOr<bool> HoldsTaskOf(const std::string& job_id) override {
     std::lock_guard lock(mu_);
-    for (const auto& [seq, e] : entries_) {
-      if (e.job_id == job_id) return true;
-    }
-    return false;
+    return tasks_of_job_.contains(job_id);
   }
 
   StatusOr<std::vector<sgalign::service::DeadLetter>> ListDeadLetters(int limit) override {
@@ -197,6 +198,13 @@ class EmbeddedJobQueue final : public JobQueue {
   }
 
  private:
+  // Removes the entry and its count in tasks_of_job_.
+  void Erase(std::map<std::uint64_t, Entry>::iterator it) {
+    auto count = tasks_of_job_.find(it->second.job_id);
+    if (count != tasks_of_job_.end() && --count->second == 0) tasks_of_job_.erase(count);
+    entries_.erase(it);
+  }
+
   // Puts the entry in the timed index (delayed, or in flight until its visibility expires).
   void Schedule(std::uint64_t seq, Entry& e, SteadyTime at) {
     e.visible_at = at;
@@ -236,13 +244,14 @@ class EmbeddedJobQueue final : public JobQueue {
   EmbeddedQueueOptions options_;
   std::mutex mu_;
   std::condition_variable cv_;
-  std::map<std::uint64_t, Entry> entries_;          // guarded by mu_
-  std::deque<std::uint64_t> ready_;                 // guarded by mu_
-  std::multimap<SteadyTime, std::uint64_t> timed_;  // guarded by mu_
-  std::deque<sgalign::service::DeadLetter> dead_;   // guarded by mu_
-  std::int64_t dead_total_ = 0;                     // guarded by mu_
-  std::uint64_t next_seq_ = 1;                      // guarded by mu_
-  bool shut_down_ = false;                          // guarded by mu_
+  std::map<std::uint64_t, Entry> entries_;             // guarded by mu_
+  std::unordered_map<std::string, int> tasks_of_job_;  // entries per job id; guarded by mu_
+  std::deque<std::uint64_t> ready_;                    // guarded by mu_
+  std::multimap<SteadyTime, std::uint64_t> timed_;     // guarded by mu_
+  std::deque<sgalign::service::DeadLetter> dead_;      // guarded by mu_
+  std::int64_t dead_total_ = 0;                        // guarded by mu_
+  std::uint64_t next_seq_ = 1;                         // guarded by mu_
+  bool shut_down_ = false;                             // guarded by mu_
 };
 
 }  // namespace
