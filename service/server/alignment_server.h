@@ -5,7 +5,8 @@
 // flag parsing (server_config.h); tests run it in-process on free ports.
 //
 // Shutdown (SIGTERM in sgalign-server): Shutdown() marks the server not ready (health
-// NOT_SERVING, /readyz 503), stops the workers taking tasks and lets in-flight tasks finish or
+// NOT_SERVING, /readyz 503), refuses further submits (UNAVAILABLE), then stops the workers taking
+// tasks and lets in-flight tasks finish or
 // hands them back (WorkerLoop::Stop), then stops the gRPC server (open calls get until `grace`)
 // and the HTTP servers.
 //
@@ -46,6 +47,11 @@ struct AlignmentServerOptions {
   TokenAuthenticator auth;
   TlsFiles tls;
   int rest_threads = 32;
+  // gRPC transport limits: HTTP/2 streams one connection may have open at once, and the memory
+  // and threads the server's resource quota allows in all.
+  int grpc_max_concurrent_streams = 256;
+  std::size_t grpc_memory_quota_bytes = std::size_t{2} << 30;
+  int grpc_max_threads = 256;
 };
 
 class AlignmentServer {

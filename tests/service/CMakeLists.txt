@@ -7,7 +7,7 @@ sgalign_library(sgalign_service_testing
   PUBLIC_DEPS sgalign_core)
 
 sgalign_test(service_store_test
-  SOURCES embedded_job_queue_test.cpp embedded_stores_test.cpp
+  SOURCES embedded_job_queue_test.cpp embedded_stores_test.cpp job_admission_test.cpp
   DEPS sgalign_service_store)
 
 sgalign_test(service_codec_test
@@ -34,6 +34,16 @@ sgalign_test(service_e2e_test
   SOURCES server_e2e_test.cpp server_fixture.cpp
   DEPS sgalign_service_frontend sgalign_service_testing sgalign_client PkgConfig::HTTPLIB
        nlohmann_json::nlohmann_json)
+
+# Hostile bytes at the REST gateway over loopback (invalid UTF-8, not HTTP).
+sgalign_test(service_rest_robustness_test
+  SOURCES rest_robustness_test.cpp server_fixture.cpp
+  DEPS sgalign_service_frontend sgalign_service_testing sgalign_client nlohmann_json::nlohmann_json)
+
+# Every gRPC method and REST route against every kind of bad credentials.
+sgalign_test(service_auth_matrix_test
+  SOURCES auth_matrix_test.cpp server_fixture.cpp
+  DEPS sgalign_service_frontend sgalign_service_testing sgalign_client PkgConfig::HTTPLIB)
 
 # With the real pipeline and a randomly initialised model.
 sgalign_test(service_real_pipeline_test
