@@ -440,6 +440,9 @@ struct TuneArgs {
   std::string json_path;
   int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   int overlap_pairs = 200;  // overlapping (and as many non-overlapping) pairs of the overlap grid
+  std::vector<std::string> parameters = {"min_similarity", "consistency_threshold",
+                                         "consistency_size_factor", "consistency_bonus",
+                                         "min_coverage"};
   std::string command_line;
 };
 
@@ -485,10 +488,19 @@ Status RunTune(const TuneArgs& args) {
   const std::string variant = context.model->info().variant;
   const AlignOptions shipped;
 
-  const std::vector<float> similarity_grid = {0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F};
-  const std::vector<float> radius_grid = {0.2F, 0.3F, 0.45F, 0.6F};
-  const std::vector<float> factor_grid = {0.F, 1.F, 2.F, 3.F};
-  const std::vector<float> bonus_grid = {0.F, 0.05F, 0.1F, 0.2F, 0.4F};
+  const auto wants = [&](const char* name) {
+    return std::find(args.parameters.begin(), args.parameters.end(), name) !=
+           args.parameters.end();
+  };
+  const auto grid_if = [&](const char* name, std::vector<float> grid) {
+    return wants(name) ? grid : std::vector<float>{};
+  };
+  const std::vector<float> similarity_grid =
+      grid_if("min_similarity", {0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F});
+  const std::vector<float> radius_grid = grid_if("consistency_threshold", {0.2F, 0.3F, 0.45F, 0.6F});
+  const std::vector<float> factor_grid = grid_if("consistency_size_factor", {0.F, 1.F, 2.F, 3.F});
+  const std::vector<float> bonus_grid =
+      grid_if("consistency_bonus", {0.F, 0.05F, 0.1F, 0.2F, 0.4F});
 
   NodeMatchingEvalConfig config;
   config.split = "val";
@@ -506,7 +518,7 @@ Status RunTune(const TuneArgs& args) {
                            EvaluateNodeMatching(args.dataset, context.evaluated, config));
 
   std::vector<TunedParameter> tuned;
-  {
+  if (wants("min_similarity")) {
     TunedParameter t{"min_similarity", "F1 of the verified Hungarian assignment",
                      DefaultMinSimilarity(variant), {}, 0.F};
     for (float v : similarity_grid) {
@@ -520,6 +532,7 @@ Status RunTune(const TuneArgs& args) {
   }
   const auto verified_mrr_grid = [&](const char* name, const char* prefix, float shipped_value,
                                      const std::vector<float>& grid) {
+    if (grid.empty()) return;
     TunedParameter t{name, "MRR of the verified ranking", shipped_value, {}, 0.F};
     for (float v : grid) {
       t.grid.emplace_back(v, MeanOverCells(cells, [&](const NodeMatchingCell& c) {
@@ -537,7 +550,7 @@ Status RunTune(const TuneArgs& args) {
   verified_mrr_grid("consistency_bonus", "verified_b", shipped.consistency_bonus, bonus_grid);
 
   // The overlap decision's coverage floor, on the pipeline's verified Align of val pairs.
-  {
+  if (wants("min_coverage")) {
     GeometryEvalConfig geometry;
     geometry.split = "val";
     geometry.overlap_check = true;
@@ -625,6 +638,14 @@ void AddTuneCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--overlap-pairs", args->overlap_pairs,
                   "overlapping pairs (and as many non-overlapping ones) of the overlap grid")
       ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--parameters", args->parameters,
+                  "what to choose: min_similarity (the model's own floor), consistency_threshold, "
+                  "consistency_size_factor, consistency_bonus, min_coverage (shared by both "
+                  "models: chosen with the service's default model)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"min_similarity", "consistency_threshold", "consistency_size_factor",
+                             "consistency_bonus", "min_coverage"}))
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "worker threads")
       ->check(CLI::Range(1, 256))

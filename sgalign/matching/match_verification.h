@@ -45,10 +45,10 @@ struct MatchVerificationConfig {
   // of the two objects' radii (ObjectRadii), as the centre of a partial view moves with the part
   // seen (up to about the object's radius). 0 = a fixed threshold.
   float size_factor = 2.F;
-  // Step 3's ranking bonus (cosine units, >= 0). 0.1 measured best on the val split for both
-  // shipped models (docs/geometry.md); the earlier consistent-first order put every consistent
-  // candidate before every other, which cost the paper-faithful model 0.013 MRR in the same
-  // frame (true counterparts of partial objects fell behind consistent look-alikes).
+  // Step 3's ranking bonus (cosine units, >= 0). A consistent-first order (an unbounded bonus)
+  // puts true counterparts of partial objects behind consistent look-alikes. These defaults are
+  // the layer's own; what the service uses comes from AlignOptions (pipeline.h), whose values
+  // are chosen on the validation split by `sgalign tune`.
   float consistency_bonus = 0.1F;
   AssignmentKind assignment = AssignmentKind::kHungarian;
   float min_similarity = 0.4F;

@@ -58,7 +58,7 @@ enum class AssignmentKind {
 
 // The similarity floor of the assignment when AlignOptions::min_similarity is unset.
 inline constexpr float kDefaultMinSimilarity = 0.4F;           // variant "sgaligner"
-inline constexpr float kInvariantDefaultMinSimilarity = 0.6F;  // variant "sgalign-inv"
+inline constexpr float kInvariantDefaultMinSimilarity = 0.7F;  // variant "sgalign-inv"
 // The floor for a model variant when the options leave it unset.
 inline float DefaultMinSimilarity(std::string_view variant) {
   return variant == model::kInvariantModelVariant ? kInvariantDefaultMinSimilarity
@@ -82,24 +82,24 @@ struct AlignOptions {
   // lies within this of the reference centre (metres). Wider than verify_threshold: the centre
   // of an object seen in part moves with the part each scene sees.
   float consistency_threshold = 0.3F;
-  // ... plus this times the larger of the two objects' radii (0 = a fixed threshold). Measured
-  // defaults (docs/geometry.md): 0.3 m + 2 radii, min_similarity 0.4, Hungarian.
-  float consistency_size_factor = 2.F;
+  // ... plus this times the larger of the two objects' radii (0 = a fixed threshold).
+  // The thresholds, the bonus, min_coverage and each model's min_similarity are chosen on the
+  // validation split by `sgalign tune` (docs/results.md, "How the thresholds were chosen").
+  float consistency_size_factor = 1.F;
   // Re-ranking: similarity + this times (1 - (r / threshold)^2) for consistent pairs, 0..10
-  // (match_verification.h; 0.1 measured on the val split, docs/geometry.md).
-  float consistency_bonus = 0.1F;
+  // (match_verification.h).
+  float consistency_bonus = 0.4F;
   int min_consistent = 3;  // consistent source nodes the fit needs, and the overlap check
   // One-to-one assignment: pairs whose similarity is not above min_similarity stay unmatched
   // (the dustbin), and so do pairs inconsistent with a verified transform.
   AssignmentKind assignment = AssignmentKind::kHungarian;
-  // Cosine similarity, -1..1; unset = the model's measured default: 0.6 for the invariant
-  // variant (its embeddings are less distinct across scenes: at 0.4 the verified overlap
-  // decision accepted most non-overlapping pairs), 0.4 for the paper-faithful one
-  // (align_verification_timing --overlap --min-similarity, docs/geometry.md).
+  // Cosine similarity, -1..1; unset = the model's default chosen on validation (sgalign tune):
+  // 0.7 for the invariant variant (its embeddings are less distinct across scenes), 0.4 for
+  // the paper-faithful one.
   std::optional<float> min_similarity;
   // Overlap decision when verification is on: verified, at least min_consistent consistent
   // assigned pairs, and coverage = those pairs / min(n_src, n_ref) above this.
-  float min_coverage = 0.4F;
+  float min_coverage = 0.5F;
   // Shared-frame refinement (frame_refinement.h), where the server pairs the pose-invariant
   // model with a world-frame one: a verified pair's source is put into the reference frame by
   // the transform polished on the matched objects' points, re-embedded there by the world-frame

@@ -17,6 +17,13 @@ if(TARGET sgalign)
            COMMAND $<TARGET_FILE:sgalign> stats ${SGALIGN_CLI_TINY} --json ${SGALIGN_CLI_TINY}-stats.json)
   set_tests_properties(generator_cli_stats_reads_tiny PROPERTIES FIXTURES_REQUIRED cli_tiny
     PASS_REGULAR_EXPRESSION "preset tiny, seed 3.*\\| test \\| [0-9]+ \\|.*objects per scan: median.*Realism.*overlap histogram")
+  # `sgalign eval` refuses the test split without --final and counts the final runs.
+  add_test(NAME eval_cli_keeps_tuning_off_test
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_discipline_test.sh $<TARGET_FILE:sgalign>
+                   ${SGALIGN_CLI_TINY} ${PROJECT_SOURCE_DIR}/models/sgaligner.safetensors
+                   ${PROJECT_SOURCE_DIR}/data/vocab/attributes-v1.txt)
+  set_tests_properties(eval_cli_keeps_tuning_off_test PROPERTIES FIXTURES_REQUIRED cli_tiny
+    PASS_REGULAR_EXPRESSION "eval discipline: refused without --final")
   add_test(NAME generator_cli_refuses_unknown_preset
            COMMAND $<TARGET_FILE:sgalign> generate --preset huge --out ${SGALIGN_CLI_TINY}-bad)
   set_tests_properties(generator_cli_refuses_unknown_preset PROPERTIES WILL_FAIL TRUE)
