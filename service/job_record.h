@@ -69,7 +69,8 @@ struct JobRecord {
   Status error;                       // set when FAILED (or CANCELLED, with the reason)
   JobProgress progress;
 
-  std::string idempotency_key;        // empty = none
+  std::string tenant;                 // who submitted it (store/tenant.h); empty = "default"
+  std::string idempotency_key;        // empty = none; unique per tenant
   std::string request_digest;         // hex SHA-256 of `request`: same key + other digest = conflict
   std::string request;                // opaque serialized job request (scenes by reference)
   std::string result;                 // opaque serialized result, set when SUCCEEDED

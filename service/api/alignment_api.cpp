@@ -4,6 +4,7 @@
 
 #include "service/api/job_codec.h"
 #include "service/api/scene_codec.h"
+#include "service/store/tenant.h"
 #include "sgalign/internal/task.pb.h"
 
 namespace sgalign::service {
@@ -57,12 +58,14 @@ StatusOr<std::vector<std::string>> AlignmentApi::SweepOrphanJobs() {
 
 AlignmentApi::~AlignmentApi() { watcher_->Stop(); }
 
-StatusOr<v1::UploadSceneResponse> AlignmentApi::UploadScene(const v1::UploadSceneRequest& request) {
+StatusOr<v1::UploadSceneResponse> AlignmentApi::UploadScene(const std::string& tenant,
+                                                            const v1::UploadSceneRequest& request) {
   if (!request.has_scene()) return InvalidArgument("scene: missing");
   SGALIGN_ASSIGN_OR_RETURN(SceneGraph scene,
                            ValidatedScene(request.scene(), options_.limits, "scene"));
   const std::string ref = SceneRefOf(scene);
-  SGALIGN_ASSIGN_OR_RETURN(bool created, backend_.scenes->Put(ref, EncodeStoredScene(scene)));
+  SGALIGN_ASSIGN_OR_RETURN(
+      bool created, backend_.scenes->Put(SceneStoreKey(tenant, ref), EncodeStoredScene(scene)));
   if (metrics_ != nullptr) metrics_->SceneUploaded(created);
   v1::UploadSceneResponse response;
   response.set_scene_ref(ref);
@@ -74,12 +77,17 @@ StatusOr<v1::UploadSceneResponse> AlignmentApi::UploadScene(const v1::UploadScen
   return response;
 }
 
-StatusOr<v1::GetSceneResponse> AlignmentApi::GetScene(const v1::GetSceneRequest& request) {
+StatusOr<v1::GetSceneResponse> AlignmentApi::GetScene(const std::string& tenant,
+                                                      const v1::GetSceneRequest& request) {
   if (!IsWellFormedSceneRef(request.scene_ref())) {
     return InvalidArgument("scene_ref '{}' is not of the form sha256:<64 hex digits>",
                            request.scene_ref());
   }
-  SGALIGN_ASSIGN_OR_RETURN(std::string bytes, backend_.scenes->Get(request.scene_ref()));
+  auto stored = backend_.scenes->Get(SceneStoreKey(tenant, request.scene_ref()));
+  if (!stored.ok() && stored.status().code() == StatusCode::kNotFound) {
+    return NotFound("scene '{}' not found (never uploaded, or expired)", request.scene_ref());
+  }
+  SGALIGN_ASSIGN_OR_RETURN(std::string bytes, std::move(stored));
   SGALIGN_ASSIGN_OR_RETURN(SceneGraph scene, DecodeStoredScene(bytes));
   v1::GetSceneResponse response;
   response.set_scene_ref(request.scene_ref());
@@ -93,8 +101,9 @@ StatusOr<v1::GetSceneResponse> AlignmentApi::GetScene(const v1::GetSceneRequest&
   return response;
 }
 
-Status AlignmentApi::ResolveScene(v1::SceneInput* input, const std::string& where,
-                                  std::vector<PendingScene>* pending, std::size_t* points) {
+Status AlignmentApi::ResolveScene(const std::string& tenant, v1::SceneInput* input,
+                                  const std::string& where, std::vector<PendingScene>* pending,
+                                  std::size_t* points) {
   switch (input->source_case()) {
     case v1::SceneInput::kSceneRef: {
       const std::string& ref = input->scene_ref();
@@ -102,7 +111,7 @@ Status AlignmentApi::ResolveScene(v1::SceneInput* input, const std::string& wher
         return InvalidArgument("{}: scene_ref '{}' is not of the form sha256:<64 hex digits>",
                                where, ref);
       }
-      SGALIGN_ASSIGN_OR_RETURN(bool known, backend_.scenes->Contains(ref));
+      SGALIGN_ASSIGN_OR_RETURN(bool known, backend_.scenes->Contains(SceneStoreKey(tenant, ref)));
       if (!known) {
         return NotFound(
             "{}: scene {} not found (never uploaded, or expired): upload it again "
@@ -133,7 +142,8 @@ Status AlignmentApi::ResolveScene(v1::SceneInput* input, const std::string& wher
   return InvalidArgument("{}: no scene given (set scene_ref or scene)", where);
 }
 
-StatusOr<v1::Job> AlignmentApi::SubmitJob(const v1::SubmitJobRequest& request) {
+StatusOr<v1::Job> AlignmentApi::SubmitJob(const std::string& tenant,
+                                          const v1::SubmitJobRequest& request) {
   if (!accepting_.load()) {
     return Status(StatusCode::kUnavailable, "the server is shutting down; submit elsewhere");
   }
@@ -156,23 +166,23 @@ StatusOr<v1::Job> AlignmentApi::SubmitJob(const v1::SubmitJobRequest& request) {
   std::size_t points = 0;
   switch (kind) {
     case JobKind::kAlign:
-      SGALIGN_RETURN_IF_ERROR(ResolveScene(spec.mutable_align()->mutable_source(),
+      SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, spec.mutable_align()->mutable_source(),
                                            "spec.align.source", &pending, &points));
-      SGALIGN_RETURN_IF_ERROR(ResolveScene(spec.mutable_align()->mutable_reference(),
+      SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, spec.mutable_align()->mutable_reference(),
                                            "spec.align.reference", &pending, &points));
       SGALIGN_RETURN_IF_ERROR(AlignOptionsFromProto(spec.align().options()).status());
       break;
     case JobKind::kOverlap:
-      SGALIGN_RETURN_IF_ERROR(ResolveScene(spec.mutable_overlap()->mutable_source(),
+      SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, spec.mutable_overlap()->mutable_source(),
                                            "spec.overlap.source", &pending, &points));
-      SGALIGN_RETURN_IF_ERROR(ResolveScene(spec.mutable_overlap()->mutable_reference(),
+      SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, spec.mutable_overlap()->mutable_reference(),
                                            "spec.overlap.reference", &pending, &points));
       SGALIGN_RETURN_IF_ERROR(AlignOptionsFromProto(spec.overlap().options()).status());
       break;
     case JobKind::kRegister:
-      SGALIGN_RETURN_IF_ERROR(ResolveScene(spec.mutable_registration()->mutable_source(),
+      SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, spec.mutable_registration()->mutable_source(),
                                            "spec.registration.source", &pending, &points));
-      SGALIGN_RETURN_IF_ERROR(ResolveScene(spec.mutable_registration()->mutable_reference(),
+      SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, spec.mutable_registration()->mutable_reference(),
                                            "spec.registration.reference", &pending, &points));
       SGALIGN_RETURN_IF_ERROR(RegisterOptionsFromProto(spec.registration().options()).status());
       break;
@@ -184,7 +194,7 @@ StatusOr<v1::Job> AlignmentApi::SubmitJob(const v1::SubmitJobRequest& request) {
                                  options_.limits.max_mosaic_scenes);
       }
       for (int i = 0; i < n; ++i) {
-        SGALIGN_RETURN_IF_ERROR(ResolveScene(spec.mutable_mosaic()->mutable_scenes(i),
+        SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, spec.mutable_mosaic()->mutable_scenes(i),
                                              fmt::format("spec.mosaic.scenes[{}]", i), &pending,
                                              &points));
       }
@@ -195,11 +205,13 @@ StatusOr<v1::Job> AlignmentApi::SubmitJob(const v1::SubmitJobRequest& request) {
 
   // The request is valid: store its inline scenes, then the job, then enqueue.
   for (PendingScene& p : pending) {
-    SGALIGN_ASSIGN_OR_RETURN(bool created, backend_.scenes->Put(p.ref, EncodeStoredScene(p.scene)));
+    SGALIGN_ASSIGN_OR_RETURN(bool created, backend_.scenes->Put(SceneStoreKey(tenant, p.ref),
+                                                                EncodeStoredScene(p.scene)));
     if (metrics_ != nullptr) metrics_->SceneUploaded(created);
   }
   JobRecord record;
   record.kind = kind;
+  record.tenant = tenant;
   spec.SerializeToString(&record.request);
   record.request_digest = Sha256Hex(record.request);
   record.idempotency_key = request.idempotency_key();
@@ -212,15 +224,18 @@ StatusOr<v1::Job> AlignmentApi::SubmitJob(const v1::SubmitJobRequest& request) {
   return JobOf(created.record);
 }
 
-StatusOr<v1::Job> AlignmentApi::GetJob(const v1::GetJobRequest& request) {
+StatusOr<v1::Job> AlignmentApi::GetJob(const std::string& tenant,
+                                       const v1::GetJobRequest& request) {
   SGALIGN_RETURN_IF_ERROR(CheckJobId(request.job_id()));
-  SGALIGN_ASSIGN_OR_RETURN(JobRecord record, backend_.jobs->Get(request.job_id()));
+  SGALIGN_ASSIGN_OR_RETURN(JobRecord record, backend_.jobs->GetOwned(request.job_id(), tenant));
   return JobOf(record);
 }
 
-StatusOr<v1::Job> AlignmentApi::CancelJob(const v1::CancelJobRequest& request) {
+StatusOr<v1::Job> AlignmentApi::CancelJob(const std::string& tenant,
+                                          const v1::CancelJobRequest& request) {
   SGALIGN_RETURN_IF_ERROR(CheckJobId(request.job_id()));
-  SGALIGN_ASSIGN_OR_RETURN(JobRecord before, backend_.jobs->Get(request.job_id()));
+  // The owner check comes first: another tenant's job is neither cancelled nor shown.
+  SGALIGN_ASSIGN_OR_RETURN(JobRecord before, backend_.jobs->GetOwned(request.job_id(), tenant));
   SGALIGN_ASSIGN_OR_RETURN(JobRecord after, backend_.jobs->Cancel(request.job_id()));
   if (!IsTerminal(before.state) && after.state == JobState::kCancelled && metrics_ != nullptr) {
     metrics_->JobCompleted(JobKindName(after.kind), JobStateName(JobState::kCancelled));
@@ -228,8 +243,10 @@ StatusOr<v1::Job> AlignmentApi::CancelJob(const v1::CancelJobRequest& request) {
   return JobOf(after);
 }
 
-StatusOr<v1::ListJobsResponse> AlignmentApi::ListJobs(const v1::ListJobsRequest& request) {
+StatusOr<v1::ListJobsResponse> AlignmentApi::ListJobs(const std::string& tenant,
+                                                      const v1::ListJobsRequest& request) {
   JobListFilter filter;
+  filter.tenant = tenant;
   if (request.state() != v1::JOB_STATE_UNSPECIFIED) {
     filter.state = JobStateFromProto(request.state());
     if (!filter.state)
@@ -263,9 +280,16 @@ StatusOr<SteadyTime> AlignmentApi::WaitUntil(const v1::WaitJobRequest& request) 
          std::chrono::duration_cast<std::chrono::steady_clock::duration>(wait);
 }
 
-StatusOr<v1::Job> AlignmentApi::WaitJobBlocking(const v1::WaitJobRequest& request,
+Status AlignmentApi::CheckJobAccess(const std::string& tenant, const std::string& job_id) {
+  SGALIGN_RETURN_IF_ERROR(CheckJobId(job_id));
+  return backend_.jobs->GetOwned(job_id, tenant).status();
+}
+
+StatusOr<v1::Job> AlignmentApi::WaitJobBlocking(const std::string& tenant,
+                                                const v1::WaitJobRequest& request,
                                                 std::optional<SteadyTime> call_deadline) {
   SGALIGN_ASSIGN_OR_RETURN(SteadyTime until, WaitUntil(request));
+  SGALIGN_RETURN_IF_ERROR(CheckJobAccess(tenant, request.job_id()));
   const bool call_ends_first = call_deadline && *call_deadline < until;
   if (call_ends_first) until = *call_deadline;
   SGALIGN_ASSIGN_OR_RETURN(JobRecord record, watcher_->WaitBlocking(request.job_id(), until));
@@ -275,7 +299,7 @@ StatusOr<v1::Job> AlignmentApi::WaitJobBlocking(const v1::WaitJobRequest& reques
   return JobOf(record);
 }
 
-StatusOr<v1::Job> AlignmentApi::SubmitForCall(v1::JobSpec spec,
+StatusOr<v1::Job> AlignmentApi::SubmitForCall(const std::string& tenant, v1::JobSpec spec,
                                               std::optional<SteadyTime> call_deadline) {
   v1::SubmitJobRequest request;
   *request.mutable_spec() = std::move(spec);
@@ -290,7 +314,7 @@ StatusOr<v1::Job> AlignmentApi::SubmitForCall(v1::JobSpec spec,
     remaining = std::min<std::chrono::nanoseconds>(remaining, options_.limits.max_job_timeout);
   }
   *request.mutable_timeout() = TimeUtil::NanosecondsToDuration(remaining.count());
-  return SubmitJob(request);
+  return SubmitJob(tenant, request);
 }
 
 StatusOr<v1::JobResult> AlignmentApi::CallOutcome(const JobRecord& record) {
@@ -314,20 +338,20 @@ StatusOr<v1::JobResult> AlignmentApi::CallOutcome(const JobRecord& record) {
                 fmt::format("job {} did not finish within the call's deadline", record.job_id));
 }
 
-StatusOr<v1::JobResult> AlignmentApi::CallBlocking(v1::JobSpec spec,
+StatusOr<v1::JobResult> AlignmentApi::CallBlocking(const std::string& tenant, v1::JobSpec spec,
                                                    std::optional<SteadyTime> call_deadline) {
-  SGALIGN_ASSIGN_OR_RETURN(v1::Job job, SubmitForCall(std::move(spec), call_deadline));
+  SGALIGN_ASSIGN_OR_RETURN(v1::Job job, SubmitForCall(tenant, std::move(spec), call_deadline));
   const SteadyTime until = call_deadline.value_or(std::chrono::steady_clock::now() +
                                                   options_.limits.default_sync_timeout);
   SGALIGN_ASSIGN_OR_RETURN(JobRecord record, watcher_->WaitBlocking(job.job_id(), until));
-  if (!IsTerminal(record.state)) AbandonJob(record.job_id);
+  if (!IsTerminal(record.state)) AbandonJob(tenant, record.job_id);
   return CallOutcome(record);
 }
 
-void AlignmentApi::AbandonJob(const std::string& job_id) {
+void AlignmentApi::AbandonJob(const std::string& tenant, const std::string& job_id) {
   v1::CancelJobRequest cancel;
   cancel.set_job_id(job_id);
-  (void)CancelJob(cancel);
+  (void)CancelJob(tenant, cancel);
 }
 
 v1::Job AlignmentApi::JobOf(const JobRecord& record) {

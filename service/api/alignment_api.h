@@ -43,33 +43,45 @@ class AlignmentApi {
   AlignmentApi(const AlignmentApi&) = delete;
   AlignmentApi& operator=(const AlignmentApi&) = delete;
 
-  StatusOr<v1::UploadSceneResponse> UploadScene(const v1::UploadSceneRequest& request);
-  StatusOr<v1::GetSceneResponse> GetScene(const v1::GetSceneRequest& request);
-  StatusOr<v1::Job> SubmitJob(const v1::SubmitJobRequest& request);
-  StatusOr<v1::Job> GetJob(const v1::GetJobRequest& request);
-  StatusOr<v1::Job> CancelJob(const v1::CancelJobRequest& request);
-  StatusOr<v1::ListJobsResponse> ListJobs(const v1::ListJobsRequest& request);
+  // Every request is made for a tenant (the tenant of its token, TokenAuthenticator::Check):
+  // what it creates belongs to that tenant, and what it reads must (store/tenant.h). A job or
+  // scene of another tenant is NOT_FOUND, with the message an unknown id gets.
+  StatusOr<v1::UploadSceneResponse> UploadScene(const std::string& tenant,
+                                                const v1::UploadSceneRequest& request);
+  StatusOr<v1::GetSceneResponse> GetScene(const std::string& tenant,
+                                          const v1::GetSceneRequest& request);
+  StatusOr<v1::Job> SubmitJob(const std::string& tenant, const v1::SubmitJobRequest& request);
+  StatusOr<v1::Job> GetJob(const std::string& tenant, const v1::GetJobRequest& request);
+  StatusOr<v1::Job> CancelJob(const std::string& tenant, const v1::CancelJobRequest& request);
+  StatusOr<v1::ListJobsResponse> ListJobs(const std::string& tenant,
+                                          const v1::ListJobsRequest& request);
+
+  // OK when `job_id` is well formed and names a job of `tenant`; NOT_FOUND otherwise. The
+  // watching transports (WaitJob, StreamJobProgress) ask before they watch.
+  Status CheckJobAccess(const std::string& tenant, const std::string& job_id);
 
   // WaitJob: when the wait of `request` ends (its timeout, the default, capped).
   StatusOr<std::chrono::steady_clock::time_point> WaitUntil(const v1::WaitJobRequest& request);
   // Blocking WaitJob for thread-per-request transports (REST); `call_deadline` ends it with
   // DEADLINE_EXCEEDED.
   StatusOr<v1::Job> WaitJobBlocking(
-      const v1::WaitJobRequest& request,
+      const std::string& tenant, const v1::WaitJobRequest& request,
       std::optional<std::chrono::steady_clock::time_point> call_deadline);
 
   // Synchronous calls: submits `spec` as a job whose own deadline is the call's (the default
   // sync timeout when the call has none). Returns the job as submitted.
   StatusOr<v1::Job> SubmitForCall(
-      v1::JobSpec spec, std::optional<std::chrono::steady_clock::time_point> call_deadline);
+      const std::string& tenant, v1::JobSpec spec,
+      std::optional<std::chrono::steady_clock::time_point> call_deadline);
   // The terminal record's result, or its error as the call's status.
   static StatusOr<v1::JobResult> CallOutcome(const JobRecord& record);
   // Blocking synchronous call (REST): SubmitForCall + wait + CallOutcome; the job is cancelled
   // when the deadline passes first.
   StatusOr<v1::JobResult> CallBlocking(
-      v1::JobSpec spec, std::optional<std::chrono::steady_clock::time_point> call_deadline);
+      const std::string& tenant, v1::JobSpec spec,
+      std::optional<std::chrono::steady_clock::time_point> call_deadline);
   // Cancels a job that the caller gave up on (sync call ended); errors are ignored.
-  void AbandonJob(const std::string& job_id);
+  void AbandonJob(const std::string& tenant, const std::string& job_id);
 
   // The API view of a record (with its result when succeeded).
   static v1::Job JobOf(const JobRecord& record);
@@ -90,7 +102,7 @@ class AlignmentApi {
 
  private:
   struct PendingScene;
-  Status ResolveScene(v1::SceneInput* input, const std::string& where,
+  Status ResolveScene(const std::string& tenant, v1::SceneInput* input, const std::string& where,
                       std::vector<PendingScene>* pending, std::size_t* points);
 
   ServiceBackend& backend_;

@@ -213,11 +213,12 @@ SceneAlignmentGrpcService::SceneAlignmentGrpcService(AlignmentApi& api,
                                                      ServiceMetrics* metrics)
     : api_(api), auth_(auth), metrics_(metrics) {}
 
-Status SceneAlignmentGrpcService::Authenticate(grpc::CallbackServerContext* context) const {
-  if (!auth_.enabled()) return Status::Ok();
+StatusOr<std::string> SceneAlignmentGrpcService::Authenticate(
+    grpc::CallbackServerContext* context) const {
+  if (!auth_.enabled()) return auth_.Check("");
   const auto& metadata = context->client_metadata();
   if (metadata.count("authorization") > 1) {
-    return {StatusCode::kUnauthenticated, "more than one authorization value"};
+    return Status(StatusCode::kUnauthenticated, "more than one authorization value");
   }
   auto it = metadata.find("authorization");
   if (it == metadata.end()) return auth_.Check("");
@@ -230,13 +231,13 @@ grpc::ServerUnaryReactor* SceneAlignmentGrpcService::Unary(const char* rpc,
                                                            Response* response, Call call) {
   const RequestCounter counter(metrics_, rpc);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  Status auth = Authenticate(context);
+  StatusOr<std::string> tenant = Authenticate(context);
   grpc::Status status;
-  if (!auth.ok()) {
-    status = ToGrpcStatus(auth);
+  if (!tenant.ok()) {
+    status = ToGrpcStatus(tenant.status());
   } else {
     try {
-      auto result = call();
+      auto result = call(*tenant);
       if (result.ok()) {
         *response = std::move(result).value();
       } else {
@@ -257,45 +258,55 @@ grpc::ServerUnaryReactor* SceneAlignmentGrpcService::Unary(const char* rpc,
 grpc::ServerUnaryReactor* SceneAlignmentGrpcService::UploadScene(
     grpc::CallbackServerContext* context, const v1::UploadSceneRequest* request,
     v1::UploadSceneResponse* response) {
-  return Unary("UploadScene", context, response, [&] { return api_.UploadScene(*request); });
+  return Unary("UploadScene", context, response,
+               [&](const std::string& t) { return api_.UploadScene(t, *request); });
 }
 
 grpc::ServerUnaryReactor* SceneAlignmentGrpcService::GetScene(grpc::CallbackServerContext* context,
                                                               const v1::GetSceneRequest* request,
                                                               v1::GetSceneResponse* response) {
-  return Unary("GetScene", context, response, [&] { return api_.GetScene(*request); });
+  return Unary("GetScene", context, response,
+               [&](const std::string& t) { return api_.GetScene(t, *request); });
 }
 
 grpc::ServerUnaryReactor* SceneAlignmentGrpcService::SubmitJob(grpc::CallbackServerContext* context,
                                                                const v1::SubmitJobRequest* request,
                                                                v1::Job* response) {
-  return Unary("SubmitJob", context, response, [&] { return api_.SubmitJob(*request); });
+  return Unary("SubmitJob", context, response,
+               [&](const std::string& t) { return api_.SubmitJob(t, *request); });
 }
 
 grpc::ServerUnaryReactor* SceneAlignmentGrpcService::GetJob(grpc::CallbackServerContext* context,
                                                             const v1::GetJobRequest* request,
                                                             v1::Job* response) {
-  return Unary("GetJob", context, response, [&] { return api_.GetJob(*request); });
+  return Unary("GetJob", context, response,
+               [&](const std::string& t) { return api_.GetJob(t, *request); });
 }
 
 grpc::ServerUnaryReactor* SceneAlignmentGrpcService::CancelJob(grpc::CallbackServerContext* context,
                                                                const v1::CancelJobRequest* request,
                                                                v1::Job* response) {
-  return Unary("CancelJob", context, response, [&] { return api_.CancelJob(*request); });
+  return Unary("CancelJob", context, response,
+               [&](const std::string& t) { return api_.CancelJob(t, *request); });
 }
 
 grpc::ServerUnaryReactor* SceneAlignmentGrpcService::ListJobs(grpc::CallbackServerContext* context,
                                                               const v1::ListJobsRequest* request,
                                                               v1::ListJobsResponse* response) {
-  return Unary("ListJobs", context, response, [&] { return api_.ListJobs(*request); });
+  return Unary("ListJobs", context, response,
+               [&](const std::string& t) { return api_.ListJobs(t, *request); });
 }
 
 grpc::ServerUnaryReactor* SceneAlignmentGrpcService::WaitJob(grpc::CallbackServerContext* context,
                                                              const v1::WaitJobRequest* request,
                                                              v1::Job* response) {
   const RequestCounter counter(metrics_, "WaitJob");
-  Status ok = Authenticate(context);
-  auto until = ok.ok() ? api_.WaitUntil(*request) : StatusOr<SteadyTime>(ok);
+  const StatusOr<std::string> tenant = Authenticate(context);
+  StatusOr<SteadyTime> until = tenant.ok() ? api_.WaitUntil(*request) : tenant.status();
+  if (until.ok()) {
+    const Status access = api_.CheckJobAccess(*tenant, request->job_id());
+    if (!access.ok()) until = access;
+  }
   if (!until.ok()) {
     grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
     const grpc::Status status = ToGrpcStatus(until.status());
@@ -318,8 +329,9 @@ grpc::ServerWriteReactor<v1::Job>* SceneAlignmentGrpcService::StreamJobProgress(
     grpc::CallbackServerContext* context, const v1::StreamJobProgressRequest* request) {
   const RequestCounter counter(metrics_, "StreamJobProgress");
   auto* reactor = new ProgressStreamReactor(api_.watcher(), counter);
-  Status ok = Authenticate(context);
-  if (ok.ok()) ok = CheckJobId(request->job_id());
+  const StatusOr<std::string> tenant = Authenticate(context);
+  Status ok = tenant.status();
+  if (ok.ok()) ok = api_.CheckJobAccess(*tenant, request->job_id());
   if (!ok.ok()) {
     // Finishing from the handler is allowed; OnDone() still runs and deletes the reactor.
     const grpc::Status status = ToGrpcStatus(ok);
@@ -336,9 +348,9 @@ grpc::ServerUnaryReactor* SceneAlignmentGrpcService::SyncCall(
     std::function<void(v1::JobResult&)> deliver) {
   const RequestCounter counter(metrics_, rpc);
   const std::optional<SteadyTime> deadline = CallDeadline(context);
-  Status ok = Authenticate(context);
-  StatusOr<v1::Job> job =
-      ok.ok() ? api_.SubmitForCall(std::move(spec), deadline) : StatusOr<v1::Job>(ok);
+  const StatusOr<std::string> tenant = Authenticate(context);
+  StatusOr<v1::Job> job = tenant.ok() ? api_.SubmitForCall(*tenant, std::move(spec), deadline)
+                                      : StatusOr<v1::Job>(tenant.status());
   if (!job.ok()) {
     grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
     const grpc::Status status = ToGrpcStatus(job.status());
@@ -350,9 +362,10 @@ grpc::ServerUnaryReactor* SceneAlignmentGrpcService::SyncCall(
   AlignmentApi* api = &api_;
   auto* reactor = new WatchReactor(
       api_.watcher(), counter,
-      [api, job_id, deliver = std::move(deliver)](const JobRecord& record, bool timed_out) {
+      [api, job_id, tenant = *tenant, deliver = std::move(deliver)](const JobRecord& record,
+                                                                    bool timed_out) {
         if (timed_out) {
-          api->AbandonJob(job_id);
+          api->AbandonJob(tenant, job_id);
           return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
                               "job " + job_id + " did not finish within the call's deadline");
         }
@@ -361,7 +374,7 @@ grpc::ServerUnaryReactor* SceneAlignmentGrpcService::SyncCall(
         deliver(*result);
         return grpc::Status::OK;
       },
-      [api, job_id] { api->AbandonJob(job_id); });
+      [api, job_id, tenant = *tenant] { api->AbandonJob(tenant, job_id); });
   reactor->Begin(job_id, deadline.value_or(std::chrono::steady_clock::now() +
                                            api_.limits().default_sync_timeout));
   return reactor;

@@ -1,5 +1,5 @@
 // The gRPC adapter of AlignmentApi: sgalign.v1.SceneAlignment on the callback API. Thin: each
-// method authenticates, calls AlignmentApi, turns the sgalign::Status into a grpc::Status with
+// method authenticates (the token names the call's tenant), calls AlignmentApi for that tenant, turns the sgalign::Status into a grpc::Status with
 // the same code, and counts the request (sgalign_requests_total{rpc,code}). Waiting RPCs
 // (WaitJob, StreamJobProgress, Align, CheckOverlap, Register) are reactors driven by the
 // JobWatcher, so no gRPC thread blocks; they honour the call's deadline and the client's
@@ -58,7 +58,8 @@ class SceneAlignmentGrpcService final : public v1::SceneAlignment::CallbackServi
                                      v1::RegistrationResult* response) override;
 
  private:
-  Status Authenticate(grpc::CallbackServerContext* context) const;
+  // The tenant of the call's token (TokenAuthenticator::Check).
+  StatusOr<std::string> Authenticate(grpc::CallbackServerContext* context) const;
   template <typename Response, typename Call>
   grpc::ServerUnaryReactor* Unary(const char* rpc, grpc::CallbackServerContext* context,
                                   Response* response, Call call);

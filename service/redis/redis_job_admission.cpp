@@ -8,6 +8,7 @@
 #include "service/redis/redis_queue_lua.h"
 #include "service/redis/redis_script.h"
 #include "service/redis/redis_store_lua.h"
+#include "service/store/tenant.h"
 
 namespace sgalign::redis {
 namespace {
@@ -39,13 +40,15 @@ class RedisJobAdmission final : public service::JobAdmission {
     SGALIGN_ASSIGN_OR_RETURN(const std::string message_id, service::NewJobId());
     StatusOr<RedisReply> reply = [&] {
       auto lease = pool_->Acquire();  // released before the record is read back
-      return admit_.Run(*lease, {keys_.JobIndex(), keys_.Queue(), keys_.QueueDelayed()},
-                        {keys_.prefix(), id, std::to_string(static_cast<int>(record.kind)),
-                         record.idempotency_key, record.request_digest, record.request,
-                         record.deadline ? Micros(*record.deadline) : std::string(),
-                         std::to_string(std::max(0, record.progress.done)),
-                         std::to_string(std::max(0, record.progress.total)), message_id.substr(4),
-                         task_for(id), std::to_string(max_depth_)});
+      return admit_.Run(
+          *lease, {keys_.JobIndex(), keys_.Queue(), keys_.QueueDelayed()},
+          {keys_.prefix(), id, std::to_string(static_cast<int>(record.kind)),
+           service::IdempotencyIndexKey(record.tenant, record.idempotency_key),
+           record.request_digest, record.request,
+           record.deadline ? Micros(*record.deadline) : std::string(),
+           std::to_string(std::max(0, record.progress.done)),
+           std::to_string(std::max(0, record.progress.total)), message_id.substr(4), task_for(id),
+           std::to_string(max_depth_), std::string(service::TenantOrDefault(record.tenant))});
     }();
     if (!reply.ok()) return reply.status();
     if (reply->is_error()) {

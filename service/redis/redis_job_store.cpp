@@ -12,6 +12,7 @@
 #include "service/redis/redis_script.h"
 #include "service/redis/redis_store_lua.h"
 #include "service/redis/redis_stores.h"
+#include "service/store/tenant.h"
 
 namespace sgalign::redis {
 namespace {
@@ -41,9 +42,10 @@ std::string WithStorePrelude(const char* body) { return std::string(lua::kStoreP
 // Record fields without the (large) request and result: what List() returns.
 const std::vector<std::string>& SummaryFields() {
   static const std::vector<std::string> fields = {
-      "kind",          "state",          "attempts",        "error_code",     "error_message",
-      "progress_done", "progress_total", "idempotency_key", "request_digest", "create_us",
-      "start_us",      "end_us",         "deadline_us",     "worker_id",      "version"};
+      "kind",           "state",         "attempts",       "error_code",
+      "error_message",  "progress_done", "progress_total", "idempotency_key",
+      "request_digest", "create_us",     "start_us",       "end_us",
+      "deadline_us",    "worker_id",     "version",        "tenant"};
   return fields;
 }
 
@@ -92,7 +94,10 @@ StatusOr<JobRecord> RecordFromFields(const std::string& job_id, const FieldMap& 
   }
   record.progress.done = static_cast<std::int32_t>(number("progress_done"));
   record.progress.total = static_cast<std::int32_t>(number("progress_total"));
-  record.idempotency_key = text("idempotency_key");
+  record.tenant = std::string(service::TenantOrDefault(text("tenant")));
+  // The stored key is the tenant's index key (service/store/tenant.h).
+  record.idempotency_key =
+      service::IdempotencyKeyOfIndexKey(record.tenant, text("idempotency_key"));
   record.request_digest = text("request_digest");
   record.request = text("request");
   record.result = text("result");
@@ -134,13 +139,15 @@ class RedisJobStore final : public service::JobStore {
 
   StatusOr<CreateJobResult> Create(JobRecord record) override {
     SGALIGN_ASSIGN_OR_RETURN(const std::string id, service::NewJobId());
-    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
-                             Run(create_, {keys_.JobIndex()},
-                                 {keys_.prefix(), id, std::to_string(static_cast<int>(record.kind)),
-                                  record.idempotency_key, record.request_digest, record.request,
-                                  record.deadline ? Micros(*record.deadline) : std::string(),
-                                  std::to_string(std::max(0, record.progress.done)),
-                                  std::to_string(std::max(0, record.progress.total))}));
+    SGALIGN_ASSIGN_OR_RETURN(
+        RedisReply reply, Run(create_, {keys_.JobIndex()},
+                              {keys_.prefix(), id, std::to_string(static_cast<int>(record.kind)),
+                               service::IdempotencyIndexKey(record.tenant, record.idempotency_key),
+                               record.request_digest, record.request,
+                               record.deadline ? Micros(*record.deadline) : std::string(),
+                               std::to_string(std::max(0, record.progress.done)),
+                               std::to_string(std::max(0, record.progress.total)),
+                               std::string(service::TenantOrDefault(record.tenant))}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "create job");
     if (!reply.is_array() || reply.elements.size() != 2) {
       return Internal("create job: unexpected reply {}", reply.Describe());
@@ -182,7 +189,8 @@ class RedisJobStore final : public service::JobStore {
         std::to_string(page_size),
         filter.state ? std::to_string(static_cast<int>(*filter.state)) : std::string(),
         filter.kind ? std::to_string(static_cast<int>(*filter.kind)) : std::string(),
-        std::to_string(std::max(1, options_.list_scan_limit))};
+        std::to_string(std::max(1, options_.list_scan_limit)),
+        filter.tenant ? std::string(service::TenantOrDefault(*filter.tenant)) : std::string()};
     const std::vector<std::string>& fields = SummaryFields();
     args.insert(args.end(), fields.begin(), fields.end());
     SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,

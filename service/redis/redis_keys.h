@@ -7,14 +7,14 @@
 //   P queue:delayed       sorted set: mid -> due time (ms); released / delayed messages
 //   P queue:claim_cursor  string: where the next XAUTOCLAIM scan of the pending list starts
 //   P queue:dead          stream: dead letters {job_id, payload, delivery_count, reason...}
-//   P job:<id>            hash: the job record (request and result included)
+//   P job:<id>            hash: the job record (request, result and tenant included)
 //   P job:<id>:parts      hash: part index -> part result bytes (mosaic pairs)
-//   P idem:<key>          string: idempotency key -> job id
+//   P idem:<key>          string: idempotency index key (service/store/tenant.h) -> job id
 //   P jobs                sorted set: job id -> create time (us), the listing index
 //   P jobs:expiry         sorted set: job id -> expiry time (ms) of terminal jobs
-//   P scene:<ref>         string: the serialized scene, with a TTL
-//   P scenes              sorted set: scene ref -> expiry time (ms)
-//   P scenes:size         hash: scene ref -> bytes;  P scenes:total_bytes  string: their sum
+//   P scene:<key>         string: the serialized scene, with a TTL; key = SceneStoreKey(tenant,
+//   ref) P scenes              sorted set: scene ref -> expiry time (ms) P scenes:size hash: scene
+//   ref -> bytes;  P scenes:total_bytes  string: their sum
 //
 // The Lua scripts build the per-message/per-job keys from the prefix they are passed, so the
 // backend needs one Redis (or one Redis Cluster slot); it is not written for Redis Cluster.

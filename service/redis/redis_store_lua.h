@@ -43,8 +43,8 @@ local function purge_expired_scenes(index, sizes, total)
 end
 )lua";
 
-// KEYS: index. ARGV: prefix, job_id, kind, idempotency_key, request_digest, request,
-// deadline_us, progress_done, progress_total.
+// KEYS: index. ARGV: prefix, job_id, kind, idempotency index key (service/store/tenant.h),
+// request_digest, request, deadline_us, progress_done, progress_total, tenant.
 // Returns {'CREATED', id} or {'EXISTING', id of the job the idempotency key names}.
 // A resend of the same call (same job_id) finds its own record and answers CREATED again.
 inline constexpr const char* kCreateJob = R"lua(
@@ -69,15 +69,15 @@ redis.call('HSET', key, 'kind', ARGV[3], 'state', '1', 'attempts', '0', 'error_c
            'error_message', '', 'progress_done', ARGV[8], 'progress_total', ARGV[9],
            'idempotency_key', idem, 'request_digest', ARGV[5], 'request', ARGV[6],
            'result', '', 'create_us', now, 'start_us', '', 'end_us', '', 'deadline_us', ARGV[7],
-           'worker_id', '', 'version', '1')
+           'worker_id', '', 'version', '1', 'tenant', ARGV[10])
 redis.call('ZADD', index, now, id)
 return {'CREATED', id}
 )lua";
 
 // Job admission (service/queue/job_admission.h): kCreateJob and the queue's kEnqueue in one
 // script, run with kStorePrelude and kQueuePrelude. KEYS: index, stream, delayed.
-// ARGV: prefix, job_id, kind, idempotency_key, request_digest, request, deadline_us,
-// progress_done, progress_total, mid, payload, max_depth.
+// ARGV: prefix, job_id, kind, idempotency index key, request_digest, request, deadline_us,
+// progress_done, progress_total, mid, payload, max_depth, tenant.
 // Order: an existing job of the idempotency key is returned ({'EXISTING', id}: it was admitted
 // with its task); a full queue is refused (QUEUE_FULL) before anything is written; then the
 // key, the record, the index entry and the stream entry are written together. The record's field
@@ -106,7 +106,7 @@ redis.call('HSET', key, 'kind', ARGV[3], 'state', '1', 'attempts', '0', 'error_c
            'error_message', '', 'progress_done', ARGV[8], 'progress_total', ARGV[9],
            'idempotency_key', idem, 'request_digest', ARGV[5], 'request', ARGV[6],
            'result', '', 'create_us', now, 'start_us', '', 'end_us', '', 'deadline_us', ARGV[7],
-           'worker_id', '', 'version', '1', 'task_mid', mid)
+           'worker_id', '', 'version', '1', 'task_mid', mid, 'tenant', ARGV[13])
 redis.call('ZADD', index, now, id)
 local mkey = msg_key(prefix, mid)
 redis.call('HSET', mkey, 'job_id', id, 'payload', ARGV[11], 'enqueue_ms', fmt(now_ms()),
@@ -284,7 +284,8 @@ return redis.call('ZCARD', KEYS[1])
 
 // KEYS: index, expiry. ARGV: prefix, start_score ('+inf' or the create_us of the last job of the
 // previous page), after_id ('' or that job's id), page_size, state filter ('' = any), kind
-// filter ('' = any), scan_limit, then the summary field names.
+// filter ('' = any), scan_limit, tenant filter ('' = any; a record without a tenant is
+// 'default's), then the summary field names.
 // Newest first (score desc, id desc). Examines at most scan_limit index entries per call so a
 // filtered listing never blocks Redis for long. Returns {next_score, next_id, n, then n times:
 // id followed by the summary field values}; next_score '' = no more.
@@ -292,13 +293,14 @@ inline constexpr const char* kListJobs = R"lua(
 local index, expiry = KEYS[1], KEYS[2]
 local prefix, start, after_id = ARGV[1], ARGV[2], ARGV[3]
 local page_size, want_state, want_kind = tonumber(ARGV[4]), ARGV[5], ARGV[6]
-local scan_limit = tonumber(ARGV[7])
+local scan_limit, want_tenant = tonumber(ARGV[7]), ARGV[8]
 local fields = {}
-for i = 8, #ARGV do fields[#fields + 1] = ARGV[i] end
-local state_at, kind_at
+for i = 9, #ARGV do fields[#fields + 1] = ARGV[i] end
+local state_at, kind_at, tenant_at
 for i, f in ipairs(fields) do
   if f == 'state' then state_at = i end
   if f == 'kind' then kind_at = i end
+  if f == 'tenant' then tenant_at = i end
 end
 purge_expired_jobs(prefix, index, expiry)
 local start_number = tonumber(start)
@@ -322,7 +324,8 @@ while #found <= page_size and examined < scan_limit do
       if not values[state_at] then
         gone[#gone + 1] = id
       elseif (want_state == '' or values[state_at] == want_state) and
-             (want_kind == '' or values[kind_at] == want_kind) then
+             (want_kind == '' or values[kind_at] == want_kind) and
+             (want_tenant == '' or (values[tenant_at] or 'default') == want_tenant) then
         found[#found + 1] = {id, score, values}
         if #found > page_size then break end
       end

@@ -132,10 +132,10 @@ struct RestGateway::Impl {
   std::unique_ptr<httplib::Server> server;
   std::thread thread;
 
-  // The bearer token of the request (exactly one Authorization header).
-  Status Authenticate(const httplib::Request& req) const {
+  // The tenant of the request's bearer token (exactly one Authorization header).
+  StatusOr<std::string> Authenticate(const httplib::Request& req) const {
     if (req.get_header_value_count("Authorization") > 1) {
-      return {StatusCode::kUnauthenticated, "more than one Authorization header"};
+      return Status(StatusCode::kUnauthenticated, "more than one Authorization header");
     }
     return auth.Check(req.get_header_value("Authorization"));
   }
@@ -143,16 +143,18 @@ struct RestGateway::Impl {
   // The API routes need a token; /healthz, /readyz and /metrics do not.
   static bool NeedsToken(const httplib::Request& req) { return req.path.rfind("/v1/", 0) == 0; }
 
-  // Authenticates, runs `handler`, counts the request as `rpc` with its gRPC code.
+  // Authenticates, runs `handler` for the token's tenant, counts the request as `rpc` with its
+  // gRPC code.
   // No exception leaves it: one thrown by the handler (or by anything it calls) answers
   // INTERNAL with the exception's message, as the job API would.
   void Serve(const char* rpc, const httplib::Request& req, httplib::Response& res,
-             const std::function<Status(httplib::Response*)>& handler) {
+             const std::function<Status(const std::string&, httplib::Response*)>& handler) {
     const auto start = std::chrono::steady_clock::now();
-    Status status = Authenticate(req);
+    StatusOr<std::string> tenant = Authenticate(req);
+    Status status = tenant.status();
     if (status.ok()) {
       try {
-        status = handler(&res);
+        status = handler(*tenant, &res);
       } catch (...) {
         status = Internal("the request could not be handled: {}",
                           ExceptionMessage(std::current_exception()));
@@ -168,10 +170,10 @@ struct RestGateway::Impl {
 
   template <typename Request, typename Call>
   void Json(const char* rpc, const httplib::Request& req, httplib::Response& res, Call call) {
-    Serve(rpc, req, res, [&](httplib::Response* out) -> Status {
+    Serve(rpc, req, res, [&](const std::string& tenant, httplib::Response* out) -> Status {
       Request request;
       SGALIGN_RETURN_IF_ERROR(ParseBody(req, &request));
-      auto response = call(request);
+      auto response = call(tenant, request);
       if (!response.ok()) return response.status();
       WriteMessage(*response, out);
       return Status::Ok();
@@ -182,7 +184,7 @@ struct RestGateway::Impl {
   template <typename Request, typename Pick>
   void Sync(const char* rpc, const httplib::Request& req, httplib::Response& res,
             void (v1::JobSpec::*set)(Request*), Pick pick) {
-    Serve(rpc, req, res, [&](httplib::Response* out) -> Status {
+    Serve(rpc, req, res, [&](const std::string& tenant, httplib::Response* out) -> Status {
       auto* request = new Request();
       v1::JobSpec spec;
       (spec.*set)(request);  // spec owns it now
@@ -192,7 +194,8 @@ struct RestGateway::Impl {
       if (timeout)
         deadline = std::chrono::steady_clock::now() +
                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(*timeout);
-      SGALIGN_ASSIGN_OR_RETURN(v1::JobResult result, api.CallBlocking(std::move(spec), deadline));
+      SGALIGN_ASSIGN_OR_RETURN(v1::JobResult result,
+                               api.CallBlocking(tenant, std::move(spec), deadline));
       WriteMessage(pick(result), out);
       return Status::Ok();
     });
@@ -201,25 +204,27 @@ struct RestGateway::Impl {
   void AddRoutes() {
     httplib::Server& s = *server;
     s.Post("/v1/scenes", [this](const httplib::Request& req, httplib::Response& res) {
-      Json<v1::UploadSceneRequest>("UploadScene", req, res,
-                                   [this](const auto& r) { return api.UploadScene(r); });
+      Json<v1::UploadSceneRequest>(
+          "UploadScene", req, res,
+          [this](const std::string& t, const auto& r) { return api.UploadScene(t, r); });
     });
     s.Get(R"(/v1/scenes/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
-      Serve("GetScene", req, res, [&](httplib::Response* out) -> Status {
+      Serve("GetScene", req, res, [&](const std::string& tenant, httplib::Response* out) -> Status {
         v1::GetSceneRequest request;
         request.set_scene_ref(req.matches[1]);
         request.set_include_scene(req.get_param_value("include_scene") == "true");
-        SGALIGN_ASSIGN_OR_RETURN(auto response, api.GetScene(request));
+        SGALIGN_ASSIGN_OR_RETURN(auto response, api.GetScene(tenant, request));
         WriteMessage(response, out);
         return Status::Ok();
       });
     });
     s.Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
-      Json<v1::SubmitJobRequest>("SubmitJob", req, res,
-                                 [this](const auto& r) { return api.SubmitJob(r); });
+      Json<v1::SubmitJobRequest>(
+          "SubmitJob", req, res,
+          [this](const std::string& t, const auto& r) { return api.SubmitJob(t, r); });
     });
     s.Get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
-      Serve("ListJobs", req, res, [&](httplib::Response* out) -> Status {
+      Serve("ListJobs", req, res, [&](const std::string& tenant, httplib::Response* out) -> Status {
         v1::ListJobsRequest request;
         if (req.has_param("state")) {
           const std::string name = req.get_param_value("state");
@@ -252,22 +257,22 @@ struct RestGateway::Impl {
           }
         }
         request.set_page_token(req.get_param_value("page_token"));
-        SGALIGN_ASSIGN_OR_RETURN(auto response, api.ListJobs(request));
+        SGALIGN_ASSIGN_OR_RETURN(auto response, api.ListJobs(tenant, request));
         WriteMessage(response, out);
         return Status::Ok();
       });
     });
     s.Get(R"(/v1/jobs/([^/:]+))", [this](const httplib::Request& req, httplib::Response& res) {
-      Serve("GetJob", req, res, [&](httplib::Response* out) -> Status {
+      Serve("GetJob", req, res, [&](const std::string& tenant, httplib::Response* out) -> Status {
         v1::GetJobRequest request;
         request.set_job_id(req.matches[1]);
-        SGALIGN_ASSIGN_OR_RETURN(auto response, api.GetJob(request));
+        SGALIGN_ASSIGN_OR_RETURN(auto response, api.GetJob(tenant, request));
         WriteMessage(response, out);
         return Status::Ok();
       });
     });
     auto wait = [this](const httplib::Request& req, httplib::Response& res) {
-      Serve("WaitJob", req, res, [&](httplib::Response* out) -> Status {
+      Serve("WaitJob", req, res, [&](const std::string& tenant, httplib::Response* out) -> Status {
         v1::WaitJobRequest request;
         request.set_job_id(req.matches[1]);
         SGALIGN_ASSIGN_OR_RETURN(auto timeout, TimeoutParam(req));
@@ -275,7 +280,7 @@ struct RestGateway::Impl {
           *request.mutable_timeout() =
               google::protobuf::util::TimeUtil::NanosecondsToDuration(timeout->count());
         }
-        SGALIGN_ASSIGN_OR_RETURN(auto response, api.WaitJobBlocking(request, std::nullopt));
+        SGALIGN_ASSIGN_OR_RETURN(auto response, api.WaitJobBlocking(tenant, request, std::nullopt));
         WriteMessage(response, out);
         return Status::Ok();
       });
@@ -284,13 +289,14 @@ struct RestGateway::Impl {
     s.Post(R"(/v1/jobs/([^/:]+):wait)", wait);
     s.Post(R"(/v1/jobs/([^/:]+):cancel)",
            [this](const httplib::Request& req, httplib::Response& res) {
-             Serve("CancelJob", req, res, [&](httplib::Response* out) -> Status {
-               v1::CancelJobRequest request;
-               request.set_job_id(req.matches[1]);
-               SGALIGN_ASSIGN_OR_RETURN(auto response, api.CancelJob(request));
-               WriteMessage(response, out);
-               return Status::Ok();
-             });
+             Serve("CancelJob", req, res,
+                   [&](const std::string& tenant, httplib::Response* out) -> Status {
+                     v1::CancelJobRequest request;
+                     request.set_job_id(req.matches[1]);
+                     SGALIGN_ASSIGN_OR_RETURN(auto response, api.CancelJob(tenant, request));
+                     WriteMessage(response, out);
+                     return Status::Ok();
+                   });
            });
     s.Post("/v1/align", [this](const httplib::Request& req, httplib::Response& res) {
       Sync<v1::AlignJob>(
@@ -354,7 +360,7 @@ struct RestGateway::Impl {
     // "100 Continue". An unauthenticated request therefore costs its headers only.
     s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
       if (!NeedsToken(req)) return httplib::Server::HandlerResponse::Unhandled;
-      const Status status = Authenticate(req);
+      const Status status = Authenticate(req).status();
       if (status.ok()) return httplib::Server::HandlerResponse::Unhandled;
       WriteError(status, &res);
       res.set_header("Connection", "close");
@@ -363,7 +369,7 @@ struct RestGateway::Impl {
     });
     s.set_expect_100_continue_handler([this](const httplib::Request& req, httplib::Response& res) {
       if (!NeedsToken(req)) return 100;
-      const Status status = Authenticate(req);
+      const Status status = Authenticate(req).status();
       if (status.ok()) return 100;
       WriteError(status, &res);
       return res.status;

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "service/queue/job_admission.h"
+#include "service/store/tenant.h"
 
 namespace sgalign::service {
 namespace {
@@ -47,8 +48,9 @@ class EmbeddedJobStore final : public JobStore {
   StatusOr<CreateJobResult> Create(JobRecord record) override {
     std::lock_guard lock(mu_);
     PurgeExpired();
+    const std::string index_key = IdempotencyIndexKey(record.tenant, record.idempotency_key);
     if (!record.idempotency_key.empty()) {
-      auto it = by_key_.find(record.idempotency_key);
+      auto it = by_key_.find(index_key);
       if (it != by_key_.end()) {
         const JobRecord& existing = jobs_.at(it->second).record;
         if (existing.request_digest != record.request_digest) {
@@ -65,6 +67,7 @@ class EmbeddedJobStore final : public JobStore {
       SGALIGN_ASSIGN_OR_RETURN(id, NewJobId());
     }
     record.job_id = id;
+    record.tenant = std::string(TenantOrDefault(record.tenant));
     record.state = JobState::kQueued;
     record.attempts = 0;
     record.error = Status::Ok();
@@ -73,7 +76,7 @@ class EmbeddedJobStore final : public JobStore {
     record.start_time.reset();
     record.end_time.reset();
     record.version = 1;
-    if (!record.idempotency_key.empty()) by_key_[record.idempotency_key] = id;
+    if (!record.idempotency_key.empty()) by_key_[index_key] = id;
     jobs_[id].record = record;
     cv_.notify_all();
     NotifyChanged(id);
@@ -109,6 +112,7 @@ class EmbeddedJobStore final : public JobStore {
     std::vector<const JobRecord*> matching;
     for (const auto& [id, slot] : jobs_) {
       const JobRecord& r = slot.record;
+      if (filter.tenant && TenantOrDefault(r.tenant) != TenantOrDefault(*filter.tenant)) continue;
       if (filter.state && r.state != *filter.state) continue;
       if (filter.kind && r.kind != *filter.kind) continue;
       if (paged && std::make_tuple(Nanos(r.create_time), r.job_id) >=
@@ -263,7 +267,8 @@ class EmbeddedJobStore final : public JobStore {
   }
 
   void EraseLocked(std::unordered_map<std::string, Slot>::iterator it) {
-    const std::string& key = it->second.record.idempotency_key;
+    const JobRecord& r = it->second.record;
+    const std::string key = IdempotencyIndexKey(r.tenant, r.idempotency_key);
     if (!key.empty()) {
       auto k = by_key_.find(key);
       if (k != by_key_.end() && k->second == it->first) by_key_.erase(k);
@@ -293,7 +298,7 @@ class EmbeddedJobStore final : public JobStore {
   std::mutex mu_;
   std::condition_variable cv_;
   std::unordered_map<std::string, Slot> jobs_;           // guarded by mu_
-  std::unordered_map<std::string, std::string> by_key_;  // idempotency key -> job id; mu_
+  std::unordered_map<std::string, std::string> by_key_;  // index key -> job id; mu_
   WallTime last_purge_{};                                // guarded by mu_
 };
 

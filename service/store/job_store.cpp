@@ -1,6 +1,17 @@
 #include "service/store/job_store.h"
 
+#include "service/store/tenant.h"
+
 namespace sgalign::service {
+
+StatusOr<JobRecord> JobStore::GetOwned(const std::string& job_id, std::string_view tenant) {
+  StatusOr<JobRecord> record = Get(job_id);
+  const bool found = record.ok() && TenantOrDefault(record->tenant) == TenantOrDefault(tenant);
+  if (found) return record;
+  if (!record.ok() && record.status().code() != StatusCode::kNotFound) return record.status();
+  return NotFound("job '{}' not found (never submitted by this tenant, or its result expired)",
+                  job_id);
+}
 
 std::uint64_t JobStore::AddChangeListener(std::function<void(const std::string&)> listener) {
   std::lock_guard lock(listeners_mu_);

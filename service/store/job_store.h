@@ -3,8 +3,12 @@
 //
 // Contract every backend implements:
 // - Create() assigns a fresh job id. With a non-empty idempotency key, a second Create() with the
-//   same key returns the existing record (created = false) instead of making a new job, as long
-//   as that record exists; if the stored request_digest differs, it fails with ALREADY_EXISTS.
+//   same key and the same tenant returns the existing record (created = false) instead of making
+//   a new job, as long as that record exists; if the stored request_digest differs, it fails with
+//   ALREADY_EXISTS. Keys of different tenants never meet (IdempotencyIndexKey, tenant.h).
+// - The record's tenant is stored with it and returned by Get() and List(); List() with a tenant
+//   in its filter returns that tenant's jobs only. GetOwned() is the read of the API: another
+//   tenant's job is NOT_FOUND, with the same message as an unknown id.
 // - State changes follow job_record.h. Terminal records never change: Finish() on a terminal
 //   record returns it unchanged (applied = false), so a result written twice by two deliveries
 //   of one message is stored once (idempotent result writes).
@@ -26,6 +30,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "service/job_record.h"
@@ -44,6 +49,7 @@ struct FinishResult {
 };
 
 struct JobListFilter {
+  std::optional<std::string> tenant;  // "default" also matches records without a tenant
   std::optional<JobState> state;
   std::optional<JobKind> kind;
   int page_size = 50;             // clamped to [1, 1000]
@@ -70,6 +76,10 @@ class JobStore {
   virtual Status Erase(const std::string& job_id) = 0;
 
   virtual StatusOr<JobRecord> Get(const std::string& job_id) = 0;
+
+  // Get() for a request of `tenant`: NOT_FOUND "job '<id>' not found" when the job is unknown,
+  // expired or another tenant's, so the answer says nothing about other tenants' jobs.
+  StatusOr<JobRecord> GetOwned(const std::string& job_id, std::string_view tenant);
 
   virtual StatusOr<JobListPage> List(const JobListFilter& filter) = 0;
 

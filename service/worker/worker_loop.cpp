@@ -16,6 +16,7 @@
 
 #include "service/api/job_codec.h"
 #include "service/api/scene_codec.h"
+#include "service/store/tenant.h"
 #include "service/worker/scene_cache.h"
 #include "sgalign/internal/task.pb.h"
 #include "sgalign/v1/sgalign.pb.h"
@@ -409,10 +410,13 @@ class WorkerLoop::Impl {
     return std::nullopt;
   }
 
-  StatusOr<std::shared_ptr<const SceneGraph>> LoadScene(const std::string& ref) {
+  // A scene of `record`'s request: stored under its tenant's key (service/store/tenant.h), which
+  // also keys the cache, so one tenant's scenes are never served to another.
+  StatusOr<std::shared_ptr<const SceneGraph>> LoadScene(const JobRecord& record,
+                                                        const std::string& ref) {
     bool hit = false;
     auto scene = cache_.GetOrLoad(
-        ref,
+        SceneStoreKey(record.tenant, ref),
         [this](const std::string& r) -> StatusOr<SceneGraph> {
           SGALIGN_ASSIGN_OR_RETURN(std::string bytes, backend_.scenes->Get(r));
           return DecodeStoredScene(bytes);
@@ -436,9 +440,9 @@ class WorkerLoop::Impl {
   TaskEnd RunPairJob(const JobRecord& record, const v1::JobSpec& spec, RunningTask& running) {
     const std::vector<std::string> refs = SceneRefsOfSpec(spec);
     if (refs.size() != 2) return FinishOrRetry(record, Failed(DataLoss("malformed stored spec")));
-    auto source = LoadScene(refs[0]);
+    auto source = LoadScene(record, refs[0]);
     if (!source.ok()) return SceneFailure(record, source.status());
-    auto reference = LoadScene(refs[1]);
+    auto reference = LoadScene(record, refs[1]);
     if (!reference.ok()) return SceneFailure(record, reference.status());
 
     v1::JobResult result;
@@ -535,9 +539,9 @@ class WorkerLoop::Impl {
     }
     auto options = MosaicOptionsFromProto(spec.mosaic().options(), scenes.size());
     if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
-    auto source = LoadScene(scenes[pair.src_index()].scene_ref());
+    auto source = LoadScene(record, scenes[pair.src_index()].scene_ref());
     if (!source.ok()) return SceneFailure(record, source.status());
-    auto reference = LoadScene(scenes[pair.ref_index()].scene_ref());
+    auto reference = LoadScene(record, scenes[pair.ref_index()].scene_ref());
     if (!reference.ok()) return SceneFailure(record, reference.status());
 
     auto registered = pipeline_.Register(**source, **reference, options->registration);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "service/store/tenant.h"
+
 namespace sgalign::service {
 namespace {
 
@@ -176,6 +178,99 @@ TEST(EmbeddedSceneStore, UnusedScenesExpireAndUseKeepsThemAlive) {
   clock.seconds += 40;
   EXPECT_TRUE(store->Get("sha256:used").ok());
   EXPECT_EQ(store->Get("sha256:idle").status().code(), StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace sgalign::service
+
+namespace sgalign::service {
+namespace {
+
+JobRecord RequestOf(const std::string& tenant, const std::string& key = "",
+                    const std::string& digest = "d1") {
+  JobRecord r = Request(key, digest);
+  r.tenant = tenant;
+  return r;
+}
+
+TEST(EmbeddedJobStore, AnotherTenantsReadOfAJobIsNotFoundLikeAnUnknownId) {
+  auto store = NewEmbeddedJobStore();
+  auto created = store->Create(RequestOf("acme"));
+  ASSERT_TRUE(created.ok());
+  const std::string id = created->record.job_id;
+  EXPECT_EQ(store->Get(id)->tenant, "acme");
+  EXPECT_TRUE(store->GetOwned(id, "acme").ok());
+  auto other = store->GetOwned(id, "globex");
+  auto unknown = store->GetOwned("job-0123456789abcdef0123456789abcdef", "globex");
+  EXPECT_EQ(other.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(unknown.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(other.status().message().find("acme"), std::string::npos);
+  EXPECT_EQ(store->GetOwned(store->Create(Request())->record.job_id, "default").ok(), true)
+      << "a record created without a tenant is the default tenant's";
+}
+
+TEST(EmbeddedJobStore, IdempotencyKeysAreScopedToTheTenant) {
+  auto store = NewEmbeddedJobStore();
+  auto acme = store->Create(RequestOf("acme", "key-1", "d1"));
+  auto globex = store->Create(RequestOf("globex", "key-1", "d2"));  // no conflict: other tenant
+  auto plain = store->Create(RequestOf("default", "key-1", "d3"));
+  ASSERT_TRUE(acme.ok() && globex.ok() && plain.ok()) << globex.status().ToString();
+  EXPECT_TRUE(globex->created);
+  EXPECT_TRUE(plain->created);
+  EXPECT_NE(acme->record.job_id, globex->record.job_id);
+  EXPECT_EQ(globex->record.idempotency_key, "key-1");
+  auto again = store->Create(RequestOf("acme", "key-1", "d1"));
+  ASSERT_TRUE(again.ok());
+  EXPECT_FALSE(again->created);
+  EXPECT_EQ(again->record.job_id, acme->record.job_id);
+  ASSERT_TRUE(store->Erase(acme->record.job_id).ok());
+  auto globex_again = store->Create(RequestOf("globex", "key-1", "d2"));
+  EXPECT_EQ(globex_again->record.job_id, globex->record.job_id)
+      << "erasing acme's key kept globex's";
+}
+
+TEST(EmbeddedJobStore, ListWithATenantReturnsThatTenantsJobsOnly) {
+  auto store = NewEmbeddedJobStore();
+  const std::string acme = store->Create(RequestOf("acme"))->record.job_id;
+  ASSERT_TRUE(store->Create(RequestOf("globex")).ok());
+  const std::string old = store->Create(Request())->record.job_id;  // no tenant: default
+  JobListFilter filter;
+  filter.tenant = "acme";
+  auto page = store->List(filter);
+  ASSERT_TRUE(page.ok());
+  ASSERT_EQ(page->jobs.size(), 1U);
+  EXPECT_EQ(page->jobs[0].job_id, acme);
+  filter.tenant = "default";
+  page = store->List(filter);
+  ASSERT_EQ(page->jobs.size(), 1U);
+  EXPECT_EQ(page->jobs[0].job_id, old);
+  filter.tenant.reset();
+  EXPECT_EQ(store->List(filter)->jobs.size(), 3U);
+}
+
+TEST(EmbeddedSceneStore, ATenantsSceneIsNotFoundUnderAnotherTenantsKey) {
+  auto store = NewEmbeddedSceneStore();
+  const std::string ref = "sha256:" + std::string(64, 'a');
+  ASSERT_TRUE(store->Put(SceneStoreKey("acme", ref), "scene").ok());
+  EXPECT_EQ(store->Get(SceneStoreKey("acme", ref)).value(), "scene");
+  EXPECT_EQ(store->Get(SceneStoreKey("globex", ref)).status().code(), StatusCode::kNotFound);
+  EXPECT_FALSE(store->Contains(SceneStoreKey("globex", ref)).value());
+  EXPECT_FALSE(store->Contains(ref).value()) << "nor under the default tenant's (unscoped) key";
+}
+
+TEST(TenantScope, DefaultTenantKeysAreUnscopedAndOthersCannotCollide) {
+  EXPECT_EQ(SceneStoreKey("default", "sha256:ab"), "sha256:ab");
+  EXPECT_EQ(SceneStoreKey("", "sha256:ab"), "sha256:ab");
+  EXPECT_EQ(SceneStoreKey("acme", "sha256:ab"), "acme/sha256:ab");
+  EXPECT_EQ(IdempotencyIndexKey("default", "k"), "k");
+  EXPECT_EQ(IdempotencyIndexKey("acme", "k"), "acme k");  // a client key holds no space
+  EXPECT_EQ(IdempotencyIndexKey("acme", ""), "");
+  EXPECT_EQ(IdempotencyKeyOfIndexKey("acme", "acme k"), "k");
+  EXPECT_EQ(IdempotencyKeyOfIndexKey("default", "acme k"), "acme k");
+  EXPECT_TRUE(IsValidTenantName("globex-2.eu_west"));
+  for (const char* bad : {"", "a b", "a/b", "a:b", "\xc3\xa9"})
+    EXPECT_FALSE(IsValidTenantName(bad)) << bad;
+  EXPECT_FALSE(IsValidTenantName(std::string(65, 'a')));
 }
 
 }  // namespace

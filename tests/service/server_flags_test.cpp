@@ -84,9 +84,40 @@ TEST(ServerFlags, TokensFromFileAndEnvironmentEnableAuthentication) {
   EXPECT_EQ(o->auth.token_count(), 3U);
   EXPECT_TRUE(o->auth.Check("Bearer file-token-0123456789").ok());
   EXPECT_TRUE(o->auth.Check("Bearer second-token-0123456").ok());
-  EXPECT_EQ(o->auth.Check("Bearer nope").code(), StatusCode::kUnauthenticated);
-  EXPECT_EQ(o->auth.Check("Basic file-token-0123456789").code(), StatusCode::kUnauthenticated);
-  EXPECT_EQ(o->auth.Check("").code(), StatusCode::kUnauthenticated);
+  EXPECT_EQ(o->auth.Check("Bearer nope").status().code(), StatusCode::kUnauthenticated);
+  EXPECT_EQ(o->auth.Check("Basic file-token-0123456789").status().code(),
+            StatusCode::kUnauthenticated);
+  EXPECT_EQ(o->auth.Check("").status().code(), StatusCode::kUnauthenticated);
+}
+
+TEST(ServerFlags, TokenFileLinesNameTheTenantAndOldLinesAreTheDefaultTenant) {
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("sgalign-tenant-tokens-" + std::to_string(::getpid()));
+  std::ofstream(file) << "# token tenant\nacme-token-0123456789 acme\n"
+                      << "  globex-token-0123456789\tglobex-2.eu  \nold-token-0123456789\n";
+  auto o = Parse({"--token-file", file.string()}, "env-token-0123456789 initech");
+  std::filesystem::remove(file);
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->auth.token_count(), 4U);
+  EXPECT_EQ(o->auth.Check("Bearer acme-token-0123456789").value(), "acme");
+  EXPECT_EQ(o->auth.Check("Bearer globex-token-0123456789").value(), "globex-2.eu");
+  EXPECT_EQ(o->auth.Check("Bearer old-token-0123456789").value(), "default");
+  EXPECT_EQ(o->auth.Check("Bearer env-token-0123456789").value(), "initech");
+  EXPECT_EQ(o->auth.Check("Bearer acme-token-0123456789 acme").status().code(),
+            StatusCode::kUnauthenticated);
+  EXPECT_EQ(TokenAuthenticator().Check("").value(), "default");  // authentication off
+}
+
+TEST(ServerFlags, BadTenantLinesAreClearErrors) {
+  for (const char* tokens :
+       {"acme-token-0123456789 acme extra", "acme-token-0123456789 ac/me",
+        "acme-token-0123456789 acme,acme-token-0123456789 globex", "short acme"}) {
+    auto auth = TokenAuthenticator::Create("", tokens);
+    EXPECT_EQ(auth.status().code(), StatusCode::kInvalidArgument) << tokens;
+  }
+  EXPECT_TRUE(
+      TokenAuthenticator::Create("", "acme-token-0123456789 acme,acme-token-0123456789 acme").ok())
+      << "the same line twice is harmless";
 }
 
 TEST(ServerFlags, BadValuesAreClearErrors) {

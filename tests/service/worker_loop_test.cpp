@@ -47,7 +47,7 @@ class WorkerLoopTest : public ::testing::Test {
         Inline(MakeScene("ref", 3, Eigen::Vector3f(1, 0, 0)));
     if (timeout)
       request.mutable_timeout()->set_nanos(static_cast<int>(timeout->count() * 1'000'000));
-    auto job = api_.SubmitJob(request);
+    auto job = api_.SubmitJob("default", request);
     EXPECT_TRUE(job.ok()) << job.status().ToString();
     return job.ok() ? job->job_id() : "";
   }
@@ -92,12 +92,12 @@ TEST_F(WorkerLoopTest, MosaicOf200ScenesFansOutAndPlacesEveryScene) {
         MakeScene("part-" + std::to_string(i), 3, Eigen::Vector3f(static_cast<float>(i), 0, 0), 4);
     v1::UploadSceneRequest upload;
     SceneToProto(scene, upload.mutable_scene());
-    auto uploaded = api_.UploadScene(upload);
+    auto uploaded = api_.UploadScene("default", upload);
     ASSERT_TRUE(uploaded.ok());
     refs.push_back(uploaded->scene_ref());
     request.mutable_spec()->mutable_mosaic()->add_scenes()->set_scene_ref(uploaded->scene_ref());
   }
-  auto job = api_.SubmitJob(request);
+  auto job = api_.SubmitJob("default", request);
   ASSERT_TRUE(job.ok()) << job.status().ToString();
   WorkerLoop loop(backend_, pipeline_, &metrics_, Options(4));
   ASSERT_TRUE(loop.Start().ok());
@@ -160,7 +160,7 @@ TEST_F(WorkerLoopTest, CancelledJobIsNeverRun) {
   const std::string id = SubmitAlign();
   v1::CancelJobRequest cancel;
   cancel.set_job_id(id);
-  ASSERT_TRUE(api_.CancelJob(cancel).ok());
+  ASSERT_TRUE(api_.CancelJob("default", cancel).ok());
   WorkerLoop loop(backend_, pipeline_, &metrics_, Options(1));
   ASSERT_TRUE(loop.Start().ok());
   while (backend_.queue->Stats()->depth() > 0) std::this_thread::sleep_for(milliseconds(5));

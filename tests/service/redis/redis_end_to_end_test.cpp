@@ -31,7 +31,7 @@ TEST_F(RedisServiceTest, AlignJobIsRunByAWorkerProcess) {
 
   v1::GetJobRequest get;
   get.set_job_id(job);
-  auto api_view = api_->GetJob(get);
+  auto api_view = api_->GetJob("default", get);
   ASSERT_TRUE(api_view.ok());
   EXPECT_EQ(api_view->state(), v1::JOB_STATE_SUCCEEDED);
 }
@@ -67,7 +67,7 @@ TEST_F(RedisServiceTest, CancelledRunningJobEndsCancelledAndLeavesTheQueue) {
   WaitUntil(job, [](const JobRecord& r) { return r.state == JobState::kRunning; });
   v1::CancelJobRequest cancel;
   cancel.set_job_id(job);
-  auto cancelled = api_->CancelJob(cancel);
+  auto cancelled = api_->CancelJob("default", cancel);
   ASSERT_TRUE(cancelled.ok()) << cancelled.status().ToString();
   const JobRecord done = WaitUntilTerminal(job);
   EXPECT_EQ(done.state, JobState::kCancelled);

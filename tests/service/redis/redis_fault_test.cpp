@@ -184,7 +184,7 @@ TEST_F(RedisFullQueueTest, FullQueueAnswersResourceExhaustedAndRunsEveryAccepted
   std::vector<std::string> accepted;
   int refused = 0;
   for (int i = 0; i < 7; ++i) {
-    auto job = api_->SubmitJob(AlignRequest({"chair"}, std::to_string(i)));
+    auto job = api_->SubmitJob("default", AlignRequest({"chair"}, std::to_string(i)));
     if (job.ok()) {
       accepted.push_back(job->job_id());
     } else {
@@ -203,7 +203,7 @@ TEST_F(RedisFullQueueTest, FullQueueAnswersResourceExhaustedAndRunsEveryAccepted
     EXPECT_EQ(WaitUntilTerminal(job).state, JobState::kSucceeded) << job;
   }
   // Room again once the accepted jobs ran.
-  EXPECT_TRUE(api_->SubmitJob(AlignRequest({"chair"}, "later")).ok());
+  EXPECT_TRUE(api_->SubmitJob("default", AlignRequest({"chair"}, "later")).ok());
 }
 
 }  // namespace

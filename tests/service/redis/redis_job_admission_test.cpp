@@ -76,6 +76,28 @@ TEST_F(RedisJobAdmissionTest, AdmittedJobHasItsTaskInTheStream) {
   EXPECT_EQ(TakeAndAck(), "task-of-" + admitted->record.job_id);
 }
 
+TEST_F(RedisJobAdmissionTest, AdmittedJobKeepsItsTenantAndItsKeyIsScopedToIt) {
+  ServiceBackend& b = Backend(10);
+  JobRecord acme = AlignRequest("shared-key");
+  acme.tenant = "acme";
+  JobRecord globex = AlignRequest("shared-key");
+  globex.tenant = "globex";
+  globex.request_digest = "another-digest";  // same key, other tenant: no conflict
+  auto a = b.admission->Admit(acme, TaskOf);
+  auto g = b.admission->Admit(globex, TaskOf);
+  ASSERT_TRUE(a.ok() && g.ok()) << g.status().ToString();
+  EXPECT_TRUE(g->created);
+  EXPECT_NE(a->record.job_id, g->record.job_id);
+  EXPECT_EQ(a->record.tenant, "acme");
+  EXPECT_EQ(g->record.idempotency_key, "shared-key");
+  EXPECT_EQ(b.jobs->GetOwned(g->record.job_id, "acme").status().code(), StatusCode::kNotFound);
+  auto again = b.admission->Admit(acme, TaskOf);
+  ASSERT_TRUE(again.ok());
+  EXPECT_FALSE(again->created);
+  EXPECT_EQ(again->record.job_id, a->record.job_id);
+  EXPECT_EQ(b.queue->Stats()->depth(), 2);
+}
+
 TEST_F(RedisJobAdmissionTest, FullQueueRefusesAndWritesNothing) {
   ServiceBackend& b = Backend(1);
   ASSERT_TRUE(b.admission->Admit(AlignRequest(), TaskOf).ok());

@@ -7,6 +7,7 @@
 
 #include "service/redis/redis_keys.h"
 #include "service/redis/redis_stores.h"
+#include "service/store/tenant.h"
 #include "tests/service/redis/redis_server_fixture.h"
 
 namespace sgalign::redis {
@@ -68,6 +69,68 @@ class RedisJobStoreTest : public sgalign::testing::RedisServerTest {
   std::shared_ptr<RedisConnectionPool> pool_;
   std::unique_ptr<JobStore> store_;
 };
+
+JobRecord TenantJob(const std::string& tenant, std::string key = "", std::string request = "r") {
+  JobRecord record = NewAlignJob(std::move(request), std::move(key));
+  record.tenant = tenant;
+  return record;
+}
+
+TEST_F(RedisJobStoreTest, AnotherTenantsReadOfAJobIsNotFoundLikeAnUnknownId) {
+  const std::string id = Create(TenantJob("acme"));
+  EXPECT_EQ(store_->Get(id)->tenant, "acme");
+  EXPECT_TRUE(store_->GetOwned(id, "acme").ok());
+  auto other = store_->GetOwned(id, "globex");
+  EXPECT_EQ(other.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(other.status().message().find("acme"), std::string::npos);
+  // A record written before tenants existed (no tenant field) is the default tenant's.
+  const std::string old = Create(NewAlignJob());
+  {
+    auto lease = pool_->Acquire();
+    ASSERT_TRUE(lease->Call({"HDEL", Keys().Job(old), "tenant"}).ok());
+  }
+  EXPECT_EQ(store_->Get(old)->tenant, "default");
+  EXPECT_TRUE(store_->GetOwned(old, "default").ok());
+  EXPECT_EQ(store_->GetOwned(old, "acme").status().code(), StatusCode::kNotFound);
+}
+
+TEST_F(RedisJobStoreTest, IdempotencyKeysAreScopedToTheTenant) {
+  auto acme = store_->Create(TenantJob("acme", "key-1", "r1"));
+  auto globex = store_->Create(TenantJob("globex", "key-1", "r2"));  // no conflict
+  auto plain = store_->Create(TenantJob("default", "key-1", "r3"));
+  ASSERT_TRUE(acme.ok() && globex.ok() && plain.ok()) << globex.status().ToString();
+  EXPECT_TRUE(globex->created);
+  EXPECT_TRUE(plain->created);
+  EXPECT_NE(acme->record.job_id, globex->record.job_id);
+  EXPECT_EQ(globex->record.idempotency_key, "key-1") << "the client's key, not the index key";
+  auto again = store_->Create(TenantJob("acme", "key-1", "r1"));
+  ASSERT_TRUE(again.ok());
+  EXPECT_FALSE(again->created);
+  EXPECT_EQ(again->record.job_id, acme->record.job_id);
+  ASSERT_TRUE(store_->Erase(acme->record.job_id).ok());
+  auto globex_again = store_->Create(TenantJob("globex", "key-1", "r2"));
+  ASSERT_TRUE(globex_again.ok());
+  EXPECT_EQ(globex_again->record.job_id, globex->record.job_id);
+}
+
+TEST_F(RedisJobStoreTest, ListWithATenantReturnsThatTenantsJobsOnly) {
+  const std::string acme = Create(TenantJob("acme"));
+  Create(TenantJob("globex"));
+  const std::string plain = Create(NewAlignJob());
+  JobListFilter filter;
+  filter.tenant = "acme";
+  auto page = store_->List(filter);
+  ASSERT_TRUE(page.ok()) << page.status().ToString();
+  ASSERT_EQ(page->jobs.size(), 1U);
+  EXPECT_EQ(page->jobs[0].job_id, acme);
+  EXPECT_EQ(page->jobs[0].tenant, "acme");
+  filter.tenant = "default";
+  page = store_->List(filter);
+  ASSERT_EQ(page->jobs.size(), 1U);
+  EXPECT_EQ(page->jobs[0].job_id, plain);
+  filter.tenant.reset();
+  EXPECT_EQ(store_->List(filter)->jobs.size(), 3U);
+}
 
 TEST_F(RedisJobStoreTest, CreatedJobIsQueuedWithItsRequest) {
   const std::string request("request\0bytes", 13);

@@ -4,6 +4,7 @@
 
 #include "service/redis/redis_keys.h"
 #include "service/redis/redis_stores.h"
+#include "service/store/tenant.h"
 #include "tests/service/redis/redis_server_fixture.h"
 
 namespace sgalign::redis {
@@ -36,6 +37,17 @@ class RedisSceneStoreTest : public sgalign::testing::RedisServerTest {
 
   std::shared_ptr<RedisConnectionPool> pool_;
 };
+
+TEST_F(RedisSceneStoreTest, ATenantsSceneIsNotFoundUnderAnotherTenantsKey) {
+  auto store = MakeStore();
+  ASSERT_TRUE(store->Put(service::SceneStoreKey("acme", kRefA), "scene").ok());
+  EXPECT_EQ(store->Get(service::SceneStoreKey("acme", kRefA)).value(), "scene");
+  EXPECT_EQ(store->Get(service::SceneStoreKey("globex", kRefA)).status().code(),
+            StatusCode::kNotFound);
+  EXPECT_FALSE(store->Contains(service::SceneStoreKey("globex", kRefA)).value());
+  EXPECT_FALSE(store->Contains(kRefA).value()) << "nor under the default tenant's key";
+  EXPECT_GT(Pttl(service::SceneStoreKey("acme", kRefA)), 0) << "a tenant's scene has its TTL";
+}
 
 TEST_F(RedisSceneStoreTest, SameSceneIsStoredOnce) {
   auto store = MakeStore();

@@ -99,7 +99,7 @@ std::string RedisServiceTest::WorkerLog(const std::string& worker_id) const {
 }
 
 std::string RedisServiceTest::Submit(const v1::SubmitJobRequest& request) {
-  auto job = api_->SubmitJob(request);
+  auto job = api_->SubmitJob("default", request);
   EXPECT_TRUE(job.ok()) << job.status().ToString();
   return job.ok() ? job->job_id() : std::string();
 }
