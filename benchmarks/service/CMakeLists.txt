@@ -7,3 +7,12 @@ if(TARGET sgalign_redis AND TARGET sgalign_service_model)
     spdlog::spdlog nlohmann_json::nlohmann_json)
   sgalign_target_warnings(service_benchmark)
 endif()
+
+# A loopback load check of the front end (docs/reliability.md); not run by ctest.
+if(TARGET sgalign_service_model)
+  add_executable(service_load service_load.cpp)
+  target_link_libraries(service_load PRIVATE sgalign_service_frontend sgalign_service_model
+    sgalign_client sgalign_geometry_testing CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
+    PkgConfig::HTTPLIB)
+  sgalign_target_warnings(service_load)
+endif()
