@@ -71,6 +71,7 @@ double Percentile(std::vector<double> v, double q) {
 struct Answer {
   int code = -1;
   std::string job_id;
+  std::string transport_error;  // REST: why no HTTP answer came
 };
 
 int CodeOfHttpStatus(int http) {
@@ -186,7 +187,10 @@ int Run(const Args& a) {
           http.set_connection_timeout(std::chrono::seconds(120));
           go.arrive_and_wait();
           auto reply = http.Post("/v1/jobs", align_json, "application/json");
-          if (!reply) return;
+          if (!reply) {
+            out.transport_error = httplib::to_string(reply.error());
+            return;
+          }
           out.code = CodeOfHttpStatus(reply->status);
           if (reply->status == 200) {
             out.job_id = nlohmann::json::parse(reply->body, nullptr, false).value("jobId", "");
@@ -203,7 +207,10 @@ int Run(const Args& a) {
   int unexpected = 0;
   for (std::size_t i = 0; i < answers.size(); ++i) {
     const Answer& answer = answers[i];
-    (static_cast<int>(i) < a.grpc ? grpc_codes : rest_codes)[CodeName(answer.code)]++;
+    const std::string name = answer.transport_error.empty()
+                                 ? CodeName(answer.code)
+                                 : "no answer (" + answer.transport_error + ")";
+    (static_cast<int>(i) < a.grpc ? grpc_codes : rest_codes)[name]++;
     const bool ok = answer.code == static_cast<int>(grpc::StatusCode::OK);
     if (!ok && answer.code != static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED)) ++unexpected;
     if (ok) accepted.push_back(answer.job_id);
