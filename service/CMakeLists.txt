@@ -37,8 +37,8 @@ endif()
 # The front end: AlignmentApi and its gRPC and REST adapters, the server composition.
 sgalign_library(sgalign_service_frontend
   SOURCES api/alignment_api.cpp api/job_watcher.cpp api/request_validation.cpp api/token_auth.cpp
-          grpc/grpc_service.cpp rest/rest_gateway.cpp server/alignment_server.cpp
-          server/server_flags.cpp
+          grpc/grpc_service.cpp rest/rest_gateway.cpp rest/rest_connection_queue.cpp
+          server/alignment_server.cpp server/server_flags.cpp
   PUBLIC_DEPS sgalign_service_worker sgalign_service_codec sgalign_service_metrics
               gRPC::grpc++ CLI11::CLI11
   PRIVATE_DEPS gRPC::grpc++_reflection PkgConfig::HTTPLIB nlohmann_json::nlohmann_json

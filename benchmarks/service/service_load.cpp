@@ -2,7 +2,8 @@
 // AlignmentServer (gRPC and REST on free loopback ports, --max-queue-depth, in-process workers
 // running the real pipeline) receives --grpc concurrent SubmitJob calls and --rest concurrent
 // POST /v1/jobs (small align jobs on a synthetic pair, sgalign/geometry/testing), all released
-// at once. Checks: every answer is OK or RESOURCE_EXHAUSTED; the accepted job ids are distinct;
+// at once. Checks: every answer is OK, RESOURCE_EXHAUSTED or (REST shedding connections, 503)
+// UNAVAILABLE; the accepted job ids are distinct;
 // every accepted job reaches a terminal state, and the server counted each completion once
 // (sgalign_jobs_completed_total equals the accepted count). Then the latency of a synchronous
 // Align, first on the idle server and then while a mosaic of --mosaic-scenes scenes runs:
@@ -80,6 +81,8 @@ int CodeOfHttpStatus(int http) {
       return static_cast<int>(grpc::StatusCode::OK);
     case 429:
       return static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED);
+    case 503:  // the REST front end shedding connections past its queue limit
+      return static_cast<int>(grpc::StatusCode::UNAVAILABLE);
     default:
       return 1000 + http;  // anything else is reported as such
   }
@@ -212,7 +215,9 @@ int Run(const Args& a) {
                                  : "no answer (" + answer.transport_error + ")";
     (static_cast<int>(i) < a.grpc ? grpc_codes : rest_codes)[name]++;
     const bool ok = answer.code == static_cast<int>(grpc::StatusCode::OK);
-    if (!ok && answer.code != static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED)) ++unexpected;
+    const bool overloaded = answer.code == static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED) ||
+                            answer.code == static_cast<int>(grpc::StatusCode::UNAVAILABLE);
+    if (!ok && !overloaded) ++unexpected;
     if (ok) accepted.push_back(answer.job_id);
   }
   const std::set<std::string> distinct(accepted.begin(), accepted.end());
@@ -225,8 +230,10 @@ int Run(const Args& a) {
              a.rest, std::chrono::duration<double>(storm_end - start).count());
   print_codes("  gRPC answers", grpc_codes);
   print_codes("  REST answers", rest_codes);
-  fmt::print("  accepted {} (distinct ids {}), answers other than OK/RESOURCE_EXHAUSTED {}\n",
-             accepted.size(), distinct.size(), unexpected);
+  fmt::print(
+      "  accepted {} (distinct ids {}), answers other than OK/RESOURCE_EXHAUSTED/UNAVAILABLE "
+      "{}\n",
+      accepted.size(), distinct.size(), unexpected);
 
   // 2. Every accepted job reaches a terminal state.
   std::map<std::string, int> final_states;
@@ -250,10 +257,16 @@ int Run(const Args& a) {
       ++unfinished;
     }
   }
+  // The worker counts a completion just after it stores the job's terminal state, so the last
+  // count may trail the last WaitJob by a moment: read it again for up to 5 s.
   httplib::Client http("127.0.0.1", server.rest_port());
-  auto metrics = http.Get("/metrics");
-  const double completed =
-      metrics ? SumOfMetric(metrics->body, "sgalign_jobs_completed_total") : -1;
+  double completed = -1;
+  for (const auto until = Clock::now() + std::chrono::seconds(5);;) {
+    auto metrics = http.Get("/metrics");
+    completed = metrics ? SumOfMetric(metrics->body, "sgalign_jobs_completed_total") : -1;
+    if (completed >= static_cast<double>(accepted.size()) || Clock::now() > until) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   print_codes("  final states", final_states);
   fmt::print(
       "  not terminal {}; completions counted by the server {} (accepted {}); all done "

@@ -1,5 +1,8 @@
 #include "service/rest/rest_gateway.h"
 
+#include <sys/socket.h>
+
+#include <atomic>
 #include <thread>
 
 #include <google/protobuf/util/json_util.h>
@@ -9,6 +12,7 @@
 
 #include "service/api/job_codec.h"
 #include "service/metrics/metrics_http_server.h"
+#include "service/rest/rest_connection_queue.h"
 
 namespace sgalign::service {
 namespace {
@@ -360,6 +364,15 @@ struct RestGateway::Impl {
     // "100 Continue". An unauthenticated request therefore costs its headers only.
     s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
       if (!NeedsToken(req)) return httplib::Server::HandlerResponse::Unhandled;
+      if (RestConnectionQueue::ConnectionIsOverloaded()) {
+        WriteError(Status(StatusCode::kUnavailable,
+                          "the REST front end is overloaded: too many connections wait; retry"),
+                   &res);
+        res.set_header("Connection", "close");
+        res.set_header("Retry-After", "1");
+        if (metrics != nullptr) metrics->Request("rest.overloaded", "UNAVAILABLE", 0.0);
+        return httplib::Server::HandlerResponse::Handled;
+      }
       const Status status = Authenticate(req).status();
       if (status.ok()) return httplib::Server::HandlerResponse::Unhandled;
       WriteError(status, &res);
@@ -408,9 +421,18 @@ StatusOr<int> RestGateway::Start(const ListenAddress& address) {
     impl.server = std::make_unique<httplib::Server>();
   }
   const int threads = std::max(4, impl.options.threads);
-  impl.server->new_task_queue = [threads] {
-    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
+  const int max_queued = std::max(0, impl.options.max_queued_connections);
+  impl.server->new_task_queue = [threads, max_queued] {
+    return new RestConnectionQueue(static_cast<std::size_t>(threads),
+                                   static_cast<std::size_t>(max_queued));
   };
+  // httplib creates the listening socket, calls this on it, binds it and listens with its own
+  // backlog of 5; the socket is kept here so that its backlog can be widened after the bind.
+  auto listening = std::make_shared<std::atomic<int>>(-1);
+  impl.server->set_socket_options([listening](socket_t sock) {
+    httplib::default_socket_options(sock);
+    listening->store(sock);
+  });
   impl.server->set_payload_max_length(impl.api.limits().max_message_bytes);
   // A client that sends its request slowly holds a thread for at most this long per read, so
   // `threads` bounds the requests in flight, authenticated or not.
@@ -423,6 +445,13 @@ StatusOr<int> RestGateway::Start(const ListenAddress& address) {
     if (port <= 0) return IoError("cannot bind the REST server to {}", address.ToString());
   } else if (!impl.server->bind_to_port(address.host, port)) {
     return IoError("cannot bind the REST server to {}", address.ToString());
+  }
+  // Listening again on a listening socket only changes its backlog. With httplib's 5, a burst of
+  // connections overflows it and the kernel answers the overflow with SYN cookies, some of which
+  // fail: those clients see their connection reset before any reply.
+  if (::listen(listening->load(), std::max(1, impl.options.listen_backlog)) != 0) {
+    return IoError("cannot set the REST listen backlog to {} on {}", impl.options.listen_backlog,
+                   address.ToString());
   }
   impl.thread = std::thread([server = impl.server.get()] { server->listen_after_bind(); });
   return port;

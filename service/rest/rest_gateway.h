@@ -16,6 +16,10 @@
 // body {"code": <gRPC code>, "status": "<CODE_NAME>", "message": "..."}. Unknown JSON fields
 // are rejected (INVALID_ARGUMENT), so a misspelt option never passes silently.
 //
+// Overload: every request gets an answer. Accepted connections wait for one of `threads` threads
+// (RestConnectionQueue); past `max_queued_connections` waiting, an API request is answered 503
+// UNAVAILABLE without being served, and a full queue of jobs answers 429 RESOURCE_EXHAUSTED.
+//
 // Thread-safety: requests are served on the server's thread pool; blocking waits hold one pool
 // thread each (`threads` bounds them). Ownership: everything passed in is borrowed and must
 // outlive the gateway.
@@ -38,6 +42,12 @@ struct RestOptions {
   std::string tls_cert_file;  // PEM; both set = HTTPS
   std::string tls_key_file;
   int threads = 32;
+  // Connections the kernel holds for the gateway before it accepts them (capped by
+  // net.core.somaxconn). httplib's own listen() asks for 5, too few for a burst of clients.
+  int listen_backlog = 4096;
+  // Accepted connections allowed to wait for a thread; one that finds more waiting is answered
+  // 503 UNAVAILABLE at once (JSON, `Connection: close`), before its body is read.
+  int max_queued_connections = 1024;
 };
 
 // The HTTP status for a gRPC code (Google's standard mapping).

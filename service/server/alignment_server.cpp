@@ -142,6 +142,7 @@ Status AlignmentServer::Start() {
     rest_options.tls_cert_file = s.options.tls.cert_file;
     rest_options.tls_key_file = s.options.tls.key_file;
     rest_options.threads = s.options.rest_threads;
+    rest_options.max_queued_connections = s.options.rest_max_queued_connections;
     s.rest = std::make_unique<RestGateway>(s.api, s.options.auth, &s.metrics, s.registry, readiness,
                                            rest_options);
     SGALIGN_ASSIGN_OR_RETURN(s.rest_port, s.rest->Start(*s.options.rest));

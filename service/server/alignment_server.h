@@ -47,6 +47,7 @@ struct AlignmentServerOptions {
   TokenAuthenticator auth;
   TlsFiles tls;
   int rest_threads = 32;
+  int rest_max_queued_connections = 1024;  // RestOptions::max_queued_connections
   // gRPC transport limits: HTTP/2 streams one connection may have open at once, and the memory
   // and threads the server's resource quota allows in all.
   int grpc_max_concurrent_streams = 256;

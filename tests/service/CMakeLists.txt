@@ -66,3 +66,9 @@ sgalign_test(service_server_process_test
 add_dependencies(service_server_process_test sgalign-server)
 target_compile_definitions(service_server_process_test PRIVATE
   SGALIGN_SERVER_BINARY="$<TARGET_FILE:sgalign-server>")
+
+# A burst of simultaneous REST connections: every one answered, OK or overloaded.
+sgalign_test(service_rest_overload_test
+  SOURCES rest_overload_test.cpp server_fixture.cpp
+  DEPS sgalign_service_frontend sgalign_service_testing sgalign_client PkgConfig::HTTPLIB
+       nlohmann_json::nlohmann_json)
