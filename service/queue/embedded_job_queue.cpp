@@ -1,6 +1,7 @@
 #include "service/queue/embedded_job_queue.h"
 
 #include <algorithm>
+#include <array>
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -20,6 +21,7 @@ struct Entry {
   std::string payload;
   WallTime enqueue_time{};
   std::int32_t deliveries = 0;  // deliveries so far
+  QueueLane lane = QueueLane::kBulk;
   bool in_flight = false;
   SteadyTime visible_at{};  // delayed: becomes ready; in flight: visibility expires
   bool timed = false;       // waiting in timed_ (delayed or in flight)
@@ -52,21 +54,27 @@ class EmbeddedJobQueue final : public JobQueue {
                  const EnqueueOptions& options) override {
     std::lock_guard lock(mu_);
     if (shut_down_) return {StatusCode::kUnavailable, "the job queue is shut down"};
-    if (!options.exempt_from_limit &&
-        static_cast<std::int64_t>(entries_.size()) >= options_.max_depth) {
-      return ResourceExhausted("the job queue is full ({} jobs waiting or running); retry later",
-                               entries_.size());
+    const auto lane = static_cast<std::size_t>(options.lane);
+    const std::int64_t limit = options.lane == QueueLane::kPriority
+                                   ? options_.max_priority_depth.value_or(options_.max_depth)
+                                   : options_.max_depth;
+    if (!options.exempt_from_limit && depth_of_lane_[lane] >= limit) {
+      return ResourceExhausted(
+          "the job queue is full ({} {} tasks waiting or running); retry later",
+          depth_of_lane_[lane], options.lane == QueueLane::kPriority ? "small-job" : "bulk");
     }
     const std::uint64_t seq = next_seq_++;
     Entry& e = entries_[seq];
     ++tasks_of_job_[job_id];
+    ++depth_of_lane_[lane];
+    e.lane = options.lane;
     e.job_id = job_id;
     e.payload = std::move(payload);
     e.enqueue_time = WallClock::now();
     if (options.delay.count() > 0) {
       Schedule(seq, e, options_.now() + options.delay);
     } else {
-      ready_.push_back(seq);
+      ReadyOf(e).push_back(seq);
     }
     cv_.notify_one();
     return Status::Ok();
@@ -80,12 +88,13 @@ class EmbeddedJobQueue final : public JobQueue {
     for (;;) {
       if (shut_down_) return std::optional<QueueMessage>{};
       PromoteDue();
-      while (!ready_.empty()) {
-        const std::uint64_t seq = ready_.front();
-        ready_.pop_front();
+      std::uint64_t seq = 0;
+      while (PopReady(&seq)) {
         auto it = entries_.find(seq);
         if (it == entries_.end() || it->second.in_flight || it->second.timed) continue;
         Entry& e = it->second;
+        priority_streak_ =
+            e.lane == QueueLane::kPriority ? std::min(priority_streak_ + 1, kPriorityBurst) : 0;
         e.in_flight = true;
         ++e.deliveries;
         Schedule(seq, e, options_.now() + options_.visibility_timeout);
@@ -130,7 +139,7 @@ class EmbeddedJobQueue final : public JobQueue {
       Schedule(seq, *e, options_.now() + delay);
     } else {
       e->timed = false;
-      ready_.push_back(seq);
+      ReadyOf(*e).push_back(seq);
     }
     cv_.notify_one();
     return Status::Ok();
@@ -200,6 +209,7 @@ class EmbeddedJobQueue final : public JobQueue {
  private:
   // Removes the entry and its count in tasks_of_job_.
   void Erase(std::map<std::uint64_t, Entry>::iterator it) {
+    --depth_of_lane_[static_cast<std::size_t>(it->second.lane)];
     auto count = tasks_of_job_.find(it->second.job_id);
     if (count != tasks_of_job_.end() && --count->second == 0) tasks_of_job_.erase(count);
     entries_.erase(it);
@@ -223,8 +233,25 @@ class EmbeddedJobQueue final : public JobQueue {
       if (it == entries_.end() || !it->second.timed || it->second.visible_at != at) continue;
       it->second.timed = false;
       it->second.in_flight = false;  // visibility expired: deliverable again
-      ready_.push_back(seq);
+      ReadyOf(it->second).push_back(seq);
     }
+  }
+
+  std::deque<std::uint64_t>& ReadyOf(const Entry& e) {
+    return ready_[static_cast<std::size_t>(e.lane)];
+  }
+
+  // The next ready sequence number: the priority lane's, unless it has had kPriorityBurst
+  // deliveries in a row and a bulk one waits. Stale numbers are the caller's to skip.
+  bool PopReady(std::uint64_t* seq) {
+    auto& priority = ready_[static_cast<std::size_t>(QueueLane::kPriority)];
+    auto& bulk = ready_[static_cast<std::size_t>(QueueLane::kBulk)];
+    const bool bulk_turn = !bulk.empty() && priority_streak_ >= kPriorityBurst;
+    auto& from = priority.empty() || bulk_turn ? bulk : priority;
+    if (from.empty()) return false;
+    *seq = from.front();
+    from.pop_front();
+    return true;
   }
 
   // The entry of a message whose delivery is still the current one.
@@ -246,12 +273,14 @@ class EmbeddedJobQueue final : public JobQueue {
   std::condition_variable cv_;
   std::map<std::uint64_t, Entry> entries_;             // guarded by mu_
   std::unordered_map<std::string, int> tasks_of_job_;  // entries per job id; guarded by mu_
-  std::deque<std::uint64_t> ready_;                    // guarded by mu_
-  std::multimap<SteadyTime, std::uint64_t> timed_;     // guarded by mu_
-  std::deque<sgalign::service::DeadLetter> dead_;      // guarded by mu_
-  std::int64_t dead_total_ = 0;                        // guarded by mu_
-  std::uint64_t next_seq_ = 1;                         // guarded by mu_
-  bool shut_down_ = false;                             // guarded by mu_
+  std::array<std::deque<std::uint64_t>, 2> ready_;     // per QueueLane; guarded by mu_
+  std::array<std::int64_t, 2> depth_of_lane_{};        // entries per QueueLane; guarded by mu_
+  int priority_streak_ = 0;  // priority deliveries since the last bulk one; guarded by mu_
+  std::multimap<SteadyTime, std::uint64_t> timed_;  // guarded by mu_
+  std::deque<sgalign::service::DeadLetter> dead_;   // guarded by mu_
+  std::int64_t dead_total_ = 0;                     // guarded by mu_
+  std::uint64_t next_seq_ = 1;                      // guarded by mu_
+  bool shut_down_ = false;                          // guarded by mu_
 };
 
 }  // namespace

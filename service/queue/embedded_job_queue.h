@@ -7,13 +7,16 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 
 #include "service/queue/job_queue.h"
 
 namespace sgalign::service {
 
 struct EmbeddedQueueOptions {
-  std::int64_t max_depth = 10'000;
+  std::int64_t max_depth = 10'000;  // the bulk lane's depth budget
+  // The priority lane's depth budget (job_queue.h, lanes); unset: max_depth.
+  std::optional<std::int64_t> max_priority_depth;
   std::chrono::milliseconds visibility_timeout{60'000};
   std::int64_t max_dead_letters = 10'000;  // oldest dropped beyond this
   // Time source for visibility and delays; tests may inject one. Default: steady_clock::now.

@@ -17,7 +17,9 @@ class LockedJobAdmission final : public JobAdmission {
     std::lock_guard lock(mu_);
     SGALIGN_ASSIGN_OR_RETURN(CreateJobResult created, jobs_.Create(std::move(record)));
     if (!created.created) return created;  // admitted earlier, in this same critical section
-    Status enqueued = queue_.Enqueue(created.record.job_id, task_for(created.record.job_id));
+    EnqueueOptions lane;
+    lane.lane = LaneOf(created.record.kind);
+    Status enqueued = queue_.Enqueue(created.record.job_id, task_for(created.record.job_id), lane);
     if (!enqueued.ok()) {
       (void)jobs_.Erase(created.record.job_id);  // as if never submitted
       return enqueued;
@@ -41,6 +43,7 @@ class LockedJobAdmission final : public JobAdmission {
         if (held) continue;
         EnqueueOptions exempt;
         exempt.exempt_from_limit = true;
+        exempt.lane = LaneOf(r.kind);
         SGALIGN_RETURN_IF_ERROR(queue_.Enqueue(r.job_id, task_for(r.job_id), exempt));
         swept.push_back(r.job_id);
       }

@@ -18,6 +18,12 @@
 //   and in flight). Enqueue() fails with RESOURCE_EXHAUSTED when depth >= max_depth, unless the
 //   message is a follow-up of an already accepted job (EnqueueOptions::exempt_from_limit): what
 //   the service accepted is never dropped.
+// - Lanes (embedded backend; Redis has one lane so far): small jobs (align, overlap, register,
+//   the synchronous calls) go in the priority lane, everything else (mosaics and their pair and
+//   combine tasks) in the bulk lane. Each lane has its own depth budget, so a mosaic's follow-ups
+//   fill the bulk budget only and never refuse a small job; and Dequeue() takes from the
+//   priority lane first, but at least one bulk message every kPriorityBurst deliveries when
+//   both lanes wait, so neither starves.
 // - Ack(), Release(), DeadLetter() and Touch() of a message whose delivery has expired (it was
 //   redelivered to someone else) or that was already acked are harmless: they return OK or
 //   NOT_FOUND and change nothing that another consumer relies on.
@@ -47,7 +53,18 @@ struct QueueMessage {
   WallTime enqueue_time{};  // when Enqueue() accepted it (queue wait = now - enqueue_time)
 };
 
+enum class QueueLane : int { kBulk = 0, kPriority = 1 };
+
+// The lane of a job's tasks (see the contract above).
+inline QueueLane LaneOf(JobKind kind) {
+  return kind == JobKind::kMosaic ? QueueLane::kBulk : QueueLane::kPriority;
+}
+
+// Priority deliveries in a row before a waiting bulk message gets its turn.
+inline constexpr int kPriorityBurst = 4;
+
 struct EnqueueOptions {
+  QueueLane lane = QueueLane::kBulk;
   // Follow-up work of an accepted job (mosaic pair and combine tasks): never refused for depth.
   bool exempt_from_limit = false;
   // Deliverable only after this delay (retry backoff). Counts towards depth meanwhile.

@@ -53,7 +53,7 @@ TEST(EmbeddedJobQueue, UnackedMessageIsRedeliveredAfterVisibilityTimeout) {
   ASSERT_TRUE(queue->Enqueue("job-1", "work").ok());
   QueueMessage first = Take(*queue);
   EXPECT_FALSE(queue->Dequeue("worker-b", milliseconds(0))->has_value());  // invisible
-  clock.ms += 1001;                                                         // worker-a died
+  clock.ms += 1001;                                                        // worker-a died
   QueueMessage again = Take(*queue);
   EXPECT_EQ(again.payload, "work");
   EXPECT_EQ(again.delivery_count, 2);
@@ -142,6 +142,80 @@ TEST(EmbeddedJobQueue, BlockedConsumerGetsAMessageEnqueuedLater) {
   ASSERT_TRUE(queue->Enqueue("job-1", "hello").ok());
   consumer.join();
   EXPECT_EQ(got, "hello");
+}
+
+EnqueueOptions InLane(QueueLane lane, bool exempt = false) {
+  EnqueueOptions options;
+  options.lane = lane;
+  options.exempt_from_limit = exempt;
+  return options;
+}
+
+// A mosaic's follow-up tasks (exempt, bulk lane) far past the depth: new bulk work is refused,
+// a small job is not.
+TEST(EmbeddedJobQueue, FollowUpsPastTheBulkDepthNeverRefuseASmallJob) {
+  FakeClock clock;
+  auto queue = QueueWith(&clock, /*max_depth=*/3);
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE(queue->Enqueue("mosaic", "pair", InLane(QueueLane::kBulk, true)).ok());
+  }
+  EXPECT_EQ(queue->Enqueue("mosaic-2", "first", InLane(QueueLane::kBulk)).code(),
+            StatusCode::kResourceExhausted);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_TRUE(
+        queue->Enqueue("align-" + std::to_string(i), "a", InLane(QueueLane::kPriority)).ok());
+  }
+  // The small-job lane has its own budget (max_depth unless set).
+  EXPECT_EQ(queue->Enqueue("align-3", "a", InLane(QueueLane::kPriority)).code(),
+            StatusCode::kResourceExhausted);
+  EXPECT_EQ(queue->Stats()->depth(), 13);
+}
+
+TEST(EmbeddedJobQueue, ThePriorityLaneHasTheDepthBudgetItIsGiven) {
+  EmbeddedQueueOptions options;
+  options.max_depth = 1;
+  options.max_priority_depth = 2;
+  auto queue = NewEmbeddedJobQueue(options);
+  EXPECT_TRUE(queue->Enqueue("a1", "a", InLane(QueueLane::kPriority)).ok());
+  EXPECT_TRUE(queue->Enqueue("a2", "a", InLane(QueueLane::kPriority)).ok());
+  EXPECT_EQ(queue->Enqueue("a3", "a", InLane(QueueLane::kPriority)).code(),
+            StatusCode::kResourceExhausted);
+  EXPECT_TRUE(queue->Enqueue("m1", "m", InLane(QueueLane::kBulk)).ok());
+}
+
+// A small job enqueued behind 50 bulk tasks is the next delivery; and while both lanes wait,
+// every kPriorityBurst + 1 deliveries include a bulk one.
+TEST(EmbeddedJobQueue, SmallJobsJumpTheBulkLaneWhichStillGetsItsTurn) {
+  FakeClock clock;
+  auto queue = QueueWith(&clock, /*max_depth=*/100);
+  for (int i = 0; i < 50; ++i) {
+    ASSERT_TRUE(queue->Enqueue("mosaic", "pair", InLane(QueueLane::kBulk, true)).ok());
+  }
+  ASSERT_TRUE(queue->Enqueue("align", "small", InLane(QueueLane::kPriority)).ok());
+  EXPECT_EQ(Take(*queue).payload, "small");
+
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE(queue->Enqueue("align", "small", InLane(QueueLane::kPriority)).ok());
+  }
+  std::string order;
+  for (int i = 0; i < 2 * (kPriorityBurst + 1); ++i) {
+    order += Take(*queue).payload == "small" ? 's' : 'b';
+  }
+  // The small delivery above was the first of a burst of kPriorityBurst (4).
+  EXPECT_EQ(order, "sssbssssbs") << "kPriorityBurst " << kPriorityBurst;
+}
+
+// A released small job comes back in its own lane, ahead of the bulk.
+TEST(EmbeddedJobQueue, AReleasedSmallJobKeepsItsLane) {
+  FakeClock clock;
+  auto queue = QueueWith(&clock);
+  ASSERT_TRUE(queue->Enqueue("align", "small", InLane(QueueLane::kPriority)).ok());
+  const QueueMessage first = Take(*queue);
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(queue->Enqueue("mosaic", "pair", InLane(QueueLane::kBulk, true)).ok());
+  }
+  ASSERT_TRUE(queue->Release(first, milliseconds(0)).ok());
+  EXPECT_EQ(Take(*queue).payload, "small");
 }
 
 }  // namespace

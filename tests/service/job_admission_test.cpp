@@ -59,6 +59,28 @@ TEST(EmbeddedJobAdmission, FullQueueRefusesAndLeavesNoRecord) {
   EXPECT_EQ(b.queue->Stats()->depth(), 1);
 }
 
+// A mosaic's pair tasks filling the depth (the load command's 200-scene mosaic against a depth
+// of 100 refused every synchronous Align before lanes) leave small jobs their own budget.
+TEST(EmbeddedJobAdmission, AMosaicsFollowUpsPastTheDepthRefuseMosaicsButNotSmallJobs) {
+  ServiceBackend b = BackendWithDepth(5);
+  EnqueueOptions follow_up;
+  follow_up.exempt_from_limit = true;
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(b.queue->Enqueue("mosaic", "pair", follow_up).ok());
+  JobRecord mosaic = AlignRequest();
+  mosaic.kind = JobKind::kMosaic;
+  auto refused = b.admission->Admit(mosaic, TaskOf);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kResourceExhausted);
+  for (JobKind kind : {JobKind::kAlign, JobKind::kOverlap, JobKind::kRegister}) {
+    JobRecord small = AlignRequest();
+    small.kind = kind;
+    auto admitted = b.admission->Admit(small, TaskOf);
+    EXPECT_TRUE(admitted.ok()) << admitted.status().ToString();
+  }
+  // And the first small job is the next task delivered, ahead of the 20 pairs.
+  EXPECT_EQ(TakeAndAck(*b.queue).rfind("task-of-job-", 0), 0U);
+}
+
 TEST(EmbeddedJobAdmission, IdempotencyKeyOfARefusedSubmitNamesNoJob) {
   ServiceBackend b = BackendWithDepth(1);
   ASSERT_TRUE(b.admission->Admit(AlignRequest(), TaskOf).ok());
