@@ -3,7 +3,11 @@
 (variant sgaligner) and the pose-invariant one (sgalign-inv), in the same-frame and the moved
 setting, for every task both reports hold.
 
-  /usr/bin/python3 scripts/compare-results.py PAPER.json INVARIANT.json --out SECTION.md
+  /usr/bin/python3 scripts/compare-results.py PAPER.json INVARIANT.json --out SECTION.md \
+      [--earlier EARLIER_PAPER.json EARLIER_INVARIANT.json]
+
+--earlier adds a table of each model's headline figures, an earlier report against the
+current one (e.g. before and after a change of the benchmark).
 
 Writes one markdown section (to --out, or stdout). Both reports must come from the same data
 set, split and seed (checked). Exit status: 0 done, 1 the reports do not match, 2 bad usage.
@@ -228,10 +232,58 @@ def mosaicking(paper, inv, out):
     out.append("")
 
 
+def with_ci(section, key):
+    """A figure and its 95 % interval by room (key + "_ci") where the report has one."""
+    value = get(section, key)
+    ci = get(section, key + "_ci")
+    text = fmt(value)
+    if value is not None and isinstance(ci, list) and len(ci) == 2:
+        text += f" [{ci[0]:.3f}, {ci[1]:.3f}]"
+    return text
+
+
+def assignment_f1(r, s):
+    cell = get(r, "node_matching", s, "gt", "all")
+    refined = get(cell, "refined_assignment", "f1")
+    return fmt(refined if refined is not None else get(cell, "assignment", "f1"))
+
+
+HEADLINES = (
+    ("MRR (GT, all modalities)", lambda r, s: with_ci(get(r, "node_matching", s, "gt", "all"), "mrr")),
+    ("Hits@1", lambda r, s: with_ci(get(r, "node_matching", s, "gt", "all"), "hits@1")),
+    ("verified MRR", lambda r, s: with_ci(get(r, "node_matching", s, "gt", "all", "verified"), "mrr")),
+    ("refined MRR", lambda r, s: with_ci(get(r, "node_matching", s, "gt", "all", "refined"), "mrr")),
+    ("assignment F1 (refined where refined)", assignment_f1),
+    ("overlap check F1, verified decision", lambda r, s: fmt(
+        get(r, "overlap_check", s, "verified", "decision", "f1"))),
+    ("registration RR, verified", lambda r, s: with_ci(get(r, "registration", s, "verified"), "rr")),
+    ("registration RR, full-cloud baseline", lambda r, s: fmt(get(r, "registration", s, "full_cloud", "rr"))),
+    ("registration ms per pair, verified", lambda r, s: fmt(
+        get(r, "registration", s, "verified", "ms_per_pair"), 0)),
+    ("mosaicking F1", lambda r, s: fmt(get(r, "mosaicking", s, "sgaligner", "f1"))),
+)
+
+
+def earlier_vs_now(models, out):
+    """models: (name, earlier report, current report); one row per headline figure and setting."""
+    out += ["## Earlier benchmark against the realistic one", "",
+            "Each model's headline figures on the test split of the benchmark before the realistic "
+            "generator (its report as shipped then) and now (retrained, thresholds chosen on "
+            "validation); brackets: 95 % intervals by room, which the earlier reports did not have.",
+            ""] + header(["model", "figure", "setting", "earlier", "realistic"])
+    for name, earlier, now in models:
+        for title, read in HEADLINES:
+            for s in SETTINGS:
+                out.append(row([name, title, SETTING_NAMES[s], read(earlier, s), read(now, s)]))
+    out.append("")
+
+
 def main(argv):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("paper")
     p.add_argument("invariant")
+    p.add_argument("--earlier", nargs=2, metavar=("PAPER", "INVARIANT"),
+                   help="the two models' earlier reports: adds the earlier-vs-now table")
     p.add_argument("--out")
     args = p.parse_args(argv)
     try:
@@ -256,6 +308,16 @@ def main(argv):
     overlap_check(paper, inv, out)
     registration(paper, inv, out)
     mosaicking(paper, inv, out)
+    if args.earlier:
+        try:
+            with open(args.earlier[0], encoding="utf-8") as f:
+                earlier_paper = json.load(f)
+            with open(args.earlier[1], encoding="utf-8") as f:
+                earlier_inv = json.load(f)
+        except (OSError, json.JSONDecodeError) as e:
+            print(f"compare-results: {e}", file=sys.stderr)
+            return 2
+        earlier_vs_now([("sgaligner", earlier_paper, paper), ("sgalign-inv", earlier_inv, inv)], out)
     text = "\n".join(out) + "\n"
     if args.out:
         with open(args.out, "w", encoding="utf-8") as f:
