@@ -26,7 +26,7 @@ class RedisJobAdmission final : public service::JobAdmission {
   RedisJobAdmission(std::shared_ptr<RedisConnectionPool> pool, const RedisQueueOptions& queue,
                     service::JobStore& jobs)
       : pool_(std::move(pool)),
-        max_depth_(queue.max_depth),
+        queue_(queue),
         jobs_(jobs),
         keys_(pool_->config().key_prefix),
         admit_("job_admit", std::string(lua::kStorePrelude) + lua::kQueuePrelude + lua::kAdmitJob),
@@ -38,25 +38,23 @@ class RedisJobAdmission final : public service::JobAdmission {
   StatusOr<CreateJobResult> Admit(JobRecord record, const service::TaskForJob& task_for) override {
     SGALIGN_ASSIGN_OR_RETURN(const std::string id, service::NewJobId());
     SGALIGN_ASSIGN_OR_RETURN(const std::string message_id, service::NewJobId());
+    const service::QueueLane lane = service::LaneOf(record.kind);
+    const std::int64_t limit = LaneDepthLimit(queue_, lane);
     StatusOr<RedisReply> reply = [&] {
       auto lease = pool_->Acquire();  // released before the record is read back
       return admit_.Run(
-          *lease, {keys_.JobIndex(), keys_.Queue(), keys_.QueueDelayed()},
+          *lease, {keys_.JobIndex()},
           {keys_.prefix(), id, std::to_string(static_cast<int>(record.kind)),
            service::IdempotencyIndexKey(record.tenant, record.idempotency_key),
            record.request_digest, record.request,
            record.deadline ? Micros(*record.deadline) : std::string(),
            std::to_string(std::max(0, record.progress.done)),
            std::to_string(std::max(0, record.progress.total)), message_id.substr(4), task_for(id),
-           std::to_string(max_depth_), std::string(service::TenantOrDefault(record.tenant))});
+           std::to_string(limit), std::string(service::TenantOrDefault(record.tenant))});
     }();
     if (!reply.ok()) return reply.status();
     if (reply->is_error()) {
-      if (reply->ErrorCode() == "QUEUE_FULL") {
-        return ResourceExhausted(
-            "the job queue is full ({} jobs waiting or running, limit {}); retry later",
-            reply->str.substr(reply->str.find(' ') + 1), max_depth_);
-      }
+      if (reply->ErrorCode() == "QUEUE_FULL") return QueueFullStatus(reply->str, lane, limit);
       return StatusFromErrorReply(*reply, "submit job");
     }
     if (!reply->is_array() || reply->elements.size() != 2) {
@@ -83,8 +81,7 @@ class RedisJobAdmission final : public service::JobAdmission {
       SGALIGN_ASSIGN_OR_RETURN(const std::string message_id, service::NewJobId());
       SGALIGN_ASSIGN_OR_RETURN(
           RedisReply done,
-          reattach_.Run(*lease, {keys_.Queue()},
-                        {keys_.prefix(), *id, message_id.substr(4), task_for(*id)}));
+          reattach_.Run(*lease, {}, {keys_.prefix(), *id, message_id.substr(4), task_for(*id)}));
       if (done.is_error()) return StatusFromErrorReply(done, "re-enqueue orphan job");
       if (done.AsInteger().value_or(0) == 1) swept.push_back(*id);
     }
@@ -93,7 +90,7 @@ class RedisJobAdmission final : public service::JobAdmission {
 
  private:
   std::shared_ptr<RedisConnectionPool> pool_;
-  const std::int64_t max_depth_;
+  const RedisQueueOptions queue_;
   service::JobStore& jobs_;
   const RedisKeys keys_;
   const RedisScript admit_;

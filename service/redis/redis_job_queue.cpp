@@ -36,15 +36,25 @@ std::int64_t ParseInt(const std::string& text, std::int64_t fallback) {
   return ParseInt64(text).value_or(fallback);
 }
 
-// delivery_id = "<stream entry id>/<message id>/<delivery number>".
+static_assert(static_cast<int>(service::JobKind::kMosaic) == 4,
+              "redis_queue_lua.h (kind_lane) names the mosaic kind by its number");
+
+// The lane's name in the scripts (redis_queue_lua.h).
+const char* LaneName(service::QueueLane lane) {
+  return lane == service::QueueLane::kPriority ? "p" : "b";
+}
+
+// delivery_id = "<stream entry id>/<message id>/<delivery number>/<lane of the entry's stream>";
+// without the last part (a delivery made before lanes) the entry is in the bulk stream.
 struct DeliveryRef {
   std::string entry;
   std::string mid;
   std::string deliveries;
+  std::string entry_lane = "b";
 };
 
 std::string FormatDeliveryId(const DeliveryRef& ref) {
-  return fmt::format("{}/{}/{}", ref.entry, ref.mid, ref.deliveries);
+  return fmt::format("{}/{}/{}/{}", ref.entry, ref.mid, ref.deliveries, ref.entry_lane);
 }
 
 StatusOr<DeliveryRef> ParseDeliveryId(const std::string& id) {
@@ -54,11 +64,24 @@ StatusOr<DeliveryRef> ParseDeliveryId(const std::string& id) {
       second == first + 1 || second + 1 >= id.size()) {
     return InvalidArgument("malformed delivery id '{}' (not from the Redis queue)", id);
   }
-  return DeliveryRef{id.substr(0, first), id.substr(first + 1, second - first - 1),
-                     id.substr(second + 1)};
+  DeliveryRef ref{id.substr(0, first), id.substr(first + 1, second - first - 1),
+                  id.substr(second + 1)};
+  if (const auto third = ref.deliveries.find('/'); third != std::string::npos) {
+    ref.entry_lane = ref.deliveries.substr(third + 1);
+    ref.deliveries.resize(third);
+    if (ref.entry_lane != "p" && ref.entry_lane != "b") {
+      return InvalidArgument("malformed delivery id '{}' (unknown lane)", id);
+    }
+  }
+  return ref;
 }
 
 std::string Prelude(const char* body) { return std::string(lua::kQueuePrelude) + body; }
+
+Status EnsureConsumerGroups(RedisConnection& connection, const RedisKeys& keys) {
+  SGALIGN_RETURN_IF_ERROR(EnsureConsumerGroup(connection, keys.PriorityQueue(), kConsumerGroup));
+  return EnsureConsumerGroup(connection, keys.Queue(), kConsumerGroup);
+}
 
 class RedisJobQueue final : public service::JobQueue {
  public:
@@ -77,17 +100,16 @@ class RedisJobQueue final : public service::JobQueue {
   Status Enqueue(const std::string& job_id, std::string payload,
                  const EnqueueOptions& options) override {
     if (shut_down_.load()) return {StatusCode::kUnavailable, "the job queue is shut down"};
-    SGALIGN_ASSIGN_OR_RETURN(
-        RedisReply reply,
-        Run(enqueue_, {keys_.Queue(), keys_.QueueDelayed()},
-            {keys_.prefix(), NewMessageId(), job_id, std::move(payload),
-             std::to_string(std::max<std::int64_t>(0, options.delay.count())),
-             options.exempt_from_limit ? "1" : "0", std::to_string(options_.max_depth)}));
+    const std::int64_t limit = LaneDepthLimit(options_, options.lane);
+    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
+                             Run(enqueue_, {},
+                                 {keys_.prefix(), NewMessageId(), job_id, std::move(payload),
+                                  std::to_string(std::max<std::int64_t>(0, options.delay.count())),
+                                  options.exempt_from_limit ? "1" : "0", std::to_string(limit),
+                                  LaneName(options.lane)}));
     if (reply.is_error()) {
       if (reply.ErrorCode() == "QUEUE_FULL") {
-        return ResourceExhausted(
-            "the job queue is full ({} jobs waiting or running, limit {}); retry later",
-            reply.str.substr(reply.str.find(' ') + 1), options_.max_depth);
+        return QueueFullStatus(reply.str, options.lane, limit);
       }
       return StatusFromErrorReply(reply, "enqueue");
     }
@@ -98,36 +120,31 @@ class RedisJobQueue final : public service::JobQueue {
                                                 milliseconds wait) override {
     const auto give_up = std::chrono::steady_clock::now() + wait;
     while (!shut_down_.load()) {
-      SGALIGN_ASSIGN_OR_RETURN(std::optional<QueueMessage> message, TryDeliver(consumer, ""));
-      if (message) return message;
+      SGALIGN_ASSIGN_OR_RETURN(Delivery delivery, TryDeliver(consumer));
+      if (delivery.message) return std::move(delivery.message);
       const auto left = std::chrono::duration_cast<milliseconds>(
           give_up - std::chrono::steady_clock::now());
       if (left.count() <= 0) break;
-      // Wait for a new entry; a reclaim or a due delayed message is found by the next try.
+      // Wait for a new entry in either lane (XREAD reads without taking: the next try takes
+      // it, from the lane the policy picks); a reclaim or a due delayed message is found by the
+      // next try.
       const milliseconds slice = std::clamp(left, milliseconds(1), options_.block_slice);
-      std::vector<StreamEntry> entries;
-      {
-        auto lease = pool_->Acquire();
-        auto read = StreamReadGroup(*lease, keys_.Queue(), kConsumerGroup, consumer, 1, slice);
-        if (!read.ok() && read.status().message().find("NOGROUP") != std::string::npos) {
-          SGALIGN_RETURN_IF_ERROR(EnsureConsumerGroup(*lease, keys_.Queue(), kConsumerGroup));
-          continue;
-        }
-        SGALIGN_ASSIGN_OR_RETURN(entries, std::move(read));
-      }
-      if (!entries.empty()) {
-        SGALIGN_ASSIGN_OR_RETURN(message, TryDeliver(consumer, entries.front().id));
-        if (message) return message;
-      }
+      auto lease = pool_->Acquire();
+      SGALIGN_RETURN_IF_ERROR(
+          lease
+              ->Call({"XREAD", "COUNT", "1", "BLOCK", std::to_string(slice.count()), "STREAMS",
+                      keys_.PriorityQueue(), keys_.Queue(), delivery.last_priority_entry,
+                      delivery.last_bulk_entry})
+              .status());
     }
     return std::optional<QueueMessage>{};
   }
 
   Status Ack(const QueueMessage& message) override {
     SGALIGN_ASSIGN_OR_RETURN(DeliveryRef ref, ParseDeliveryId(message.delivery_id));
-    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
-                             Run(ack_, {keys_.Queue(), keys_.QueueDelayed()},
-                                 {keys_.prefix(), kConsumerGroup, ref.entry, ref.mid}));
+    SGALIGN_ASSIGN_OR_RETURN(
+        RedisReply reply,
+        Run(ack_, {}, {keys_.prefix(), kConsumerGroup, ref.entry, ref.mid, ref.entry_lane}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "ack");
     return Status::Ok();
   }
@@ -136,9 +153,9 @@ class RedisJobQueue final : public service::JobQueue {
     SGALIGN_ASSIGN_OR_RETURN(DeliveryRef ref, ParseDeliveryId(message.delivery_id));
     SGALIGN_ASSIGN_OR_RETURN(
         RedisReply reply,
-        Run(release_, {keys_.Queue(), keys_.QueueDelayed()},
+        Run(release_, {},
             {keys_.prefix(), kConsumerGroup, ref.entry, ref.mid, ref.deliveries,
-             std::to_string(std::max<std::int64_t>(0, delay.count()))}));
+             std::to_string(std::max<std::int64_t>(0, delay.count())), ref.entry_lane}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "release");
     return Status::Ok();
   }
@@ -147,28 +164,30 @@ class RedisJobQueue final : public service::JobQueue {
     SGALIGN_ASSIGN_OR_RETURN(DeliveryRef ref, ParseDeliveryId(message.delivery_id));
     SGALIGN_ASSIGN_OR_RETURN(
         RedisReply reply,
-        Run(dead_letter_, {keys_.Queue(), keys_.DeadLetters()},
+        Run(dead_letter_, {keys_.DeadLetters()},
             {keys_.prefix(), kConsumerGroup, ref.entry, ref.mid, ref.deliveries,
-             message.delivery_id, std::to_string(static_cast<int>(reason.code())),
-             reason.message(), std::to_string(std::max<std::int64_t>(1, options_.max_dead_letters))}));
+             message.delivery_id, std::to_string(static_cast<int>(reason.code())), reason.message(),
+             std::to_string(std::max<std::int64_t>(1, options_.max_dead_letters)),
+             ref.entry_lane}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "dead-letter");
     return Status::Ok();
   }
 
   Status Touch(const QueueMessage& message) override {
     SGALIGN_ASSIGN_OR_RETURN(DeliveryRef ref, ParseDeliveryId(message.delivery_id));
-    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
-                             Run(touch_, {keys_.Queue()},
-                                 {keys_.prefix(), kConsumerGroup, ref.entry, ref.mid,
-                                  ref.deliveries}));
+    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, Run(touch_, {},
+                                                   {keys_.prefix(), kConsumerGroup, ref.entry,
+                                                    ref.mid, ref.deliveries, ref.entry_lane}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "touch");
     return Status::Ok();
   }
 
   StatusOr<QueueStats> Stats() override {
     SGALIGN_ASSIGN_OR_RETURN(
-        RedisReply reply,
-        Run(stats_, {keys_.Queue(), keys_.QueueDelayed(), keys_.DeadLetters()}, {kConsumerGroup}));
+        RedisReply reply, Run(stats_,
+                              {keys_.PriorityQueue(), keys_.PriorityQueueDelayed(), keys_.Queue(),
+                               keys_.QueueDelayed(), keys_.DeadLetters()},
+                              {kConsumerGroup}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "queue stats");
     if (!reply.is_array() || reply.elements.size() != 4) {
       return Internal("queue stats: unexpected reply {}", reply.Describe());
@@ -218,33 +237,41 @@ class RedisJobQueue final : public service::JobQueue {
     auto lease = pool_->Acquire();
     SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, script.Run(*lease, keys, args));
     if (reply.is_error() && reply.ErrorCode() == "NOGROUP") {
-      SGALIGN_RETURN_IF_ERROR(EnsureConsumerGroup(*lease, keys_.Queue(), kConsumerGroup));
+      SGALIGN_RETURN_IF_ERROR(EnsureConsumerGroups(*lease, keys_));
       SGALIGN_ASSIGN_OR_RETURN(reply, script.Run(*lease, keys, args));
     }
     return reply;
   }
 
-  StatusOr<std::optional<QueueMessage>> TryDeliver(const std::string& consumer,
-                                                   const std::string& read_entry) {
-    SGALIGN_ASSIGN_OR_RETURN(
-        RedisReply reply,
-        Run(dequeue_, {keys_.Queue(), keys_.QueueDelayed(), keys_.QueueClaimCursor()},
-            {keys_.prefix(), kConsumerGroup, consumer,
-             std::to_string(options_.visibility_timeout.count()), read_entry}));
+  // A message, or where a blocking read for the next one starts in each lane.
+  struct Delivery {
+    std::optional<QueueMessage> message;
+    std::string last_priority_entry;
+    std::string last_bulk_entry;
+  };
+
+  StatusOr<Delivery> TryDeliver(const std::string& consumer) {
+    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
+                             Run(dequeue_, {},
+                                 {keys_.prefix(), kConsumerGroup, consumer,
+                                  std::to_string(options_.visibility_timeout.count()),
+                                  std::to_string(service::kPriorityBurst)}));
     if (reply.is_error()) return StatusFromErrorReply(reply, "dequeue");
-    if (reply.is_nil()) return std::optional<QueueMessage>{};
-    if (!reply.is_array() || reply.elements.size() != 6) {
+    const auto field = [&](std::size_t i) { return reply.elements[i].AsString().value_or(""); };
+    if (reply.is_array() && reply.elements.size() == 2) {
+      return Delivery{std::nullopt, field(0), field(1)};
+    }
+    if (!reply.is_array() || reply.elements.size() != 7) {
       return Internal("dequeue: unexpected reply {}", reply.Describe());
     }
-    const auto field = [&](std::size_t i) { return reply.elements[i].AsString().value_or(""); };
-    DeliveryRef ref{field(0), field(1), field(2)};
+    DeliveryRef ref{field(0), field(1), field(2), field(6)};
     QueueMessage message;
     message.delivery_id = FormatDeliveryId(ref);
     message.delivery_count = static_cast<std::int32_t>(ParseInt(ref.deliveries, 1));
     message.job_id = field(3);
     message.payload = field(4);
     message.enqueue_time = FromMillis(ParseInt(field(5), 0));
-    return std::optional<QueueMessage>(std::move(message));
+    return Delivery{std::move(message), {}, {}};
   }
 
   std::shared_ptr<RedisConnectionPool> pool_;
@@ -262,11 +289,23 @@ class RedisJobQueue final : public service::JobQueue {
 
 }  // namespace
 
+Status QueueFullStatus(const std::string& error, service::QueueLane lane, std::int64_t limit) {
+  const auto space = error.find(' ');
+  return ResourceExhausted(
+      "the job queue is full ({} {} tasks waiting or running, limit {}); retry later",
+      space == std::string::npos ? std::string("?") : error.substr(space + 1),
+      lane == service::QueueLane::kPriority ? "small-job" : "bulk", limit);
+}
+
 StatusOr<std::unique_ptr<service::JobQueue>> CreateRedisJobQueue(
     std::shared_ptr<RedisConnectionPool> pool, const RedisQueueOptions& options) {
   if (pool == nullptr) return InvalidArgument("CreateRedisJobQueue: no connection pool");
   if (options.max_depth <= 0) {
     return InvalidArgument("redis queue: max_depth must be positive, got {}", options.max_depth);
+  }
+  if (options.max_priority_depth && *options.max_priority_depth <= 0) {
+    return InvalidArgument("redis queue: max_priority_depth must be positive, got {}",
+                           *options.max_priority_depth);
   }
   if (options.block_slice >= pool->config().command_timeout) {
     return InvalidArgument("redis queue: block_slice ({} ms) must be below the command timeout "
@@ -276,8 +315,7 @@ StatusOr<std::unique_ptr<service::JobQueue>> CreateRedisJobQueue(
   {
     auto lease = pool->Acquire();
     SGALIGN_RETURN_IF_ERROR(CheckRedisVersion(*lease));
-    SGALIGN_RETURN_IF_ERROR(
-        EnsureConsumerGroup(*lease, RedisKeys(pool->config().key_prefix).Queue(), kConsumerGroup));
+    SGALIGN_RETURN_IF_ERROR(EnsureConsumerGroups(*lease, RedisKeys(pool->config().key_prefix)));
   }
   return std::unique_ptr<service::JobQueue>(new RedisJobQueue(std::move(pool), options));
 }

@@ -1,11 +1,15 @@
-// The Redis backend of JobQueue (service/queue/job_queue.h): a Redis Stream with one consumer
-// group. Start with docs/redis-backend.md for the data layout and failure semantics.
+// The Redis backend of JobQueue (service/queue/job_queue.h): one Redis Stream per lane (priority
+// and bulk), each with the consumer group "workers". Start with docs/redis-backend.md for the
+// data layout and failure semantics.
 //
-//   Enqueue     Lua: depth check (XLEN + ZCARD delayed) and XADD in one atomic step;
-//               RESOURCE_EXHAUSTED at max_depth unless exempt_from_limit.
-//   Dequeue     Lua: promote due delayed messages, reclaim one whose delivery outlived the
-//               visibility timeout (XAUTOCLAIM), else XREADGROUP a new one; between tries a
-//               blocking XREADGROUP waits for new entries in slices of `block_slice`.
+//   Enqueue     Lua: depth check of the message's lane (XLEN + ZCARD of its delayed set) and
+//               XADD in one atomic step; RESOURCE_EXHAUSTED at the lane's budget (max_depth,
+//               max_priority_depth) unless exempt_from_limit.
+//   Dequeue     Lua: promote due delayed messages; then, from the priority lane first (the bulk
+//               lane first after kPriorityBurst priority deliveries in a row), reclaim one whose
+//               delivery outlived the visibility timeout (XAUTOCLAIM), else XREADGROUP a new
+//               one; between tries a blocking XREAD on both streams waits for new entries in
+//               slices of `block_slice`.
 //   Ack         Lua: XACK + XDEL + drop the message (only after the result is stored).
 //   Release     Lua: XACK + XDEL, then a new entry now or in the delayed set.
 //   DeadLetter  Lua: XACK + XDEL, then XADD to the dead-letter stream (MAXLEN-capped).
@@ -23,6 +27,8 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "service/queue/job_queue.h"
 #include "service/redis/redis_connection_pool.h"
@@ -30,7 +36,9 @@
 namespace sgalign::redis {
 
 struct RedisQueueOptions {
-  std::int64_t max_depth = 10'000;
+  std::int64_t max_depth = 10'000;  // the bulk lane's depth budget
+  // The priority lane's depth budget (job_queue.h, lanes); unset: max_depth.
+  std::optional<std::int64_t> max_priority_depth;
   std::chrono::milliseconds visibility_timeout{60'000};
   std::int64_t max_dead_letters = 10'000;  // the dead-letter stream is trimmed beyond this
   // Longest single blocking read. Shutdown(), due delayed messages and expired deliveries are
@@ -38,7 +46,17 @@ struct RedisQueueOptions {
   std::chrono::milliseconds block_slice{250};
 };
 
-// Creates the consumer group if needed (FAILED_PRECONDITION if the server predates Redis 6.2's
+// The depth budget of a lane.
+inline std::int64_t LaneDepthLimit(const RedisQueueOptions& options, service::QueueLane lane) {
+  return lane == service::QueueLane::kPriority
+             ? options.max_priority_depth.value_or(options.max_depth)
+             : options.max_depth;
+}
+
+// The RESOURCE_EXHAUSTED answer to a script's "QUEUE_FULL <depth>" error.
+Status QueueFullStatus(const std::string& error, service::QueueLane lane, std::int64_t limit);
+
+// Creates the consumer groups if needed (FAILED_PRECONDITION if the server predates Redis 6.2's
 // XAUTOCLAIM; UNAVAILABLE if Redis cannot be reached within the reconnect deadline).
 StatusOr<std::unique_ptr<service::JobQueue>> CreateRedisJobQueue(
     std::shared_ptr<RedisConnectionPool> pool, const RedisQueueOptions& options = {});

@@ -1,11 +1,16 @@
 // The key layout of the Redis backend in one place (docs/redis-backend.md describes it).
 // Every key starts with RedisConfig::key_prefix (P below):
 //
-//   P queue               stream: one entry per deliverable or in-flight message {mid}
-//                         consumer group "workers"
-//   P queue:msg:<mid>     hash: the message {job_id, payload, enqueue_ms, deliveries, entry}
-//   P queue:delayed       sorted set: mid -> due time (ms); released / delayed messages
-//   P queue:claim_cursor  string: where the next XAUTOCLAIM scan of the pending list starts
+//   P queue               stream (bulk lane): one entry per deliverable or in-flight message
+//                         {mid}; consumer group "workers"
+//   P queue:priority      stream (priority lane): the same for align/overlap/register tasks
+//   P queue:msg:<mid>     hash: the message {job_id, payload, enqueue_ms, deliveries, entry,
+//                         entry_lane, lane}
+//   P queue:delayed       sorted set: mid -> due time (ms); released / delayed bulk messages
+//   P queue:priority:delayed   the same for the priority lane
+//   P queue:claim_cursor  string: where the next XAUTOCLAIM scan of the bulk pending list
+//                         starts; P queue:priority:claim_cursor the priority one's
+//   P queue:priority_streak    string: priority deliveries since the last bulk one
 //   P queue:dead          stream: dead letters {job_id, payload, delivery_count, reason...}
 //   P job:<id>            hash: the job record (request, result and tenant included)
 //   P job:<id>:parts      hash: part index -> part result bytes (mosaic pairs)
@@ -35,6 +40,11 @@ class RedisKeys {
   std::string QueueMessage(const std::string& mid) const { return prefix_ + "queue:msg:" + mid; }
   std::string QueueDelayed() const { return prefix_ + "queue:delayed"; }
   std::string QueueClaimCursor() const { return prefix_ + "queue:claim_cursor"; }
+  // The priority lane (redis_queue_lua.h); the keys above are the bulk lane's.
+  std::string PriorityQueue() const { return prefix_ + "queue:priority"; }
+  std::string PriorityQueueDelayed() const { return prefix_ + "queue:priority:delayed"; }
+  std::string PriorityClaimCursor() const { return prefix_ + "queue:priority:claim_cursor"; }
+  std::string PriorityStreak() const { return prefix_ + "queue:priority_streak"; }
   std::string DeadLetters() const { return prefix_ + "queue:dead"; }
   std::string Job(const std::string& id) const { return prefix_ + "job:" + id; }
   std::string JobParts(const std::string& id) const { return prefix_ + "job:" + id + ":parts"; }

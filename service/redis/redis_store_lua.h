@@ -75,16 +75,18 @@ return {'CREATED', id}
 )lua";
 
 // Job admission (service/queue/job_admission.h): kCreateJob and the queue's kEnqueue in one
-// script, run with kStorePrelude and kQueuePrelude. KEYS: index, stream, delayed.
+// script, run with kStorePrelude and kQueuePrelude. KEYS: index.
 // ARGV: prefix, job_id, kind, idempotency index key, request_digest, request, deadline_us,
-// progress_done, progress_total, mid, payload, max_depth, tenant.
+// progress_done, progress_total, mid, payload, max_depth of the job's lane, tenant.
 // Order: an existing job of the idempotency key is returned ({'EXISTING', id}: it was admitted
-// with its task); a full queue is refused (QUEUE_FULL) before anything is written; then the
+// with its task); a full lane (the kind's, redis_queue_lua.h) is refused (QUEUE_FULL) before
+// anything is written; then the
 // key, the record, the index entry and the stream entry are written together. The record's field
 // task_mid names its first task's message (the orphan sweep below checks it still exists).
 inline constexpr const char* kAdmitJob = R"lua(
-local index, stream, delayed = KEYS[1], KEYS[2], KEYS[3]
+local index = KEYS[1]
 local prefix, id, idem, mid = ARGV[1], ARGV[2], ARGV[4], ARGV[10]
+local lane = kind_lane(ARGV[3])
 local key = job_key(prefix, id)
 if redis.call('EXISTS', key) == 1 then return {'CREATED', id} end
 local idem_key = prefix .. 'idem:' .. idem
@@ -98,7 +100,7 @@ if idem ~= '' then
     return {'EXISTING', existing}
   end
 end
-local depth = redis.call('XLEN', stream) + redis.call('ZCARD', delayed)
+local depth = lane_depth(prefix, lane)
 if depth >= tonumber(ARGV[12]) then return redis.error_reply('QUEUE_FULL ' .. depth) end
 if idem ~= '' then redis.call('SET', idem_key, id) end
 local now = fmt(now_us())
@@ -111,7 +113,7 @@ redis.call('ZADD', index, now, id)
 local mkey = msg_key(prefix, mid)
 redis.call('HSET', mkey, 'job_id', id, 'payload', ARGV[11], 'enqueue_ms', fmt(now_ms()),
            'deliveries', '0', 'entry', '')
-redis.call('HSET', mkey, 'entry', redis.call('XADD', stream, '*', 'mid', mid))
+add_entry(prefix, mid, lane)
 return {'CREATED', id}
 )lua";
 
@@ -144,21 +146,21 @@ end
 return orphans
 )lua";
 
-// The orphan sweep, step 2 (with kStorePrelude and kQueuePrelude). KEYS: stream.
+// The orphan sweep, step 2 (with kStorePrelude and kQueuePrelude). No KEYS.
 // ARGV: prefix, job_id, mid, payload. If the record is still QUEUED without a live task, enqueues
-// `payload` as its new task (never refused for depth: the job was accepted) and names it in
+// `payload` as its new task in the lane of the job's kind (never refused for depth: the job was
+// accepted) and names it in
 // task_mid. Returns 1 when it enqueued, 0 when the record no longer needed it.
 inline constexpr const char* kReattachJobTask = R"lua(
-local stream = KEYS[1]
 local prefix, id, mid = ARGV[1], ARGV[2], ARGV[3]
 local key = job_key(prefix, id)
-local m = redis.call('HMGET', key, 'state', 'task_mid')
+local m = redis.call('HMGET', key, 'state', 'task_mid', 'kind')
 if m[1] ~= '1' then return 0 end
 if m[2] and m[2] ~= '' and redis.call('EXISTS', msg_key(prefix, m[2])) == 1 then return 0 end
 local mkey = msg_key(prefix, mid)
 redis.call('HSET', mkey, 'job_id', id, 'payload', ARGV[4], 'enqueue_ms', fmt(now_ms()),
            'deliveries', '0', 'entry', '')
-redis.call('HSET', mkey, 'entry', redis.call('XADD', stream, '*', 'mid', mid))
+add_entry(prefix, mid, kind_lane(m[3]))
 redis.call('HSET', key, 'task_mid', mid)
 return 1
 )lua";

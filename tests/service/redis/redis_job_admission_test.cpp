@@ -3,6 +3,7 @@
 // RESOURCE_EXHAUSTED, and the orphan sweep gives a QUEUED record without a task a new one.
 #include "service/redis/redis_job_admission.h"
 
+#include <optional>
 #include <set>
 #include <thread>
 #include <vector>
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "service/redis/redis_backend.h"
+#include "service/redis/redis_keys.h"
 #include "tests/service/redis/redis_server_fixture.h"
 
 namespace sgalign::redis {
@@ -29,14 +31,22 @@ JobRecord AlignRequest(const std::string& key = "") {
   return r;
 }
 
+JobRecord MosaicRequest() {
+  JobRecord r = AlignRequest();
+  r.kind = JobKind::kMosaic;
+  return r;
+}
+
 std::string TaskOf(const std::string& job_id) { return "task-of-" + job_id; }
 
 class RedisJobAdmissionTest : public sgalign::testing::RedisServerTest {
  protected:
-  ServiceBackend& Backend(std::int64_t max_depth) {
+  ServiceBackend& Backend(std::int64_t max_depth,
+                          std::optional<std::int64_t> max_priority_depth = std::nullopt) {
     RedisBackendOptions options;
     options.redis = server_->Config();
     options.queue.max_depth = max_depth;
+    options.queue.max_priority_depth = max_priority_depth;
     options.queue.block_slice = std::chrono::milliseconds(50);
     auto backend = CreateRedisBackend(options);
     EXPECT_TRUE(backend.ok()) << backend.status().ToString();
@@ -112,6 +122,51 @@ TEST_F(RedisJobAdmissionTest, FullQueueRefusesAndWritesNothing) {
   ASSERT_TRUE(retried.ok()) << retried.status().ToString();
   EXPECT_TRUE(retried->created);
   EXPECT_EQ(TakeAndAck(), "task-of-" + retried->record.job_id);
+}
+
+TEST_F(RedisJobAdmissionTest, AMosaicsFollowUpsPastTheDepthRefuseMosaicsButNotSmallJobs) {
+  ServiceBackend& b = Backend(2);
+  auto mosaic = b.admission->Admit(MosaicRequest(), TaskOf);
+  ASSERT_TRUE(mosaic.ok()) << mosaic.status().ToString();
+  service::EnqueueOptions follow_up;
+  follow_up.lane = service::QueueLane::kBulk;
+  follow_up.exempt_from_limit = true;
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(b.queue->Enqueue(mosaic->record.job_id, fmt::format("pair-{}", i), follow_up).ok());
+  }
+  auto another = b.admission->Admit(MosaicRequest(), TaskOf);
+  ASSERT_FALSE(another.ok());
+  EXPECT_EQ(another.status().code(), StatusCode::kResourceExhausted);
+  // Small jobs have their own lane and budget (max_depth here): both admitted, and taken first.
+  auto align = b.admission->Admit(AlignRequest(), TaskOf);
+  ASSERT_TRUE(align.ok()) << align.status().ToString();
+  ASSERT_TRUE(b.admission->Admit(AlignRequest(), TaskOf).ok());
+  EXPECT_EQ(b.admission->Admit(AlignRequest(), TaskOf).status().code(),
+            StatusCode::kResourceExhausted);
+  EXPECT_EQ(*b.jobs->Count(), 3);
+  EXPECT_EQ(TakeAndAck(), "task-of-" + align->record.job_id);
+}
+
+TEST_F(RedisJobAdmissionTest, SmallJobsAreCheckedAgainstThePriorityBudget) {
+  ServiceBackend& b = Backend(10, 1);
+  ASSERT_TRUE(b.admission->Admit(AlignRequest(), TaskOf).ok());
+  auto refused = b.admission->Admit(AlignRequest("a-key"), TaskOf);
+  EXPECT_EQ(refused.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(refused.status().message().find("small-job"), std::string::npos)
+      << refused.status().ToString();
+  EXPECT_TRUE(b.admission->Admit(MosaicRequest(), TaskOf).ok());
+}
+
+TEST_F(RedisJobAdmissionTest, SweptOrphanGetsItsTaskInItsKindsLane) {
+  ServiceBackend& b = Backend(10);
+  auto orphan = b.jobs->Create(AlignRequest());
+  ASSERT_TRUE(orphan.ok());
+  auto swept = b.admission->SweepOrphans(std::chrono::milliseconds(0), TaskOf);
+  ASSERT_TRUE(swept.ok()) << swept.status().ToString();
+  ASSERT_EQ(swept->size(), 1U);
+  auto length = Call({"XLEN", RedisKeys(server_->Config().key_prefix).PriorityQueue()});
+  ASSERT_TRUE(length.ok());
+  EXPECT_EQ(length->AsInteger(), 1);
 }
 
 TEST_F(RedisJobAdmissionTest, ConcurrentSubmitsOfOneKeyMakeOneJobAndOneTask) {

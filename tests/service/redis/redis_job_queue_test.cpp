@@ -412,6 +412,167 @@ TEST_F(RedisJobQueueTest, LostConsumerGroupIsCreatedAgain) {
   EXPECT_EQ(message->job_id, "job-1");
 }
 
+EnqueueOptions InLane(service::QueueLane lane, bool exempt = false) {
+  EnqueueOptions options;
+  options.lane = lane;
+  options.exempt_from_limit = exempt;
+  return options;
+}
+
+constexpr auto kPriority = service::QueueLane::kPriority;
+constexpr auto kBulk = service::QueueLane::kBulk;
+
+TEST_F(RedisJobQueueTest, FollowUpsPastTheBulkDepthNeverRefuseASmallJob) {
+  RedisQueueOptions options;
+  options.max_depth = 2;
+  auto queue = MakeQueue(options);
+  ASSERT_TRUE(queue->Enqueue("mosaic-1", "mosaic", InLane(kBulk)).ok());
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(queue->Enqueue("mosaic-1", fmt::format("pair-{}", i), InLane(kBulk, true)).ok());
+  }
+  // The bulk lane is past its budget: a new mosaic is refused, a small job is not.
+  Status mosaic = queue->Enqueue("mosaic-2", "mosaic", InLane(kBulk));
+  EXPECT_EQ(mosaic.code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(mosaic.message().find("bulk"), std::string::npos) << mosaic.message();
+  ASSERT_TRUE(queue->Enqueue("align-1", "align", InLane(kPriority)).ok());
+  ASSERT_TRUE(queue->Enqueue("align-2", "align", InLane(kPriority)).ok());
+  // ... and the small job is delivered before the waiting pairs.
+  auto first = Take(*queue, "worker-a");
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->job_id, "align-1");
+  EXPECT_EQ(queue->Stats()->depth(), 8);
+}
+
+TEST_F(RedisJobQueueTest, ThePriorityLaneHasTheDepthBudgetItIsGiven) {
+  RedisQueueOptions options;
+  options.max_depth = 100;
+  options.max_priority_depth = 2;
+  auto queue = MakeQueue(options);
+  ASSERT_TRUE(queue->Enqueue("align-1", "a", InLane(kPriority)).ok());
+  ASSERT_TRUE(queue->Enqueue("align-2", "a", InLane(kPriority)).ok());
+  Status refused = queue->Enqueue("align-3", "a", InLane(kPriority));
+  EXPECT_EQ(refused.code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(refused.message().find("limit 2"), std::string::npos) << refused.message();
+  ASSERT_TRUE(queue->Enqueue("mosaic-1", "m", InLane(kBulk)).ok());
+  // A delivered priority task still counts until it is acked; the ack frees its place.
+  auto taken = Take(*queue, "worker-a");
+  ASSERT_TRUE(taken.has_value());
+  EXPECT_EQ(queue->Enqueue("align-3", "a", InLane(kPriority)).code(),
+            StatusCode::kResourceExhausted);
+  ASSERT_TRUE(queue->Ack(*taken).ok());
+  EXPECT_TRUE(queue->Enqueue("align-3", "a", InLane(kPriority)).ok());
+}
+
+TEST_F(RedisJobQueueTest, SmallJobsJumpTheBulkLaneWhichStillGetsItsTurn) {
+  auto queue = MakeQueue();
+  for (int i = 1; i <= 3; ++i) {
+    ASSERT_TRUE(queue->Enqueue(fmt::format("pair-{}", i), "p", InLane(kBulk, true)).ok());
+  }
+  for (int i = 1; i <= 10; ++i) {
+    ASSERT_TRUE(queue->Enqueue(fmt::format("align-{}", i), "a", InLane(kPriority)).ok());
+  }
+  std::vector<std::string> order;
+  for (int i = 0; i < 13; ++i) {
+    auto message = Take(*queue, "worker-a");
+    ASSERT_TRUE(message.has_value());
+    order.push_back(message->job_id);
+    ASSERT_TRUE(queue->Ack(*message).ok());
+  }
+  EXPECT_EQ(order, (std::vector<std::string>{"align-1", "align-2", "align-3", "align-4", "pair-1",
+                                             "align-5", "align-6", "align-7", "align-8", "pair-2",
+                                             "align-9", "align-10", "pair-3"}));
+}
+
+TEST_F(RedisJobQueueTest, ReleasedAndReclaimedTasksKeepTheirLane) {
+  RedisQueueOptions options;
+  options.visibility_timeout = milliseconds(200);
+  auto queue = MakeQueue(options);
+  const RedisKeys keys(server_->Config().key_prefix);
+  const auto length = [&](const std::string& stream) {
+    auto lease = pool_->Acquire();
+    auto n = StreamLength(*lease, stream);
+    return n.ok() ? *n : -1;
+  };
+  ASSERT_TRUE(queue->Enqueue("align-1", "a", InLane(kPriority)).ok());
+  auto first = Take(*queue, "worker-a");
+  ASSERT_TRUE(first.has_value());
+  ASSERT_TRUE(queue->Release(*first, milliseconds(0)).ok());
+  EXPECT_EQ(length(keys.PriorityQueue()), 1);
+  EXPECT_EQ(length(keys.Queue()), 0);
+  ASSERT_TRUE(queue->Enqueue("mosaic-1", "m", InLane(kBulk)).ok());
+  auto released = Take(*queue, "worker-a");
+  ASSERT_TRUE(released.has_value());
+  EXPECT_EQ(released->job_id, "align-1");
+  EXPECT_EQ(released->delivery_count, 2);
+  auto bulk = Take(*queue, "worker-b");
+  ASSERT_TRUE(bulk.has_value());
+  EXPECT_EQ(bulk->job_id, "mosaic-1");
+  ASSERT_TRUE(queue->Ack(*bulk).ok());
+  // Never acked: reclaimed after the visibility timeout, from the priority stream again.
+  auto reclaimed = Take(*queue, "worker-b");
+  ASSERT_TRUE(reclaimed.has_value());
+  EXPECT_EQ(reclaimed->job_id, "align-1");
+  EXPECT_EQ(reclaimed->delivery_count, 3);
+  EXPECT_EQ(length(keys.PriorityQueue()), 1);
+  // A delayed release waits in the priority lane's delayed set.
+  ASSERT_TRUE(queue->Release(*reclaimed, milliseconds(100)).ok());
+  {
+    auto lease = pool_->Acquire();
+    EXPECT_EQ(lease->Call({"ZCARD", keys.PriorityQueueDelayed()})->AsInteger(), 1);
+  }
+  auto later = Take(*queue, "worker-b");
+  ASSERT_TRUE(later.has_value());
+  EXPECT_EQ(later->job_id, "align-1");
+  ASSERT_TRUE(queue->Ack(*later).ok());
+  EXPECT_EQ(length(keys.Queue()), 0);
+  EXPECT_EQ(queue->Stats()->depth(), 0);
+}
+
+// Data written before lanes: a message hash without lane fields, its entry in P queue (the
+// bulk stream now), and delivery ids without a lane part.
+TEST_F(RedisJobQueueTest, ATaskInTheSingleStreamOfBeforeLanesIsStillConsumedInItsKindsLane) {
+  auto queue = MakeQueue();
+  const RedisKeys keys(server_->Config().key_prefix);
+  {
+    auto lease = pool_->Acquire();
+    ASSERT_TRUE(lease->Call({"HSET", keys.Job("old-align"), "kind", "1", "state", "1"}).ok());
+    for (const std::string mid : {"old-mid-1", "old-mid-2"}) {
+      const std::string job = mid == "old-mid-1" ? "old-align" : "old-unknown";
+      ASSERT_TRUE(lease
+                      ->Call({"HSET", keys.QueueMessage(mid), "job_id", job, "payload", "old",
+                              "enqueue_ms", "1", "deliveries", "0", "entry", ""})
+                      .ok());
+      auto entry = StreamAdd(*lease, keys.Queue(), {{"mid", mid}});
+      ASSERT_TRUE(entry.ok());
+      ASSERT_TRUE(lease->Call({"HSET", keys.QueueMessage(mid), "entry", *entry}).ok());
+    }
+  }
+  auto align = Take(*queue, "worker-a");
+  ASSERT_TRUE(align.has_value());
+  EXPECT_EQ(align->job_id, "old-align");
+  EXPECT_EQ(align->payload, "old");
+  // Handed back, the align task goes to the priority lane, its kind's.
+  ASSERT_TRUE(queue->Release(*align, milliseconds(0)).ok());
+  {
+    auto lease = pool_->Acquire();
+    auto n = StreamLength(*lease, keys.PriorityQueue());
+    ASSERT_TRUE(n.ok());
+    EXPECT_EQ(*n, 1);
+  }
+  auto again = Take(*queue, "worker-a");
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->job_id, "old-align");
+  ASSERT_TRUE(queue->Ack(*again).ok());
+  // A job the queue knows nothing about stays bulk; a delivery id of the old form still acks.
+  auto unknown = Take(*queue, "worker-a");
+  ASSERT_TRUE(unknown.has_value());
+  EXPECT_EQ(unknown->job_id, "old-unknown");
+  QueueMessage old_form = *unknown;
+  old_form.delivery_id = old_form.delivery_id.substr(0, old_form.delivery_id.rfind('/'));
+  ASSERT_TRUE(queue->Ack(old_form).ok());
+  EXPECT_EQ(queue->Stats()->depth(), 0);
+}
+
 TEST_F(RedisJobQueueTest, ForeignDeliveryIdIsInvalidArgument) {
   auto queue = MakeQueue();
   QueueMessage message;
