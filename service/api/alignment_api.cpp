@@ -56,6 +56,19 @@ StatusOr<std::vector<std::string>> AlignmentApi::SweepOrphanJobs() {
   return admission_->SweepOrphans(options_.orphan_grace, FirstTaskOf);
 }
 
+StatusOr<SceneKeepAlive> AlignmentApi::KeepScenesOfUnfinishedJobsAlive() {
+  return service::KeepScenesOfUnfinishedJobsAlive(
+      *backend_.jobs, *backend_.scenes, [](const JobRecord& record) {
+        std::vector<std::string> keys;
+        v1::JobSpec spec;
+        if (!spec.ParseFromString(record.request)) return keys;  // the worker fails such a job
+        for (const std::string& ref : SceneRefsOfSpec(spec)) {
+          keys.push_back(SceneStoreKey(record.tenant, ref));
+        }
+        return keys;
+      });
+}
+
 AlignmentApi::~AlignmentApi() { watcher_->Stop(); }
 
 StatusOr<v1::UploadSceneResponse> AlignmentApi::UploadScene(const std::string& tenant,

@@ -22,6 +22,7 @@
 #include "service/backend.h"
 #include "service/job_record.h"
 #include "service/metrics/service_metrics.h"
+#include "service/store/scene_keepalive.h"
 #include "sgalign/core/status.h"
 #include "sgalign/v1/sgalign.pb.h"
 
@@ -96,6 +97,10 @@ class AlignmentApi {
 
   // One pass of the orphan sweep (see ApiOptions): the ids of the jobs given a new first task.
   StatusOr<std::vector<std::string>> SweepOrphanJobs();
+
+  // One pass restarting the TTL of every scene a QUEUED or RUNNING job references
+  // (service/store/scene_keepalive.h); the sweeper runs it with the orphan sweep.
+  StatusOr<SceneKeepAlive> KeepScenesOfUnfinishedJobsAlive();
 
   JobWatcher& watcher() { return *watcher_; }
   const RequestLimits& limits() const { return options_.limits; }

@@ -19,6 +19,7 @@ class RedisSceneStore final : public service::SceneStore {
         keys_(pool_->config().key_prefix),
         put_("scene_put", std::string(lua::kStorePrelude) + lua::kPutScene),
         get_("scene_get", std::string(lua::kStorePrelude) + lua::kGetScene),
+        touch_("scene_touch", std::string(lua::kStorePrelude) + lua::kTouchScene),
         stats_("scene_stats", std::string(lua::kStorePrelude) + lua::kSceneStats) {}
 
   StatusOr<bool> Put(const std::string& scene_ref, std::string bytes) override {
@@ -50,6 +51,15 @@ class RedisSceneStore final : public service::SceneStore {
     return reply.AsInteger().value_or(0) == 1;
   }
 
+  StatusOr<bool> Touch(const std::string& scene_ref) override {
+    auto lease = pool_->Acquire();
+    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
+                             touch_.Run(*lease, {keys_.SceneIndex()},
+                                        {keys_.prefix(), scene_ref, std::to_string(TtlMillis())}));
+    if (reply.is_error()) return StatusFromErrorReply(reply, "touch scene");
+    return reply.AsInteger().value_or(0) == 1;
+  }
+
   StatusOr<service::SceneStoreStats> Stats() override {
     auto lease = pool_->Acquire();
     SGALIGN_ASSIGN_OR_RETURN(
@@ -74,6 +84,7 @@ class RedisSceneStore final : public service::SceneStore {
   const RedisKeys keys_;
   const RedisScript put_;
   const RedisScript get_;
+  const RedisScript touch_;
   const RedisScript stats_;
 };
 

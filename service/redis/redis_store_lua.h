@@ -393,6 +393,15 @@ redis.call('ZADD', KEYS[1], fmt(math.floor(now_us() / 1000) + tonumber(ARGV[3]))
 return bytes
 )lua";
 
+// KEYS: scene index. ARGV: prefix, scene_ref, ttl_ms. Restarts the TTL of a stored scene
+// without reading it; returns 1, or 0 when it is not stored.
+inline constexpr const char* kTouchScene = R"lua(
+local key = ARGV[1] .. 'scene:' .. ARGV[2]
+if redis.call('PEXPIRE', key, ARGV[3]) == 0 then return 0 end
+redis.call('ZADD', KEYS[1], fmt(math.floor(now_us() / 1000) + tonumber(ARGV[3])), ARGV[2])
+return 1
+)lua";
+
 // KEYS: scene index, sizes, total. Returns {scenes, bytes}.
 inline constexpr const char* kSceneStats = R"lua(
 purge_expired_scenes(KEYS[1], KEYS[2], KEYS[3])

@@ -96,6 +96,12 @@ struct AlignmentServer::Impl {
           spdlog::warn("job {} was queued without a task: enqueued it again", id);
         }
       }
+      auto kept = api.KeepScenesOfUnfinishedJobsAlive();
+      if (!kept.ok()) {
+        spdlog::warn("keeping the scenes of unfinished jobs: {}", kept.status().ToString());
+      } else if (kept->missing > 0) {
+        spdlog::warn("{} scenes referenced by unfinished jobs are no longer stored", kept->missing);
+      }
       lock.lock();
     }
   }

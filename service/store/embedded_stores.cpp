@@ -349,6 +349,15 @@ class EmbeddedSceneStore final : public SceneStore {
     return it != scenes_.end() && !Expired(it->second);
   }
 
+  StatusOr<bool> Touch(const std::string& scene_ref) override {
+    std::lock_guard lock(mu_);
+    PurgeExpired();
+    auto it = scenes_.find(scene_ref);
+    if (it == scenes_.end() || Expired(it->second)) return false;
+    it->second.last_used = options_.now();
+    return true;
+  }
+
   StatusOr<SceneStoreStats> Stats() override {
     std::lock_guard lock(mu_);
     PurgeExpired();

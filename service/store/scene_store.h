@@ -6,8 +6,8 @@
 //
 // Contract every backend implements:
 // - Put() of an existing ref keeps the stored bytes and refreshes its TTL (created = false).
-// - Entries expire `scene_ttl` after their last Put() or Get() (use keeps a scene alive);
-//   Get() of an unknown or expired ref is NOT_FOUND.
+// - Entries expire `scene_ttl` after their last Put(), Get() or Touch() (use keeps a scene
+//   alive); Get() of an unknown or expired ref is NOT_FOUND.
 // - Backend failures are UNAVAILABLE.
 //
 // Thread-safety: every method may be called concurrently from any thread.
@@ -37,6 +37,9 @@ class SceneStore {
   virtual StatusOr<bool> Put(const std::string& scene_ref, std::string bytes) = 0;
   virtual StatusOr<std::string> Get(const std::string& scene_ref) = 0;
   virtual StatusOr<bool> Contains(const std::string& scene_ref) = 0;
+  // Restarts the TTL of a stored scene without reading it (a queued job still needs it).
+  // Returns false when the ref is not stored (never uploaded, or expired).
+  virtual StatusOr<bool> Touch(const std::string& scene_ref) = 0;
   virtual StatusOr<SceneStoreStats> Stats() = 0;
 };
 

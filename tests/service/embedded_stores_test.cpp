@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "service/store/scene_keepalive.h"
 #include "service/store/tenant.h"
 
 namespace sgalign::service {
@@ -271,6 +272,72 @@ TEST(TenantScope, DefaultTenantKeysAreUnscopedAndOthersCannotCollide) {
   for (const char* bad : {"", "a b", "a/b", "a:b", "\xc3\xa9"})
     EXPECT_FALSE(IsValidTenantName(bad)) << bad;
   EXPECT_FALSE(IsValidTenantName(std::string(65, 'a')));
+}
+
+}  // namespace
+}  // namespace sgalign::service
+
+namespace sgalign::service {
+namespace {
+
+// The request of these records is the ref of the one scene they read.
+std::vector<std::string> SceneKeysOfRecord(const JobRecord& record) {
+  return {SceneStoreKey(record.tenant, record.request)};
+}
+
+JobRecord JobReading(const std::string& ref, const std::string& tenant = "") {
+  JobRecord r;
+  r.kind = JobKind::kAlign;
+  r.request = ref;
+  r.request_digest = "d";
+  r.tenant = tenant;
+  return r;
+}
+
+TEST(SceneKeepAlive, ScenesOfQueuedAndRunningJobsOutliveTheirTtlAndOthersExpire) {
+  FakeWallClock clock;
+  auto jobs = NewEmbeddedJobStore(OptionsWith(&clock));
+  auto scenes = NewEmbeddedSceneStore(OptionsWith(&clock));  // scene_ttl 60 s
+  for (const std::string key :
+       {"sha256:queued", "sha256:running", "sha256:done", "sha256:idle", "acme/sha256:t"}) {
+    ASSERT_TRUE(scenes->Put(key, "bytes").ok());
+  }
+  ASSERT_TRUE(jobs->Create(JobReading("sha256:queued")).ok());
+  const std::string running = jobs->Create(JobReading("sha256:running"))->record.job_id;
+  ASSERT_TRUE(jobs->MarkRunning(running, "w1").ok());
+  const std::string done = jobs->Create(JobReading("sha256:done"))->record.job_id;
+  ASSERT_TRUE(jobs->MarkRunning(done, "w1").ok());
+  ASSERT_TRUE(jobs->Finish(done, JobOutcome{}).ok());
+  ASSERT_TRUE(jobs->Create(JobReading("sha256:t", "acme")).ok());
+  ASSERT_TRUE(jobs->Create(JobReading("sha256:never-uploaded")).ok());
+  ASSERT_EQ(SceneStoreKey("acme", "sha256:t"), "acme/sha256:t");
+
+  for (int pass = 0; pass < 3; ++pass) {  // 120 s: twice the scene TTL
+    clock.seconds += 40;
+    auto kept = KeepScenesOfUnfinishedJobsAlive(*jobs, *scenes, SceneKeysOfRecord);
+    ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+    EXPECT_EQ(kept->jobs, 4);
+    EXPECT_EQ(kept->scenes, 3);
+    EXPECT_EQ(kept->missing, 1);
+  }
+  EXPECT_TRUE(*scenes->Contains("sha256:queued"));
+  EXPECT_TRUE(*scenes->Contains("sha256:running"));
+  EXPECT_TRUE(*scenes->Contains("acme/sha256:t"));
+  EXPECT_FALSE(*scenes->Contains("sha256:done"));
+  EXPECT_FALSE(*scenes->Contains("sha256:idle"));
+}
+
+TEST(EmbeddedSceneStore, TouchRestartsTheTtlOfAStoredSceneOnly) {
+  FakeWallClock clock;
+  auto store = NewEmbeddedSceneStore(OptionsWith(&clock));
+  ASSERT_TRUE(store->Put("sha256:a", "a").ok());
+  clock.seconds += 40;
+  EXPECT_TRUE(*store->Touch("sha256:a"));
+  EXPECT_FALSE(*store->Touch("sha256:b"));
+  clock.seconds += 40;
+  EXPECT_TRUE(*store->Contains("sha256:a"));
+  clock.seconds += 40;
+  EXPECT_FALSE(*store->Touch("sha256:a")) << "expired";
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include "service/redis/redis_keys.h"
 #include "service/redis/redis_stores.h"
+#include "service/store/scene_keepalive.h"
 #include "service/store/tenant.h"
 #include "tests/service/redis/redis_server_fixture.h"
 
@@ -37,6 +38,67 @@ class RedisSceneStoreTest : public sgalign::testing::RedisServerTest {
 
   std::shared_ptr<RedisConnectionPool> pool_;
 };
+
+TEST_F(RedisSceneStoreTest, TouchRestartsTheTtlOfAStoredSceneOnly) {
+  auto store = MakeStore();
+  ASSERT_TRUE(store->Put(kRefA, "scene").ok());
+  {
+    auto lease = pool_->Acquire();
+    ASSERT_TRUE(
+        lease->Call({"PEXPIRE", RedisKeys(server_->Config().key_prefix).Scene(kRefA), "5000"})
+            .ok());
+  }
+  EXPECT_TRUE(store->Touch(kRefA).value());
+  EXPECT_GT(Pttl(kRefA), 3600 * 1000);
+  EXPECT_FALSE(store->Touch(kRefB).value());
+  EXPECT_FALSE(store->Contains(kRefB).value()) << "a touch creates nothing";
+}
+
+// Scenes of QUEUED and RUNNING jobs get their TTL restarted; a finished job's and an
+// unreferenced scene keep the short TTL they were given.
+TEST_F(RedisSceneStoreTest, ScenesOfUnfinishedJobsHaveTheirTtlRestarted) {
+  auto scenes = MakeStore();
+  auto jobs_or = CreateRedisJobStore(pool_);
+  ASSERT_TRUE(jobs_or.ok()) << jobs_or.status().ToString();
+  service::JobStore& jobs = **jobs_or;
+  const std::string kRefC = "sha256:" + std::string(64, 'c');
+  const std::string kRefD = "sha256:" + std::string(64, 'd');
+  const std::string acme = service::SceneStoreKey("acme", kRefC);
+  const auto job_reading = [](const std::string& ref, const std::string& tenant) {
+    service::JobRecord r;
+    r.kind = service::JobKind::kAlign;
+    r.request = ref;  // here the request is the ref of the one scene the job reads
+    r.request_digest = "d";
+    r.tenant = tenant;
+    return r;
+  };
+  const RedisKeys keys(server_->Config().key_prefix);
+  for (const std::string& key : {kRefA, kRefB, kRefD, acme}) {
+    ASSERT_TRUE(scenes->Put(key, "scene").ok());
+    auto lease = pool_->Acquire();
+    ASSERT_TRUE(lease->Call({"PEXPIRE", keys.Scene(key), "5000"}).ok());
+  }
+  ASSERT_TRUE(jobs.Create(job_reading(kRefA, "")).ok());
+  const std::string running = jobs.Create(job_reading(kRefB, ""))->record.job_id;
+  ASSERT_TRUE(jobs.MarkRunning(running, "w1").ok());
+  ASSERT_TRUE(jobs.Create(job_reading(kRefC, "acme")).ok());
+  const std::string done = jobs.Create(job_reading(kRefD, ""))->record.job_id;
+  ASSERT_TRUE(jobs.MarkRunning(done, "w1").ok());
+  ASSERT_TRUE(jobs.Finish(done, service::JobOutcome{}).ok());
+
+  auto kept =
+      service::KeepScenesOfUnfinishedJobsAlive(jobs, *scenes, [](const service::JobRecord& record) {
+        return std::vector<std::string>{service::SceneStoreKey(record.tenant, record.request)};
+      });
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  EXPECT_EQ(kept->jobs, 3);
+  EXPECT_EQ(kept->scenes, 3);
+  EXPECT_EQ(kept->missing, 0);
+  EXPECT_GT(Pttl(kRefA), 3600 * 1000) << "queued job's scene";
+  EXPECT_GT(Pttl(kRefB), 3600 * 1000) << "running job's scene";
+  EXPECT_GT(Pttl(acme), 3600 * 1000) << "a tenant's queued job's scene";
+  EXPECT_LE(Pttl(kRefD), 5000) << "a finished job's scene is not kept";
+}
 
 TEST_F(RedisSceneStoreTest, ATenantsSceneIsNotFoundUnderAnotherTenantsKey) {
   auto store = MakeStore();
