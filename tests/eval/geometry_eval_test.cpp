@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <sstream>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -180,7 +181,9 @@ TEST(EvaluateGeometry, ReportsEverySectionWithTheKnownOutcomesOnATinyBenchmark) 
     EXPECT_GT(o["sgaligner"]["ms_per_pair"]["embedding"].get<double>(), 0.0);
     EXPECT_GT(o["full_cloud"]["ms_per_pair"]["total"].get<double>(), 0.0);
     // The verified decision is a third method: its own P/R/F1, the curve over the coverage.
-    EXPECT_TRUE(o["verified"]["thresholds"].contains("0.4"));
+    std::ostringstream coverage;  // the key of the pipeline's min_coverage, as "%g" writes it
+    coverage << AlignOptions{}.min_coverage;
+    EXPECT_TRUE(o["verified"]["thresholds"].contains(coverage.str())) << coverage.str();
     const double vp = o["verified"]["decision"]["precision"].get<double>();
     EXPECT_GE(vp, 0.0);
     EXPECT_LE(vp, 1.0);

@@ -126,7 +126,7 @@ TEST_F(ModelSetTest, TheSimilarityFloorDefaultsPerModelAndAnExplicitOneWins) {
   const auto inv = set->Align(*room_, moved, options);
   ASSERT_TRUE(inv.ok()) << inv.status().ToString();
   EXPECT_FLOAT_EQ(inv->min_similarity, kInvariantDefaultMinSimilarity);
-  EXPECT_FLOAT_EQ(inv->min_similarity, 0.6F);
+  EXPECT_FLOAT_EQ(inv->min_similarity, 0.7F);
   options.model_variant = model::kModelVariant;
   const auto paper = set->Align(*room_, moved, options);
   ASSERT_TRUE(paper.ok()) << paper.status().ToString();
