@@ -324,7 +324,12 @@ StatusOr<v1::Job> AlignmentApi::SubmitForCall(const std::string& tenant, v1::Job
     if (remaining.count() <= 0) {
       return Status(StatusCode::kDeadlineExceeded, "the call's deadline passed before submit");
     }
-    remaining = std::min<std::chrono::nanoseconds>(remaining, options_.limits.max_job_timeout);
+    // The call decides the job's end: at its deadline it abandons (cancels) the job. The job's
+    // own clock runs a grace longer, so that the two do not race (a job that outlives a front
+    // end that died still ends by itself).
+    constexpr std::chrono::nanoseconds kAbandonGrace = std::chrono::seconds(2);
+    remaining = std::min<std::chrono::nanoseconds>(remaining + kAbandonGrace,
+                                                   options_.limits.max_job_timeout);
   }
   *request.mutable_timeout() = TimeUtil::NanosecondsToDuration(remaining.count());
   return SubmitJob(tenant, request);
