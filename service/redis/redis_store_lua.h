@@ -21,6 +21,17 @@ local function is_terminal(state) return state == '3' or state == '4' or state =
 local function not_found(id)
   return redis.error_reply("NOT_FOUND job '" .. id .. "' not found")
 end
+-- The job an idempotency key already names: {'EXISTING', id}, a CONFLICT error when that job
+-- was created for another request (digest), nil when the key names no live job.
+local function idempotent_job(prefix, idem, digest)
+  local existing = redis.call('GET', prefix .. 'idem:' .. idem)
+  if not existing or redis.call('EXISTS', job_key(prefix, existing)) == 0 then return nil end
+  if redis.call('HGET', job_key(prefix, existing), 'request_digest') ~= digest then
+    return redis.error_reply("CONFLICT idempotency key '" .. idem .. "' was used for job " ..
+                             existing .. " with a different request")
+  end
+  return {'EXISTING', existing}
+end
 -- Drops index entries of terminal jobs whose records expired (at most 1000 per call).
 local function purge_expired_jobs(prefix, index, expiry)
   local gone = redis.call('ZRANGEBYSCORE', expiry, '-inf', fmt(math.floor(now_us() / 1000)),
@@ -53,16 +64,9 @@ local prefix, id, idem = ARGV[1], ARGV[2], ARGV[4]
 local key = job_key(prefix, id)
 if redis.call('EXISTS', key) == 1 then return {'CREATED', id} end
 if idem ~= '' then
-  local idem_key = prefix .. 'idem:' .. idem
-  local existing = redis.call('GET', idem_key)
-  if existing and redis.call('EXISTS', job_key(prefix, existing)) == 1 then
-    if redis.call('HGET', job_key(prefix, existing), 'request_digest') ~= ARGV[5] then
-      return redis.error_reply("CONFLICT idempotency key '" .. idem .. "' was used for job " ..
-                               existing .. " with a different request")
-    end
-    return {'EXISTING', existing}
-  end
-  redis.call('SET', idem_key, id)
+  local found = idempotent_job(prefix, idem, ARGV[5])
+  if found then return found end
+  redis.call('SET', prefix .. 'idem:' .. idem, id)
 end
 local now = fmt(now_us())
 redis.call('HSET', key, 'kind', ARGV[3], 'state', '1', 'attempts', '0', 'error_code', '0',
@@ -91,14 +95,8 @@ local key = job_key(prefix, id)
 if redis.call('EXISTS', key) == 1 then return {'CREATED', id} end
 local idem_key = prefix .. 'idem:' .. idem
 if idem ~= '' then
-  local existing = redis.call('GET', idem_key)
-  if existing and redis.call('EXISTS', job_key(prefix, existing)) == 1 then
-    if redis.call('HGET', job_key(prefix, existing), 'request_digest') ~= ARGV[5] then
-      return redis.error_reply("CONFLICT idempotency key '" .. idem .. "' was used for job " ..
-                               existing .. " with a different request")
-    end
-    return {'EXISTING', existing}
-  end
+  local found = idempotent_job(prefix, idem, ARGV[5])
+  if found then return found end
 end
 local depth = lane_depth(prefix, lane)
 if depth >= tonumber(ARGV[12]) then return redis.error_reply('QUEUE_FULL ' .. depth) end

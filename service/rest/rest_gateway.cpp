@@ -34,17 +34,6 @@ void WriteError(const Status& status, httplib::Response* res) noexcept {
   }
 }
 
-// The message of an exception that escaped a handler (for the log-free error body).
-std::string ExceptionMessage(const std::exception_ptr& error) {
-  try {
-    if (error) std::rethrow_exception(error);
-  } catch (const std::exception& e) {
-    return e.what();
-  } catch (...) {
-  }
-  return "unknown exception";
-}
-
 void WriteMessage(const google::protobuf::Message& message, httplib::Response* res) {
   google::protobuf::util::JsonPrintOptions options;
   options.always_print_primitive_fields = true;

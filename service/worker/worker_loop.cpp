@@ -92,16 +92,6 @@ struct TaskEnd {
   Status reason;  // kRetry / kDeadLetter
 };
 
-std::string ExceptionMessage(const std::exception_ptr& error) {
-  try {
-    if (error) std::rethrow_exception(error);
-  } catch (const std::exception& e) {
-    return e.what();
-  } catch (...) {
-  }
-  return "an exception of unknown type";
-}
-
 TaskEnd Ack() { return {}; }
 TaskEnd Retry(Status s) { return {TaskEnd::kRetry, std::move(s)}; }
 

@@ -35,4 +35,14 @@ Status Status::WithContext(std::string_view context) const {
   return {code_, fmt::format("{}: {}", context, message_)};
 }
 
+std::string ExceptionMessage(const std::exception_ptr& error) {
+  try {
+    if (error) std::rethrow_exception(error);
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+  }
+  return "an exception of unknown type";
+}
+
 }  // namespace sgalign

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cassert>
+#include <exception>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -38,6 +39,10 @@ enum class StatusCode : int {
 };
 
 std::string_view StatusCodeName(StatusCode code);
+
+// The message of a caught exception (what() of a std::exception, else a fixed text), for
+// turning an exception that reached a boundary into a Status. Empty pointer: the fixed text.
+std::string ExceptionMessage(const std::exception_ptr& error);
 
 class [[nodiscard]] Status {
  public:
