@@ -16,8 +16,9 @@
 // report.h). Discipline (benchmark.md "Splits and discipline"): the default split is validation,
 // where anything may be tuned; the test split runs only with --final, and every such run is
 // appended to DATASET/test-runs.jsonl (model fingerprint, command, date), so that the report can
-// say how many times test was run for this model (meta.test_runs_of_model). A task is an entry of kTasks: its name for --tasks, the function that adds its
-// section to the report and the renderer of its markdown section. Tasks run in the order given.
+// say how many times test was run for this model (meta.test_runs_of_model). A task is an entry of
+// kTasks: its name for --tasks, the function that adds its section to the report and the renderer
+// of its markdown section. Tasks run in the order given.
 #include <fmt/format.h>
 #include <sys/utsname.h>
 
@@ -33,10 +34,12 @@
 #include <thread>
 
 #include "client/commands.h"
+#include "sgalign/eval/bootstrap.h"
 #include "sgalign/eval/geometry_eval.h"
 #include "sgalign/eval/node_matching_eval.h"
 #include "sgalign/eval/report.h"
 #include "sgalign/io/file_io.h"
+#include "sgalign/matching/match_verification.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/deterministic_random.h"
 
@@ -398,13 +401,13 @@ Status RunEval(const EvalArgs& args) {
   report["meta"]["test_runs_of_model"] = earlier_test_runs + (args.final_run ? 1 : 0);
   if (args.final_run) {
     // Recorded before the figures exist: a run that is stopped half-way has still seen test.
-    SGALIGN_RETURN_IF_ERROR(AppendTestLedger(
-        args.dataset, {{"model_fingerprint", fingerprint},
-                       {"model", args.model_path},
-                       {"refinement_model", args.refine_model_path},
-                       {"tasks", args.tasks},
-                       {"command", args.command_line},
-                       {"date", Today()}}));
+    SGALIGN_RETURN_IF_ERROR(
+        AppendTestLedger(args.dataset, {{"model_fingerprint", fingerprint},
+                                        {"model", args.model_path},
+                                        {"refinement_model", args.refine_model_path},
+                                        {"tasks", args.tasks},
+                                        {"command", args.command_line},
+                                        {"date", Today()}}));
   }
   std::vector<ReportSectionRenderer> renderers;
   for (const EvalTask* task : tasks) {
@@ -428,52 +431,320 @@ Status RunEval(const EvalArgs& args) {
 
 // --- sgalign tune ------------------------------------------------------------------------------
 //
-// The pipeline's matching thresholds chosen on the validation split, through the same
-// evaluation as the report (EvaluateNodeMatching, EvaluateGeometry): one parameter at a time,
-// every other at its shipped value (a coordinate step around the shipped point), each with the
-// criterion the parameter serves. Ties go to the shipped value, then to the smaller one.
+// The pipeline's matching and overlap thresholds chosen on the validation split, through the
+// same evaluation as the report (EvaluateNodeMatching, EvaluateGeometry's pipeline Align), each
+// with the criterion the parameter serves. A coordinate search with a noise-aware rule:
+//  - a pass evaluates every parameter's grid with every other parameter at the current point;
+//  - a parameter moves only to a value whose gain over the current one is significant: the
+//    lower end of the 95 % interval of the difference, by a paired bootstrap over the
+//    validation rooms (GroupedSums::DifferenceBootstrap95), is above 0; among those, the one
+//    with the best criterion;
+//  - passes repeat from the moved point until no parameter moves (a fixed point of the rule).
+// The search starts from the values shipped before any tuning on validation (--start prior),
+// so that the shipped values are reproduced, not assumed; --start shipped checks that the
+// shipped values are a fixed point.
 
 struct TuneArgs {
   std::string dataset;
   std::string model_path;
   std::string vocab_path;
   std::string json_path;
+  std::string markdown_path;
   int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   int overlap_pairs = 200;  // overlapping (and as many non-overlapping) pairs of the overlap grid
-  std::vector<std::string> parameters = {"min_similarity", "consistency_threshold",
-                                         "consistency_size_factor", "consistency_bonus",
-                                         "min_coverage"};
+  int max_passes = 4;
+  std::string start = "prior";
+  std::vector<std::string> parameters = {
+      "min_similarity",    "consistency_threshold", "consistency_size_factor",
+      "consistency_bonus", "verify_threshold",      "verify_candidates",
+      "min_coverage",      "overlap_threshold"};
   std::string command_line;
 };
 
+// The tuned parameters, in the order of the report, with their grids and criteria.
+struct TuneParameterSpec {
+  const char* name;       // the AlignOptions field
+  const char* criterion;  // what the grid maximises, on validation
+  std::vector<float> grid;
+};
+
+const std::vector<TuneParameterSpec>& TuneParameterSpecs() {
+  static const std::vector<TuneParameterSpec> specs = {
+      {"min_similarity",
+       "F1 of the verified Hungarian assignment",
+       {0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F}},
+      {"consistency_threshold", "MRR of the verified ranking", {0.2F, 0.3F, 0.45F, 0.6F}},
+      {"consistency_size_factor", "MRR of the verified ranking", {0.F, 1.F, 2.F, 3.F}},
+      {"consistency_bonus", "MRR of the verified ranking", {0.F, 0.05F, 0.1F, 0.2F, 0.4F}},
+      {"verify_threshold", "MRR of the verified ranking", {0.2F, 0.3F, 0.45F, 0.6F}},
+      {"verify_candidates", "MRR of the verified ranking", {3.F, 5.F, 8.F}},
+      {"min_coverage", "F1 of the verified overlap decision", {0.1F, 0.2F, 0.3F, 0.4F, 0.5F, 0.6F}},
+      {"overlap_threshold",
+       "F1 of the score decision (xi, without verification)",
+       {0.2F, 0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F}},
+  };
+  return specs;
+}
+
+using TunePoint = std::map<std::string, float>;  // parameter -> value
+
+// The shipped values: AlignOptions' defaults, and the model's own similarity floor.
+TunePoint ShippedPoint(const std::string& variant) {
+  const AlignOptions o;
+  return {{"min_similarity", DefaultMinSimilarity(variant)},
+          {"consistency_threshold", o.consistency_threshold},
+          {"consistency_size_factor", o.consistency_size_factor},
+          {"consistency_bonus", o.consistency_bonus},
+          {"verify_threshold", o.verify_threshold},
+          {"verify_candidates", static_cast<float>(o.verify_candidates)},
+          {"min_coverage", o.min_coverage},
+          {"overlap_threshold", o.overlap_threshold}};
+}
+
+// The values shipped before any of them was chosen on validation (the start of the search).
+TunePoint PriorPoint(const std::string& variant) {
+  return {{"min_similarity", variant == model::kInvariantModelVariant ? 0.6F : 0.4F},
+          {"consistency_threshold", 0.3F},
+          {"consistency_size_factor", 2.F},
+          {"consistency_bonus", 0.1F},
+          {"verify_threshold", 0.3F},
+          {"verify_candidates", 5.F},
+          {"min_coverage", 0.4F},
+          {"overlap_threshold", 0.4F}};
+}
+
+AlignOptions OptionsAt(const TunePoint& p) {
+  AlignOptions o;
+  o.min_similarity = p.at("min_similarity");
+  o.consistency_threshold = p.at("consistency_threshold");
+  o.consistency_size_factor = p.at("consistency_size_factor");
+  o.consistency_bonus = p.at("consistency_bonus");
+  o.verify_threshold = p.at("verify_threshold");
+  o.verify_candidates = static_cast<int>(std::lround(p.at("verify_candidates")));
+  o.min_coverage = p.at("min_coverage");
+  o.overlap_threshold = p.at("overlap_threshold");
+  return o;
+}
+
+// One grid value: its criterion pooled over the validation pairs, and the same by room.
+struct GridValue {
+  float value = 0.F;
+  GroupedSums by_room;
+  double criterion = 0.0;
+  Interval gain_ci{};  // of criterion - the current value's, paired by room
+};
+
 struct TunedParameter {
-  std::string name;       // the AlignOptions field
-  std::string criterion;  // what the grid maximises, on validation
-  float shipped = 0.F;
-  std::vector<std::pair<float, double>> grid;  // value -> criterion
+  std::string name;
+  std::string criterion;
+  float current = 0.F;  // the point this pass started from
+  std::vector<GridValue> grid;
   float chosen = 0.F;
 };
 
-float ChooseOnGrid(const std::vector<std::pair<float, double>>& grid, float shipped) {
-  float chosen = shipped;
-  double best = -1.0;
-  for (const auto& [value, score] : grid) {
-    const bool better = score > best + 1e-12;
-    const bool tie = std::abs(score - best) <= 1e-12;
-    if (better || (tie && value == shipped)) {
-      chosen = value;
-      best = std::max(best, score);
+// The rule: the best of the values whose gain over the current one is significant, else the
+// current one.
+void ChooseOnGrid(TunedParameter* t) {
+  const auto current = std::find_if(t->grid.begin(), t->grid.end(), [&](const GridValue& g) {
+    return std::abs(g.value - t->current) < 1e-6F;
+  });
+  t->chosen = t->current;
+  if (current == t->grid.end()) return;
+  double best = current->criterion;
+  for (GridValue& g : t->grid) {
+    g.gain_ci = g.by_room.DifferenceBootstrap95(current->by_room);
+    if (&g == &*current) continue;
+    if (g.gain_ci[0] > 0.0 && g.criterion > best) {
+      best = g.criterion;
+      t->chosen = g.value;
     }
   }
-  return chosen;
 }
 
-// Mean of a metric over the cells (the frame settings), read by `get`.
-template <typename Get>
-double MeanOverCells(const std::vector<NodeMatchingCell>& cells, Get get) {
-  double sum = 0.0;
-  for (const NodeMatchingCell& c : cells) sum += get(c);
-  return cells.empty() ? 0.0 : sum / static_cast<double>(cells.size());
+// The grid of `spec` around the point, with the point's own value on it.
+std::vector<float> GridAround(const TuneParameterSpec& spec, const TunePoint& point) {
+  std::vector<float> grid = spec.grid;
+  const float at = point.at(spec.name);
+  if (std::none_of(grid.begin(), grid.end(), [&](float v) { return std::abs(v - at) < 1e-6F; })) {
+    grid.push_back(at);
+    std::sort(grid.begin(), grid.end());
+  }
+  return grid;
+}
+
+// Pools the by-room sums of one variant over the frame settings' cells.
+template <typename Find>
+GroupedSums PooledOverCells(const std::vector<NodeMatchingCell>& cells, Find find) {
+  GroupedSums pooled;
+  for (const NodeMatchingCell& c : cells) {
+    if (const GroupedSums* g = find(c)) pooled.Merge(*g);
+  }
+  return pooled;
+}
+
+// One pass: every wanted parameter's grid at `point`.
+StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalContext& context,
+                                               const TunePoint& point) {
+  const auto wants = [&](const std::string& name) {
+    return std::find(args.parameters.begin(), args.parameters.end(), name) != args.parameters.end();
+  };
+  std::map<std::string, std::vector<float>> grids;
+  for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
+    if (wants(spec.name)) grids[spec.name] = GridAround(spec, point);
+  }
+  const auto grid_of = [&](const char* name) {
+    const auto it = grids.find(name);
+    return it == grids.end() ? std::vector<float>{} : it->second;
+  };
+  const AlignOptions options = OptionsAt(point);
+  std::vector<TunedParameter> tuned;
+  const auto add = [&](const TuneParameterSpec& spec, std::vector<GridValue> values) {
+    TunedParameter t{spec.name, spec.criterion, point.at(spec.name), std::move(values), 0.F};
+    for (GridValue& g : t.grid) g.criterion = g.by_room.Ratio();
+    ChooseOnGrid(&t);
+    tuned.push_back(std::move(t));
+  };
+
+  const bool node_matching = wants("min_similarity") || wants("consistency_threshold") ||
+                             wants("consistency_size_factor") || wants("consistency_bonus") ||
+                             wants("verify_threshold") || wants("verify_candidates");
+  if (node_matching) {
+    NodeMatchingEvalConfig config;
+    config.split = "val";
+    config.sets = {GraphSet::kGroundTruth};
+    config.settings = {FrameSetting::kSameFrame, FrameSetting::kMoved};
+    config.modality_sets = {model::Modalities::All()};
+    config.threads = args.threads;
+    SGALIGN_ASSIGN_OR_RETURN(config.verification, MatchVerificationConfigFromOptions(options));
+    config.verification.min_similarity = point.at("min_similarity");
+    config.assignment_thresholds = grid_of("min_similarity");
+    config.consistency_thresholds = grid_of("consistency_threshold");
+    config.size_factors = grid_of("consistency_size_factor");
+    config.consistency_bonuses = grid_of("consistency_bonus");
+    config.verify_thresholds = grid_of("verify_threshold");
+    for (float v : grid_of("verify_candidates")) {
+      config.verify_candidate_counts.push_back(static_cast<int>(std::lround(v)));
+    }
+    std::cerr << "tune: node matching on the validation split\n";
+    SGALIGN_ASSIGN_OR_RETURN(const std::vector<NodeMatchingCell> cells,
+                             EvaluateNodeMatching(args.dataset, context.evaluated, config));
+    for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
+      const std::string name = spec.name;
+      if (!grids.count(name) || name == "min_coverage" || name == "overlap_threshold") continue;
+      std::vector<GridValue> values;
+      for (float v : grids[name]) {
+        GridValue g;
+        g.value = v;
+        if (name == "min_similarity") {
+          const std::string key = "verified/hungarian/" + fmt::format("{:.2f}", v);
+          g.by_room = PooledOverCells(cells, [&](const NodeMatchingCell& c) -> const GroupedSums* {
+            const auto it = c.assignment_variants.find(key);
+            return it == c.assignment_variants.end() ? nullptr : &it->second.f1_by_room;
+          });
+        } else {
+          const std::string key =
+              name == "consistency_threshold"     ? "verified_r" + fmt::format("{:.2f}", v)
+              : name == "consistency_size_factor" ? "verified_f" + fmt::format("{:.2f}", v)
+              : name == "consistency_bonus"       ? "verified_b" + fmt::format("{:.2f}", v)
+              : name == "verify_threshold"        ? "verified_v" + fmt::format("{:.2f}", v)
+                                                  : "verified_c" + std::to_string(std::lround(v));
+          g.by_room = PooledOverCells(cells, [&](const NodeMatchingCell& c) -> const GroupedSums* {
+            const auto it = c.verified_variants.find(key);
+            return it == c.verified_variants.end() ? nullptr : &it->second.rr_by_room;
+          });
+        }
+        values.push_back(std::move(g));
+      }
+      add(spec, std::move(values));
+    }
+  }
+
+  // The overlap decisions, on the pipeline's verified Align of validation pairs at the point.
+  if (wants("min_coverage") || wants("overlap_threshold")) {
+    GeometryEvalConfig geometry;
+    geometry.split = "val";
+    geometry.overlap_check = true;
+    geometry.registration = false;
+    geometry.mosaicking = false;
+    geometry.full_cloud_baseline = false;
+    geometry.max_pairs = args.overlap_pairs;
+    geometry.threads = args.threads;
+    geometry.verified_align = options;
+    PipelineConfig pipeline_config;
+    pipeline_config.model_path = args.model_path;
+    pipeline_config.vocabulary_path = args.vocab_path;
+    pipeline_config.feature_cache_entries = 0;
+    SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
+    std::cerr << "tune: overlap check on the validation split\n";
+    SGALIGN_ASSIGN_OR_RETURN(const GeometryEvalResult result,
+                             EvaluateGeometry(args.dataset, *pipeline, geometry));
+    // F1 by room: 2 TP / (2 TP + FP + FN) of each room's pairs.
+    const auto decided_f1 = [&](auto decide) {
+      GroupedSums f1;
+      for (const OverlapRecord& r : result.overlap) {
+        const bool yes = decide(r);
+        const double tp = yes && r.overlapping ? 1.0 : 0.0;
+        const double errors = yes != r.overlapping ? 1.0 : 0.0;
+        f1.Add(r.room, 2.0 * tp, 2.0 * tp + errors);
+      }
+      return f1;
+    };
+    for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
+      const std::string name = spec.name;
+      if (!grids.count(name) || (name != "min_coverage" && name != "overlap_threshold")) continue;
+      std::vector<GridValue> values;
+      for (float v : grids[name]) {
+        GridValue g;
+        g.value = v;
+        g.by_room = name == "min_coverage"
+                        ? decided_f1([&](const OverlapRecord& r) {
+                            return r.verified && r.consistent_assigned >= options.min_consistent &&
+                                   r.coverage > v;
+                          })
+                        : decided_f1([&](const OverlapRecord& r) { return r.xi > v; });
+        values.push_back(std::move(g));
+      }
+      add(spec, std::move(values));
+    }
+  }
+  return tuned;
+}
+
+std::string PassMarkdown(int pass, const std::vector<TunedParameter>& tuned) {
+  std::string md = fmt::format(
+      "### Pass {}\n\n"
+      "| parameter | criterion on val | grid (value: criterion [95 % interval of the gain]) | "
+      "from | chosen |\n|---|---|---|---|---|\n",
+      pass);
+  for (const TunedParameter& t : tuned) {
+    std::string cells;
+    for (const GridValue& g : t.grid) {
+      cells += fmt::format("{}{:.2f}: {:.4f}", cells.empty() ? "" : ", ", g.value, g.criterion);
+      if (std::abs(g.value - t.current) > 1e-6F) {
+        cells += fmt::format(" [{:+.4f}, {:+.4f}]", g.gain_ci[0], g.gain_ci[1]);
+      }
+    }
+    const bool moved = std::abs(t.chosen - t.current) > 1e-6F;
+    const bool edge = !t.grid.empty() && (std::abs(t.chosen - t.grid.front().value) < 1e-6F ||
+                                          std::abs(t.chosen - t.grid.back().value) < 1e-6F);
+    md += fmt::format("| {} | {} | {} | {:.2f} | {:.2f}{} |\n", t.name, t.criterion, cells,
+                      t.current, t.chosen, moved && edge ? " (the grid's end)" : "");
+  }
+  return md + "\n";
+}
+
+nlohmann::json PassJson(const std::vector<TunedParameter>& tuned) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const TunedParameter& t : tuned) {
+    nlohmann::json grid = nlohmann::json::object();
+    for (const GridValue& g : t.grid) {
+      grid[fmt::format("{:.2f}", g.value)] = {
+          {"criterion", g.criterion}, {"gain_ci", g.gain_ci}, {"rooms", g.by_room.groups()}};
+    }
+    j[t.name] = {
+        {"criterion", t.criterion}, {"from", t.current}, {"chosen", t.chosen}, {"grid", grid}};
+  }
+  return j;
 }
 
 Status RunTune(const TuneArgs& args) {
@@ -486,105 +757,14 @@ Status RunTune(const TuneArgs& args) {
   SGALIGN_RETURN_IF_ERROR(LoadModel(eval_args, &context));
   SGALIGN_ASSIGN_OR_RETURN(const std::string fingerprint, ModelFingerprint(args.model_path));
   const std::string variant = context.model->info().variant;
-  const AlignOptions shipped;
-
-  const auto wants = [&](const char* name) {
-    return std::find(args.parameters.begin(), args.parameters.end(), name) !=
-           args.parameters.end();
-  };
-  const auto grid_if = [&](const char* name, std::vector<float> grid) {
-    return wants(name) ? grid : std::vector<float>{};
-  };
-  const std::vector<float> similarity_grid =
-      grid_if("min_similarity", {0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F});
-  const std::vector<float> radius_grid = grid_if("consistency_threshold", {0.2F, 0.3F, 0.45F, 0.6F});
-  const std::vector<float> factor_grid = grid_if("consistency_size_factor", {0.F, 1.F, 2.F, 3.F});
-  const std::vector<float> bonus_grid =
-      grid_if("consistency_bonus", {0.F, 0.05F, 0.1F, 0.2F, 0.4F});
-
-  NodeMatchingEvalConfig config;
-  config.split = "val";
-  config.sets = {GraphSet::kGroundTruth};
-  config.settings = {FrameSetting::kSameFrame, FrameSetting::kMoved};
-  config.modality_sets = {model::Modalities::All()};
-  config.threads = args.threads;
-  config.verification.min_similarity = DefaultMinSimilarity(variant);
-  config.assignment_thresholds = similarity_grid;
-  config.consistency_thresholds = radius_grid;
-  config.size_factors = factor_grid;
-  config.consistency_bonuses = bonus_grid;
-  std::cerr << "tune: node matching on the validation split\n";
-  SGALIGN_ASSIGN_OR_RETURN(const std::vector<NodeMatchingCell> cells,
-                           EvaluateNodeMatching(args.dataset, context.evaluated, config));
-
-  std::vector<TunedParameter> tuned;
-  if (wants("min_similarity")) {
-    TunedParameter t{"min_similarity", "F1 of the verified Hungarian assignment",
-                     DefaultMinSimilarity(variant), {}, 0.F};
-    for (float v : similarity_grid) {
-      t.grid.emplace_back(v, MeanOverCells(cells, [&](const NodeMatchingCell& c) {
-                            const auto it = c.assignment_variants.find("verified/hungarian/" +
-                                                                       fmt::format("{:.2f}", v));
-                            return it == c.assignment_variants.end() ? 0.0 : it->second.f1;
-                          }));
-    }
-    tuned.push_back(std::move(t));
-  }
-  const auto verified_mrr_grid = [&](const char* name, const char* prefix, float shipped_value,
-                                     const std::vector<float>& grid) {
-    if (grid.empty()) return;
-    TunedParameter t{name, "MRR of the verified ranking", shipped_value, {}, 0.F};
-    for (float v : grid) {
-      t.grid.emplace_back(v, MeanOverCells(cells, [&](const NodeMatchingCell& c) {
-                            const auto it =
-                                c.verified_variants.find(prefix + fmt::format("{:.2f}", v));
-                            return it == c.verified_variants.end() ? 0.0 : it->second.mrr;
-                          }));
-    }
-    tuned.push_back(std::move(t));
-  };
-  verified_mrr_grid("consistency_threshold", "verified_r", shipped.consistency_threshold,
-                    radius_grid);
-  verified_mrr_grid("consistency_size_factor", "verified_f", shipped.consistency_size_factor,
-                    factor_grid);
-  verified_mrr_grid("consistency_bonus", "verified_b", shipped.consistency_bonus, bonus_grid);
-
-  // The overlap decision's coverage floor, on the pipeline's verified Align of val pairs.
-  if (wants("min_coverage")) {
-    GeometryEvalConfig geometry;
-    geometry.split = "val";
-    geometry.overlap_check = true;
-    geometry.registration = false;
-    geometry.mosaicking = false;
-    geometry.max_pairs = args.overlap_pairs;
-    geometry.threads = args.threads;
-    PipelineConfig pipeline_config;
-    pipeline_config.model_path = args.model_path;
-    pipeline_config.vocabulary_path = args.vocab_path;
-    pipeline_config.feature_cache_entries = 0;
-    SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
-    std::cerr << "tune: overlap check on the validation split\n";
-    SGALIGN_ASSIGN_OR_RETURN(const GeometryEvalResult result,
-                             EvaluateGeometry(args.dataset, *pipeline, geometry));
-    TunedParameter t{"min_coverage", "F1 of the verified overlap decision", shipped.min_coverage,
-                     {}, 0.F};
-    for (float v : {0.1F, 0.2F, 0.3F, 0.4F, 0.5F, 0.6F}) {
-      std::vector<float> decided;
-      std::vector<std::uint8_t> labels;
-      for (const OverlapRecord& r : result.overlap) {
-        const bool yes = r.verified && r.consistent_assigned >= shipped.min_consistent &&
-                         r.coverage > v;
-        decided.push_back(yes ? 1.F : 0.F);
-        labels.push_back(r.overlapping ? 1 : 0);
-      }
-      SGALIGN_ASSIGN_OR_RETURN(const DecisionMetrics m,
-                               ScoreOverlapDecisions(decided, labels, 0.5F));
-      t.grid.emplace_back(v, m.f1);
-    }
-    tuned.push_back(std::move(t));
+  const TunePoint shipped = ShippedPoint(variant);
+  // The parameters this run chooses start from --start; the others stay at the shipped values.
+  TunePoint point = shipped;
+  if (args.start == "prior") {
+    const TunePoint prior = PriorPoint(variant);
+    for (const std::string& name : args.parameters) point[name] = prior.at(name);
   }
 
-  bool reproduces = true;
   nlohmann::json out = {{"command", args.command_line},
                         {"dataset", args.dataset},
                         {"split", "val"},
@@ -592,33 +772,60 @@ Status RunTune(const TuneArgs& args) {
                         {"model_variant", variant},
                         {"model_fingerprint", fingerprint},
                         {"machine", MachineDescription()},
-                        {"date", Today()}};
+                        {"date", Today()},
+                        {"start", args.start},
+                        {"rule",
+                         "move only to a value whose gain over the current one has a 95 % "
+                         "interval (paired bootstrap by validation room) above 0; the best such; "
+                         "repeat until no parameter moves"}};
   std::string md = fmt::format(
-      "| parameter | criterion on val | grid (value: criterion) | chosen | shipped |\n"
-      "|---|---|---|---|---|\n");
-  for (TunedParameter& t : tuned) {
-    t.chosen = ChooseOnGrid(t.grid, t.shipped);
-    if (std::abs(t.chosen - t.shipped) > 1e-6F) reproduces = false;
-    nlohmann::json grid = nlohmann::json::object();
-    std::string cells_md;
-    for (const auto& [v, score] : t.grid) {
-      grid[fmt::format("{:.2f}", v)] = score;
-      cells_md += fmt::format("{}{:.2f}: {:.4f}", cells_md.empty() ? "" : ", ", v, score);
+      "## sgalign tune: {} on the validation split\n\nStart: the {} values. Rule: a parameter "
+      "moves only to a value whose gain has a 95 % interval (paired bootstrap over the "
+      "validation rooms) above 0, the best such value; passes repeat until none moves.\n\n",
+      variant, args.start == "shipped" ? "shipped" : "before-tuning (prior)");
+  bool converged = false;
+  int passes = 0;
+  for (int pass = 1; pass <= args.max_passes; ++pass) {
+    std::cerr << fmt::format("tune: pass {}\n", pass);
+    SGALIGN_ASSIGN_OR_RETURN(const std::vector<TunedParameter> tuned,
+                             TunePass(args, context, point));
+    passes = pass;
+    md += PassMarkdown(pass, tuned);
+    out["passes"].push_back(PassJson(tuned));
+    bool moved = false;
+    for (const TunedParameter& t : tuned) {
+      if (std::abs(t.chosen - t.current) > 1e-6F) moved = true;
+      point[t.name] = t.chosen;
     }
-    out["parameters"][t.name] = {{"criterion", t.criterion},
-                                 {"grid", grid},
-                                 {"chosen", t.chosen},
-                                 {"shipped", t.shipped}};
-    md += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} |\n", t.name, t.criterion, cells_md,
-                      t.chosen, t.shipped);
+    if (!moved) {
+      converged = true;
+      break;
+    }
   }
+
+  bool reproduces = converged;
+  md += "### Result\n\n| parameter | chosen (fixed point) | shipped |\n|---|---|---|\n";
+  for (const std::string& name : args.parameters) {
+    const bool same = std::abs(point.at(name) - shipped.at(name)) < 1e-6F;
+    reproduces = reproduces && same;
+    out["chosen"][name] = point.at(name);
+    out["shipped"][name] = shipped.at(name);
+    md += fmt::format("| {} | {:.2f} | {:.2f}{} |\n", name, point.at(name), shipped.at(name),
+                      same ? "" : " (differs)");
+  }
+  out["passes_run"] = passes;
+  out["converged"] = converged;
   out["reproduces_shipped"] = reproduces;
-  md += fmt::format("\nThe shipped values are {}the ones chosen on validation.\n",
-                    reproduces ? "" : "NOT ");
+  md += fmt::format(
+      "\n{} after {} pass{}. The shipped values are {}the ones chosen on "
+      "validation.\n",
+      converged ? "A fixed point" : "No fixed point", passes, passes == 1 ? "" : "es",
+      reproduces ? "" : "NOT ");
   std::cout << md;
   if (!args.json_path.empty()) {
     SGALIGN_RETURN_IF_ERROR(WriteText(args.json_path, out.dump(2) + "\n"));
   }
+  if (!args.markdown_path.empty()) SGALIGN_RETURN_IF_ERROR(WriteText(args.markdown_path, md));
   return Status::Ok();
 }
 
@@ -628,24 +835,33 @@ void AddTuneCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<TuneArgs>();
   CLI::App* cmd = app.add_subcommand(
       "tune",
-      "Choose the pipeline's matching thresholds on the validation split (never test) and say "
-      "whether the shipped values are the chosen ones");
+      "Choose the pipeline's matching and overlap thresholds on the validation split (never "
+      "test) and say whether the shipped values are the chosen ones");
   cmd->add_option("dataset", args->dataset, "benchmark folder (sgalign generate)")->required();
   cmd->add_option("--model", args->model_path, "model weights (safetensors)")->required();
   cmd->add_option("--vocab", args->vocab_path, "attribute vocabulary shipped with the model")
       ->required();
-  cmd->add_option("--json", args->json_path, "write the grids and the choices as JSON here");
+  cmd->add_option("--json", args->json_path, "write every pass's grids and the choices as JSON");
+  cmd->add_option("--markdown", args->markdown_path, "write the tables as markdown here");
   cmd->add_option("--overlap-pairs", args->overlap_pairs,
-                  "overlapping pairs (and as many non-overlapping ones) of the overlap grid")
+                  "overlapping pairs (and as many non-overlapping ones) of the overlap grids")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  cmd->add_option("--start", args->start,
+                  "where the search starts: prior (the values before any tuning on validation) "
+                  "or shipped (checks that the shipped values are a fixed point)")
+      ->check(CLI::IsMember({"prior", "shipped"}))
+      ->capture_default_str();
+  cmd->add_option("--max-passes", args->max_passes, "passes before giving up on a fixed point")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
+  std::vector<std::string> names;
+  for (const TuneParameterSpec& spec : TuneParameterSpecs()) names.emplace_back(spec.name);
   cmd->add_option("--parameters", args->parameters,
-                  "what to choose: min_similarity (the model's own floor), consistency_threshold, "
-                  "consistency_size_factor, consistency_bonus, min_coverage (shared by both "
-                  "models: chosen with the service's default model)")
+                  "what to choose: min_similarity (the model's own floor; the others are shared "
+                  "by both models and chosen with the service's default model)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"min_similarity", "consistency_threshold", "consistency_size_factor",
-                             "consistency_bonus", "min_coverage"}))
+      ->check(CLI::IsMember(names))
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "worker threads")
       ->check(CLI::Range(1, 256))
@@ -677,8 +893,7 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--markdown", args->markdown_path, "write the report as markdown here");
   cmd->add_option("--notes", args->notes_path,
                   "markdown file appended to the markdown report (observations on the figures)");
-  cmd->add_option("--split", args->split,
-                  "split to evaluate (tune on val; test only with --final)")
+  cmd->add_option("--split", args->split, "split to evaluate (tune on val; test only with --final)")
       ->check(CLI::IsMember({"train", "val", "test"}))
       ->capture_default_str();
   cmd->add_flag("--final", args->final_run,

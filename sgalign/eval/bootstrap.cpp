@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -31,25 +32,29 @@ double GroupedSums::Ratio() const {
   return weight > 0.0 ? value / weight : 0.0;
 }
 
-Interval GroupedSums::Bootstrap95(int resamples, std::uint64_t seed) const {
-  if (sums_.empty() || resamples <= 0) return {0.0, 0.0};
-  std::vector<std::array<double, 2>> groups;
-  groups.reserve(sums_.size());
-  for (const auto& [group, s] : sums_) groups.push_back(s);  // map order: deterministic
+namespace {
+
+// One group's sums on both sides: {value, weight} of the measured side and of the baseline.
+using PairedGroup = std::array<double, 4>;
+
+// The 2.5th and 97.5th percentiles of `statistic` over `resamples` resamples of the groups
+// with replacement; resamples whose statistic is undefined (nullopt) are left out.
+template <typename Statistic>
+Interval PercentileInterval(const std::vector<PairedGroup>& groups, int resamples,
+                            std::uint64_t seed, Statistic statistic) {
+  if (groups.empty() || resamples <= 0) return {0.0, 0.0};
   std::mt19937_64 engine(seed);
   const std::uint64_t n = groups.size();
   std::vector<double> ratios;
   ratios.reserve(static_cast<std::size_t>(resamples));
   for (int r = 0; r < resamples; ++r) {
-    double value = 0.0;
-    double weight = 0.0;
+    PairedGroup sum{};
     for (std::uint64_t k = 0; k < n; ++k) {
       // The engine's output is fixed by the standard; the modulo's bias is below 1e-17 here.
-      const auto& g = groups[static_cast<std::size_t>(engine() % n)];
-      value += g[0];
-      weight += g[1];
+      const PairedGroup& g = groups[static_cast<std::size_t>(engine() % n)];
+      for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += g[i];
     }
-    if (weight > 0.0) ratios.push_back(value / weight);
+    if (const std::optional<double> v = statistic(sum)) ratios.push_back(*v);
   }
   if (ratios.empty()) return {0.0, 0.0};
   std::sort(ratios.begin(), ratios.end());
@@ -61,6 +66,40 @@ Interval GroupedSums::Bootstrap95(int resamples, std::uint64_t seed) const {
     return ratios[lo] * (1.0 - f) + ratios[hi] * f;
   };
   return {at(0.025), at(0.975)};
+}
+
+}  // namespace
+
+Interval GroupedSums::Bootstrap95(int resamples, std::uint64_t seed) const {
+  std::vector<PairedGroup> groups;
+  groups.reserve(sums_.size());
+  for (const auto& [group, s] : sums_) groups.push_back({s[0], s[1], 0.0, 0.0});  // map order
+  return PercentileInterval(groups, resamples, seed,
+                            [](const PairedGroup& sum) -> std::optional<double> {
+                              if (sum[1] <= 0.0) return std::nullopt;
+                              return sum[0] / sum[1];
+                            });
+}
+
+Interval GroupedSums::DifferenceBootstrap95(const GroupedSums& baseline, int resamples,
+                                            std::uint64_t seed) const {
+  std::map<std::string, PairedGroup> joined;
+  for (const auto& [group, s] : sums_) {
+    joined[group][0] = s[0];
+    joined[group][1] = s[1];
+  }
+  for (const auto& [group, s] : baseline.sums_) {
+    joined[group][2] = s[0];
+    joined[group][3] = s[1];
+  }
+  std::vector<PairedGroup> groups;
+  groups.reserve(joined.size());
+  for (const auto& [group, g] : joined) groups.push_back(g);
+  return PercentileInterval(groups, resamples, seed,
+                            [](const PairedGroup& sum) -> std::optional<double> {
+                              if (sum[1] <= 0.0 || sum[3] <= 0.0) return std::nullopt;
+                              return sum[0] / sum[1] - sum[2] / sum[3];
+                            });
 }
 
 }  // namespace sgalign

@@ -27,6 +27,11 @@ class GroupedSums {
   double Ratio() const;  // sum of values / sum of weights over every group (0 when empty)
   // The percentile interval of Ratio() over `resamples` resamples of the groups.
   Interval Bootstrap95(int resamples = 2000, std::uint64_t seed = 20261223) const;
+  // The percentile interval of Ratio() - baseline.Ratio() when both were measured on the same
+  // groups (a paired bootstrap: every resample draws the same groups for both, so what the
+  // groups share cancels). A group only one side has counts as empty on the other.
+  Interval DifferenceBootstrap95(const GroupedSums& baseline, int resamples = 2000,
+                                 std::uint64_t seed = 20261223) const;
 
  private:
   std::map<std::string, std::array<double, 2>> sums_;  // group -> {values, weights}

@@ -17,10 +17,10 @@
 
 #include <fmt/format.h>
 
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/eval/bootstrap.h"
 #include "sgalign/geometry/mosaic.h"
-#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/matching/node_matching.h"
 
@@ -380,8 +380,11 @@ StatusOr<PairOutcome> EvaluatePair(const EvalContext& ctx, const SettingView& vi
                              AlignPair(ctx, src, ref, cfg.verified_align.top_k, /*verified=*/true));
   }
   std::vector<PointCorrespondence> full_putative;
-  SGALIGN_ASSIGN_OR_RETURN(FullCloudOverlap full,
-                           RegisterWholeClouds(ctx, src, ref, src_d, ref_d, &full_putative));
+  FullCloudOverlap full;
+  if (cfg.full_cloud_baseline) {
+    SGALIGN_ASSIGN_OR_RETURN(full,
+                             RegisterWholeClouds(ctx, src, ref, src_d, ref_d, &full_putative));
+  }
   if (cfg.overlap_check) {
     OverlapRecord o;
     o.src_id = pair.src_id;
@@ -598,6 +601,14 @@ StatusOr<std::vector<MosaicRecord>> EvaluateMosaic(const EvalContext& ctx, const
   return records;
 }
 
+// A sub-scene's descriptors, or none where nothing of the pair's evaluation needs them (the
+// overlap check without the full-cloud baseline: registration then is off, as validated).
+const SceneDescriptors& Described(const GeometryEvalConfig& cfg, DescriptorStore& descriptors,
+                                  const std::string& id) {
+  static const SceneDescriptors kNone;
+  return cfg.full_cloud_baseline ? descriptors.Get(id) : kNone;
+}
+
 // One scan's share of a setting: its chosen overlapping pairs and its mosaic, so that each of
 // its sub-scenes is described once and the descriptors are dropped when the scan is done.
 struct ScanWork {
@@ -615,9 +626,9 @@ Status EvaluateScan(const EvalContext& ctx, const SettingView& view,
   RegistrationCache cache;
   for (std::size_t i : work.pairs) {
     const SubscenePair& pair = *chosen[i];
-    SGALIGN_ASSIGN_OR_RETURN(PairOutcome o,
-                             EvaluatePair(ctx, view, pair, true, descriptors.Get(pair.src_id),
-                                          descriptors.Get(pair.ref_id)));
+    SGALIGN_ASSIGN_OR_RETURN(
+        PairOutcome o, EvaluatePair(ctx, view, pair, true, Described(cfg, descriptors, pair.src_id),
+                                    Described(cfg, descriptors, pair.ref_id)));
     for (auto& [method, r] : o.results) {
       cache.emplace(std::make_tuple(pair.src_id, pair.ref_id, method), std::move(r));
     }
@@ -700,9 +711,10 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved, const std::vector<Sca
       [&](int i) -> Status {
         const SubscenePair& pair = *negatives[static_cast<std::size_t>(i)];
         DescriptorStore descriptors(view, cfg.registration_config, false);
-        SGALIGN_ASSIGN_OR_RETURN(negative_outcomes[static_cast<std::size_t>(i)],
-                                 EvaluatePair(ctx, view, pair, false, descriptors.Get(pair.src_id),
-                                              descriptors.Get(pair.ref_id)));
+        SGALIGN_ASSIGN_OR_RETURN(
+            negative_outcomes[static_cast<std::size_t>(i)],
+            EvaluatePair(ctx, view, pair, false, Described(cfg, descriptors, pair.src_id),
+                         Described(cfg, descriptors, pair.ref_id)));
         return Status::Ok();
       },
       [&](int done) {
@@ -716,7 +728,10 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved, const std::vector<Sca
     for (std::size_t j = 0; j < w.pairs.size(); ++j) by_pair[w.pairs[j]] = &w.outcomes[j];
   }
   for (PairOutcome* o : by_pair) {
-    if (o->overlap) result->overlap.push_back(std::move(*o->overlap));
+    if (o->overlap) {
+      o->overlap->room = RoomOf(ctx.split, o->overlap->src_id);
+      result->overlap.push_back(std::move(*o->overlap));
+    }
     if (o->skipped) ++result->skipped_pairs;
     for (auto& r : o->registrations) {
       r.room = RoomOf(ctx.split, r.src_id);
@@ -724,7 +739,10 @@ Status EvaluateSetting(const EvalContext& ctx, bool moved, const std::vector<Sca
     }
   }
   for (PairOutcome& o : negative_outcomes) {
-    if (o.overlap) result->overlap.push_back(std::move(*o.overlap));
+    if (o.overlap) {
+      o.overlap->room = RoomOf(ctx.split, o.overlap->src_id);
+      result->overlap.push_back(std::move(*o.overlap));
+    }
   }
   for (ScanWork& w : scan_work) {
     for (auto& m : w.mosaics) result->mosaic.push_back(std::move(m));
@@ -820,10 +838,12 @@ nlohmann::json OverlapJson(const std::vector<OverlapRecord>& records,
       s["verified"]["min_consistent"] = cfg.verified_align.min_consistent;
       s["verified"]["ms_per_pair"] = {{"total", ms / n}};
     }
-    s["full_cloud"] = CurveJson(baseline, labels, {cfg.baseline_threshold});
-    s["full_cloud"]["value"] = "inlier_ratio";
-    s["full_cloud"]["ms_per_pair"] = {{"total", full / n}};
-    s["speedup"] = Ratio(full, embed + match);
+    if (cfg.full_cloud_baseline) {
+      s["full_cloud"] = CurveJson(baseline, labels, {cfg.baseline_threshold});
+      s["full_cloud"]["value"] = "inlier_ratio";
+      s["full_cloud"]["ms_per_pair"] = {{"total", full / n}};
+      s["speedup"] = Ratio(full, embed + match);
+    }
     out[std::string(SettingName(moved))] = s;
   }
   return out;
@@ -1056,6 +1076,11 @@ Status ValidateGeometryEvalConfig(const GeometryEvalConfig& c) {
   }
   if (!std::isfinite(c.baseline_threshold)) {
     return InvalidArgument("geometry eval: baseline_threshold must be finite");
+  }
+  if (!c.full_cloud_baseline && (c.registration || c.mosaicking)) {
+    return InvalidArgument(
+        "geometry eval: registration and mosaicking compare with the full-cloud baseline; it "
+        "can only be left out of an overlap check on its own");
   }
   if (c.max_pairs < 0 || c.max_scans < 0) {
     return InvalidArgument("geometry eval: max_pairs and max_scans must be >= 0");

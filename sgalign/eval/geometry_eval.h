@@ -18,9 +18,9 @@
 //    (the node-match method's upper bound); "full_cloud": FPFH + RANSAC on the two whole
 //    sub-scene clouds, the same parameters (registration.h). Ground truth: identity in the same
 //    frame, M_ref M_src^-1 when moved. RMSE over the source points in the overlap (within
-//    kOverlapPointRadius of a reference point in the true frame: OverlapSourcePoints). Modified Chamfer
-//    distance with the whole scan, in each sub-scene's frame, as the raw clouds P_raw, Q_raw.
-//    A pair whose scene the pipeline rejects (FAILED_PRECONDITION from pre-processing) is a
+//    kOverlapPointRadius of a reference point in the true frame: OverlapSourcePoints). Modified
+//    Chamfer distance with the whole scan, in each sub-scene's frame, as the raw clouds P_raw,
+//    Q_raw. A pair whose scene the pipeline rejects (FAILED_PRECONDITION from pre-processing) is a
 //    failed registration for the node-match methods, and xi = 0; it is counted.
 //  - Mosaicking: per scan, every other sub-scene registered to the first (lowest index)
 //    sub-scene, CombineToOrigin, MergeMosaic, the merged cloud moved into the scan frame and
@@ -115,7 +115,10 @@ struct GeometryEvalConfig {
   std::string modalities = "P,S,R,A";  // of the model's joint embedding
   std::vector<float> xi_thresholds = {0.2F, 0.4F};  // paper text / reference code
   float baseline_threshold = 0.05F;                 // on the full-cloud fit's inlier ratio
-  RegistrationConfig registration_config;           // shared by every method
+  // The full-cloud FPFH + RANSAC baseline of every pair. Off (overlap check only, e.g. for
+  // tuning the overlap decisions): no descriptors are computed and the report has no baseline.
+  bool full_cloud_baseline = true;
+  RegistrationConfig registration_config;  // shared by every method
   // Verified node matching (AlignOptions::verify and the fields after it): the "verified"
   // overlap decision and the "verified" registration (the pipeline's Register with
   // verification: consistent one-to-one pairs, the coarse transform as prior and seed). The
@@ -137,6 +140,7 @@ Status ValidateGeometryEvalConfig(const GeometryEvalConfig& config);
 
 struct OverlapRecord {
   std::string src_id, ref_id;
+  std::string room;  // of the source (RoomOf), the unit a paired bootstrap resamples
   bool moved = false;
   bool overlapping = false;  // the truth
   bool rejected = false;     // the pipeline rejected a scene (xi = 0)

@@ -120,14 +120,14 @@ Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src,
   VerifiedMatching& chosen = config.verification.verify ? verified : plain;
   AssignNodeMatches(sim.src_ref, config.verification.assignment, config.verification.min_similarity,
                     &chosen);
-  acc->assignment.AddPair(chosen, anchors, src.num_objects(), ref.num_objects());
+  acc->assignment.AddPair(chosen, anchors, src.num_objects(), ref.num_objects(), room);
   *first_pass = chosen;  // before the variants below re-assign it
   const auto add_variants = [&](VerifiedMatching* m, const std::string& prefix) {
     for (const auto& [kind, name] : kAssignmentKinds) {
       for (float t : config.assignment_thresholds) {
         AssignNodeMatches(sim.src_ref, kind, t, m);
         acc->variants[prefix + name + "/" + ThresholdKey(t)].AddPair(*m, anchors, src.num_objects(),
-                                                                     ref.num_objects());
+                                                                     ref.num_objects(), room);
       }
     }
   };
@@ -146,11 +146,19 @@ Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src,
     wider.emplace_back("verified_b" + ThresholdKey(bonus), verify);
     wider.back().second.consistency_bonus = bonus;
   }
+  for (float threshold : config.verify_thresholds) {
+    wider.emplace_back("verified_v" + ThresholdKey(threshold), verify);
+    wider.back().second.fit.inlier_threshold = threshold;
+  }
+  for (int count : config.verify_candidate_counts) {
+    wider.emplace_back("verified_c" + std::to_string(count), verify);
+    wider.back().second.candidates = count;
+  }
   for (const auto& [key, c] : wider) {
     SGALIGN_ASSIGN_OR_RETURN(VerifiedMatching m,
                              VerifyNodeMatches(sim.src_ref, src.object_centres, ref.object_centres,
                                                c, src_radii, ref_radii));
-    acc->verified_variants[key].AddPair(m, anchors);
+    acc->verified_variants[key].AddPair(m, anchors, room);
     add_variants(&m, key + "/");
   }
   return Status::Ok();
@@ -192,20 +200,21 @@ Status AddRefinedPair(const PairSimilarity& sim, const VerifiedMatching& first_p
     }
     if (w == 0) {
       acc->refined.AddPair(m, anchors, room);
-      acc->refined_assignment.AddPair(m, anchors, src_world.num_objects(), ref_world.num_objects());
+      acc->refined_assignment.AddPair(m, anchors, src_world.num_objects(), ref_world.num_objects(),
+                                      room);
       if (refined) ++acc->refined_pairs;
       for (float t : config.assignment_thresholds) {
         VerifiedMatching v = m;
         AssignNodeMatches(refined ? refined_similarity : sim.src_ref, AssignmentKind::kHungarian, t,
                           &v);
         acc->variants["refined/hungarian/" + ThresholdKey(t)].AddPair(
-            v, anchors, src_world.num_objects(), ref_world.num_objects());
+            v, anchors, src_world.num_objects(), ref_world.num_objects(), room);
       }
     } else {
       const std::string key = "refined_w" + ThresholdKey(config.refine_weights[w]);
-      acc->verified_variants[key].AddPair(m, anchors);
+      acc->verified_variants[key].AddPair(m, anchors, room);
       acc->variants[key + "/hungarian/" + ThresholdKey(config.refine_min_similarity)].AddPair(
-          m, anchors, src_world.num_objects(), ref_world.num_objects());
+          m, anchors, src_world.num_objects(), ref_world.num_objects(), room);
     }
   }
   return Status::Ok();

@@ -68,6 +68,11 @@ struct NodeMatchingEvalConfig {
   // Further ranking bonuses (MatchVerificationConfig::consistency_bonus), keyed
   // "verified_b<bonus>".
   std::vector<float> consistency_bonuses = {};
+  // Further inlier thresholds of the centre fit (MatchVerificationConfig::fit.inlier_threshold,
+  // metres), keyed "verified_v<m>", and candidates per source node (::candidates), keyed
+  // "verified_c<n>".
+  std::vector<float> verify_thresholds = {};
+  std::vector<int> verify_candidate_counts = {};
   // With EvaluatedModel::frame_model: the refined ranking and assignment (NodeMatchingCell::
   // refined) at each of these frame weights (FrameRefinementConfig::frame_weight), the first
   // the reported one, the others keyed "refined_w<weight>"; the assignment's floor for refined

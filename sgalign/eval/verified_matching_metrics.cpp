@@ -70,12 +70,13 @@ VerifiedRankingMetrics VerifiedRankingAccumulator::Finish() const {
   m.sgar_all = sgar_all_ / pairs_;
   m.mrr_ci = rr_by_room_.Bootstrap95();
   m.hits1_ci = hits1_by_room_.Bootstrap95();
+  m.rr_by_room = rr_by_room_;
   return m;
 }
 
 void AssignmentAccumulator::AddPair(const VerifiedMatching& matching,
                                     const std::vector<std::array<int, 2>>& anchors, int n_src,
-                                    int n_ref) {
+                                    int n_ref, const std::string& room) {
   if (anchors.empty()) return;
   ++sums_.pairs;
   std::set<std::pair<int, int>> truth;
@@ -88,9 +89,13 @@ void AssignmentAccumulator::AddPair(const VerifiedMatching& matching,
   }
   sums_.anchors += static_cast<long>(truth.size());
   sums_.assigned += static_cast<long>(matching.assignment.size());
+  long correct = 0;
   for (const AssignedPair& p : matching.assignment) {
-    if (truth.count({p.src_row, p.ref_row})) ++sums_.correct;
+    if (truth.count({p.src_row, p.ref_row})) ++correct;
   }
+  sums_.correct += correct;
+  sums_.f1_by_room.Add(room, 2.0 * static_cast<double>(correct),
+                       static_cast<double>(matching.assignment.size() + truth.size()));
   for (int s = 0; s < n_src; ++s) {
     if (src_with.count(s)) continue;
     ++sums_.without_counterpart;
@@ -114,6 +119,7 @@ void AssignmentAccumulator::Merge(const AssignmentAccumulator& o) {
   sums_.anchors += o.sums_.anchors;
   sums_.without_counterpart += o.sums_.without_counterpart;
   sums_.left_unmatched += o.sums_.left_unmatched;
+  sums_.f1_by_room.Merge(o.sums_.f1_by_room);
 }
 
 AssignmentMetrics AssignmentAccumulator::Finish() const {

@@ -34,6 +34,7 @@ struct VerifiedRankingMetrics {
   double sgar_all = 0.0;
   Interval mrr_ci{};  // 95 % intervals by room (bootstrap.h)
   Interval hits1_ci{};
+  GroupedSums rr_by_room;  // reciprocal ranks by room (Ratio() = mrr), for paired comparisons
 };
 
 struct AssignmentMetrics {
@@ -47,6 +48,8 @@ struct AssignmentMetrics {
   long without_counterpart = 0;  // kept nodes of both graphs in no anchor
   long left_unmatched = 0;       // of those, left unmatched by the assignment
   double unmatched_accuracy = 0.0;
+  // F1 by room: 2 correct / (assigned + anchors) per room (Ratio() = f1), for paired comparisons.
+  GroupedSums f1_by_room;
 };
 
 class VerifiedRankingAccumulator {
@@ -69,7 +72,7 @@ class VerifiedRankingAccumulator {
 class AssignmentAccumulator {
  public:
   void AddPair(const VerifiedMatching& matching, const std::vector<std::array<int, 2>>& anchors,
-               int n_src, int n_ref);
+               int n_src, int n_ref, const std::string& room = {});
   void Merge(const AssignmentAccumulator& other);
   AssignmentMetrics Finish() const;
 

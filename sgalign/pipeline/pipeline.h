@@ -58,7 +58,7 @@ enum class AssignmentKind {
 
 // The similarity floor of the assignment when AlignOptions::min_similarity is unset.
 inline constexpr float kDefaultMinSimilarity = 0.4F;           // variant "sgaligner"
-inline constexpr float kInvariantDefaultMinSimilarity = 0.7F;  // variant "sgalign-inv"
+inline constexpr float kInvariantDefaultMinSimilarity = 0.6F;  // variant "sgalign-inv"
 // The floor for a model variant when the options leave it unset.
 inline float DefaultMinSimilarity(std::string_view variant) {
   return variant == model::kInvariantModelVariant ? kInvariantDefaultMinSimilarity
@@ -69,7 +69,7 @@ struct AlignOptions {
   int top_k = 2;              // candidates reported per source node
   std::string model_variant;  // empty = the service default
   std::string modalities = "P,S,R,A";
-  float overlap_threshold = 0.4F;  // on the alignment score xi (method.md section 5)
+  float overlap_threshold = 0.6F;  // on the alignment score xi (method.md section 5)
 
   // Geometric verification of the node matches (coarse_alignment.h): a robust fit on the
   // object centres of each source node's `verify_candidates` best candidates; every source
@@ -85,21 +85,21 @@ struct AlignOptions {
   // ... plus this times the larger of the two objects' radii (0 = a fixed threshold).
   // The thresholds, the bonus, min_coverage and each model's min_similarity are chosen on the
   // validation split by `sgalign tune` (docs/results.md, "How the thresholds were chosen").
-  float consistency_size_factor = 1.F;
+  float consistency_size_factor = 2.F;
   // Re-ranking: similarity + this times (1 - (r / threshold)^2) for consistent pairs, 0..10
   // (match_verification.h).
-  float consistency_bonus = 0.4F;
+  float consistency_bonus = 0.2F;
   int min_consistent = 3;  // consistent source nodes the fit needs, and the overlap check
   // One-to-one assignment: pairs whose similarity is not above min_similarity stay unmatched
   // (the dustbin), and so do pairs inconsistent with a verified transform.
   AssignmentKind assignment = AssignmentKind::kHungarian;
   // Cosine similarity, -1..1; unset = the model's default chosen on validation (sgalign tune):
-  // 0.7 for the invariant variant (its embeddings are less distinct across scenes), 0.4 for
+  // 0.6 for the invariant variant (its embeddings are less distinct across scenes), 0.4 for
   // the paper-faithful one.
   std::optional<float> min_similarity;
   // Overlap decision when verification is on: verified, at least min_consistent consistent
   // assigned pairs, and coverage = those pairs / min(n_src, n_ref) above this.
-  float min_coverage = 0.5F;
+  float min_coverage = 0.4F;
   // Shared-frame refinement (frame_refinement.h), where the server pairs the pose-invariant
   // model with a world-frame one: a verified pair's source is put into the reference frame by
   // the transform polished on the matched objects' points, re-embedded there by the world-frame

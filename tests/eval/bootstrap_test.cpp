@@ -65,5 +65,35 @@ TEST(GroupedSums, MergeEqualsAddingEverythingToOneAndSeedsReproduce) {
   EXPECT_EQ(a.Bootstrap95(500, 7), a.Bootstrap95(500, 7));
 }
 
+TEST(GroupedSums, PairedDifferenceCancelsWhatTheRoomsShare) {
+  // 12 rooms of very different difficulty (ratios 0.1 .. 0.9). `better` gains 0.02 in every
+  // room: the paired interval is that gain exactly, although the unpaired intervals of the two
+  // overlap almost entirely.
+  GroupedSums base, better, noisy;
+  for (int r = 0; r < 12; ++r) {
+    const std::string room = "room" + std::to_string(r);
+    const double p = 0.1 + 0.8 * r / 11.0;
+    base.Add(room, 100.0 * p, 100.0);
+    better.Add(room, 100.0 * (p + 0.02), 100.0);
+    // Gains +0.04 in half the rooms and loses 0.04 in the other half: no significant change.
+    noisy.Add(room, 100.0 * (p + (r % 2 == 0 ? 0.04 : -0.04)), 100.0);
+  }
+  const Interval gain = better.DifferenceBootstrap95(base);
+  EXPECT_NEAR(gain[0], 0.02, 1e-9);
+  EXPECT_NEAR(gain[1], 0.02, 1e-9);
+  const Interval a = base.Bootstrap95();
+  const Interval b = better.Bootstrap95();
+  EXPECT_LT(b[0], a[1]);  // unpaired: the intervals overlap
+  const Interval none = noisy.DifferenceBootstrap95(base);
+  EXPECT_LT(none[0], 0.0);
+  EXPECT_GT(none[1], 0.0);
+  EXPECT_EQ(base.DifferenceBootstrap95(base), (Interval{0.0, 0.0}));
+  // A room only one side measured counts as empty on the other; nothing at all: {0, 0}.
+  GroupedSums extra = better;
+  extra.Add("room-only-here", 0.0, 100.0);
+  EXPECT_LT(extra.DifferenceBootstrap95(base)[1], 0.02 + 1e-9);
+  EXPECT_EQ(GroupedSums().DifferenceBootstrap95(GroupedSums()), (Interval{0.0, 0.0}));
+}
+
 }  // namespace
 }  // namespace sgalign

@@ -51,7 +51,8 @@ TEST(ScoreOverlapDecisions, AMethodThatNeverSaysOverlappingScoresZero) {
 TEST(ScoreOverlapDecisions, MismatchedSizesAreAnInvalidArgument) {
   const std::vector<float> values = {0.1F, 0.2F};
   const std::vector<std::uint8_t> labels = {1};
-  EXPECT_EQ(ScoreOverlapDecisions(values, labels, 0.F).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(ScoreOverlapDecisions(values, labels, 0.F).status().code(),
+            StatusCode::kInvalidArgument);
   EXPECT_EQ(PrecisionRecallCurve(values, labels).status().code(), StatusCode::kInvalidArgument);
 }
 
@@ -106,6 +107,14 @@ TEST(ValidateGeometryEvalConfig, RejectsAConfigurationThatCannotRun) {
   c = {};
   c.registration_config.ransac.inlier_threshold = 0.F;
   EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
+  // The full-cloud baseline may be left out of an overlap check on its own only.
+  c = {};
+  c.full_cloud_baseline = false;
+  EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
+  c.registration = false;
+  EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
+  c.mosaicking = false;
+  EXPECT_TRUE(ValidateGeometryEvalConfig(c).ok());
 }
 
 // A generated "tiny" benchmark and a randomly initialised model: the model's node matches are
@@ -113,8 +122,8 @@ TEST(ValidateGeometryEvalConfig, RejectsAConfigurationThatCannotRun) {
 // poses have known outcomes, and the report must have every section. One test, because the
 // evaluation is the expensive part (each test runs in its own process under CTest).
 TEST(EvaluateGeometry, ReportsEverySectionWithTheKnownOutcomesOnATinyBenchmark) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("sgalign-geometry-eval-test-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("sgalign-geometry-eval-test-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   struct Cleanup {
     fs::path dir;
@@ -222,8 +231,8 @@ TEST(EvaluateGeometry, ReportsEverySectionWithTheKnownOutcomesOnATinyBenchmark) 
 
   // The markdown has a table for every task and setting, named after the report's meta.
   nlohmann::json report = r;
-  report["meta"] = {{"command", "sgalign eval bench"}, {"preset", "tiny"}, {"seed", "3"},
-                    {"machine", "test"}};
+  report["meta"] = {
+      {"command", "sgalign eval bench"}, {"preset", "tiny"}, {"seed", "3"}, {"machine", "test"}};
   const std::string md = RenderGeometryMarkdown(report);
   for (const char* heading : {"### Overlap check (same frame)", "### Overlap check (moved)",
                               "### Registration (same frame)", "### Registration (moved)",

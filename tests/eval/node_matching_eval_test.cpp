@@ -141,8 +141,8 @@ TEST_F(NodeMatchingEvalTest, ReportJsonNamesTaskSettingSetModalitiesAndMarkdownS
   EXPECT_LE(cells[3].overall.hits1_ci[0], cells[3].overall.hits[0]);
   EXPECT_GE(cells[3].overall.hits1_ci[1], cells[3].overall.hits[0]);
   EXPECT_EQ(all["mrr_ci"].size(), 2U);
-  EXPECT_NE(md.find(fmt::format("| SGAligner (all) | {:.3f} [{:.3f}, {:.3f}] |", cells[3].overall.mrr,
-                                ci[0], ci[1])),
+  EXPECT_NE(md.find(fmt::format("| SGAligner (all) | {:.3f} [{:.3f}, {:.3f}] |",
+                                cells[3].overall.mrr, ci[0], ci[1])),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("Geometric verification"), std::string::npos);

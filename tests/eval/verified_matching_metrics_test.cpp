@@ -80,5 +80,21 @@ TEST(AssignmentAccumulator, ScoresPairsAgainstAnchorsAndCountsUnmatchedNodesWith
   EXPECT_EQ(acc.Finish().assigned, 3);
 }
 
+TEST(AssignmentAccumulator, F1ByRoomPoolsToTheMicroF1) {
+  VerifiedMatching m = Matching();
+  m.assignment = {{0, 1, 0.9F}, {1, 2, 0.7F}};  // one wrong, one right
+  AssignmentAccumulator acc;
+  acc.AddPair(m, kAnchors, 2, 3, "room-a");
+  m.assignment = {{1, 2, 0.7F}};  // right only
+  AssignmentAccumulator other;
+  other.AddPair(m, kAnchors, 2, 3, "room-b");
+  acc.Merge(other);
+  const AssignmentMetrics a = acc.Finish();
+  // 2 correct of 3 assigned and 4 anchors: F1 = 2 * 2 / (3 + 4).
+  EXPECT_NEAR(a.f1, 4.0 / 7.0, 1e-12);
+  EXPECT_NEAR(a.f1_by_room.Ratio(), a.f1, 1e-12);
+  EXPECT_EQ(a.f1_by_room.groups(), 2U);
+}
+
 }  // namespace
 }  // namespace sgalign

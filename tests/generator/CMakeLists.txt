@@ -23,7 +23,15 @@ if(TARGET sgalign)
                    ${SGALIGN_CLI_TINY} ${PROJECT_SOURCE_DIR}/models/sgaligner.safetensors
                    ${PROJECT_SOURCE_DIR}/data/vocab/attributes-v1.txt)
   set_tests_properties(eval_cli_keeps_tuning_off_test PROPERTIES FIXTURES_REQUIRED cli_tiny
+    RESOURCE_LOCK cli_tiny_test_ledger
     PASS_REGULAR_EXPRESSION "eval discipline: refused without --final")
+  # `sgalign tune`: the noise-aware rule on every pass, a fixed point, validation only.
+  add_test(NAME tune_cli_follows_its_rule_test
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tune_cli_test.sh $<TARGET_FILE:sgalign>
+                   ${SGALIGN_CLI_TINY} ${PROJECT_SOURCE_DIR}/models/sgaligner.safetensors
+                   ${PROJECT_SOURCE_DIR}/data/vocab/attributes-v1.txt)
+  set_tests_properties(tune_cli_follows_its_rule_test PROPERTIES FIXTURES_REQUIRED cli_tiny
+    RESOURCE_LOCK cli_tiny_test_ledger PASS_REGULAR_EXPRESSION "tune: the rule holds on every pass")
   add_test(NAME generator_cli_refuses_unknown_preset
            COMMAND $<TARGET_FILE:sgalign> generate --preset huge --out ${SGALIGN_CLI_TINY}-bad)
   set_tests_properties(generator_cli_refuses_unknown_preset PROPERTIES WILL_FAIL TRUE)

@@ -1,3 +1,8 @@
 sgalign_test(pipeline_test SOURCES alignment_pipeline_test.cpp model_set_test.cpp frame_refinement_test.cpp
   DEPS sgalign_pipeline sgalign_frame_refinement sgalign_model sgalign_preprocess sgalign_geometry_testing
        sgalign_eval_geometry sgalign_dataset)
+
+# The pipeline's defaults are the fixed points `sgalign tune` recorded in docs/tune/.
+sgalign_test(shipped_thresholds_test SOURCES shipped_thresholds_test.cpp
+  DEPS sgalign_pipeline nlohmann_json::nlohmann_json)
+target_compile_definitions(shipped_thresholds_test PRIVATE SGALIGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

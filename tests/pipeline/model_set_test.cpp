@@ -4,8 +4,8 @@
 
 #include <filesystem>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "sgalign/geometry/testing/synthetic_scenes.h"
 #include "sgalign/model/random_init.h"
@@ -80,9 +80,9 @@ class ModelSetTest : public ::testing::Test {
     for (const NodeMatch& m : result.matches) {
       correct += !m.candidates.empty() && m.candidates.front().ref_id == m.src_id ? 1 : 0;
     }
-    return result.matches.empty() ? 0.0
-                                  : static_cast<double>(correct) /
-                                        static_cast<double>(result.matches.size());
+    return result.matches.empty()
+               ? 0.0
+               : static_cast<double>(correct) / static_cast<double>(result.matches.size());
   }
 
   static fs::path* dir_;
@@ -126,7 +126,7 @@ TEST_F(ModelSetTest, TheSimilarityFloorDefaultsPerModelAndAnExplicitOneWins) {
   const auto inv = set->Align(*room_, moved, options);
   ASSERT_TRUE(inv.ok()) << inv.status().ToString();
   EXPECT_FLOAT_EQ(inv->min_similarity, kInvariantDefaultMinSimilarity);
-  EXPECT_FLOAT_EQ(inv->min_similarity, 0.7F);
+  EXPECT_FLOAT_EQ(inv->min_similarity, 0.6F);  // docs/tune/sgalign-inv.json
   options.model_variant = model::kModelVariant;
   const auto paper = set->Align(*room_, moved, options);
   ASSERT_TRUE(paper.ok()) << paper.status().ToString();
