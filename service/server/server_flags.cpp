@@ -39,7 +39,11 @@ void AddServerFlags(CLI::App& app, ServerFlags* f) {
   Flag(app, "tls-key", &f->tls_key, "PEM private key");
   Flag(app, "tls-client-ca", &f->tls_client_ca, "PEM CA: require client certificates (gRPC)");
   Flag(app, "max-queue-depth", &f->max_queue_depth,
-       "tasks queued or running before submits get RESOURCE_EXHAUSTED");
+       "tasks queued or running before submits get RESOURCE_EXHAUSTED (the bulk lane: mosaics "
+       "and their tasks; also the priority lane's unless --max-priority-depth is given)");
+  Flag(app, "max-priority-depth", &f->max_priority_depth,
+       "align, overlap and register tasks queued or running before such submits get "
+       "RESOURCE_EXHAUSTED (the priority lane); default: --max-queue-depth");
   Flag(app, "max-message-mb", &f->max_message_mb, "largest request message / body, MiB");
   Flag(app, "max-mosaic-scenes", &f->max_mosaic_scenes, "most scenes in one mosaic job");
   Flag(app, "max-objects", &f->max_objects, "most objects in one scene");
@@ -67,6 +71,19 @@ void AddServerFlags(CLI::App& app, ServerFlags* f) {
   Flag(app, "log-level", &f->log_level, "trace, debug, info, warn, error");
 }
 
+StatusOr<QueueDepthBudgets> QueueDepthBudgetsFromFlags(const ServerFlags& f) {
+  if (f.max_queue_depth <= 0) {
+    return InvalidArgument("--max-queue-depth must be positive, got {}", f.max_queue_depth);
+  }
+  if (f.max_priority_depth && *f.max_priority_depth <= 0) {
+    return InvalidArgument(
+        "--max-priority-depth must be positive, got {} (leave it out to give the priority lane "
+        "the --max-queue-depth budget)",
+        *f.max_priority_depth);
+  }
+  return QueueDepthBudgets{f.max_queue_depth, f.max_priority_depth.value_or(f.max_queue_depth)};
+}
+
 StatusOr<AlignmentServerOptions> ServerOptionsFromFlags(const ServerFlags& f,
                                                         std::string_view env_tokens) {
   AlignmentServerOptions o;
@@ -87,7 +104,7 @@ StatusOr<AlignmentServerOptions> ServerOptionsFromFlags(const ServerFlags& f,
     if (v <= 0) return InvalidArgument("--{} must be positive, got {}", name, v);
     return Status::Ok();
   };
-  SGALIGN_RETURN_IF_ERROR(positive(f.max_queue_depth, "max-queue-depth"));
+  SGALIGN_RETURN_IF_ERROR(QueueDepthBudgetsFromFlags(f).status());
   SGALIGN_RETURN_IF_ERROR(positive(f.max_message_mb, "max-message-mb"));
   SGALIGN_RETURN_IF_ERROR(positive(f.max_mosaic_scenes, "max-mosaic-scenes"));
   SGALIGN_RETURN_IF_ERROR(positive(f.max_objects, "max-objects"));

@@ -16,6 +16,9 @@
 //   --tls-cert FILE --tls-key FILE [--tls-client-ca FILE]           TLS for gRPC and REST
 //   limits: --max-queue-depth --max-message-mb --max-mosaic-scenes --max-objects
 //           --max-points-per-object --max-request-points
+//   --max-priority-depth N        depth budget of the queue's priority lane (align, overlap,
+//                                 register); --max-queue-depth is the bulk lane's (mosaics)
+//                                 [--max-queue-depth]
 //   lifetimes: --result-ttl-s --scene-ttl-s --visibility-timeout-s --drain-timeout-s
 //   retries: --max-deliveries
 //   task runtime (the longest one task may run, whatever the job's timeout; past it the job
@@ -27,6 +30,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -48,6 +52,7 @@ struct ServerFlags {
   std::string tls_key;
   std::string tls_client_ca;
   std::int64_t max_queue_depth = 10'000;
+  std::optional<std::int64_t> max_priority_depth;  // unset: max_queue_depth
   int max_message_mb = 64;
   int max_mosaic_scenes = 500;
   std::int64_t max_objects = 10'000;
@@ -72,5 +77,16 @@ void AddServerFlags(CLI::App& app, ServerFlags* flags);
 // INVALID_ARGUMENT for a malformed address or value out of range; the token file's errors.
 StatusOr<AlignmentServerOptions> ServerOptionsFromFlags(const ServerFlags& flags,
                                                         std::string_view env_tokens);
+
+// The depth budget of each lane of the job queue (service/queue/job_queue.h, lanes), for the
+// backend's EmbeddedQueueOptions or RedisQueueOptions: the bulk lane (mosaics and their tasks)
+// gets --max-queue-depth, the priority lane (align, overlap, register, the synchronous calls)
+// --max-priority-depth, or --max-queue-depth when that is not given. INVALID_ARGUMENT, naming
+// the flag, for a budget that is not positive.
+struct QueueDepthBudgets {
+  std::int64_t bulk = 0;
+  std::int64_t priority = 0;
+};
+StatusOr<QueueDepthBudgets> QueueDepthBudgetsFromFlags(const ServerFlags& flags);
 
 }  // namespace sgalign::service

@@ -31,9 +31,12 @@ using sgalign::service::ServerFlags;
 using sgalign::service::ServiceBackend;
 
 StatusOr<ServiceBackend> MakeBackend(const ServerFlags& flags) {
+  SGALIGN_ASSIGN_OR_RETURN(const sgalign::service::QueueDepthBudgets budgets,
+                           sgalign::service::QueueDepthBudgetsFromFlags(flags));
   if (flags.redis.empty()) {
     sgalign::service::EmbeddedQueueOptions queue;
-    queue.max_depth = flags.max_queue_depth;
+    queue.max_depth = budgets.bulk;
+    queue.max_priority_depth = budgets.priority;
     queue.visibility_timeout = std::chrono::seconds(flags.visibility_timeout_s);
     sgalign::service::EmbeddedStoreOptions store;
     store.result_ttl = std::chrono::seconds(flags.result_ttl_s);
@@ -42,7 +45,8 @@ StatusOr<ServiceBackend> MakeBackend(const ServerFlags& flags) {
   }
 #ifdef SGALIGN_HAVE_REDIS
   sgalign::redis::RedisBackendOptions options;
-  options.queue.max_depth = flags.max_queue_depth;
+  options.queue.max_depth = budgets.bulk;
+  options.queue.max_priority_depth = budgets.priority;
   options.queue.visibility_timeout = std::chrono::seconds(flags.visibility_timeout_s);
   options.store.result_ttl = std::chrono::seconds(flags.result_ttl_s);
   options.store.scene_ttl = std::chrono::seconds(flags.scene_ttl_s);

@@ -21,6 +21,16 @@ StatusOr<AlignmentServerOptions> Parse(std::vector<std::string> argv,
   return ServerOptionsFromFlags(flags, env_tokens);
 }
 
+StatusOr<QueueDepthBudgets> ParseBudgets(std::vector<std::string> argv) {
+  CLI::App app;
+  ServerFlags flags;
+  AddServerFlags(app, &flags);
+  std::vector<const char*> args = {"sgalign-server"};
+  for (const std::string& a : argv) args.push_back(a.c_str());
+  app.parse(static_cast<int>(args.size()), args.data());
+  return QueueDepthBudgetsFromFlags(flags);
+}
+
 TEST(ServerFlags, DefaultsListenOnLoopbackOnly) {
   auto o = Parse({});
   ASSERT_TRUE(o.ok()) << o.status().ToString();
@@ -61,6 +71,42 @@ TEST(ServerFlags, TaskRuntimeLimitsHaveDefaultsAndFlags) {
   EXPECT_EQ(o->worker.runtime_limits.For(JobKind::kRegister), std::chrono::seconds(9));
   EXPECT_EQ(o->worker.runtime_limits.For(JobKind::kMosaic), std::chrono::seconds(10));
   EXPECT_EQ(Parse({"--max-align-s", "0"}).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(ServerFlags, ThePriorityLaneHasTheQueueDepthUnlessItsOwnBudgetIsGiven) {
+  auto defaults = ParseBudgets({});
+  ASSERT_TRUE(defaults.ok()) << defaults.status().ToString();
+  EXPECT_EQ(defaults->bulk, 10'000);
+  EXPECT_EQ(defaults->priority, 10'000);
+  auto same = ParseBudgets({"--max-queue-depth", "40"});
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(same->bulk, 40);
+  EXPECT_EQ(same->priority, 40);
+  auto own = ParseBudgets({"--max-queue-depth", "40", "--max-priority-depth", "7"});
+  ASSERT_TRUE(own.ok());
+  EXPECT_EQ(own->bulk, 40);
+  EXPECT_EQ(own->priority, 7);
+  auto larger = ParseBudgets({"--max-queue-depth", "40", "--max-priority-depth", "500"});
+  ASSERT_TRUE(larger.ok()) << "a small-job budget above the bulk one is allowed";
+  EXPECT_EQ(larger->priority, 500);
+  ::setenv("SGALIGN_MAX_PRIORITY_DEPTH", "12", 1);
+  auto from_env = ParseBudgets({});
+  ::unsetenv("SGALIGN_MAX_PRIORITY_DEPTH");
+  ASSERT_TRUE(from_env.ok());
+  EXPECT_EQ(from_env->priority, 12);
+}
+
+TEST(ServerFlags, BadPriorityDepthIsAClearErrorNamingTheFlag) {
+  for (const char* bad : {"0", "-3"}) {
+    auto budgets = ParseBudgets({"--max-priority-depth", bad});
+    EXPECT_EQ(budgets.status().code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(budgets.status().message().find("--max-priority-depth"), std::string::npos)
+        << budgets.status().ToString();
+    EXPECT_EQ(Parse({"--max-priority-depth", bad}).status().code(), StatusCode::kInvalidArgument)
+        << "the server's options are refused as well: " << bad;
+  }
+  EXPECT_THROW(ParseBudgets({"--max-priority-depth", "many"}), CLI::ParseError);
+  EXPECT_EQ(ParseBudgets({"--max-queue-depth", "0"}).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(ServerFlags, EnvironmentVariablesSetFlags) {

@@ -167,6 +167,40 @@ TEST(ServerProcess, ServesTheRealPipelineAndLogsWhichModel) {
   EXPECT_EQ(server.Terminate(), 0);
 }
 
+// --max-priority-depth reaches the queue: with nothing running the jobs, the second small job
+// is refused for the small-job lane while a mosaic still fits in the bulk lane's budget.
+TEST(ServerProcess, MaxPriorityDepthBoundsSmallJobsAndLeavesTheBulkBudgetToMosaics) {
+  ServerProcess server({"--workers", "0", "--max-queue-depth", "5", "--max-priority-depth", "1"});
+  const auto ports = server.WaitForPorts();
+  ASSERT_TRUE(ports.count("rest")) << server.Log();
+  httplib::Client http("127.0.0.1", ports.at("rest"));
+  const json pair = {{"source", {{"scene", BoxScene("src", 3, 0.F)}}},
+                     {"reference", {{"scene", BoxScene("ref", 3, 0.5F)}}}};
+  const std::string align = json{{"spec", {{"align", pair}}}}.dump();
+  auto first = http.Post("/v1/jobs", align, "application/json");
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->status, 200) << first->body;
+  auto second = http.Post("/v1/jobs", align, "application/json");
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->status, 429) << second->body;
+  EXPECT_NE(second->body.find("small-job"), std::string::npos) << second->body;
+  const json mosaic = {{"spec",
+                        {{"mosaic",
+                          {{"scenes", json::array({{{"scene", BoxScene("a", 3, 0.F)}},
+                                                   {{"scene", BoxScene("b", 3, 0.5F)}}})}}}}}};
+  auto bulk = http.Post("/v1/jobs", mosaic.dump(), "application/json");
+  ASSERT_TRUE(bulk);
+  EXPECT_EQ(bulk->status, 200) << bulk->body;
+  EXPECT_EQ(server.Terminate(), 0);
+}
+
+TEST(ServerProcess, BadMaxPriorityDepthStopsTheServerWithTheFlagNamed) {
+  ServerProcess server({"--workers", "0", "--max-priority-depth", "0"});
+  EXPECT_TRUE(server.WaitForPorts().empty());
+  EXPECT_NE(server.Log().find("--max-priority-depth must be positive"), std::string::npos)
+      << server.Log();
+}
+
 TEST(ServerProcess, AnExplicitModelThatDoesNotExistStopsTheServerWithAReason) {
   ServerProcess server({"--model", "/nonexistent/sgaligner.safetensors", "--workers", "1"});
   EXPECT_TRUE(server.WaitForPorts().empty());
