@@ -230,12 +230,20 @@ return 'OK'
 // KEYS: expiry. ARGV: prefix, job_id, state, result, error_code, error_message, ttl_ms.
 // The first terminal write wins: returns {'APPLIED' | 'UNCHANGED', HGETALL of the record}.
 // A terminal record, its parts and its idempotency key expire ttl_ms later.
+// Two counters in the record make the rule checkable from outside: `finishes`, the terminal
+// writes applied (1 for every ended job; 2 or more would be a result stored twice), and
+// `late_finishes`, the terminal writes refused because the job had ended already (a task run
+// again after its worker was presumed dead, a cancel of an ended job, a resend after a lost
+// reply). Neither changes `version`.
 inline constexpr const char* kFinishJob = R"lua(
 local prefix, id, state = ARGV[1], ARGV[2], ARGV[3]
 local key = job_key(prefix, id)
 local m = redis.call('HMGET', key, 'state', 'progress_total', 'idempotency_key')
 if not m[1] then return not_found(id) end
-if is_terminal(m[1]) then return {'UNCHANGED', redis.call('HGETALL', key)} end
+if is_terminal(m[1]) then
+  redis.call('HINCRBY', key, 'late_finishes', 1)
+  return {'UNCHANGED', redis.call('HGETALL', key)}
+end
 local now = now_us()
 if state == '3' then
   redis.call('HSET', key, 'result', ARGV[4], 'error_code', '0', 'error_message', '')
@@ -245,6 +253,7 @@ else
 end
 redis.call('HSET', key, 'state', state, 'end_us', fmt(now))
 redis.call('HINCRBY', key, 'version', 1)
+redis.call('HINCRBY', key, 'finishes', 1)
 local ttl = ARGV[7]
 redis.call('PEXPIRE', key, ttl)
 redis.call('PEXPIRE', key .. ':parts', ttl)

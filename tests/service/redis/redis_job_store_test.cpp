@@ -66,6 +66,14 @@ class RedisJobStoreTest : public sgalign::testing::RedisServerTest {
 
   RedisKeys Keys() const { return RedisKeys(server_->Config().key_prefix); }
 
+  // A field of the job's record as stored ("" when absent).
+  std::string Field(const std::string& id, const std::string& field) {
+    auto lease = pool_->Acquire();
+    auto reply = lease->Call({"HGET", Keys().Job(id), field});
+    EXPECT_TRUE(reply.ok());
+    return reply.ok() ? reply->AsString().value_or("") : "";
+  }
+
   std::shared_ptr<RedisConnectionPool> pool_;
   std::unique_ptr<JobStore> store_;
 };
@@ -162,9 +170,8 @@ TEST_F(RedisJobStoreTest, DeadlineAndProgressTotalAreKept) {
   auto got = store_->Get(id);
   ASSERT_TRUE(got.ok());
   ASSERT_TRUE(got->deadline.has_value());
-  EXPECT_EQ(std::chrono::duration_cast<std::chrono::microseconds>(*got->deadline - deadline)
-                .count(),
-            0);
+  EXPECT_EQ(
+      std::chrono::duration_cast<std::chrono::microseconds>(*got->deadline - deadline).count(), 0);
   EXPECT_EQ(got->progress.total, 41);
   EXPECT_EQ(got->kind, JobKind::kMosaic);
 }
@@ -270,6 +277,26 @@ TEST_F(RedisJobStoreTest, FirstTerminalWriteWins) {
   EXPECT_EQ(second->record.version, first->record.version);
 }
 
+// The record counts its terminal writes: one applied, every later one refused and counted apart
+// (what the soak command reads to prove no result is stored twice).
+TEST_F(RedisJobStoreTest, TheRecordCountsAppliedAndRefusedTerminalWrites) {
+  const std::string id = Create(NewAlignJob());
+  EXPECT_EQ(Field(id, "finishes"), "");
+  ASSERT_TRUE(store_->Finish(id, Succeeded("result-of-a")).ok());
+  EXPECT_EQ(Field(id, "finishes"), "1");
+  EXPECT_EQ(Field(id, "late_finishes"), "");
+  const std::uint64_t version = store_->Get(id)->version;
+  ASSERT_FALSE(store_->Finish(id, Succeeded("result-of-b"))->applied);
+  ASSERT_TRUE(store_->Cancel(id).ok());
+  EXPECT_EQ(Field(id, "finishes"), "1");
+  EXPECT_EQ(Field(id, "late_finishes"), "2");
+  auto after = store_->Get(id);
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(after->version, version) << "a refused write changes nothing a waiter sees";
+  EXPECT_EQ(after->result, "result-of-a");
+  EXPECT_GT(Pttl(Keys().Job(id)), 0) << "the counters keep the record's TTL";
+}
+
 TEST_F(RedisJobStoreTest, TwoWorkersFinishingTogetherStoreOneResult) {
   const std::string id = Create(NewAlignJob());
   std::atomic<int> applied{0};
@@ -286,6 +313,8 @@ TEST_F(RedisJobStoreTest, TwoWorkersFinishingTogetherStoreOneResult) {
   auto got = store_->Get(id);
   ASSERT_TRUE(got.ok());
   EXPECT_EQ(got->result.rfind("result-", 0), 0U);
+  EXPECT_EQ(Field(id, "finishes"), "1");
+  EXPECT_EQ(Field(id, "late_finishes"), "7");
 }
 
 TEST_F(RedisJobStoreTest, FailedJobCarriesItsErrorCodeAndMessage) {
@@ -420,8 +449,7 @@ TEST_F(RedisJobStoreTest, PartResultsAreWrittenOnceAndRefusedAfterTheJobEnds) {
   EXPECT_EQ(parts->at(7), std::string("e\0dge", 5));
 
   ASSERT_TRUE(store_->Finish(id, Succeeded("r")).ok());
-  EXPECT_EQ(store_->PutPartResult(id, 9, "late").status().code(),
-            StatusCode::kFailedPrecondition);
+  EXPECT_EQ(store_->PutPartResult(id, 9, "late").status().code(), StatusCode::kFailedPrecondition);
 }
 
 TEST_F(RedisJobStoreTest, ListingIsNewestFirstAndPagesCoverEveryJobOnce) {
