@@ -16,3 +16,17 @@ if(TARGET sgalign_service_model)
     PkgConfig::HTTPLIB)
   sgalign_target_warnings(service_load)
 endif()
+
+# The soak of the Redis backend under worker and redis-server SIGKILLs (docs/reliability.md); not
+# run by ctest. It runs the real sgalign-server and sgalign-worker binaries over a redis-server
+# started as the Redis tests start theirs (tests/service/redis/redis_server_fixture.h).
+if(TARGET sgalign_redis_test_fixture AND TARGET sgalign-worker)
+  add_executable(redis_soak redis_soak.cpp soak_fleet.cpp)
+  target_link_libraries(redis_soak PRIVATE sgalign_redis_test_fixture sgalign_redis sgalign_client
+    sgalign_geometry_testing CLI11::CLI11 fmt::fmt)
+  target_compile_definitions(redis_soak PRIVATE
+    SGALIGN_SERVER_BINARY="$<TARGET_FILE:sgalign-server>"
+    SGALIGN_WORKER_BINARY="$<TARGET_FILE:sgalign-worker>")
+  add_dependencies(redis_soak sgalign-server sgalign-worker)
+  sgalign_target_warnings(redis_soak)
+endif()

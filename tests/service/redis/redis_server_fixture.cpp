@@ -88,14 +88,23 @@ redis::RedisConfig RedisServer::Config() const {
 Status RedisServer::Launch() {
   const std::filesystem::path log = dir_.path() / "redis.log";
   std::vector<std::string> argv = {RedisServerBinary(),
-                                   "--port", std::to_string(port_),
-                                   "--bind", "127.0.0.1",
-                                   "--dir", dir_.path().string(),
-                                   "--appendonly", "yes",
-                                   "--appendfsync", options_.appendfsync,
-                                   "--save", "",
-                                   "--daemonize", "no",
-                                   "--logfile", log.string()};
+                                   "--port",
+                                   std::to_string(port_),
+                                   "--bind",
+                                   "127.0.0.1",
+                                   "--dir",
+                                   dir_.path().string(),
+                                   "--appendonly",
+                                   "yes",
+                                   "--appendfsync",
+                                   options_.appendfsync,
+                                   "--save",
+                                   "",
+                                   "--daemonize",
+                                   "no",
+                                   "--logfile",
+                                   log.string()};
+  argv.insert(argv.end(), options_.extra_args.begin(), options_.extra_args.end());
   SGALIGN_ASSIGN_OR_RETURN(process_, ChildProcess::Spawn(argv, dir_.path() / "redis.stdout"));
   return WaitUntilReady();
 }

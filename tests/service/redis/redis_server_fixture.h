@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -26,6 +27,8 @@ struct RedisServerOptions {
   // "always" makes every acknowledged write durable before the reply, so a SIGKILLed server
   // loses nothing; "everysec" is Redis' default.
   std::string appendfsync = "everysec";
+  // Further redis-server arguments (e.g. {"--maxmemory-policy", "noeviction"}), appended.
+  std::vector<std::string> extra_args;
 };
 
 class RedisServer {
