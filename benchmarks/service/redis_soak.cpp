@@ -92,6 +92,7 @@ struct Args {
   std::uint64_t seed = 1;
   std::string model;
   std::string logs;
+  std::string worker_log_level = "info";
   std::string server_binary = SGALIGN_SERVER_BINARY;
   std::string worker_binary = SGALIGN_WORKER_BINARY;
 };
@@ -324,10 +325,30 @@ bool IsTerminalState(const std::string& state) {
   return state == "3" || state == "4" || state == "5";  // service/job_record.h
 }
 
+// Workers that exited by themselves (none should): each one is printed when it is found and
+// started again.
+class WorkerExits {
+ public:
+  explicit WorkerExits(Clock::time_point start) : start_(start) {}
+  Status Supervise(SoakFleet& fleet) {
+    SGALIGN_ASSIGN_OR_RETURN(const std::vector<std::string> exits, fleet.Supervise());
+    for (const std::string& exit : exits) {
+      fmt::print("  at {:.1f} s: {}; started again\n", SecondsSince(start_), exit);
+    }
+    count_ += static_cast<int>(exits.size());
+    return Status::Ok();
+  }
+  int count() const { return count_; }
+
+ private:
+  Clock::time_point start_;
+  int count_ = 0;
+};
+
 // Waits until every acknowledged job is terminal (or its record is gone, which the audit counts
 // as lost), restarting workers that exit by themselves. False at `deadline`.
 StatusOr<bool> WaitUntilAllEnded(SoakFleet& fleet, const Ledger& ledger, Clock::time_point deadline,
-                                 int* worker_exits) {
+                                 WorkerExits* worker_exits) {
   const redis::RedisKeys keys(fleet.connection().config().key_prefix);
   std::set<std::string> open;
   for (const Ledger::Entry& e : ledger.Entries()) open.insert(e.job_id);
@@ -342,8 +363,7 @@ StatusOr<bool> WaitUntilAllEnded(SoakFleet& fleet, const Ledger& ledger, Clock::
     }
     if (open.empty()) break;
     if (Clock::now() > deadline) return false;
-    SGALIGN_ASSIGN_OR_RETURN(const int restarted, fleet.Supervise());
-    *worker_exits += restarted;
+    SGALIGN_RETURN_IF_ERROR(worker_exits->Supervise(fleet));
     std::this_thread::sleep_for(milliseconds(500));
   }
   return true;
@@ -425,12 +445,21 @@ std::string Counts(const std::map<std::string, int>& counts) {
   return line;
 }
 
+// Lines of redis-server's log that contain `text`.
+int LogLinesWith(const std::filesystem::path& log, const std::string& text) {
+  std::ifstream in(log);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.find(text) != std::string::npos) ++n;
+  }
+  return n;
+}
+
 // Sleeps for `ms`, checking the processes every 100 ms.
-Status SleepSupervised(SoakFleet& fleet, int ms, int* worker_exits) {
+Status SleepSupervised(SoakFleet& fleet, int ms, WorkerExits* worker_exits) {
   const auto until = Clock::now() + milliseconds(ms);
   while (Clock::now() < until) {
-    SGALIGN_ASSIGN_OR_RETURN(const int restarted, fleet.Supervise());
-    *worker_exits += restarted;
+    SGALIGN_RETURN_IF_ERROR(worker_exits->Supervise(fleet));
     std::this_thread::sleep_for(std::min<Clock::duration>(milliseconds(100), until - Clock::now()));
   }
   return Status::Ok();
@@ -473,6 +502,7 @@ int Run(const Args& a) {
   fleet_options.visibility_timeout_s = a.visibility_timeout_s;
   fleet_options.heartbeat_s = a.heartbeat_s;
   fleet_options.log_dir = log_dir;
+  fleet_options.worker_log_level = a.worker_log_level;
   auto started = SoakFleet::Start(fleet_options);
   if (!started.ok()) {
     std::cerr << "redis_soak: " << started.status().ToString() << "\n";
@@ -516,7 +546,7 @@ int Run(const Args& a) {
   Ledger ledger;
   std::atomic<bool> stop_reading{false};
   std::thread reader([&] { ReadJobs(client, ledger, stop_reading); });
-  int worker_exits = 0;
+  WorkerExits worker_exits(start);
   bool in_time = true;
   Status failure;
 
@@ -727,9 +757,15 @@ int Run(const Args& a) {
       "visibility timeout ({} holding a task), {} redis-server SIGKILLs; workers that exited by "
       "themselves {}\n",
       worker_kills, kills_holding_a_task, worker_freezes, freezes_holding_a_task, redis_kills,
-      worker_exits);
+      worker_exits.count());
   fmt::print("queue at the end: {} tasks left, {} dead letters\n", queue->tasks,
              queue->dead_letters);
+  const std::filesystem::path redis_log = fleet.redis().data_dir() / "redis.log";
+  fmt::print(
+      "redis-server log: {} starts that replayed a truncated AOF tail, {} writes it delayed "
+      "behind a slow fsync ('Asynchronous AOF fsync is taking too long')\n",
+      LogLinesWith(redis_log, "loaded anyway because aof-load-truncated is enabled"),
+      LogLinesWith(redis_log, "Asynchronous AOF fsync is taking too long"));
   for (std::size_t i = 0; i < lost_ids.size() && i < 10; ++i) {
     fmt::print("  lost: {}\n", lost_ids[i]);
   }
@@ -786,6 +822,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(10, 86400));
   app.add_option("--seed", a.seed, "seed of the kill times and pauses");
   app.add_option("--model", a.model, "the workers' --model (default: the shipped model)");
+  app.add_option("--worker-log-level", a.worker_log_level, "the workers' --log-level");
   app.add_option("--logs", a.logs, "keep the processes' logs here (default: a temp dir)");
   app.add_option("--server-binary", a.server_binary, "sgalign-server to run");
   app.add_option("--worker-binary", a.worker_binary, "sgalign-worker to run");

@@ -122,7 +122,7 @@ Status SoakFleet::StartWorker(int slot) {
                                    "--metrics-listen",
                                    "off",
                                    "--log-level",
-                                   "warn"};
+                                   options_.worker_log_level};
   if (!options_.model.empty()) {
     argv.push_back("--model");
     argv.push_back(options_.model);
@@ -164,20 +164,20 @@ Status SoakFleet::ThawWorker(int slot) {
   return Status::Ok();
 }
 
-StatusOr<int> SoakFleet::Supervise() {
+StatusOr<std::vector<std::string>> SoakFleet::Supervise() {
   int code = 0;
   if (front_end_.HasExited(&code)) {
     return FailedPrecondition("sgalign-server exited with code {} (log: {})", code,
                               (options_.log_dir / "frontend.log").string());
   }
-  int restarted = 0;
+  std::vector<std::string> exits;
   for (int slot = 0; slot < options_.workers; ++slot) {
     if (workers_[static_cast<std::size_t>(slot)].HasExited(&code)) {
+      exits.push_back(fmt::format("worker {} exited by itself with code {}", WorkerId(slot), code));
       SGALIGN_RETURN_IF_ERROR(StartWorker(slot));
-      ++restarted;
     }
   }
-  return restarted;
+  return exits;
 }
 
 }  // namespace sgalign::bench

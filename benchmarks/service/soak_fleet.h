@@ -31,6 +31,7 @@ struct SoakFleetOptions {
   int visibility_timeout_s = 3;
   int heartbeat_s = 1;
   std::filesystem::path log_dir;  // the front end's and the workers' logs (appended)
+  std::string worker_log_level = "info";
 };
 
 // The redis-server arguments the soak adds to the fixture's `--appendonly yes --appendfsync
@@ -65,9 +66,10 @@ class SoakFleet {
   // SIGSTOP / SIGCONT of the worker in `slot`: a hung worker that wakes up later.
   Status FreezeWorker(int slot);
   Status ThawWorker(int slot);
-  // Starts again the workers that exited by themselves and returns how many did;
-  // FAILED_PRECONDITION when the front end exited.
-  StatusOr<int> Supervise();
+  // Starts again the workers that exited by themselves and returns a line for each ("worker
+  // <id> exited by itself with code <n>"; 128 + N: signal N); FAILED_PRECONDITION when the front
+  // end exited.
+  StatusOr<std::vector<std::string>> Supervise();
 
  private:
   explicit SoakFleet(SoakFleetOptions options) : options_(std::move(options)) {}
