@@ -827,6 +827,11 @@ int main(int argc, char** argv) {
   app.add_option("--server-binary", a.server_binary, "sgalign-server to run");
   app.add_option("--worker-binary", a.worker_binary, "sgalign-worker to run");
   CLI11_PARSE(app, argc, argv);
+  if (2 * a.heartbeat_s > a.visibility_timeout_s) {
+    std::cerr << "redis_soak: --heartbeat-s must be at most half of --visibility-timeout-s (as "
+                 "sgalign-worker requires)\n";
+    return 2;
+  }
   try {
     return sgalign::bench::Run(a);
   } catch (const std::exception& e) {
