@@ -5,6 +5,8 @@
 #include <unordered_map>
 #include <utility>
 
+#include "sgalign/io/class_names.h"
+
 namespace sgalign {
 namespace {
 
@@ -77,8 +79,11 @@ SceneGraph SceneGraphFromLabelledCloud(const LabelledCloud& cloud, std::string s
     if (labels_usable(cloud.nyu40.size())) o.nyu40 = MostFrequent(cloud.nyu40, rows);
     if (labels_usable(cloud.eigen13.size())) o.eigen13 = MostFrequent(cloud.eigen13, rows);
     if (labels_usable(cloud.rio27.size())) o.rio27 = MostFrequent(cloud.rio27, rows);
-    o.label = labels_usable(cloud.global_id.size()) ? "object-" + std::to_string(o.global_id)
-                                                    : std::string("object");
+    o.label = ObjectLabelFromClassIds({.global_id = o.global_id,
+                                       .nyu40 = o.nyu40,
+                                       .eigen13 = o.eigen13,
+                                       .rio27 = o.rio27,
+                                       .has_global_id = labels_usable(cloud.global_id.size())});
     g.objects.push_back(std::move(o));
   }
   g.scan_cloud = ScanCloud{cloud.points, cloud.object_id};

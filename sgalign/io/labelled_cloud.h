@@ -37,8 +37,9 @@ LabelledCloud LabelledCloudFromSceneGraph(const SceneGraph& graph);
 // The scene graph of a labelled cloud that comes without objects.json: one object per distinct
 // non-zero object_id (ascending), with that id's points; the object's global_id, nyu40, eigen13
 // and rio27 are the most frequent values among its points (0 when unknown) and its label is
-// "object-<global_id>" ("object" when global ids are unknown). No relationships. The whole
-// cloud is kept as scan_cloud. Not validated: the caller validates.
+// the class name of those ids (ObjectLabelFromClassIds, class_names.h: NYU40, else RIO27, else
+// Eigen13, else "object-<global_id>", else "object"). No relationships. The whole cloud is kept
+// as scan_cloud. Not validated: the caller validates.
 SceneGraph SceneGraphFromLabelledCloud(const LabelledCloud& cloud, std::string scene_id);
 
 }  // namespace sgalign

@@ -76,7 +76,9 @@ StatusOr<LoadedInput> SceneFromLabelledCloud(const fs::path& file, LabelledCloud
   in.format = std::string(format);
   SceneGraph g = SceneGraphFromLabelledCloud(cloud, SceneIdFor(file));
   SGALIGN_RETURN_IF_ERROR(ValidateSceneGraph(g, limits).WithContext(file.string()));
-  in.notes.push_back("objects from objectId; no objects.json, so labels are object-<globalId>");
+  in.notes.push_back(
+      "objects from objectId; no objects.json, so labels are the NYU40 class names (else RIO27, "
+      "Eigen13, object-<globalId>)");
   in.scenes.push_back(std::move(g));
   return in;
 }

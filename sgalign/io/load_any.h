@@ -13,7 +13,8 @@
 //                             folder D, D/scans, D/scenes, D/.., D/../scans, D/../scenes
 //   other JSON             -> the project's scene-graph format (docs/scene-graph-format.md)
 // Scenes from a labelled PLY or data.npy are named after the scan folder when the file has its
-// standard name, else after the file's stem; their objects are labelled "object-<globalId>".
+// standard name, else after the file's stem; their objects are labelled with the class name of
+// their NYU40 id (else RIO27, else Eigen13, else "object-<globalId>"; class_names.h).
 //
 // Every scene is validated with `limits`; point clouds are checked for non-finite and absurd
 // coordinates. Failure: a Status whose message names the file. Thread-safety: no shared state.

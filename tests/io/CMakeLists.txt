@@ -2,7 +2,7 @@
 # committed fixtures under tests/data/rscan and tests/data/io.
 sgalign_test(io_test
   SOURCES scene_json_test.cpp ply_test.cpp npy_test.cpp rscan_test.cpp labelled_cloud_test.cpp
-          load_any_test.cpp
+          load_any_test.cpp class_names_test.cpp
   DEPS sgalign_io)
 
 # The `sgalign inspect` command on the committed fixtures.
@@ -19,6 +19,11 @@ if(TARGET sgalign)
                    ${SGALIGN_IO_DATA}/rscan/7f30f368-42f9-27ed-852b-e6cfc067acea/data.npy)
   set_tests_properties(io_inspect_prints_json_for_labelled_ply_and_data_npy PROPERTIES
     PASS_REGULAR_EXPRESSION "\"format\": \"labelled-ply\".*\"objects\": 4,.*\"format\": \"data-npy\".*\"objects\": 2,")
+
+  add_test(NAME io_inspect_names_data_npy_objects_by_class
+           COMMAND $<TARGET_FILE:sgalign> inspect ${SGALIGN_IO_DATA}/io/class-fallbacks.npy)
+  set_tests_properties(io_inspect_names_data_npy_objects_by_class PROPERTIES PASS_REGULAR_EXPRESSION
+    "labels \\(4 distinct\\): books 1, chair 1, object-77 1, refridgerator 1")
 
   add_test(NAME io_inspect_names_the_truncated_file
            COMMAND $<TARGET_FILE:sgalign> inspect ${SGALIGN_IO_DATA}/io/truncated.ply)

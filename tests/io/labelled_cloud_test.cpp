@@ -49,12 +49,15 @@ TEST(SceneGraphFromLabelledCloud, OneObjectPerInstanceWithItsMostFrequentClass) 
   EXPECT_EQ(g.objects[1].id, 4);
   EXPECT_EQ(g.objects[1].points.size(), 3U);
   EXPECT_EQ(g.objects[1].global_id, 7);
-  EXPECT_EQ(g.objects[1].label, "object-7");
+  EXPECT_EQ(g.objects[1].label, "wall");  // NYU40 1
+  EXPECT_EQ(g.objects[0].label, "cabinet");  // NYU40 3
   EXPECT_EQ(g.objects[1].nyu40, 1);
   EXPECT_EQ(g.objects[0].eigen13, 0);
   ASSERT_TRUE(g.scan_cloud.has_value());
   EXPECT_EQ(g.scan_cloud->points.size(), 6U);
 
+  cloud.nyu40.clear();  // no class column: the global id names the object
+  EXPECT_EQ(SceneGraphFromLabelledCloud(cloud, "scan").objects[1].label, "object-7");
   cloud.global_id.clear();
   EXPECT_EQ(SceneGraphFromLabelledCloud(cloud, "scan").objects[0].label, "object");
 }

@@ -123,7 +123,11 @@ TEST(LoadAnyInput, LabelledPlyIsOneSceneNamedAfterItsScanFolder) {
   const SceneGraph& g = in->scenes[0];
   EXPECT_EQ(g.scene_id, kScanA);
   ASSERT_EQ(g.objects.size(), 4U);  // ids 1, 2, 3, 9; the unlabelled point is in no object
-  EXPECT_EQ(g.objects[0].label, "object-188");
+  // Labels are the NYU40 names of the objects' class ids (no objects.json to name them).
+  EXPECT_EQ(g.objects[0].label, "floor");
+  EXPECT_EQ(g.objects[1].label, "chair");
+  EXPECT_EQ(g.objects[2].label, "table");
+  EXPECT_EQ(g.objects[3].label, "otherprop");
   EXPECT_EQ(g.objects[3].id, 9);
   EXPECT_EQ(g.objects[3].rio27, 27);
   EXPECT_EQ(g.scan_cloud->points.size(), 12U);
@@ -134,7 +138,9 @@ TEST(LoadAnyInput, DataNpyIsOneScene) {
   ASSERT_TRUE(in.ok()) << in.status().ToString();
   EXPECT_EQ(in->format, kFormatSubscanNpy);
   EXPECT_EQ(in->scenes[0].scene_id, kScanB);
-  EXPECT_EQ(in->scenes[0].objects.size(), 2U);
+  ASSERT_EQ(in->scenes[0].objects.size(), 2U);
+  EXPECT_EQ(in->scenes[0].objects[0].label, "wall");  // NYU40 1
+  EXPECT_EQ(in->scenes[0].objects[1].label, "sofa");  // NYU40 6
 }
 
 TEST(LoadAnyInput, PlainPlyAndPointArrayNpyAreCloudsOnly) {
