@@ -3,7 +3,7 @@ add_subdirectory(lib)  # sgalign_client: the C++ client library of the service
 add_executable(sgalign sgalign_main.cpp cmd_inspect.cpp cmd_generate.cpp cmd_stats.cpp
                        cmd_features.cpp cmd_embed.cpp
                        cmd_upload.cpp cmd_align.cpp cmd_overlap.cpp cmd_register.cpp
-                       cmd_mosaic.cpp cmd_jobs.cpp cmd_eval.cpp)
+                       cmd_mosaic.cpp cmd_jobs.cpp cmd_eval.cpp model_options.cpp)
 target_include_directories(sgalign PRIVATE ${SGALIGN_SOURCE_ROOT})
 target_link_libraries(sgalign PRIVATE sgalign_core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_link_libraries(sgalign PRIVATE sgalign_client_commands sgalign_service_codec)

@@ -1,6 +1,6 @@
 // `sgalign embed`: the SGAligner model (sgalign/model) run on every scene of a feature export.
 //
-//   sgalign embed --model M.safetensors --features FEATDIR [--modalities P,S,R,A]
+//   sgalign embed [--model M.safetensors] --features FEATDIR [--modalities P,S,R,A]
 //                 [--threads N] [--pair-origin] --out OUTDIR
 //
 // Writes OUTDIR/joint.npy [rows, 100 k], OUTDIR/<K>.npy [rows, 100] per enabled modality K and
@@ -26,6 +26,7 @@
 #include "sgalign/io/file_io.h"
 #include "sgalign/io/npy.h"
 #include "sgalign/model/sgaligner_model.h"
+#include "sgalign/model/shipped_models.h"
 #include "sgalign/preprocess/feature_export.h"
 
 namespace sgalign::cli {
@@ -165,7 +166,32 @@ int Fail(const Status& status) {
   return 1;
 }
 
-int RunEmbed(const EmbedCommandOptions& options) {
+// Without --model: the shipped model that reads the export's frame (sgalign-inv for invariant
+// features, sgaligner for world-frame ones), found as sgalign-server finds it.
+StatusOr<std::string> ShippedModelFor(const FeatureSet& set) {
+  const bool invariant =
+      !set.scenes.empty() && set.scenes.front().frame == FeatureFrame::kInvariant;
+  const std::string_view name =
+      invariant ? model::kShippedInvariantModelFile : model::kShippedWorldModelFile;
+  for (const std::filesystem::path& file : model::FindShippedModels()) {
+    if (file.filename() == name) return file.string();
+  }
+  std::string searched;
+  for (const std::filesystem::path& dir : model::ShippedModelDirs()) {
+    searched += (searched.empty() ? "" : ", ") + (dir / name).string();
+  }
+  return NotFound("no --model and no shipped model for {} features: none of {} exists",
+                  invariant ? "invariant" : "world-frame", searched);
+}
+
+int RunEmbed(EmbedCommandOptions options) {
+  StatusOr<FeatureSet> set = ReadFeatureSet(options.features);
+  if (!set.ok()) return Fail(set.status());
+  if (options.model.empty()) {
+    StatusOr<std::string> shipped = ShippedModelFor(*set);
+    if (!shipped.ok()) return Fail(shipped.status());
+    options.model = *shipped;
+  }
   model::ModelOptions model_options;  // threads per Embed() call: 1; scenes run in parallel
   StatusOr<std::unique_ptr<model::SgalignerModel>> loaded =
       model::SgalignerModel::Load(options.model, model_options);
@@ -182,8 +208,6 @@ int RunEmbed(const EmbedCommandOptions& options) {
     enabled = *parsed;
   }
 
-  StatusOr<FeatureSet> set = ReadFeatureSet(options.features);
-  if (!set.ok()) return Fail(set.status());
   if (enabled.Has(Modality::kAttribute) && set->vocab_size != sgaligner.info().vocab_size) {
     return Fail(InvalidArgument(
         "{}: the features have {} attribute words, the model {} (vocabulary \"{}\" vs \"{}\")",
@@ -236,8 +260,10 @@ void AddEmbedCommand(CLI::App& app, int* exit_code) {
   auto options = std::make_shared<EmbedCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "embed", "Run the SGAligner model on a feature export: joint and per-modality embeddings");
-  cmd->add_option("--model", options->model, "model weights (safetensors, docs/model-format.md)")
-      ->required();
+  cmd->add_option("--model", options->model,
+                  "model weights (safetensors, docs/model-format.md); default: the shipped model "
+                  "of the features' frame (models/sgalign-inv.safetensors for --frame invariant, "
+                  "models/sgaligner.safetensors for world), found as sgalign-server finds it");
   cmd->add_option("--features", options->features, "feature export directory (sgalign features)")
       ->required();
   cmd->add_option("--modalities", options->modalities,

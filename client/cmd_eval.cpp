@@ -1,6 +1,7 @@
 // `sgalign eval`: the benchmark report of benchmark.md for a model on one split.
 //
-//   sgalign eval DATASET --model M.safetensors --vocab data/vocab/attributes-v1.txt
+//   sgalign eval DATASET [--model M.safetensors] [--vocab data/vocab/attributes-v1.txt]
+//                (default: the shipped sgalign-inv and its vocabulary; client/model_options.h)
 //                [--tasks node_matching] [--split val | --split test --final] [--sets all]
 //                [--settings same_frame,moved]
 //                [--json docs/results.json] [--markdown docs/results.md] [--notes FILE]
@@ -34,6 +35,7 @@
 #include <thread>
 
 #include "client/commands.h"
+#include "client/model_options.h"
 #include "sgalign/eval/bootstrap.h"
 #include "sgalign/eval/geometry_eval.h"
 #include "sgalign/eval/node_matching_eval.h"
@@ -838,9 +840,7 @@ void AddTuneCommand(CLI::App& app, int* exit_code) {
       "Choose the pipeline's matching and overlap thresholds on the validation split (never "
       "test) and say whether the shipped values are the chosen ones");
   cmd->add_option("dataset", args->dataset, "benchmark folder (sgalign generate)")->required();
-  cmd->add_option("--model", args->model_path, "model weights (safetensors)")->required();
-  cmd->add_option("--vocab", args->vocab_path, "attribute vocabulary shipped with the model")
-      ->required();
+  AddModelOptions(cmd, &args->model_path, &args->vocab_path);
   cmd->add_option("--json", args->json_path, "write every pass's grids and the choices as JSON");
   cmd->add_option("--markdown", args->markdown_path, "write the tables as markdown here");
   cmd->add_option("--overlap-pairs", args->overlap_pairs,
@@ -883,9 +883,7 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("dataset", args->dataset,
                   "benchmark folder (sgalign generate, or real data in that layout)")
       ->required();
-  cmd->add_option("--model", args->model_path, "model weights (safetensors)")->required();
-  cmd->add_option("--vocab", args->vocab_path, "attribute vocabulary shipped with the model")
-      ->required();
+  AddModelOptions(cmd, &args->model_path, &args->vocab_path);
   cmd->add_option("--tasks", args->tasks, "report sections, in order: node_matching, geometry")
       ->delimiter(',')
       ->capture_default_str();

@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "client/commands.h"
+#include "client/model_options.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/feature_export.h"
 
@@ -33,7 +34,7 @@ struct FeaturesCommandOptions {
   std::string split = "train";
   std::string set = "gt";
   bool moved = false;
-  std::string vocab = "data/vocab/attributes-v1.txt";
+  std::string vocab;  // default: the shipped vocabulary (model_options.h)
   int points = kDefaultSampledPoints;
   std::string edges = "complete";
   std::string histogram = "outgoing";
@@ -143,7 +144,7 @@ void AddFeaturesCommand(CLI::App& app, int* exit_code) {
                   "scene graphs: gt, rel_removed, obj_removed, rel_obj_removed, wrong_labels, "
                   "wrong_labels_rels, predicted (noise sets and predicted: test split)");
   cmd->add_flag("--moved", o->moved, "each sub-scene in its own random frame (the moved setting)");
-  cmd->add_option("--vocab", o->vocab, "attribute vocabulary file");
+  AddModelOptions(cmd, nullptr, &o->vocab, [o] { return !o->build_vocab; });
   cmd->add_option("--points", o->points, "farthest-point samples per object")
       ->check(CLI::Range(1, 65536));
   cmd->add_option("--edges", o->edges, "structure graph edges: relationships or complete")

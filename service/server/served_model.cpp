@@ -18,31 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path ExecutableDir() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path() : exe.parent_path();
-}
-
-// The vocabulary a model file names in its metadata: next to the model, or in the repository's
-// data/vocab/ beside models/; else attributes.txt next to the model.
-StatusOr<fs::path> FindVocabulary(const fs::path& model_file) {
-  SGALIGN_ASSIGN_OR_RETURN(const model::ModelWeights weights, model::LoadModelWeights(model_file));
-  const fs::path dir = model_file.parent_path();
-  const std::string& name = weights.info.vocabulary;
-  if (!name.empty()) {
-    for (const fs::path& candidate : {dir / name, dir / ".." / "data" / "vocab" / name}) {
-      std::error_code ec;
-      if (fs::is_regular_file(candidate, ec)) return fs::weakly_canonical(candidate, ec);
-    }
-  }
-  if (fs::exists(dir / "attributes.txt")) return dir / "attributes.txt";
-  return NotFound(
-      "model {} names vocabulary \"{}\", found neither next to it nor in ../data/vocab/; give "
-      "--vocab",
-      model_file.string(), name);
-}
-
 StatusOr<ServedModel> LoadFiles(const fs::path& model_file, const fs::path& vocab_file,
                                 PipelineConfig config) {
   config.model_path = model_file.string();
@@ -112,29 +87,13 @@ std::string ServedModel::Describe() const {
   return fmt::format("model {} (variant {}), vocabulary {}", model_path, variants, vocabulary_path);
 }
 
-std::vector<fs::path> DefaultModelDirs() {
-  std::vector<fs::path> dirs = {fs::current_path() / "models"};
-  const fs::path exe_dir = ExecutableDir();
-  if (!exe_dir.empty()) {
-    dirs.push_back(exe_dir / ".." / ".." / "models");
-    dirs.push_back(exe_dir / ".." / "share" / "sgalign" / "models");
-  }
-  return dirs;
-}
+std::vector<fs::path> DefaultModelDirs() { return model::ShippedModelDirs(); }
 
 StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineConfig config) {
   if (selection.model == kRandomInitModel) return LoadRandomInit(selection.vocab, config);
   std::vector<fs::path> model_files;
   if (selection.model.empty()) {
-    for (const fs::path& dir : selection.search_dirs) {
-      for (const std::string_view name : {kShippedInvariantModelFile, kShippedModelFile}) {
-        std::error_code ec;
-        if (!fs::is_regular_file(dir / name, ec)) continue;
-        fs::path file = fs::weakly_canonical(dir / name, ec);
-        model_files.push_back(ec ? dir / name : file);
-      }
-      if (!model_files.empty()) break;
-    }
+    model_files = model::FindShippedModels(selection.search_dirs);
     if (model_files.empty()) {
       if (!selection.random_fallback) {
         std::string searched;
@@ -181,7 +140,7 @@ StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineC
     const fs::path& model_file = model_files[i];
     fs::path vocab_file = selection.vocab;
     if (vocab_file.empty()) {
-      SGALIGN_ASSIGN_OR_RETURN(vocab_file, FindVocabulary(model_file));
+      SGALIGN_ASSIGN_OR_RETURN(vocab_file, model::FindModelVocabulary(model_file));
     }
     PipelineConfig one_config = config;
     if (model::InputFrame(infos[i]) == FeatureFrame::kInvariant && !world_model.empty() &&

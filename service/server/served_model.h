@@ -32,13 +32,15 @@
 #include <vector>
 
 #include "sgalign/core/status.h"
+#include "sgalign/model/shipped_models.h"
 #include "sgalign/pipeline/pipeline.h"
 
 namespace sgalign::service {
 
-// The shipped models, the default first.
-inline constexpr std::string_view kShippedInvariantModelFile = "sgalign-inv.safetensors";
-inline constexpr std::string_view kShippedModelFile = "sgaligner.safetensors";
+// The shipped models, the default first (found as sgalign/model/shipped_models.h says, the same
+// search as the offline commands').
+inline constexpr std::string_view kShippedInvariantModelFile = model::kShippedInvariantModelFile;
+inline constexpr std::string_view kShippedModelFile = model::kShippedWorldModelFile;
 inline constexpr std::string_view kRandomInitModel = "random-init";
 
 struct ModelSelection {

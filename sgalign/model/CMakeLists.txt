@@ -14,6 +14,6 @@ sgalign_library(sgalign_model
   SOURCES encoder_kernels.cpp encoder_kernels_baseline.cpp encoder_kernels_avx2.cpp
           encoder_kernels_avx512.cpp
           safetensors.cpp modalities.cpp model_weights.cpp layers.cpp sgaligner_model.cpp
-          random_init.cpp
+          random_init.cpp shipped_models.cpp
   PUBLIC_DEPS sgalign_core sgalign_preprocess Eigen3::Eigen
   PRIVATE_DEPS sgalign_io nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)

@@ -49,7 +49,7 @@ TEST(SceneGraphFromLabelledCloud, OneObjectPerInstanceWithItsMostFrequentClass) 
   EXPECT_EQ(g.objects[1].id, 4);
   EXPECT_EQ(g.objects[1].points.size(), 3U);
   EXPECT_EQ(g.objects[1].global_id, 7);
-  EXPECT_EQ(g.objects[1].label, "wall");  // NYU40 1
+  EXPECT_EQ(g.objects[1].label, "wall");     // NYU40 1
   EXPECT_EQ(g.objects[0].label, "cabinet");  // NYU40 3
   EXPECT_EQ(g.objects[1].nyu40, 1);
   EXPECT_EQ(g.objects[0].eigen13, 0);
