@@ -1,5 +1,6 @@
 # The `sgalign` command-line tool: one file per subcommand (cmd_*.cpp).
 add_subdirectory(lib)  # sgalign_client: the C++ client library of the service
+add_subdirectory(python)  # sgalign_client (Python): the Python client and its generated stubs
 add_executable(sgalign sgalign_main.cpp cmd_inspect.cpp cmd_generate.cpp cmd_stats.cpp
                        cmd_features.cpp cmd_embed.cpp
                        cmd_upload.cpp cmd_align.cpp cmd_overlap.cpp cmd_register.cpp

@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libpcl-dev libqhull-dev libhiredis-dev prometheus-cpp-dev redis-server
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libcpp-httplib-dev libnanoflann-dev
-  python3-torch python3-numpy python3-grpcio libopenblas0-pthread
+  python3-torch python3-numpy python3-grpcio python3-protobuf python3-yaml libopenblas0-pthread
   clang-format
 )
 

@@ -1,0 +1,145 @@
+"""The Python client (client/python, package sgalign_client) against a real sgalign-server: the
+generated tiny benchmark's sub-scans uploaded from numpy arrays, every job kind, progress, the
+results as numpy arrays, and the errors a user sees.
+
+    python_client_test.py SGALIGN_SERVER BENCHMARK_DIR SOURCE_ROOT STUBS_DIR
+"""
+
+import json
+import math
+import os
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+SERVER_BINARY, BENCHMARK, SOURCE_ROOT, STUBS = sys.argv[1:5]
+del sys.argv[1:5]
+sys.path[:0] = [os.path.join(SOURCE_ROOT, "client", "python"), STUBS,
+                os.path.join(SOURCE_ROOT, "tests", "support")]
+
+import grpc  # noqa: E402
+
+from sgalign_client import (Client, SgalignError, arrays_from_subscan_npy, read_scene_json,  # noqa: E402
+                            scene_from_arrays, sgalign_pb2, write_scene_json)
+from sgalign_server import SgalignServer  # noqa: E402
+
+SUBSCENES = os.path.join(BENCHMARK, "subscenes")
+
+
+def first_line_pair(name):
+    with open(os.path.join(SUBSCENES, name)) as f:
+        return json.load(f)[0]
+
+
+def load_scene(scan):
+    """A sub-scan of the benchmark: points from its data.npy, labels, attributes and
+    relationships from the 3DSSG files next to it, as a numpy user would assemble them."""
+    columns = arrays_from_subscan_npy(os.path.join(SUBSCENES, "scenes", scan, "data.npy"))
+    with open(os.path.join(SUBSCENES, "objects_test.json")) as f:
+        objects = next(s for s in json.load(f)["scans"] if s["scan"] == scan)["objects"]
+    with open(os.path.join(SUBSCENES, "relationships_test.json")) as f:
+        rels = [r[:3] for s in json.load(f)["scans"] if s["scan"] == scan
+                for r in s["relationships"]]
+    return scene_from_arrays(
+        columns["points"], columns["object_ids"],
+        labels={int(o["id"]): o["label"] for o in objects},
+        rgb=columns["rgb"],
+        attributes={int(o["id"]): o["attributes"] for o in objects},
+        relationships=np.array(rels, dtype=np.int64).reshape(-1, 3), scene_id=scan)
+
+
+class PythonClientTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.server = SgalignServer(SERVER_BINARY)
+        cls.client = Client(cls.server.grpc_address)
+        cls.pair = first_line_pair("anchors_test.json")
+        cls.far = first_line_pair("nonoverlapping_test.json")
+        cls.scenes = {s: load_scene(s) for s in
+                      {cls.pair["src"], cls.pair["ref"], cls.far["src"], cls.far["ref"]}}
+        cls.refs = {s: cls.client.upload(g) for s, g in cls.scenes.items()}
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.client.close()
+        cls.server.stop()
+
+    def test_upload_is_content_addressed(self):
+        scan = self.pair["src"]
+        self.assertRegex(self.refs[scan], r"^sha256:[0-9a-f]{64}$")
+        self.assertEqual(self.client.upload(self.scenes[scan]), self.refs[scan])
+        summary = self.client.get_scene(self.refs[scan])
+        self.assertEqual(summary.num_objects, len(self.scenes[scan].objects))
+
+    def test_align_matches_the_shared_objects(self):
+        a = self.client.align(self.refs[self.pair["src"]], self.refs[self.pair["ref"]], top_k=3)
+        self.assertEqual(a.src_ids.dtype, np.int32)
+        self.assertEqual(a.src_ids.shape, a.ref_ids.shape)
+        self.assertEqual(a.scores.shape, a.src_ids.shape)
+        self.assertTrue(a.overlapping)
+        self.assertEqual(a.coarse_transform.shape, (4, 4))
+        self.assertTrue(all(len(ids) <= 3 for ids, _ in a.candidates.values()))
+        # Sub-scans of one scan share instance ids: an assigned pair is right when they agree.
+        anchors = set(self.pair["anchorIds"])
+        on_anchors = [(s, r) for s, r in zip(a.src_ids, a.ref_ids) if s in anchors]
+        correct = sum(1 for s, r in on_anchors if s == r)
+        self.assertGreaterEqual(correct, 0.7 * len(anchors), (on_anchors, sorted(anchors)))
+
+    def test_overlap_tells_the_pairs_apart(self):
+        near = self.client.overlap(self.refs[self.pair["src"]], self.refs[self.pair["ref"]])
+        far = self.client.overlap(self.refs[self.far["src"]], self.refs[self.far["ref"]])
+        self.assertTrue(near.overlapping)
+        self.assertFalse(far.overlapping)
+        self.assertAlmostEqual(near.threshold, 0.6, places=5)
+
+    def test_register_recovers_the_shared_frame(self):
+        # The tiny benchmark's sub-scans of a scan are in the scan's frame: the transform is
+        # the identity, up to the registration's error.
+        r = self.client.register(self.scenes[self.pair["src"]], self.refs[self.pair["ref"]])
+        self.assertTrue(r.success, r.failure_reason)
+        self.assertEqual(r.transform.shape, (4, 4))
+        rotation = r.transform[:3, :3]
+        angle = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(rotation) - 1) / 2))))
+        self.assertLess(angle, 2.0)
+        self.assertLess(np.linalg.norm(r.transform[:3, 3]), 0.05)
+        np.testing.assert_allclose(r.transform[3], [0, 0, 0, 1])
+
+    def test_mosaic_reports_progress_and_a_pose_per_scan(self):
+        scan = self.pair["src"].rsplit("_", 1)[0]
+        batch = [self.refs[self.pair["src"]], self.refs[self.pair["ref"]]]
+        seen = []
+        m = self.client.mosaic(batch, progress=seen.append, timeout_s=300)
+        self.assertEqual(m.poses.shape, (2, 4, 4))
+        self.assertTrue(m.placed.all())
+        np.testing.assert_allclose(m.poses[0], np.eye(4), atol=1e-6)  # the origin scan
+        self.assertEqual(seen[-1].state, "SUCCEEDED")
+        self.assertEqual((seen[-1].done, seen[-1].total), (1, 1))
+        self.assertEqual(len(m.edges), 1, scan)
+
+    def test_a_bad_scene_is_invalid_argument_and_the_server_goes_on(self):
+        points = np.array([[0, 0, 0], [np.nan, 0, 0], [1, 1, 1]], dtype=np.float32)
+        bad = scene_from_arrays(points, np.array([1, 1, 2]), labels="chair")
+        with self.assertRaises(SgalignError) as raised:
+            self.client.upload(bad)
+        self.assertEqual(raised.exception.code, grpc.StatusCode.INVALID_ARGUMENT)
+        with self.assertRaises(SgalignError) as missing:
+            self.client.get_job("job-does-not-exist")
+        self.assertEqual(missing.exception.code, grpc.StatusCode.NOT_FOUND)
+        self.assertTrue(self.client.overlap(self.refs[self.pair["src"]],
+                                            self.refs[self.pair["ref"]]).overlapping)
+
+    def test_scene_json_round_trip_and_optional_fields(self):
+        scene = self.scenes[self.pair["src"]]
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "upload.json")
+            write_scene_json(scene, path)
+            self.assertEqual(read_scene_json(path), scene)
+        # The stubs keep proto3 `optional` presence (Debian's protoc; see docs/service.md).
+        self.assertFalse(sgalign_pb2.AlignOptions().HasField("top_k"))
+        self.assertTrue(sgalign_pb2.AlignOptions(top_k=0).HasField("top_k"))
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
