@@ -29,6 +29,7 @@ sgalign_test(service_worker_test
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/redis/CMakeLists.txt)
   add_subdirectory(redis)
 endif()
+add_subdirectory(rest)  # docs/openapi.yaml against the REST gateway
 
 sgalign_test(service_e2e_test
   SOURCES server_e2e_test.cpp server_fixture.cpp
