@@ -393,6 +393,55 @@ paths:
                 type: string
       security:
       - {}
+  /viewer:
+    get:
+      summary: 'The map viewer''s page (text/html): /viewer?job=<id> draws that job''s scenes'
+      responses:
+        '200':
+          description: the file
+          content:
+            text/html:
+              schema:
+                type: string
+        '404':
+          description: 'NOT_FOUND: the server has no viewer files (--viewer-dir), or none of this name'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+      security:
+      - {}
+  /viewer/{file}:
+    get:
+      summary: A file of the map viewer (its script, style and three.js)
+      parameters:
+      - name: file
+        in: path
+        required: true
+        schema:
+          type: string
+        description: a file name of the viewer's folder, e.g. viewer.js
+      responses:
+        '200':
+          description: the file
+          content:
+            text/javascript:
+              schema:
+                type: string
+            text/css:
+              schema:
+                type: string
+            text/html:
+              schema:
+                type: string
+        '404':
+          description: 'NOT_FOUND: the server has no viewer files (--viewer-dir), or none of this name'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+      security:
+      - {}
 components:
   securitySchemes:
     bearer:

@@ -60,11 +60,16 @@ ROUTES = [
     ("get", "/healthz", None, None, None, [], "200 while the process runs"),
     ("get", "/readyz", None, None, None, [],
      "200 while the server serves and its backend answers, else 503"),
+    ("get", "/viewer", None, None, None, [],
+     "The map viewer's page (text/html): /viewer?job=<id> draws that job's scenes"),
+    ("get", "/viewer/{file}", None, None, None, [],
+     "A file of the map viewer (its script, style and three.js)"),
 ]
 
 PATH_PARAMETERS = {
     "sceneRef": "the scene's ref, sha256:<hex>",
     "jobId": "the job's id",
+    "file": "a file name of the viewer's folder, e.g. viewer.js",
 }
 
 HTTP_ERRORS = {
@@ -164,6 +169,15 @@ def operation(method, path, rpc, request, response, query, summary) -> dict:
                                    "content": json_content(response)}}
         op["responses"]["default"] = {"$ref": "#/components/responses/Error"}
         op["security"] = [{}, {"bearer": []}]
+    elif path.startswith("/viewer"):
+        op["responses"] = {
+            "200": {"description": "the file", "content": {
+                kind: {"schema": {"type": "string"}} for kind in (
+                    ["text/html"] if path == "/viewer"
+                    else ["text/javascript", "text/css", "text/html"])}},
+            "404": {"description": "NOT_FOUND: the server has no viewer files (--viewer-dir), "
+                                   "or none of this name", "content": json_content("Error")}}
+        op["security"] = [{}]
     else:
         op["responses"] = {"200": {"description": "ok", "content": {"text/plain": {
             "schema": {"type": "string"}}}}}

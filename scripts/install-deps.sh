@@ -11,6 +11,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libcpp-httplib-dev libnanoflann-dev
   python3-torch python3-numpy python3-grpcio python3-protobuf python3-yaml libopenblas0-pthread
   clang-format
+  libjs-three chromium
 )
 
 missing=()

@@ -39,6 +39,7 @@ endif()
 sgalign_library(sgalign_service_frontend
   SOURCES api/alignment_api.cpp api/job_watcher.cpp api/request_validation.cpp api/token_auth.cpp
           grpc/grpc_service.cpp rest/rest_gateway.cpp rest/rest_connection_queue.cpp
+          rest/viewer_files.cpp
           server/alignment_server.cpp server/server_flags.cpp
   PUBLIC_DEPS sgalign_service_worker sgalign_service_codec sgalign_service_metrics
               gRPC::grpc++ CLI11::CLI11
@@ -61,3 +62,38 @@ if(TARGET sgalign_pipeline)
   target_compile_definitions(sgalign-server PRIVATE SGALIGN_HAVE_PIPELINE)
 endif()
 sgalign_target_warnings(sgalign-server)
+
+# The map viewer served at /viewer (service/rest/viewer_files.h): its page, script and style
+# (rest/viewer/) and three.js with its orbit controls from Debian's libjs-three (installed by
+# scripts/install-deps.sh; nothing is fetched at build or run time), copied into viewer/ next to
+# sgalign-server, where the server finds them; `cmake --install` puts them in
+# share/sgalign/viewer. SGALIGN_THREE_DIR points at another three.js of the same layout.
+set(SGALIGN_THREE_DIR /usr/share/javascript/three CACHE PATH
+    "three.js folder (three.min.js, examples/js/controls/OrbitControls.js)")
+set(viewer_out ${CMAKE_CURRENT_BINARY_DIR}/viewer)
+set(viewer_inputs ${CMAKE_CURRENT_SOURCE_DIR}/rest/viewer/index.html
+                  ${CMAKE_CURRENT_SOURCE_DIR}/rest/viewer/viewer.js
+                  ${CMAKE_CURRENT_SOURCE_DIR}/rest/viewer/viewer.css
+                  ${SGALIGN_THREE_DIR}/three.min.js
+                  ${SGALIGN_THREE_DIR}/examples/js/controls/OrbitControls.js)
+if(EXISTS ${SGALIGN_THREE_DIR}/three.min.js AND
+   EXISTS ${SGALIGN_THREE_DIR}/examples/js/controls/OrbitControls.js)
+  set(viewer_outputs)
+  foreach(input IN LISTS viewer_inputs)
+    get_filename_component(name ${input} NAME)
+    list(APPEND viewer_outputs ${viewer_out}/${name})
+  endforeach()
+  add_custom_command(
+    OUTPUT ${viewer_outputs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${viewer_out}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${viewer_inputs} ${viewer_out}
+    DEPENDS ${viewer_inputs}
+    COMMENT "map viewer files (with ${SGALIGN_THREE_DIR}/three.min.js) into ${viewer_out}"
+    VERBATIM)
+  add_custom_target(sgalign_viewer ALL DEPENDS ${viewer_outputs})
+  add_dependencies(sgalign-server sgalign_viewer)
+  install(FILES ${viewer_outputs} DESTINATION share/sgalign/viewer)
+else()
+  message(WARNING "three.js not found in ${SGALIGN_THREE_DIR} (Debian package libjs-three, "
+                  "scripts/install-deps.sh): sgalign-server is built without its map viewer")
+endif()

@@ -3,6 +3,7 @@
 #include <sys/socket.h>
 
 #include <atomic>
+#include <optional>
 #include <thread>
 
 #include <google/protobuf/util/json_util.h>
@@ -13,6 +14,7 @@
 #include "service/api/job_codec.h"
 #include "service/metrics/metrics_http_server.h"
 #include "service/rest/rest_connection_queue.h"
+#include "service/rest/viewer_files.h"
 
 namespace sgalign::service {
 namespace {
@@ -124,6 +126,7 @@ struct RestGateway::Impl {
   RestOptions options;
   std::unique_ptr<httplib::Server> server;
   std::thread thread;
+  std::optional<ViewerFiles> viewer;  // set by Start() when options.viewer_dir is
 
   // The tenant of the request's bearer token (exactly one Authorization header).
   StatusOr<std::string> Authenticate(const httplib::Request& req) const {
@@ -192,6 +195,28 @@ struct RestGateway::Impl {
       WriteMessage(pick(result), out);
       return Status::Ok();
     });
+  }
+
+  void ServeViewerFile(const std::string& name, httplib::Response* res) const {
+    if (!viewer) {
+      WriteError(NotFound("the map viewer is not installed on this server (build the target "
+                          "sgalign_viewer, or give --viewer-dir)"),
+                 res);
+      return;
+    }
+    const ViewerFile* file = viewer->Find(name);
+    if (file == nullptr) {
+      WriteError(NotFound("the map viewer has no file '{}'", name), res);
+      return;
+    }
+    res->status = 200;
+    res->set_content(file->content, file->content_type);
+    res->set_header("Cache-Control", "no-cache");
+    res->set_header("X-Content-Type-Options", "nosniff");
+    res->set_header("Content-Security-Policy",
+                    "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' "
+                    "data:; connect-src 'self'; base-uri 'none'; form-action 'none'; "
+                    "frame-ancestors 'none'");
   }
 
   void AddRoutes() {
@@ -306,6 +331,15 @@ struct RestGateway::Impl {
           "Register", req, res, &v1::JobSpec::set_allocated_registration,
           [](v1::JobResult& r) -> const google::protobuf::Message& { return r.registration(); });
     });
+    // The map viewer: static files, open like /healthz (the page asks for the token and sends
+    // it with its /v1/ calls). Its own policy keeps it to this origin: no script, style or
+    // connection elsewhere.
+    s.Get("/viewer", [this](const httplib::Request&, httplib::Response& res) {
+      ServeViewerFile("index.html", &res);
+    });
+    s.Get(R"(/viewer/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
+      ServeViewerFile(req.matches[1], &res);
+    });
     s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
       res.set_content(RenderMetrics(registry, metrics), "text/plain; version=0.0.4; charset=utf-8");
     });
@@ -398,6 +432,10 @@ RestGateway::~RestGateway() { Stop(); }
 
 StatusOr<int> RestGateway::Start(const ListenAddress& address) {
   Impl& impl = *impl_;
+  if (!impl.options.viewer_dir.empty()) {
+    SGALIGN_ASSIGN_OR_RETURN(ViewerFiles viewer, ViewerFiles::Load(impl.options.viewer_dir));
+    impl.viewer = std::move(viewer);
+  }
   if (!impl.options.tls_cert_file.empty() || !impl.options.tls_key_file.empty()) {
     auto tls = std::make_unique<httplib::SSLServer>(impl.options.tls_cert_file.c_str(),
                                                     impl.options.tls_key_file.c_str());

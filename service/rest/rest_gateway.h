@@ -11,6 +11,9 @@
 //   POST /v1/align | /v1/overlap | /v1/register   AlignJob | OverlapJob | RegisterJob
 //                                      ?timeout=120s           -> the result message
 //   GET  /metrics  /healthz  /readyz   (no authentication)
+//   GET  /viewer  /viewer/{file}       the map viewer's page and assets (no authentication: the
+//                                      page sends the user's token with its /v1/ calls;
+//                                      viewer_files.h)
 //
 // Errors: the HTTP status of the gRPC code (400, 401, 404, 409, 413, 429, 503, 504, ...) and a
 // body {"code": <gRPC code>, "status": "<CODE_NAME>", "message": "..."}. Unknown JSON fields
@@ -48,6 +51,9 @@ struct RestOptions {
   // Accepted connections allowed to wait for a thread; one that finds more waiting is answered
   // 503 UNAVAILABLE at once (JSON, `Connection: close`), before its body is read.
   int max_queued_connections = 1024;
+  // The map viewer's folder (viewer_files.h), read once by Start(); empty: no viewer (/viewer
+  // answers 404 saying so).
+  std::string viewer_dir;
 };
 
 // The HTTP status for a gRPC code (Google's standard mapping).
@@ -62,7 +68,8 @@ class RestGateway {
   RestGateway(const RestGateway&) = delete;
   RestGateway& operator=(const RestGateway&) = delete;
 
-  // Binds and serves on a thread of its own; returns the bound port.
+  // Binds and serves on a thread of its own; returns the bound port. The viewer folder's errors
+  // (viewer_files.h) before anything is bound.
   StatusOr<int> Start(const ListenAddress& address);
   void Stop();
 

@@ -149,9 +149,15 @@ Status AlignmentServer::Start() {
     rest_options.tls_key_file = s.options.tls.key_file;
     rest_options.threads = s.options.rest_threads;
     rest_options.max_queued_connections = s.options.rest_max_queued_connections;
+    rest_options.viewer_dir = s.options.viewer_dir;
     s.rest = std::make_unique<RestGateway>(s.api, s.options.auth, &s.metrics, s.registry, readiness,
                                            rest_options);
     SGALIGN_ASSIGN_OR_RETURN(s.rest_port, s.rest->Start(*s.options.rest));
+    if (s.options.viewer_dir.empty()) {
+      spdlog::info("sgalign-server: no map viewer files found; /viewer answers 404 (--viewer-dir)");
+    } else {
+      spdlog::info("sgalign-server: map viewer at /viewer, files from {}", s.options.viewer_dir);
+    }
   }
   if (s.options.metrics) {
     s.metrics_server = std::make_unique<MetricsHttpServer>(s.registry, &s.metrics, readiness);

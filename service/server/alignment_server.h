@@ -48,6 +48,7 @@ struct AlignmentServerOptions {
   TlsFiles tls;
   int rest_threads = 32;
   int rest_max_queued_connections = 1024;  // RestOptions::max_queued_connections
+  std::string viewer_dir;  // the map viewer's files (RestOptions::viewer_dir); empty: none
   // gRPC transport limits: HTTP/2 streams one connection may have open at once, and the memory
   // and threads the server's resource quota allows in all.
   int grpc_max_concurrent_streams = 256;

@@ -1,6 +1,9 @@
 #include "service/server/server_flags.h"
 
+#include <filesystem>
 #include <thread>
+
+#include "service/rest/viewer_files.h"
 
 namespace sgalign::service {
 namespace {
@@ -62,6 +65,9 @@ void AddServerFlags(CLI::App& app, ServerFlags* f) {
        "seconds one register task may run before its job fails with DEADLINE_EXCEEDED");
   Flag(app, "max-mosaic-task-s", &f->max_mosaic_task_s,
        "seconds one task of a mosaic (plan, pair, combine) may run before the job fails");
+  Flag(app, "viewer-dir", &f->viewer_dir,
+       "folder of the map viewer served at /viewer, or 'off'; empty: viewer/ beside the binary, "
+       "else <exe>/../share/sgalign/viewer, else none");
   Flag(app, "port-file", &f->port_file,
        "once serving, write the bound ports here (lines 'grpc N', 'rest N', 'metrics N')");
   Flag(app, "log-level", &f->log_level, "trace, debug, info, warn, error");
@@ -124,6 +130,17 @@ StatusOr<AlignmentServerOptions> ServerOptionsFromFlags(const ServerFlags& f,
   o.tls = TlsFiles{f.tls_cert, f.tls_key, f.tls_client_ca};
   if (o.tls.enabled() && (f.tls_cert.empty() || f.tls_key.empty())) {
     return InvalidArgument("--tls-cert and --tls-key go together");
+  }
+  if (f.viewer_dir == "off") {
+    o.viewer_dir.clear();
+  } else if (!f.viewer_dir.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(std::filesystem::path(f.viewer_dir) / "index.html", ec)) {
+      return NotFound("--viewer-dir {}: no index.html there", f.viewer_dir);
+    }
+    o.viewer_dir = f.viewer_dir;
+  } else {
+    o.viewer_dir = FindViewerDir().string();
   }
   return o;
 }

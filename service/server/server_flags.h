@@ -21,6 +21,9 @@
 //   task runtime (the longest one task may run, whatever the job's timeout; past it the job
 //   FAILS with DEADLINE_EXCEEDED and its slot is freed): --max-align-s [300] --max-overlap-s
 //           [300] --max-register-s [600] --max-mosaic-task-s [600] (each plan/pair/combine)
+//   --viewer-dir DIR|off          the map viewer's files, served at /viewer; default: viewer/
+//                                 beside the binary, else <exe>/../share/sgalign/viewer
+//                                 (service/rest/viewer_files.h); off: no viewer
 //   --port-file FILE              once serving, write the bound ports (lines "grpc N", "rest N",
 //                                 "metrics N"): for scripts that listen on port 0
 //   --log-level LEVEL             trace, debug, info, warn, error   [info]
@@ -62,6 +65,7 @@ struct ServerFlags {
   std::int64_t max_overlap_s = 300;
   std::int64_t max_register_s = 600;
   std::int64_t max_mosaic_task_s = 600;
+  std::string viewer_dir;
   std::string port_file;
   std::string log_level = "info";
 };

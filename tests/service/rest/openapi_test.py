@@ -115,7 +115,8 @@ class OpenApiTest(unittest.TestCase):
                                        "reference": spec["align"]["reference"]}}
             for method, path in sorted(documented_operations(self.doc)):
                 with self.subTest(method=method, path=path):
-                    url = base + path.replace("{sceneRef}", scene_ref).replace("{jobId}", job_id)
+                    url = base + (path.replace("{sceneRef}", scene_ref)
+                                  .replace("{jobId}", job_id).replace("{file}", "viewer.js"))
                     if path.endswith(":wait"):
                         url += "?timeout=60s"
                     status, text = request(url, method,
