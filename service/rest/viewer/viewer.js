@@ -352,11 +352,18 @@
     });
   }
 
+  // The panel covers the right of the window: the map's centre goes to the middle of the rest.
   function resize() {
     const width = Math.max(1, window.innerWidth);
     const height = Math.max(1, window.innerHeight);
+    const panel = $('panel').offsetWidth + 8;
     view.renderer.setSize(width, height);
     view.camera.aspect = width / height;
+    if (width > 2 * panel) {
+      view.camera.setViewOffset(width, height, panel / 2, 0, width, height);
+    } else {
+      view.camera.clearViewOffset();
+    }
     view.camera.updateProjectionMatrix();
   }
 
@@ -386,7 +393,7 @@
     view.camera.near = radius / 200;
     view.camera.far = radius * 200;
     view.camera.position.copy(centre).add(
-        new THREE.Vector3(0.45, -1.0, 1.25).normalize().multiplyScalar(radius * 2.0));
+        new THREE.Vector3(0.45, -1.0, 1.25).normalize().multiplyScalar(radius * 2.3));
     view.camera.updateProjectionMatrix();
     view.controls.target.copy(centre);
     view.controls.update();
