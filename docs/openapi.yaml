@@ -425,7 +425,7 @@ paths:
         '200':
           description: the file
           content:
-            text/javascript:
+            application/javascript:
               schema:
                 type: string
             text/css:

@@ -174,7 +174,7 @@ def operation(method, path, rpc, request, response, query, summary) -> dict:
             "200": {"description": "the file", "content": {
                 kind: {"schema": {"type": "string"}} for kind in (
                     ["text/html"] if path == "/viewer"
-                    else ["text/javascript", "text/css", "text/html"])}},
+                    else ["application/javascript", "text/css", "text/html"])}},
             "404": {"description": "NOT_FOUND: the server has no viewer files (--viewer-dir), "
                                    "or none of this name", "content": json_content("Error")}}
         op["security"] = [{}]

@@ -21,6 +21,13 @@ namespace {
 
 using SteadyTime = std::chrono::steady_clock::time_point;
 
+// httplib compresses a body whose type is exactly "application/json" or starts with "text/"
+// whenever the client accepts it, and prefers brotli at its slowest quality: about a second a
+// megabyte here, so a browser (which always accepts br) waited 8 s for one scene's points that
+// take 0.2 s uncompressed. Types with a parameter ("; charset=utf-8", which JSON always is)
+// are sent as they are.
+constexpr const char* kJsonType = "application/json; charset=utf-8";
+
 // Renders any error as its JSON body. Never throws: the message may carry request bytes (a path,
 // an id, a header) that are not UTF-8; they are replaced with U+FFFD rather than rejected.
 void WriteError(const Status& status, httplib::Response* res) noexcept {
@@ -30,7 +37,7 @@ void WriteError(const Status& status, httplib::Response* res) noexcept {
                            {"status", std::string(StatusCodeName(status.code()))},
                            {"message", status.message()}};
     res->set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
-                     "application/json");
+                     kJsonType);
   } catch (...) {  // allocation failure: a fixed body
     res->body = "{\"code\":13,\"status\":\"INTERNAL\",\"message\":\"error\"}\n";
   }
@@ -46,7 +53,7 @@ void WriteMessage(const google::protobuf::Message& message, httplib::Response* r
     return;
   }
   res->status = 200;
-  res->set_content(json + "\n", "application/json");
+  res->set_content(json + "\n", kJsonType);
 }
 
 Status ParseBody(const httplib::Request& req, google::protobuf::Message* message) {

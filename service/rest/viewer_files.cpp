@@ -21,7 +21,9 @@ std::string ContentTypeOf(std::string_view name) {
     return name.size() > suffix.size() && name.substr(name.size() - suffix.size()) == suffix;
   };
   if (ends_with(".html")) return "text/html; charset=utf-8";
-  if (ends_with(".js")) return "text/javascript; charset=utf-8";
+  // Not text/javascript: httplib would compress it with brotli on every request, about a
+  // second for three.js (rest_gateway.cpp, kJsonType).
+  if (ends_with(".js")) return "application/javascript; charset=utf-8";
   if (ends_with(".css")) return "text/css; charset=utf-8";
   if (ends_with(".svg")) return "image/svg+xml";
   if (ends_with(".png")) return "image/png";

@@ -29,7 +29,7 @@ inline constexpr std::size_t kMaxViewerFileBytes = std::size_t{16} << 20;
 
 struct ViewerFile {
   std::string content;
-  std::string content_type;  // e.g. "text/javascript; charset=utf-8"
+  std::string content_type;  // e.g. "application/javascript; charset=utf-8"
 };
 
 class ViewerFiles {

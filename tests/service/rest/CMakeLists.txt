@@ -18,3 +18,8 @@ if(TARGET sgalign_viewer AND TARGET sgalign-server AND TARGET sgalign)
   set_tests_properties(rest_viewer_draws_a_mosaic_in_headless_chromium PROPERTIES TIMEOUT 180
                        ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
+
+# The viewer's files, the --viewer-dir flag and the /viewer routes of an in-process server.
+sgalign_test(service_viewer_files_test
+  SOURCES viewer_files_test.cpp ../server_fixture.cpp
+  DEPS sgalign_service_frontend sgalign_service_testing sgalign_client PkgConfig::HTTPLIB)
