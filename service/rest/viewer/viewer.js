@@ -9,8 +9,8 @@
 // object, and the job's metrics in the panel.
 //
 // The page reports where it is in #status: data-state is idle, loading, ready or error; when
-// ready, data-points (points drawn), data-scenes (scenes drawn) and data-colours (their
-// colours, #rrggbb, comma-separated) say what the map shows.
+// ready, data-points (points drawn), data-scenes (scenes drawn), data-colours (their colours,
+// #rrggbb, comma-separated) and data-lines (match lines drawn) say what the map shows.
 (function () {
   'use strict';
 
@@ -32,7 +32,7 @@
   function setStatus(state, text, data) {
     statusEl.dataset.state = state;
     statusEl.textContent = text;
-    for (const key of ['points', 'scenes', 'colours']) delete statusEl.dataset[key];
+    for (const key of ['points', 'scenes', 'colours', 'lines']) delete statusEl.dataset[key];
     Object.assign(statusEl.dataset, data || {});
   }
 
@@ -494,7 +494,9 @@
                   ' points' + (stride > 1 ? ' (one in ' + stride + ')' : '') +
                   (view.lines ? ', ' + plan.lines.length + ' matches' : ''),
               {points: String(points), scenes: String(view.drawn.length),
-               colours: view.drawn.map((d) => d.colour).join(',')});
+               colours: view.drawn.map((d) => d.colour).join(','),
+               lines: String(view.lines ? view.lines.geometry.getAttribute('position').count / 2
+                                        : 0)});
   }
 
   function start() {

@@ -10,13 +10,14 @@ if(TARGET sgalign_python_stubs AND TARGET sgalign-server)
 endif()
 
 # The map viewer (/viewer) in headless Chromium (Debian's chromium, found on PATH when the test
-# runs): a mosaic of generated sub-scans drawn, no console error, points in the screenshot.
+# runs): a mosaic and an align job of generated sub-scans drawn, no console error, points in
+# the screenshot.
 if(TARGET sgalign_viewer AND TARGET sgalign-server AND TARGET sgalign)
-  add_test(NAME rest_viewer_draws_a_mosaic_in_headless_chromium
+  add_test(NAME rest_viewer_draws_a_mosaic_and_a_pair_in_headless_chromium
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py
                    $<TARGET_FILE:sgalign-server> $<TARGET_FILE:sgalign> ${SGALIGN_SOURCE_ROOT})
-  set_tests_properties(rest_viewer_draws_a_mosaic_in_headless_chromium PROPERTIES TIMEOUT 180
-                       ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  set_tests_properties(rest_viewer_draws_a_mosaic_and_a_pair_in_headless_chromium PROPERTIES
+                       TIMEOUT 180 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # The viewer's files, the --viewer-dir flag and the /viewer routes of an in-process server.
