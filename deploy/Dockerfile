@@ -38,7 +38,7 @@ ARG BASE_IMAGE=debian:bookworm-slim
 FROM ${BASE_IMAGE} AS build
 ARG DEBIAN_FRONTEND=noninteractive
 # The -dev packages of scripts/install-deps.sh that the three binaries need (no test,
-# benchmark or training packages).
+# benchmark or training packages), and three.js for the map viewer (libjs-three).
 RUN --mount=type=cache,target=/var/cache/apt,sharing=locked \
     --mount=type=cache,target=/var/lib/apt/lists,sharing=locked \
     rm -f /etc/apt/apt.conf.d/docker-clean \
@@ -48,7 +48,7 @@ RUN --mount=type=cache,target=/var/cache/apt,sharing=locked \
       libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler grpc-proto \
       libssl-dev libeigen3-dev libpcl-dev libqhull-dev libhiredis-dev prometheus-cpp-dev \
       nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libcpp-httplib-dev \
-      libnanoflann-dev \
+      libnanoflann-dev libjs-three \
  >/dev/null
 
 # Only the folders the binaries are built from, so edits elsewhere (docs, tests, deploy) keep
@@ -79,8 +79,9 @@ RUN --mount=type=cache,target=/ccache \
 COPY deploy/runtime-packages.sh deploy/stage-binaries.sh /src/deploy/
 RUN sh deploy/stage-binaries.sh /src/build /binaries && cat /binaries/runtime-packages.txt
 
-# bin/{sgalign-server,sgalign-worker,sgalign} and runtime-packages.txt. `--build-context
-# binaries=DIR` replaces this stage (and so the build stage) with a folder of that layout.
+# bin/{sgalign-server,sgalign-worker,sgalign}, share/sgalign/viewer/ (the map viewer's files)
+# and runtime-packages.txt. `--build-context binaries=DIR` replaces this stage (and so the
+# build stage) with a folder of that layout.
 FROM scratch AS binaries
 COPY --from=build /binaries/ /
 
@@ -111,6 +112,7 @@ RUN apt-get update -qq \
  && mkdir -p /var/lib/sgalign && chown 10001:10001 /var/lib/sgalign
 
 COPY --from=binaries /bin/ /usr/local/bin/
+COPY --from=binaries /share/ /usr/local/share/
 COPY --from=assets /stage/bin/ /usr/local/bin/
 COPY --from=assets /stage/share/ /usr/local/share/
 
