@@ -87,25 +87,24 @@
     return job;
   }
 
-  async function fetchScenes(refs) {
-    const graphs = new Array(refs.length);
+  // Runs task(item, i) for every item, at most SCENE_REQUESTS_IN_FLIGHT at a time, reporting
+  // the count done as `what done/total`.
+  async function inTurn(items, what, task) {
     let next = 0;
     let done = 0;
-    async function fetchInTurn() {
-      while (next < refs.length) {
+    async function takeNext() {
+      while (next < items.length) {
         const i = next++;
-        const answer = await apiGet('v1/scenes/' + pathPart(refs[i]) + '?include_scene=true');
-        graphs[i] = answer.scene || {objects: []};
+        await task(items[i], i);
         done++;
-        setStatus('loading', 'scenes ' + done + '/' + refs.length);
+        setStatus('loading', what + ' ' + done + '/' + items.length);
       }
     }
-    const fetchers = [];
-    for (let k = 0; k < Math.min(SCENE_REQUESTS_IN_FLIGHT, refs.length); k++) {
-      fetchers.push(fetchInTurn());
+    const runners = [];
+    for (let k = 0; k < Math.min(SCENE_REQUESTS_IN_FLIGHT, items.length); k++) {
+      runners.push(takeNext());
     }
-    await Promise.all(fetchers);
-    return graphs;
+    await Promise.all(runners);
   }
 
   // ---- what a job shows --------------------------------------------------------------------
@@ -460,20 +459,25 @@
     }
     const refs = job.sceneRefs || [];
     const wanted = plan.scenes.filter((s) => s.index < refs.length);
-    const graphs = await fetchScenes(wanted.map((s) => refs[s.index]));
+    // The summaries first (small): how many points there are to draw decides the thinning.
+    // Each whole scene then becomes typed arrays as soon as it arrives, so the page never
+    // holds more than a few scenes' JSON at once.
     let total = 0;
-    for (const graph of graphs) {
-      for (const o of graph.objects || []) total += ((o.points && o.points.xyz) || []).length / 3;
-    }
-    const stride = Math.max(1, Math.ceil(total / MAX_POINTS));
-    wanted.forEach((s, i) => {
-      const colour = PALETTE[i % PALETTE.length];
-      const d = sceneGroup(graphs[i], colour, stride);
-      Object.assign(d, {role: s.role, colour: colour, ref: refs[s.index],
-                        sceneId: graphs[i].sceneId, objects: (graphs[i].objects || []).length});
-      d.placement = s.matrix;
-      view.drawn.push(d);
+    await inTurn(wanted, 'scene sizes', async (s) => {
+      const summary = await apiGet('v1/scenes/' + pathPart(refs[s.index]));
+      total += Number(summary.numPoints || 0);
     });
+    const stride = Math.max(1, Math.ceil(total / MAX_POINTS));
+    const drawn = new Array(wanted.length);
+    await inTurn(wanted, 'scenes', async (s, i) => {
+      const answer = await apiGet('v1/scenes/' + pathPart(refs[s.index]) + '?include_scene=true');
+      const graph = answer.scene || {objects: []};
+      const colour = PALETTE[i % PALETTE.length];
+      drawn[i] = Object.assign(sceneGroup(graph, colour, stride), {
+        role: s.role, colour: colour, ref: refs[s.index], sceneId: graph.sceneId,
+        objects: (graph.objects || []).length, placement: s.matrix});
+    });
+    view.drawn = drawn;
     // Scenes with a placement first: a scene drawn beside the reference needs its box.
     const reference = view.drawn.find((d) => d.role === 'reference');
     for (const d of view.drawn.filter((d) => d.placement).concat(
