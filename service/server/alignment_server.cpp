@@ -154,7 +154,9 @@ Status AlignmentServer::Start() {
                                            rest_options);
     SGALIGN_ASSIGN_OR_RETURN(s.rest_port, s.rest->Start(*s.options.rest));
     if (s.options.viewer_dir.empty()) {
-      spdlog::info("sgalign-server: no map viewer files found; /viewer answers 404 (--viewer-dir)");
+      spdlog::info(
+          "sgalign-server: no map viewer (none found, or --viewer-dir off); /viewer "
+          "answers 404");
     } else {
       spdlog::info("sgalign-server: map viewer at /viewer, files from {}", s.options.viewer_dir);
     }

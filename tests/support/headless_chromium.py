@@ -49,6 +49,7 @@ class HeadlessChromium:
             [binary, "--headless", "--remote-debugging-pipe", "--no-sandbox",
              "--no-first-run", "--no-default-browser-check", "--disable-extensions",
              "--disable-background-networking", "--disable-sync", "--mute-audio",
+             "--disable-dev-shm-usage",  # containers often have a small /dev/shm
              "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
              f"--user-data-dir={self._profile.name}", f"--window-size={width},{height}",
              "about:blank"],
