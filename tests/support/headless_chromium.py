@@ -5,7 +5,7 @@ condition, take a PNG screenshot, and collect every console error, uncaught exce
 browser log error (network failures, blocked content) the page caused.
 
 Needs nothing beyond the standard library. Every call has a deadline; the browser runs in a
-temporary profile and is killed by pid when the session closes.
+temporary profile and is killed by pid when it is closed.
 """
 
 import base64
