@@ -22,7 +22,7 @@
 // (default) and the 6-DoF verification. D = 0 is the untilted baseline.
 // docs/geometry.md records the figures and the command.
 //
-// Usage: align_verification_timing DATASET --model M.safetensors --vocab V.txt [--split test]
+// Usage: align_verification_timing DATASET --model M.safetensors --vocab V.txt [--split val]
 //          [--pairs N] [--setting same_frame|moved] [--repeats R] [--seed S] [--register] [--k K]
 //          [--overlap] [--min-similarity F] [--verbose] [--pair SRC_ID/REF_ID]
 //          [--tilt-deg D1,D2,...] [--modalities P,S,R,A] [--refine-model W.safetensors]
@@ -81,7 +81,7 @@ double Median(std::vector<double> v) {
 }
 
 struct Options {
-  std::string dataset, model, vocab, split = "test";
+  std::string dataset, model, vocab, split = "val";
   int pairs = 40;
   bool moved = false;
   int repeats = 5;

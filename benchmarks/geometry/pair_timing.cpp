@@ -13,7 +13,7 @@
 // docs/geometry.md records the figures and the command.
 //
 // Usage: geometry_pair_timing DATASET (--model M.safetensors --vocab V.txt | --random-model)
-//          [--split test] [--pairs N] [--setting same_frame|moved] [--k K] [--seed S]
+//          [--split val] [--pairs N] [--setting same_frame|moved] [--k K] [--seed S]
 //          [--estimator own|pcl] [--no-icp] [--keep-planar] [--verbose] [--memory node|full]
 #include <sys/resource.h>
 #include <unistd.h>
@@ -64,7 +64,7 @@ struct Options {
   std::string model;
   std::string vocab;
   bool random_model = false;
-  std::string split = "test";
+  std::string split = "val";
   int pairs = 20;
   bool moved = false;
   int k = 2;

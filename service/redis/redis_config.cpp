@@ -11,8 +11,8 @@ StatusOr<int> ParseBoundedInt(std::string_view text, int min, int max, std::stri
   const char* end = text.data() + text.size();
   auto [ptr, ec] = std::from_chars(text.data(), end, value);
   if (text.empty() || ec != std::errc() || ptr != end || value < min || value > max) {
-    return InvalidArgument("redis url '{}': {} '{}' is not an integer in [{}, {}]", url, what,
-                           text, min, max);
+    return InvalidArgument("redis url '{}': {} '{}' is not an integer in [{}, {}]", url, what, text,
+                           min, max);
   }
   return value;
 }

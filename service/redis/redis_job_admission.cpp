@@ -8,6 +8,7 @@
 #include "service/redis/redis_queue_lua.h"
 #include "service/redis/redis_script.h"
 #include "service/redis/redis_store_lua.h"
+#include "service/redis/redis_stores.h"
 #include "service/store/tenant.h"
 
 namespace sgalign::redis {
@@ -57,11 +58,17 @@ class RedisJobAdmission final : public service::JobAdmission {
       if (reply->ErrorCode() == "QUEUE_FULL") return QueueFullStatus(reply->str, lane, limit);
       return StatusFromErrorReply(*reply, "submit job");
     }
-    if (!reply->is_array() || reply->elements.size() != 2) {
+    if (!reply->is_array() || reply->elements.size() < 2 || reply->elements.size() > 3) {
       return Internal("submit job: unexpected reply {}", reply->Describe());
     }
     const bool created = reply->elements[0].AsString() == std::optional<std::string>("CREATED");
     const std::string job_id = reply->elements[1].AsString().value_or(id);
+    if (reply->elements.size() == 3) {
+      // The record as the script wrote it, before any worker could take the task.
+      SGALIGN_ASSIGN_OR_RETURN(JobRecord admitted,
+                               JobRecordFromHashReply(job_id, reply->elements[2]));
+      return CreateJobResult{std::move(admitted), created};
+    }
     SGALIGN_ASSIGN_OR_RETURN(JobRecord stored, jobs_.Get(job_id));
     return CreateJobResult{std::move(stored), created};
   }

@@ -122,8 +122,8 @@ class RedisJobQueue final : public service::JobQueue {
     while (!shut_down_.load()) {
       SGALIGN_ASSIGN_OR_RETURN(Delivery delivery, TryDeliver(consumer));
       if (delivery.message) return std::move(delivery.message);
-      const auto left = std::chrono::duration_cast<milliseconds>(
-          give_up - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<milliseconds>(give_up - std::chrono::steady_clock::now());
       if (left.count() <= 0) break;
       // Wait for a new entry in either lane (XREAD reads without taking: the next try takes
       // it, from the lane the policy picks); a reclaim or a due delayed message is found by the
@@ -204,9 +204,8 @@ class RedisJobQueue final : public service::JobQueue {
     std::vector<service::DeadLetter> letters;
     if (limit <= 0) return letters;
     auto lease = pool_->Acquire();
-    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
-                             lease->Call({"XREVRANGE", keys_.DeadLetters(), "+", "-", "COUNT",
-                                          std::to_string(limit)}));
+    SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, lease->Call({"XREVRANGE", keys_.DeadLetters(), "+",
+                                                            "-", "COUNT", std::to_string(limit)}));
     if (!reply.is_array()) return Internal("dead letters: unexpected reply {}", reply.Describe());
     for (const RedisReply& element : reply.elements) {
       SGALIGN_ASSIGN_OR_RETURN(StreamEntry entry, ParseStreamEntry(element));
@@ -216,11 +215,12 @@ class RedisJobQueue final : public service::JobQueue {
       letter.message.payload = entry.Field("payload").value_or("");
       letter.message.delivery_count =
           static_cast<std::int32_t>(ParseInt(entry.Field("delivery_count").value_or("0"), 0));
-      letter.message.enqueue_time = FromMillis(ParseInt(entry.Field("enqueue_ms").value_or("0"), 0));
+      letter.message.enqueue_time =
+          FromMillis(ParseInt(entry.Field("enqueue_ms").value_or("0"), 0));
       const auto code = ParseInt(entry.Field("reason_code").value_or("2"), 2);
-      letter.reason = Status(code >= 1 && code <= 16 ? static_cast<StatusCode>(code)
-                                                     : StatusCode::kUnknown,
-                             entry.Field("reason_message").value_or(""));
+      letter.reason =
+          Status(code >= 1 && code <= 16 ? static_cast<StatusCode>(code) : StatusCode::kUnknown,
+                 entry.Field("reason_message").value_or(""));
       letter.time = FromMillis(ParseInt(entry.Field("time_ms").value_or("0"), 0));
       letters.push_back(std::move(letter));
     }
@@ -308,9 +308,10 @@ StatusOr<std::unique_ptr<service::JobQueue>> CreateRedisJobQueue(
                            *options.max_priority_depth);
   }
   if (options.block_slice >= pool->config().command_timeout) {
-    return InvalidArgument("redis queue: block_slice ({} ms) must be below the command timeout "
-                           "({} ms)",
-                           options.block_slice.count(), pool->config().command_timeout.count());
+    return InvalidArgument(
+        "redis queue: block_slice ({} ms) must be below the command timeout "
+        "({} ms)",
+        options.block_slice.count(), pool->config().command_timeout.count());
   }
   {
     auto lease = pool->Acquire();

@@ -168,11 +168,7 @@ class RedisJobStore final : public service::JobStore {
 
   StatusOr<JobRecord> Get(const std::string& job_id) override {
     SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, Call({"HGETALL", keys_.Job(job_id)}));
-    if (reply.is_array() && reply.elements.empty()) {
-      return NotFound("job '{}' not found (never submitted, or its result expired)", job_id);
-    }
-    SGALIGN_ASSIGN_OR_RETURN(FieldMap fields, FieldsFromFlatArray(reply));
-    return RecordFromFields(job_id, fields);
+    return JobRecordFromHashReply(job_id, reply);
   }
 
   StatusOr<JobListPage> List(const JobListFilter& filter) override {
@@ -365,6 +361,14 @@ class RedisJobStore final : public service::JobStore {
 };
 
 }  // namespace
+
+StatusOr<JobRecord> JobRecordFromHashReply(const std::string& job_id, const RedisReply& reply) {
+  if (reply.is_array() && reply.elements.empty()) {
+    return NotFound("job '{}' not found (never submitted, or its result expired)", job_id);
+  }
+  SGALIGN_ASSIGN_OR_RETURN(FieldMap fields, FieldsFromFlatArray(reply));
+  return RecordFromFields(job_id, fields);
+}
 
 StatusOr<std::unique_ptr<service::JobStore>> CreateRedisJobStore(
     std::shared_ptr<RedisConnectionPool> pool, const RedisStoreOptions& options) {

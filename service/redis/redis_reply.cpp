@@ -37,12 +37,18 @@ std::string RedisReply::Describe() const {
     return s.size() <= kMaxChars ? s : s.substr(0, kMaxChars) + "...";
   };
   switch (type) {
-    case Type::kNil: return "(nil)";
-    case Type::kString: return fmt::format("\"{}\"", clip(str));
-    case Type::kStatus: return clip(str);
-    case Type::kError: return fmt::format("(error) {}", clip(str));
-    case Type::kInteger: return fmt::format("(integer) {}", integer);
-    case Type::kArray: return fmt::format("(array of {})", elements.size());
+    case Type::kNil:
+      return "(nil)";
+    case Type::kString:
+      return fmt::format("\"{}\"", clip(str));
+    case Type::kStatus:
+      return clip(str);
+    case Type::kError:
+      return fmt::format("(error) {}", clip(str));
+    case Type::kInteger:
+      return fmt::format("(integer) {}", integer);
+    case Type::kArray:
+      return fmt::format("(array of {})", elements.size());
   }
   return "(unknown)";
 }

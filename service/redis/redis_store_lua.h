@@ -87,6 +87,9 @@ return {'CREATED', id}
 // anything is written; then the
 // key, the record, the index entry and the stream entry are written together. The record's field
 // task_mid names its first task's message (the orphan sweep below checks it still exists).
+// Returns {'CREATED', id, HGETALL of the record as admitted} (a worker may start the job the
+// moment the script ends, and the submit's answer is the job as it was accepted: QUEUED), or
+// {'CREATED', id} for a resend of the same id, or {'EXISTING', id} for the idempotency key's.
 inline constexpr const char* kAdmitJob = R"lua(
 local index = KEYS[1]
 local prefix, id, idem, mid = ARGV[1], ARGV[2], ARGV[4], ARGV[10]
@@ -112,7 +115,7 @@ local mkey = msg_key(prefix, mid)
 redis.call('HSET', mkey, 'job_id', id, 'payload', ARGV[11], 'enqueue_ms', fmt(now_ms()),
            'deliveries', '0', 'entry', '')
 add_entry(prefix, mid, lane)
-return {'CREATED', id}
+return {'CREATED', id, redis.call('HGETALL', key)}
 )lua";
 
 // The orphan sweep, step 1 (run with kStorePrelude and kQueuePrelude). KEYS: index.

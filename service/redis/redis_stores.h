@@ -18,8 +18,10 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "service/redis/redis_connection_pool.h"
+#include "service/redis/redis_reply.h"
 #include "service/store/job_store.h"
 #include "service/store/scene_store.h"
 
@@ -38,6 +40,11 @@ struct RedisStoreOptions {
 
 StatusOr<std::unique_ptr<service::JobStore>> CreateRedisJobStore(
     std::shared_ptr<RedisConnectionPool> pool, const RedisStoreOptions& options = {});
+
+// A job record from the reply of HGETALL on its hash (a flat array of field, value), as Get()
+// reads it; for scripts that return the record they wrote in the same atomic step.
+StatusOr<service::JobRecord> JobRecordFromHashReply(const std::string& job_id,
+                                                    const RedisReply& reply);
 
 StatusOr<std::unique_ptr<service::SceneStore>> CreateRedisSceneStore(
     std::shared_ptr<RedisConnectionPool> pool, const RedisStoreOptions& options = {});

@@ -69,8 +69,8 @@ StatusOr<StreamEntry> ParseStreamEntry(const RedisReply& reply) {
 
 Status EnsureConsumerGroup(RedisConnection& connection, const std::string& stream,
                            const std::string& group) {
-  SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, connection.Command({"XGROUP", "CREATE", stream,
-                                                                 group, "0", "MKSTREAM"}));
+  SGALIGN_ASSIGN_OR_RETURN(
+      RedisReply reply, connection.Command({"XGROUP", "CREATE", stream, group, "0", "MKSTREAM"}));
   if (reply.is_error() && reply.ErrorCode() != "BUSYGROUP") {
     return Internal("redis XGROUP CREATE {} {}: {}", stream, group, reply.str);
   }
@@ -95,8 +95,8 @@ StatusOr<std::vector<StreamEntry>> StreamReadGroup(RedisConnection& connection,
                                                    const std::string& group,
                                                    const std::string& consumer, int count,
                                                    std::chrono::milliseconds block) {
-  std::vector<std::string> command = {"XREADGROUP", "GROUP", group, consumer,
-                                      "COUNT", std::to_string(std::max(1, count))};
+  std::vector<std::string> command = {"XREADGROUP", "GROUP", group,
+                                      consumer,     "COUNT", std::to_string(std::max(1, count))};
   if (block.count() > 0) {
     command.push_back("BLOCK");
     command.push_back(std::to_string(block.count()));
@@ -150,9 +150,8 @@ StatusOr<std::int64_t> StreamAck(RedisConnection& connection, const std::string&
 StatusOr<std::vector<PendingEntry>> StreamPending(RedisConnection& connection,
                                                   const std::string& stream,
                                                   const std::string& group, int count) {
-  SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
-                           connection.Call({"XPENDING", stream, group, "-", "+",
-                                            std::to_string(std::max(1, count))}));
+  SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, connection.Call({"XPENDING", stream, group, "-", "+",
+                                                              std::to_string(std::max(1, count))}));
   if (!reply.is_array()) return Malformed("XPENDING", reply);
   std::vector<PendingEntry> pending;
   pending.reserve(reply.elements.size());
@@ -183,12 +182,10 @@ StatusOr<std::int64_t> StreamLength(RedisConnection& connection, const std::stri
 }
 
 StatusOr<std::vector<StreamEntry>> StreamRange(RedisConnection& connection,
-                                               const std::string& stream,
-                                               const std::string& start, const std::string& end,
-                                               int count) {
-  SGALIGN_ASSIGN_OR_RETURN(RedisReply reply,
-                           connection.Call({"XRANGE", stream, start, end, "COUNT",
-                                            std::to_string(std::max(1, count))}));
+                                               const std::string& stream, const std::string& start,
+                                               const std::string& end, int count) {
+  SGALIGN_ASSIGN_OR_RETURN(RedisReply reply, connection.Call({"XRANGE", stream, start, end, "COUNT",
+                                                              std::to_string(std::max(1, count))}));
   return ParseEntryList(reply);
 }
 

@@ -36,9 +36,9 @@ struct PendingEntry {
 };
 
 struct ClaimedEntries {
-  std::vector<StreamEntry> entries;          // now pending to the claiming consumer
-  std::vector<std::string> deleted_ids;      // were pending but the entry is gone (XDEL/trim)
-  std::string next_cursor = "0-0";           // "0-0": the scan reached the end of the PEL
+  std::vector<StreamEntry> entries;      // now pending to the claiming consumer
+  std::vector<std::string> deleted_ids;  // were pending but the entry is gone (XDEL/trim)
+  std::string next_cursor = "0-0";       // "0-0": the scan reached the end of the PEL
 };
 
 // XGROUP CREATE <stream> <group> 0 MKSTREAM; an existing group is fine (BUSYGROUP ignored).
@@ -84,9 +84,8 @@ StatusOr<std::int64_t> StreamLength(RedisConnection& connection, const std::stri
 
 // XRANGE <stream> <start> <end> COUNT <count>.
 StatusOr<std::vector<StreamEntry>> StreamRange(RedisConnection& connection,
-                                               const std::string& stream,
-                                               const std::string& start, const std::string& end,
-                                               int count);
+                                               const std::string& stream, const std::string& start,
+                                               const std::string& end, int count);
 
 // Parses one entry reply [id, [field, value, ...]]. Exposed for the queue's script replies.
 StatusOr<StreamEntry> ParseStreamEntry(const RedisReply& reply);

@@ -3,6 +3,7 @@
 // RESOURCE_EXHAUSTED, and the orphan sweep gives a QUEUED record without a task a new one.
 #include "service/redis/redis_job_admission.h"
 
+#include <atomic>
 #include <optional>
 #include <set>
 #include <thread>
@@ -84,6 +85,37 @@ TEST_F(RedisJobAdmissionTest, AdmittedJobHasItsTaskInTheStream) {
   EXPECT_EQ(admitted->record.state, JobState::kQueued);
   EXPECT_EQ(b.queue->Stats()->depth(), 1);
   EXPECT_EQ(TakeAndAck(), "task-of-" + admitted->record.job_id);
+}
+
+// A worker may take the task the moment the admission script ends; the submit's answer is still
+// the job as it was accepted (QUEUED, version 1), as the API promises, never a later state.
+TEST_F(RedisJobAdmissionTest, TheAnswerIsTheJobAsAdmittedEvenWhenAWorkerStartsItAtOnce) {
+  ServiceBackend& b = Backend(1000);
+  std::atomic<bool> stop{false};
+  std::atomic<int> started{0};
+  std::thread worker([&] {
+    while (!stop.load()) {
+      auto m = b.queue->Dequeue("eager-worker", std::chrono::milliseconds(20));
+      if (!m.ok() || !m->has_value()) continue;
+      const std::string job_id = (*m)->payload.substr(std::string("task-of-").size());
+      if (b.jobs->MarkRunning(job_id, "eager-worker").ok()) ++started;
+      (void)b.queue->Ack(**m);
+    }
+  });
+  for (int i = 0; i < 60; ++i) {
+    auto admitted = b.admission->Admit(AlignRequest(), TaskOf);
+    ASSERT_TRUE(admitted.ok()) << admitted.status().ToString();
+    EXPECT_EQ(admitted->record.state, JobState::kQueued) << i;
+    EXPECT_EQ(admitted->record.version, 1U) << i;
+    EXPECT_TRUE(admitted->record.worker_id.empty()) << i;
+  }
+  // The worker took the tasks while the admissions went on (and takes the rest now).
+  for (int i = 0; i < 500 && started.load() < 60; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  stop = true;
+  worker.join();
+  EXPECT_EQ(started.load(), 60);
 }
 
 TEST_F(RedisJobAdmissionTest, AdmittedJobKeepsItsTenantAndItsKeyIsScopedToIt) {
