@@ -25,6 +25,14 @@ option(SGALIGN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # Sanitizers for every target of the build, e.g. -DSGALIGN_SANITIZE=address,undefined (docs/
 # reliability.md). Any undefined behaviour ends the test that hit it instead of being reported.
 set(SGALIGN_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list; empty: none")
+# The libFuzzer targets of fuzz/ (docs/reliability.md, "Fuzzing"). clang only. Every library is
+# then compiled with libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link) and, unless
+# SGALIGN_SANITIZE says otherwise, with address,undefined; the test suites of the same build run
+# sanitized too (the instrumentation's hooks are no-ops without libFuzzer).
+option(SGALIGN_FUZZ "Build the libFuzzer targets of fuzz/ (needs clang)" OFF)
+if(SGALIGN_FUZZ)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/SgalignFuzz.cmake)
+endif()
 if(SGALIGN_SANITIZE)
   add_compile_options(-fsanitize=${SGALIGN_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${SGALIGN_SANITIZE})
@@ -71,4 +79,8 @@ endif()
 if(SGALIGN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
+endif()
+
+if(SGALIGN_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -48,15 +48,7 @@ void WriteMessage(const google::protobuf::Message& message, httplib::Response* r
 }
 
 Status ParseBody(const httplib::Request& req, google::protobuf::Message* message) {
-  if (req.body.empty()) return Status::Ok();  // all fields default
-  google::protobuf::util::JsonParseOptions options;
-  options.ignore_unknown_fields = false;
-  auto s = google::protobuf::util::JsonStringToMessage(req.body, message, options);
-  if (!s.ok()) {
-    return InvalidArgument("the request body is not a valid {} in JSON: {}",
-                           message->GetDescriptor()->name(), std::string(s.message()));
-  }
-  return Status::Ok();
+  return ParseRequestJson(req.body, message);
 }
 
 StatusOr<std::optional<std::chrono::nanoseconds>> TimeoutParam(const httplib::Request& req) {
@@ -71,6 +63,19 @@ StatusOr<std::optional<std::chrono::nanoseconds>> TimeoutParam(const httplib::Re
 }
 
 }  // namespace
+
+Status ParseRequestJson(std::string_view body, google::protobuf::Message* message) {
+  if (body.empty()) return Status::Ok();  // all fields default
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = false;
+  auto s = google::protobuf::util::JsonStringToMessage(
+      google::protobuf::StringPiece(body.data(), body.size()), message, options);
+  if (!s.ok()) {
+    return InvalidArgument("the request body is not a valid {} in JSON: {}",
+                           message->GetDescriptor()->name(), std::string(s.message()));
+  }
+  return Status::Ok();
+}
 
 int HttpStatusOf(StatusCode code) {
   switch (code) {

@@ -28,7 +28,9 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 
+#include <google/protobuf/message.h>
 #include <prometheus/registry.h>
 
 #include "service/api/alignment_api.h"
@@ -52,6 +54,11 @@ struct RestOptions {
 
 // The HTTP status for a gRPC code (Google's standard mapping).
 int HttpStatusOf(StatusCode code);
+
+// Reads a request body as every API route does: the proto JSON mapping into `message`, unknown
+// fields refused; INVALID_ARGUMENT naming the message type when the body does not parse. An
+// empty body leaves every field at its default.
+Status ParseRequestJson(std::string_view body, google::protobuf::Message* message);
 
 class RestGateway {
  public:

@@ -96,8 +96,9 @@ StatusOr<LoadedInput> LoadPly(const fs::path& file, const ValidationLimits& limi
 StatusOr<LoadedInput> LoadNpy(const fs::path& file, const ValidationLimits& limits) {
   SGALIGN_ASSIGN_OR_RETURN(NpyArray array, ReadNpy(file));
   if (!array.fields.empty()) {
-    SGALIGN_ASSIGN_OR_RETURN(LabelledCloud cloud, ReadSubscanNpy(file));
-    return SceneFromLabelledCloud(file, std::move(cloud), kFormatSubscanNpy, limits);
+    auto cloud = SubscanFromNpy(array);
+    if (!cloud.ok()) return cloud.status().WithContext(file.string());
+    return SceneFromLabelledCloud(file, std::move(*cloud), kFormatSubscanNpy, limits);
   }
   const bool points = array.shape.size() == 2 && array.shape[1] == 3 &&
                       (array.descr == "<f4" || array.descr == "<f8");

@@ -499,28 +499,24 @@ Status WriteNpyInt32(const std::filesystem::path& file, const std::vector<std::s
                   std::span(reinterpret_cast<const std::uint8_t*>(values.data()), values.size_bytes()));
 }
 
-StatusOr<LabelledCloud> ReadSubscanNpy(const std::filesystem::path& file) {
-  const std::string name = file.string();
-  SGALIGN_ASSIGN_OR_RETURN(NpyArray a, ReadNpy(file));
-  auto fail = [&name](const Status& s) { return s.WithContext(name); };
+StatusOr<LabelledCloud> SubscanFromNpy(const NpyArray& a) {
   if (a.fields.empty()) {
-    return InvalidArgument("{}: not a sub-scan dump: dtype '{}' is not structured", name, a.descr);
+    return InvalidArgument("not a sub-scan dump: dtype '{}' is not structured", a.descr);
   }
   if (a.shape.size() != 1) {
-    return InvalidArgument("{}: not a sub-scan dump: shape {} is not one-dimensional", name,
+    return InvalidArgument("not a sub-scan dump: shape {} is not one-dimensional",
                            ShapeLiteral(a.shape));
   }
   std::array<std::optional<FieldReader>, 3> xyz;
   constexpr std::array<std::string_view, 3> kAxes = {"x", "y", "z"};
   for (std::size_t k = 0; k < 3; ++k) {
-    auto f = FindNumericField(a, kAxes[k], true);
-    if (!f.ok()) return fail(f.status());
-    if (!*f) return InvalidArgument("{}: not a sub-scan dump: no field '{}'", name, kAxes[k]);
-    xyz[k] = **f;
+    SGALIGN_ASSIGN_OR_RETURN(auto f, FindNumericField(a, kAxes[k], true));
+    if (!f) return InvalidArgument("not a sub-scan dump: no field '{}'", kAxes[k]);
+    xyz[k] = *f;
   }
   auto int_field = [&](std::string_view field) { return FindNumericField(a, field, false); };
   SGALIGN_ASSIGN_OR_RETURN(auto object_id, int_field("objectId"));
-  if (!object_id) return InvalidArgument("{}: not a sub-scan dump: no field 'objectId'", name);
+  if (!object_id) return InvalidArgument("not a sub-scan dump: no field 'objectId'");
   SGALIGN_ASSIGN_OR_RETURN(auto red, int_field("red"));
   SGALIGN_ASSIGN_OR_RETURN(auto green, int_field("green"));
   SGALIGN_ASSIGN_OR_RETURN(auto blue, int_field("blue"));
@@ -562,7 +558,7 @@ StatusOr<LabelledCloud> ReadSubscanNpy(const std::filesystem::path& file) {
       (*out)[i] = static_cast<typename std::decay_t<decltype(*out)>::value_type>(v);
     });
     if (bad == n) return Status::Ok();
-    return InvalidArgument("{}: item {}: {} {} is not {}", name, bad, f.field->name, bad_value, what);
+    return InvalidArgument("item {}: {} {} is not {}", bad, f.field->name, bad_value, what);
   };
   auto ids = [&](const FieldReader& f, std::vector<std::int32_t>* out) {
     return labels(f, out, [](double v) {
@@ -578,6 +574,13 @@ StatusOr<LabelledCloud> ReadSubscanNpy(const std::filesystem::path& file) {
   if (nyu40) SGALIGN_RETURN_IF_ERROR(classes(*nyu40, &cloud.nyu40));
   if (eigen13) SGALIGN_RETURN_IF_ERROR(classes(*eigen13, &cloud.eigen13));
   if (rio27) SGALIGN_RETURN_IF_ERROR(classes(*rio27, &cloud.rio27));
+  return cloud;
+}
+
+StatusOr<LabelledCloud> ReadSubscanNpy(const std::filesystem::path& file) {
+  SGALIGN_ASSIGN_OR_RETURN(NpyArray array, ReadNpy(file));
+  auto cloud = SubscanFromNpy(array);
+  if (!cloud.ok()) return cloud.status().WithContext(file.string());
   return cloud;
 }
 

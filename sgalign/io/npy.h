@@ -67,6 +67,8 @@ Status WriteNpyInt32(const std::filesystem::path& file, const std::vector<std::s
 // red, green, blue (all three, integer), globalId (integer), NYU40, Eigen13, RIO27 (integer,
 // 0..255). Label vectors of absent fields are left empty.
 StatusOr<LabelledCloud> ReadSubscanNpy(const std::filesystem::path& file);
+// As ReadSubscanNpy, from an array already read (ParseNpy); messages name no file.
+StatusOr<LabelledCloud> SubscanFromNpy(const NpyArray& array);
 
 // Writes exactly the reference dtype, in this order, shape (N,):
 //   x, y, z '<f4'; red, green, blue '|u1'; objectId, globalId '<i2'; NYU40, Eigen13, RIO27 '|u1'.

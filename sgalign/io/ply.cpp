@@ -631,9 +631,11 @@ Status CheckColours(const PointCloud& cloud) {
 
 }  // namespace
 
+StatusOr<LabelledCloud> ParsePlyVertices(std::string_view bytes) { return DecodePly(bytes); }
+
 StatusOr<LabelledCloud> ReadPlyVertices(const std::filesystem::path& file) {
   SGALIGN_ASSIGN_OR_RETURN(std::string bytes, ReadFileBytes(file));
-  auto cloud = DecodePly(bytes);
+  auto cloud = ParsePlyVertices(bytes);
   if (!cloud.ok()) return cloud.status().WithContext(file.string());
   return cloud;
 }

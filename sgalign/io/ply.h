@@ -19,6 +19,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string_view>
 #include <vector>
 
 #include "sgalign/core/scene_graph.h"
@@ -52,6 +53,9 @@ Status WriteColouredPartsPly(const std::filesystem::path& file,
 // (integers), NYU40, Eigen13, RIO27 (0..255), names matched case-insensitively. Label vectors
 // of properties the file lacks are empty. Non-integer or out-of-range label values are errors.
 StatusOr<LabelledCloud> ReadPlyVertices(const std::filesystem::path& file);
+// As ReadPlyVertices, from the bytes of a whole PLY file already in memory; messages name no
+// file.
+StatusOr<LabelledCloud> ParsePlyVertices(std::string_view bytes);
 
 // A 3RScan labelled mesh: as ReadPlyVertices, but the objectId property is required.
 StatusOr<LabelledCloud> ReadLabelledPly(const std::filesystem::path& file);
