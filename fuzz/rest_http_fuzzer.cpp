@@ -157,8 +157,11 @@ void CheckReplies(std::string_view reply) {
     const std::size_t length = std::strtoull(length_text.c_str(), nullptr, 10);
     if (reply.size() - pos < length) return;
     const std::string_view body = reply.substr(pos, length);
-    if (Lower(HeaderValue(head, "content-type")).rfind("application/json", 0) == 0) {
-      Check(nlohmann::json::accept(body), "a JSON reply is valid JSON");
+    if (Lower(HeaderValue(head, "content-type")).rfind("application/json", 0) == 0 &&
+        !nlohmann::json::accept(body)) {
+      std::fprintf(stderr, "reply:\n%.*s\n%.*s\n", static_cast<int>(head.size()), head.data(),
+                   static_cast<int>(std::min<std::size_t>(body.size(), 4096)), body.data());
+      Check(false, "a JSON reply is valid JSON");
     }
     pos += length;
   }

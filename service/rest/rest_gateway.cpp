@@ -357,6 +357,11 @@ struct RestGateway::Impl {
     // headers and before it reads any content, and asks the expect handler before it answers
     // "100 Continue". An unauthenticated request therefore costs its headers only.
     s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      // httplib cuts every routed response to the request's Range header (two ranges make a
+      // multipart body), JSON errors and API replies included: a client sent `Range: bytes=0-1`
+      // got `{"` with status 400. No route serves byte ranges, so they are dropped here, before
+      // any handler runs. (httplib passes its own non-const Request as const.)
+      const_cast<httplib::Request&>(req).ranges.clear();
       if (!NeedsToken(req)) return httplib::Server::HandlerResponse::Unhandled;
       if (RestConnectionQueue::ConnectionIsOverloaded()) {
         WriteError(Status(StatusCode::kUnavailable,

@@ -162,6 +162,24 @@ TEST_F(RestRobustnessTest, InvalidUtf8HeadersAreUnauthenticatedWithTokensOn) {
   EXPECT_EQ(SendRaw(RestPort(), Get("/healthz")).status, 200);
 }
 
+// Found by fuzz_rest_http: httplib applied a Range header to every reply, so `Range: bytes=0-1`
+// turned a JSON error into the two bytes `{"`, and two ranges into a multipart body.
+TEST_F(RestRobustnessTest, RangeHeadersNeverCutAJsonReply) {
+  for (const std::string& range : {std::string("bytes=0-1"), std::string("bytes=5-"),
+                                   std::string("bytes=0-0,2-3"), std::string("bytes=100000-")}) {
+    const std::string header = "Range: " + range + "\r\n";
+    ExpectJsonError(SendRaw(RestPort(), Get("/v1/jobs/job-unknown", header)), 404, "NOT_FOUND");
+    ExpectJsonError(SendRaw(RestPort(), Post("/v1/jobs", "{\"spec\": {}}", header)), 400,
+                    "INVALID_ARGUMENT");
+    ExpectJsonError(SendRaw(RestPort(), Get("/v1/nothing-here", header)), 404, "NOT_FOUND");
+    const RawReply listed = SendRaw(RestPort(), Get("/v1/jobs", header));
+    EXPECT_EQ(listed.status, 200) << range;
+    EXPECT_FALSE(nlohmann::json::parse(listed.body, nullptr, false).is_discarded())
+        << range << ": " << listed.body;
+  }
+  ExpectHealthyAndServing();
+}
+
 TEST_F(RestRobustnessTest, RequestsThatAreNotHttpAreAnsweredOrDroppedAndTheServerStaysUp) {
   for (const std::string& junk :
        {std::string("\xff\xfe\xfd\r\n\r\n"), std::string("GET\r\n\r\n"),
