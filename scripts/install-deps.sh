@@ -11,6 +11,10 @@ packages=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libcpp-httplib-dev libnanoflann-dev
   python3-torch python3-numpy python3-grpcio libopenblas0-pthread
   clang-format
+  # The sanitized test suites and the fuzz targets (fuzz/run.sh): clang, its runtime with
+  # libFuzzer and the sanitizers (only recommended by clang, so not pulled in by
+  # --no-install-recommends), and llvm-symbolizer for readable sanitizer reports.
+  clang libclang-rt-14-dev llvm
 )
 
 missing=()

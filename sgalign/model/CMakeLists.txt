@@ -6,9 +6,11 @@
 set_source_files_properties(encoder_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 # gcc 12 reports false -Wuninitialized / -Wmaybe-uninitialized inside its own avx512fintrin.h
 # (the _mm*_undefined_* intrinsics are self-initialised by design, gcc bug 105593) when Eigen's
-# AVX-512 packets are inlined; silenced for this one file only.
+# AVX-512 packets are inlined; silenced for this one file only (clang has no
+# -Wmaybe-uninitialized).
 set_source_files_properties(encoder_kernels_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx2;-mfma;-Wno-uninitialized;-Wno-maybe-uninitialized")
+  COMPILE_OPTIONS
+  "-mavx512f;-mavx512vl;-mavx2;-mfma;-Wno-uninitialized;$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>")
 
 sgalign_library(sgalign_model
   SOURCES encoder_kernels.cpp encoder_kernels_baseline.cpp encoder_kernels_avx2.cpp

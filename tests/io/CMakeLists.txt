@@ -1,5 +1,9 @@
 # Tests of sgalign/io: every reader and writer on real files in a temporary folder, and the
-# committed fixtures under tests/data/rscan and tests/data/io.
+# committed fixtures under tests/data/rscan and tests/data/io. Every test here carries the label
+# "io" (`ctest -L io`); those of the `sgalign inspect` command also "cli" (they need the whole
+# command-line tool, which the sanitized CI step does not build).
+set_property(DIRECTORY PROPERTY LABELS io)
+
 sgalign_test(io_test
   SOURCES scene_json_test.cpp ply_test.cpp npy_test.cpp rscan_test.cpp labelled_cloud_test.cpp
           load_any_test.cpp
@@ -29,4 +33,7 @@ if(TARGET sgalign)
            COMMAND $<TARGET_FILE:sgalign> inspect ${SGALIGN_IO_DATA}/rscan/objects.json
                    ${SGALIGN_IO_DATA}/io/truncated.ply)
   set_tests_properties(io_inspect_exits_1_on_a_bad_file PROPERTIES WILL_FAIL TRUE)
+  set_tests_properties(io_inspect_reads_3dssg_fixture
+    io_inspect_prints_json_for_labelled_ply_and_data_npy io_inspect_names_the_truncated_file
+    io_inspect_exits_1_on_a_bad_file PROPERTIES LABELS cli)
 endif()
