@@ -18,6 +18,7 @@
 // server died), a reply that is not HTTP, and a JSON reply that is not valid JSON.
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -84,6 +85,24 @@ void StartServer() {
   g_rest_port = server->rest_port();
 }
 
+// connect() that survives signals: libFuzzer's timer (SIGALRM, every second) interrupts it, and
+// an interrupted connect goes on in the background; poll() then waits for its outcome.
+bool Connect(int fd, const sockaddr_in& addr) {
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) == 0) return true;
+  if (errno != EINTR) return false;
+  pollfd p{fd, POLLOUT, 0};
+  int ready = 0;
+  do {
+    ready = ::poll(&p, 1, 30'000);
+  } while (ready < 0 && errno == EINTR);
+  if (ready <= 0) return false;
+  int error = 0;
+  socklen_t length = sizeof(error);
+  if (::getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &length) != 0) return false;
+  errno = error;
+  return error == 0;
+}
+
 // One connection: sends `request`, half-closes, returns everything the server sent.
 std::string Exchange(std::string_view request) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -95,11 +114,26 @@ std::string Exchange(std::string_view request) {
   timeval timeout{30, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
   ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof(timeout));
-  Check(::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) == 0,
-        "the REST gateway accepts a connection");
+  // This side closes first (the half-close below), so each connection leaves a TIME_WAIT entry
+  // for 60 s: at hundreds of inputs a second one source address runs out of ephemeral ports. The
+  // connections therefore come from 127.1.x.y in turn (all of 127/8 is loopback), each address
+  // reused only after 64,000 connections.
+  static std::uint32_t next_source = 0;
+  sockaddr_in source{};
+  source.sin_family = AF_INET;
+  source.sin_addr.s_addr = htonl((127U << 24) | (1U << 16) | (1U + next_source++ % 64000U));
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&source), sizeof(source)) != 0) {
+    std::perror("bind");
+    Check(false, "the client socket binds to a loopback address");
+  }
+  if (!Connect(fd, addr)) {
+    std::perror("connect");
+    Check(false, "the REST gateway accepts a connection");
+  }
   std::size_t sent = 0;
   while (sent < request.size()) {
     const ssize_t n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;  // the server may answer and close before it has read everything
     sent += static_cast<std::size_t>(n);
   }

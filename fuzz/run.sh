@@ -95,7 +95,7 @@ for t in "${targets[@]}"; do
     exit 2
   fi
   find "$build_dir/fuzz-findings/$t" -type f -name '*-*' 2>/dev/null | sort >"$build_dir/fuzz-logs/$t.before" || true
-  echo "fuzzing $t (${runs:+$runs runs}${runs:-$seconds s})"
+  if [ -n "$runs" ]; then echo "fuzzing $t: $runs runs"; else echo "fuzzing $t: $seconds s"; fi
   run_target "$t" &
   running=$((running + 1))
   if ((running >= parallel)); then
