@@ -11,7 +11,12 @@ packages=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libcpp-httplib-dev libnanoflann-dev
   python3-torch python3-numpy python3-grpcio python3-protobuf python3-yaml libopenblas0-pthread
   clang-format
+  # The map viewer (three.js, served by the REST front end) and its browser test.
   libjs-three chromium
+  # The sanitized test suites and the fuzz targets (fuzz/run.sh): clang, its runtime with
+  # libFuzzer and the sanitizers (only recommended by clang, so not pulled in by
+  # --no-install-recommends), and llvm-symbolizer for readable sanitizer reports.
+  clang libclang-rt-14-dev llvm
 )
 
 missing=()

@@ -57,15 +57,7 @@ void WriteMessage(const google::protobuf::Message& message, httplib::Response* r
 }
 
 Status ParseBody(const httplib::Request& req, google::protobuf::Message* message) {
-  if (req.body.empty()) return Status::Ok();  // all fields default
-  google::protobuf::util::JsonParseOptions options;
-  options.ignore_unknown_fields = false;
-  auto s = google::protobuf::util::JsonStringToMessage(req.body, message, options);
-  if (!s.ok()) {
-    return InvalidArgument("the request body is not a valid {} in JSON: {}",
-                           message->GetDescriptor()->name(), std::string(s.message()));
-  }
-  return Status::Ok();
+  return ParseRequestJson(req.body, message);
 }
 
 StatusOr<std::optional<std::chrono::nanoseconds>> TimeoutParam(const httplib::Request& req) {
@@ -80,6 +72,19 @@ StatusOr<std::optional<std::chrono::nanoseconds>> TimeoutParam(const httplib::Re
 }
 
 }  // namespace
+
+Status ParseRequestJson(std::string_view body, google::protobuf::Message* message) {
+  if (body.empty()) return Status::Ok();  // all fields default
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = false;
+  auto s = google::protobuf::util::JsonStringToMessage(
+      google::protobuf::StringPiece(body.data(), body.size()), message, options);
+  if (!s.ok()) {
+    return InvalidArgument("the request body is not a valid {} in JSON: {}",
+                           message->GetDescriptor()->name(), std::string(s.message()));
+  }
+  return Status::Ok();
+}
 
 int HttpStatusOf(StatusCode code) {
   switch (code) {
@@ -393,6 +398,11 @@ struct RestGateway::Impl {
     // headers and before it reads any content, and asks the expect handler before it answers
     // "100 Continue". An unauthenticated request therefore costs its headers only.
     s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      // httplib cuts every routed response to the request's Range header (two ranges make a
+      // multipart body), JSON errors and API replies included: a client sent `Range: bytes=0-1`
+      // got `{"` with status 400. No route serves byte ranges, so they are dropped here, before
+      // any handler runs. (httplib passes its own non-const Request as const.)
+      const_cast<httplib::Request&>(req).ranges.clear();
       if (!NeedsToken(req)) return httplib::Server::HandlerResponse::Unhandled;
       if (RestConnectionQueue::ConnectionIsOverloaded()) {
         WriteError(Status(StatusCode::kUnavailable,
