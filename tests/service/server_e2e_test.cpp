@@ -87,12 +87,9 @@ TEST_F(ServerE2eTest, GrpcUploadSubmitAndFollowReturnsTheMatches) {
   auto job = c->Submit(AlignSpec(SceneByRef(uploaded->scene_ref()),
                                  SceneInline(MakeScene("ref", 3, Eigen::Vector3f(2, 0, 0)))));
   ASSERT_TRUE(job.ok()) << job.status().ToString();
-  // The embedded backend answers with the record it admitted (QUEUED); the Redis one reads the
-  // record back after its admission script, by when a worker may have taken the task, or even
-  // finished it (seen under the sanitizers' slowdown).
-  EXPECT_TRUE(job->state() == v1::JOB_STATE_QUEUED || job->state() == v1::JOB_STATE_RUNNING ||
-              job->state() == v1::JOB_STATE_SUCCEEDED)
-      << job->state();
+  // Both backends answer with the record as admitted, whatever a worker did with it since
+  // (over Redis the admission script returns it: RedisJobAdmissionTest.TheAnswerIsTheJobAs...).
+  EXPECT_EQ(job->state(), v1::JOB_STATE_QUEUED);
   ASSERT_EQ(job->scene_refs_size(), 2);
   EXPECT_EQ(job->scene_refs(0), uploaded->scene_ref());
   int snapshots = 0;
