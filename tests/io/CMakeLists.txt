@@ -40,5 +40,6 @@ if(TARGET sgalign)
   set_tests_properties(io_inspect_exits_1_on_a_bad_file PROPERTIES WILL_FAIL TRUE)
   set_tests_properties(io_inspect_reads_3dssg_fixture
     io_inspect_prints_json_for_labelled_ply_and_data_npy io_inspect_names_the_truncated_file
-    io_inspect_exits_1_on_a_bad_file PROPERTIES LABELS cli)
+    io_inspect_exits_1_on_a_bad_file io_inspect_names_data_npy_objects_by_class
+    PROPERTIES LABELS cli)
 endif()

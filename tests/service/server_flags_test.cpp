@@ -105,7 +105,7 @@ TEST(ServerFlags, BadPriorityDepthIsAClearErrorNamingTheFlag) {
     EXPECT_EQ(Parse({"--max-priority-depth", bad}).status().code(), StatusCode::kInvalidArgument)
         << "the server's options are refused as well: " << bad;
   }
-  EXPECT_THROW(ParseBudgets({"--max-priority-depth", "many"}), CLI::ParseError);
+  EXPECT_THROW((void)ParseBudgets({"--max-priority-depth", "many"}), CLI::ParseError);
   EXPECT_EQ(ParseBudgets({"--max-queue-depth", "0"}).status().code(), StatusCode::kInvalidArgument);
 }
 

@@ -5,8 +5,10 @@ if(TARGET sgalign_python_stubs AND TARGET sgalign-server)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/openapi_test.py
                    $<TARGET_FILE:sgalign-server> ${SGALIGN_SOURCE_ROOT}
                    ${CMAKE_BINARY_DIR}/client/python)
+  # Label cli: it runs the built programs (sgalign-server, the generator of the document), so
+  # the normal build runs it, not the sanitized suites (scripts/test-sanitized.sh).
   set_tests_properties(rest_openapi_matches_the_gateway PROPERTIES TIMEOUT 300
-                       ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+                       ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" LABELS cli)
 endif()
 
 # The map viewer (/viewer) in headless Chromium (Debian's chromium, found on PATH when the test
@@ -17,7 +19,7 @@ if(TARGET sgalign_viewer AND TARGET sgalign-server AND TARGET sgalign)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py
                    $<TARGET_FILE:sgalign-server> $<TARGET_FILE:sgalign> ${SGALIGN_SOURCE_ROOT})
   set_tests_properties(rest_viewer_draws_a_mosaic_and_a_pair_in_headless_chromium PROPERTIES
-                       TIMEOUT 180 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+                       TIMEOUT 180 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" LABELS cli)
 endif()
 
 # The viewer's files, the --viewer-dir flag and the /viewer routes of an in-process server.
