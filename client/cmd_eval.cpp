@@ -464,26 +464,61 @@ struct TuneArgs {
 };
 
 // The tuned parameters, in the order of the report, with their grids and criteria.
+// Where a parameter's criterion is read: the node-matching evaluation's assignment variants
+// (F1) or verified-ranking variants (MRR), keyed `variant` + value; or the overlap decisions
+// on the pipeline's verified Align.
+enum class TuneSource { kAssignment, kVerifiedRanking, kOverlap };
+
 struct TuneParameterSpec {
   const char* name;       // the AlignOptions field
   const char* criterion;  // what the grid maximises, on validation
   std::vector<float> grid;
+  TuneSource source;
+  const char* variant = "";  // the evaluation's variant key before the value
+  bool integer = false;      // the value is a count (the key spells it without decimals)
 };
 
 const std::vector<TuneParameterSpec>& TuneParameterSpecs() {
   static const std::vector<TuneParameterSpec> specs = {
       {"min_similarity",
        "F1 of the verified Hungarian assignment",
-       {0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F}},
-      {"consistency_threshold", "MRR of the verified ranking", {0.2F, 0.3F, 0.45F, 0.6F}},
-      {"consistency_size_factor", "MRR of the verified ranking", {0.F, 1.F, 2.F, 3.F}},
-      {"consistency_bonus", "MRR of the verified ranking", {0.F, 0.05F, 0.1F, 0.2F, 0.4F}},
-      {"verify_threshold", "MRR of the verified ranking", {0.2F, 0.3F, 0.45F, 0.6F}},
-      {"verify_candidates", "MRR of the verified ranking", {3.F, 5.F, 8.F}},
-      {"min_coverage", "F1 of the verified overlap decision", {0.1F, 0.2F, 0.3F, 0.4F, 0.5F, 0.6F}},
+       {0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F},
+       TuneSource::kAssignment,
+       "verified/hungarian/"},
+      {"consistency_threshold",
+       "MRR of the verified ranking",
+       {0.2F, 0.3F, 0.45F, 0.6F},
+       TuneSource::kVerifiedRanking,
+       "verified_r"},
+      {"consistency_size_factor",
+       "MRR of the verified ranking",
+       {0.F, 1.F, 2.F, 3.F},
+       TuneSource::kVerifiedRanking,
+       "verified_f"},
+      {"consistency_bonus",
+       "MRR of the verified ranking",
+       {0.F, 0.05F, 0.1F, 0.2F, 0.4F},
+       TuneSource::kVerifiedRanking,
+       "verified_b"},
+      {"verify_threshold",
+       "MRR of the verified ranking",
+       {0.2F, 0.3F, 0.45F, 0.6F},
+       TuneSource::kVerifiedRanking,
+       "verified_v"},
+      {"verify_candidates",
+       "MRR of the verified ranking",
+       {3.F, 5.F, 8.F},
+       TuneSource::kVerifiedRanking,
+       "verified_c",
+       true},
+      {"min_coverage",
+       "F1 of the verified overlap decision",
+       {0.1F, 0.2F, 0.3F, 0.4F, 0.5F, 0.6F},
+       TuneSource::kOverlap},
       {"overlap_threshold",
        "F1 of the score decision (xi, without verification)",
-       {0.2F, 0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F}},
+       {0.2F, 0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F},
+       TuneSource::kOverlap},
   };
   return specs;
 }
@@ -607,10 +642,13 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
     tuned.push_back(std::move(t));
   };
 
-  const bool node_matching = wants("min_similarity") || wants("consistency_threshold") ||
-                             wants("consistency_size_factor") || wants("consistency_bonus") ||
-                             wants("verify_threshold") || wants("verify_candidates");
-  if (node_matching) {
+  const auto wants_from = [&](TuneSource source) {
+    return std::any_of(TuneParameterSpecs().begin(), TuneParameterSpecs().end(),
+                       [&](const TuneParameterSpec& spec) {
+                         return spec.source == source && grids.count(spec.name) > 0;
+                       });
+  };
+  if (wants_from(TuneSource::kAssignment) || wants_from(TuneSource::kVerifiedRanking)) {
     NodeMatchingEvalConfig config;
     config.split = "val";
     config.sets = {GraphSet::kGroundTruth};
@@ -631,30 +669,21 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
     SGALIGN_ASSIGN_OR_RETURN(const std::vector<NodeMatchingCell> cells,
                              EvaluateNodeMatching(args.dataset, context.evaluated, config));
     for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
-      const std::string name = spec.name;
-      if (!grids.count(name) || name == "min_coverage" || name == "overlap_threshold") continue;
+      if (!grids.count(spec.name) || spec.source == TuneSource::kOverlap) continue;
       std::vector<GridValue> values;
-      for (float v : grids[name]) {
+      for (float v : grids[spec.name]) {
+        const std::string key = spec.variant + (spec.integer ? std::to_string(std::lround(v))
+                                                             : fmt::format("{:.2f}", v));
         GridValue g;
         g.value = v;
-        if (name == "min_similarity") {
-          const std::string key = "verified/hungarian/" + fmt::format("{:.2f}", v);
-          g.by_room = PooledOverCells(cells, [&](const NodeMatchingCell& c) -> const GroupedSums* {
+        g.by_room = PooledOverCells(cells, [&](const NodeMatchingCell& c) -> const GroupedSums* {
+          if (spec.source == TuneSource::kAssignment) {
             const auto it = c.assignment_variants.find(key);
             return it == c.assignment_variants.end() ? nullptr : &it->second.f1_by_room;
-          });
-        } else {
-          const std::string key =
-              name == "consistency_threshold"     ? "verified_r" + fmt::format("{:.2f}", v)
-              : name == "consistency_size_factor" ? "verified_f" + fmt::format("{:.2f}", v)
-              : name == "consistency_bonus"       ? "verified_b" + fmt::format("{:.2f}", v)
-              : name == "verify_threshold"        ? "verified_v" + fmt::format("{:.2f}", v)
-                                                  : "verified_c" + std::to_string(std::lround(v));
-          g.by_room = PooledOverCells(cells, [&](const NodeMatchingCell& c) -> const GroupedSums* {
-            const auto it = c.verified_variants.find(key);
-            return it == c.verified_variants.end() ? nullptr : &it->second.rr_by_room;
-          });
-        }
+          }
+          const auto it = c.verified_variants.find(key);
+          return it == c.verified_variants.end() ? nullptr : &it->second.rr_by_room;
+        });
         values.push_back(std::move(g));
       }
       add(spec, std::move(values));
@@ -662,7 +691,7 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
   }
 
   // The overlap decisions, on the pipeline's verified Align of validation pairs at the point.
-  if (wants("min_coverage") || wants("overlap_threshold")) {
+  if (wants_from(TuneSource::kOverlap)) {
     GeometryEvalConfig geometry;
     geometry.split = "val";
     geometry.overlap_check = true;
@@ -693,7 +722,7 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
     };
     for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
       const std::string name = spec.name;
-      if (!grids.count(name) || (name != "min_coverage" && name != "overlap_threshold")) continue;
+      if (!grids.count(name) || spec.source != TuneSource::kOverlap) continue;
       std::vector<GridValue> values;
       for (float v : grids[name]) {
         GridValue g;
