@@ -5,12 +5,7 @@
 //                [--tasks node_matching] [--split val | --split test --final] [--sets all]
 //                [--settings same_frame,moved]
 //                [--json docs/results.json] [--markdown docs/results.md] [--notes FILE]
-//                [--threads N] [--refine-model W.safetensors [--refine-weights 1,0.8]
-//                 [--refine-max-tilt RAD] [--refine-tilt-significance S] [--refine-rounds N]
-//                 [--refine-alternatives N] [--refine-alternative-support F]
-//                 [--refine-turns N] [--refine-turn-support F]
-//                 [--refine-input-frame BOOL] [--refine-input-frame-support F]
-//                 [--refine-input-frame-similarity BOOL] [--refine-point-ranking BOOL]]
+//                [--threads N] [--refine-model W.safetensors] [--same-frame-shared BOOL]
 //
 // The report is one JSON document: "meta" (command, data set, preset, seed, model, machine)
 // plus one section per task; the markdown is rendered from that JSON only (sgalign/eval/
@@ -74,10 +69,11 @@ struct EvalArgs {
   std::vector<float> consistency_variants;
   std::vector<float> size_factor_variants;  // node_matching task: further size factors
   std::vector<float> bonus_variants;        // node_matching task: further ranking bonuses
-  // Shared-frame refinement by a world-frame model (frame_refinement.h); empty: none.
+  // The world-frame model of the pipeline's pose search (pose_search.h), as the service pairs
+  // it with the pose-invariant model; empty: none.
   std::string refine_model_path;
-  std::vector<float> refine_weights = {1.F};  // node_matching task: the first is reported
-  FrameRefinementConfig refinement;           // --refine-max-tilt ... --refine-alternative-support
+  PoseSearchConfig pose_search;  // the shipped settings; `sgalign tune` varies them
+  bool same_frame_shared = true;  // node_matching: the same-frame setting says so to Align
   // geometry task: which parts run
   std::vector<std::string> geometry_parts = {"overlap_check", "registration", "mosaicking"};
 };
@@ -90,7 +86,10 @@ struct EvalContext {
   std::unique_ptr<model::SgalignerModel> model;
   std::unique_ptr<model::SgalignerModel> frame_model;  // --refine-model
   AttributeVocabulary vocabulary;
-  EvaluatedModel evaluated;  // points into model and vocabulary
+  // The service's pipeline of the same model(s), feature cache on: node matching's 'refined'
+  // entries are its Align.
+  std::unique_ptr<AlignmentPipeline> pipeline;
+  EvaluatedModel evaluated;  // points into model, vocabulary and pipeline
 };
 
 // One section of the report: Run adds report[name] (and may add meta entries).
@@ -107,11 +106,7 @@ Status RunNodeMatchingTask(const EvalContext& context, nlohmann::json* report) {
   config.consistency_thresholds = context.args->consistency_variants;
   config.size_factors = context.args->size_factor_variants;
   config.consistency_bonuses = context.args->bonus_variants;
-  config.refine_weights = context.args->refine_weights;
-  config.refinement = context.args->refinement;
-  if (context.frame_model) {
-    config.refine_min_similarity = DefaultMinSimilarity(context.frame_model->info().variant);
-  }
+  config.same_frame_shared = context.args->same_frame_shared;
   config.settings = context.settings;
   config.threads = context.args->threads;
   // The assignment's floor as the service applies it to this model (pipeline.h).
@@ -155,7 +150,7 @@ Status RunGeometryTask(const EvalContext& context, nlohmann::json* report) {
   pipeline_config.model_path = context.args->model_path;
   pipeline_config.vocabulary_path = context.args->vocab_path;
   pipeline_config.refinement_model_path = context.args->refine_model_path;
-  pipeline_config.refinement = context.args->refinement;
+  pipeline_config.pose_search = context.args->pose_search;
   pipeline_config.feature_cache_entries = 0;
   SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
   const auto start = std::chrono::steady_clock::now();
@@ -288,9 +283,15 @@ Status LoadModel(const EvalArgs& args, EvalContext* context) {
       return FailedPrecondition("--refine-model {} expects {} vocabulary terms, the model {}",
                                 args.refine_model_path, frame.vocab_size, info.vocab_size);
     }
-    e.frame_model = context->frame_model.get();
-    e.frame_features = model::ModelFeatureOptions(frame);
   }
+  PipelineConfig pipeline_config;
+  pipeline_config.model_path = args.model_path;
+  pipeline_config.vocabulary_path = args.vocab_path;
+  pipeline_config.refinement_model_path = args.refine_model_path;
+  pipeline_config.pose_search = args.pose_search;
+  pipeline_config.feature_cache_entries = 8192;
+  SGALIGN_ASSIGN_OR_RETURN(context->pipeline, CreateAlignmentPipeline(pipeline_config));
+  e.pipeline = context->pipeline.get();
   return Status::Ok();
 }
 
@@ -316,23 +317,17 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
   if (manifest.contains("generator")) {
     meta["noise_wrong_label_attributes"] = manifest.value("wrong_label_attributes", false);
   }
+  const PoseSearchConfig& ps = args.pose_search;
+  meta["pose_search"] = {{"hypotheses", ps.hypotheses},         {"rounds", ps.rounds},
+                         {"coarse_distance", ps.coarse_distance}, {"fine_distance", ps.fine_distance},
+                         {"points_per_object", ps.points_per_object},
+                         {"frame_weight", ps.frame_weight},     {"max_tilt", ps.max_tilt}};
+  meta["same_frame_shared"] = args.same_frame_shared;
   // Only what the file records: sgalign-inv's structure features have no root.
   if (!info.structure_root.empty()) meta["model_structure_root"] = info.structure_root;
   if (context.frame_model) {
     meta["refinement_model"] = args.refine_model_path;
     meta["refinement_model_variant"] = context.frame_model->info().variant;
-    meta["refine_weights"] = args.refine_weights;
-    meta["refine_max_tilt"] = args.refinement.max_tilt;
-    meta["refine_tilt_significance"] = args.refinement.min_tilt_significance;
-    meta["refine_rounds"] = args.refinement.rounds;
-    meta["refine_alternatives"] = args.refinement.alternatives;
-    meta["refine_alternative_support"] = args.refinement.alternative_support;
-    meta["refine_turns"] = args.refinement.turns;
-    meta["refine_turn_support"] = args.refinement.turn_support;
-    meta["refine_input_frame"] = args.refinement.input_frame;
-    meta["refine_input_frame_support"] = args.refinement.input_frame_support;
-    meta["refine_input_frame_similarity"] = args.refinement.input_frame_similarity_judge;
-    meta["refine_point_ranking"] = args.refinement.point_ranking;
   }
   return meta;
 }
@@ -959,61 +954,15 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "bonuses (cosine units), e.g. 0,0.05,0.2")
       ->delimiter(',');
   cmd->add_option("--refine-model", args->refine_model_path,
-                  "world-frame model (models/sgaligner.safetensors) for the shared-frame "
-                  "refinement of the pose-invariant model's verified pairs, as the service "
-                  "pairs them (node_matching: the 'refined' entries; geometry: the pipeline "
-                  "refines; same vocabulary)");
-  cmd->add_option("--refine-max-tilt", args->refinement.max_tilt,
-                  "largest tilt of gravity (radians) the refinement's polish may take out; 0: "
-                  "about gravity only")
-      ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--refine-tilt-significance", args->refinement.min_tilt_significance,
-                  "how far a polished tilt must stand out of the fit's noise to be kept "
-                  "(squared Mahalanobis length; 0: always kept)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--refine-rounds", args->refinement.rounds,
-                  "polish-embed-verify rounds of the refinement (each from the last one's "
-                  "consistent pairs)")
-      ->check(CLI::Range(1, 5));
-  cmd->add_option("--refine-alternatives", args->refinement.alternatives,
-                  "other poses of the first pass's candidates the refinement tries")
-      ->check(CLI::Range(0, 5));
-  cmd->add_option("--refine-alternative-support", args->refinement.alternative_support,
-                  "an alternative pose is tried when its support is at least this share of the "
-                  "first pass's")
-      ->check(CLI::Range(0.0, 10.0));
-  cmd->add_option("--refine-turns", args->refinement.turns,
-                  "turned poses of the kept result the refinement tries (multiples of "
-                  "360/(N+1) degrees about gravity; 0: none)")
-      ->check(CLI::Range(0, 7));
-  cmd->add_option("--refine-turn-support", args->refinement.turn_support,
-                  "a turned pose is refined when the invariant agreement under it is at least "
-                  "this share of the kept pose's")
-      ->check(CLI::Range(0.0, 10.0));
-  cmd->add_option("--refine-input-frame", args->refinement.input_frame,
-                  "take the frame the scans came in as given where it lays the invariant "
-                  "model's pairs onto each other on the points at least as well as the pose "
-                  "found (true/false)")
-      ->capture_default_str();
-  cmd->add_option("--refine-input-frame-support", args->refinement.input_frame_support,
-                  "the input frame is taken when its point agreement is at least this share of "
-                  "the kept pose's")
-      ->check(CLI::Range(0.0, 10.0));
-  cmd->add_option("--refine-input-frame-similarity", args->refinement.input_frame_similarity_judge,
-                  "below that support the input frame is still taken where the frame-aware "
-                  "model's similarities of its consistent pairs sum higher than the kept pose's "
+                  "world-frame model (models/sgaligner.safetensors) whose similarities the "
+                  "pose search of the pose-invariant model's verified pairs uses, as the "
+                  "service pairs them (node_matching: the 'refined' entries are the pipeline's "
+                  "Align; geometry: the pipeline's Register; same vocabulary)");
+  cmd->add_option("--same-frame-shared", args->same_frame_shared,
+                  "node_matching task: in the same-frame setting, tell the pipeline that the "
+                  "scenes share a frame (AlignOptions::shared_frame: the identity is one more "
+                  "pose hypothesis); false measures the same-frame pairs as if moved "
                   "(true/false)")
-      ->capture_default_str();
-  cmd->add_option("--refine-point-ranking", args->refinement.point_ranking,
-                  "the refined ranking's consistency bonus from the points: the share of the "
-                  "source object's samples on the candidate's points, not the centre test's "
-                  "residual (true/false)")
-      ->capture_default_str();
-  cmd->add_option("--refine-weights", args->refine_weights,
-                  "node_matching task: frame weights of the refinement (0..1); the first is "
-                  "reported, the others are variants")
-      ->delimiter(',')
-      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--geometry-parts", args->geometry_parts,
                   "geometry task: overlap_check, registration, mosaicking")

@@ -272,8 +272,7 @@ v1::RegisterOptions EveryRegisterOption() {
   o.set_inlier_threshold(0.05F);
   o.set_confidence(0.99);
   o.set_refine_icp(false);
-  o.set_max_coarse_rotation_deg(30.0F);
-  o.set_max_coarse_translation(5.0F);
+  o.set_min_fitness(0.3F);
   o.set_full_cloud_fallback(true);
   return o;
 }

@@ -26,19 +26,13 @@
 //          [--pairs N] [--setting same_frame|moved] [--repeats R] [--seed S] [--register] [--k K]
 //          [--overlap] [--min-similarity F] [--verbose] [--pair SRC_ID/REF_ID]
 //          [--tilt-deg D1,D2,...] [--modalities P,S,R,A] [--refine-model W.safetensors]
-//          [--gravity-only-too] [--single-round-too] [--no-input-frame-too]
-//          [--no-point-ranking-too] [--no-similarity-judge-too]
+//          [--pose-variant FIELD=VALUE[:FIELD=VALUE...]]...
 // `--refine-model`: the pipeline pairs the (invariant) model with this world-frame one, and a
-// third variant, "refined" (AlignOptions::refine, frame_refinement.h), is timed and registered
-// beside the others; "verified" then has the refinement off. `--gravity-only-too` (with
-// --refine-model): a second pipeline whose refinement polishes about gravity only
-// (FrameRefinementConfig::max_tilt = 0) is timed as a fourth variant in the same loop.
-// `--single-round-too` (with --refine-model): likewise a refinement of one round and no other
-// pose (FrameRefinementConfig::rounds = 1, alternatives = 0). `--no-input-frame-too`: likewise
-// the refinement without its input-frame step (FrameRefinementConfig::input_frame = false), and
-// `--no-point-ranking-too` without the ranking's bonus from the points (point_ranking = false),
-// `--no-similarity-judge-too` without the input frame's second judge (the frame-aware model's
-// similarities; input_frame_similarity_judge = false).
+// third variant, "refined" (AlignOptions::refine, the pose search of pose_search.h), is timed
+// and registered beside the others; "verified" then has the search off. `--pose-variant`
+// (repeatable, with --refine-model): one more pipeline whose pose search has the named
+// PoseSearchConfig fields changed (e.g. `rounds=1:hypotheses=1`, `max_tilt=0`), timed in the
+// same loop, so a setting's cost is a ratio of one run.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -95,13 +89,42 @@ struct Options {
   std::string only;  // --pair SRC_ID/REF_ID: that pair alone (with --verbose, to look at one)
   std::optional<float>
       min_similarity;                 // the verified variant's dustbin floor (default: the model's)
-  std::string refine_model;           // --refine-model: also time and register the refined variant
-  bool single_round_too = false;      // --single-round-too: also one round, no alternative pose
-  bool gravity_only_too = false;      // --gravity-only-too: also the refinement without its tilt
-  bool no_input_frame_too = false;    // --no-input-frame-too: also without the input frame
-  bool no_point_ranking_too = false;  // --no-point-ranking-too: also the centre-test bonus
-  bool no_similarity_judge_too = false;  // --no-similarity-judge-too: also the support alone
+  std::string refine_model;  // --refine-model: also time and register the refined variant
+  std::vector<std::string> pose_variants;  // --pose-variant: FIELD=VALUE[:FIELD=VALUE...]
 };
+
+// PoseSearchConfig with the fields of a --pose-variant spec changed.
+StatusOr<PoseSearchConfig> PoseVariant(const std::string& spec) {
+  PoseSearchConfig c;
+  std::size_t start = 0;
+  while (start <= spec.size()) {
+    const std::size_t end = std::min(spec.find(':', start), spec.size());
+    const std::string item = spec.substr(start, end - start);
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos) return InvalidArgument("--pose-variant: '{}' is not F=V", item);
+    const std::string field = item.substr(0, eq);
+    const double v = std::atof(item.c_str() + eq + 1);
+    if (field == "hypotheses") {
+      c.hypotheses = static_cast<int>(v);
+    } else if (field == "rounds") {
+      c.rounds = static_cast<int>(v);
+    } else if (field == "coarse_distance") {
+      c.coarse_distance = static_cast<float>(v);
+    } else if (field == "fine_distance") {
+      c.fine_distance = static_cast<float>(v);
+    } else if (field == "points_per_object") {
+      c.points_per_object = static_cast<int>(v);
+    } else if (field == "frame_weight") {
+      c.frame_weight = static_cast<float>(v);
+    } else if (field == "max_tilt") {
+      c.max_tilt = static_cast<float>(v);
+    } else {
+      return InvalidArgument("--pose-variant: no PoseSearchConfig field '{}'", field);
+    }
+    start = end + 1;
+  }
+  return c;
+}
 
 // The verified overlap decision against xi on overlapping and non-overlapping pairs, over a
 // grid of thresholds (P / R / F1 of "overlapping").
@@ -134,14 +157,14 @@ std::vector<Eigen::Vector3f> SharedPoints(const SceneGraph& src, const SceneGrap
 }
 
 struct RegistrationTally {
-  int pairs = 0, estimated = 0, recalled = 0, coarse_icp = 0, unverified_fit = 0, full_cloud = 0;
+  int pairs = 0, estimated = 0, recalled = 0, pose_icp = 0, unverified_fit = 0, full_cloud = 0;
   std::vector<double> rre, rte, ms;
   void Print(const char* name) const {
     std::printf(
         "  %-34s RR %3d/%3d (%.1f %%)  estimated %3d  RRE %.3f deg  RTE %.2f cm (means over "
-        "estimates)  CPU ms %.1f mean  unverified fit %d  ICP from coarse %d  full cloud %d\n",
+        "estimates)  CPU ms %.1f mean  unverified fit %d  ICP from the pose %d  full cloud %d\n",
         name, recalled, pairs, 100.0 * recalled / std::max(1, pairs), estimated, Mean(rre),
-        Mean(rte), Mean(ms), unverified_fit, coarse_icp, full_cloud);
+        Mean(rte), Mean(ms), unverified_fit, pose_icp, full_cloud);
   }
 };
 
@@ -222,7 +245,7 @@ Status TiltStudy(const Options& o, const BenchmarkSplit& split, const AlignmentP
         RegistrationTally& tally = six ? rigid : yaw;
         tally.ms.push_back(CpuMs() - t);
         ++tally.pairs;
-        if (r.seed == RegistrationSeed::kCoarseIcp) ++tally.coarse_icp;
+        if (r.seed == RegistrationSeed::kPoseIcp) ++tally.pose_icp;
         if (r.seed == RegistrationSeed::kUnverifiedFit) ++tally.unverified_fit;
         if (r.seed == RegistrationSeed::kFullCloud) ++tally.full_cloud;
         if (!r.success) continue;
@@ -265,39 +288,13 @@ Status Run(const Options& o) {
     std::vector<double> ms, refine_only_ms;
   };
   std::vector<RefineVariant> variants;
-  const auto add_variant =
-      [&](bool wanted, const char* flag, const char* name, const char* cost,
-          const std::function<void(FrameRefinementConfig&)>& change) -> Status {
-    if (!wanted) return Status::Ok();
-    if (!refine) return InvalidArgument("{} needs --refine-model", flag);
+  for (const std::string& spec : o.pose_variants) {
+    if (!refine) return InvalidArgument("--pose-variant needs --refine-model");
     PipelineConfig g = pc;
-    change(g.refinement);
+    SGALIGN_ASSIGN_OR_RETURN(g.pose_search, PoseVariant(spec));
     SGALIGN_ASSIGN_OR_RETURN(auto p, CreateAlignmentPipeline(g));
-    variants.push_back({name, cost, std::move(p), {}, {}});
-    return Status::Ok();
-  };
-  SGALIGN_RETURN_IF_ERROR(add_variant(
-      o.single_round_too, "--single-round-too", "refined, one round and no other pose",
-      "the rounds' and other poses' cost: refined / one round", [](FrameRefinementConfig& r) {
-        r.rounds = 1;
-        r.alternatives = 0;
-      }));
-  SGALIGN_RETURN_IF_ERROR(add_variant(o.gravity_only_too, "--gravity-only-too",
-                                      "refined, polish about gravity only",
-                                      "the tilt's cost: refined / refined about gravity only",
-                                      [](FrameRefinementConfig& r) { r.max_tilt = 0.F; }));
-  SGALIGN_RETURN_IF_ERROR(add_variant(o.no_input_frame_too, "--no-input-frame-too",
-                                      "refined, no input frame",
-                                      "the input frame's cost: refined / refined without it",
-                                      [](FrameRefinementConfig& r) { r.input_frame = false; }));
-  SGALIGN_RETURN_IF_ERROR(add_variant(o.no_point_ranking_too, "--no-point-ranking-too",
-                                      "refined, centre-test bonus",
-                                      "the point ranking's cost: refined / refined without it",
-                                      [](FrameRefinementConfig& r) { r.point_ranking = false; }));
-  SGALIGN_RETURN_IF_ERROR(add_variant(
-      o.no_similarity_judge_too, "--no-similarity-judge-too", "refined, input frame by support",
-      "the similarity judge's cost: refined / refined without it",
-      [](FrameRefinementConfig& r) { r.input_frame_similarity_judge = false; }));
+    variants.push_back({spec.c_str(), "the default's cost / this variant's", std::move(p), {}, {}});
+  }
   const auto scene = [&](const std::string& id) {
     const SceneGraph& g = split.subscenes[split.index.at(id)];
     return o.moved ? TransformedSceneGraph(g, split.moved_transforms.at(id)) : g;
@@ -429,7 +426,7 @@ Status Run(const Options& o) {
                       : (path == 1 ? reg_verified_only : (path == 2 ? reg_verified : reg_refined));
         tally.ms.push_back(CpuMs() - t);
         ++tally.pairs;
-        if (r.seed == RegistrationSeed::kCoarseIcp) ++tally.coarse_icp;
+        if (r.seed == RegistrationSeed::kPoseIcp) ++tally.pose_icp;
         if (r.seed == RegistrationSeed::kUnverifiedFit) ++tally.unverified_fit;
         if (r.seed == RegistrationSeed::kFullCloud) ++tally.full_cloud;
         const double rmse_any = shared.empty() ? -1.0 : GroundTruthRmse(shared, r.transform, gt);
@@ -582,16 +579,8 @@ int main(int argc, char** argv) {
       o.min_similarity = std::stof(next());
     else if (a == "--refine-model")
       o.refine_model = next();
-    else if (a == "--gravity-only-too")
-      o.gravity_only_too = true;
-    else if (a == "--single-round-too")
-      o.single_round_too = true;
-    else if (a == "--no-input-frame-too")
-      o.no_input_frame_too = true;
-    else if (a == "--no-point-ranking-too")
-      o.no_point_ranking_too = true;
-    else if (a == "--no-similarity-judge-too")
-      o.no_similarity_judge_too = true;
+    else if (a == "--pose-variant")
+      o.pose_variants.push_back(next());
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())
       o.dataset = a;
     else {

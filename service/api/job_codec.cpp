@@ -108,6 +108,7 @@ StatusOr<AlignOptions> AlignOptionsFromProto(const v1::AlignOptions& proto) {
     o.consistency_bonus = b;
   }
   if (proto.has_refine()) o.refine = proto.refine();
+  if (proto.has_shared_frame()) o.shared_frame = proto.shared_frame();
   if (proto.has_min_consistent()) {
     if (proto.min_consistent() < 1 || proto.min_consistent() > 1000) {
       return InvalidArgument("options.min_consistent {} is out of range 1..1000",
@@ -177,19 +178,12 @@ StatusOr<RegisterOptions> RegisterOptionsFromProto(const v1::RegisterOptions& pr
     o.confidence = c;
   }
   if (proto.has_refine_icp()) o.refine_icp = proto.refine_icp();
-  if (proto.has_max_coarse_rotation_deg()) {
-    const float d = proto.max_coarse_rotation_deg();
-    if (!std::isfinite(d) || d < 0.F || d > 180.F) {
-      return InvalidArgument("options.max_coarse_rotation_deg {} is out of range 0..180", d);
+  if (proto.has_min_fitness()) {
+    const float f = proto.min_fitness();
+    if (!std::isfinite(f) || f < 0.F || f > 1.F) {
+      return InvalidArgument("options.min_fitness {} is out of range 0..1", f);
     }
-    o.max_coarse_rotation_deg = d;
-  }
-  if (proto.has_max_coarse_translation()) {
-    const float t = proto.max_coarse_translation();
-    if (!std::isfinite(t) || t < 0.F || t > 100.F) {
-      return InvalidArgument("options.max_coarse_translation {} m is out of range 0..100", t);
-    }
-    o.max_coarse_translation = t;
+    o.min_fitness = f;
   }
   if (proto.has_full_cloud_fallback()) o.full_cloud_fallback = proto.full_cloud_fallback();
   return o;
@@ -344,10 +338,9 @@ RegistrationResult RegistrationResultFromProto(const v1::RegistrationResult& pro
     auto coarse = TransformFromProto(proto.coarse_transform());
     if (coarse.ok()) r.coarse_transform = *coarse;
   }
-  r.seed = RegistrationSeed::kPointFit;
+  r.seed = RegistrationSeed::kPoseIcp;
   for (const RegistrationSeed seed :
-       {RegistrationSeed::kPointFitWithoutPrior, RegistrationSeed::kUnverifiedFit,
-        RegistrationSeed::kCoarseIcp, RegistrationSeed::kFullCloud}) {
+       {RegistrationSeed::kUnverifiedFit, RegistrationSeed::kFullCloud}) {
     if (proto.seed() == RegistrationSeedName(seed)) r.seed = seed;
   }
   return r;

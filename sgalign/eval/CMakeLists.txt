@@ -12,7 +12,7 @@ if(TARGET sgalign_dataset)
   sgalign_library(sgalign_eval_report
     SOURCES node_matching_eval.cpp report.cpp
     PUBLIC_DEPS sgalign_eval sgalign_eval_verified sgalign_dataset sgalign_model sgalign_preprocess
-                sgalign_frame_refinement sgalign_eval_geometry nlohmann_json::nlohmann_json fmt::fmt)
+                sgalign_pipeline sgalign_eval_geometry nlohmann_json::nlohmann_json fmt::fmt)
 endif()
 
 # Overlap check, registration and mosaicking on a benchmark split, SGAligner's node matches vs

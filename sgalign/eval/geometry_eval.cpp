@@ -200,116 +200,25 @@ StatusOr<FullCloudOverlap> RegisterWholeClouds(const EvalContext& ctx, const Sce
   return full;
 }
 
-// The pipeline's Register with verification (alignment_pipeline.cpp), on cached descriptors:
-// the registration pairs of the verified alignment, the coarse transform as prior, and the
-// fallbacks of ReconcileWithCoarse (the same pairs without the prior, the unverified fit, ICP
-// from the coarse transform, the whole clouds when config.full_cloud_fallback).
-StatusOr<RegistrationResult> RegisterVerified(const EvalContext& ctx, const SceneGraph& src,
-                                              const SceneGraph& ref, const AlignResult& aligned,
-                                              const std::optional<AlignResult>& plain,
-                                              const SceneDescriptors& src_d,
-                                              const SceneDescriptors& ref_d,
-                                              std::vector<PointCorrespondence>* putative) {
-  const AlignOptions& o = ctx.config.verified_align;
-  const std::vector<ObjectMatch> matches = RegistrationObjectPairs(aligned, o.assignment, o.top_k);
-  std::optional<Eigen::Matrix4f> prior;
-  if (aligned.verified) prior = aligned.coarse_transform;
-  SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r, RegisterNodeMatches(ctx, src, ref, matches, src_d,
-                                                                     ref_d, putative, prior));
-  const auto whole_clouds =
-      [&](std::vector<PointCorrespondence>* whole_putative) -> StatusOr<RegistrationResult> {
-    SGALIGN_ASSIGN_OR_RETURN(FullCloudOverlap full,
-                             RegisterWholeClouds(ctx, src, ref, src_d, ref_d, whole_putative));
-    return std::move(full.registration);
-  };
-  if (!aligned.verified) {
-    if (r.success || !ctx.config.full_cloud_fallback || !aligned.overlapping) return r;
-    std::vector<PointCorrespondence> whole_putative;
-    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult full, whole_clouds(&whole_putative));
-    if (!full.success) return r;
-    full.seed = RegistrationSeed::kFullCloud;
-    full.elapsed_ms += r.elapsed_ms;
-    if (putative != nullptr) *putative = std::move(whole_putative);
-    return full;
+// The pipeline's Register with verification, as the service runs it (its time includes the
+// alignment and every descriptor it computed); nullopt when the pipeline rejects a scene.
+StatusOr<std::optional<RegistrationResult>> RegisterVerified(const EvalContext& ctx,
+                                                             const SceneGraph& src,
+                                                             const SceneGraph& ref) {
+  RegisterOptions options;
+  options.align = ctx.config.verified_align;
+  options.align.verify = true;
+  options.align.modalities = ctx.config.modalities;
+  options.inlier_threshold = ctx.config.registration_config.ransac.inlier_threshold;
+  options.confidence = ctx.config.registration_config.ransac.confidence;
+  options.refine_icp = ctx.config.registration_config.refine_icp;
+  options.full_cloud_fallback = ctx.config.full_cloud_fallback;
+  auto r = ctx.pipeline.Register(src, ref, options);
+  if (r.ok()) return std::optional<RegistrationResult>(std::move(r).value());
+  if (r.status().code() == StatusCode::kFailedPrecondition) {
+    return std::optional<RegistrationResult>();
   }
-  const Clock::time_point start = Clock::now();
-  std::set<std::int32_t> src_ids;
-  std::set<std::int32_t> ref_ids;
-  for (const auto& [a, b] : matches) {
-    src_ids.insert(a);
-    ref_ids.insert(b);
-  }
-  if (matches.empty()) {
-    for (const SceneObject& obj : src.objects) src_ids.insert(obj.id);
-    for (const SceneObject& obj : ref.objects) ref_ids.insert(obj.id);
-  }
-  std::vector<Eigen::Vector3f> src_points;
-  std::vector<Eigen::Vector3f> ref_points;
-  for (std::int32_t id : src_ids) {
-    const auto& xyz = src.FindObject(id)->points.xyz;
-    src_points.insert(src_points.end(), xyz.begin(), xyz.end());
-  }
-  for (std::int32_t id : ref_ids) {
-    const auto& xyz = ref.FindObject(id)->points.xyz;
-    ref_points.insert(ref_points.end(), xyz.begin(), xyz.end());
-  }
-  CoarseSeedConfig seed = ctx.config.coarse_seed;
-  Status unverified_error;
-  std::vector<PointCorrespondence> plain_putative;
-  const auto unverified = [&]() -> RegistrationResult {
-    if (!plain) return {};
-    auto fit = RegisterNodeMatches(ctx, src, ref, TopKObjectMatches(*plain, o.top_k), src_d, ref_d,
-                                   &plain_putative);
-    if (!fit.ok()) {
-      unverified_error = fit.status();
-      return {};
-    }
-    return std::move(fit).value();
-  };
-  std::vector<PointCorrespondence> unprimed_putative;
-  const auto without_prior = [&]() -> RegistrationResult {
-    auto fit = RegisterNodeMatches(ctx, src, ref, matches, src_d, ref_d, &unprimed_putative);
-    if (!fit.ok()) {
-      unverified_error = fit.status();
-      return {};
-    }
-    return std::move(fit).value();
-  };
-  std::vector<PointCorrespondence> whole_putative;
-  double descriptors_ms = 0.0;  // the whole clouds' descriptors, when the fallback asks for them
-  std::function<RegistrationResult()> full_cloud;
-  if (ctx.config.full_cloud_fallback && aligned.overlapping) {  // as the pipeline does
-    full_cloud = [&]() -> RegistrationResult {
-      descriptors_ms += src_d.cloud_ms + ref_d.cloud_ms;
-      auto fit = whole_clouds(&whole_putative);
-      if (!fit.ok()) {
-        unverified_error = fit.status();
-        return {};
-      }
-      return std::move(fit).value();
-    };
-  }
-  std::vector<Eigen::Vector3f> ref_all;
-  for (const SceneObject& obj : ref.objects)
-    ref_all.insert(ref_all.end(), obj.points.xyz.begin(), obj.points.xyz.end());
-  RegistrationJudge judge;
-  judge.reference = ref_all;
-  for (const SceneObject& obj : src.objects) judge.source_objects.emplace_back(obj.points.xyz);
-  const double fit_ms = r.elapsed_ms;
-  r = ReconcileWithCoarse(std::move(r), aligned.coarse_transform, src_points, ref_points,
-                          ctx.config.registration_config, seed,
-                          {without_prior, unverified, full_cloud}, judge);
-  SGALIGN_RETURN_IF_ERROR(unverified_error);
-  // The first fit, then everything the reconciliation ran (the fallbacks' fits and ICP, wall
-  // time) and the cached descriptors it used beyond the first fit's.
-  r.elapsed_ms = fit_ms + MillisecondsSince(start) + descriptors_ms;
-  if (putative != nullptr) {
-    if (r.seed == RegistrationSeed::kCoarseIcp) putative->clear();
-    if (r.seed == RegistrationSeed::kUnverifiedFit) *putative = std::move(plain_putative);
-    if (r.seed == RegistrationSeed::kPointFitWithoutPrior) *putative = std::move(unprimed_putative);
-    if (r.seed == RegistrationSeed::kFullCloud) *putative = std::move(whole_putative);
-  }
-  return r;
+  return r.status().WithContext(src.scene_id + " / " + ref.scene_id);
 }
 
 // Everything the metrics need of one pair in one setting.
@@ -449,13 +358,16 @@ StatusOr<PairOutcome> EvaluatePair(const EvalContext& ctx, const SettingView& vi
   if (cfg.verified) {
     RegistrationResult r;
     putative.clear();
-    if (verified) {
-      SGALIGN_ASSIGN_OR_RETURN(
-          r, RegisterVerified(ctx, src, ref, *verified, aligned, src_d, ref_d, &putative));
+    SGALIGN_ASSIGN_OR_RETURN(std::optional<RegistrationResult> registered,
+                             RegisterVerified(ctx, src, ref));
+    if (registered) {
+      r = std::move(*registered);
     } else {
       r.failure_reason = "the pipeline rejected a scene of the pair";
     }
-    RegistrationRecord rec = MakeRecord(pair, view.moved, "verified", r, putative, geo, src, ref);
+    // Its correspondences stay inside the pipeline (the ICP path has none): IR and FMR are the
+    // paper's methods' (k1, k2, ...).
+    RegistrationRecord rec = MakeRecord(pair, view.moved, "verified", r, {}, geo, src, ref);
     rec.seed = RegistrationSeedName(r.seed);
     if (verified) rec.align_ms = verified->embed_ms + verified->match_ms;
     out.registrations.push_back(std::move(rec));

@@ -125,7 +125,6 @@ struct GeometryEvalConfig {
   // kK rows keep the paper's plain ranking (verify off).
   bool verified = true;
   AlignOptions verified_align;
-  CoarseSeedConfig coarse_seed;
   bool full_cloud_fallback = true;  // RegisterOptions::full_cloud_fallback
 
   int max_pairs = 0;  // > 0: a seeded sample of this many overlapping pairs (0 = all)

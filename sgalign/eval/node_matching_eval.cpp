@@ -12,7 +12,6 @@
 
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/rigid_transform.h"
-#include "sgalign/pipeline/frame_refinement.h"
 
 namespace sgalign {
 namespace {
@@ -28,10 +27,12 @@ std::vector<Modalities> DefaultModalitySets() {
 }
 
 // Features of every sub-scene of the split in one setting; nullptr for a rejected scene.
+// `graphs`, when not null, receives every sub-scene's graph in the setting's frame.
 StatusOr<std::vector<std::shared_ptr<const SceneFeatures>>> BuildAllFeatures(
     const BenchmarkSplit& split, FrameSetting setting, const AttributeVocabulary& vocabulary,
-    const FeatureOptions& options, int threads) {
+    const FeatureOptions& options, int threads, std::vector<SceneGraph>* graphs = nullptr) {
   std::vector<std::shared_ptr<const SceneFeatures>> features(split.subscenes.size());
+  if (graphs != nullptr) graphs->assign(split.subscenes.size(), SceneGraph{});
   std::atomic<std::size_t> next{0};
   std::mutex error_mutex;
   Status error;
@@ -51,6 +52,7 @@ StatusOr<std::vector<std::shared_ptr<const SceneFeatures>>> BuildAllFeatures(
         graph = &moved;
       }
       auto built = BuildSceneFeatures(*graph, vocabulary, options);
+      if (graphs != nullptr) (*graphs)[i] = *graph;
       if (built.ok()) {
         features[i] = std::make_shared<const SceneFeatures>(std::move(built).value());
       } else if (built.status().code() != StatusCode::kFailedPrecondition) {
@@ -164,59 +166,58 @@ Status AddVerifiedPair(const PairSimilarity& sim, const SceneFeatures& src,
   return Status::Ok();
 }
 
-// The shared-frame refinement of one pair at every configured frame weight; a pair whose first
-// pass did not verify, or whose refit fails, keeps the first pass (as the pipeline does).
-Status AddRefinedPair(const PairSimilarity& sim, const VerifiedMatching& first_pass,
-                      const SceneFeatures& src_world, const SceneFeatures& ref_world,
-                      const std::vector<std::array<int, 2>>& anchors, model::Modalities modalities,
-                      const EvaluatedModel& evaluated, const NodeMatchingEvalConfig& config,
-                      const Eigen::Matrix4f& truth, const std::string& room,
-                      model::EmbeddingWorkspace* workspace, CellAccumulators* acc) {
-  MatchVerificationConfig refine_verification = config.verification;
-  refine_verification.min_similarity = config.refine_min_similarity;
-  for (std::size_t w = 0; w < config.refine_weights.size(); ++w) {
-    VerifiedMatching m = first_pass;
-    RowMatrixXf refined_similarity;
-    bool refined = false;
-    if (first_pass.verified) {
-      FrameRefinementConfig rc = config.refinement;
-      rc.frame_weight = config.refine_weights[w];
-      SGALIGN_ASSIGN_OR_RETURN(
-          RefinedMatching r,
-          RefineInSharedFrame(*evaluated.frame_model, src_world, ref_world, sim.src_ref, first_pass,
-                              modalities, refine_verification, rc, workspace));
-      if (w == 0) {
-        acc->transform_errors.push_back(
-            {RelativeRotationErrorDeg(first_pass.transform, truth),
-             RelativeTranslationErrorCm(first_pass.transform, truth) / 100.0,
-             RelativeRotationErrorDeg(r.matching.transform, truth),
-             RelativeTranslationErrorCm(r.matching.transform, truth) / 100.0});
-      }
-      if (r.matching.verified) {
-        m = std::move(r.matching);
-        refined_similarity = std::move(r.similarity.src_ref);
-        refined = true;
-      }
-    }
-    if (w == 0) {
-      acc->refined.AddPair(m, anchors, room);
-      acc->refined_assignment.AddPair(m, anchors, src_world.num_objects(), ref_world.num_objects(),
-                                      room);
-      if (refined) ++acc->refined_pairs;
-      for (float t : config.assignment_thresholds) {
-        VerifiedMatching v = m;
-        AssignNodeMatches(refined ? refined_similarity : sim.src_ref, AssignmentKind::kHungarian, t,
-                          &v);
-        acc->variants["refined/hungarian/" + ThresholdKey(t)].AddPair(
-            v, anchors, src_world.num_objects(), ref_world.num_objects(), room);
-      }
-    } else {
-      const std::string key = "refined_w" + ThresholdKey(config.refine_weights[w]);
-      acc->verified_variants[key].AddPair(m, anchors, room);
-      acc->variants[key + "/hungarian/" + ThresholdKey(config.refine_min_similarity)].AddPair(
-          m, anchors, src_world.num_objects(), ref_world.num_objects(), room);
+// An Align result in the rows of the features it was computed on (the eval's own features of
+// the same graphs, so the rows agree): ranking, assignment and transform.
+VerifiedMatching MatchingOf(const AlignResult& r, const SceneFeatures& src,
+                            const SceneFeatures& ref) {
+  const auto src_rows = RowIndex(src);
+  const auto ref_rows = RowIndex(ref);
+  VerifiedMatching m;
+  m.verified = r.verified;
+  m.transform = r.coarse_transform;
+  m.ranking.resize(static_cast<std::size_t>(src.num_objects()));
+  for (const NodeMatch& match : r.matches) {
+    auto& ranked = m.ranking[static_cast<std::size_t>(src_rows.at(match.src_id))];
+    for (const MatchCandidate& c : match.candidates) {
+      ranked.push_back({ref_rows.at(c.ref_id), c.score, 0.F, c.consistent, 0.F});
     }
   }
+  for (const AssignedMatch& a : r.assignment) {
+    m.assignment.push_back({src_rows.at(a.src_id), ref_rows.at(a.ref_id), a.score});
+    m.assignment_consistent.push_back(a.consistent ? 1 : 0);
+  }
+  for (std::int32_t id : r.unmatched_source) m.unmatched_src_rows.push_back(src_rows.at(id));
+  for (std::int32_t id : r.unmatched_reference) m.unmatched_ref_rows.push_back(ref_rows.at(id));
+  return m;
+}
+
+// The pipeline's Align of one pair, as the service runs it.
+Status AddPipelinePair(const AlignmentPipeline& pipeline, const SceneGraph& src_graph,
+                       const SceneGraph& ref_graph, const SceneFeatures& src,
+                       const SceneFeatures& ref, const std::vector<std::array<int, 2>>& anchors,
+                       model::Modalities modalities, const NodeMatchingEvalConfig& config,
+                       FrameSetting setting, const Eigen::Matrix4f& truth,
+                       const std::string& room, CellAccumulators* acc) {
+  AlignOptions options = config.align;
+  options.modalities = modalities.ToString();
+  options.top_k = std::max(1, ref.num_objects());
+  options.shared_frame = setting == FrameSetting::kSameFrame && config.same_frame_shared;
+  SGALIGN_ASSIGN_OR_RETURN(const AlignResult r, pipeline.Align(src_graph, ref_graph, options));
+  if (r.matches.size() != static_cast<std::size_t>(src.num_objects())) {
+    return FailedPrecondition("the pipeline kept {} source objects, the evaluation {}",
+                              r.matches.size(), src.num_objects());
+  }
+  const VerifiedMatching m = MatchingOf(r, src, ref);
+  if (r.trace.first_pass_verified) {
+    acc->transform_errors.push_back(
+        {RelativeRotationErrorDeg(r.trace.first_pass_transform, truth),
+         RelativeTranslationErrorCm(r.trace.first_pass_transform, truth) / 100.0,
+         RelativeRotationErrorDeg(r.coarse_transform, truth),
+         RelativeTranslationErrorCm(r.coarse_transform, truth) / 100.0});
+  }
+  acc->refined.AddPair(m, anchors, room);
+  acc->refined_assignment.AddPair(m, anchors, src.num_objects(), ref.num_objects(), room);
+  if (r.refined) ++acc->refined_pairs;
   return Status::Ok();
 }
 
@@ -225,14 +226,11 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
                        const std::vector<Modalities>& modality_sets,
                        const NodeMatchingEvalConfig& config, int threads,
                        std::vector<NodeMatchingCell>* cells) {
-  SGALIGN_ASSIGN_OR_RETURN(auto features, BuildAllFeatures(split, setting, *evaluated.vocabulary,
-                                                           evaluated.features, threads));
-  const bool refine = evaluated.frame_model != nullptr && !config.refine_weights.empty();
-  std::vector<std::shared_ptr<const SceneFeatures>> world;
-  if (refine) {
-    SGALIGN_ASSIGN_OR_RETURN(world, BuildAllFeatures(split, setting, *evaluated.vocabulary,
-                                                     evaluated.frame_features, threads));
-  }
+  const bool refine = evaluated.pipeline != nullptr;
+  std::vector<SceneGraph> graphs;
+  SGALIGN_ASSIGN_OR_RETURN(auto features,
+                           BuildAllFeatures(split, setting, *evaluated.vocabulary,
+                                            evaluated.features, threads, refine ? &graphs : nullptr));
   const std::size_t num_sets = modality_sets.size();
   std::vector<std::vector<CellAccumulators>> per_thread(
       static_cast<std::size_t>(std::max(threads, 1)), std::vector<CellAccumulators>(num_sets));
@@ -282,21 +280,14 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
         VerifiedMatching first_pass;
         s = AddVerifiedPair(sim, *src, *ref, anchors, config, room, &acc[m], &first_pass);
         if (s.ok() && refine) {
-          const SceneFeatures* src_world = world[si->second].get();
-          const SceneFeatures* ref_world = world[ri->second].get();
-          if (src_world == nullptr || ref_world == nullptr ||
-              src_world->object_ids != src->object_ids ||
-              ref_world->object_ids != ref->object_ids) {
-            s = FailedPrecondition("the frame model's pre-processing kept other objects");
-          } else {
-            const Eigen::Matrix4f truth =
-                setting == FrameSetting::kMoved
-                    ? Eigen::Matrix4f(split.moved_transforms.at(pair.ref_id) *
-                                      InverseRigidTransform(split.moved_transforms.at(pair.src_id)))
-                    : Eigen::Matrix4f::Identity();
-            s = AddRefinedPair(sim, first_pass, *src_world, *ref_world, anchors, modality_sets[m],
-                               evaluated, config, truth, room, &workspace, &acc[m]);
-          }
+          const Eigen::Matrix4f truth =
+              setting == FrameSetting::kMoved
+                  ? Eigen::Matrix4f(split.moved_transforms.at(pair.ref_id) *
+                                    InverseRigidTransform(split.moved_transforms.at(pair.src_id)))
+                  : Eigen::Matrix4f::Identity();
+          s = AddPipelinePair(*evaluated.pipeline, graphs[si->second], graphs[ri->second], *src,
+                              *ref, anchors, modality_sets[m], config, setting, truth, room,
+                              &acc[m]);
         }
         if (!s.ok()) {
           std::lock_guard<std::mutex> lock(error_mutex);

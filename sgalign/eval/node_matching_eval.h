@@ -23,7 +23,7 @@
 #include "sgalign/eval/verified_matching_metrics.h"
 #include "sgalign/matching/match_verification.h"
 #include "sgalign/model/sgaligner_model.h"
-#include "sgalign/pipeline/frame_refinement_config.h"
+#include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/scene_features_builder.h"
 
@@ -43,10 +43,10 @@ struct EvaluatedModel {
   const model::SgalignerModel* model = nullptr;
   const AttributeVocabulary* vocabulary = nullptr;
   FeatureOptions features;
-  // Optional shared-frame refinement (frame_refinement.h): a world-frame model and its
-  // pre-processing. Null: no refinement.
-  const model::SgalignerModel* frame_model = nullptr;
-  FeatureOptions frame_features;
+  // Optional: the service's pipeline (the same model, and its pose search). Every pair is then
+  // also aligned by AlignmentPipeline::Align, and the 'refined' entries are its answer, read
+  // from the result and its trace. Null: the model's own entries only.
+  const AlignmentPipeline* pipeline = nullptr;
 };
 
 struct NodeMatchingEvalConfig {
@@ -73,14 +73,12 @@ struct NodeMatchingEvalConfig {
   // "verified_c<n>".
   std::vector<float> verify_thresholds = {};
   std::vector<int> verify_candidate_counts = {};
-  // With EvaluatedModel::frame_model: the refined ranking and assignment (NodeMatchingCell::
-  // refined) at each of these frame weights (FrameRefinementConfig::frame_weight), the first
-  // the reported one, the others keyed "refined_w<weight>"; the assignment's floor for refined
-  // similarities.
-  std::vector<float> refine_weights = {1.F};
-  float refine_min_similarity = 0.4F;
-  // The refinement's other settings (its polish); frame_weight is taken from refine_weights.
-  FrameRefinementConfig refinement;
+  // With EvaluatedModel::pipeline: the options of its Align (modalities and top_k are set per
+  // cell: every reference object is ranked). In the same-frame setting the pipeline is told
+  // that the scenes share a frame (AlignOptions::shared_frame) when `same_frame_shared`, as a
+  // user who knows it would; the moved setting never is.
+  AlignOptions align;
+  bool same_frame_shared = true;
 };
 
 struct NodeMatchingCell {
@@ -96,14 +94,14 @@ struct NodeMatchingCell {
   std::map<std::string, VerifiedRankingMetrics> verified_variants;  // "r<consistency threshold>"
   AssignmentMetrics assignment;
   std::map<std::string, AssignmentMetrics> assignment_variants;
-  // With a frame model: the ranking and assignment after shared-frame refinement (the first
-  // pass's where it did not verify), and how many pairs were refined.
+  // With a pipeline: the ranking and assignment of its Align (the pose search's, or the first
+  // pass's where it did not run or found no pose), and how many pairs the search refined.
   bool has_refined = false;
   VerifiedRankingMetrics refined;
   AssignmentMetrics refined_assignment;
   int refined_pairs = 0;
   // Per verified pair: {first pass rotation error (deg), translation error (m), the same for
-  // the polished transform} against the ground truth; JSON refined/transform_errors.
+  // the pipeline's transform} against the ground truth; JSON refined/transform_errors.
   std::vector<std::array<double, 4>> transform_errors;
 };
 

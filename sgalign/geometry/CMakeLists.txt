@@ -17,7 +17,7 @@ sgalign_library(sgalign_eval_geometry
 
 sgalign_library(sgalign_geometry
   SOURCES ransac.cpp pcl_ransac.cpp fpfh_features.cpp feature_matching.cpp icp.cpp
-          registration.cpp coarse_alignment.cpp mosaic.cpp
+          registration.cpp coarse_alignment.cpp mosaic.cpp object_icp.cpp
   PUBLIC_DEPS sgalign_geometry_base sgalign_core
   PRIVATE_DEPS nanoflann::nanoflann pcl_common pcl_features pcl_search pcl_kdtree
                pcl_sample_consensus pcl_registration)

@@ -11,6 +11,8 @@
 #include <Eigen/Eigenvalues>
 
 #include "sgalign/core/point_kdtree.h"
+#include "sgalign/geometry/object_icp.h"
+#include "sgalign/geometry/voxel_downsample.h"
 #include "sgalign/geometry/rigid_transform.h"
 
 namespace sgalign {
@@ -326,141 +328,56 @@ StatusOr<RegistrationResult> RegisterFromObjectFeatures(
   return r;
 }
 
-RegistrationResult ReconcileWithCoarse(RegistrationResult fit, const Eigen::Matrix4f& coarse,
-                                       std::span<const Eigen::Vector3f> src_points,
-                                       std::span<const Eigen::Vector3f> ref_points,
-                                       const RegistrationConfig& config,
-                                       const CoarseSeedConfig& seed,
-                                       const CoarseFallbacks& fallbacks,
-                                       const RegistrationJudge& judge) {
-  const auto mark = [&](RegistrationResult& r, RegistrationSeed kind) {
-    r.verified = true;
-    r.coarse_transform = coarse;
-    r.seed = kind;
-  };
-  mark(fit, RegistrationSeed::kPointFit);
-  std::vector<RegistrationResult> successes;
-  std::string why;
-  if (fit.success) {
-    const Eigen::Vector3f c = Centroid(src_points);
-    const Eigen::Matrix3d relative =
-        (fit.transform.topLeftCorner<3, 3>() * coarse.topLeftCorner<3, 3>().transpose())
-            .cast<double>();
-    const double angle = RotationAngleDeg(relative);
-    const float shift = (TransformPoint(fit.transform, c) - TransformPoint(coarse, c)).norm();
-    if (angle <= seed.max_rotation_deg && shift <= seed.max_translation) {
-      if (fit.fitness >= seed.recheck_below_fitness) return fit;
-      successes.push_back(fit);
-    } else {
-      why = "point fit disagrees with the coarse transform (" + std::to_string(angle) + " deg, " +
-            std::to_string(shift) + " m)";
+StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source,
+                                              const SceneGraph& reference,
+                                              std::span<const ObjectMatch> matches,
+                                              const Eigen::Matrix4f& pose,
+                                              const RegistrationConfig& config,
+                                              const PoseFitConfig& fit) {
+  SGALIGN_RETURN_IF_ERROR(CheckObjectInputs(source, reference, matches, config, pose));
+  const auto start = std::chrono::steady_clock::now();
+  // One pair per match; each object's points downsampled once.
+  std::map<std::int32_t, std::vector<Eigen::Vector3f>> src_points;
+  std::map<std::int32_t, std::vector<Eigen::Vector3f>> ref_points;
+  const auto downsampled = [&](const SceneGraph& g, std::int32_t id, auto& cache) {
+    auto it = cache.find(id);
+    if (it == cache.end()) {
+      it = cache.emplace(id, VoxelDownsample(g.FindObject(id)->points.xyz, config.icp.voxel_size))
+               .first;
     }
+    return it->second;
+  };
+  std::vector<ObjectPointPair> pairs;
+  for (const auto& [s, r] : matches) {
+    pairs.push_back({downsampled(source, s, src_points), downsampled(reference, r, ref_points)});
+  }
+  const MatchedObjectSet set(std::move(pairs));
+  const Eigen::Matrix4f t = RefineObjectIcp(set, pose, fit.icp);
+  // Open3D's fitness on the matched objects: their source points against all their reference
+  // points, each object once.
+  std::vector<Eigen::Vector3f> src_all;
+  std::vector<Eigen::Vector3f> ref_all;
+  for (const auto& [id, xyz] : src_points) src_all.insert(src_all.end(), xyz.begin(), xyz.end());
+  for (const auto& [id, xyz] : ref_points) ref_all.insert(ref_all.end(), xyz.begin(), xyz.end());
+  const PointKdTree ref_tree(std::move(ref_all));
+  const AlignmentQuality q =
+      EvaluateAlignment(src_all, ref_tree, t, config.ransac.inlier_threshold);
+  RegistrationResult r;
+  r.verified = true;
+  r.coarse_transform = pose;
+  r.seed = RegistrationSeed::kPoseIcp;
+  r.fitness = q.fitness;
+  r.rmse = q.rmse;
+  r.inliers = q.matched;
+  if (matches.empty() || q.fitness < fit.min_fitness) {
+    r.failure_reason = fmt::format("ICP from the pose reached fitness {:.3f} < {:.3f} on {} pairs",
+                                   q.fitness, fit.min_fitness, matches.size());
   } else {
-    why = "point fit failed: " + fit.failure_reason;
+    r.success = true;
+    r.transform = t;
   }
-  // Without an agreeing point fit: the same verified pairs without the prior (the pairs can be
-  // right when the transform fitted to their centres is not), then the paper's unverified fit.
-  if (successes.empty()) {
-    const std::pair<const std::function<RegistrationResult()>*, RegistrationSeed> asks[] = {
-        {&fallbacks.without_prior, RegistrationSeed::kPointFitWithoutPrior},
-        {&fallbacks.unverified, RegistrationSeed::kUnverifiedFit}};
-    for (const auto& [ask, kind] : asks) {
-      if (!*ask) continue;
-      RegistrationResult r = (*ask)();
-      if (!r.success) continue;
-      mark(r, kind);
-      successes.push_back(std::move(r));
-    }
-  }
-  // ICP from the coarse transform: when a weak point fit landed in a wrong local optimum near the
-  // coarse transform, the whole scenes say so.
-  const PointKdTree ref_tree(std::vector<Eigen::Vector3f>(ref_points.begin(), ref_points.end()));
-  const auto icp_from = [&](const Eigen::Matrix4f& start) {
-    Eigen::Matrix4f t = start;
-    for (float distance : seed.icp_distances) {
-      IcpConfig c = config.icp;
-      c.max_correspondence_distance = distance;
-      t = RefinePointToPlane(src_points, ref_points, t, c).transform;
-    }
-    RegistrationResult icp;
-    mark(icp, RegistrationSeed::kCoarseIcp);
-    icp.coarse_transform = start;
-    icp.matches_used = fit.matches_used;
-    icp.elapsed_ms = fit.elapsed_ms;
-    const AlignmentQuality q =
-        EvaluateAlignment(src_points, ref_tree, t, config.ransac.inlier_threshold);
-    icp.fitness = q.fitness;
-    icp.rmse = q.rmse;
-    if (q.fitness >= seed.min_fitness) {
-      icp.success = true;
-      icp.transform = t;
-    }
-    return icp;
-  };
-  const RegistrationResult main_icp = icp_from(coarse);
-  if (main_icp.success) successes.push_back(main_icp);
-  // The judge: the mean over the source objects of their points' fitness against the reference.
-  std::vector<std::span<const Eigen::Vector3f>> objects = judge.source_objects;
-  const bool given = !objects.empty();
-  if (!given) objects.push_back(src_points);
-  const std::span<const Eigen::Vector3f> jr = given ? judge.reference : ref_points;
-  std::optional<PointKdTree> judge_tree;
-  const auto score = [&](const Eigen::Matrix4f& m) {
-    if (!judge_tree) judge_tree.emplace(std::vector<Eigen::Vector3f>(jr.begin(), jr.end()));
-    double sum = 0.0;
-    int counted = 0;
-    for (const std::span<const Eigen::Vector3f> o : objects) {
-      if (o.empty()) continue;
-      sum += EvaluateAlignment(o, *judge_tree, m, config.ransac.inlier_threshold).fitness;
-      ++counted;
-    }
-    return counted > 0 ? static_cast<float>(sum / counted) : 0.F;
-  };
-  // Of several, the one the judge scores highest; ties go to the earlier (point fit, then
-  // without prior, unverified). ICP from the coarse transform and the whole clouds (last) have
-  // to beat the earlier ones by icp_margin: where both are right the point fit is kept.
-  std::size_t best = 0;
-  std::optional<float> best_score;             // scored only when there is a choice
-  const auto challenge = [&](std::size_t i) {  // successes[i] against successes[best], i > best
-    if (!best_score) best_score = score(successes[best].transform);
-    const bool late = successes[i].seed == RegistrationSeed::kCoarseIcp ||
-                      successes[i].seed == RegistrationSeed::kFullCloud;
-    const float f = score(successes[i].transform);
-    if (f > *best_score + (late ? seed.icp_margin : 0.F)) {
-      best_score = f;
-      best = i;
-    }
-  };
-  for (std::size_t i = 1; i < successes.size(); ++i) challenge(i);
-  // The last resort, only without a strong node-match estimate (none, ICP from the coarse
-  // transform, or a point fit below recheck_below_fitness): the whole clouds, which hold what
-  // the matched objects do not.
-  std::string full_cloud_why;
-  const bool strong = !successes.empty() && successes[best].seed != RegistrationSeed::kCoarseIcp &&
-                      successes[best].fitness >= seed.recheck_below_fitness;
-  if (fallbacks.full_cloud && !strong) {
-    RegistrationResult r = fallbacks.full_cloud();
-    if (r.success) {
-      mark(r, RegistrationSeed::kFullCloud);
-      successes.push_back(std::move(r));
-      if (successes.size() > 1) challenge(successes.size() - 1);
-    } else {
-      full_cloud_why = "; full-cloud registration failed: " + r.failure_reason;
-    }
-  }
-  if (successes.empty()) {
-    RegistrationResult failed;
-    mark(failed, RegistrationSeed::kCoarseIcp);
-    failed.matches_used = std::move(fit.matches_used);
-    failed.elapsed_ms = fit.elapsed_ms;
-    failed.fitness = main_icp.fitness;
-    failed.rmse = main_icp.rmse;
-    failed.failure_reason = why + "; ICP from the coarse transform reached fitness " +
-                            std::to_string(main_icp.fitness) + " < " +
-                            std::to_string(seed.min_fitness) + full_cloud_why;
-    return failed;
-  }
-  return std::move(successes[best]);
+  r.elapsed_ms = MillisecondsSince(start);
+  return r;
 }
 
 StatusOr<RegistrationResult> RegisterFullClouds(const PointCloud& source,

@@ -41,6 +41,7 @@
 #include "sgalign/geometry/feature_matching.h"
 #include "sgalign/geometry/icp.h"
 #include "sgalign/geometry/local_features.h"
+#include "sgalign/geometry/object_icp.h"
 #include "sgalign/geometry/robust_fit.h"
 #include "sgalign/pipeline/pipeline.h"
 
@@ -124,63 +125,23 @@ StatusOr<RegistrationResult> RegisterFromObjectFeatures(
     const std::optional<Eigen::Matrix4f>& coarse_prior = std::nullopt,
     ObjectRegistrationDetail* detail = nullptr);
 
-// A node-match registration seeded by a verified coarse transform (coarse_alignment.h; the
-// pipeline's Register). `fit` is the point-level result (RegisterFromObjectMatches on the
-// verified pairs with the coarse transform as prior). It is a candidate when it succeeded and
-// agrees with `coarse`: rotation within max_rotation_deg and the source points' centroid moved
-// to within max_translation of where the coarse transform puts it. Without such a fit the
-// fallbacks are both asked: `without_prior` (the point fit on the same verified pairs
-// without the prior: the pairs can be right when the transform fitted to their centres is not,
-// e.g. a compact overlap whose walls and floor are seen in part) and `unverified` (the paper's
-// fit on unverified top-K matches: a wrong coarse transform from similar rooms or symmetric
-// layouts must not override what the points say without it). An agreeing fit whose fitness
-// reaches recheck_below_fitness is returned at once; otherwise one more candidate is computed:
-// the transform refined from `coarse` by point-to-plane ICP on src_points / ref_points, coarse
-// to fine (one stage per icp_distances entry), a success when its fitness at the registration's
-// inlier threshold reaches min_fitness (seed = kCoarseIcp, no correspondences); it catches a
-// point fit that agrees with the coarse transform but sits in a wrong optimum near it. Of
-// several successes the one `judge` scores highest (e.g. every object of both scenes) is
-// returned, ICP's only when it is better by more than icp_margin; the seed says which.
-// The point fit's failure (or the disagreement) is in failure_reason only when nothing succeeds.
-// verified and coarse_transform are set either way.
-struct CoarseSeedConfig {
-  float max_rotation_deg = 10.F;
-  float max_translation = 0.5F;  // metres
-  std::vector<float> icp_distances = {0.4F, 0.15F, 0.06F};  // metres
+// The final fit of a verified alignment (the pipeline's Register): object-level ICP
+// (object_icp.h) on the matched objects' points, each voxel-downsampled by config.icp.voxel_size,
+// from `pose` (the pose search's transform, already fitted on the objects' samples). A success
+// when Open3D's fitness of the matched source points against the matched reference points at
+// the inlier threshold reaches min_fitness (seed kPoseIcp, no correspondences, inliers = the
+// points within the threshold); else success=false with the fitness reached. verified and
+// coarse_transform (= pose) are set either way. INVALID_ARGUMENT for an unknown object id.
+struct PoseFitConfig {
+  ObjectIcpConfig icp{{0.15F, 0.06F}, 10, 0.1F};  // from the samples' 0.06 m to the points
   float min_fitness = 0.2F;
-  // ICP from the coarse transform replaces a point-level fit only when the judge's score under it
-  // is higher by more than this.
-  float icp_margin = 0.02F;
-  // An agreeing point fit with at least this fitness is kept without the ICP comparison (on the
-  // moved test pairs the wrong optima had 0.22-0.25, 104 of 111 agreeing fits 0.4 or more).
-  float recheck_below_fitness = 0.4F;
 };
-// `full_cloud` (the baseline's registration of the whole clouds, seed kFullCloud) is the last
-// resort: asked only when the node matches give no strong estimate (nothing succeeded, ICP from
-// the coarse transform won, or the winning point fit's fitness is below recheck_below_fitness),
-// and it replaces the winner only when the judge scores it higher by more than icp_margin (or
-// nothing else succeeded). Node matches fail where an overlap holds few matched objects; the whole clouds
-// still hold the floor, the walls and the objects the graphs do not agree on.
-struct CoarseFallbacks {
-  std::function<RegistrationResult()> without_prior;
-  std::function<RegistrationResult()> unverified;
-  std::function<RegistrationResult()> full_cloud;
-};
-// What chooses between candidate transforms: the mean over source objects of the share of the
-// object's points within the registration's inlier threshold of `reference`. Every object
-// counts the same, so walls and floors (most of the points, and alike under a half turn of a
-// rectangular room) do not outvote the furniture. Empty: src_points as one object, ref_points.
-struct RegistrationJudge {
-  std::vector<std::span<const Eigen::Vector3f>> source_objects;
-  std::span<const Eigen::Vector3f> reference;
-};
-RegistrationResult ReconcileWithCoarse(RegistrationResult fit, const Eigen::Matrix4f& coarse,
-                                       std::span<const Eigen::Vector3f> src_points,
-                                       std::span<const Eigen::Vector3f> ref_points,
-                                       const RegistrationConfig& config,
-                                       const CoarseSeedConfig& seed,
-                                       const CoarseFallbacks& fallbacks = {},
-                                       const RegistrationJudge& judge = {});
+StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source,
+                                              const SceneGraph& reference,
+                                              std::span<const ObjectMatch> matches,
+                                              const Eigen::Matrix4f& pose,
+                                              const RegistrationConfig& config,
+                                              const PoseFitConfig& fit);
 
 StatusOr<RegistrationResult> RegisterFullClouds(const PointCloud& source,
                                                 const PointCloud& reference,

@@ -18,7 +18,7 @@
 #include "sgalign/matching/node_matching.h"
 #include "sgalign/model/sgaligner_model.h"
 #include "sgalign/pipeline/feature_cache.h"
-#include "sgalign/pipeline/frame_refinement.h"
+#include "sgalign/pipeline/pose_search.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/scene_features_builder.h"
@@ -99,32 +99,6 @@ std::vector<NodeMatch> MatchesUsed(const AlignResult& aligned,
   return out;
 }
 
-// All points of the objects the pairs name, each object once (ICP from the coarse transform);
-// every object's points when there is no pair.
-std::pair<std::vector<Eigen::Vector3f>, std::vector<Eigen::Vector3f>> MatchedObjectPoints(
-    const SceneGraph& source, const SceneGraph& reference, const std::vector<ObjectMatch>& pairs) {
-  std::set<std::int32_t> src_ids;
-  std::set<std::int32_t> ref_ids;
-  for (const auto& [s, r] : pairs) {
-    src_ids.insert(s);
-    ref_ids.insert(r);
-  }
-  if (pairs.empty()) {
-    for (const SceneObject& o : source.objects) src_ids.insert(o.id);
-    for (const SceneObject& o : reference.objects) ref_ids.insert(o.id);
-  }
-  std::pair<std::vector<Eigen::Vector3f>, std::vector<Eigen::Vector3f>> out;
-  for (std::int32_t id : src_ids) {
-    const auto& xyz = source.FindObject(id)->points.xyz;
-    out.first.insert(out.first.end(), xyz.begin(), xyz.end());
-  }
-  for (std::int32_t id : ref_ids) {
-    const auto& xyz = reference.FindObject(id)->points.xyz;
-    out.second.insert(out.second.end(), xyz.begin(), xyz.end());
-  }
-  return out;
-}
-
 // A model with the pre-processing its metadata asks for.
 struct LoadedModel {
   std::unique_ptr<model::SgalignerModel> model;
@@ -149,13 +123,13 @@ StatusOr<LoadedModel> LoadModel(const std::string& path, const PipelineConfig& c
 class SgalignerPipeline final : public AlignmentPipeline {
  public:
   SgalignerPipeline(LoadedModel main, std::optional<LoadedModel> frame,
-                    FrameRefinementConfig refinement, AttributeVocabulary vocabulary,
+                    PoseSearchConfig pose_search, AttributeVocabulary vocabulary,
                     std::size_t cache_entries)
       : model_(std::move(main.model)),
         vocabulary_(std::move(vocabulary)),
         feature_options_(main.features),
         cache_(cache_entries),
-        refinement_(std::move(refinement)),
+        pose_search_(pose_search),
         frame_cache_(frame ? cache_entries : 0) {
     if (frame) {
       frame_model_ = std::move(frame->model);
@@ -204,6 +178,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
     const Clock::time_point match_start = Clock::now();
     const PairSimilarity sim = ComputePairSimilarity(src_emb.joint, ref_emb.joint);
     result.matches = TopKMatches(sim, src->object_ids, ref->object_ids, options.top_k);
+    result.trace.similarity_matches = result.matches;
     result.alignment_score = AlignmentScore(result.matches, ref->num_objects());
     result.overlapping_by_score = result.alignment_score > options.overlap_threshold;
     result.overlapping = result.overlapping_by_score;
@@ -219,9 +194,13 @@ class SgalignerPipeline final : public AlignmentPipeline {
                              VerifyAndAssign(sim.src_ref, src->object_centres, ref->object_centres,
                                              verification, src_radii, ref_radii));
     ApplyVerification(verified, *src, *ref, options, &result);
+    result.trace.first_pass_matches = result.matches;
+    result.trace.first_pass_assignment = result.assignment;
+    result.trace.first_pass_transform = result.coarse_transform;
+    result.trace.first_pass_verified = result.verified;
     result.verify_ms = MillisecondsSince(verify_start);
-    if (options.refine && frame_model_ != nullptr && verified.verified) {
-      SGALIGN_RETURN_IF_ERROR(Refine({source, src_key}, {reference, ref_key}, *src, *ref, sim,
+    if (options.refine && verified.verified) {
+      SGALIGN_RETURN_IF_ERROR(Search({source, src_key}, {reference, ref_key}, *src, *ref, sim,
                                      verified, modalities, verification, options, &result));
     }
     result.match_ms = MillisecondsSince(match_start);
@@ -231,6 +210,9 @@ class SgalignerPipeline final : public AlignmentPipeline {
   StatusOr<RegistrationResult> Register(const SceneGraph& source, const SceneGraph& reference,
                                         const RegisterOptions& options) const override {
     const Clock::time_point start = Clock::now();
+    if (!(options.min_fitness >= 0.F && options.min_fitness <= 1.F)) {
+      return InvalidArgument("min_fitness {} is out of range 0..1", options.min_fitness);
+    }
     const RegistrationConfig config = RegistrationConfigFromOptions(options);
     SGALIGN_RETURN_IF_ERROR(ValidateRegistrationConfig(config));
     const auto register_full_clouds = [&]() {
@@ -244,76 +226,16 @@ class SgalignerPipeline final : public AlignmentPipeline {
       return result;
     }
     SGALIGN_ASSIGN_OR_RETURN(AlignResult aligned, Align(source, reference, options.align));
-    const std::vector<ObjectMatch> object_matches =
-        RegistrationObjectPairs(aligned, options.align.assignment, options.align.top_k);
-    std::optional<Eigen::Matrix4f> prior;
-    if (aligned.verified) prior = aligned.coarse_transform;
-    SGALIGN_ASSIGN_OR_RETURN(
-        RegistrationResult result,
-        RegisterFromObjectMatches(source, reference, object_matches, config, prior));
-    result.matches_used = MatchesUsed(aligned, object_matches);
-    if (aligned.verified) {
-      CoarseSeedConfig seed;
-      seed.max_rotation_deg = options.max_coarse_rotation_deg;
-      seed.max_translation = options.max_coarse_translation;
-      const auto [src_points, ref_points] = MatchedObjectPoints(source, reference, object_matches);
-      Status unverified_error;
-      const auto unverified = [&]() -> RegistrationResult {
-        AlignOptions plain = options.align;
-        plain.verify = false;
-        auto plain_aligned = Align(source, reference, plain);
-        if (!plain_aligned.ok()) {
-          unverified_error = plain_aligned.status();
-          return {};
-        }
-        const std::vector<ObjectMatch> plain_matches =
-            RegistrationObjectPairs(*plain_aligned, AssignmentKind::kTopK, options.align.top_k);
-        auto r = RegisterFromObjectMatches(source, reference, plain_matches, config);
-        if (!r.ok()) {
-          unverified_error = r.status();
-          return {};
-        }
-        r->matches_used = MatchesUsed(*plain_aligned, plain_matches);
-        return std::move(r).value();
-      };
-      const auto without_prior = [&]() -> RegistrationResult {
-        auto r = RegisterFromObjectMatches(source, reference, object_matches, config);
-        if (!r.ok()) {
-          unverified_error = r.status();
-          return {};
-        }
-        r->matches_used = MatchesUsed(aligned, object_matches);
-        return std::move(r).value();
-      };
-      const std::vector<Eigen::Vector3f> ref_all =
-          MatchedObjectPoints(source, reference, {}).second;
+    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult result,
+                             RegisterAligned(source, reference, aligned, options, config));
+    if (!result.success && options.full_cloud_fallback && aligned.overlapping) {
       // Only for pairs the overlap check accepts: between scenes that do not overlap the whole
       // clouds' best fit is a false placement, and a mosaic has many such pairs.
-      const bool whole_clouds = options.full_cloud_fallback && aligned.overlapping;
-      std::function<RegistrationResult()> full_cloud;
-      if (whole_clouds) {
-        full_cloud = [&]() -> RegistrationResult {
-          auto r = register_full_clouds();
-          if (!r.ok()) {
-            unverified_error = r.status();
-            return {};
-          }
-          r->matches_used.clear();
-          return std::move(r).value();
-        };
-      }
-      RegistrationJudge judge;
-      judge.reference = ref_all;
-      for (const SceneObject& o : source.objects) judge.source_objects.emplace_back(o.points.xyz);
-      result =
-          ReconcileWithCoarse(std::move(result), aligned.coarse_transform, src_points, ref_points,
-                              config, seed, {without_prior, unverified, full_cloud}, judge);
-      SGALIGN_RETURN_IF_ERROR(unverified_error);
-    } else if (!result.success && options.full_cloud_fallback && aligned.overlapping) {
-      // Unverified and the node-match fit failed: the whole clouds, when they succeed.
       SGALIGN_ASSIGN_OR_RETURN(RegistrationResult full, register_full_clouds());
       if (full.success) {
         full.seed = RegistrationSeed::kFullCloud;
+        full.verified = result.verified;
+        full.coarse_transform = result.coarse_transform;
         result = std::move(full);
       } else {
         result.failure_reason += "; full-cloud registration failed: " + full.failure_reason;
@@ -329,37 +251,105 @@ class SgalignerPipeline final : public AlignmentPipeline {
   }
 
  private:
-  // The shared-frame refinement of a verified first pass (frame_refinement.h): replaces the
-  // ranking, assignment and coarse transform when it verifies; keeps the first pass's overlap
-  // decision (measured on it, docs/geometry.md) and the first pass otherwise.
+  // The registration from an alignment, cheapest first: object-level ICP from the pose search's
+  // transform (verified pairs), else the paper's fit on descriptors of the top-K matches.
+  StatusOr<RegistrationResult> RegisterAligned(const SceneGraph& source,
+                                               const SceneGraph& reference,
+                                               const AlignResult& aligned,
+                                               const RegisterOptions& options,
+                                               const RegistrationConfig& config) const {
+    std::string why;
+    if (aligned.verified) {
+      const std::vector<ObjectMatch> pairs =
+          RegistrationObjectPairs(aligned, options.align.assignment, options.align.top_k);
+      PoseFitConfig fit;
+      fit.min_fitness = options.min_fitness;
+      SGALIGN_ASSIGN_OR_RETURN(
+          RegistrationResult r,
+          RegisterFromPose(source, reference, pairs, aligned.coarse_transform, config, fit));
+      r.matches_used = MatchesUsed(aligned, pairs);
+      if (r.success) return r;
+      why = r.failure_reason + "; ";
+    }
+    // The paper's path on the similarity ranking: every source's top-K candidates.
+    AlignResult plain;
+    plain.matches = aligned.trace.similarity_matches;
+    const std::vector<ObjectMatch> pairs =
+        RegistrationObjectPairs(plain, AssignmentKind::kTopK, options.align.top_k);
+    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r,
+                             RegisterFromObjectMatches(source, reference, pairs, config));
+    r.matches_used = MatchesUsed(plain, pairs);
+    r.seed = RegistrationSeed::kUnverifiedFit;
+    // The same evidence as ICP's: the matched objects' points must agree under the transform
+    // (top-K matches of look-alikes give a fit of many inliers on wrong objects).
+    if (r.success && r.fitness < options.min_fitness) {
+      r.success = false;
+      r.failure_reason = fmt::format("the fit on descriptors reached fitness {:.3f} < {:.3f}",
+                                     r.fitness, options.min_fitness);
+      r.transform = Eigen::Matrix4f::Identity();
+    }
+    r.verified = aligned.verified;
+    if (aligned.verified) r.coarse_transform = aligned.coarse_transform;
+    if (!r.success) r.failure_reason = why + r.failure_reason;
+    return r;
+  }
+
+  // The pose search of a verified first pass (pose_search.h): replaces the ranking, assignment
+  // and transform when a hypothesis is feasible; keeps the first pass's overlap decision.
   struct KeyedScene {
     const SceneGraph& graph;
     std::uint64_t key;  // SceneFingerprint(graph)
   };
-  Status Refine(KeyedScene source, KeyedScene reference, const SceneFeatures& src,
+  Status Search(KeyedScene source, KeyedScene reference, const SceneFeatures& src,
                 const SceneFeatures& ref, const PairSimilarity& sim,
                 const VerifiedMatching& first_pass, model::Modalities modalities,
                 const MatchVerificationConfig& verification, const AlignOptions& options,
                 AlignResult* result) const {
     const Clock::time_point start = Clock::now();
-    SGALIGN_ASSIGN_OR_RETURN(
-        auto src_world, Features(source.graph, source.key, frame_feature_options_, frame_cache_));
-    SGALIGN_ASSIGN_OR_RETURN(auto ref_world, Features(reference.graph, reference.key,
-                                                      frame_feature_options_, frame_cache_));
+    // The frame-aware model: the world-frame refinement model, or a world-frame main model.
+    const bool own = frame_model_ == nullptr;
+    const model::SgalignerModel& frame = own ? *model_ : *frame_model_;
+    std::shared_ptr<const SceneFeatures> src_world;
+    std::shared_ptr<const SceneFeatures> ref_world;
+    if (own) {
+      if (feature_options_.frame != FeatureFrame::kWorld) return Status::Ok();
+    } else {
+      SGALIGN_ASSIGN_OR_RETURN(src_world, Features(source.graph, source.key,
+                                                   frame_feature_options_, frame_cache_));
+      SGALIGN_ASSIGN_OR_RETURN(ref_world, Features(reference.graph, reference.key,
+                                                   frame_feature_options_, frame_cache_));
+    }
+    const SceneFeatures& sw = own ? src : *src_world;
+    const SceneFeatures& rw = own ? ref : *ref_world;
     // Both pre-processings keep the objects with enough points, so the rows agree; a model pair
     // with other options would not, and then the first pass stands.
-    if (src_world->object_ids != src.object_ids || ref_world->object_ids != ref.object_ids) {
-      return Status::Ok();
-    }
+    if (sw.object_ids != src.object_ids || rw.object_ids != ref.object_ids) return Status::Ok();
     MatchVerificationConfig c = verification;
-    c.min_similarity =
-        options.min_similarity.value_or(DefaultMinSimilarity(frame_model_->info().variant));
+    c.min_similarity = options.min_similarity.value_or(DefaultMinSimilarity(frame.info().variant));
     model::EmbeddingWorkspace workspace;
-    SGALIGN_ASSIGN_OR_RETURN(
-        const RefinedMatching refined,
-        RefineInSharedFrame(*frame_model_, *src_world, *ref_world, sim.src_ref, first_pass,
-                            modalities, c, refinement_, &workspace));
-    if (refined.matching.verified) {
+    const float w = pose_search_.frame_weight;
+    const SimilarityUnderPose under = [&](const Eigen::Matrix4f& pose) -> StatusOr<RowMatrixXf> {
+      SGALIGN_ASSIGN_OR_RETURN(const SceneFeatures moved, TransformedWorldFeatures(sw, pose));
+      model::SceneEmbeddings src_emb;
+      model::SceneEmbeddings ref_emb;
+      // The paper-faithful model's frame: both scenes relative to the (moved) source's centre.
+      SGALIGN_RETURN_IF_ERROR(frame.Embed(moved, moved.centre, modalities, &workspace, &src_emb)
+                                  .WithContext("pose search, source"));
+      SGALIGN_RETURN_IF_ERROR(frame.Embed(rw, moved.centre, modalities, &workspace, &ref_emb)
+                                  .WithContext("pose search, reference"));
+      RowMatrixXf s = CosineSimilarity(src_emb.joint, ref_emb.joint);
+      if (w < 1.F) s = w * s + (1.F - w) * sim.src_ref;
+      return s;
+    };
+    const PoseSearchInput input{sw, rw, sim.src_ref, first_pass, c, options.shared_frame};
+    SGALIGN_ASSIGN_OR_RETURN(const PoseSearchResult found, SearchPose(input, under, pose_search_));
+    for (const PoseHypothesis& h : found.hypotheses) {
+      result->trace.hypotheses.push_back({std::string(PoseOriginName(h.origin)), h.start,
+                                          h.transform, h.feasible, h.rounds, h.consistent_pairs,
+                                          h.score});
+    }
+    result->trace.chosen = found.chosen;
+    if (found.found) {
       // The overlap decision and its inputs stay the first pass's.
       const bool overlapping = result->overlapping;
       const float coverage = result->coverage;
@@ -367,7 +357,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
       result->assignment.clear();
       result->unmatched_source.clear();
       result->unmatched_reference.clear();
-      ApplyVerification(refined.matching, *src_world, *ref_world, options, result);
+      ApplyVerification(found.matching, sw, rw, options, result);
       result->overlapping = overlapping;
       result->coverage = coverage;
       result->consistent_assigned = consistent_assigned;
@@ -395,9 +385,10 @@ class SgalignerPipeline final : public AlignmentPipeline {
   AttributeVocabulary vocabulary_;
   FeatureOptions feature_options_;
   mutable FeatureCache cache_;
-  // The world-frame model of the shared-frame refinement (null: none) and its features' cache.
+  // The world-frame model of the pose search (null: none, or the main model is world-frame) and
+  // its features' cache.
   std::unique_ptr<model::SgalignerModel> frame_model_;
-  FrameRefinementConfig refinement_;
+  PoseSearchConfig pose_search_;
   FeatureOptions frame_feature_options_;
   mutable FeatureCache frame_cache_;
 };
@@ -408,7 +399,7 @@ StatusOr<std::unique_ptr<AlignmentPipeline>> CreateAlignmentPipeline(const Pipel
   if (config.threads_per_job < 1) {
     return InvalidArgument("threads_per_job must be at least 1, got {}", config.threads_per_job);
   }
-  SGALIGN_RETURN_IF_ERROR(ValidateFrameRefinementConfig(config.refinement));
+  SGALIGN_RETURN_IF_ERROR(ValidatePoseSearchConfig(config.pose_search));
   SGALIGN_ASSIGN_OR_RETURN(AttributeVocabulary vocabulary,
                            AttributeVocabulary::Load(config.vocabulary_path));
   SGALIGN_ASSIGN_OR_RETURN(LoadedModel main, LoadModel(config.model_path, config, vocabulary));
@@ -434,7 +425,7 @@ StatusOr<std::unique_ptr<AlignmentPipeline>> CreateAlignmentPipeline(const Pipel
     }
   }
   return std::unique_ptr<AlignmentPipeline>(
-      std::make_unique<SgalignerPipeline>(std::move(main), std::move(frame), config.refinement,
+      std::make_unique<SgalignerPipeline>(std::move(main), std::move(frame), config.pose_search,
                                           std::move(vocabulary), config.feature_cache_entries));
 }
 

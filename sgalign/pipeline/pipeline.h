@@ -21,7 +21,7 @@
 #include "sgalign/core/scene_graph.h"
 #include "sgalign/core/status.h"
 #include "sgalign/model/model_weights.h"
-#include "sgalign/pipeline/frame_refinement_config.h"
+#include "sgalign/pipeline/pose_search_config.h"
 
 namespace sgalign {
 
@@ -100,12 +100,16 @@ struct AlignOptions {
   // Overlap decision when verification is on: verified, at least min_consistent consistent
   // assigned pairs, and coverage = those pairs / min(n_src, n_ref) above this.
   float min_coverage = 0.4F;
-  // Shared-frame refinement (frame_refinement.h), where the server pairs the pose-invariant
-  // model with a world-frame one: a verified pair's source is put into the reference frame by
-  // the transform polished on the matched objects' points, re-embedded there by the world-frame
-  // model, and re-ranked and re-assigned (with that model's similarity floor when
-  // min_similarity is unset). The overlap decision stays the first pass's.
+  // The pose search (pose_search.h) on a verified pair: pose hypotheses from the object
+  // centres, each alternating assignment under the pose and object-level ICP, scored on the
+  // points; the best replaces the ranking, assignment and transform. The overlap decision stays
+  // the first pass's. Where the server pairs the pose-invariant model with a world-frame one, the
+  // similarities under a pose are that model's on the moved source (with its similarity floor
+  // when min_similarity is unset).
   bool refine = true;
+  // The scenes already share a frame (one device's map, rescans registered to their reference):
+  // the identity is one more pose hypothesis. Off by default: the pose is found from the graphs.
+  bool shared_frame = false;
 };
 
 // One pair of the assignment (object ids) with its similarity.
@@ -114,6 +118,29 @@ struct AssignedMatch {
   std::int32_t ref_id = 0;
   float score = 0.F;
   bool consistent = false;  // with the verified coarse transform
+};
+
+// What an Align call did on the way to its answer, for the report and for debugging: the first
+// pass before the pose search replaced it, and every pose hypothesis the search tried.
+struct PoseHypothesisTrace {
+  std::string origin;  // "centre_fit", "alternative", "shared_frame"
+  Eigen::Matrix4f start = Eigen::Matrix4f::Identity();
+  Eigen::Matrix4f transform = Eigen::Matrix4f::Identity();
+  bool feasible = false;  // its start left enough consistent assigned pairs
+  int rounds = 0;         // ICP-assignment alternations
+  int consistent_pairs = 0;
+  float score = 0.F;  // the pose score (pose_search.h)
+};
+struct AlignTrace {
+  // Every kept source object's top-K candidates by similarity alone (the paper's ranking).
+  std::vector<NodeMatch> similarity_matches;
+  // The first pass: the model's similarities, verified on the object centres and assigned.
+  std::vector<NodeMatch> first_pass_matches;
+  std::vector<AssignedMatch> first_pass_assignment;
+  Eigen::Matrix4f first_pass_transform = Eigen::Matrix4f::Identity();
+  bool first_pass_verified = false;
+  std::vector<PoseHypothesisTrace> hypotheses;  // empty when the search did not run
+  int chosen = -1;                              // into hypotheses; -1: none feasible
 };
 
 struct AlignResult {
@@ -147,10 +174,11 @@ struct AlignResult {
   // model's default (kInvariantDefaultMinSimilarity, kDefaultMinSimilarity) when unset.
   float min_similarity = 0.F;
   double verify_ms = 0.0;  // verification + assignment (part of match_ms)
-  // The shared-frame refinement replaced the ranking, assignment and coarse transform (its
-  // time, embedding included, is refine_ms, part of match_ms).
+  // The pose search replaced the ranking, assignment and coarse transform (its time, embedding
+  // included, is refine_ms, part of match_ms).
   bool refined = false;
   double refine_ms = 0.0;
+  AlignTrace trace;
 };
 
 enum class RegistrationMethod { kNodeMatches, kFullCloud };
@@ -161,49 +189,35 @@ struct RegisterOptions {
   float inlier_threshold = 0.03F;  // metres
   double confidence = 0.999;
   bool refine_icp = true;
-  // With a verified coarse transform: a point-level fit that disagrees with it by more than
-  // these is replaced by ICP from the coarse transform.
-  float max_coarse_rotation_deg = 10.F;
-  float max_coarse_translation = 0.5F;  // metres
-  // When the node matches give no strong estimate (every fit failed, ICP from the coarse
-  // transform won, or the winning fit's fitness is below 0.4; without verification: the fit
-  // failed), also register the whole clouds and keep that transform when the scenes agree with
-  // it clearly more (seed kFullCloud); only for pairs the overlap check accepts
-  // (AlignResult::overlapping), so scenes that do not overlap are not placed by a false fit.
-  // Costs a full-cloud registration on those pairs only.
+  // The final fit from a verified alignment: object-level ICP on the matched objects' points
+  // (voxel-downsampled) from the pose search's transform, accepted when at least this share of
+  // the matched source points lies within inlier_threshold of the matched reference points.
+  float min_fitness = 0.2F;
+  // When that is rejected (or the pair did not verify): the paper's fit on descriptors of the
+  // matched objects; when that fails too and the overlap check accepts the pair
+  // (AlignResult::overlapping), the whole clouds. Off: no whole-cloud registration.
   bool full_cloud_fallback = true;
 };
 
-// Where a node-match registration's transform came from.
+// Where a node-match registration's transform came from, in the order they are tried.
 enum class RegistrationSeed {
-  kPointFit,              // the point-level robust fit (no verified coarse transform, or it agreed)
-  kPointFitWithoutPrior,  // the point-level fit on the verified pairs without the coarse prior
-                          // (the fit with it failed or disagreed with the coarse transform)
-  kUnverifiedFit,  // the paper's fit on unverified top-K matches (the verified fits failed or
-                   // disagreed with the coarse transform, and this one succeeded)
-  kCoarseIcp,      // ICP from the verified coarse transform (it agreed best with the scenes,
-                   // or nothing else succeeded)
-  kFullCloud,      // the full-cloud registration, the last resort (RegisterOptions::
-                   // full_cloud_fallback): the node-match estimates failed or the scenes agreed
-                   // with it clearly more
+  kPoseIcp,        // object-level ICP from the pose search's transform (a verified alignment)
+  kUnverifiedFit,  // the paper's fit on descriptors of the top-K matches (ICP was rejected or
+                   // the pair did not verify)
+  kFullCloud,      // the whole clouds (RegisterOptions::full_cloud_fallback)
 };
 
-// The seed's name in the API and the reports: "point_fit", "point_fit_without_prior",
-// "unverified_fit", "coarse_icp", "full_cloud".
+// The seed's name in the API and the reports: "pose_icp", "unverified_fit", "full_cloud".
 inline std::string_view RegistrationSeedName(RegistrationSeed seed) {
   switch (seed) {
-    case RegistrationSeed::kPointFit:
-      return "point_fit";
-    case RegistrationSeed::kPointFitWithoutPrior:
-      return "point_fit_without_prior";
+    case RegistrationSeed::kPoseIcp:
+      return "pose_icp";
     case RegistrationSeed::kUnverifiedFit:
       return "unverified_fit";
-    case RegistrationSeed::kCoarseIcp:
-      return "coarse_icp";
     case RegistrationSeed::kFullCloud:
       return "full_cloud";
   }
-  return "point_fit";
+  return "pose_icp";
 }
 
 struct RegistrationResult {
@@ -221,7 +235,7 @@ struct RegistrationResult {
   // and which estimate the transform is.
   bool verified = false;
   Eigen::Matrix4f coarse_transform = Eigen::Matrix4f::Identity();
-  RegistrationSeed seed = RegistrationSeed::kPointFit;
+  RegistrationSeed seed = RegistrationSeed::kPoseIcp;
 };
 
 struct MosaicOptions {
@@ -281,10 +295,11 @@ class AlignmentPipeline {
 struct PipelineConfig {
   std::string model_path;       // safetensors weights (models/...)
   std::string vocabulary_path;  // attribute vocabulary shipped with the model
-  // A world-frame model (variant "sgaligner") for the shared-frame refinement of an invariant
-  // model's verified pairs (AlignOptions::refine); empty: none. Same vocabulary.
+  // A world-frame model (variant "sgaligner") whose similarities under a pose the pose search
+  // of an invariant model's verified pairs uses (AlignOptions::refine); empty: none (a
+  // world-frame main model is its own). Same vocabulary.
   std::string refinement_model_path;
-  FrameRefinementConfig refinement;          // its polish and mix (frame_refinement.h)
+  PoseSearchConfig pose_search;              // pose_search.h
   int threads_per_job = 1;                   // threads one Embed() call may use
   std::size_t feature_cache_entries = 1024;  // scenes whose features are kept (LRU)
 };

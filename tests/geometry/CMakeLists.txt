@@ -4,4 +4,5 @@ sgalign_test(geometry_metrics_test
   DEPS sgalign_eval_geometry sgalign_geometry_testing)
 sgalign_test(geometry_registration_test
   SOURCES robust_fit_test.cpp feature_matching_test.cpp registration_test.cpp coarse_alignment_test.cpp mosaic_test.cpp
+          object_icp_test.cpp
   DEPS sgalign_geometry sgalign_eval_geometry sgalign_geometry_testing)

@@ -1,5 +1,6 @@
 #include "sgalign/geometry/registration.h"
 
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -304,234 +305,60 @@ TEST(RegisterFromObjectMatches, DescribesPlanarObjectsOnlyWhenTheRestFails) {
 namespace sgalign {
 namespace {
 
-// A coarse transform 8 cm and 3 degrees off the truth, as object centres give.
-Eigen::Matrix4f CoarseOf(const Eigen::Matrix4f& gt) {
-  return gt * YawTranslationTransform(0.05F, {0.08F, 0.F, 0.F});
+// A pose 8 cm and 3 degrees off the truth about gravity, as the pose search on samples leaves it.
+Eigen::Matrix4f PoseNear(const Eigen::Matrix4f& gt) {
+  return YawTranslationTransform(0.05F, {0.08F, -0.03F, 0.F}) * gt;
 }
 
-// The judge of ReconcileWithCoarse: the source cloud as one object against the reference.
-RegistrationJudge Judge(const std::vector<Eigen::Vector3f>& src,
-                        const std::vector<Eigen::Vector3f>& ref) {
-  RegistrationJudge j;
-  j.source_objects.emplace_back(src);
-  j.reference = ref;
-  return j;
+TEST(RegisterFromPose, RefinesAPoseOffByCentimetresOnTheMatchedObjectsPoints) {
+  const RegistrationConfig config;
+  for (std::uint64_t seed : {404U, 505U}) {
+    const LShapedPair p = MakeLShapedPair(seed);
+    auto r = RegisterFromPose(p.source, p.reference, std::vector<ObjectMatch>{{1, 1}},
+                              PoseNear(p.gt), config, PoseFitConfig{});
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_TRUE(r->success) << r->failure_reason;
+    EXPECT_EQ(r->seed, RegistrationSeed::kPoseIcp);
+    EXPECT_TRUE(r->verified);
+    EXPECT_TRUE(r->coarse_transform.isApprox(PoseNear(p.gt)));
+    EXPECT_LT(RelativeRotationErrorDeg(r->transform, p.gt), 0.5) << seed;
+    EXPECT_LT(RelativeTranslationErrorCm(r->transform, p.gt), 1.0) << seed;
+    EXPECT_GT(r->fitness, 0.5F);
+  }
 }
 
-TEST(ReconcileWithCoarse, KeepsAPointFitThatAgreesWithTheCoarseTransform) {
+TEST(RegisterFromPose, RejectsAPoseTheMatchedPointsDoNotSupport) {
   const LShapedPair p = MakeLShapedPair(404);
   const RegistrationConfig config;
-  auto fit =
-      RegisterFromObjectMatches(p.source, p.reference, std::vector<ObjectMatch>{{1, 1}}, config);
-  ASSERT_TRUE(fit.ok() && fit->success);
-  const RegistrationResult r =
-      ReconcileWithCoarse(*fit, CoarseOf(p.gt), p.source.objects[0].points.xyz,
-                          p.reference.objects[0].points.xyz, config, {});
-  EXPECT_TRUE(r.success);
-  EXPECT_TRUE(r.verified);
-  EXPECT_EQ(r.seed, RegistrationSeed::kPointFit);
-  EXPECT_TRUE(r.transform.isApprox(fit->transform));
-  EXPECT_TRUE(r.coarse_transform.isApprox(CoarseOf(p.gt)));
+  const Eigen::Matrix4f far = YawTranslationTransform(0.F, {5.F, 0.F, 0.F}) * p.gt;
+  auto r = RegisterFromPose(p.source, p.reference, std::vector<ObjectMatch>{{1, 1}}, far, config,
+                            PoseFitConfig{});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->success);
+  EXPECT_TRUE(r->transform.isIdentity());
+  EXPECT_NE(r->failure_reason.find("fitness"), std::string::npos) << r->failure_reason;
+  // No pair at all is no evidence either.
+  auto none = RegisterFromPose(p.source, p.reference, std::vector<ObjectMatch>{}, p.gt, config,
+                               PoseFitConfig{});
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->success);
 }
 
-TEST(ReconcileWithCoarse, RefinesFromTheCoarseTransformWhenThePointFitFails) {
-  const LShapedPair p = MakeLShapedPair(505);
+TEST(RegisterFromPose, RefusesUnknownObjectsAndAPoseThatIsNotFinite) {
+  const LShapedPair p = MakeLShapedPair(404);
   const RegistrationConfig config;
-  RegistrationResult failed;
-  failed.failure_reason = "too few inliers";
-  const RegistrationResult r =
-      ReconcileWithCoarse(failed, CoarseOf(p.gt), p.source.objects[0].points.xyz,
-                          p.reference.objects[0].points.xyz, config, {});
-  ASSERT_TRUE(r.success) << r.failure_reason;
-  EXPECT_EQ(r.seed, RegistrationSeed::kCoarseIcp);
-  EXPECT_LT(RelativeRotationErrorDeg(r.transform, p.gt), 1.0);
-  EXPECT_LT(RelativeTranslationErrorCm(r.transform, p.gt), 2.0);
-  EXPECT_GT(r.fitness, 0.5F);
-}
-
-TEST(ReconcileWithCoarse, TakesTheUnverifiedFitOverAWrongOneAndReportsAFailureWhenNothingFits) {
-  const LShapedPair p = MakeLShapedPair(606);
-  const RegistrationConfig config;
-  // A point fit far from the coarse transform disagrees; the unverified fit is asked next.
-  RegistrationResult far;
-  far.success = true;
-  far.transform = p.gt * YawTranslationTransform(1.F, {1.F, 0.F, 0.F});
-  int asked = 0;
-  const auto unverified = [&] {
-    ++asked;
-    RegistrationResult u;
-    u.success = true;
-    u.transform = p.gt;
-    return u;
-  };
-  const auto& src = p.source.objects[0].points.xyz;
-  const auto& ref = p.reference.objects[0].points.xyz;
-  const RegistrationResult r = ReconcileWithCoarse(
-      far, CoarseOf(p.gt), src, ref, config, {},
-      {.without_prior = nullptr, .unverified = unverified, .full_cloud = nullptr}, Judge(src, ref));
-  EXPECT_EQ(asked, 1);
-  ASSERT_TRUE(r.success);
-  EXPECT_EQ(r.seed, RegistrationSeed::kUnverifiedFit);
-  EXPECT_TRUE(r.transform.isApprox(p.gt));
-  // A wrong unverified fit loses to ICP from a right coarse transform.
-  const auto wrong = [&] {
-    RegistrationResult u;
-    u.success = true;
-    u.transform = p.gt * YawTranslationTransform(2.F, {0.5F, 0.5F, 0.F});
-    return u;
-  };
-  const RegistrationResult icp = ReconcileWithCoarse(
-      far, CoarseOf(p.gt), src, ref, config, {},
-      {.without_prior = nullptr, .unverified = wrong, .full_cloud = nullptr}, Judge(src, ref));
-  ASSERT_TRUE(icp.success);
-  EXPECT_EQ(icp.seed, RegistrationSeed::kCoarseIcp);
-  EXPECT_LT(RelativeRotationErrorDeg(icp.transform, p.gt), 1.0);
-  // A coarse transform of another place: ICP finds no overlap, and the result says why.
-  RegistrationResult failed;
-  failed.failure_reason = "too few inliers";
-  const Eigen::Matrix4f elsewhere = YawTranslationTransform(0.F, {50.F, 50.F, 0.F});
-  const RegistrationResult none =
-      ReconcileWithCoarse(failed, elsewhere, p.source.objects[0].points.xyz,
-                          p.reference.objects[0].points.xyz, config, {});
-  EXPECT_FALSE(none.success);
-  EXPECT_NE(none.failure_reason.find("too few inliers"), std::string::npos) << none.failure_reason;
-  EXPECT_NE(none.failure_reason.find("ICP from the coarse transform"), std::string::npos);
-}
-
-TEST(ReconcileWithCoarse, FitsTheVerifiedPairsWithoutThePriorWhenTheCoarseTransformIsWrong) {
-  const LShapedPair p = MakeLShapedPair(707);
-  const RegistrationConfig config;
-  // The centres gave a transform turned half a turn (a compact overlap of a symmetric room): the
-  // fit gated by it fails, ICP from it finds nothing, and the same pairs without the prior fit.
-  RegistrationResult failed;
-  failed.failure_reason = "too few inliers";
-  const Eigen::Matrix4f flipped = p.gt * YawTranslationTransform(3.1F, {0.F, 0.F, 0.F});
-  int asked_without = 0;
-  int asked_unverified = 0;
-  CoarseFallbacks fallbacks;
-  fallbacks.without_prior = [&] {
-    ++asked_without;
-    RegistrationResult u;
-    u.success = true;
-    u.transform = p.gt;
-    return u;
-  };
-  fallbacks.unverified = [&] {
-    ++asked_unverified;
-    return RegistrationResult{};  // failed
-  };
-  const auto& src = p.source.objects[0].points.xyz;
-  const auto& ref = p.reference.objects[0].points.xyz;
-  const RegistrationResult r =
-      ReconcileWithCoarse(failed, flipped, src, ref, config, {}, fallbacks, Judge(src, ref));
-  EXPECT_EQ(asked_without, 1);
-  EXPECT_EQ(asked_unverified, 1);
-  ASSERT_TRUE(r.success) << r.failure_reason;
-  EXPECT_EQ(r.seed, RegistrationSeed::kPointFitWithoutPrior);
-  EXPECT_TRUE(r.verified);
-  EXPECT_TRUE(r.transform.isApprox(p.gt));
-  EXPECT_TRUE(r.coarse_transform.isApprox(flipped));
-}
-
-TEST(ReconcileWithCoarse, AnAgreeingPointFitInAWrongOptimumLosesToIcpFromTheCoarseTransform) {
-  const LShapedPair p = MakeLShapedPair(808);
-  const RegistrationConfig config;
-  // 3 degrees and 0.3 m off: within the agreement bounds, weak (fitness 0), and the scenes fit
-  // ICP's result better.
-  RegistrationResult near;
-  near.success = true;
-  near.transform = p.gt * YawTranslationTransform(0.05F, {0.3F, 0.F, 0.F});
-  int asked = 0;
-  CoarseFallbacks fallbacks;
-  fallbacks.unverified = [&] {
-    ++asked;
-    return RegistrationResult{};
-  };
-  const auto& src = p.source.objects[0].points.xyz;
-  const auto& ref = p.reference.objects[0].points.xyz;
-  const RegistrationResult r =
-      ReconcileWithCoarse(near, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
-  EXPECT_EQ(asked, 0);  // an agreeing fit needs no fallback
-  ASSERT_TRUE(r.success) << r.failure_reason;
-  EXPECT_EQ(r.seed, RegistrationSeed::kCoarseIcp);
-  EXPECT_LT(RelativeRotationErrorDeg(r.transform, p.gt), 1.0);
-  EXPECT_LT(RelativeTranslationErrorCm(r.transform, p.gt), 3.0);
-  // With a fitness at the recheck bound it is kept as it is, without the comparison.
-  near.fitness = CoarseSeedConfig{}.recheck_below_fitness;
-  const RegistrationResult unchecked =
-      ReconcileWithCoarse(near, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
-  EXPECT_EQ(unchecked.seed, RegistrationSeed::kPointFit);
-  EXPECT_TRUE(unchecked.transform.isApprox(near.transform));
-  near.fitness = 0.F;
-  // The same fit exactly right is kept.
-  near.transform = p.gt;
-  const RegistrationResult kept =
-      ReconcileWithCoarse(near, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
-  ASSERT_TRUE(kept.success);
-  EXPECT_EQ(kept.seed, RegistrationSeed::kPointFit);
-}
-
-TEST(ReconcileWithCoarse, AsksTheWholeCloudsOnlyWithoutAStrongNodeMatchEstimate) {
-  const LShapedPair p = MakeLShapedPair(909);
-  const RegistrationConfig config;
-  const auto& src = p.source.objects[0].points.xyz;
-  const auto& ref = p.reference.objects[0].points.xyz;
-  int asked = 0;
-  Eigen::Matrix4f whole = p.gt;
-  bool whole_succeeds = true;
-  CoarseFallbacks fallbacks;
-  fallbacks.full_cloud = [&] {
-    ++asked;
-    RegistrationResult u;
-    u.success = whole_succeeds;
-    u.failure_reason = whole_succeeds ? "" : "too few inliers in the whole clouds";
-    if (whole_succeeds) u.transform = whole;
-    return u;
-  };
-  // A strong agreeing point fit is kept without asking.
-  RegistrationResult strong;
-  strong.success = true;
-  strong.transform = p.gt;
-  strong.fitness = CoarseSeedConfig{}.recheck_below_fitness;
-  const RegistrationResult kept =
-      ReconcileWithCoarse(strong, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
-  EXPECT_EQ(asked, 0);
-  EXPECT_EQ(kept.seed, RegistrationSeed::kPointFit);
-
-  // Nothing from the node matches (fit failed, coarse transform of another place): the whole
-  // clouds' transform is taken.
-  RegistrationResult failed;
-  failed.failure_reason = "too few inliers";
-  const Eigen::Matrix4f elsewhere = YawTranslationTransform(0.F, {50.F, 50.F, 0.F});
-  const RegistrationResult rescued =
-      ReconcileWithCoarse(failed, elsewhere, src, ref, config, {}, fallbacks, Judge(src, ref));
-  EXPECT_EQ(asked, 1);
-  ASSERT_TRUE(rescued.success) << rescued.failure_reason;
-  EXPECT_EQ(rescued.seed, RegistrationSeed::kFullCloud);
-  EXPECT_TRUE(rescued.verified);
-  EXPECT_TRUE(rescued.transform.isApprox(p.gt));
-
-  // A weak but right agreeing fit: the whole clouds are asked, but their equally right (or a
-  // wrong) transform does not beat it by the margin.
-  RegistrationResult weak = strong;
-  weak.fitness = 0.F;
-  const RegistrationResult tie =
-      ReconcileWithCoarse(weak, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
-  EXPECT_EQ(asked, 2);
-  EXPECT_EQ(tie.seed, RegistrationSeed::kPointFit);
-  whole = p.gt * YawTranslationTransform(3.F, {1.F, 0.F, 0.F});
-  const RegistrationResult wrong_whole =
-      ReconcileWithCoarse(weak, CoarseOf(p.gt), src, ref, config, {}, fallbacks, Judge(src, ref));
-  EXPECT_EQ(wrong_whole.seed, RegistrationSeed::kPointFit);
-  EXPECT_TRUE(wrong_whole.transform.isApprox(p.gt));
-
-  // Everything fails: the reason names the whole clouds too.
-  whole_succeeds = false;
-  const RegistrationResult none =
-      ReconcileWithCoarse(failed, elsewhere, src, ref, config, {}, fallbacks, Judge(src, ref));
-  EXPECT_FALSE(none.success);
-  EXPECT_NE(none.failure_reason.find("full-cloud registration failed"), std::string::npos)
-      << none.failure_reason;
+  EXPECT_EQ(RegisterFromPose(p.source, p.reference, std::vector<ObjectMatch>{{1, 9}}, p.gt, config,
+                             PoseFitConfig{})
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+  Eigen::Matrix4f bad = p.gt;
+  bad(0, 3) = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(RegisterFromPose(p.source, p.reference, std::vector<ObjectMatch>{{1, 1}}, bad, config,
+                             PoseFitConfig{})
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
-sgalign_test(pipeline_test SOURCES alignment_pipeline_test.cpp model_set_test.cpp frame_refinement_test.cpp
-  DEPS sgalign_pipeline sgalign_frame_refinement sgalign_model sgalign_preprocess sgalign_geometry_testing
+sgalign_test(pipeline_test SOURCES alignment_pipeline_test.cpp model_set_test.cpp pose_search_test.cpp
+  DEPS sgalign_pipeline sgalign_pose_search sgalign_model sgalign_preprocess sgalign_geometry_testing
        sgalign_eval_geometry sgalign_dataset)
 
 # The pipeline's defaults are the fixed points `sgalign tune` recorded in docs/tune/.

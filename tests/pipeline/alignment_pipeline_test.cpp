@@ -131,19 +131,29 @@ TEST_F(AlignmentPipelineTest, NodeMatchRegistrationReportsTheMatchesItUsed) {
   }
 }
 
-TEST_F(AlignmentPipelineTest, WithoutAStrongNodeMatchEstimateTheWholeCloudsAreRegistered) {
-  // The untrained model's node matches are noise: by default the whole clouds give the transform.
+TEST_F(AlignmentPipelineTest, WhenTheNodeMatchFitsAreRejectedTheWholeCloudsAreRegistered) {
+  // The untrained model's node matches are noise. A fitness no fit from them reaches rejects
+  // ICP from the pose and the fit on descriptors: the whole clouds give the transform.
   auto pipeline = CreateAlignmentPipeline(Config());
   ASSERT_TRUE(pipeline.ok());
   RegisterOptions options;
   options.align.top_k = 1;
+  options.min_fitness = 0.95F;
   auto result = (*pipeline)->Register(pair_->source, pair_->reference, options);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   ASSERT_TRUE(result->success) << result->failure_reason;
-  EXPECT_EQ(result->seed, RegistrationSeed::kFullCloud);
+  EXPECT_EQ(result->seed, RegistrationSeed::kFullCloud) << RegistrationSeedName(result->seed);
   EXPECT_TRUE(result->matches_used.empty());  // no node match gave this transform
   EXPECT_LT(RelativeRotationErrorDeg(result->transform, pair_->gt), 2.0);
   EXPECT_LT(RelativeTranslationErrorCm(result->transform, pair_->gt), 5.0);
+  // Without the fallback the rejections are the answer, each stage's reason in order.
+  RegisterOptions no_fallback = options;
+  no_fallback.full_cloud_fallback = false;
+  auto refused = (*pipeline)->Register(pair_->source, pair_->reference, no_fallback);
+  ASSERT_TRUE(refused.ok());
+  EXPECT_FALSE(refused->success);
+  EXPECT_NE(refused->failure_reason.find("fitness"), std::string::npos) << refused->failure_reason;
+  options.min_fitness = RegisterOptions{}.min_fitness;
   // A pair the overlap check rejects (here: a coverage nobody reaches) never gets the whole
   // clouds' transform: between scenes that do not overlap it would be a false placement.
   RegisterOptions rejected = options;
@@ -154,7 +164,7 @@ TEST_F(AlignmentPipelineTest, WithoutAStrongNodeMatchEstimateTheWholeCloudsAreRe
   auto unplaced = (*pipeline)->Register(pair_->source, pair_->reference, rejected);
   ASSERT_TRUE(unplaced.ok()) << unplaced.status().ToString();
   EXPECT_NE(unplaced->seed, RegistrationSeed::kFullCloud);
-  // The paper's path (no verification) falls back only when its fit fails.
+  // The paper's path (no verification) falls back only when its fit is rejected.
   options.align.verify = false;
   auto plain = (*pipeline)->Register(pair_->source, pair_->reference, options);
   ASSERT_TRUE(plain.ok()) << plain.status().ToString();
@@ -387,17 +397,17 @@ TEST_F(VerifiedAlignmentTest, RegistrationUsesTheConsistentPairsAndSaysWhereItsT
     EXPECT_EQ(m.candidates[0].ref_id, m.src_id);
     EXPECT_TRUE(m.candidates[0].consistent);
   }
-  EXPECT_EQ(r->seed, RegistrationSeed::kPointFit);
-  // A bound of zero disagreement rejects every verified point fit: the paper's unverified fit
-  // and ICP from the coarse transform both succeed, and the first agrees more with the scenes.
-  o.max_coarse_rotation_deg = 0.F;
-  o.max_coarse_translation = 0.F;
-  auto icp = pipeline->Register(pair_->source, pair_->reference, o);
-  ASSERT_TRUE(icp.ok()) << icp.status().ToString();
-  EXPECT_NE(icp->seed, RegistrationSeed::kPointFit);
-  ASSERT_TRUE(icp->success) << icp->failure_reason;
-  EXPECT_LT(RelativeRotationErrorDeg(icp->transform, pair_->gt), 2.0);
-  EXPECT_LT(RelativeTranslationErrorCm(icp->transform, pair_->gt), 5.0);
+  EXPECT_EQ(r->seed, RegistrationSeed::kPoseIcp);
+  // A fitness nobody reaches rejects ICP from the pose and the fit on descriptors: the whole
+  // clouds are next (the pair overlaps), and the stage says so.
+  o.min_fitness = 1.F;
+  auto fallback = pipeline->Register(pair_->source, pair_->reference, o);
+  ASSERT_TRUE(fallback.ok()) << fallback.status().ToString();
+  EXPECT_EQ(fallback->seed, RegistrationSeed::kFullCloud);
+  EXPECT_TRUE(fallback->verified);
+  o.min_fitness = 1.5F;
+  EXPECT_EQ(pipeline->Register(pair_->source, pair_->reference, o).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 TEST_F(VerifiedAlignmentTest, BadVerificationOptionsAreInvalidArgument) {
@@ -455,6 +465,24 @@ TEST_F(VerifiedAlignmentTest, SharedFrameRefinementPolishesTheTransformAndKeepsT
     EXPECT_TRUE(a.consistent);
   }
   EXPECT_EQ(r->assignment.size() + r->unmatched_source.size(), r->matches.size());
+  // The trace: the first pass as it was, and the hypotheses the search tried.
+  EXPECT_TRUE(r->trace.first_pass_verified);
+  EXPECT_TRUE(r->trace.first_pass_transform.isApprox(first->coarse_transform));
+  ASSERT_FALSE(r->trace.hypotheses.empty());
+  EXPECT_EQ(r->trace.hypotheses.front().origin, "centre_fit");
+  ASSERT_GE(r->trace.chosen, 0);
+  EXPECT_TRUE(r->trace.hypotheses[static_cast<std::size_t>(r->trace.chosen)].transform.isApprox(
+      r->coarse_transform));
+  // Told that the scenes share a frame (they do not: the pair is moved), the identity is one
+  // more start, and the score keeps the right pose.
+  AlignOptions shared = Options();
+  shared.shared_frame = true;
+  auto told = (*pipeline)->Align(pair_->source, pair_->reference, shared);
+  ASSERT_TRUE(told.ok()) << told.status().ToString();
+  ASSERT_GE(told->trace.chosen, 0);
+  EXPECT_NE(told->trace.hypotheses[static_cast<std::size_t>(told->trace.chosen)].origin,
+            "shared_frame");
+  EXPECT_LT(RelativeRotationErrorDeg(told->coarse_transform, pair_->gt), 0.5);
 
   // A world-frame main model, or an invariant refinement model, is a configuration error.
   PipelineConfig wrong = c;
@@ -463,12 +491,12 @@ TEST_F(VerifiedAlignmentTest, SharedFrameRefinementPolishesTheTransformAndKeepsT
   wrong = c;
   wrong.refinement_model_path = c.model_path;
   EXPECT_EQ(CreateAlignmentPipeline(wrong).status().code(), StatusCode::kInvalidArgument);
-  // So is a refinement setting out of range, refused before any model is read.
+  // So is a pose-search setting out of range, refused before any model is read.
   wrong = c;
-  wrong.refinement.max_tilt = -0.01F;
+  wrong.pose_search.max_tilt = -0.01F;
   EXPECT_EQ(CreateAlignmentPipeline(wrong).status().code(), StatusCode::kInvalidArgument);
   wrong = c;
-  wrong.refinement.frame_weight = 2.F;
+  wrong.pose_search.frame_weight = 2.F;
   EXPECT_EQ(CreateAlignmentPipeline(wrong).status().code(), StatusCode::kInvalidArgument);
 }
 

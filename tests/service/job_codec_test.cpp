@@ -95,18 +95,18 @@ TEST(JobCodec, OutOfRangeVerificationOptionsAreInvalidArgument) {
   p.set_verification_model(static_cast<v1::VerificationModel>(9));
   ExpectRejected(p, "verification_model");
   v1::RegisterOptions r;
-  r.set_max_coarse_rotation_deg(-1.F);
+  r.set_min_fitness(-0.1F);
   EXPECT_EQ(RegisterOptionsFromProto(r).status().code(), StatusCode::kInvalidArgument);
   r = {};
-  r.set_max_coarse_translation(std::numeric_limits<float>::infinity());
+  r.set_min_fitness(std::numeric_limits<float>::infinity());
   EXPECT_EQ(RegisterOptionsFromProto(r).status().code(), StatusCode::kInvalidArgument);
   r = {};
-  r.set_max_coarse_rotation_deg(20.F);
-  r.set_max_coarse_translation(1.F);
+  r.set_min_fitness(0.5F);
+  r.mutable_align()->set_shared_frame(true);
   const auto ok = RegisterOptionsFromProto(r);
   ASSERT_TRUE(ok.ok());
-  EXPECT_FLOAT_EQ(ok->max_coarse_rotation_deg, 20.F);
-  EXPECT_FLOAT_EQ(ok->max_coarse_translation, 1.F);
+  EXPECT_FLOAT_EQ(ok->min_fitness, 0.5F);
+  EXPECT_TRUE(ok->align.shared_frame);
   EXPECT_TRUE(ok->full_cloud_fallback);  // unset: on
   r.set_full_cloud_fallback(false);
   const auto off = RegisterOptionsFromProto(r);
@@ -188,29 +188,24 @@ TEST(JobCodec, RegistrationResultRoundTripKeepsVerificationAndSeed) {
   r.success = true;
   r.verified = true;
   r.coarse_transform(1, 3) = -1.F;
-  r.seed = RegistrationSeed::kCoarseIcp;
+  r.seed = RegistrationSeed::kUnverifiedFit;
   r.matches_used.push_back({7, {{3, 0.8F, true}}, false});
   v1::RegistrationResult p;
   RegistrationResultToProto(r, &p);
-  EXPECT_EQ(p.seed(), "coarse_icp");
+  EXPECT_EQ(p.seed(), "unverified_fit");
   EXPECT_TRUE(p.verified());
   const RegistrationResult back = RegistrationResultFromProto(p);
   EXPECT_TRUE(back.verified);
-  EXPECT_EQ(back.seed, RegistrationSeed::kCoarseIcp);
+  EXPECT_EQ(back.seed, RegistrationSeed::kUnverifiedFit);
   EXPECT_FLOAT_EQ(back.coarse_transform(1, 3), -1.F);
   ASSERT_EQ(back.matches_used.size(), 1U);
   EXPECT_TRUE(back.matches_used[0].candidates[0].consistent);
-  r.seed = RegistrationSeed::kPointFit;
+  r.seed = RegistrationSeed::kPoseIcp;
   RegistrationResultToProto(r, &p);
-  EXPECT_EQ(p.seed(), "point_fit");
-  r.seed = RegistrationSeed::kUnverifiedFit;
-  RegistrationResultToProto(r, &p);
-  EXPECT_EQ(p.seed(), "unverified_fit");
-  EXPECT_EQ(RegistrationResultFromProto(p).seed, RegistrationSeed::kUnverifiedFit);
-  for (const RegistrationSeed seed :
-       {RegistrationSeed::kPointFit, RegistrationSeed::kPointFitWithoutPrior,
-        RegistrationSeed::kUnverifiedFit, RegistrationSeed::kCoarseIcp,
-        RegistrationSeed::kFullCloud}) {
+  EXPECT_EQ(p.seed(), "pose_icp");
+  EXPECT_EQ(RegistrationResultFromProto(p).seed, RegistrationSeed::kPoseIcp);
+  for (const RegistrationSeed seed : {RegistrationSeed::kPoseIcp, RegistrationSeed::kUnverifiedFit,
+                                      RegistrationSeed::kFullCloud}) {
     r.seed = seed;
     RegistrationResultToProto(r, &p);
     EXPECT_EQ(RegistrationResultFromProto(p).seed, seed) << p.seed();

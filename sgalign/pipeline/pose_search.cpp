@@ -1,0 +1,366 @@
+#include "sgalign/pipeline/pose_search.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "sgalign/core/point_kdtree.h"
+#include "sgalign/geometry/object_icp.h"
+
+#include <Eigen/Geometry>
+
+namespace sgalign {
+namespace {
+
+// The consistent assigned pairs (source row, reference row), ascending by source row.
+std::vector<std::pair<int, int>> ConsistentPairs(const VerifiedMatching& matching) {
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t a = 0; a < matching.assignment.size(); ++a) {
+    if (matching.assignment_consistent[a] != 0) {
+      out.emplace_back(matching.assignment[a].src_row, matching.assignment[a].ref_row);
+    }
+  }
+  return out;
+}
+
+// Every `stride`-th sample of object `row` (stride 1: all of them).
+std::vector<Eigen::Vector3f> ObjectSamples(const SceneFeatures& f, int row, int stride) {
+  std::vector<Eigen::Vector3f> out;
+  const Eigen::Index first = static_cast<Eigen::Index>(row) * f.num_points;
+  for (int k = 0; k < f.num_points; k += stride) out.emplace_back(f.points.row(first + k));
+  return out;
+}
+
+// What every hypothesis needs of the two scenes, computed once.
+struct SearchContext {
+  const PoseSearchInput& input;
+  const SimilarityUnderPose& similarity;
+  const PoseSearchConfig& config;
+  ObjectIcpConfig icp;
+  float tau = 0.F;
+  int stride = 1;  // of the source samples
+  std::vector<float> src_radii;
+  std::vector<float> ref_radii;
+};
+
+// The matched pairs' points, each weighted by its pose-free similarity (negative as 0).
+MatchedObjectSet PairSet(const SearchContext& ctx, const std::vector<std::pair<int, int>>& pairs) {
+  std::vector<ObjectPointPair> out;
+  out.reserve(pairs.size());
+  for (const auto& [s, r] : pairs) {
+    out.push_back({ObjectSamples(ctx.input.source, s, ctx.stride),
+                   ObjectSamples(ctx.input.reference, r, 1),
+                   std::max(0.F, ctx.input.first_pass_similarity(s, r))});
+  }
+  return MatchedObjectSet(std::move(out));
+}
+
+// A matching under a pose and the similarities it ranks by.
+struct Assigned {
+  VerifiedMatching matching;
+  RowMatrixXf similarity;
+};
+
+StatusOr<Assigned> AssignUnder(const SearchContext& ctx, const Eigen::Matrix4f& pose) {
+  Assigned out;
+  SGALIGN_ASSIGN_OR_RETURN(out.similarity, ctx.similarity(pose));
+  MatchVerificationConfig c = ctx.input.verification;
+  c.verify = true;
+  c.known_transform = pose;
+  SGALIGN_ASSIGN_OR_RETURN(out.matching, VerifyAndAssign(out.similarity,
+                                                         ctx.input.source.object_centres,
+                                                         ctx.input.reference.object_centres, c,
+                                                         ctx.src_radii, ctx.ref_radii));
+  return out;
+}
+
+bool Enough(const SearchContext& ctx, const VerifiedMatching& m) {
+  return ConsistentAssigned(m) >= ctx.input.verification.fit.min_consistent;
+}
+
+// One hypothesis: assignment and pose alternated until the consistent pairs stop changing.
+StatusOr<std::optional<Assigned>> Alternate(const SearchContext& ctx, PoseHypothesis* h) {
+  SGALIGN_ASSIGN_OR_RETURN(Assigned current, AssignUnder(ctx, h->start));
+  h->transform = h->start;
+  if (!Enough(ctx, current.matching)) return std::optional<Assigned>();
+  h->feasible = true;
+  std::vector<std::pair<int, int>> pairs = ConsistentPairs(current.matching);
+  for (int round = 0; round < ctx.config.rounds; ++round) {
+    const Eigen::Matrix4f pose = RefineObjectIcp(PairSet(ctx, pairs), h->transform, ctx.icp);
+    SGALIGN_ASSIGN_OR_RETURN(Assigned next, AssignUnder(ctx, pose));
+    if (!Enough(ctx, next.matching)) break;  // the new pose lost the pairs: keep the last one
+    ++h->rounds;
+    std::vector<std::pair<int, int>> next_pairs = ConsistentPairs(next.matching);
+    const bool same = next_pairs == pairs;
+    current = std::move(next);
+    h->transform = pose;
+    pairs = std::move(next_pairs);
+    if (same) break;
+  }
+  h->consistent_pairs = static_cast<int>(pairs.size());
+  h->score = PoseScore(PairSet(ctx, pairs), h->transform, ctx.tau);
+  return std::optional<Assigned>(std::move(current));
+}
+
+// The translation that, with `rotation`, lays the most sources' candidate centres onto each
+// other (each source's `candidates` most similar references, within the fit's inlier
+// threshold), refined as the mean offset of those; a vote over every candidate's offset.
+Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const Eigen::Matrix3f& rotation) {
+  const RowMatrixXf& sim = ctx.input.first_pass_similarity;
+  const RowPoints& sc = ctx.input.source.object_centres;
+  const RowPoints& rc = ctx.input.reference.object_centres;
+  const int k = std::min<int>(ctx.input.verification.candidates, static_cast<int>(sim.cols()));
+  std::vector<std::vector<int>> top(static_cast<std::size_t>(sim.rows()));
+  for (Eigen::Index i = 0; i < sim.rows(); ++i) {
+    std::vector<int>& t = top[static_cast<std::size_t>(i)];
+    t.resize(static_cast<std::size_t>(sim.cols()));
+    std::iota(t.begin(), t.end(), 0);
+    std::partial_sort(t.begin(), t.begin() + k, t.end(),
+                      [&](int a, int b) { return sim(i, a) > sim(i, b); });
+    t.resize(static_cast<std::size_t>(k));
+  }
+  const float r2 = ctx.input.verification.fit.inlier_threshold *
+                   ctx.input.verification.fit.inlier_threshold;
+  // Per source, its candidate closest to centre + offset when within the threshold.
+  const auto support = [&](const Eigen::Vector3f& offset, Eigen::Vector3f* mean) {
+    int count = 0;
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    for (Eigen::Index i = 0; i < sim.rows(); ++i) {
+      const Eigen::Vector3f moved = rotation * sc.row(i).transpose() + offset;
+      float best = r2;
+      Eigen::Vector3f at = Eigen::Vector3f::Zero();
+      for (int j : top[static_cast<std::size_t>(i)]) {
+        const float d2 = (rc.row(j).transpose() - moved).squaredNorm();
+        if (d2 < best) {
+          best = d2;
+          at = rc.row(j).transpose() - rotation * sc.row(i).transpose();
+        }
+      }
+      if (best < r2) {
+        ++count;
+        sum += at;
+      }
+    }
+    if (mean != nullptr && count > 0) *mean = sum / static_cast<float>(count);
+    return count;
+  };
+  int best = -1;
+  Eigen::Vector3f offset = Eigen::Vector3f::Zero();
+  for (Eigen::Index i = 0; i < sim.rows(); ++i) {
+    for (int j : top[static_cast<std::size_t>(i)]) {
+      const Eigen::Vector3f t = rc.row(j).transpose() - rotation * sc.row(i).transpose();
+      const int n = support(t, nullptr);
+      if (n > best) {
+        best = n;
+        offset = t;
+      }
+    }
+  }
+  support(offset, &offset);
+  return offset;
+}
+
+// The starts: the centre fit and its alternatives, each also turned about gravity by a quarter,
+// a half and three quarters (an indoor room's shell fits itself so turned, and where it
+// outweighs the furniture the centre fit takes a turned pose), and the identity when the frame
+// is shared.
+StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
+  std::vector<PoseHypothesis> out;
+  out.push_back({PoseOrigin::kCentreFit, ctx.input.first_pass.transform});
+  RowMatrixXf masked = ctx.input.first_pass_similarity;
+  const VerifiedMatching* explained = &ctx.input.first_pass;
+  VerifiedMatching alternative;
+  MatchVerificationConfig fit = ctx.input.verification;
+  fit.verify = true;
+  fit.known_transform.reset();
+  for (int a = 1; a < ctx.config.hypotheses; ++a) {
+    for (std::size_t i = 0; i < explained->ranking.size(); ++i) {
+      for (const RankedCandidate& c : explained->ranking[i]) {
+        if (c.consistent) masked(static_cast<Eigen::Index>(i), c.ref_row) = -1.F;
+      }
+    }
+    SGALIGN_ASSIGN_OR_RETURN(alternative,
+                             VerifyNodeMatches(masked, ctx.input.source.object_centres,
+                                               ctx.input.reference.object_centres, fit,
+                                               ctx.src_radii, ctx.ref_radii));
+    if (!alternative.verified) break;
+    out.push_back({PoseOrigin::kAlternative, alternative.transform});
+    explained = &alternative;
+  }
+  const std::size_t fits = out.size();
+  for (std::size_t f = 0; f < fits; ++f) {
+    for (int quarter = 1; quarter < 4; ++quarter) {
+      const float yaw = static_cast<float>(M_PI) / 2.F * static_cast<float>(quarter);
+      const Eigen::Matrix3f r = Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix() *
+                                out[f].start.topLeftCorner<3, 3>();
+      Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
+      t.topLeftCorner<3, 3>() = r;
+      t.topRightCorner<3, 1>() = VotedTranslation(ctx, r);
+      out.push_back({PoseOrigin::kTurned, t});
+    }
+  }
+  if (ctx.input.shared_frame) out.push_back({PoseOrigin::kSharedFrame});
+  return out;
+}
+
+// A start judged without the model: the assignment under it on the first pass's similarities,
+// ICP on its consistent pairs, the score of the pairs under the refined pose. Infeasible starts
+// score -1.
+StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h) {
+  const SimilarityUnderPose fixed = [&](const Eigen::Matrix4f&) -> StatusOr<RowMatrixXf> {
+    return ctx.input.first_pass_similarity;
+  };
+  const SearchContext cheap{ctx.input, fixed,         ctx.config,    ctx.icp,
+                            ctx.tau,   ctx.stride,    ctx.src_radii, ctx.ref_radii};
+  SGALIGN_ASSIGN_OR_RETURN(const Assigned at, AssignUnder(cheap, h->start));
+  if (!Enough(ctx, at.matching)) return -1.F;
+  const std::vector<std::pair<int, int>> pairs = ConsistentPairs(at.matching);
+  const MatchedObjectSet set = PairSet(ctx, pairs);
+  h->start = RefineObjectIcp(set, h->start, ctx.icp);
+  return PoseScore(set, h->start, ctx.tau);
+}
+
+// The chosen matching's ranking with the consistency bonus from the points: a consistent
+// candidate's agreement is PointAgreement of the source object's samples with its points.
+void RankByPoints(const SearchContext& ctx, VerifiedMatching* matching) {
+  std::vector<std::optional<PointKdTree>> trees(
+      static_cast<std::size_t>(ctx.input.reference.num_objects()));
+  const float bonus = ctx.input.verification.consistency_bonus;
+  for (std::size_t i = 0; i < matching->ranking.size(); ++i) {
+    const std::vector<Eigen::Vector3f> samples =
+        ObjectSamples(ctx.input.source, static_cast<int>(i), ctx.stride);
+    std::vector<RankedCandidate>& ranked = matching->ranking[i];
+    for (RankedCandidate& c : ranked) {
+      if (!c.consistent) continue;
+      auto& tree = trees[static_cast<std::size_t>(c.ref_row)];
+      if (!tree) tree.emplace(ObjectSamples(ctx.input.reference, c.ref_row, 1));
+      c.agreement = PointAgreement(samples, *tree, matching->transform, ctx.tau);
+      c.rescored = std::max(0.F, c.score) * c.agreement;
+    }
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [&](const RankedCandidate& a, const RankedCandidate& b) {
+                       return a.score + bonus * a.agreement > b.score + bonus * b.agreement;
+                     });
+  }
+}
+
+}  // namespace
+
+std::string_view PoseOriginName(PoseOrigin origin) {
+  switch (origin) {
+    case PoseOrigin::kCentreFit:
+      return "centre_fit";
+    case PoseOrigin::kAlternative:
+      return "alternative";
+    case PoseOrigin::kTurned:
+      return "turned";
+    case PoseOrigin::kSharedFrame:
+      return "shared_frame";
+  }
+  return "centre_fit";
+}
+
+Status ValidatePoseSearchConfig(const PoseSearchConfig& c) {
+  if (c.hypotheses < 1 || c.hypotheses > 8) {
+    return InvalidArgument("pose search: hypotheses {} is outside 1..8", c.hypotheses);
+  }
+  if (c.rounds < 1 || c.rounds > 20) {
+    return InvalidArgument("pose search: rounds {} is outside 1..20", c.rounds);
+  }
+  if (!(c.fine_distance > 0.F) || !(c.coarse_distance >= c.fine_distance) ||
+      !(c.coarse_distance <= 2.F)) {
+    return InvalidArgument(
+        "pose search: ICP distances need 0 < fine_distance ({}) <= coarse_distance ({}) <= 2 m",
+        c.fine_distance, c.coarse_distance);
+  }
+  if (c.points_per_object < 4 || c.points_per_object > 1024) {
+    return InvalidArgument("pose search: points_per_object {} is outside 4..1024",
+                           c.points_per_object);
+  }
+  if (!(c.frame_weight >= 0.F && c.frame_weight <= 1.F)) {
+    return InvalidArgument("pose search: frame_weight {} is outside 0..1", c.frame_weight);
+  }
+  if (!(c.max_tilt >= 0.F && c.max_tilt <= 0.5F)) {
+    return InvalidArgument("pose search: max_tilt {} is outside 0..0.5 rad", c.max_tilt);
+  }
+  return Status::Ok();
+}
+
+StatusOr<SceneFeatures> TransformedWorldFeatures(const SceneFeatures& features,
+                                                 const Eigen::Matrix4f& transform) {
+  if (features.frame != FeatureFrame::kWorld) {
+    return InvalidArgument("features of scene {} are not in the world frame; they do not move",
+                           features.scene_id);
+  }
+  const Eigen::Matrix3f r = transform.topLeftCorner<3, 3>();
+  const Eigen::RowVector3f t = transform.topRightCorner<3, 1>().transpose();
+  SceneFeatures moved = features;
+  // Row vectors: p' = p R^T + t.
+  moved.points = (features.points * r.transpose()).rowwise() + t;
+  moved.centre = r * features.centre + t.transpose();
+  moved.structure = features.structure * r.transpose();  // differences of centres turn only
+  if (features.object_centres.rows() > 0) {
+    moved.object_centres = (features.object_centres * r.transpose()).rowwise() + t;
+  }
+  return moved;
+}
+
+StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
+                                      const SimilarityUnderPose& similarity,
+                                      const PoseSearchConfig& config) {
+  SGALIGN_RETURN_IF_ERROR(ValidatePoseSearchConfig(config));
+  const RowMatrixXf& sim = input.first_pass_similarity;
+  if (sim.rows() != input.source.num_objects() || sim.cols() != input.reference.num_objects()) {
+    return InvalidArgument("pose search: {} x {} similarities for scenes of {} and {} objects",
+                           sim.rows(), sim.cols(), input.source.num_objects(),
+                           input.reference.num_objects());
+  }
+  if (!input.first_pass.verified) return FailedPrecondition("pose search needs a verified pair");
+  const float middle = std::sqrt(config.coarse_distance * config.fine_distance);
+  const bool sized = input.verification.size_factor > 0.F;
+  const SearchContext ctx{input,
+                          similarity,
+                          config,
+                          {{config.coarse_distance, middle, config.fine_distance},
+                           ObjectIcpConfig{}.iterations,
+                           config.max_tilt},
+                          2.F * config.fine_distance,
+                          std::max(1, input.source.num_points / config.points_per_object),
+                          sized ? ObjectRadii(input.source) : std::vector<float>{},
+                          sized ? ObjectRadii(input.reference) : std::vector<float>{}};
+  PoseSearchResult out;
+  SGALIGN_ASSIGN_OR_RETURN(std::vector<PoseHypothesis> starts, Starts(ctx));
+  // The `hypotheses` best screened starts get the full alternation.
+  std::vector<std::pair<float, std::size_t>> screened;
+  for (std::size_t h = 0; h < starts.size(); ++h) {
+    SGALIGN_ASSIGN_OR_RETURN(const float score, Screen(ctx, &starts[h]));
+    if (score >= 0.F) screened.emplace_back(score, h);
+  }
+  std::stable_sort(screened.begin(), screened.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  if (screened.empty()) screened.emplace_back(0.F, 0);  // the centre fit, to report it
+  screened.resize(std::min<std::size_t>(screened.size(),
+                                        static_cast<std::size_t>(config.hypotheses)));
+  for (const auto& [score, h] : screened) out.hypotheses.push_back(starts[h]);
+  for (std::size_t h = 0; h < out.hypotheses.size(); ++h) {
+    SGALIGN_ASSIGN_OR_RETURN(std::optional<Assigned> assigned, Alternate(ctx, &out.hypotheses[h]));
+    if (!assigned || (out.found && out.hypotheses[h].score <= out.score)) continue;
+    out.found = true;
+    out.chosen = static_cast<int>(h);
+    out.score = out.hypotheses[h].score;
+    out.matching = std::move(assigned->matching);
+    out.similarity = std::move(assigned->similarity);
+  }
+  if (out.found) {
+    RankByPoints(ctx, &out.matching);
+    // kTopK assigns each source its first ranked candidate: the ranking just changed.
+    AssignNodeMatches(out.similarity, input.verification.assignment,
+                      input.verification.min_similarity, &out.matching);
+  }
+  return out;
+}
+
+}  // namespace sgalign
