@@ -22,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -37,6 +38,7 @@
 #include "sgalign/eval/report.h"
 #include "sgalign/io/file_io.h"
 #include "sgalign/matching/match_verification.h"
+#include "sgalign/model/shipped_models.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/deterministic_random.h"
 
@@ -455,6 +457,10 @@ struct TuneArgs {
       "min_similarity",    "consistency_threshold", "consistency_size_factor",
       "consistency_bonus", "verify_threshold",      "verify_candidates",
       "min_coverage",      "overlap_threshold"};
+  // The world-frame model of the pose search (the shipped pair's when the model is the shipped
+  // pose-invariant one and this is empty); the pose-search parameters need it or a world-frame
+  // main model.
+  std::string refine_model_path;
   std::string command_line;
 };
 
@@ -462,7 +468,11 @@ struct TuneArgs {
 // Where a parameter's criterion is read: the node-matching evaluation's assignment variants
 // (F1) or verified-ranking variants (MRR), keyed `variant` + value; or the overlap decisions
 // on the pipeline's verified Align.
-enum class TuneSource { kAssignment, kVerifiedRanking, kOverlap };
+// (F1) or verified-ranking variants (MRR), keyed `variant` + value; the overlap decisions on
+// the pipeline's verified Align; or the pipeline's own ranking (its pose search) with the
+// search's setting changed, in the moved setting (in the same frame the identity is a start,
+// and the search's settings barely matter there).
+enum class TuneSource { kAssignment, kVerifiedRanking, kOverlap, kPoseSearch };
 
 struct TuneParameterSpec {
   const char* name;       // the AlignOptions field
@@ -514,14 +524,60 @@ const std::vector<TuneParameterSpec>& TuneParameterSpecs() {
        "F1 of the score decision (xi, without verification)",
        {0.2F, 0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F},
        TuneSource::kOverlap},
+      {"hypotheses", "MRR of the pipeline's ranking, moved", {1.F, 2.F, 3.F},
+       TuneSource::kPoseSearch, "", true},
+      {"rounds", "MRR of the pipeline's ranking, moved", {1.F, 3.F, 5.F}, TuneSource::kPoseSearch,
+       "", true},
+      {"coarse_distance", "MRR of the pipeline's ranking, moved", {0.25F, 0.4F, 0.6F},
+       TuneSource::kPoseSearch},
+      {"fine_distance", "MRR of the pipeline's ranking, moved", {0.04F, 0.06F, 0.09F},
+       TuneSource::kPoseSearch},
+      {"points_per_object", "MRR of the pipeline's ranking, moved", {16.F, 32.F, 64.F},
+       TuneSource::kPoseSearch, "", true},
+      {"frame_weight", "MRR of the pipeline's ranking, moved", {0.7F, 0.85F, 1.F},
+       TuneSource::kPoseSearch},
+      {"max_tilt", "MRR of the pipeline's ranking, moved", {0.F, 0.05F, 0.1F},
+       TuneSource::kPoseSearch},
   };
   return specs;
 }
 
 using TunePoint = std::map<std::string, float>;  // parameter -> value
 
+TunePoint ShippedThresholds(const std::string& variant);
+TunePoint PriorThresholds(const std::string& variant);
+
+// The pose search's fields as a point's entries, and back.
+void AddPoseSearch(const PoseSearchConfig& c, TunePoint* p) {
+  (*p)["hypotheses"] = static_cast<float>(c.hypotheses);
+  (*p)["rounds"] = static_cast<float>(c.rounds);
+  (*p)["coarse_distance"] = c.coarse_distance;
+  (*p)["fine_distance"] = c.fine_distance;
+  (*p)["points_per_object"] = static_cast<float>(c.points_per_object);
+  (*p)["frame_weight"] = c.frame_weight;
+  (*p)["max_tilt"] = c.max_tilt;
+}
+
+PoseSearchConfig PoseSearchAt(const TunePoint& p) {
+  PoseSearchConfig c;
+  c.hypotheses = static_cast<int>(std::lround(p.at("hypotheses")));
+  c.rounds = static_cast<int>(std::lround(p.at("rounds")));
+  c.coarse_distance = p.at("coarse_distance");
+  c.fine_distance = p.at("fine_distance");
+  c.points_per_object = static_cast<int>(std::lround(p.at("points_per_object")));
+  c.frame_weight = p.at("frame_weight");
+  c.max_tilt = p.at("max_tilt");
+  return c;
+}
+
 // The shipped values: AlignOptions' defaults, and the model's own similarity floor.
 TunePoint ShippedPoint(const std::string& variant) {
+  TunePoint p = ShippedThresholds(variant);
+  AddPoseSearch(PoseSearchConfig{}, &p);
+  return p;
+}
+
+TunePoint ShippedThresholds(const std::string& variant) {
   const AlignOptions o;
   return {{"min_similarity", DefaultMinSimilarity(variant)},
           {"consistency_threshold", o.consistency_threshold},
@@ -533,8 +589,23 @@ TunePoint ShippedPoint(const std::string& variant) {
           {"overlap_threshold", o.overlap_threshold}};
 }
 
-// The values shipped before any of them was chosen on validation (the start of the search).
+// The values shipped before any of them was chosen on validation (the start of the search):
+// the pose search's are the ones it was written with.
 TunePoint PriorPoint(const std::string& variant) {
+  TunePoint p = PriorThresholds(variant);
+  PoseSearchConfig written;
+  written.hypotheses = 2;
+  written.rounds = 5;
+  written.coarse_distance = 0.4F;
+  written.fine_distance = 0.06F;
+  written.points_per_object = 32;
+  written.frame_weight = 1.F;
+  written.max_tilt = 0.1F;
+  AddPoseSearch(written, &p);
+  return p;
+}
+
+TunePoint PriorThresholds(const std::string& variant) {
   return {{"min_similarity", variant == model::kInvariantModelVariant ? 0.6F : 0.4F},
           {"consistency_threshold", 0.3F},
           {"consistency_size_factor", 2.F},
@@ -661,8 +732,10 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
       config.verify_candidate_counts.push_back(static_cast<int>(std::lround(v)));
     }
     std::cerr << "tune: node matching on the validation split\n";
+    EvaluatedModel model_only = context.evaluated;  // the model's own variants: no pose search
+    model_only.pipeline = nullptr;
     SGALIGN_ASSIGN_OR_RETURN(const std::vector<NodeMatchingCell> cells,
-                             EvaluateNodeMatching(args.dataset, context.evaluated, config));
+                             EvaluateNodeMatching(args.dataset, model_only, config));
     for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
       if (!grids.count(spec.name) || spec.source == TuneSource::kOverlap) continue;
       std::vector<GridValue> values;
@@ -679,6 +752,57 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
           const auto it = c.verified_variants.find(key);
           return it == c.verified_variants.end() ? nullptr : &it->second.rr_by_room;
         });
+        values.push_back(std::move(g));
+      }
+      add(spec, std::move(values));
+    }
+  }
+
+  // The pose search's settings: the pipeline's own ranking with one setting changed, each grid
+  // value a pipeline of its own; one evaluation per distinct setting.
+  if (wants_from(TuneSource::kPoseSearch)) {
+    std::map<std::vector<float>, GroupedSums> evaluated;
+    const auto rr_at = [&](const PoseSearchConfig& ps) -> StatusOr<GroupedSums> {
+      const std::vector<float> key = {
+          static_cast<float>(ps.hypotheses), static_cast<float>(ps.rounds), ps.coarse_distance,
+          ps.fine_distance, static_cast<float>(ps.points_per_object), ps.frame_weight, ps.max_tilt};
+      if (auto it = evaluated.find(key); it != evaluated.end()) return it->second;
+      PipelineConfig pc;
+      pc.model_path = args.model_path;
+      pc.vocabulary_path = args.vocab_path;
+      pc.refinement_model_path = context.args->refine_model_path;
+      pc.pose_search = ps;
+      pc.feature_cache_entries = 8192;
+      SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pc));
+      NodeMatchingEvalConfig config;
+      config.split = "val";
+      config.sets = {GraphSet::kGroundTruth};
+      config.settings = {FrameSetting::kMoved};
+      config.modality_sets = {model::Modalities::All()};
+      config.threads = args.threads;
+      config.assignment_thresholds = {};
+      SGALIGN_ASSIGN_OR_RETURN(config.verification, MatchVerificationConfigFromOptions(options));
+      config.verification.min_similarity = point.at("min_similarity");
+      config.align = options;
+      EvaluatedModel with_pipeline = context.evaluated;
+      with_pipeline.pipeline = pipeline.get();
+      std::cerr << "tune: the pipeline's ranking on the validation split\n";
+      SGALIGN_ASSIGN_OR_RETURN(const std::vector<NodeMatchingCell> cells,
+                               EvaluateNodeMatching(args.dataset, with_pipeline, config));
+      GroupedSums rr = PooledOverCells(
+          cells, [](const NodeMatchingCell& c) -> const GroupedSums* { return &c.refined.rr_by_room; });
+      evaluated.emplace(key, rr);
+      return rr;
+    };
+    for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
+      if (!grids.count(spec.name) || spec.source != TuneSource::kPoseSearch) continue;
+      std::vector<GridValue> values;
+      for (float v : grids[spec.name]) {
+        TunePoint at = point;
+        at[spec.name] = v;
+        GridValue g;
+        g.value = v;
+        SGALIGN_ASSIGN_OR_RETURN(g.by_room, rr_at(PoseSearchAt(at)));
         values.push_back(std::move(g));
       }
       add(spec, std::move(values));
@@ -778,6 +902,21 @@ Status RunTune(const TuneArgs& args) {
   eval_args.dataset = args.dataset;
   eval_args.model_path = args.model_path;
   eval_args.vocab_path = args.vocab_path;
+  eval_args.refine_model_path = args.refine_model_path;
+  const auto wants_pose_search = std::any_of(
+      args.parameters.begin(), args.parameters.end(), [](const std::string& name) {
+        return std::any_of(TuneParameterSpecs().begin(), TuneParameterSpecs().end(),
+                           [&](const TuneParameterSpec& spec) {
+                             return spec.name == name && spec.source == TuneSource::kPoseSearch;
+                           });
+      });
+  if (wants_pose_search && eval_args.refine_model_path.empty() &&
+      std::filesystem::path(args.model_path).filename() == model::kShippedInvariantModelFile) {
+    // The shipped pair, as the service pairs them.
+    eval_args.refine_model_path =
+        (std::filesystem::path(args.model_path).parent_path() / model::kShippedWorldModelFile)
+            .string();
+  }
   EvalContext context;
   context.args = &eval_args;
   SGALIGN_RETURN_IF_ERROR(LoadModel(eval_args, &context));
@@ -887,6 +1026,9 @@ void AddTuneCommand(CLI::App& app, int* exit_code) {
       ->delimiter(',')
       ->check(CLI::IsMember(names))
       ->capture_default_str();
+  cmd->add_option("--refine-model", args->refine_model_path,
+                  "world-frame model of the pose search (default with the shipped "
+                  "sgalign-inv: the shipped sgaligner beside it, as the service pairs them)");
   cmd->add_option("--threads", args->threads, "worker threads")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();

@@ -1,11 +1,14 @@
 // The pose search: one hypothesis-and-verify loop for the matches and the pose of a verified pair
 // (docs/geometry.md, "The method").
 //
-//  1. Hypotheses. The verified centre fit of the first pass (match_verification.h), up to
-//     hypotheses - 1 alternatives (the centre fit again on the similarities without the
-//     candidates the poses before it explain: a room's shell fits itself turned by 90 or 180
-//     degrees, and a few look-alikes may outvote the right matches), and the identity only when
-//     the request says the scenes share a frame.
+//  1. Hypotheses. Starts: the verified centre fit of the first pass (match_verification.h), up
+//     to hypotheses - 1 alternatives (the centre fit again on the similarities without the
+//     candidates the poses before it explain), each of these turned about gravity by a quarter,
+//     a half and three quarters (with the translation most candidate centres vote for: an
+//     indoor room's shell fits itself so turned, and where it outweighs the furniture the centre
+//     fit takes a turned pose), and the identity only when the request says the scenes share a
+//     frame. Every start is screened without the model (the assignment on the first pass's
+//     similarities, ICP, the score of step 3), and the `hypotheses` best go on.
 //  2. Each hypothesis alternates assignment and pose until neither changes: the assignment under
 //     the pose (similarities under the pose, consistency of the centres with it, one-to-one
 //     assignment), then object-level ICP (object_icp.h) on its consistent pairs from the pose.

@@ -10,5 +10,5 @@ endif()
 # The node-matching section of `sgalign eval` on the generated tiny benchmark.
 if(TARGET sgalign_eval_report AND TARGET sgalign_generator)
   sgalign_test(node_matching_eval_test SOURCES node_matching_eval_test.cpp
-    DEPS sgalign_eval_report sgalign_generator sgalign_model fmt::fmt)
+    DEPS sgalign_eval_report sgalign_generator sgalign_model sgalign_pipeline fmt::fmt)
 endif()

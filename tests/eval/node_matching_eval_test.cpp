@@ -5,7 +5,10 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include "sgalign/eval/report.h"
+#include "sgalign/eval/verified_matching_metrics.h"
 #include "sgalign/model/random_init.h"
 #include "tests/generator/generated_benchmark.h"
 
@@ -148,6 +151,81 @@ TEST_F(NodeMatchingEvalTest, ReportJsonNamesTaskSettingSetModalitiesAndMarkdownS
   EXPECT_NE(md.find("Geometric verification"), std::string::npos);
   EXPECT_NE(md.find("| verified | hungarian | 0.40 |"), std::string::npos);
   EXPECT_EQ(md.find("Moved"), std::string::npos);  // no moved cells, no moved section
+}
+
+// The report measures the code users run: its 'refined' entries are the pipeline's Align, the
+// same as calling it on the pair directly.
+TEST_F(NodeMatchingEvalTest, TheReportsPipelineEntriesAreThePipelinesAlignOfEachPair) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("sgalign-eval-pipeline-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  ASSERT_TRUE(vocab_.Save(dir / "attributes.txt").ok());
+  model::RandomInitOptions init;
+  init.seed = 5;
+  init.vocab_size = vocab_.size();
+  init.num_points = 64;
+  init.vocabulary = "attributes.txt";
+  ASSERT_TRUE(model::WriteRandomInitModel(dir / "model.safetensors", init).ok());
+  PipelineConfig pc;
+  pc.model_path = (dir / "model.safetensors").string();
+  pc.vocabulary_path = (dir / "attributes.txt").string();
+  auto pipeline = CreateAlignmentPipeline(pc);
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+  evaluated_.pipeline = pipeline->get();
+
+  NodeMatchingEvalConfig config;
+  config.settings = {FrameSetting::kMoved};
+  config.modality_sets = {Modalities::All()};
+  config.threads = 1;
+  const auto cells = Evaluate(config);
+  ASSERT_EQ(cells.size(), 1U);
+  ASSERT_TRUE(cells[0].has_refined);
+
+  // The same numbers from Align on every pair, accumulated here.
+  auto test = LoadBenchmarkSplit(root_, "test");
+  ASSERT_TRUE(test.ok());
+  VerifiedRankingAccumulator ranking;
+  int refined = 0;
+  for (const SubscenePair& pair : test->pairs) {
+    const SceneGraph src = TransformedSceneGraph(test->subscenes[test->index.at(pair.src_id)],
+                                                 test->moved_transforms.at(pair.src_id));
+    const SceneGraph ref = TransformedSceneGraph(test->subscenes[test->index.at(pair.ref_id)],
+                                                 test->moved_transforms.at(pair.ref_id));
+    auto src_f = BuildSceneFeatures(src, vocab_, evaluated_.features);
+    auto ref_f = BuildSceneFeatures(ref, vocab_, evaluated_.features);
+    if (!src_f.ok() || !ref_f.ok()) continue;
+    AlignOptions options = config.align;
+    options.top_k = ref_f->num_objects();
+    auto r = (*pipeline)->Align(src, ref, options);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    refined += r->refined ? 1 : 0;
+    // Rows of the features, anchors by id, the ranking by Align's candidates.
+    std::map<std::int32_t, int> src_row;
+    std::map<std::int32_t, int> ref_row;
+    for (int i = 0; i < src_f->num_objects(); ++i) src_row[src_f->object_ids[i]] = i;
+    for (int j = 0; j < ref_f->num_objects(); ++j) ref_row[ref_f->object_ids[j]] = j;
+    std::vector<std::array<int, 2>> anchors;
+    for (std::int32_t id : pair.anchor_ids) {
+      if (src_row.count(id) && ref_row.count(id)) anchors.push_back({src_row[id], ref_row[id]});
+    }
+    if (anchors.empty()) continue;
+    VerifiedMatching m;
+    m.verified = r->verified;
+    m.ranking.resize(static_cast<std::size_t>(src_f->num_objects()));
+    for (const NodeMatch& match : r->matches) {
+      for (const MatchCandidate& c : match.candidates) {
+        m.ranking[static_cast<std::size_t>(src_row[match.src_id])].push_back(
+            {ref_row[c.ref_id], c.score, 0.F, c.consistent, 0.F});
+      }
+    }
+    ranking.AddPair(m, anchors, "room");
+  }
+  const VerifiedRankingMetrics direct = ranking.Finish();
+  EXPECT_EQ(cells[0].refined.anchors, direct.anchors);
+  EXPECT_DOUBLE_EQ(cells[0].refined.mrr, direct.mrr);
+  EXPECT_DOUBLE_EQ(cells[0].refined.hits[0], direct.hits[0]);
+  EXPECT_EQ(cells[0].refined_pairs, refined);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(OverlapBinTest, BinsFollowThePapersRanges) {
