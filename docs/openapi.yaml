@@ -518,6 +518,8 @@ components:
           format: float
         refine:
           type: boolean
+        sharedFrame:
+          type: boolean
     AlignResult:
       type: object
       additionalProperties: false
@@ -916,14 +918,11 @@ components:
           format: double
         refineIcp:
           type: boolean
-        maxCoarseRotationDeg:
-          type: number
-          format: float
-        maxCoarseTranslation:
-          type: number
-          format: float
         fullCloudFallback:
           type: boolean
+        minFitness:
+          type: number
+          format: float
     RegistrationMethod:
       type: string
       enum:

@@ -504,7 +504,7 @@ Status Run(const Options& o) {
   if (refine) {
     const double mr = Mean(refined_ms);
     std::printf(
-        "  refined (+ shared-frame refinement)%8.2f / %8.2f   (refinement alone %.2f ms wall, "
+        "  refined (+ pose search)         %8.2f / %8.2f   (refinement alone %.2f ms wall, "
         "its features cached; refined %d/%zu pairs)\n",
         mr, Median(refined_ms), Mean(refine_only_ms), refined_pairs, plain_ms.size());
     std::printf("  overhead: refined / plain = %.3f (%+.1f %%), refined / verified = %.3f\n",

@@ -483,7 +483,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--top-k", a.top_k, "candidates per node")->capture_default_str();
   app.add_flag("--no-refine", a.no_refine,
-               "align without the shared-frame refinement (AlignOptions.refine = false)");
+               "align without the pose search (AlignOptions.refine = false)");
   app.add_option("--redis-server", a.redis_server, "redis-server binary")->capture_default_str();
   app.add_flag("--no-redis", a.no_redis, "skip the Redis backend");
   app.add_option("--json", a.json, "also write the figures as JSON");

@@ -79,7 +79,7 @@ std::string ServedModel::Describe() const {
     const std::string refinement =
         refinement_model_path.empty()
             ? std::string()
-            : fmt::format("; shared-frame refinement by {}", refinement_model_path);
+            : fmt::format("; pose search with the similarities of {}", refinement_model_path);
     return fmt::format("models {} (variants {}; default {}{}), vocabulary {}",
                        fmt::join(model_paths, ", "), variants, pipeline->model_variant(),
                        refinement, vocabulary_path);
@@ -117,8 +117,9 @@ StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineC
     }
   }
 
-  // With a pose-invariant and a world-frame model, the invariant one refines its verified pairs
-  // in the shared frame with the world-frame one (AlignOptions::refine, frame_refinement.h).
+  // With a pose-invariant and a world-frame model, the pose search of the invariant one's
+  // verified pairs uses the world-frame one's similarities under each pose (AlignOptions::refine,
+  // pose_search.h).
   // Both must name one vocabulary.
   std::vector<model::ModelInfo> infos;
   fs::path world_model;

@@ -132,7 +132,7 @@ void VerifiedTable(std::string& md, const json& nm, const char* setting, const c
   md += "\n";
 }
 
-// The shared-frame refinement (frame_refinement.h) beside the verified first pass.
+// The pipeline's answer (its pose search, pose_search.h) beside the verified first pass.
 void RefinedTable(std::string& md, const json& nm, const char* setting, const char* set) {
   md +=
       "| Modalities | MRR verified | MRR refined | Hits@1 verified | Hits@1 refined | "
@@ -233,9 +233,9 @@ void SettingSection(std::string& md, const json& nm, const char* setting) {
     }
     if (Find(nm, {setting, "gt", "all", "refined"}) != nullptr) {
       md +=
-          "Shared-frame refinement (the verified pair's source moved into the reference "
-          "frame by the transform polished on the matched objects' points, re-embedded by "
-          "the world-frame model, re-ranked and re-assigned; frame_refinement.h):\n\n";
+          "The pipeline's Align with its pose search (pose hypotheses from the object "
+          "centres, assignment and object-level ICP alternated, scored on the points; "
+          "pose_search.h), as the service runs it:\n\n";
       RefinedTable(md, nm, setting, "gt");
     }
   }
@@ -250,7 +250,7 @@ void SettingSection(std::string& md, const json& nm, const char* setting) {
           "Verified ranking (reference candidates) and assignment on those graphs, all "
           "modalities";
       const bool refined = Find(nm, {setting, "gt", "all", "refined"}) != nullptr;
-      md += refined ? ", before and after the shared-frame refinement:\n\n" : ":\n\n";
+      md += refined ? ", before and after the pose search:\n\n" : ":\n\n";
       if (refined) {
         RefinedNoiseTable(md, nm, setting);
       } else {

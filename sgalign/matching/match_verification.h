@@ -53,7 +53,7 @@ struct MatchVerificationConfig {
   AssignmentKind assignment = AssignmentKind::kHungarian;
   float min_similarity = 0.4F;
   // Set: step 2 is skipped and this transform (source -> reference) is taken as verified, e.g.
-  // one already polished on the points (frame_refinement.h).
+  // a pose the pose search refined on the points (pipeline/pose_search.h).
   std::optional<Eigen::Matrix4f> known_transform;
 };
 

@@ -1,5 +1,5 @@
 // The pose search: one hypothesis-and-verify loop for the matches and the pose of a verified pair
-// (docs/geometry.md, "The method").
+// (docs/geometry.md, "One pair, step by step").
 //
 //  1. Hypotheses. Starts: the verified centre fit of the first pass (match_verification.h), up
 //     to hypotheses - 1 alternatives (the centre fit again on the similarities without the

@@ -91,7 +91,7 @@ TEST_F(ServedModelTest, BothShippedModelsAreServedWithTheInvariantOneAsTheDefaul
       << served->Describe();
   // The invariant default refines its verified pairs with the paper-faithful model.
   EXPECT_EQ(fs::path(served->refinement_model_path).filename(), kShippedModelFile);
-  EXPECT_NE(served->Describe().find("shared-frame refinement by"), std::string::npos)
+  EXPECT_NE(served->Describe().find("pose search with the similarities of"), std::string::npos)
       << served->Describe();
   ExpectAligns(*served->pipeline);
 }

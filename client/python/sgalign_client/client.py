@@ -81,7 +81,7 @@ class Registration:
     inliers: int
     fitness: float
     rmse: float
-    seed: str                      # point_fit, coarse_icp, full_cloud, ...
+    seed: str                      # pose_icp, unverified_fit or full_cloud
     failure_reason: str
     raw: sgalign_pb2.RegistrationResult
 
