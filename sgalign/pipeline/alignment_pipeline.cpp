@@ -71,6 +71,31 @@ void ApplyVerification(const VerifiedMatching& v, const SceneFeatures& src,
   }
 }
 
+// The pose search's trace, and its answer where it found one: the ranking, assignment and
+// transform replaced; the overlap decision and its inputs stay the first pass's.
+void ApplySearch(const PoseSearchResult& found, const SceneFeatures& src, const SceneFeatures& ref,
+                 const AlignOptions& options, float min_similarity, AlignResult* result) {
+  for (const PoseHypothesis& h : found.hypotheses) {
+    result->trace.hypotheses.push_back({std::string(PoseOriginName(h.origin)), h.start,
+                                        h.transform, h.feasible, h.rounds, h.consistent_pairs,
+                                        h.score});
+  }
+  result->trace.chosen = found.chosen;
+  if (!found.found) return;
+  const bool overlapping = result->overlapping;
+  const float coverage = result->coverage;
+  const int consistent_assigned = result->consistent_assigned;
+  result->assignment.clear();
+  result->unmatched_source.clear();
+  result->unmatched_reference.clear();
+  ApplyVerification(found.matching, src, ref, options, result);
+  result->overlapping = overlapping;
+  result->coverage = coverage;
+  result->consistent_assigned = consistent_assigned;
+  result->min_similarity = min_similarity;
+  result->refined = true;
+}
+
 // The node matches a registration used, one candidate per object pair, in source order.
 std::vector<NodeMatch> MatchesUsed(const AlignResult& aligned,
                                    const std::vector<ObjectMatch>& pairs) {
@@ -343,27 +368,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
     };
     const PoseSearchInput input{sw, rw, sim.src_ref, first_pass, c, options.shared_frame};
     SGALIGN_ASSIGN_OR_RETURN(const PoseSearchResult found, SearchPose(input, under, pose_search_));
-    for (const PoseHypothesis& h : found.hypotheses) {
-      result->trace.hypotheses.push_back({std::string(PoseOriginName(h.origin)), h.start,
-                                          h.transform, h.feasible, h.rounds, h.consistent_pairs,
-                                          h.score});
-    }
-    result->trace.chosen = found.chosen;
-    if (found.found) {
-      // The overlap decision and its inputs stay the first pass's.
-      const bool overlapping = result->overlapping;
-      const float coverage = result->coverage;
-      const int consistent_assigned = result->consistent_assigned;
-      result->assignment.clear();
-      result->unmatched_source.clear();
-      result->unmatched_reference.clear();
-      ApplyVerification(found.matching, sw, rw, options, result);
-      result->overlapping = overlapping;
-      result->coverage = coverage;
-      result->consistent_assigned = consistent_assigned;
-      result->min_similarity = c.min_similarity;
-      result->refined = true;
-    }
+    ApplySearch(found, sw, rw, options, c.min_similarity, result);
     result->refine_ms = MillisecondsSince(start);
     return Status::Ok();
   }
