@@ -67,7 +67,13 @@ add_subdirectory(sgalign)
 add_subdirectory(proto)
 add_subdirectory(service)
 add_subdirectory(worker)
+add_subdirectory(tools)  # the offline subcommands of `sgalign`
 add_subdirectory(client)
+
+# Synthetic scenes for the tests and the benchmarks (tests/support), built for either.
+if(SGALIGN_BUILD_TESTS OR SGALIGN_BUILD_BENCHMARKS)
+  add_subdirectory(tests/support)
+endif()
 
 if(SGALIGN_BUILD_TESTS)
   enable_testing()

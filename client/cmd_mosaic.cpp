@@ -6,7 +6,7 @@
 #include "client/commands.h"
 #include "client/lib/command_support.h"
 #include "client/lib/job_report.h"
-#include "service/api/scene_codec.h"
+#include "proto/scene_graph_proto.h"
 #include "sgalign/io/ply.h"
 
 namespace sgalign::cli {
@@ -119,7 +119,7 @@ void AddMosaicCommand(CLI::App& app, int* exit_code) {
           *exit_code = client::ReportError("mosaic", fetched.status());
           return;
         }
-        auto decoded = service::SceneFromProto(fetched->scene());
+        auto decoded = SceneFromProto(fetched->scene());
         if (!decoded.ok()) {
           *exit_code = client::ReportError("mosaic", decoded.status());
           return;

@@ -1,23 +1,22 @@
-// `sgalign`: the command-line tool. See `sgalign --help` and docs/cli.md.
+// `sgalign`: the command-line tool (`sgalign --help`; docs/service.md for the client). One program
+// with two kinds of subcommand: the offline tools (tools/commands.h) and the service client
+// (client/commands.h); this file is the one place that knows both.
+#include <string>
+#include <utility>
+
 #include <CLI/CLI.hpp>
 
 #include "client/commands.h"
-
-namespace sgalign::cli {
-namespace {
-std::string g_invocation;  // written once in main() before any command runs
-}  // namespace
-
-const std::string& Invocation() { return g_invocation; }
-
-}  // namespace sgalign::cli
+#include "tools/commands.h"
 
 int main(int argc, char** argv) {
+  std::string invocation;
   for (int i = 0; i < argc; ++i) {
     std::string arg = i == 0 ? std::string("sgalign") : std::string(argv[i]);
-    if (!sgalign::cli::g_invocation.empty()) sgalign::cli::g_invocation += ' ';
-    sgalign::cli::g_invocation += arg;
+    if (!invocation.empty()) invocation += ' ';
+    invocation += arg;
   }
+  sgalign::cli::SetInvocation(std::move(invocation));
   CLI::App app{"sgalign: 3D scene graph alignment (SGAligner) tools and client"};
   app.require_subcommand(1);
   int exit_code = 0;

@@ -61,6 +61,7 @@ COPY sgalign sgalign
 COPY service service
 COPY worker worker
 COPY client client
+COPY tools tools
 
 ARG BUILD_JOBS=2
 ARG CCACHE_DIR=/ccache

@@ -224,7 +224,7 @@ void RScanSeeds(const fs::path& dir) {
 
 v1::SceneGraph ProtoOf(const SceneGraph& scene) {
   v1::SceneGraph proto;
-  sgalign::service::SceneToProto(scene, &proto);
+  sgalign::SceneToProto(scene, &proto);
   return proto;
 }
 

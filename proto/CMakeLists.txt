@@ -1,5 +1,7 @@
 # Generated protobuf and gRPC code, in its own library so that it is compiled once.
 #   sgalign_proto: sgalign/v1/sgalign.{pb,grpc.pb}.h (public API), sgalign/internal/task.pb.h
+#   sgalign_proto_scene: sgalign.v1.SceneGraph <-> sgalign::SceneGraph (scene_graph_proto.h),
+#     for the service and its client alike
 set(SGALIGN_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/sgalign/v1/sgalign.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/sgalign/internal/task.proto)
@@ -17,3 +19,7 @@ protobuf_generate(TARGET sgalign_proto LANGUAGE grpc
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}
   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>")
+
+sgalign_library(sgalign_proto_scene
+  SOURCES scene_graph_proto.cpp
+  PUBLIC_DEPS sgalign_core sgalign_proto)

@@ -16,7 +16,7 @@ sgalign_library(sgalign_service_store
 # sgalign.v1 messages <-> scene graphs, options and results; scene refs (SHA-256).
 sgalign_library(sgalign_service_codec
   SOURCES api/scene_codec.cpp api/job_codec.cpp
-  PUBLIC_DEPS sgalign_core sgalign_service_store sgalign_proto
+  PUBLIC_DEPS sgalign_core sgalign_service_store sgalign_proto sgalign_proto_scene
   PRIVATE_DEPS OpenSSL::Crypto)
 
 # Every metric, and the /metrics /healthz /readyz HTTP server that workers run too.

@@ -1,17 +1,17 @@
 # Benchmarks of sgalign/geometry. docs/geometry.md records their figures and commands.
 add_executable(geometry_registration_bench registration_bench.cpp)
 target_link_libraries(geometry_registration_bench PRIVATE sgalign_geometry sgalign_eval_geometry
-                                                          sgalign_geometry_testing)
+                                                          sgalign_test_support)
 sgalign_target_warnings(geometry_registration_bench)
 
 add_executable(geometry_parameter_sweep parameter_sweep.cpp)
 target_link_libraries(geometry_parameter_sweep PRIVATE sgalign_geometry sgalign_eval_geometry
-                                                       sgalign_geometry_testing)
+                                                       sgalign_test_support)
 sgalign_target_warnings(geometry_parameter_sweep)
 
 add_executable(geometry_steps_bench steps_bench.cpp)
 target_link_libraries(geometry_steps_bench PRIVATE sgalign_geometry sgalign_eval_geometry
-                                                   sgalign_geometry_testing sgalign_dataset)
+                                                   sgalign_test_support sgalign_dataset)
 sgalign_target_warnings(geometry_steps_bench)
 
 # On a generated benchmark: node matches vs full cloud, the same pairs, one run.

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <ctime>
 
-#include "sgalign/geometry/testing/synthetic_scenes.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
 

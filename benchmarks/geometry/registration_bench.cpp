@@ -19,7 +19,7 @@
 #include "benchmarks/geometry/realistic_pair.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/registration.h"
-#include "sgalign/geometry/testing/synthetic_scenes.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
 namespace {

@@ -53,7 +53,7 @@
 #include "client/lib/alignment_client.h"
 #include "service/job_record.h"
 #include "service/redis/redis_keys.h"
-#include "sgalign/geometry/testing/synthetic_scenes.h"
+#include "tests/support/synthetic_scenes.h"
 
 #ifndef SGALIGN_SERVER_BINARY
 #define SGALIGN_SERVER_BINARY "sgalign-server"

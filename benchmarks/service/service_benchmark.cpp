@@ -13,8 +13,8 @@
 //                     --reference-id ID]] [--iterations N]
 //                     [--burst N --rounds N] [--redis-server PATH | --no-redis] [--json FILE]
 //
-// Without --source/--reference the pair is a synthetic room (sgalign/geometry/testing) with
-// --furniture objects, seed --seed. Figures and the command that made them: docs/service.md.
+// Without --source/--reference the pair is a synthetic room (tests/support/synthetic_scenes.h)
+// with --furniture objects, seed --seed. Figures and the command that made them: docs/service.md.
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -47,8 +47,8 @@
 #include "service/redis/redis_backend.h"
 #include "service/server/alignment_server.h"
 #include "service/server/served_model.h"
-#include "sgalign/geometry/testing/synthetic_scenes.h"
 #include "sgalign/io/load_any.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign::bench {
 namespace {

@@ -1,9 +1,9 @@
 // A load check of the front end with the embedded queue, over loopback: an in-process
 // AlignmentServer (gRPC and REST on free loopback ports, --max-queue-depth, in-process workers
 // running the real pipeline) receives --grpc concurrent SubmitJob calls and --rest concurrent
-// POST /v1/jobs (small align jobs on a synthetic pair, sgalign/geometry/testing), all released
-// at once. Checks: every answer is OK, RESOURCE_EXHAUSTED or (REST shedding connections, 503)
-// UNAVAILABLE; the accepted job ids are distinct;
+// POST /v1/jobs (small align jobs on a synthetic pair, tests/support/synthetic_scenes.h), all
+// released at once. Checks: every answer is OK, RESOURCE_EXHAUSTED or (REST shedding
+// connections, 503) UNAVAILABLE; the accepted job ids are distinct;
 // every accepted job reaches a terminal state, and the server counted each completion once
 // (sgalign_jobs_completed_total equals the accepted count). Then the latency of a synchronous
 // Align, first on the idle server and then while a mosaic of --mosaic-scenes scenes runs:
@@ -36,12 +36,12 @@
 #include <nlohmann/json.hpp>
 
 #include "client/lib/alignment_client.h"
-#include "service/api/scene_codec.h"
+#include "proto/scene_graph_proto.h"
 #include "service/backend.h"
 #include "service/server/alignment_server.h"
 #include "service/server/served_model.h"
-#include "sgalign/geometry/testing/synthetic_scenes.h"
 #include "sgalign/v1/sgalign.grpc.pb.h"
+#include "tests/support/synthetic_scenes.h"
 // Last: httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen headers included after it.
 #include <httplib.h>
 
@@ -152,7 +152,7 @@ int Run(const Args& a) {
   auto stub = v1::SceneAlignment::NewStub(channel);
   const auto upload = [&stub](const SceneGraph& scene) {
     v1::UploadSceneRequest request;
-    service::SceneToProto(scene, request.mutable_scene());
+    SceneToProto(scene, request.mutable_scene());
     v1::UploadSceneResponse response;
     grpc::ClientContext context;
     const grpc::Status status = stub->UploadScene(&context, request, &response);

@@ -2,7 +2,7 @@
 sgalign_library(sgalign_client
   SOURCES alignment_client.cpp job_report.cpp
   PUBLIC_DEPS sgalign_core sgalign_proto
-  PRIVATE_DEPS sgalign_service_codec gRPC::grpc++ fmt::fmt)
+  PRIVATE_DEPS sgalign_proto_scene gRPC::grpc++ fmt::fmt)
 
 # What the `sgalign` service subcommands share (connection flags, reading inputs, waiting).
 sgalign_library(sgalign_client_commands

@@ -6,7 +6,7 @@
 #include <google/protobuf/util/time_util.h>
 #include <grpcpp/grpcpp.h>
 
-#include "service/api/scene_codec.h"
+#include "proto/scene_graph_proto.h"
 #include "sgalign/v1/sgalign.grpc.pb.h"
 
 namespace sgalign::client {
@@ -28,7 +28,7 @@ class GrpcAlignmentClient final : public AlignmentClient {
 
   StatusOr<v1::UploadSceneResponse> UploadScene(const SceneGraph& scene) override {
     v1::UploadSceneRequest request;
-    service::SceneToProto(scene, request.mutable_scene());
+    SceneToProto(scene, request.mutable_scene());
     return Unary<v1::UploadSceneResponse>(request, &v1::SceneAlignment::Stub::UploadScene);
   }
 
@@ -162,7 +162,7 @@ v1::SceneInput SceneByRef(const std::string& scene_ref) {
 
 v1::SceneInput SceneInline(const SceneGraph& scene) {
   v1::SceneInput input;
-  service::SceneToProto(scene, input.mutable_scene());
+  SceneToProto(scene, input.mutable_scene());
   return input;
 }
 

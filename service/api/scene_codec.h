@@ -1,5 +1,6 @@
-// Scene graphs between the API (sgalign.v1.SceneGraph) and the library (sgalign::SceneGraph),
-// and their content address.
+// Scene graphs' content address and stored form. The conversion between the API message and
+// the library type is proto/scene_graph_proto.h (SceneFromProto, SceneToProto), which the client
+// shares.
 //
 // Scene ref: "sha256:" + hex SHA-256 of CanonicalSceneBytes() of the canonical form of a scene
 // (objects sorted by id, relationships sorted by (subject, object, predicate); nothing else
@@ -12,16 +13,12 @@
 #include <string>
 #include <string_view>
 
+#include "proto/scene_graph_proto.h"
 #include "sgalign/core/scene_graph.h"
 #include "sgalign/core/status.h"
 #include "sgalign/v1/sgalign.pb.h"
 
 namespace sgalign::service {
-
-// Structural checks of the message (packed arrays of the right length, attribute kinds unique);
-// INVALID_ARGUMENT naming the object. Does not run ValidateSceneGraph.
-StatusOr<SceneGraph> SceneFromProto(const v1::SceneGraph& proto);
-void SceneToProto(const SceneGraph& scene, v1::SceneGraph* proto);
 
 // Sorts objects by id and relationships by (subject, object, predicate).
 void Canonicalize(SceneGraph* scene);

@@ -12,7 +12,8 @@ if(TARGET sgalign_dataset)
   sgalign_library(sgalign_eval_report
     SOURCES node_matching_eval.cpp report.cpp
     PUBLIC_DEPS sgalign_eval sgalign_eval_verified sgalign_dataset sgalign_model sgalign_preprocess
-                sgalign_frame_refinement sgalign_eval_geometry nlohmann_json::nlohmann_json fmt::fmt)
+                sgalign_frame_refinement sgalign_pipeline_options sgalign_eval_geometry
+                nlohmann_json::nlohmann_json fmt::fmt)
 endif()
 
 # Overlap check, registration and mosaicking on a benchmark split, SGAligner's node matches vs
@@ -22,5 +23,5 @@ if(TARGET sgalign_dataset)
     SOURCES geometry_eval.cpp
     PUBLIC_DEPS sgalign_pipeline sgalign_geometry sgalign_eval_geometry sgalign_dataset
                 nlohmann_json::nlohmann_json
-    PRIVATE_DEPS sgalign_eval sgalign_matching fmt::fmt Threads::Threads)
+    PRIVATE_DEPS sgalign_eval sgalign_matching sgalign_pipeline_options fmt::fmt Threads::Threads)
 endif()

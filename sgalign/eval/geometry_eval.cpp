@@ -23,6 +23,7 @@
 #include "sgalign/geometry/mosaic.h"
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/matching/node_matching.h"
+#include "sgalign/pipeline/options.h"
 
 namespace sgalign {
 namespace {

@@ -24,6 +24,7 @@
 #include "sgalign/matching/match_verification.h"
 #include "sgalign/model/sgaligner_model.h"
 #include "sgalign/pipeline/frame_refinement_config.h"
+#include "sgalign/pipeline/options.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/scene_features_builder.h"
 

@@ -26,8 +26,3 @@ sgalign_library(sgalign_geometry
 # translation units include it too.
 set_source_files_properties(rigid_transform.cpp ransac.cpp pcl_ransac.cpp fpfh_features.cpp
   PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
-
-# Constructed scenes with known answers, for tests/geometry and benchmarks/geometry.
-sgalign_library(sgalign_geometry_testing
-  SOURCES testing/synthetic_scenes.cpp
-  PUBLIC_DEPS sgalign_geometry_base sgalign_core)

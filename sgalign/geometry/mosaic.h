@@ -13,16 +13,31 @@
 // non-finite transform on a successful edge is INVALID_ARGUMENT. Pure functions; thread-safe.
 #pragma once
 
+#include <optional>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "sgalign/core/scene_graph.h"
 #include "sgalign/core/status.h"
-#include "sgalign/pipeline/pipeline.h"
+#include "sgalign/geometry/registration_result.h"
 
 namespace sgalign {
 
 struct MosaicConfig {
   bool allow_chaining = true;
+};
+
+struct MosaicEdge {
+  int src_index = 0;
+  int ref_index = 0;
+  RegistrationResult registration;
+};
+
+struct MosaicResult {
+  std::vector<std::optional<Eigen::Matrix4f>> poses;  // per scene; nullopt = not placed
+  std::vector<int> unplaced;
+  std::vector<MosaicEdge> edges;
 };
 
 StatusOr<MosaicResult> CombineToOrigin(int num_scenes, const std::vector<MosaicEdge>& edges,

@@ -99,14 +99,6 @@ Status ValidateRegistrationConfig(const RegistrationConfig& c) {
   return Status::Ok();
 }
 
-RegistrationConfig RegistrationConfigFromOptions(const RegisterOptions& options) {
-  RegistrationConfig c;
-  c.ransac.inlier_threshold = options.inlier_threshold;
-  c.ransac.confidence = options.confidence;
-  c.refine_icp = options.refine_icp;
-  return c;
-}
-
 RegistrationResult RegisterCorrespondences(std::span<const PointCorrespondence> correspondences,
                                            std::span<const Eigen::Vector3f> src_points,
                                            std::span<const Eigen::Vector3f> ref_points,

@@ -9,7 +9,7 @@
 //  - CheckFullCloudOverlap: the baseline's own overlap decision (the counterpart of SGAligner's
 //    alignment score xi, paper Sec. 4.2 "overlap check").
 //
-// Results: a RegistrationResult (sgalign/pipeline/pipeline.h). success=false with a
+// Results: a RegistrationResult (registration_result.h). success=false with a
 // failure_reason, and the identity transform, when the evidence is too weak (no matches, too few
 // correspondences or inliers, inliers on a line), never a transform nobody should trust.
 // `fitness` and `rmse` follow Open3D: the fraction of the registered source points (the matched
@@ -41,8 +41,8 @@
 #include "sgalign/geometry/feature_matching.h"
 #include "sgalign/geometry/icp.h"
 #include "sgalign/geometry/local_features.h"
+#include "sgalign/geometry/registration_result.h"
 #include "sgalign/geometry/robust_fit.h"
-#include "sgalign/pipeline/pipeline.h"
 
 namespace sgalign {
 
@@ -81,10 +81,6 @@ bool IsPlanarObject(const SceneObject& object, float thickness);
 
 // INVALID_ARGUMENT naming the first out-of-range field.
 Status ValidateRegistrationConfig(const RegistrationConfig& config);
-
-// The defaults with the service's per-request options applied (inlier threshold, confidence,
-// ICP on/off). The method (node matches vs full cloud) is the caller's choice of function.
-RegistrationConfig RegistrationConfigFromOptions(const RegisterOptions& options);
 
 // (source object id, reference object id). A source object may appear several times, once per
 // candidate (top-K node matching); each object's descriptors are computed once.

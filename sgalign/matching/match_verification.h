@@ -31,7 +31,7 @@
 #include "sgalign/core/status.h"
 #include "sgalign/geometry/coarse_alignment.h"
 #include "sgalign/matching/assignment.h"
-#include "sgalign/pipeline/pipeline.h"
+#include "sgalign/matching/assignment_kind.h"
 #include "sgalign/preprocess/scene_features.h"
 
 namespace sgalign {
@@ -47,8 +47,8 @@ struct MatchVerificationConfig {
   float size_factor = 2.F;
   // Step 3's ranking bonus (cosine units, >= 0). A consistent-first order (an unbounded bonus)
   // puts true counterparts of partial objects behind consistent look-alikes. These defaults are
-  // the layer's own; what the service uses comes from AlignOptions (pipeline.h), whose values
-  // are chosen on the validation split by `sgalign tune`.
+  // the layer's own; what the service uses comes from AlignOptions (pipeline.h, translated by
+  // pipeline/options.h), whose values are chosen on the validation split by `sgalign tune`.
   float consistency_bonus = 0.1F;
   AssignmentKind assignment = AssignmentKind::kHungarian;
   float min_similarity = 0.4F;
@@ -56,9 +56,6 @@ struct MatchVerificationConfig {
   // one already polished on the points (frame_refinement.h).
   std::optional<Eigen::Matrix4f> known_transform;
 };
-
-// The configuration an AlignOptions asks for (INVALID_ARGUMENT naming a bad field).
-StatusOr<MatchVerificationConfig> MatchVerificationConfigFromOptions(const AlignOptions& options);
 
 struct RankedCandidate {
   int ref_row = 0;

@@ -70,23 +70,4 @@ float AlignmentScore(const std::vector<NodeMatch>& matches, int num_reference_no
   return static_cast<float>(to_reference) / static_cast<float>(num_reference_nodes);
 }
 
-std::vector<std::pair<std::int32_t, std::int32_t>> RegistrationObjectPairs(
-    const AlignResult& aligned, AssignmentKind assignment, int top_k) {
-  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
-  if (aligned.verified && assignment != AssignmentKind::kTopK) {
-    for (const AssignedMatch& a : aligned.assignment) {
-      if (a.consistent) pairs.emplace_back(a.src_id, a.ref_id);
-    }
-    return pairs;
-  }
-  for (const NodeMatch& m : aligned.matches) {
-    const int n = std::min<int>(std::max(top_k, 0), static_cast<int>(m.candidates.size()));
-    for (int c = 0; c < n; ++c) {
-      const MatchCandidate& candidate = m.candidates[static_cast<std::size_t>(c)];
-      if (!aligned.verified || candidate.consistent) pairs.emplace_back(m.src_id, candidate.ref_id);
-    }
-  }
-  return pairs;
-}
-
 }  // namespace sgalign

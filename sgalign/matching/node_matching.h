@@ -6,10 +6,9 @@
 #pragma once
 
 #include <cstdint>
-#include <utility>
 #include <vector>
 
-#include "sgalign/pipeline/pipeline.h"
+#include "sgalign/core/node_match.h"
 #include "sgalign/preprocess/scene_features.h"
 
 namespace sgalign {
@@ -39,12 +38,5 @@ std::vector<NodeMatch> TopKMatches(const PairSimilarity& sim,
 // xi = (number of source nodes whose best union candidate is a reference node) /
 // (number of reference nodes). method.md section 5, overlap check.
 float AlignmentScore(const std::vector<NodeMatch>& matches, int num_reference_nodes);
-
-// The (source id, reference id) pairs a registration uses from an alignment. Verified: the
-// consistent pairs of the assignment (kMutualNearest, kHungarian) or the consistent ones among
-// each source node's top_k candidates (kTopK). Not verified: every source node's top_k
-// candidates (the paper's path). Pairs in source order, each once.
-std::vector<std::pair<std::int32_t, std::int32_t>> RegistrationObjectPairs(
-    const AlignResult& aligned, AssignmentKind assignment, int top_k);
 
 }  // namespace sgalign

@@ -19,6 +19,7 @@
 #include "sgalign/model/sgaligner_model.h"
 #include "sgalign/pipeline/feature_cache.h"
 #include "sgalign/pipeline/frame_refinement.h"
+#include "sgalign/pipeline/options.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/scene_features_builder.h"

@@ -5,6 +5,11 @@
 // Thread-safety: an AlignmentPipeline may be shared by all worker threads; each call allocates
 // its own scratch. The real pipeline caches each scene's pre-processed features by content (an
 // internal, mutex-guarded LRU), so a scene used by many jobs is pre-processed once.
+//
+// Here: the API's options and results and the pipeline interface. The result types of the layers
+// live in those layers (NodeMatch: core/node_match.h, RegistrationResult: geometry/
+// registration_result.h, MosaicEdge/MosaicResult: geometry/mosaic.h, AssignmentKind:
+// matching/assignment_kind.h); options.h turns these options into the layers' configs.
 #pragma once
 
 #include <atomic>
@@ -18,42 +23,21 @@
 
 #include <Eigen/Core>
 
+#include "sgalign/core/node_match.h"
 #include "sgalign/core/scene_graph.h"
 #include "sgalign/core/status.h"
+#include "sgalign/geometry/mosaic.h"
+#include "sgalign/geometry/registration_result.h"
+#include "sgalign/matching/assignment_kind.h"
 #include "sgalign/model/model_weights.h"
 #include "sgalign/pipeline/frame_refinement_config.h"
 
 namespace sgalign {
 
-// One candidate reference object for a source object, with its cosine similarity.
-struct MatchCandidate {
-  std::int32_t ref_id = 0;
-  float score = 0.F;
-  // Geometric verification succeeded and the two objects' centres agree with its coarse
-  // transform (AlignResult::coarse_transform) within AlignOptions::consistency_threshold.
-  bool consistent = false;
-};
-
-// A source object and its top-K candidates in the reference scene, best first.
-struct NodeMatch {
-  std::int32_t src_id = 0;
-  std::vector<MatchCandidate> candidates;
-  // True when, among all candidates of the union of both graphs (method.md section 5), the
-  // best one is in the source graph itself (a self-match, counted by IGAR).
-  bool best_is_in_own_graph = false;
-};
-
 // The motion the geometric verification fits to matched object centres (coarse_alignment.h).
 enum class VerificationModel {
   kYawTranslation,  // 4-DoF: yaw about gravity (z) + translation, 2-match samples
   kRigid,           // 6-DoF: any rotation + translation, 3-match samples
-};
-
-// How node matches become object pairs (method.md section 6).
-enum class AssignmentKind {
-  kTopK,           // the paper: independent top-K per source node (not one-to-one)
-  kMutualNearest,  // pairs that are each other's best candidate
-  kHungarian,      // maximum-weight one-to-one partial assignment with a dustbin
 };
 
 // The similarity floor of the assignment when AlignOptions::min_similarity is unset.
@@ -174,71 +158,9 @@ struct RegisterOptions {
   bool full_cloud_fallback = true;
 };
 
-// Where a node-match registration's transform came from.
-enum class RegistrationSeed {
-  kPointFit,              // the point-level robust fit (no verified coarse transform, or it agreed)
-  kPointFitWithoutPrior,  // the point-level fit on the verified pairs without the coarse prior
-                          // (the fit with it failed or disagreed with the coarse transform)
-  kUnverifiedFit,  // the paper's fit on unverified top-K matches (the verified fits failed or
-                   // disagreed with the coarse transform, and this one succeeded)
-  kCoarseIcp,      // ICP from the verified coarse transform (it agreed best with the scenes,
-                   // or nothing else succeeded)
-  kFullCloud,      // the full-cloud registration, the last resort (RegisterOptions::
-                   // full_cloud_fallback): the node-match estimates failed or the scenes agreed
-                   // with it clearly more
-};
-
-// The seed's name in the API and the reports: "point_fit", "point_fit_without_prior",
-// "unverified_fit", "coarse_icp", "full_cloud".
-inline std::string_view RegistrationSeedName(RegistrationSeed seed) {
-  switch (seed) {
-    case RegistrationSeed::kPointFit:
-      return "point_fit";
-    case RegistrationSeed::kPointFitWithoutPrior:
-      return "point_fit_without_prior";
-    case RegistrationSeed::kUnverifiedFit:
-      return "unverified_fit";
-    case RegistrationSeed::kCoarseIcp:
-      return "coarse_icp";
-    case RegistrationSeed::kFullCloud:
-      return "full_cloud";
-  }
-  return "point_fit";
-}
-
-struct RegistrationResult {
-  bool success = false;  // false: evidence too weak; transform is identity
-  std::string failure_reason;
-  Eigen::Matrix4f transform = Eigen::Matrix4f::Identity();  // maps source into reference frame
-  int inliers = 0;
-  int correspondences = 0;
-  float inlier_ratio = 0.F;
-  float fitness = 0.F;
-  float rmse = 0.F;
-  std::vector<NodeMatch> matches_used;
-  double elapsed_ms = 0.0;
-  // Node matches only: whether they were verified, the coarse transform (identity when not),
-  // and which estimate the transform is.
-  bool verified = false;
-  Eigen::Matrix4f coarse_transform = Eigen::Matrix4f::Identity();
-  RegistrationSeed seed = RegistrationSeed::kPointFit;
-};
-
 struct MosaicOptions {
   RegisterOptions registration;
   int origin_index = 0;  // which scene is the common frame
-};
-
-struct MosaicEdge {
-  int src_index = 0;
-  int ref_index = 0;
-  RegistrationResult registration;
-};
-
-struct MosaicResult {
-  std::vector<std::optional<Eigen::Matrix4f>> poses;  // per scene; nullopt = not placed
-  std::vector<int> unplaced;
-  std::vector<MosaicEdge> edges;
 };
 
 // Progress and cancellation for long jobs. Both may be null.

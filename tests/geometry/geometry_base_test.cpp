@@ -5,10 +5,10 @@
 #include <gtest/gtest.h>
 
 #include "sgalign/core/point_kdtree.h"
-#include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
-#include "sgalign/geometry/testing/synthetic_scenes.h"
+#include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/geometry/voxel_downsample.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "sgalign/geometry/metrics/reconstruction_metrics.h"
 #include "sgalign/geometry/rigid_transform.h"
-#include "sgalign/geometry/testing/synthetic_scenes.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
 namespace {

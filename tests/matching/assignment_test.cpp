@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sgalign/geometry/testing/synthetic_scenes.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
 namespace {

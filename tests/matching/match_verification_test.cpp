@@ -6,7 +6,7 @@
 
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/rigid_transform.h"
-#include "sgalign/geometry/testing/synthetic_scenes.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
 namespace {
@@ -216,36 +216,6 @@ TEST(VerifyAndAssign, SizesThatDisagreeAreInvalidArgument) {
   const RowPoints short_ref = c.ref.topRows(3);
   EXPECT_EQ(VerifyAndAssign(c.sim, c.src, short_ref, Config()).status().code(),
             StatusCode::kInvalidArgument);
-}
-
-TEST(MatchVerificationConfigFromOptions, RejectsOutOfRangeOptionsByName) {
-  const auto code_and_message = [](AlignOptions o) {
-    return MatchVerificationConfigFromOptions(o).status();
-  };
-  AlignOptions o;
-  EXPECT_TRUE(code_and_message(o).ok());
-  o.verify_candidates = 0;
-  EXPECT_NE(code_and_message(o).message().find("verify_candidates"), std::string::npos);
-  o = {};
-  o.verify_threshold = -1.F;
-  EXPECT_EQ(code_and_message(o).code(), StatusCode::kInvalidArgument);
-  o = {};
-  o.min_similarity = 2.F;
-  EXPECT_NE(code_and_message(o).message().find("min_similarity"), std::string::npos);
-  o = {};
-  o.min_coverage = 1.5F;
-  EXPECT_NE(code_and_message(o).message().find("min_coverage"), std::string::npos);
-  o = {};
-  o.consistency_bonus = -0.5F;
-  EXPECT_NE(code_and_message(o).message().find("consistency_bonus"), std::string::npos);
-  o = {};
-  o.assignment = static_cast<AssignmentKind>(9);
-  EXPECT_NE(code_and_message(o).message().find("assignment"), std::string::npos);
-  o = {};
-  o.verification_model = VerificationModel::kRigid;
-  const auto rigid = MatchVerificationConfigFromOptions(o);
-  ASSERT_TRUE(rigid.ok());
-  EXPECT_EQ(rigid->fit.model, CoarseModel::kRigid);
 }
 
 }  // namespace

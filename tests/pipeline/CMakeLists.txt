@@ -1,5 +1,6 @@
 sgalign_test(pipeline_test SOURCES alignment_pipeline_test.cpp model_set_test.cpp frame_refinement_test.cpp
-  DEPS sgalign_pipeline sgalign_frame_refinement sgalign_model sgalign_preprocess sgalign_geometry_testing
+                            options_test.cpp
+  DEPS sgalign_pipeline sgalign_pipeline_options sgalign_frame_refinement sgalign_model sgalign_preprocess sgalign_test_support
        sgalign_eval_geometry sgalign_dataset)
 
 # The pipeline's defaults are the fixed points `sgalign tune` recorded in docs/tune/.

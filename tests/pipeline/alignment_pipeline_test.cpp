@@ -8,10 +8,10 @@
 #include <gtest/gtest.h>
 
 #include "sgalign/geometry/metrics/registration_metrics.h"
-#include "sgalign/geometry/testing/synthetic_scenes.h"
 #include "sgalign/model/random_init.h"
 #include "sgalign/pipeline/feature_cache.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
 namespace {

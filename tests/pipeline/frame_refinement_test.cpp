@@ -11,10 +11,10 @@
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/rigid_transform.h"
-#include "sgalign/geometry/testing/synthetic_scenes.h"
 #include "sgalign/model/random_init.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/scene_features_builder.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
 namespace {

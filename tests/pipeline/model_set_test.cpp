@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
-#include "sgalign/geometry/testing/synthetic_scenes.h"
 #include "sgalign/model/random_init.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
 namespace {

@@ -50,11 +50,11 @@ sgalign_test(service_auth_matrix_test
 sgalign_test(service_real_pipeline_test
   SOURCES real_pipeline_e2e_test.cpp
   DEPS sgalign_service_frontend sgalign_client sgalign_pipeline sgalign_model sgalign_preprocess
-       sgalign_geometry_testing)
+       sgalign_test_support)
 
 sgalign_test(service_served_model_test
   SOURCES served_model_test.cpp
-  DEPS sgalign_service_model sgalign_model sgalign_preprocess sgalign_geometry_testing)
+  DEPS sgalign_service_model sgalign_model sgalign_preprocess sgalign_test_support)
 
 sgalign_test(service_server_flags_test
   SOURCES server_flags_test.cpp

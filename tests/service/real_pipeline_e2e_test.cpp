@@ -9,10 +9,10 @@
 
 #include "client/lib/alignment_client.h"
 #include "service/server/alignment_server.h"
-#include "sgalign/geometry/testing/synthetic_scenes.h"
 #include "sgalign/model/random_init.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign::service {
 namespace {

@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "sgalign/geometry/testing/synthetic_scenes.h"
 #include "sgalign/model/random_init.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign::service {
 namespace {

@@ -1,4 +1,4 @@
-#include "client/model_options.h"
+#include "tools/model_options.h"
 
 #include <filesystem>
 #include <utility>

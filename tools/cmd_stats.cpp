@@ -7,9 +7,9 @@
 
 #include <fmt/format.h>
 
-#include "client/commands.h"
 #include "sgalign/dataset/benchmark_stats.h"
 #include "sgalign/io/file_io.h"
+#include "tools/commands.h"
 
 namespace sgalign::cli {
 namespace {

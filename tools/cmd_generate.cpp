@@ -11,8 +11,8 @@
 
 #include <fmt/format.h>
 
-#include "client/commands.h"
 #include "sgalign/generator/benchmark_generator.h"
+#include "tools/commands.h"
 
 namespace sgalign::cli {
 namespace {

@@ -17,8 +17,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "client/commands.h"
 #include "sgalign/io/load_any.h"
+#include "tools/commands.h"
 
 namespace sgalign::cli {
 namespace {

@@ -16,10 +16,10 @@
 
 #include <fmt/format.h>
 
-#include "client/commands.h"
-#include "client/model_options.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/feature_export.h"
+#include "tools/commands.h"
+#include "tools/model_options.h"
 
 #if __has_include("sgalign/dataset/benchmark_dataset.h")
 #include "sgalign/dataset/benchmark_dataset.h"

@@ -22,12 +22,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "client/commands.h"
 #include "sgalign/io/file_io.h"
 #include "sgalign/io/npy.h"
 #include "sgalign/model/sgaligner_model.h"
 #include "sgalign/model/shipped_models.h"
 #include "sgalign/preprocess/feature_export.h"
+#include "tools/commands.h"
 
 namespace sgalign::cli {
 namespace {

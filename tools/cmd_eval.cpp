@@ -1,7 +1,7 @@
 // `sgalign eval`: the benchmark report of benchmark.md for a model on one split.
 //
 //   sgalign eval DATASET [--model M.safetensors] [--vocab data/vocab/attributes-v1.txt]
-//                (default: the shipped sgalign-inv and its vocabulary; client/model_options.h)
+//                (default: the shipped sgalign-inv and its vocabulary; tools/model_options.h)
 //                [--tasks node_matching] [--split val | --split test --final] [--sets all]
 //                [--settings same_frame,moved]
 //                [--json docs/results.json] [--markdown docs/results.md] [--notes FILE]
@@ -34,16 +34,17 @@
 #include <memory>
 #include <thread>
 
-#include "client/commands.h"
-#include "client/model_options.h"
 #include "sgalign/eval/bootstrap.h"
 #include "sgalign/eval/geometry_eval.h"
 #include "sgalign/eval/node_matching_eval.h"
 #include "sgalign/eval/report.h"
 #include "sgalign/io/file_io.h"
 #include "sgalign/matching/match_verification.h"
+#include "sgalign/pipeline/options.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/deterministic_random.h"
+#include "tools/commands.h"
+#include "tools/model_options.h"
 
 namespace sgalign::cli {
 namespace {

@@ -1,4 +1,4 @@
-// Constructed scenes with known answers for the geometry tests and benchmarks: objects made of
+// Constructed scenes with known answers for the tests and benchmarks: objects made of
 // boxes sampled on their surfaces, a furnished room, and a pair of overlapping sub-scenes cut
 // from it and moved by known rigid transforms (the benchmark's protocol, benchmark.md, in
 // miniature). Not a substitute for the benchmark generator (sgalign/generator): no occlusion,

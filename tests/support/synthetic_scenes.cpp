@@ -1,4 +1,4 @@
-#include "sgalign/geometry/testing/synthetic_scenes.h"
+#include "tests/support/synthetic_scenes.h"
 
 #include <array>
 #include <map>
