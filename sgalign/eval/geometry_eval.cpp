@@ -23,6 +23,7 @@
 #include "sgalign/geometry/mosaic.h"
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/matching/node_matching.h"
+#include "sgalign/pipeline/options.h"
 
 namespace sgalign {
 namespace {
@@ -202,7 +203,7 @@ StatusOr<FullCloudOverlap> RegisterWholeClouds(const EvalContext& ctx, const Sce
 
 // The pipeline's Register with verification, as the service runs it (its time includes the
 // alignment and every descriptor it computed); nullopt when the pipeline rejects a scene.
-StatusOr<std::optional<RegistrationResult>> RegisterVerified(const EvalContext& ctx,
+StatusOr<std::optional<RegistrationResult>> RegisterThroughPipeline(const EvalContext& ctx,
                                                              const SceneGraph& src,
                                                              const SceneGraph& ref) {
   RegisterOptions options;
@@ -359,7 +360,7 @@ StatusOr<PairOutcome> EvaluatePair(const EvalContext& ctx, const SettingView& vi
     RegistrationResult r;
     putative.clear();
     SGALIGN_ASSIGN_OR_RETURN(std::optional<RegistrationResult> registered,
-                             RegisterVerified(ctx, src, ref));
+                             RegisterThroughPipeline(ctx, src, ref));
     if (registered) {
       r = std::move(*registered);
     } else {

@@ -23,6 +23,7 @@
 #include "sgalign/eval/verified_matching_metrics.h"
 #include "sgalign/matching/match_verification.h"
 #include "sgalign/model/sgaligner_model.h"
+#include "sgalign/pipeline/options.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/scene_features_builder.h"

@@ -18,6 +18,7 @@
 #include "sgalign/matching/node_matching.h"
 #include "sgalign/model/sgaligner_model.h"
 #include "sgalign/pipeline/feature_cache.h"
+#include "sgalign/pipeline/options.h"
 #include "sgalign/pipeline/pose_search.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
