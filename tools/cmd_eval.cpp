@@ -1101,6 +1101,17 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "pose search of the pose-invariant model's verified pairs uses, as the "
                   "service pairs them (node_matching: the 'refined' entries are the pipeline's "
                   "Align; geometry: the pipeline's Register; same vocabulary)");
+  cmd->add_option_function<std::string>(
+         "--pose-search",
+         [args](const std::string& spec) {
+           auto parsed = ParsePoseSearchSpec(spec);
+           if (!parsed.ok()) throw CLI::ValidationError("--pose-search", parsed.status().message());
+           args->pose_search = *parsed;
+         },
+         "the pose search's settings where they differ from the shipped ones, "
+         "FIELD=VALUE[:FIELD=VALUE...] (hypotheses, rounds, coarse_distance, fine_distance, "
+         "points_per_object, frame_weight, max_tilt), e.g. hypotheses=3; for comparisons on "
+         "validation (sgalign tune chooses them)");
   cmd->add_option("--same-frame-shared", args->same_frame_shared,
                   "node_matching task: in the same-frame setting, tell the pipeline that the "
                   "scenes share a frame (AlignOptions::shared_frame: the identity is one more "

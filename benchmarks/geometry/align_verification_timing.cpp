@@ -52,6 +52,7 @@
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/rigid_transform.h"
+#include "sgalign/pipeline/options.h"
 #include "sgalign/pipeline/pipeline.h"
 
 namespace sgalign {
@@ -92,39 +93,6 @@ struct Options {
   std::string refine_model;  // --refine-model: also time and register the refined variant
   std::vector<std::string> pose_variants;  // --pose-variant: FIELD=VALUE[:FIELD=VALUE...]
 };
-
-// PoseSearchConfig with the fields of a --pose-variant spec changed.
-StatusOr<PoseSearchConfig> PoseVariant(const std::string& spec) {
-  PoseSearchConfig c;
-  std::size_t start = 0;
-  while (start <= spec.size()) {
-    const std::size_t end = std::min(spec.find(':', start), spec.size());
-    const std::string item = spec.substr(start, end - start);
-    const std::size_t eq = item.find('=');
-    if (eq == std::string::npos) return InvalidArgument("--pose-variant: '{}' is not F=V", item);
-    const std::string field = item.substr(0, eq);
-    const double v = std::atof(item.c_str() + eq + 1);
-    if (field == "hypotheses") {
-      c.hypotheses = static_cast<int>(v);
-    } else if (field == "rounds") {
-      c.rounds = static_cast<int>(v);
-    } else if (field == "coarse_distance") {
-      c.coarse_distance = static_cast<float>(v);
-    } else if (field == "fine_distance") {
-      c.fine_distance = static_cast<float>(v);
-    } else if (field == "points_per_object") {
-      c.points_per_object = static_cast<int>(v);
-    } else if (field == "frame_weight") {
-      c.frame_weight = static_cast<float>(v);
-    } else if (field == "max_tilt") {
-      c.max_tilt = static_cast<float>(v);
-    } else {
-      return InvalidArgument("--pose-variant: no PoseSearchConfig field '{}'", field);
-    }
-    start = end + 1;
-  }
-  return c;
-}
 
 // The verified overlap decision against xi on overlapping and non-overlapping pairs, over a
 // grid of thresholds (P / R / F1 of "overlapping").
@@ -291,7 +259,7 @@ Status Run(const Options& o) {
   for (const std::string& spec : o.pose_variants) {
     if (!refine) return InvalidArgument("--pose-variant needs --refine-model");
     PipelineConfig g = pc;
-    SGALIGN_ASSIGN_OR_RETURN(g.pose_search, PoseVariant(spec));
+    SGALIGN_ASSIGN_OR_RETURN(g.pose_search, ParsePoseSearchSpec(spec));
     SGALIGN_ASSIGN_OR_RETURN(auto p, CreateAlignmentPipeline(g));
     variants.push_back({spec.c_str(), "the default's cost / this variant's", std::move(p), {}, {}});
   }

@@ -9,7 +9,8 @@ sgalign_library(sgalign_pose_search
 # and the offline tools translate a request the same way.
 sgalign_library(sgalign_pipeline_options
   SOURCES options.cpp
-  PUBLIC_DEPS sgalign_match_verification sgalign_matching sgalign_geometry sgalign_core)
+  PUBLIC_DEPS sgalign_match_verification sgalign_matching sgalign_geometry sgalign_core
+  PRIVATE_DEPS sgalign_pose_search)
 
 sgalign_library(sgalign_pipeline
   SOURCES alignment_pipeline.cpp feature_cache.cpp model_set.cpp

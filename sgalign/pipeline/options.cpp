@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "sgalign/pipeline/pose_search.h"
 
 namespace sgalign {
 
@@ -86,6 +90,45 @@ std::vector<std::pair<std::int32_t, std::int32_t>> RegistrationObjectPairs(
     }
   }
   return pairs;
+}
+
+StatusOr<PoseSearchConfig> ParsePoseSearchSpec(std::string_view spec) {
+  PoseSearchConfig c;
+  std::size_t start = 0;
+  while (start < spec.size()) {
+    const std::size_t end = std::min(spec.find(':', start), spec.size());
+    const std::string item(spec.substr(start, end - start));
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos) return InvalidArgument("pose search: '{}' is not FIELD=VALUE", item);
+    const std::string field = item.substr(0, eq);
+    const std::string text = item.substr(eq + 1);
+    char* rest = nullptr;
+    const double v = std::strtod(text.c_str(), &rest);
+    if (text.empty() || rest == nullptr || *rest != '\0' || !std::isfinite(v)) {
+      return InvalidArgument("pose search: {} = '{}' is not a number", field, text);
+    }
+    const auto count = [&] { return static_cast<int>(std::lround(v)); };
+    if (field == "hypotheses") {
+      c.hypotheses = count();
+    } else if (field == "rounds") {
+      c.rounds = count();
+    } else if (field == "coarse_distance") {
+      c.coarse_distance = static_cast<float>(v);
+    } else if (field == "fine_distance") {
+      c.fine_distance = static_cast<float>(v);
+    } else if (field == "points_per_object") {
+      c.points_per_object = count();
+    } else if (field == "frame_weight") {
+      c.frame_weight = static_cast<float>(v);
+    } else if (field == "max_tilt") {
+      c.max_tilt = static_cast<float>(v);
+    } else {
+      return InvalidArgument("pose search: no setting '{}'", field);
+    }
+    start = end + 1;
+  }
+  SGALIGN_RETURN_IF_ERROR(ValidatePoseSearchConfig(c));
+  return c;
 }
 
 }  // namespace sgalign

@@ -163,10 +163,16 @@ Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const Eigen::Matrix3f
   return offset;
 }
 
-// The starts: the centre fit and its alternatives, each also turned about gravity by a quarter,
-// a half and three quarters (an indoor room's shell fits itself so turned, and where it
-// outweighs the furniture the centre fit takes a turned pose), and the identity when the frame
-// is shared.
+// Yaws about gravity each centre-fit pose is also tried at (a full turn in this many steps): an
+// indoor room's shell fits itself turned by 90 or 180 degrees, and where walls and floor
+// outweigh the furniture the centre fit takes such a pose; furniture along the walls allows
+// others. 30 degrees: ICP at the coarse distance converges from 15 degrees off on the
+// benchmark's rooms.
+constexpr int kYawSteps = 12;
+
+// The starts: the centre fit and its alternatives, each also at the other yaws of the grid
+// (with the translation most candidate centres vote for), and the identity when the frame is
+// shared.
 StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
   std::vector<PoseHypothesis> out;
   out.push_back({PoseOrigin::kCentreFit, ctx.input.first_pass.transform});
@@ -192,8 +198,8 @@ StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
   }
   const std::size_t fits = out.size();
   for (std::size_t f = 0; f < fits; ++f) {
-    for (int quarter = 1; quarter < 4; ++quarter) {
-      const float yaw = static_cast<float>(M_PI) / 2.F * static_cast<float>(quarter);
+    for (int step = 1; step < kYawSteps; ++step) {
+      const float yaw = 2.F * static_cast<float>(M_PI) * static_cast<float>(step) / kYawSteps;
       const Eigen::Matrix3f r = Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix() *
                                 out[f].start.topLeftCorner<3, 3>();
       Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
@@ -287,25 +293,6 @@ Status ValidatePoseSearchConfig(const PoseSearchConfig& c) {
     return InvalidArgument("pose search: max_tilt {} is outside 0..0.5 rad", c.max_tilt);
   }
   return Status::Ok();
-}
-
-StatusOr<SceneFeatures> TransformedWorldFeatures(const SceneFeatures& features,
-                                                 const Eigen::Matrix4f& transform) {
-  if (features.frame != FeatureFrame::kWorld) {
-    return InvalidArgument("features of scene {} are not in the world frame; they do not move",
-                           features.scene_id);
-  }
-  const Eigen::Matrix3f r = transform.topLeftCorner<3, 3>();
-  const Eigen::RowVector3f t = transform.topRightCorner<3, 1>().transpose();
-  SceneFeatures moved = features;
-  // Row vectors: p' = p R^T + t.
-  moved.points = (features.points * r.transpose()).rowwise() + t;
-  moved.centre = r * features.centre + t.transpose();
-  moved.structure = features.structure * r.transpose();  // differences of centres turn only
-  if (features.object_centres.rows() > 0) {
-    moved.object_centres = (features.object_centres * r.transpose()).rowwise() + t;
-  }
-  return moved;
 }
 
 StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,

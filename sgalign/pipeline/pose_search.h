@@ -3,11 +3,11 @@
 //
 //  1. Hypotheses. Starts: the verified centre fit of the first pass (match_verification.h), up
 //     to hypotheses - 1 alternatives (the centre fit again on the similarities without the
-//     candidates the poses before it explain), each of these turned about gravity by a quarter,
-//     a half and three quarters (with the translation most candidate centres vote for: an
-//     indoor room's shell fits itself so turned, and where it outweighs the furniture the centre
-//     fit takes a turned pose), and the identity only when the request says the scenes share a
-//     frame. Every start is screened without the model (the assignment on the first pass's
+//     candidates the poses before it explain), each of these also turned about gravity in steps
+//     of 30 degrees (with the translation most candidate centres vote for: an indoor room's
+//     shell fits itself turned by 90 or 180 degrees, and where it outweighs the furniture the
+//     centre fit takes a turned pose), and the identity only when the request says the scenes
+//     share a frame. Every start is screened without the model (the assignment on the first pass's
 //     similarities, ICP, the score of step 3), and the `hypotheses` best go on.
 //  2. Each hypothesis alternates assignment and pose until neither changes: the assignment under
 //     the pose (similarities under the pose, consistency of the centres with it, one-to-one
@@ -44,12 +44,6 @@ namespace sgalign {
 
 // INVALID_ARGUMENT naming the first field out of its range (pose_search_config.h).
 Status ValidatePoseSearchConfig(const PoseSearchConfig& config);
-
-// World-frame features of the scene moved by a rigid transform (rotation part orthonormal): the
-// samples, centres and scene centre move, the structure rows (differences of centres) turn.
-// INVALID_ARGUMENT for features of the invariant frame (they do not move).
-StatusOr<SceneFeatures> TransformedWorldFeatures(const SceneFeatures& features,
-                                                 const Eigen::Matrix4f& transform);
 
 // The similarities (n_src x n_ref) with the source moved by a pose (source -> reference).
 using SimilarityUnderPose = std::function<StatusOr<RowMatrixXf>(const Eigen::Matrix4f&)>;

@@ -146,4 +146,23 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
   return f;
 }
 
+StatusOr<SceneFeatures> TransformedWorldFeatures(const SceneFeatures& features,
+                                                 const Eigen::Matrix4f& transform) {
+  if (features.frame != FeatureFrame::kWorld) {
+    return InvalidArgument("features of scene {} are not in the world frame; they do not move",
+                           features.scene_id);
+  }
+  const Eigen::Matrix3f r = transform.topLeftCorner<3, 3>();
+  const Eigen::RowVector3f t = transform.topRightCorner<3, 1>().transpose();
+  SceneFeatures moved = features;
+  // Row vectors: p' = p R^T + t.
+  moved.points = (features.points * r.transpose()).rowwise() + t;
+  moved.centre = r * features.centre + t.transpose();
+  moved.structure = features.structure * r.transpose();  // differences of centres turn only
+  if (features.object_centres.rows() > 0) {
+    moved.object_centres = (features.object_centres * r.transpose()).rowwise() + t;
+  }
+  return moved;
+}
+
 }  // namespace sgalign

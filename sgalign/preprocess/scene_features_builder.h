@@ -66,4 +66,10 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
                                            const FeatureOptions& options,
                                            FeatureReport* report = nullptr);
 
+// World-frame features of the scene moved by a rigid transform (rotation part orthonormal): the
+// samples, centres and scene centre move, the structure rows (differences of centres) turn.
+// INVALID_ARGUMENT for features of the invariant frame (they do not move).
+StatusOr<SceneFeatures> TransformedWorldFeatures(const SceneFeatures& features,
+                                                 const Eigen::Matrix4f& transform);
+
 }  // namespace sgalign

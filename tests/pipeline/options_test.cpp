@@ -85,5 +85,21 @@ TEST(RegistrationObjectPairs, VerifiedTopKTakesTheConsistentCandidates) {
             (Pairs{{1, 10}}));
 }
 
+TEST(ParsePoseSearchSpec, ChangesTheNamedFieldsAndRefusesWhatIsNotASetting) {
+  auto c = ParsePoseSearchSpec("hypotheses=3:max_tilt=0:fine_distance=0.05");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->hypotheses, 3);
+  EXPECT_FLOAT_EQ(c->max_tilt, 0.F);
+  EXPECT_FLOAT_EQ(c->fine_distance, 0.05F);
+  EXPECT_EQ(c->rounds, PoseSearchConfig{}.rounds);  // the others keep their defaults
+  auto empty = ParsePoseSearchSpec("");
+  ASSERT_TRUE(empty.ok());
+  EXPECT_EQ(empty->hypotheses, PoseSearchConfig{}.hypotheses);
+  for (const char* bad : {"hypotheses", "turns=2", "rounds=x", "rounds=", "hypotheses=0",
+                          "frame_weight=nan", "max_tilt=3"}) {
+    EXPECT_EQ(ParsePoseSearchSpec(bad).status().code(), StatusCode::kInvalidArgument) << bad;
+  }
+}
+
 }  // namespace
 }  // namespace sgalign

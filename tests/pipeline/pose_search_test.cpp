@@ -191,9 +191,9 @@ TEST_F(PoseSearchTest, AlternationRecoversTheMotionFromACentreFitThatIsOffByDegr
   }
 }
 
-TEST_F(PoseSearchTest, TheScoreChoosesTheSharedFrameOverAWrongCentreFit) {
+TEST_F(PoseSearchTest, AWrongCentreFitIsMendedAndTheSharedFrameIsAStartOnlyWhenTold) {
   // The reference moved into the source's frame (the shared-frame setting): the identity is the
-  // truth. The centre fit is 45 degrees and a metre off, which no quarter turn of it mends.
+  // truth. The centre fit is 45 degrees and a metre off.
   const SceneFeatures src = World(pair_->source);
   const SceneFeatures ref = World(TransformedSceneGraph(pair_->reference,
                                                         InverseRigidTransform(pair_->gt)));
@@ -209,17 +209,24 @@ TEST_F(PoseSearchTest, TheScoreChoosesTheSharedFrameOverAWrongCentreFit) {
   ASSERT_TRUE(with.ok()) << with.status().ToString();
   ASSERT_TRUE(with->found);
   ASSERT_EQ(with->hypotheses.size(), 1U);  // the best screened start only
-  EXPECT_EQ(with->hypotheses[0].origin, PoseOrigin::kSharedFrame);
+  EXPECT_NE(with->hypotheses[0].origin, PoseOrigin::kCentreFit);
   EXPECT_LT(RelativeRotationErrorDeg(with->matching.transform, Eigen::Matrix4f::Identity()), 0.3);
   EXPECT_LT(RelativeTranslationErrorCm(with->matching.transform, Eigen::Matrix4f::Identity()),
             2.0);
-  // Not told, the search has no such start: whatever it keeps scores lower.
-  auto without = Search(src, ref, sim, *first, /*shared_frame=*/false, one);
+  // Not told, the search has no such start, and a start of the yaw grid, with the translation
+  // the candidates vote for, mends the fit as well.
+  PoseSearchConfig all;
+  all.hypotheses = 8;
+  auto without = Search(src, ref, sim, *first, /*shared_frame=*/false, all);
   ASSERT_TRUE(without.ok()) << without.status().ToString();
   for (const PoseHypothesis& h : without->hypotheses) {
     EXPECT_NE(h.origin, PoseOrigin::kSharedFrame);
   }
-  EXPECT_LT(without->score, with->score);
+  ASSERT_TRUE(without->found);
+  EXPECT_EQ(without->hypotheses[static_cast<std::size_t>(without->chosen)].origin,
+            PoseOrigin::kTurned);
+  EXPECT_LT(RelativeRotationErrorDeg(without->matching.transform, Eigen::Matrix4f::Identity()),
+            0.3);
 }
 
 TEST_F(PoseSearchTest, RefusesBadSettingsAnUnverifiedFirstPassAndSizesThatDisagree) {
