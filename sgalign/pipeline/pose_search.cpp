@@ -166,9 +166,9 @@ Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const Eigen::Matrix3f
 // Yaws about gravity each centre-fit pose is also tried at (a full turn in this many steps): an
 // indoor room's shell fits itself turned by 90 or 180 degrees, and where walls and floor
 // outweigh the furniture the centre fit takes such a pose; furniture along the walls allows
-// others. 30 degrees: ICP at the coarse distance converges from 15 degrees off on the
-// benchmark's rooms.
-constexpr int kYawSteps = 12;
+// others. 10 degrees: on the moved validation pairs a 30-degree grid left 7 of 552 pairs more
+// than 30 degrees off, this one 3 (ICP at the coarse distance converges from 5 degrees off).
+constexpr int kYawSteps = 36;
 
 // The starts: the centre fit and its alternatives, each also at the other yaws of the grid
 // (with the translation most candidate centres vote for), and the identity when the frame is

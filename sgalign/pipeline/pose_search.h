@@ -4,7 +4,7 @@
 //  1. Hypotheses. Starts: the verified centre fit of the first pass (match_verification.h), up
 //     to hypotheses - 1 alternatives (the centre fit again on the similarities without the
 //     candidates the poses before it explain), each of these also turned about gravity in steps
-//     of 30 degrees (with the translation most candidate centres vote for: an indoor room's
+//     of 10 degrees (with the translation most candidate centres vote for: an indoor room's
 //     shell fits itself turned by 90 or 180 degrees, and where it outweighs the furniture the
 //     centre fit takes a turned pose), and the identity only when the request says the scenes
 //     share a frame. Every start is screened without the model (the assignment on the first pass's
