@@ -1,6 +1,6 @@
 # The pose search (pose_search.h): the hypothesis-and-verify loop of the pipeline's Align.
 sgalign_library(sgalign_pose_search
-  SOURCES pose_search.cpp
+  SOURCES pose_search.cpp pose_search_config.cpp
   PUBLIC_DEPS sgalign_model sgalign_match_verification sgalign_matching sgalign_preprocess
               sgalign_geometry
               sgalign_core Eigen3::Eigen)
