@@ -427,11 +427,11 @@ TEST_F(VerifiedAlignmentTest, BadVerificationOptionsAreInvalidArgument) {
             StatusCode::kInvalidArgument);
 }
 
-// The service's default pair: the pose-invariant model refines its verified pairs with the
-// world-frame one. The attribute words make both models' matches right, so what the test sees
-// is the geometry: the refined coarse transform comes from the matched objects' points, far
-// closer to the truth than the first pass's centre fit.
-TEST_F(VerifiedAlignmentTest, SharedFrameRefinementPolishesTheTransformAndKeepsTrueMatches) {
+// The service's default pair: the pose search of the pose-invariant model's verified pairs uses
+// the world-frame one's similarities under each pose. The attribute words make both models'
+// matches right, so what the test sees is the geometry: the searched transform comes from the
+// matched objects' points, far closer to the truth than the first pass's centre fit.
+TEST_F(VerifiedAlignmentTest, PoseSearchRefinesTheTransformOnThePointsAndKeepsTrueMatches) {
   PipelineConfig c;
   c.model_path = (*dir_ / "inv.safetensors").string();
   c.vocabulary_path = (*dir_ / "attributes.txt").string();
