@@ -99,15 +99,19 @@ Eigen::Matrix4f IcpStage(const MatchedObjectSet& set, Eigen::Matrix4f t, float d
 
 }  // namespace
 
+ObjectCloud::ObjectCloud(std::vector<Eigen::Vector3f> points)
+    : tree_(std::move(points)), normals_(PcaNormals(tree_, kNormalNeighbours)) {}
+
 MatchedObjectSet::MatchedObjectSet(std::vector<ObjectPointPair> pairs) {
-  source_.reserve(pairs.size());
-  reference_.reserve(pairs.size());
+  pairs_.reserve(pairs.size());
   for (ObjectPointPair& p : pairs) {
-    source_.push_back(std::move(p.source));
-    reference_.emplace_back(std::move(p.reference));
-    normals_.push_back(PcaNormals(reference_.back(), kNormalNeighbours));
-    weights_.push_back(std::max(0.F, p.weight));
+    pairs_.push_back({std::move(p.source), std::make_shared<const ObjectCloud>(std::move(p.reference)),
+                      std::max(0.F, p.weight)});
   }
+}
+
+MatchedObjectSet::MatchedObjectSet(std::vector<SharedPair> pairs) : pairs_(std::move(pairs)) {
+  for (SharedPair& p : pairs_) p.weight = std::max(0.F, p.weight);
 }
 
 Eigen::Matrix4f RefineObjectIcp(const MatchedObjectSet& set, const Eigen::Matrix4f& initial,

@@ -21,6 +21,7 @@
 // Pure functions over an immutable MatchedObjectSet; thread-safe.
 #pragma once
 
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -37,23 +38,41 @@ struct ObjectPointPair {
   float weight = 1.F;  // the pair's weight in PoseScore (>= 0)
 };
 
-// The pairs with each reference object's kd-tree and PCA normals, built once.
-class MatchedObjectSet {
+// A reference object's points with their kd-tree and PCA normals: built once, shared by every
+// set that pairs the object (a search tries many poses of the same objects).
+class ObjectCloud {
  public:
-  explicit MatchedObjectSet(std::vector<ObjectPointPair> pairs);
-
-  std::size_t size() const { return source_.size(); }
-  bool empty() const { return source_.empty(); }
-  std::span<const Eigen::Vector3f> source(std::size_t o) const { return source_[o]; }
-  const PointKdTree& reference(std::size_t o) const { return reference_[o]; }
-  std::span<const Eigen::Vector3f> normals(std::size_t o) const { return normals_[o]; }
-  float weight(std::size_t o) const { return weights_[o]; }
+  explicit ObjectCloud(std::vector<Eigen::Vector3f> points);
+  const PointKdTree& tree() const { return tree_; }
+  std::span<const Eigen::Vector3f> normals() const { return normals_; }
 
  private:
-  std::vector<std::vector<Eigen::Vector3f>> source_;
-  std::vector<PointKdTree> reference_;
-  std::vector<std::vector<Eigen::Vector3f>> normals_;
-  std::vector<float> weights_;
+  PointKdTree tree_;
+  std::vector<Eigen::Vector3f> normals_;
+};
+
+// The matched pairs: each source object's points and its counterpart's cloud.
+class MatchedObjectSet {
+ public:
+  explicit MatchedObjectSet(std::vector<ObjectPointPair> pairs);  // builds every cloud
+  struct SharedPair {
+    std::vector<Eigen::Vector3f> source;
+    std::shared_ptr<const ObjectCloud> reference;
+    float weight = 1.F;
+  };
+  explicit MatchedObjectSet(std::vector<SharedPair> pairs);
+
+  std::size_t size() const { return pairs_.size(); }
+  bool empty() const { return pairs_.empty(); }
+  std::span<const Eigen::Vector3f> source(std::size_t o) const { return pairs_[o].source; }
+  const PointKdTree& reference(std::size_t o) const { return pairs_[o].reference->tree(); }
+  std::span<const Eigen::Vector3f> normals(std::size_t o) const {
+    return pairs_[o].reference->normals();
+  }
+  float weight(std::size_t o) const { return pairs_[o].weight; }
+
+ private:
+  std::vector<SharedPair> pairs_;
 };
 
 struct ObjectIcpConfig {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <utility>
@@ -44,15 +45,30 @@ struct SearchContext {
   int stride = 1;  // of the source samples
   std::vector<float> src_radii;
   std::vector<float> ref_radii;
+  // Every object's points, built on first use: the source's samples (every `stride`-th), the
+  // reference's clouds (all samples, kd-tree and normals). Not thread-safe: one search's own.
+  mutable std::vector<std::optional<std::vector<Eigen::Vector3f>>> src_samples = {};
+  mutable std::vector<std::shared_ptr<const ObjectCloud>> ref_clouds = {};
 };
 
 // The matched pairs' points, each weighted by its pose-free similarity (negative as 0).
+const std::vector<Eigen::Vector3f>& SourceSamples(const SearchContext& ctx, int row) {
+  auto& cached = ctx.src_samples[static_cast<std::size_t>(row)];
+  if (!cached) cached = ObjectSamples(ctx.input.source, row, ctx.stride);
+  return *cached;
+}
+
+const std::shared_ptr<const ObjectCloud>& ReferenceCloud(const SearchContext& ctx, int row) {
+  auto& cached = ctx.ref_clouds[static_cast<std::size_t>(row)];
+  if (!cached) cached = std::make_shared<const ObjectCloud>(ObjectSamples(ctx.input.reference, row, 1));
+  return cached;
+}
+
 MatchedObjectSet PairSet(const SearchContext& ctx, const std::vector<std::pair<int, int>>& pairs) {
-  std::vector<ObjectPointPair> out;
+  std::vector<MatchedObjectSet::SharedPair> out;
   out.reserve(pairs.size());
   for (const auto& [s, r] : pairs) {
-    out.push_back({ObjectSamples(ctx.input.source, s, ctx.stride),
-                   ObjectSamples(ctx.input.reference, r, 1),
+    out.push_back({SourceSamples(ctx, s), ReferenceCloud(ctx, r),
                    std::max(0.F, ctx.input.first_pass_similarity(s, r))});
   }
   return MatchedObjectSet(std::move(out));
@@ -64,9 +80,11 @@ struct Assigned {
   RowMatrixXf similarity;
 };
 
-StatusOr<Assigned> AssignUnder(const SearchContext& ctx, const Eigen::Matrix4f& pose) {
+// `similarity`: the one to use instead of the context's (null: the context's).
+StatusOr<Assigned> AssignUnder(const SearchContext& ctx, const Eigen::Matrix4f& pose,
+                               const SimilarityUnderPose& similarity = nullptr) {
   Assigned out;
-  SGALIGN_ASSIGN_OR_RETURN(out.similarity, ctx.similarity(pose));
+  SGALIGN_ASSIGN_OR_RETURN(out.similarity, similarity ? similarity(pose) : ctx.similarity(pose));
   MatchVerificationConfig c = ctx.input.verification;
   c.verify = true;
   c.known_transform = pose;
@@ -219,9 +237,7 @@ StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h) {
   const SimilarityUnderPose fixed = [&](const Eigen::Matrix4f&) -> StatusOr<RowMatrixXf> {
     return ctx.input.first_pass_similarity;
   };
-  const SearchContext cheap{ctx.input, fixed,         ctx.config,    ctx.icp,
-                            ctx.tau,   ctx.stride,    ctx.src_radii, ctx.ref_radii};
-  SGALIGN_ASSIGN_OR_RETURN(const Assigned at, AssignUnder(cheap, h->start));
+  SGALIGN_ASSIGN_OR_RETURN(const Assigned at, AssignUnder(ctx, h->start, fixed));
   if (!Enough(ctx, at.matching)) return -1.F;
   const std::vector<std::pair<int, int>> pairs = ConsistentPairs(at.matching);
   const MatchedObjectSet set = PairSet(ctx, pairs);
@@ -232,18 +248,14 @@ StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h) {
 // The chosen matching's ranking with the consistency bonus from the points: a consistent
 // candidate's agreement is PointAgreement of the source object's samples with its points.
 void RankByPoints(const SearchContext& ctx, VerifiedMatching* matching) {
-  std::vector<std::optional<PointKdTree>> trees(
-      static_cast<std::size_t>(ctx.input.reference.num_objects()));
   const float bonus = ctx.input.verification.consistency_bonus;
   for (std::size_t i = 0; i < matching->ranking.size(); ++i) {
-    const std::vector<Eigen::Vector3f> samples =
-        ObjectSamples(ctx.input.source, static_cast<int>(i), ctx.stride);
+    const std::vector<Eigen::Vector3f>& samples = SourceSamples(ctx, static_cast<int>(i));
     std::vector<RankedCandidate>& ranked = matching->ranking[i];
     for (RankedCandidate& c : ranked) {
       if (!c.consistent) continue;
-      auto& tree = trees[static_cast<std::size_t>(c.ref_row)];
-      if (!tree) tree.emplace(ObjectSamples(ctx.input.reference, c.ref_row, 1));
-      c.agreement = PointAgreement(samples, *tree, matching->transform, ctx.tau);
+      c.agreement = PointAgreement(samples, ReferenceCloud(ctx, c.ref_row)->tree(),
+                                   matching->transform, ctx.tau);
       c.rescored = std::max(0.F, c.score) * c.agreement;
     }
     std::stable_sort(ranked.begin(), ranked.end(),
@@ -292,6 +304,8 @@ StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
                           std::max(1, input.source.num_points / config.points_per_object),
                           sized ? ObjectRadii(input.source) : std::vector<float>{},
                           sized ? ObjectRadii(input.reference) : std::vector<float>{}};
+  ctx.src_samples.resize(static_cast<std::size_t>(input.source.num_objects()));
+  ctx.ref_clouds.resize(static_cast<std::size_t>(input.reference.num_objects()));
   PoseSearchResult out;
   SGALIGN_ASSIGN_OR_RETURN(std::vector<PoseHypothesis> starts, Starts(ctx));
   // The `hypotheses` best screened starts get the full alternation.
