@@ -75,7 +75,7 @@ struct EvalArgs {
   // The world-frame model of the pipeline's pose search (pose_search.h), as the service pairs
   // it with the pose-invariant model; empty: none.
   std::string refine_model_path;
-  PoseSearchConfig pose_search;  // the shipped settings; `sgalign tune` varies them
+  PoseSearchConfig pose_search;   // the shipped settings; `sgalign tune` varies them
   bool same_frame_shared = true;  // node_matching: the same-frame setting says so to Align
   // geometry task: which parts run
   std::vector<std::string> geometry_parts = {"overlap_check", "registration", "mosaicking"};
@@ -321,10 +321,13 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
     meta["noise_wrong_label_attributes"] = manifest.value("wrong_label_attributes", false);
   }
   const PoseSearchConfig& ps = args.pose_search;
-  meta["pose_search"] = {{"hypotheses", ps.hypotheses},         {"rounds", ps.rounds},
-                         {"coarse_distance", ps.coarse_distance}, {"fine_distance", ps.fine_distance},
+  meta["pose_search"] = {{"hypotheses", ps.hypotheses},
+                         {"rounds", ps.rounds},
+                         {"coarse_distance", ps.coarse_distance},
+                         {"fine_distance", ps.fine_distance},
                          {"points_per_object", ps.points_per_object},
-                         {"frame_weight", ps.frame_weight},     {"max_tilt", ps.max_tilt}};
+                         {"frame_weight", ps.frame_weight},
+                         {"max_tilt", ps.max_tilt}};
   meta["same_frame_shared"] = args.same_frame_shared;
   // Only what the file records: sgalign-inv's structure features have no root.
   if (!info.structure_root.empty()) meta["model_structure_root"] = info.structure_root;
@@ -525,19 +528,39 @@ const std::vector<TuneParameterSpec>& TuneParameterSpecs() {
        "F1 of the score decision (xi, without verification)",
        {0.2F, 0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F},
        TuneSource::kOverlap},
-      {"hypotheses", "MRR of the pipeline's ranking, moved", {1.F, 2.F, 3.F},
-       TuneSource::kPoseSearch, "", true},
-      {"rounds", "MRR of the pipeline's ranking, moved", {1.F, 3.F, 5.F}, TuneSource::kPoseSearch,
-       "", true},
-      {"coarse_distance", "MRR of the pipeline's ranking, moved", {0.25F, 0.4F, 0.6F},
+      {"hypotheses",
+       "MRR of the pipeline's ranking, moved",
+       {1.F, 2.F, 3.F},
+       TuneSource::kPoseSearch,
+       "",
+       true},
+      {"rounds",
+       "MRR of the pipeline's ranking, moved",
+       {1.F, 3.F, 5.F},
+       TuneSource::kPoseSearch,
+       "",
+       true},
+      {"coarse_distance",
+       "MRR of the pipeline's ranking, moved",
+       {0.25F, 0.4F, 0.6F},
        TuneSource::kPoseSearch},
-      {"fine_distance", "MRR of the pipeline's ranking, moved", {0.04F, 0.06F, 0.09F},
+      {"fine_distance",
+       "MRR of the pipeline's ranking, moved",
+       {0.04F, 0.06F, 0.09F},
        TuneSource::kPoseSearch},
-      {"points_per_object", "MRR of the pipeline's ranking, moved", {16.F, 32.F, 64.F},
-       TuneSource::kPoseSearch, "", true},
-      {"frame_weight", "MRR of the pipeline's ranking, moved", {0.7F, 0.85F, 1.F},
+      {"points_per_object",
+       "MRR of the pipeline's ranking, moved",
+       {16.F, 32.F, 64.F},
+       TuneSource::kPoseSearch,
+       "",
+       true},
+      {"frame_weight",
+       "MRR of the pipeline's ranking, moved",
+       {0.7F, 0.85F, 1.F},
        TuneSource::kPoseSearch},
-      {"max_tilt", "MRR of the pipeline's ranking, moved", {0.F, 0.05F, 0.1F},
+      {"max_tilt",
+       "MRR of the pipeline's ranking, moved",
+       {0.F, 0.05F, 0.1F},
        TuneSource::kPoseSearch},
   };
   return specs;
@@ -764,9 +787,13 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
   if (wants_from(TuneSource::kPoseSearch)) {
     std::map<std::vector<float>, GroupedSums> evaluated;
     const auto rr_at = [&](const PoseSearchConfig& ps) -> StatusOr<GroupedSums> {
-      const std::vector<float> key = {
-          static_cast<float>(ps.hypotheses), static_cast<float>(ps.rounds), ps.coarse_distance,
-          ps.fine_distance, static_cast<float>(ps.points_per_object), ps.frame_weight, ps.max_tilt};
+      const std::vector<float> key = {static_cast<float>(ps.hypotheses),
+                                      static_cast<float>(ps.rounds),
+                                      ps.coarse_distance,
+                                      ps.fine_distance,
+                                      static_cast<float>(ps.points_per_object),
+                                      ps.frame_weight,
+                                      ps.max_tilt};
       if (auto it = evaluated.find(key); it != evaluated.end()) return it->second;
       PipelineConfig pc;
       pc.model_path = args.model_path;
@@ -790,8 +817,9 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
       std::cerr << "tune: the pipeline's ranking on the validation split\n";
       SGALIGN_ASSIGN_OR_RETURN(const std::vector<NodeMatchingCell> cells,
                                EvaluateNodeMatching(args.dataset, with_pipeline, config));
-      GroupedSums rr = PooledOverCells(
-          cells, [](const NodeMatchingCell& c) -> const GroupedSums* { return &c.refined.rr_by_room; });
+      GroupedSums rr = PooledOverCells(cells, [](const NodeMatchingCell& c) -> const GroupedSums* {
+        return &c.refined.rr_by_room;
+      });
       evaluated.emplace(key, rr);
       return rr;
     };
@@ -904,8 +932,8 @@ Status RunTune(const TuneArgs& args) {
   eval_args.model_path = args.model_path;
   eval_args.vocab_path = args.vocab_path;
   eval_args.refine_model_path = args.refine_model_path;
-  const auto wants_pose_search = std::any_of(
-      args.parameters.begin(), args.parameters.end(), [](const std::string& name) {
+  const auto wants_pose_search =
+      std::any_of(args.parameters.begin(), args.parameters.end(), [](const std::string& name) {
         return std::any_of(TuneParameterSpecs().begin(), TuneParameterSpecs().end(),
                            [&](const TuneParameterSpec& spec) {
                              return spec.name == name && spec.source == TuneSource::kPoseSearch;
@@ -1102,16 +1130,16 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "service pairs them (node_matching: the 'refined' entries are the pipeline's "
                   "Align; geometry: the pipeline's Register; same vocabulary)");
   cmd->add_option_function<std::string>(
-         "--pose-search",
-         [args](const std::string& spec) {
-           auto parsed = ParsePoseSearchSpec(spec);
-           if (!parsed.ok()) throw CLI::ValidationError("--pose-search", parsed.status().message());
-           args->pose_search = *parsed;
-         },
-         "the pose search's settings where they differ from the shipped ones, "
-         "FIELD=VALUE[:FIELD=VALUE...] (hypotheses, rounds, coarse_distance, fine_distance, "
-         "points_per_object, frame_weight, max_tilt), e.g. hypotheses=3; for comparisons on "
-         "validation (sgalign tune chooses them)");
+      "--pose-search",
+      [args](const std::string& spec) {
+        auto parsed = ParsePoseSearchSpec(spec);
+        if (!parsed.ok()) throw CLI::ValidationError("--pose-search", parsed.status().message());
+        args->pose_search = *parsed;
+      },
+      "the pose search's settings where they differ from the shipped ones, "
+      "FIELD=VALUE[:FIELD=VALUE...] (hypotheses, rounds, coarse_distance, fine_distance, "
+      "points_per_object, frame_weight, max_tilt), e.g. hypotheses=3; for comparisons on "
+      "validation (sgalign tune chooses them)");
   cmd->add_option("--same-frame-shared", args->same_frame_shared,
                   "node_matching task: in the same-frame setting, tell the pipeline that the "
                   "scenes share a frame (AlignOptions::shared_frame: the identity is one more "

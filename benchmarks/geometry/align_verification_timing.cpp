@@ -48,9 +48,9 @@
 
 #include <Eigen/Geometry>
 
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
-#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/pipeline/options.h"
 #include "sgalign/pipeline/pipeline.h"
@@ -90,7 +90,7 @@ struct Options {
   std::string only;  // --pair SRC_ID/REF_ID: that pair alone (with --verbose, to look at one)
   std::optional<float>
       min_similarity;                 // the verified variant's dustbin floor (default: the model's)
-  std::string refine_model;  // --refine-model: also time and register the refined variant
+  std::string refine_model;           // --refine-model: also time and register the refined variant
   std::vector<std::string> pose_variants;  // --pose-variant: FIELD=VALUE[:FIELD=VALUE...]
 };
 

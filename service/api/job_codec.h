@@ -17,9 +17,9 @@ namespace sgalign::service {
 
 // INVALID_ARGUMENT naming the option when a value is out of range:
 // top_k 1..50, overlap_threshold 0..1, modalities a non-empty subset of P,S,R,A,
-// verify_candidates 1..50, verify_threshold and consistency_threshold (0, 10] m, min_consistent 1..1000, min_similarity
-// -1..1, min_coverage 0..1, known verification_model / assignment enum values,
-// inlier_threshold > 0 (<= 10 m), confidence in (0, 1), min_fitness 0..1.
+// verify_candidates 1..50, verify_threshold and consistency_threshold (0, 10] m,
+// min_consistent 1..1000, min_similarity -1..1, min_coverage 0..1, known verification_model /
+// assignment enum values, inlier_threshold > 0 (<= 10 m), confidence in (0, 1), min_fitness 0..1.
 StatusOr<AlignOptions> AlignOptionsFromProto(const v1::AlignOptions& proto);
 StatusOr<RegisterOptions> RegisterOptionsFromProto(const v1::RegisterOptions& proto);
 // origin_index is checked against num_scenes.

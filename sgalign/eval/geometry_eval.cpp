@@ -204,8 +204,8 @@ StatusOr<FullCloudOverlap> RegisterWholeClouds(const EvalContext& ctx, const Sce
 // The pipeline's Register with verification, as the service runs it (its time includes the
 // alignment and every descriptor it computed); nullopt when the pipeline rejects a scene.
 StatusOr<std::optional<RegistrationResult>> RegisterThroughPipeline(const EvalContext& ctx,
-                                                             const SceneGraph& src,
-                                                             const SceneGraph& ref) {
+                                                                    const SceneGraph& src,
+                                                                    const SceneGraph& ref) {
   RegisterOptions options;
   options.align = ctx.config.verified_align;
   options.align.verify = true;

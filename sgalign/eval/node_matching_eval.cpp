@@ -196,8 +196,8 @@ Status AddPipelinePair(const AlignmentPipeline& pipeline, const SceneGraph& src_
                        const SceneGraph& ref_graph, const SceneFeatures& src,
                        const SceneFeatures& ref, const std::vector<std::array<int, 2>>& anchors,
                        model::Modalities modalities, const NodeMatchingEvalConfig& config,
-                       FrameSetting setting, const Eigen::Matrix4f& truth,
-                       const std::string& room, CellAccumulators* acc) {
+                       FrameSetting setting, const Eigen::Matrix4f& truth, const std::string& room,
+                       CellAccumulators* acc) {
   AlignOptions options = config.align;
   options.modalities = modalities.ToString();
   options.top_k = std::max(1, ref.num_objects());
@@ -228,9 +228,9 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
                        std::vector<NodeMatchingCell>* cells) {
   const bool refine = evaluated.pipeline != nullptr;
   std::vector<SceneGraph> graphs;
-  SGALIGN_ASSIGN_OR_RETURN(auto features,
-                           BuildAllFeatures(split, setting, *evaluated.vocabulary,
-                                            evaluated.features, threads, refine ? &graphs : nullptr));
+  SGALIGN_ASSIGN_OR_RETURN(
+      auto features, BuildAllFeatures(split, setting, *evaluated.vocabulary, evaluated.features,
+                                      threads, refine ? &graphs : nullptr));
   const std::size_t num_sets = modality_sets.size();
   std::vector<std::vector<CellAccumulators>> per_thread(
       static_cast<std::size_t>(std::max(threads, 1)), std::vector<CellAccumulators>(num_sets));

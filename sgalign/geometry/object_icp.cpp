@@ -105,7 +105,8 @@ ObjectCloud::ObjectCloud(std::vector<Eigen::Vector3f> points)
 MatchedObjectSet::MatchedObjectSet(std::vector<ObjectPointPair> pairs) {
   pairs_.reserve(pairs.size());
   for (ObjectPointPair& p : pairs) {
-    pairs_.push_back({std::move(p.source), std::make_shared<const ObjectCloud>(std::move(p.reference)),
+    pairs_.push_back({std::move(p.source),
+                      std::make_shared<const ObjectCloud>(std::move(p.reference)),
                       std::max(0.F, p.weight)});
   }
 }

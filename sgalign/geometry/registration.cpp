@@ -12,8 +12,8 @@
 
 #include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/object_icp.h"
-#include "sgalign/geometry/voxel_downsample.h"
 #include "sgalign/geometry/rigid_transform.h"
+#include "sgalign/geometry/voxel_downsample.h"
 
 namespace sgalign {
 namespace {
@@ -320,8 +320,7 @@ StatusOr<RegistrationResult> RegisterFromObjectFeatures(
   return r;
 }
 
-StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source,
-                                              const SceneGraph& reference,
+StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source, const SceneGraph& reference,
                                               std::span<const ObjectMatch> matches,
                                               const Eigen::Matrix4f& pose,
                                               const RegistrationConfig& config,

@@ -132,8 +132,7 @@ struct PoseFitConfig {
   ObjectIcpConfig icp{{0.15F, 0.06F}, 10, 0.1F};  // from the samples' 0.06 m to the points
   float min_fitness = 0.2F;
 };
-StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source,
-                                              const SceneGraph& reference,
+StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source, const SceneGraph& reference,
                                               std::span<const ObjectMatch> matches,
                                               const Eigen::Matrix4f& pose,
                                               const RegistrationConfig& config,

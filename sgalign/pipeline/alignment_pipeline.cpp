@@ -19,8 +19,8 @@
 #include "sgalign/model/sgaligner_model.h"
 #include "sgalign/pipeline/feature_cache.h"
 #include "sgalign/pipeline/options.h"
-#include "sgalign/pipeline/pose_search.h"
 #include "sgalign/pipeline/pipeline.h"
+#include "sgalign/pipeline/pose_search.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/scene_features_builder.h"
 
@@ -77,9 +77,8 @@ void ApplyVerification(const VerifiedMatching& v, const SceneFeatures& src,
 void ApplySearch(const PoseSearchResult& found, const SceneFeatures& src, const SceneFeatures& ref,
                  const AlignOptions& options, float min_similarity, AlignResult* result) {
   for (const PoseHypothesis& h : found.hypotheses) {
-    result->trace.hypotheses.push_back({std::string(PoseOriginName(h.origin)), h.start,
-                                        h.transform, h.feasible, h.rounds, h.consistent_pairs,
-                                        h.score});
+    result->trace.hypotheses.push_back({std::string(PoseOriginName(h.origin)), h.start, h.transform,
+                                        h.feasible, h.rounds, h.consistent_pairs, h.score});
   }
   result->trace.chosen = found.chosen;
   if (!found.found) return;
@@ -340,8 +339,8 @@ class SgalignerPipeline final : public AlignmentPipeline {
     if (own) {
       if (feature_options_.frame != FeatureFrame::kWorld) return Status::Ok();
     } else {
-      SGALIGN_ASSIGN_OR_RETURN(src_world, Features(source.graph, source.key,
-                                                   frame_feature_options_, frame_cache_));
+      SGALIGN_ASSIGN_OR_RETURN(
+          src_world, Features(source.graph, source.key, frame_feature_options_, frame_cache_));
       SGALIGN_ASSIGN_OR_RETURN(ref_world, Features(reference.graph, reference.key,
                                                    frame_feature_options_, frame_cache_));
     }

@@ -99,7 +99,8 @@ StatusOr<PoseSearchConfig> ParsePoseSearchSpec(std::string_view spec) {
     const std::size_t end = std::min(spec.find(':', start), spec.size());
     const std::string item(spec.substr(start, end - start));
     const std::size_t eq = item.find('=');
-    if (eq == std::string::npos) return InvalidArgument("pose search: '{}' is not FIELD=VALUE", item);
+    if (eq == std::string::npos)
+      return InvalidArgument("pose search: '{}' is not FIELD=VALUE", item);
     const std::string field = item.substr(0, eq);
     const std::string text = item.substr(eq + 1);
     char* rest = nullptr;

@@ -60,7 +60,8 @@ const std::vector<Eigen::Vector3f>& SourceSamples(const SearchContext& ctx, int 
 
 const std::shared_ptr<const ObjectCloud>& ReferenceCloud(const SearchContext& ctx, int row) {
   auto& cached = ctx.ref_clouds[static_cast<std::size_t>(row)];
-  if (!cached) cached = std::make_shared<const ObjectCloud>(ObjectSamples(ctx.input.reference, row, 1));
+  if (!cached)
+    cached = std::make_shared<const ObjectCloud>(ObjectSamples(ctx.input.reference, row, 1));
   return cached;
 }
 
@@ -88,10 +89,10 @@ StatusOr<Assigned> AssignUnder(const SearchContext& ctx, const Eigen::Matrix4f& 
   MatchVerificationConfig c = ctx.input.verification;
   c.verify = true;
   c.known_transform = pose;
-  SGALIGN_ASSIGN_OR_RETURN(out.matching, VerifyAndAssign(out.similarity,
-                                                         ctx.input.source.object_centres,
-                                                         ctx.input.reference.object_centres, c,
-                                                         ctx.src_radii, ctx.ref_radii));
+  SGALIGN_ASSIGN_OR_RETURN(
+      out.matching,
+      VerifyAndAssign(out.similarity, ctx.input.source.object_centres,
+                      ctx.input.reference.object_centres, c, ctx.src_radii, ctx.ref_radii));
   return out;
 }
 
@@ -140,8 +141,8 @@ Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const Eigen::Matrix3f
                       [&](int a, int b) { return sim(i, a) > sim(i, b); });
     t.resize(static_cast<std::size_t>(k));
   }
-  const float r2 = ctx.input.verification.fit.inlier_threshold *
-                   ctx.input.verification.fit.inlier_threshold;
+  const float r2 =
+      ctx.input.verification.fit.inlier_threshold * ctx.input.verification.fit.inlier_threshold;
   // Per source, its candidate closest to centre + offset when within the threshold.
   const auto support = [&](const Eigen::Vector3f& offset, Eigen::Vector3f* mean) {
     int count = 0;
@@ -206,10 +207,9 @@ StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
         if (c.consistent) masked(static_cast<Eigen::Index>(i), c.ref_row) = -1.F;
       }
     }
-    SGALIGN_ASSIGN_OR_RETURN(alternative,
-                             VerifyNodeMatches(masked, ctx.input.source.object_centres,
-                                               ctx.input.reference.object_centres, fit,
-                                               ctx.src_radii, ctx.ref_radii));
+    SGALIGN_ASSIGN_OR_RETURN(alternative, VerifyNodeMatches(masked, ctx.input.source.object_centres,
+                                                            ctx.input.reference.object_centres, fit,
+                                                            ctx.src_radii, ctx.ref_radii));
     if (!alternative.verified) break;
     out.push_back({PoseOrigin::kAlternative, alternative.transform});
     explained = &alternative;
@@ -218,8 +218,9 @@ StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
   for (std::size_t f = 0; f < fits; ++f) {
     for (int step = 1; step < kYawSteps; ++step) {
       const float yaw = 2.F * static_cast<float>(M_PI) * static_cast<float>(step) / kYawSteps;
-      const Eigen::Matrix3f r = Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix() *
-                                out[f].start.topLeftCorner<3, 3>();
+      const Eigen::Matrix3f r =
+          Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix() *
+          out[f].start.topLeftCorner<3, 3>();
       Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
       t.topLeftCorner<3, 3>() = r;
       t.topRightCorner<3, 1>() = VotedTranslation(ctx, r);
@@ -317,8 +318,8 @@ StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
   std::stable_sort(screened.begin(), screened.end(),
                    [](const auto& a, const auto& b) { return a.first > b.first; });
   if (screened.empty()) screened.emplace_back(0.F, 0);  // the centre fit, to report it
-  screened.resize(std::min<std::size_t>(screened.size(),
-                                        static_cast<std::size_t>(config.hypotheses)));
+  screened.resize(
+      std::min<std::size_t>(screened.size(), static_cast<std::size_t>(config.hypotheses)));
   for (const auto& [score, h] : screened) out.hypotheses.push_back(starts[h]);
   for (std::size_t h = 0; h < out.hypotheses.size(); ++h) {
     SGALIGN_ASSIGN_OR_RETURN(std::optional<Assigned> assigned, Alternate(ctx, &out.hypotheses[h]));

@@ -49,7 +49,7 @@ Status ValidatePoseSearchConfig(const PoseSearchConfig& config);
 using SimilarityUnderPose = std::function<StatusOr<RowMatrixXf>(const Eigen::Matrix4f&)>;
 
 struct PoseSearchInput {
-  const SceneFeatures& source;     // world-frame features (samples and centres), first-pass rows
+  const SceneFeatures& source;  // world-frame features (samples and centres), first-pass rows
   const SceneFeatures& reference;
   const RowMatrixXf& first_pass_similarity;  // n_src x n_ref, pose-free
   const VerifiedMatching& first_pass;        // verified

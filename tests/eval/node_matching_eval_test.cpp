@@ -156,8 +156,8 @@ TEST_F(NodeMatchingEvalTest, ReportJsonNamesTaskSettingSetModalitiesAndMarkdownS
 // The report measures the code users run: its 'refined' entries are the pipeline's Align, the
 // same as calling it on the pair directly.
 TEST_F(NodeMatchingEvalTest, TheReportsPipelineEntriesAreThePipelinesAlignOfEachPair) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("sgalign-eval-pipeline-" + std::to_string(getpid()));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("sgalign-eval-pipeline-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   ASSERT_TRUE(vocab_.Save(dir / "attributes.txt").ok());
   model::RandomInitOptions init;

@@ -63,7 +63,9 @@ TEST(RefineObjectIcp, TakesOutASmallTiltOnlyWhenAllowed) {
 
 TEST(RefineObjectIcp, AnEmptySetLeavesTheStart) {
   const Eigen::Matrix4f start = YawTranslationTransform(0.2F, {1.F, 2.F, 3.F});
-  EXPECT_TRUE(RefineObjectIcp(MatchedObjectSet(std::vector<ObjectPointPair>{}), start, ObjectIcpConfig{}).isApprox(start));
+  EXPECT_TRUE(
+      RefineObjectIcp(MatchedObjectSet(std::vector<ObjectPointPair>{}), start, ObjectIcpConfig{})
+          .isApprox(start));
 }
 
 TEST(PoseScore, IsTheTruncatedQuadraticAgreementWeightedPerPair) {

@@ -11,10 +11,10 @@
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/rigid_transform.h"
-#include "tests/support/synthetic_scenes.h"
 #include "sgalign/model/random_init.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "sgalign/preprocess/scene_features_builder.h"
+#include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
 namespace {
@@ -195,11 +195,11 @@ TEST_F(PoseSearchTest, AWrongCentreFitIsMendedAndTheSharedFrameIsAStartOnlyWhenT
   // The reference moved into the source's frame (the shared-frame setting): the identity is the
   // truth. The centre fit is 45 degrees and a metre off.
   const SceneFeatures src = World(pair_->source);
-  const SceneFeatures ref = World(TransformedSceneGraph(pair_->reference,
-                                                        InverseRigidTransform(pair_->gt)));
+  const SceneFeatures ref =
+      World(TransformedSceneGraph(pair_->reference, InverseRigidTransform(pair_->gt)));
   const RowMatrixXf sim = TruePairSimilarities(src, ref);
-  const Eigen::Matrix4f wrong = YawTranslationTransform(static_cast<float>(M_PI) / 4.F,
-                                                        {1.F, -0.5F, 0.F});
+  const Eigen::Matrix4f wrong =
+      YawTranslationTransform(static_cast<float>(M_PI) / 4.F, {1.F, -0.5F, 0.F});
   RowMatrixXf look_alike = RowMatrixXf::Constant(sim.rows(), sim.cols(), 0.5F);
   auto first = AssignedUnder(look_alike, src, ref, wrong);
   ASSERT_TRUE(first.ok()) << first.status().ToString();
@@ -211,8 +211,7 @@ TEST_F(PoseSearchTest, AWrongCentreFitIsMendedAndTheSharedFrameIsAStartOnlyWhenT
   ASSERT_EQ(with->hypotheses.size(), 1U);  // the best screened start only
   EXPECT_NE(with->hypotheses[0].origin, PoseOrigin::kCentreFit);
   EXPECT_LT(RelativeRotationErrorDeg(with->matching.transform, Eigen::Matrix4f::Identity()), 0.3);
-  EXPECT_LT(RelativeTranslationErrorCm(with->matching.transform, Eigen::Matrix4f::Identity()),
-            2.0);
+  EXPECT_LT(RelativeTranslationErrorCm(with->matching.transform, Eigen::Matrix4f::Identity()), 2.0);
   // Not told, the search has no such start, and a start of the yaw grid, with the translation
   // the candidates vote for, mends the fit as well.
   PoseSearchConfig all;
@@ -253,8 +252,7 @@ TEST_F(PoseSearchTest, RefusesBadSettingsAnUnverifiedFirstPassAndSizesThatDisagr
   EXPECT_EQ(Search(src, ref, sim, unverified, false).status().code(),
             StatusCode::kFailedPrecondition);
   const RowMatrixXf narrow = sim.leftCols(sim.cols() - 1);
-  EXPECT_EQ(Search(src, ref, narrow, *first, false).status().code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(Search(src, ref, narrow, *first, false).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST_F(PoseSearchTest, APoseThatLeavesTooFewConsistentPairsIsNotFeasible) {
