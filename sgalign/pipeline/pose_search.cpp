@@ -107,7 +107,10 @@ StatusOr<std::optional<Assigned>> Alternate(const SearchContext& ctx, PoseHypoth
   if (!Enough(ctx, current.matching)) return std::optional<Assigned>();
   h->feasible = true;
   std::vector<std::pair<int, int>> pairs = ConsistentPairs(current.matching);
-  for (int round = 0; round < ctx.config.rounds; ++round) {
+  // A frame the request says is shared is exact: ICP would only move it off by the bias of
+  // partial views, so it is judged as given.
+  const int rounds = h->origin == PoseOrigin::kSharedFrame ? 0 : ctx.config.rounds;
+  for (int round = 0; round < rounds; ++round) {
     const Eigen::Matrix4f pose = RefineObjectIcp(PairSet(ctx, pairs), h->transform, ctx.icp);
     SGALIGN_ASSIGN_OR_RETURN(Assigned next, AssignUnder(ctx, pose));
     if (!Enough(ctx, next.matching)) break;  // the new pose lost the pairs: keep the last one
@@ -242,7 +245,7 @@ StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h) {
   if (!Enough(ctx, at.matching)) return -1.F;
   const std::vector<std::pair<int, int>> pairs = ConsistentPairs(at.matching);
   const MatchedObjectSet set = PairSet(ctx, pairs);
-  h->start = RefineObjectIcp(set, h->start, ctx.icp);
+  if (h->origin != PoseOrigin::kSharedFrame) h->start = RefineObjectIcp(set, h->start, ctx.icp);
   return PoseScore(set, h->start, ctx.tau);
 }
 
@@ -321,6 +324,13 @@ StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
   screened.resize(
       std::min<std::size_t>(screened.size(), static_cast<std::size_t>(config.hypotheses)));
   for (const auto& [score, h] : screened) out.hypotheses.push_back(starts[h]);
+  // The frame the request says is shared is always judged in full: the first pass's similarities
+  // of noisy graphs may leave it too few pairs to pass the screening, the frame-aware model's not.
+  if (input.shared_frame &&
+      std::none_of(out.hypotheses.begin(), out.hypotheses.end(),
+                   [](const PoseHypothesis& h) { return h.origin == PoseOrigin::kSharedFrame; })) {
+    out.hypotheses.push_back(starts.back());
+  }
   for (std::size_t h = 0; h < out.hypotheses.size(); ++h) {
     SGALIGN_ASSIGN_OR_RETURN(std::optional<Assigned> assigned, Alternate(ctx, &out.hypotheses[h]));
     if (!assigned || (out.found && out.hypotheses[h].score <= out.score)) continue;

@@ -8,7 +8,9 @@
 //     shell fits itself turned by 90 or 180 degrees, and where it outweighs the furniture the
 //     centre fit takes a turned pose), and the identity only when the request says the scenes
 //     share a frame. Every start is screened without the model (the assignment on the first pass's
-//     similarities, ICP, the score of step 3), and the `hypotheses` best go on.
+//     similarities, ICP, the score of step 3), and the `hypotheses` best go on; the shared frame
+//     always goes on, and is judged as given (ICP would only move an exact frame off by the bias
+//     of partial views).
 //  2. Each hypothesis alternates assignment and pose until neither changes: the assignment under
 //     the pose (similarities under the pose, consistency of the centres with it, one-to-one
 //     assignment), then object-level ICP (object_icp.h) on its consistent pairs from the pose.
