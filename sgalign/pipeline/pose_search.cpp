@@ -8,10 +8,10 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/object_icp.h"
-
-#include <Eigen/Geometry>
 
 namespace sgalign {
 namespace {
@@ -51,7 +51,6 @@ struct SearchContext {
   mutable std::vector<std::shared_ptr<const ObjectCloud>> ref_clouds = {};
 };
 
-// The matched pairs' points, each weighted by its pose-free similarity (negative as 0).
 const std::vector<Eigen::Vector3f>& SourceSamples(const SearchContext& ctx, int row) {
   auto& cached = ctx.src_samples[static_cast<std::size_t>(row)];
   if (!cached) cached = ObjectSamples(ctx.input.source, row, ctx.stride);
@@ -65,6 +64,7 @@ const std::shared_ptr<const ObjectCloud>& ReferenceCloud(const SearchContext& ct
   return cached;
 }
 
+// The matched pairs' points, each weighted by its pose-free similarity (negative as 0).
 MatchedObjectSet PairSet(const SearchContext& ctx, const std::vector<std::pair<int, int>>& pairs) {
   std::vector<MatchedObjectSet::SharedPair> out;
   out.reserve(pairs.size());
@@ -130,10 +130,9 @@ StatusOr<std::optional<Assigned>> Alternate(const SearchContext& ctx, PoseHypoth
 // The translation that, with `rotation`, lays the most sources' candidate centres onto each
 // other (each source's `candidates` most similar references, within the fit's inlier
 // threshold), refined as the mean offset of those; a vote over every candidate's offset.
-Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const Eigen::Matrix3f& rotation) {
+// Each source's `candidates` most similar references (first pass), the same for every start.
+std::vector<std::vector<int>> TopCandidates(const SearchContext& ctx) {
   const RowMatrixXf& sim = ctx.input.first_pass_similarity;
-  const RowPoints& sc = ctx.input.source.object_centres;
-  const RowPoints& rc = ctx.input.reference.object_centres;
   const int k = std::min<int>(ctx.input.verification.candidates, static_cast<int>(sim.cols()));
   std::vector<std::vector<int>> top(static_cast<std::size_t>(sim.rows()));
   for (Eigen::Index i = 0; i < sim.rows(); ++i) {
@@ -144,6 +143,14 @@ Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const Eigen::Matrix3f
                       [&](int a, int b) { return sim(i, a) > sim(i, b); });
     t.resize(static_cast<std::size_t>(k));
   }
+  return top;
+}
+
+Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const std::vector<std::vector<int>>& top,
+                                 const Eigen::Matrix3f& rotation) {
+  const RowMatrixXf& sim = ctx.input.first_pass_similarity;
+  const RowPoints& sc = ctx.input.source.object_centres;
+  const RowPoints& rc = ctx.input.reference.object_centres;
   const float r2 =
       ctx.input.verification.fit.inlier_threshold * ctx.input.verification.fit.inlier_threshold;
   // Per source, its candidate closest to centre + offset when within the threshold.
@@ -218,6 +225,7 @@ StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
     explained = &alternative;
   }
   const std::size_t fits = out.size();
+  const std::vector<std::vector<int>> top = TopCandidates(ctx);
   for (std::size_t f = 0; f < fits; ++f) {
     for (int step = 1; step < kYawSteps; ++step) {
       const float yaw = 2.F * static_cast<float>(M_PI) * static_cast<float>(step) / kYawSteps;
@@ -226,7 +234,7 @@ StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
           out[f].start.topLeftCorner<3, 3>();
       Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
       t.topLeftCorner<3, 3>() = r;
-      t.topRightCorner<3, 1>() = VotedTranslation(ctx, r);
+      t.topRightCorner<3, 1>() = VotedTranslation(ctx, top, r);
       out.push_back({PoseOrigin::kTurned, t});
     }
   }
