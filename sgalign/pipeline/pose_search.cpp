@@ -127,9 +127,6 @@ StatusOr<std::optional<Assigned>> Alternate(const SearchContext& ctx, PoseHypoth
   return std::optional<Assigned>(std::move(current));
 }
 
-// The translation that, with `rotation`, lays the most sources' candidate centres onto each
-// other (each source's `candidates` most similar references, within the fit's inlier
-// threshold), refined as the mean offset of those; a vote over every candidate's offset.
 // Each source's `candidates` most similar references (first pass), the same for every start.
 std::vector<std::vector<int>> TopCandidates(const SearchContext& ctx) {
   const RowMatrixXf& sim = ctx.input.first_pass_similarity;
@@ -146,50 +143,46 @@ std::vector<std::vector<int>> TopCandidates(const SearchContext& ctx) {
   return top;
 }
 
+// The translation that, with `rotation`, lays the most sources onto one of their candidates
+// (`top`) within the fit's inlier threshold: a vote over every candidate's offset, refined as the
+// mean offset of its supporters.
 Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const std::vector<std::vector<int>>& top,
                                  const Eigen::Matrix3f& rotation) {
-  const RowMatrixXf& sim = ctx.input.first_pass_similarity;
   const RowPoints& sc = ctx.input.source.object_centres;
   const RowPoints& rc = ctx.input.reference.object_centres;
-  const float r2 =
-      ctx.input.verification.fit.inlier_threshold * ctx.input.verification.fit.inlier_threshold;
-  // Per source, its candidate closest to centre + offset when within the threshold.
-  const auto support = [&](const Eigen::Vector3f& offset, Eigen::Vector3f* mean) {
-    int count = 0;
-    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-    for (Eigen::Index i = 0; i < sim.rows(); ++i) {
-      const Eigen::Vector3f moved = rotation * sc.row(i).transpose() + offset;
-      float best = r2;
-      Eigen::Vector3f at = Eigen::Vector3f::Zero();
-      for (int j : top[static_cast<std::size_t>(i)]) {
-        const float d2 = (rc.row(j).transpose() - moved).squaredNorm();
-        if (d2 < best) {
+  const auto offset = [&](std::size_t i, int j) -> Eigen::Vector3f {
+    return rc.row(j).transpose() - rotation * sc.row(static_cast<Eigen::Index>(i)).transpose();
+  };
+  const float r = ctx.input.verification.fit.inlier_threshold;
+  // Per source, its candidate offset nearest `t` within the threshold; their count and mean.
+  const auto support = [&](const Eigen::Vector3f& t) -> std::pair<int, Eigen::Vector3f> {
+    std::pair<int, Eigen::Vector3f> out{0, Eigen::Vector3f::Zero()};
+    for (std::size_t i = 0; i < top.size(); ++i) {
+      float best = r * r;
+      std::optional<Eigen::Vector3f> at;
+      for (int j : top[i]) {
+        const Eigen::Vector3f o = offset(i, j);
+        if (const float d2 = (o - t).squaredNorm(); d2 < best) {
           best = d2;
-          at = rc.row(j).transpose() - rotation * sc.row(i).transpose();
+          at = o;
         }
       }
-      if (best < r2) {
-        ++count;
-        sum += at;
-      }
+      if (!at) continue;
+      ++out.first;
+      out.second += *at;
     }
-    if (mean != nullptr && count > 0) *mean = sum / static_cast<float>(count);
-    return count;
+    if (out.first > 0) out.second /= static_cast<float>(out.first);
+    return out;
   };
-  int best = -1;
-  Eigen::Vector3f offset = Eigen::Vector3f::Zero();
-  for (Eigen::Index i = 0; i < sim.rows(); ++i) {
-    for (int j : top[static_cast<std::size_t>(i)]) {
-      const Eigen::Vector3f t = rc.row(j).transpose() - rotation * sc.row(i).transpose();
-      const int n = support(t, nullptr);
-      if (n > best) {
-        best = n;
-        offset = t;
-      }
+  std::pair<int, Eigen::Vector3f> best{-1, Eigen::Vector3f::Zero()};
+  for (std::size_t i = 0; i < top.size(); ++i) {
+    for (int j : top[i]) {
+      const Eigen::Vector3f t = offset(i, j);
+      if (const int n = support(t).first; n > best.first) best = {n, t};
     }
   }
-  support(offset, &offset);
-  return offset;
+  const auto [n, mean] = support(best.second);
+  return n > 0 ? mean : best.second;
 }
 
 // Yaws about gravity each centre-fit pose is also tried at (a full turn in this many steps): an
@@ -257,6 +250,31 @@ StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h) {
   return PoseScore(set, h->start, ctx.tau);
 }
 
+// The starts that go on to the alternation: the `hypotheses` best screened, and the frame the
+// request says is shared always (the first pass's similarities of noisy graphs may leave it too
+// few pairs to pass the screening, the frame-aware model's not).
+StatusOr<std::vector<PoseHypothesis>> Screened(const SearchContext& ctx) {
+  SGALIGN_ASSIGN_OR_RETURN(std::vector<PoseHypothesis> starts, Starts(ctx));
+  std::vector<std::pair<float, std::size_t>> screened;
+  for (std::size_t h = 0; h < starts.size(); ++h) {
+    SGALIGN_ASSIGN_OR_RETURN(const float score, Screen(ctx, &starts[h]));
+    if (score >= 0.F) screened.emplace_back(score, h);
+  }
+  std::stable_sort(screened.begin(), screened.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  if (screened.empty()) screened.emplace_back(0.F, 0);  // the centre fit, to report it
+  screened.resize(
+      std::min<std::size_t>(screened.size(), static_cast<std::size_t>(ctx.config.hypotheses)));
+  std::vector<PoseHypothesis> out;
+  for (const auto& [score, h] : screened) out.push_back(starts[h]);
+  if (ctx.input.shared_frame && std::none_of(out.begin(), out.end(), [](const PoseHypothesis& h) {
+        return h.origin == PoseOrigin::kSharedFrame;
+      })) {
+    out.push_back(starts.back());
+  }
+  return out;
+}
+
 // The chosen matching's ranking with the consistency bonus from the points: a consistent
 // candidate's agreement is PointAgreement of the source object's samples with its points.
 void RankByPoints(const SearchContext& ctx, VerifiedMatching* matching) {
@@ -319,26 +337,7 @@ StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
   ctx.src_samples.resize(static_cast<std::size_t>(input.source.num_objects()));
   ctx.ref_clouds.resize(static_cast<std::size_t>(input.reference.num_objects()));
   PoseSearchResult out;
-  SGALIGN_ASSIGN_OR_RETURN(std::vector<PoseHypothesis> starts, Starts(ctx));
-  // The `hypotheses` best screened starts get the full alternation.
-  std::vector<std::pair<float, std::size_t>> screened;
-  for (std::size_t h = 0; h < starts.size(); ++h) {
-    SGALIGN_ASSIGN_OR_RETURN(const float score, Screen(ctx, &starts[h]));
-    if (score >= 0.F) screened.emplace_back(score, h);
-  }
-  std::stable_sort(screened.begin(), screened.end(),
-                   [](const auto& a, const auto& b) { return a.first > b.first; });
-  if (screened.empty()) screened.emplace_back(0.F, 0);  // the centre fit, to report it
-  screened.resize(
-      std::min<std::size_t>(screened.size(), static_cast<std::size_t>(config.hypotheses)));
-  for (const auto& [score, h] : screened) out.hypotheses.push_back(starts[h]);
-  // The frame the request says is shared is always judged in full: the first pass's similarities
-  // of noisy graphs may leave it too few pairs to pass the screening, the frame-aware model's not.
-  if (input.shared_frame &&
-      std::none_of(out.hypotheses.begin(), out.hypotheses.end(),
-                   [](const PoseHypothesis& h) { return h.origin == PoseOrigin::kSharedFrame; })) {
-    out.hypotheses.push_back(starts.back());
-  }
+  SGALIGN_ASSIGN_OR_RETURN(out.hypotheses, Screened(ctx));
   for (std::size_t h = 0; h < out.hypotheses.size(); ++h) {
     SGALIGN_ASSIGN_OR_RETURN(std::optional<Assigned> assigned, Alternate(ctx, &out.hypotheses[h]));
     if (!assigned || (out.found && out.hypotheses[h].score <= out.score)) continue;
