@@ -470,13 +470,15 @@ struct TuneArgs {
 
 // The tuned parameters, in the order of the report, with their grids and criteria.
 // Where a parameter's criterion is read: the node-matching evaluation's assignment variants
-// (F1) or verified-ranking variants (MRR), keyed `variant` + value; or the overlap decisions
-// on the pipeline's verified Align.
 // (F1) or verified-ranking variants (MRR), keyed `variant` + value; the overlap decisions on
 // the pipeline's verified Align; or the pipeline's own ranking (its pose search) with the
 // search's setting changed, in the moved setting (in the same frame the identity is a start,
-// and the search's settings barely matter there).
+// and the search's settings barely matter there), pooled over the ground-truth graphs and the
+// predicted ones: on ground truth alone the ranking is at its ceiling (MRR 0.9996), where no
+// setting can show a gain, and predicted graphs are what a robot's scene graphs are like.
 enum class TuneSource { kAssignment, kVerifiedRanking, kOverlap, kPoseSearch };
+constexpr const char* kPoseSearchCriterion =
+    "MRR of the pipeline's ranking, moved, ground-truth and predicted graphs";
 
 struct TuneParameterSpec {
   const char* name;       // the AlignOptions field
@@ -529,37 +531,37 @@ const std::vector<TuneParameterSpec>& TuneParameterSpecs() {
        {0.2F, 0.3F, 0.4F, 0.5F, 0.6F, 0.7F, 0.8F},
        TuneSource::kOverlap},
       {"hypotheses",
-       "MRR of the pipeline's ranking, moved",
+       kPoseSearchCriterion,
        {1.F, 2.F, 3.F},
        TuneSource::kPoseSearch,
        "",
        true},
       {"rounds",
-       "MRR of the pipeline's ranking, moved",
+       kPoseSearchCriterion,
        {1.F, 3.F, 5.F},
        TuneSource::kPoseSearch,
        "",
        true},
       {"coarse_distance",
-       "MRR of the pipeline's ranking, moved",
+       kPoseSearchCriterion,
        {0.25F, 0.4F, 0.6F},
        TuneSource::kPoseSearch},
       {"fine_distance",
-       "MRR of the pipeline's ranking, moved",
+       kPoseSearchCriterion,
        {0.04F, 0.06F, 0.09F},
        TuneSource::kPoseSearch},
       {"points_per_object",
-       "MRR of the pipeline's ranking, moved",
+       kPoseSearchCriterion,
        {16.F, 32.F, 64.F},
        TuneSource::kPoseSearch,
        "",
        true},
       {"frame_weight",
-       "MRR of the pipeline's ranking, moved",
+       kPoseSearchCriterion,
        {0.7F, 0.85F, 1.F},
        TuneSource::kPoseSearch},
       {"max_tilt",
-       "MRR of the pipeline's ranking, moved",
+       kPoseSearchCriterion,
        {0.F, 0.05F, 0.1F},
        TuneSource::kPoseSearch},
   };
@@ -804,7 +806,7 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
       SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pc));
       NodeMatchingEvalConfig config;
       config.split = "val";
-      config.sets = {GraphSet::kGroundTruth};
+      config.sets = {GraphSet::kGroundTruth, GraphSet::kPredicted};
       config.settings = {FrameSetting::kMoved};
       config.modality_sets = {model::Modalities::All()};
       config.threads = args.threads;
