@@ -75,6 +75,20 @@ StatusOr<SceneGraph> SceneFromProto(const v1::SceneGraph& proto) {
     o.rio27 = po.rio27();
     o.ply_color = po.ply_color();
     o.affordances.assign(po.affordances().begin(), po.affordances().end());
+    const auto vec = [](const v1::Vector3& v) { return Eigen::Vector3f(v.x(), v.y(), v.z()); };
+    if (po.has_centroid()) o.centroid = vec(po.centroid());
+    if (po.has_box()) {
+      ObjectBox& b = o.box.emplace();
+      b.centre = vec(po.box().centre());
+      b.size = vec(po.box().size());
+      const auto& r = po.box().rotation();
+      if (r.size() == 9) {
+        for (int k = 0; k < 9; ++k) b.rotation(k / 3, k % 3) = r[k];
+      } else if (!r.empty()) {
+        return InvalidArgument("scene {}: {}: box rotation has {} values (want 9 or none)",
+                               proto.scene_id(), where, r.size());
+      }
+    }
   }
   scene.relationships.reserve(static_cast<std::size_t>(proto.relationships_size()));
   for (const v1::Relationship& pr : proto.relationships()) {
@@ -110,6 +124,18 @@ void SceneToProto(const SceneGraph& scene, v1::SceneGraph* proto) {
     po->set_rio27(o.rio27);
     po->set_ply_color(o.ply_color);
     for (const std::string& a : o.affordances) po->add_affordances(a);
+    const auto set = [](const Eigen::Vector3f& v, v1::Vector3* out) {
+      out->set_x(v.x());
+      out->set_y(v.y());
+      out->set_z(v.z());
+    };
+    if (o.centroid) set(*o.centroid, po->mutable_centroid());
+    if (o.box) {
+      v1::OrientedBox* b = po->mutable_box();
+      set(o.box->centre, b->mutable_centre());
+      set(o.box->size, b->mutable_size());
+      for (int k = 0; k < 9; ++k) b->add_rotation(o.box->rotation(k / 3, k % 3));
+    }
   }
   for (const Relationship& r : scene.relationships) {
     v1::Relationship* pr = proto->add_relationships();

@@ -80,7 +80,8 @@ void PointKdTree::WithinRadius(const Eigen::Vector3f& query, float radius,
   if (points_.empty() || !(radius >= 0.F)) return;
   std::vector<std::pair<std::uint32_t, float>> matches;
   // nanoflann's L2 metrics work on squared distances.
-  index_->tree.radiusSearch(query.data(), radius * radius, matches, nanoflann::SearchParams(32, 0.F, true));
+  index_->tree.radiusSearch(query.data(), radius * radius, matches,
+                            nanoflann::SearchParams(32, 0.F, true));
   out.reserve(matches.size());
   for (const auto& [i, d2] : matches) out.push_back({i, d2});
 }

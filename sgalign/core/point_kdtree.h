@@ -16,8 +16,8 @@
 namespace sgalign {
 
 struct Neighbour {
-  std::uint32_t index = 0;        // into points()
-  float squared_distance = 0.F;   // metres squared
+  std::uint32_t index = 0;       // into points()
+  float squared_distance = 0.F;  // metres squared
 };
 
 class PointKdTree {

@@ -21,4 +21,20 @@ std::size_t SceneGraph::TotalObjectPoints() const {
   return n;
 }
 
+bool SceneGraph::IsGraphOnly() const {
+  return std::all_of(objects.begin(), objects.end(),
+                     [](const SceneObject& o) { return o.points.empty(); });
+}
+
+std::optional<Eigen::Vector3f> ObjectPosition(const SceneObject& object) {
+  if (!object.points.empty()) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3f& p : object.points.xyz) sum += p.cast<double>();
+    return (sum / static_cast<double>(object.points.size())).cast<float>();
+  }
+  if (object.centroid) return object.centroid;
+  if (object.box) return object.box->centre;
+  return std::nullopt;
+}
+
 }  // namespace sgalign

@@ -36,18 +36,31 @@ using AttributeMap = std::map<std::string, std::vector<std::string>>;
 inline constexpr std::array<const char*, 8> kAttributeKinds = {
     "color", "shape", "material", "texture", "state", "size", "lexical", "other"};
 
+// An oriented bounding box: its centre, its full extents along its own axes, and the rotation
+// whose columns are those axes (world <- box; orthonormal, determinant +1).
+struct ObjectBox {
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  Eigen::Vector3f size = Eigen::Vector3f::Zero();  // metres, >= 0
+  Eigen::Matrix3f rotation = Eigen::Matrix3f::Identity();
+};
+
 struct SceneObject {
-  std::int32_t id = 0;        // instance id, unique within its scene graph
-  std::string label;          // semantic label, e.g. "chair"
+  std::int32_t id = 0;  // instance id, unique within its scene graph
+  std::string label;    // semantic label, e.g. "chair"
   AttributeMap attributes;
-  PointCloud points;          // the object's own points
+  PointCloud points;  // the object's own points; empty in a graph-only scene
+  // Where an object without points is (graph-only scenes: annotations without clouds, Hydra-
+  // style graphs): its centroid and, when known, its box. Both may be unset (a graph with no
+  // geometry at all); an object with points is placed by its points.
+  std::optional<Eigen::Vector3f> centroid;
+  std::optional<ObjectBox> box;
 
   // 3RScan metadata, kept so that real files round-trip. 0 / empty when unknown.
   std::int32_t global_id = 0;  // 3RScan class id ("global_id")
   std::int32_t nyu40 = 0;
   std::int32_t eigen13 = 0;
   std::int32_t rio27 = 0;
-  std::string ply_color;       // "#rrggbb"
+  std::string ply_color;  // "#rrggbb"
   std::vector<std::string> affordances;
 };
 
@@ -76,6 +89,13 @@ struct SceneGraph {
   const SceneObject* FindObject(std::int32_t id) const;
   SceneObject* FindObject(std::int32_t id);
   std::size_t TotalObjectPoints() const;
+  // No object has points: the scene is a graph only (objects placed by centroid or box, if
+  // at all).
+  bool IsGraphOnly() const;
 };
+
+// Where an object is: the mean of its points; else its centroid; else its box's centre; else
+// unknown.
+std::optional<Eigen::Vector3f> ObjectPosition(const SceneObject& object);
 
 }  // namespace sgalign

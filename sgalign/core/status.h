@@ -104,7 +104,7 @@ Status IoError(fmt::format_string<Args...> f, Args&&... args) {  // a file could
 template <typename T>
 class [[nodiscard]] StatusOr {
  public:
-  StatusOr(T value) : data_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  StatusOr(T value) : data_(std::move(value)) {}        // NOLINT(google-explicit-constructor)
   StatusOr(Status status) : data_(std::move(status)) {  // NOLINT(google-explicit-constructor)
     assert(!std::get<Status>(data_).ok() && "StatusOr built from an OK Status without a value");
   }
@@ -112,9 +112,18 @@ class [[nodiscard]] StatusOr {
   bool ok() const { return std::holds_alternative<T>(data_); }
   Status status() const { return ok() ? Status::Ok() : std::get<Status>(data_); }
 
-  T& value() & { assert(ok()); return std::get<T>(data_); }
-  const T& value() const& { assert(ok()); return std::get<T>(data_); }
-  T&& value() && { assert(ok()); return std::get<T>(std::move(data_)); }
+  T& value() & {
+    assert(ok());
+    return std::get<T>(data_);
+  }
+  const T& value() const& {
+    assert(ok());
+    return std::get<T>(data_);
+  }
+  T&& value() && {
+    assert(ok());
+    return std::get<T>(std::move(data_));
+  }
 
   T& operator*() & { return value(); }
   const T& operator*() const& { return value(); }
@@ -128,9 +137,9 @@ class [[nodiscard]] StatusOr {
 }  // namespace sgalign
 
 // Propagates a non-OK Status from an expression returning Status.
-#define SGALIGN_RETURN_IF_ERROR(expr)            \
-  do {                                           \
-    ::sgalign::Status sgalign_status_ = (expr);  \
+#define SGALIGN_RETURN_IF_ERROR(expr)                  \
+  do {                                                 \
+    ::sgalign::Status sgalign_status_ = (expr);        \
     if (!sgalign_status_.ok()) return sgalign_status_; \
   } while (0)
 

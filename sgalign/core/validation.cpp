@@ -3,6 +3,8 @@
 #include <cmath>
 #include <unordered_set>
 
+#include <Eigen/LU>
+
 #include "sgalign/core/predicates.h"
 
 namespace sgalign {
@@ -26,6 +28,35 @@ Status ValidateCloud(const PointCloud& cloud, const ValidationLimits& limits,
                                limits.max_abs_coordinate);
       }
     }
+  }
+  return Status::Ok();
+}
+
+// A graph-only object's centroid and box: finite, within the coordinate limit, sizes >= 0, the
+// rotation orthonormal with determinant +1 (to 1e-3).
+Status ValidatePlacement(const SceneObject& o, const ValidationLimits& limits,
+                         const std::string& where) {
+  const auto inside = [&](const Eigen::Vector3f& v) {
+    return v.allFinite() && v.cwiseAbs().maxCoeff() <= limits.max_abs_coordinate;
+  };
+  if (o.centroid && !inside(*o.centroid)) {
+    return InvalidArgument("{}: centroid is not finite or beyond {} m", where,
+                           limits.max_abs_coordinate);
+  }
+  if (!o.box) return Status::Ok();
+  const ObjectBox& b = *o.box;
+  if (!inside(b.centre)) {
+    return InvalidArgument("{}: box centre is not finite or beyond {} m", where,
+                           limits.max_abs_coordinate);
+  }
+  if (!inside(b.size) || b.size.minCoeff() < 0.F) {
+    return InvalidArgument("{}: box size must be finite and >= 0", where);
+  }
+  const Eigen::Matrix3f& r = b.rotation;
+  if (!r.allFinite() || !(r.transpose() * r).isIdentity(1e-3F) ||
+      std::abs(r.determinant() - 1.F) > 1e-3F) {
+    return InvalidArgument("{}: box rotation is not a rotation (orthonormal, determinant +1)",
+                           where);
   }
   return Status::Ok();
 }
@@ -73,6 +104,7 @@ Status ValidateSceneGraph(const SceneGraph& graph, const ValidationLimits& limit
     }
     total_points += o.points.size();
     SGALIGN_RETURN_IF_ERROR(fail(ValidateCloud(o.points, limits, where)));
+    SGALIGN_RETURN_IF_ERROR(fail(ValidatePlacement(o, limits, where)));
   }
 
   if (graph.scan_cloud) {
@@ -97,12 +129,12 @@ Status ValidateSceneGraph(const SceneGraph& graph, const ValidationLimits& limit
                                   r.predicate, kNumPredicates - 1));
     }
     if (!ids.contains(r.subject_id)) {
-      return fail(InvalidArgument("{}: subject {} is not an object of the scene", where,
-                                  r.subject_id));
+      return fail(
+          InvalidArgument("{}: subject {} is not an object of the scene", where, r.subject_id));
     }
     if (!ids.contains(r.object_id)) {
-      return fail(InvalidArgument("{}: object {} is not an object of the scene", where,
-                                  r.object_id));
+      return fail(
+          InvalidArgument("{}: object {} is not an object of the scene", where, r.object_id));
     }
   }
   return Status::Ok();

@@ -16,12 +16,14 @@ struct ValidationLimits {
   std::size_t max_objects = 10'000;
   std::size_t max_relationships = 1'000'000;
   std::size_t max_points_per_object = 2'000'000;
-  std::size_t max_total_points = 50'000'000;      // objects plus scan cloud
+  std::size_t max_total_points = 50'000'000;  // objects plus scan cloud
   std::size_t max_label_length = 256;
-  std::size_t max_attribute_words = 256;           // per object, all kinds together
-  float max_abs_coordinate = 1.0e5F;               // metres; beyond this a cloud is corrupt
-  bool require_points = true;                      // every object needs at least one point
-  bool allow_empty = false;                        // a scene with no objects
+  std::size_t max_attribute_words = 256;  // per object, all kinds together
+  float max_abs_coordinate = 1.0e5F;      // metres; beyond this a cloud is corrupt
+  // Every object needs at least one point. Off by default: a graph-only scene's objects have
+  // none (a centroid or box at most).
+  bool require_points = false;
+  bool allow_empty = false;  // a scene with no objects
 };
 
 Status ValidateSceneGraph(const SceneGraph& graph, const ValidationLimits& limits = {});

@@ -3,6 +3,7 @@
 #include <limits>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 namespace sgalign {
 namespace {
@@ -62,13 +63,36 @@ TEST(ValidationTest, RejectsNonFiniteCoordinates) {
   ExpectInvalid(g, "object 2: point 0");
 }
 
-TEST(ValidationTest, RejectsObjectsWithoutPointsOnlyWhenPointsAreRequired) {
+TEST(ValidationTest, AcceptsObjectsWithoutPointsUnlessPointsAreRequired) {
   SceneGraph g = TwoChairs();
   g.objects[0].points.xyz.clear();
-  ExpectInvalid(g, "has no points");
-  ValidationLimits lax;
-  lax.require_points = false;
-  EXPECT_TRUE(ValidateSceneGraph(g, lax).ok());
+  EXPECT_TRUE(ValidateSceneGraph(g).ok());
+  ValidationLimits strict;
+  strict.require_points = true;
+  ExpectInvalid(g, "has no points", StatusCode::kInvalidArgument, strict);
+}
+
+TEST(ValidationTest, AGraphOnlyObjectsCentroidAndBoxMustBeFiniteAndTheBoxARotation) {
+  SceneGraph g = TwoChairs();
+  for (SceneObject& o : g.objects) o.points = {};
+  g.objects[0].centroid = Eigen::Vector3f(1.F, 2.F, 0.5F);
+  ObjectBox box;
+  box.centre = Eigen::Vector3f(1.F, 2.F, 0.5F);
+  box.size = Eigen::Vector3f(0.5F, 0.5F, 1.F);
+  box.rotation = Eigen::AngleAxisf(0.3F, Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  g.objects[1].box = box;
+  EXPECT_TRUE(g.IsGraphOnly());
+  EXPECT_TRUE(ValidateSceneGraph(g).ok());
+  EXPECT_EQ(*ObjectPosition(g.objects[1]), box.centre);
+  g.objects[0].centroid->x() = std::numeric_limits<float>::quiet_NaN();
+  ExpectInvalid(g, "object 1: centroid is not finite");
+  g.objects[0].centroid.reset();
+  EXPECT_FALSE(ObjectPosition(g.objects[0]).has_value());
+  g.objects[1].box->size.z() = -1.F;
+  ExpectInvalid(g, "object 2: box size must be finite and >= 0");
+  g.objects[1].box->size.z() = 1.F;
+  g.objects[1].box->rotation(0, 0) = 2.F;
+  ExpectInvalid(g, "object 2: box rotation is not a rotation");
 }
 
 TEST(ValidationTest, RejectsEmptyScenes) {

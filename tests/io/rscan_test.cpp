@@ -185,14 +185,14 @@ TEST(RScan, MissingCloudFileIsNotFoundNamingIt) {
   EXPECT_THAT(s.message(), HasSubstr("s/labels.instances.align.annotated.v2.ply does not exist"));
 }
 
-TEST(RScan, ObjectsWithoutPointsNeedThePermissiveLimit) {
+TEST(RScan, ObjectsWithoutPointsAreRefusedOnlyWhenPointsAreRequired) {
   OneScan scan(R"([{"id": "1", "label": "floor"}, {"id": "5", "label": "lamp"}])");
-  EXPECT_THAT(scan.Load().status().message(), HasSubstr("object 5 (lamp) has no points"));
-  RScanLoadOptions options;
-  options.limits.require_points = false;
-  auto scenes = scan.Load(options);
+  auto scenes = scan.Load();
   ASSERT_TRUE(scenes.ok()) << scenes.status().ToString();
   EXPECT_TRUE((*scenes)[0].objects[1].points.empty());
+  RScanLoadOptions options;
+  options.limits.require_points = true;
+  EXPECT_THAT(scan.Load(options).status().message(), HasSubstr("object 5 (lamp) has no points"));
 }
 
 TEST(RScan, RejectsNaNPointsInTheCloud) {

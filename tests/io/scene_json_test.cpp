@@ -186,12 +186,12 @@ TEST(SceneGraphJson, RejectsWrongTypesWithTheFieldName) {
   EXPECT_THAT(s.message(), HasSubstr("does not fit a 32-bit integer"));
 }
 
-TEST(SceneGraphJson, ObjectsWithoutPointsNeedThePermissiveLimit) {
+TEST(SceneGraphJson, ObjectsWithoutPointsAreRefusedOnlyWhenPointsAreRequired) {
   constexpr std::string_view kNoPoints = R"({"objects": [{"id": 1, "label": "a"}]})";
-  EXPECT_THAT(ParseError(kNoPoints).message(), HasSubstr("has no points"));
+  EXPECT_TRUE(ParseSceneGraphJson(kNoPoints).ok());
   ValidationLimits limits;
-  limits.require_points = false;
-  EXPECT_TRUE(ParseSceneGraphJson(kNoPoints, limits).ok());
+  limits.require_points = true;
+  EXPECT_THAT(ParseError(kNoPoints, limits).message(), HasSubstr("has no points"));
 }
 
 TEST(SceneGraphJson, RejectsASceneWithMoreObjectsThanTheLimit) {
