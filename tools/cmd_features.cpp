@@ -1,9 +1,11 @@
 // `sgalign features`: the model inputs of a benchmark split, exported for training
 // (format: docs/training.md), or the attribute vocabulary built from a split.
 //
-//   sgalign features DATASET --split train|val|test [--set gt|...] [--moved] [--frame world|invariant] [--vocab FILE]
+//   sgalign features DATASET --split train|val|test [--set gt|...] [--moved] [--frame
+//   world|invariant] [--vocab FILE]
 //                    [--points 512] [--edges relationships|complete] [--out FEATDIR] ...
-//   sgalign features --build-vocab DATASET --split train [--flat] --out data/vocab/attributes-v1.txt
+//   sgalign features --build-vocab DATASET --split train [--flat] --out
+//   data/vocab/attributes-v1.txt
 //
 // The work is in the library (sgalign/preprocess/feature_export.h, attribute_vocabulary.h);
 // this file maps the benchmark reader's split onto it and prints a summary.
@@ -45,6 +47,7 @@ struct FeaturesCommandOptions {
   std::string out;
   bool build_vocab = false;
   bool flat = false;
+  bool graph_only = false;
 };
 
 int Fail(const Status& status) {
@@ -58,6 +61,10 @@ int RunFeatures(const FeaturesCommandOptions& o) {
   const auto graph_set = GraphSetFromName(o.set);
   if (!graph_set.ok()) {
     fmt::print(stderr, "features: --set: {}\n", graph_set.status().message());
+    return 2;
+  }
+  if (o.graph_only && o.frame != "invariant") {
+    fmt::print(stderr, "features: --graph-only needs --frame invariant (variant sgalign-graph)\n");
     return 2;
   }
   BenchmarkLoadOptions load;
@@ -98,8 +105,10 @@ int RunFeatures(const FeaturesCommandOptions& o) {
   build.features.histogram.count_unrelated_as_none = o.reference_none;
   build.features.seed = o.seed;
   build.features.frame = *ParseFeatureFrame(o.frame);
-  build.threads = o.threads > 0 ? o.threads
-                                : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  build.features.graph_only = o.graph_only;
+  build.threads = o.threads > 0
+                      ? o.threads
+                      : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   FeatureSetReport report;
   auto set = BuildFeatureSet(scenes, pairs, *vocab, build, &report);
   if (!set.ok()) return Fail(set.status());
@@ -115,11 +124,12 @@ int RunFeatures(const FeaturesCommandOptions& o) {
              o.moved ? ", moved" : "", seconds);
   fmt::print("  vocabulary {}; {} unknown attribute words ignored\n", set->vocabulary,
              report.unknown_attribute_words);
-  fmt::print("  dropped: {} objects (< {} points), {} scenes (< {} objects), {} pairs, {} anchors;"
-             " {} pairs without anchors\n",
-             report.dropped_objects, build.features.min_object_points,
-             report.skipped_scenes.size(), build.features.min_objects, report.skipped_pairs,
-             report.dropped_anchors, report.pairs_without_anchors);
+  fmt::print(
+      "  dropped: {} objects (< {} points), {} scenes (< {} objects), {} pairs, {} anchors;"
+      " {} pairs without anchors\n",
+      report.dropped_objects, build.features.min_object_points, report.skipped_scenes.size(),
+      build.features.min_objects, report.skipped_pairs, report.dropped_anchors,
+      report.pairs_without_anchors);
   return 0;
 }
 #else
@@ -134,8 +144,9 @@ int RunFeatures(const FeaturesCommandOptions&) {
 void AddFeaturesCommand(CLI::App& app, int* exit_code) {
   auto o = std::make_shared<FeaturesCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "features", "Export the model's input features of a benchmark split (for training), or "
-                  "build the attribute vocabulary (--build-vocab)");
+      "features",
+      "Export the model's input features of a benchmark split (for training), or "
+      "build the attribute vocabulary (--build-vocab)");
   cmd->add_option("dataset", o->dataset, "benchmark folder (sgalign generate, or real 3RScan)")
       ->required();
   cmd->add_option("--split", o->split, "train, val or test")
@@ -157,9 +168,13 @@ void AddFeaturesCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--frame", o->frame,
                   "model inputs: world (the paper's, variant sgaligner) or invariant (sgalign-inv)")
       ->check(CLI::IsMember({"world", "invariant"}));
+  cmd->add_flag("--graph-only", o->graph_only,
+                "objects placed by their positions, no point samples (graph_features.h): the "
+                "input of the graph-only model (variant sgalign-graph; needs --frame invariant)");
   cmd->add_option("--threads", o->threads, "worker threads (0: all cores)")
       ->check(CLI::Range(0, 256));
-  cmd->add_option("--out", o->out, "output: feature directory, or vocabulary file with --build-vocab")
+  cmd->add_option("--out", o->out,
+                  "output: feature directory, or vocabulary file with --build-vocab")
       ->required();
   cmd->add_flag("--build-vocab", o->build_vocab,
                 "build the attribute vocabulary of the split's scene graphs into --out");

@@ -1,16 +1,18 @@
 // `sgalign inspect FILE... [--json] [--top N]`: what a file holds, as LoadAnyInput
 // (sgalign/io/load_any.h) reads it. Per input: the detected format and, per scene, objects,
 // points, relationships, the most frequent labels, attribute words and the bounding box; for a
-// cloud-only input: points, colour and bounding box. Every input is reported; any that fails to
+// graph-only scene (objects without points) how many objects have a centroid or a box, the
+// first --top objects with theirs, and the bounding box of those; for a cloud-only input: points,
+// colour and bounding box. Every input is reported; any that fails to
 // load is named on stderr ("inspect: <file>: <reason>") and makes the exit code 1.
 #include <algorithm>
 #include <cstdio>
 #include <limits>
-#include <optional>
-#include <string_view>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -36,13 +38,34 @@ struct BoundingBox {
   Eigen::Vector3f max = Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest());
   bool empty = true;
 
+  void Add(const Eigen::Vector3f& p) {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+    empty = false;
+  }
   void Add(const PointCloud& cloud) {
-    for (const Eigen::Vector3f& p : cloud.xyz) {
-      min = min.cwiseMin(p);
-      max = max.cwiseMax(p);
-      empty = false;
+    for (const Eigen::Vector3f& p : cloud.xyz) Add(p);
+  }
+  // A graph-only object: its box's corners, else its centroid.
+  void AddPlacement(const SceneObject& o) {
+    if (o.box) {
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3f sign((corner & 1) ? 0.5F : -0.5F, (corner & 2) ? 0.5F : -0.5F,
+                                   (corner & 4) ? 0.5F : -0.5F);
+        Add(o.box->centre + o.box->rotation * sign.cwiseProduct(o.box->size));
+      }
+    } else if (o.centroid) {
+      Add(*o.centroid);
     }
   }
+};
+
+// Where a graph-only object is, for the listing.
+struct PlacedObject {
+  std::int32_t id = 0;
+  std::string label;
+  std::optional<Eigen::Vector3f> centroid;
+  std::optional<ObjectBox> box;
 };
 
 struct SceneSummary {
@@ -57,6 +80,10 @@ struct SceneSummary {
   BoundingBox bbox;  // of the object points, else of the scan cloud
   std::optional<std::size_t> scan_cloud_points;
   std::size_t unassigned_points = 0;  // scan-cloud points in no object
+  bool graph_only = false;            // no object has points
+  std::size_t with_centroid = 0;      // objects without points that have a centroid
+  std::size_t with_box = 0;           // ... a box
+  std::vector<PlacedObject> placed;   // the first `top` objects without points, in file order
 };
 
 SceneSummary Summarise(const SceneGraph& g, std::size_t top) {
@@ -73,6 +100,14 @@ SceneSummary Summarise(const SceneGraph& g, std::size_t top) {
     s.colour = s.colour && o.points.has_color();
     s.bbox.Add(o.points);
   }
+  s.graph_only = !g.objects.empty() && g.IsGraphOnly();
+  for (const SceneObject& o : g.objects) {
+    if (!o.points.empty()) continue;
+    s.with_centroid += o.centroid ? 1 : 0;
+    s.with_box += o.box ? 1 : 0;
+    if (s.graph_only) s.bbox.AddPlacement(o);
+    if (s.placed.size() < top) s.placed.push_back({o.id, o.label, o.centroid, o.box});
+  }
   s.distinct_labels = counts.size();
   s.top_labels.assign(counts.begin(), counts.end());
   std::stable_sort(s.top_labels.begin(), s.top_labels.end(),
@@ -84,7 +119,9 @@ SceneSummary Summarise(const SceneGraph& g, std::size_t top) {
     if (g.scan_cloud->object_ids.size() == g.scan_cloud->points.size()) {
       std::map<std::int32_t, bool> known;
       for (const SceneObject& o : g.objects) known[o.id] = true;
-      for (std::int32_t id : g.scan_cloud->object_ids) s.unassigned_points += known.count(id) ? 0 : 1;
+      for (std::int32_t id : g.scan_cloud->object_ids) {
+        s.unassigned_points += known.count(id) ? 0 : 1;
+      }
     }
   }
   return s;
@@ -112,6 +149,34 @@ Json BoxJson(const BoundingBox& b) {
   return Json{{"min", VecJson(b.min)}, {"max", VecJson(b.max)}};
 }
 
+// "chair 2: at (1.000, 2.000, 0.450), box 0.600 x 0.400 x 0.900 m".
+std::string PlacedText(const PlacedObject& o) {
+  std::string text = fmt::format("{} {}:", o.label, o.id);
+  if (o.centroid) text += " at " + Vec(*o.centroid);
+  if (o.box) {
+    text += fmt::format("{} box {:.3f} x {:.3f} x {:.3f} m", o.centroid ? "," : "", o.box->size.x(),
+                        o.box->size.y(), o.box->size.z());
+    if (!o.centroid) text += " at " + Vec(o.box->centre);
+  }
+  if (!o.centroid && !o.box) text += " not placed";
+  return text;
+}
+
+Json PlacedJson(const PlacedObject& o) {
+  Json j{{"id", o.id}, {"label", o.label}};
+  if (o.centroid) j["centroid"] = VecJson(*o.centroid);
+  if (o.box) {
+    Json rotation = Json::array();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) rotation.push_back(Shortest(o.box->rotation(r, c)));
+    }
+    j["box"] = Json{{"centre", VecJson(o.box->centre)},
+                    {"size", VecJson(o.box->size)},
+                    {"rotation", std::move(rotation)}};
+  }
+  return j;
+}
+
 std::string BoxText(const BoundingBox& b) {
   if (b.empty) return "none (no points)";
   const Eigen::Vector3f size = b.max - b.min;
@@ -124,7 +189,8 @@ void PrintText(const LoadedInput& in, const InspectOptions& options) {
     BoundingBox box;
     box.Add(*in.cloud);
     fmt::print("{}: {}, point cloud: {}, colour {}\n  bbox: {}\n", in.path, in.format,
-               Count(in.cloud->size(), "point"), in.cloud->has_color() ? "yes" : "no", BoxText(box));
+               Count(in.cloud->size(), "point"), in.cloud->has_color() ? "yes" : "no",
+               BoxText(box));
     return;
   }
   fmt::print("{}: {}, {}\n", in.path, in.format, Count(in.scenes.size(), "scene"));
@@ -138,7 +204,20 @@ void PrintText(const LoadedInput& in, const InspectOptions& options) {
     std::vector<std::string> labels;
     for (const auto& [label, n] : s.top_labels) labels.push_back(fmt::format("{} {}", label, n));
     fmt::print("    labels ({} distinct): {}\n", s.distinct_labels, fmt::join(labels, ", "));
-    fmt::print("    bbox: {}\n", BoxText(s.bbox));
+    if (s.graph_only) {
+      fmt::print("    graph only: {} with a centroid, {} with a box\n",
+                 Count(s.with_centroid, "object"), Count(s.with_box, "object"));
+      if (s.with_centroid + s.with_box > 0) {  // else every line would say "not placed"
+        for (const PlacedObject& o : s.placed) fmt::print("      {}\n", PlacedText(o));
+        if (s.placed.size() < s.objects) {
+          fmt::print("      ... {} more\n", s.objects - s.placed.size());
+        }
+      }
+      fmt::print("    bbox: {}\n", s.bbox.empty ? "none (no points, centroids or boxes)"
+                                                : BoxText(s.bbox) + " (of centroids and boxes)");
+    } else {
+      fmt::print("    bbox: {}\n", BoxText(s.bbox));
+    }
     if (s.scan_cloud_points) {
       fmt::print("    scan cloud: {} ({} in no object)\n", Count(*s.scan_cloud_points, "point"),
                  s.unassigned_points);
@@ -151,8 +230,8 @@ Json InputJson(const LoadedInput& in, const InspectOptions& options) {
   if (in.cloud) {
     BoundingBox box;
     box.Add(*in.cloud);
-    j["cloud"] = Json{{"points", in.cloud->size()}, {"colour", in.cloud->has_color()},
-                      {"bbox", BoxJson(box)}};
+    j["cloud"] = Json{
+        {"points", in.cloud->size()}, {"colour", in.cloud->has_color()}, {"bbox", BoxJson(box)}};
     return j;
   }
   j["notes"] = in.notes;
@@ -160,7 +239,9 @@ Json InputJson(const LoadedInput& in, const InspectOptions& options) {
   for (const SceneGraph& g : in.scenes) {
     const SceneSummary s = Summarise(g, options.top_labels);
     Json labels = Json::array();
-    for (const auto& [label, n] : s.top_labels) labels.push_back(Json{{"label", label}, {"count", n}});
+    for (const auto& [label, n] : s.top_labels) {
+      labels.push_back(Json{{"label", label}, {"count", n}});
+    }
     Json scene{{"scene_id", s.scene_id},
                {"objects", s.objects},
                {"points", s.points},
@@ -170,9 +251,16 @@ Json InputJson(const LoadedInput& in, const InspectOptions& options) {
                {"distinct_labels", s.distinct_labels},
                {"top_labels", labels},
                {"bbox", BoxJson(s.bbox)}};
+    if (s.graph_only) {
+      Json placed = Json::array();
+      for (const PlacedObject& o : s.placed) placed.push_back(PlacedJson(o));
+      scene["graph_only"] = Json{{"objects_with_centroid", s.with_centroid},
+                                 {"objects_with_box", s.with_box},
+                                 {"first_objects", std::move(placed)}};
+    }
     if (s.scan_cloud_points) {
-      scene["scan_cloud"] = Json{{"points", *s.scan_cloud_points},
-                                 {"points_in_no_object", s.unassigned_points}};
+      scene["scan_cloud"] =
+          Json{{"points", *s.scan_cloud_points}, {"points_in_no_object", s.unassigned_points}};
     }
     scenes.push_back(std::move(scene));
   }
@@ -214,11 +302,13 @@ void AddInspectCommand(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "inspect",
       "Describe scene-graph and point-cloud files: project JSON, 3DSSG objects.json / "
-      "relationships.json, 3RScan labelled PLY, data.npy, plain PLY");
+      "relationships.json, networkx node-link JSON, 3RScan labelled PLY, data.npy, plain PLY");
   cmd->add_option("files", options->files, "files to inspect (format detected from content)")
       ->required();
   cmd->add_flag("--json", options->json, "print machine-readable JSON on stdout");
-  cmd->add_option("--top", options->top_labels, "how many of the most frequent labels to list")
+  cmd->add_option(
+         "--top", options->top_labels,
+         "how many of the most frequent labels (and of a graph-only scene's objects) to list")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
   cmd->callback([options, exit_code] { *exit_code = RunInspect(*options); });
 }

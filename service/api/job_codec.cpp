@@ -256,6 +256,7 @@ void AlignResultToProto(const AlignResult& result, v1::AlignResult* out) {
   for (std::int32_t id : result.unmatched_reference) out->add_unmatched_reference(id);
   VerificationToProto(result, out->mutable_verification());
   out->set_overlapping_by_score(result.overlapping_by_score);
+  out->set_modalities_used(result.modalities_used);
 }
 
 void OverlapResultToProto(const AlignResult& result, float threshold, v1::OverlapResult* out) {
@@ -340,7 +341,8 @@ RegistrationResult RegistrationResultFromProto(const v1::RegistrationResult& pro
   }
   r.seed = RegistrationSeed::kPoseIcp;
   for (const RegistrationSeed seed :
-       {RegistrationSeed::kUnverifiedFit, RegistrationSeed::kFullCloud}) {
+       {RegistrationSeed::kUnverifiedFit, RegistrationSeed::kFullCloud,
+        RegistrationSeed::kObjectCentres}) {
     if (proto.seed() == RegistrationSeedName(seed)) r.seed = seed;
   }
   return r;

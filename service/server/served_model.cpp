@@ -144,7 +144,8 @@ StatusOr<ServedModel> LoadServedModel(const ModelSelection& selection, PipelineC
       SGALIGN_ASSIGN_OR_RETURN(vocab_file, model::FindModelVocabulary(model_file));
     }
     PipelineConfig one_config = config;
-    if (model::InputFrame(infos[i]) == FeatureFrame::kInvariant && !world_model.empty() &&
+    if (model::InputFrame(infos[i]) == FeatureFrame::kInvariant &&
+        infos[i].variant != model::kGraphModelVariant && !world_model.empty() &&
         infos[i].vocabulary == world_vocabulary && infos[i].vocab_size == world_vocab_size) {
       one_config.refinement_model_path = world_model.string();
       if (i == 0) refinement = one_config.refinement_model_path;

@@ -19,9 +19,12 @@ enum class RegistrationSeed {
   kUnverifiedFit,  // the paper's fit on descriptors of the top-K matches (ICP was rejected or
                    // the pair did not verify)
   kFullCloud,      // the whole clouds (RegisterOptions::full_cloud_fallback)
+  kObjectCentres,  // graph-only scenes: the verified fit of the matched object centres (no
+                   // points to refine it on)
 };
 
-// The seed's name in the API and the reports: "pose_icp", "unverified_fit", "full_cloud".
+// The seed's name in the API and the reports: "pose_icp", "unverified_fit", "full_cloud",
+// "object_centres".
 inline std::string_view RegistrationSeedName(RegistrationSeed seed) {
   switch (seed) {
     case RegistrationSeed::kPoseIcp:
@@ -30,6 +33,8 @@ inline std::string_view RegistrationSeedName(RegistrationSeed seed) {
       return "unverified_fit";
     case RegistrationSeed::kFullCloud:
       return "full_cloud";
+    case RegistrationSeed::kObjectCentres:
+      return "object_centres";
   }
   return "pose_icp";
 }

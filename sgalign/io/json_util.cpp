@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <limits>
+#include <string>
 
 namespace sgalign::json_io {
 namespace {
@@ -90,6 +91,36 @@ StatusOr<std::vector<std::string>> ToStringList(const Json& j, std::string_view 
     out.push_back(item.get<std::string>());
   }
   return out;
+}
+
+StatusOr<std::vector<float>> ToFloats(const Json& j, std::size_t n, std::string_view what) {
+  if (!j.is_array() || j.size() != n) {
+    return InvalidArgument(
+        "{}: expected an array of {} numbers, found {}", what, n,
+        j.is_array() ? "an array of " + std::to_string(j.size()) : std::string(TypeName(j)));
+  }
+  std::vector<float> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!j[i].is_number()) {
+      return InvalidArgument("{}: value {} is {}, not a number", what, i, TypeName(j[i]));
+    }
+    out[i] = static_cast<float>(j[i].get<double>());
+  }
+  return out;
+}
+
+StatusOr<Eigen::Vector3f> ToVector3f(const Json& j, std::string_view what) {
+  SGALIGN_ASSIGN_OR_RETURN(std::vector<float> v, ToFloats(j, 3, what));
+  return Eigen::Vector3f(v[0], v[1], v[2]);
+}
+
+StatusOr<Eigen::Matrix3f> ToMatrix3fRowMajor(const Json& j, std::string_view what) {
+  SGALIGN_ASSIGN_OR_RETURN(std::vector<float> v, ToFloats(j, 9, what));
+  Eigen::Matrix3f m;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) m(r, c) = v[static_cast<std::size_t>(3 * r + c)];
+  }
+  return m;
 }
 
 StatusOr<std::int32_t> ToInt32Loose(const Json& j, std::string_view what) {

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "sgalign/core/status.h"
@@ -31,6 +32,14 @@ StatusOr<std::int32_t> ToInt32(const Json& j, std::string_view what);
 StatusOr<std::string> ToString(const Json& j, std::string_view what);
 // An array of strings.
 StatusOr<std::vector<std::string>> ToStringList(const Json& j, std::string_view what);
+
+// An array of exactly `n` numbers, as floats (a value beyond the float range becomes an
+// infinity, which ValidateSceneGraph then rejects).
+StatusOr<std::vector<float>> ToFloats(const Json& j, std::size_t n, std::string_view what);
+// [x, y, z].
+StatusOr<Eigen::Vector3f> ToVector3f(const Json& j, std::string_view what);
+// Nine numbers, the matrix row by row.
+StatusOr<Eigen::Matrix3f> ToMatrix3fRowMajor(const Json& j, std::string_view what);
 
 // A string or a number, as 3DSSG files store ids and class numbers ("12" or 12); "" is 0.
 StatusOr<std::int32_t> ToInt32Loose(const Json& j, std::string_view what);

@@ -5,12 +5,14 @@
 #include <cstdio>
 #include <cstring>
 #include <system_error>
+#include <unordered_set>
 
 #include <fmt/format.h>
 
 #include "sgalign/io/file_io.h"
 #include "sgalign/io/json_util.h"
 #include "sgalign/io/labelled_cloud.h"
+#include "sgalign/io/node_link_document.h"
 #include "sgalign/io/npy.h"
 #include "sgalign/io/ply.h"
 #include "sgalign/io/rscan.h"
@@ -30,7 +32,9 @@ bool Exists(const fs::path& p) {
 StatusOr<std::string> ReadPrefix(const fs::path& file, std::size_t n) {
   std::error_code ec;
   if (!fs::exists(file, ec)) return NotFound("{}: file does not exist", file.string());
-  if (!fs::is_regular_file(file, ec)) return InvalidArgument("{}: not a regular file", file.string());
+  if (!fs::is_regular_file(file, ec)) {
+    return InvalidArgument("{}: not a regular file", file.string());
+  }
   std::FILE* f = std::fopen(file.c_str(), "rb");
   if (f == nullptr) {
     return IoError("{}: cannot open: {}", file.string(), std::strerror(errno));
@@ -105,9 +109,10 @@ StatusOr<LoadedInput> LoadNpy(const fs::path& file, const ValidationLimits& limi
   const bool points = array.shape.size() == 2 && array.shape[1] == 3 &&
                       (array.descr == "<f4" || array.descr == "<f8");
   if (!points) {
-    return InvalidArgument("{}: a .npy of dtype {} and {} dimensions is neither a sub-scan dump "
-                           "nor an (N, 3) float point array",
-                           file.string(), array.descr, array.shape.size());
+    return InvalidArgument(
+        "{}: a .npy of dtype {} and {} dimensions is neither a sub-scan dump "
+        "nor an (N, 3) float point array",
+        file.string(), array.descr, array.shape.size());
   }
   LoadedInput in;
   in.format = std::string(kFormatPointsNpy);
@@ -131,13 +136,42 @@ StatusOr<LoadedInput> LoadNpy(const fs::path& file, const ValidationLimits& limi
   return in;
 }
 
-// The first root under which the scan has a cloud; the first candidate when none has.
+// The scan's cloud under the first root that has one; empty when none has.
 fs::path FindScanCloud(const std::vector<fs::path>& roots, const std::string& scan) {
   for (const fs::path& root : roots) {
     const fs::path p = RScanCloudPath(root, scan);
     if (Exists(p)) return p;
   }
-  return roots.front() / scan / kRScanLabelledMeshFile;
+  return {};
+}
+
+// <root>/<scan>/semseg.v2.json under the first root that has it; empty when none has.
+fs::path FindScanSemseg(const std::vector<fs::path>& roots, const std::string& scan) {
+  for (const fs::path& root : roots) {
+    const fs::path p = root / scan / kRScanSemsegFile;
+    if (Exists(p)) return p;
+  }
+  return {};
+}
+
+// Gives the objects without points of a scan loaded as a graph only their semseg box and
+// centroid, when the scan folder has a semseg.v2.json; notes what it did.
+Status AttachSemsegBoxes(const std::vector<fs::path>& roots, const ValidationLimits& limits,
+                         SceneGraph& g, std::vector<std::string>& notes) {
+  const fs::path semseg = FindScanSemseg(roots, g.scene_id);
+  if (semseg.empty()) return Status::Ok();
+  SGALIGN_ASSIGN_OR_RETURN(auto boxes, ReadRScanSemsegBoxes(semseg));
+  std::size_t placed = 0;
+  for (SceneObject& o : g.objects) {
+    const auto it = boxes.find(o.id);
+    if (!o.points.empty() || it == boxes.end()) continue;
+    o.box = it->second;
+    o.centroid = it->second.centre;
+    ++placed;
+  }
+  notes.push_back(fmt::format("scan {}: boxes of {} of {} objects from {}", g.scene_id, placed,
+                              g.objects.size(), semseg.string()));
+  return ValidateSceneGraph(g, limits).WithContext(semseg.string());
 }
 
 StatusOr<LoadedInput> LoadRScan(const fs::path& file, const json_io::Json& doc,
@@ -169,23 +203,34 @@ StatusOr<LoadedInput> LoadRScan(const fs::path& file, const json_io::Json& doc,
   }
   // The benchmark layout (docs/benchmark-data.md) keeps DIR/3DSSG/objects.json beside the scan
   // folders of DIR/3RScan/<scan>/.
-  const std::vector<fs::path> roots = {dir,        dir / "scans",        dir / "scenes",
-                                       dir / "..", dir / ".." / "scans", dir / ".." / "scenes",
+  const std::vector<fs::path> roots = {dir,
+                                       dir / "scans",
+                                       dir / "scenes",
+                                       dir / "..",
+                                       dir / ".." / "scans",
+                                       dir / ".." / "scenes",
                                        dir / ".." / "3RScan"};
   RScanLoadOptions options;
   options.limits = limits;
+  std::unordered_set<std::string> graph_only;  // scans without a cloud
   auto scenes = LoadRScanScenes(
       objects, relationships,
-      [&roots](const std::string& scan) { return FindScanCloud(roots, scan); }, options);
-  if (!scenes.ok()) {
-    if (scenes.status().code() == StatusCode::kNotFound) {
-      return scenes.status().WithContext(fmt::format(
-          "{} (clouds are looked for as <scan>/{} or <scan>/{} under {}, {}/scans, {}/scenes, "
-          "the same under its parent, and {}/../3RScan)",
-          file.string(), kRScanLabelledMeshFile, kSubscanDumpFile, dir.string(), dir.string(),
-          dir.string(), dir.string()));
-    }
-    return scenes.status();
+      [&roots, &graph_only](const std::string& scan) {
+        fs::path cloud = FindScanCloud(roots, scan);
+        if (cloud.empty()) graph_only.insert(scan);
+        return cloud;
+      },
+      options);
+  if (!scenes.ok()) return scenes.status();
+  std::vector<std::string> searched;
+  for (const fs::path& root : roots) searched.push_back(root.string());
+  for (SceneGraph& g : *scenes) {
+    if (!graph_only.contains(g.scene_id)) continue;
+    in.notes.push_back(fmt::format(
+        "scan {}: no cloud (looked for {}/{} and {}/{} under {}): loaded as a graph only",
+        g.scene_id, g.scene_id, kRScanLabelledMeshFile, g.scene_id, kSubscanDumpFile,
+        fmt::join(searched, ", ")));
+    SGALIGN_RETURN_IF_ERROR(AttachSemsegBoxes(roots, limits, g, in.notes));
   }
   in.scenes = std::move(*scenes);
   return in;
@@ -196,6 +241,15 @@ StatusOr<LoadedInput> LoadJson(const fs::path& file, const ValidationLimits& lim
   auto doc = json_io::ParseJson(text);
   if (!doc.ok()) return doc.status().WithContext(file.string());
   if (doc->is_object() && doc->contains("scans")) return LoadRScan(file, *doc, limits);
+  if (IsNodeLinkDocument(*doc)) {
+    auto scene = SceneFromNodeLinkDocument(*doc, file.stem().string(), limits);
+    if (!scene.ok()) return scene.status().WithContext(file.string());
+    LoadedInput in;
+    in.format = std::string(kFormatNodeLink);
+    in.scenes.push_back(std::move(scene->scene));
+    in.notes = std::move(scene->notes);
+    return in;
+  }
   auto scenes = SceneGraphsFromJsonDocument(*doc, limits);
   if (!scenes.ok()) return scenes.status().WithContext(file.string());
   LoadedInput in;
@@ -206,7 +260,8 @@ StatusOr<LoadedInput> LoadJson(const fs::path& file, const ValidationLimits& lim
 
 }  // namespace
 
-StatusOr<LoadedInput> LoadAnyInput(const std::filesystem::path& path, const ValidationLimits& limits) {
+StatusOr<LoadedInput> LoadAnyInput(const std::filesystem::path& path,
+                                   const ValidationLimits& limits) {
   SGALIGN_ASSIGN_OR_RETURN(std::string prefix, ReadPrefix(path, 64));
   StatusOr<LoadedInput> loaded = InvalidArgument("{}: unrecognised file format", path.string());
   const std::size_t first = prefix.find_first_not_of(" \t\r\n\xEF\xBB\xBF");

@@ -1,12 +1,16 @@
 #include "sgalign/io/rscan.h"
 
+#include <optional>
 #include <set>
 #include <system_error>
 #include <tuple>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 
 #include <fmt/format.h>
+#include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include "sgalign/core/predicates.h"
 #include "sgalign/io/file_io.h"
@@ -102,7 +106,8 @@ StatusOr<SceneObject> ReadObject(const Json& j) {
   return o;
 }
 
-StatusOr<std::vector<SceneGraph>> ScansFromObjectsJson(const Json& doc, const ValidationLimits& limits) {
+StatusOr<std::vector<SceneGraph>> ScansFromObjectsJson(const Json& doc,
+                                                       const ValidationLimits& limits) {
   SGALIGN_ASSIGN_OR_RETURN(const Json* scans, ScansOf(doc));
   std::vector<SceneGraph> graphs;
   graphs.reserve(scans->size());
@@ -235,6 +240,53 @@ void AttachCloud(LabelledCloud cloud, bool keep_scan_cloud, SceneGraph& g) {
   }
 }
 
+// Rotation whose columns are the box axes given by a semseg file: re-orthonormalised when off
+// by rounding, the third axis negated when the set is left-handed (the same box).
+StatusOr<Eigen::Matrix3f> BoxRotationFromAxes(const std::vector<float>& axes) {
+  Eigen::Matrix3d a;
+  for (int k = 0; k < 3; ++k) {
+    for (int r = 0; r < 3; ++r) a(r, k) = axes[static_cast<std::size_t>(3 * k + r)];
+  }
+  constexpr double kRoundingTolerance = 1e-2;
+  if (!a.allFinite() || ((a.transpose() * a) - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() >
+                            kRoundingTolerance) {
+    return InvalidArgument("obb.normalizedAxes: the three axes are not orthonormal");
+  }
+  if (a.determinant() < 0) a.col(2) = -a.col(2);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return (svd.matrixU() * svd.matrixV().transpose()).cast<float>().eval();
+}
+
+// One segGroup's object id and box; nullopt for a group without "obb".
+StatusOr<std::optional<std::pair<std::int32_t, ObjectBox>>> ReadSegGroup(const Json& g) {
+  if (!g.is_object()) return InvalidArgument("expected an object, found {}", json_io::TypeName(g));
+  const char* id_key = g.contains("objectId") ? "objectId" : "id";
+  if (!g.contains(id_key)) return InvalidArgument("no \"objectId\" or \"id\"");
+  SGALIGN_ASSIGN_OR_RETURN(std::int32_t id, ToInt32Loose(g[id_key], id_key));
+  if (!g.contains("obb")) return std::optional<std::pair<std::int32_t, ObjectBox>>();
+  auto box = [&]() -> StatusOr<ObjectBox> {
+    const Json& obb = g["obb"];
+    if (!obb.is_object()) {
+      return InvalidArgument("obb: expected an object, found {}", json_io::TypeName(obb));
+    }
+    for (const char* key : {"centroid", "axesLengths", "normalizedAxes"}) {
+      if (!obb.contains(key)) return InvalidArgument("obb: no \"{}\"", key);
+    }
+    ObjectBox b;
+    SGALIGN_ASSIGN_OR_RETURN(b.centre, json_io::ToVector3f(obb["centroid"], "obb.centroid"));
+    SGALIGN_ASSIGN_OR_RETURN(b.size, json_io::ToVector3f(obb["axesLengths"], "obb.axesLengths"));
+    if (!b.centre.allFinite() || !b.size.allFinite() || b.size.minCoeff() < 0.F) {
+      return InvalidArgument("obb: centroid and axesLengths must be finite, lengths >= 0");
+    }
+    SGALIGN_ASSIGN_OR_RETURN(std::vector<float> axes,
+                             json_io::ToFloats(obb["normalizedAxes"], 9, "obb.normalizedAxes"));
+    SGALIGN_ASSIGN_OR_RETURN(b.rotation, BoxRotationFromAxes(axes));
+    return b;
+  }();
+  if (!box.ok()) return box.status().WithContext(fmt::format("object {}", id));
+  return std::optional(std::pair{id, *box});
+}
+
 OrderedJson StringList(const std::vector<std::string>& words) {
   OrderedJson list = OrderedJson::array();
   for (const std::string& w : words) list.push_back(w);
@@ -242,12 +294,14 @@ OrderedJson StringList(const std::vector<std::string>& words) {
 }
 
 Status WriteJson(const std::filesystem::path& file, const OrderedJson& doc) {
-  return WriteFileAtomically(file, doc.dump(2, ' ', false, OrderedJson::error_handler_t::replace) + "\n");
+  return WriteFileAtomically(file,
+                             doc.dump(2, ' ', false, OrderedJson::error_handler_t::replace) + "\n");
 }
 
 }  // namespace
 
-Status WriteRScanObjectsJson(const std::filesystem::path& file, const std::vector<SceneGraph>& scans) {
+Status WriteRScanObjectsJson(const std::filesystem::path& file,
+                             const std::vector<SceneGraph>& scans) {
   OrderedJson list = OrderedJson::array();
   for (const SceneGraph& g : scans) {
     OrderedJson objects = OrderedJson::array();
@@ -280,9 +334,9 @@ Status WriteRScanRelationshipsJson(const std::filesystem::path& file,
         return InvalidArgument("{}: scan {}: relationship {} has predicate index {}", file.string(),
                                g.scene_id, i, r.predicate);
       }
-      rels.push_back(OrderedJson::array(
-          {r.subject_id, r.object_id, r.predicate,
-           std::string(kPredicates[static_cast<std::size_t>(r.predicate)])}));
+      rels.push_back(
+          OrderedJson::array({r.subject_id, r.object_id, r.predicate,
+                              std::string(kPredicates[static_cast<std::size_t>(r.predicate)])}));
     }
     list.push_back(OrderedJson{{"scan", g.scene_id}, {"relationships", rels}});
   }
@@ -309,6 +363,11 @@ StatusOr<std::vector<SceneGraph>> LoadRScanScenes(
   }
   for (SceneGraph& g : graphs) {
     const std::filesystem::path cloud_file = cloud_for_scan(g.scene_id);
+    if (cloud_file.empty()) {  // a graph only
+      SGALIGN_RETURN_IF_ERROR(
+          ValidateSceneGraph(g, options.limits).WithContext(objects_json.string()));
+      continue;
+    }
     std::error_code ec;
     if (!std::filesystem::exists(cloud_file, ec)) {
       return NotFound("scan {}: cloud file {} does not exist", g.scene_id, cloud_file.string());
@@ -319,9 +378,38 @@ StatusOr<std::vector<SceneGraph>> LoadRScanScenes(
                                cloud.size(), options.limits.max_total_points);
     }
     AttachCloud(std::move(cloud), options.keep_scan_cloud, g);
-    SGALIGN_RETURN_IF_ERROR(ValidateSceneGraph(g, options.limits).WithContext(objects_json.string()));
+    SGALIGN_RETURN_IF_ERROR(
+        ValidateSceneGraph(g, options.limits).WithContext(objects_json.string()));
   }
   return graphs;
+}
+
+StatusOr<std::map<std::int32_t, ObjectBox>> ReadRScanSemsegBoxes(
+    const std::filesystem::path& file) {
+  SGALIGN_ASSIGN_OR_RETURN(Json doc, ReadJsonFile(file));
+  auto read = [&doc]() -> StatusOr<std::map<std::int32_t, ObjectBox>> {
+    if (!doc.is_object() || !doc.contains("segGroups") || !doc["segGroups"].is_array()) {
+      return InvalidArgument("expected {{\"segGroups\": [...]}}");
+    }
+    const Json& groups = doc["segGroups"];
+    std::map<std::int32_t, ObjectBox> boxes;
+    for (std::size_t i = 0; i < groups.size(); ++i) {
+      auto group = ReadSegGroup(groups[i]);
+      if (!group.ok()) return group.status().WithContext(fmt::format("segGroups[{}]", i));
+      if (!*group) continue;
+      if (!boxes.emplace((*group)->first, (*group)->second).second) {
+        return InvalidArgument("segGroups[{}]: object {} has a box already", i, (*group)->first);
+      }
+    }
+    return boxes;
+  };
+  try {
+    auto boxes = read();
+    if (!boxes.ok()) return boxes.status().WithContext(file.string());
+    return boxes;
+  } catch (const Json::exception& e) {  // not expected: every access is type-checked first
+    return InvalidArgument("{}: malformed semseg JSON: {}", file.string(), e.what());
+  }
 }
 
 std::filesystem::path RScanCloudPath(const std::filesystem::path& scans_root,

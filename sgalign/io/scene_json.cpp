@@ -32,7 +32,9 @@ Status CheckKeys(const Json& j, std::initializer_list<std::string_view> allowed,
 }
 
 StatusOr<std::vector<Eigen::Vector3f>> ReadXyz(const Json& j, std::size_t max_points) {
-  if (!j.is_array()) return InvalidArgument("xyz: expected an array, found {}", json_io::TypeName(j));
+  if (!j.is_array()) {
+    return InvalidArgument("xyz: expected an array, found {}", json_io::TypeName(j));
+  }
   if (j.size() % 3 != 0) {
     return InvalidArgument("xyz: {} numbers is not a whole number of points", j.size());
   }
@@ -52,7 +54,9 @@ StatusOr<std::vector<Eigen::Vector3f>> ReadXyz(const Json& j, std::size_t max_po
 }
 
 StatusOr<std::vector<Rgb>> ReadRgb(const Json& j, std::size_t num_points) {
-  if (!j.is_array()) return InvalidArgument("rgb: expected an array, found {}", json_io::TypeName(j));
+  if (!j.is_array()) {
+    return InvalidArgument("rgb: expected an array, found {}", json_io::TypeName(j));
+  }
   if (j.size() != 3 * num_points) {
     return InvalidArgument("rgb: {} values for {} points (3 per point expected)", j.size(),
                            num_points);
@@ -81,11 +85,33 @@ StatusOr<AttributeMap> ReadAttributes(const Json& j) {
   return attributes;
 }
 
+// {"centre": [x, y, z], "size": [sx, sy, sz], "rotation": [9 numbers, row by row]}; rotation
+// optional (identity). ValidateSceneGraph checks the values.
+StatusOr<ObjectBox> ReadBox(const Json& j) {
+  if (!j.is_object()) {
+    return InvalidArgument("box: expected an object, found {}", json_io::TypeName(j));
+  }
+  SGALIGN_RETURN_IF_ERROR(CheckKeys(j, {"centre", "size", "rotation"}, "box"));
+  if (!j.contains("centre") || !j.contains("size")) {
+    return InvalidArgument("box: needs \"centre\" and \"size\"");
+  }
+  ObjectBox box;
+  SGALIGN_ASSIGN_OR_RETURN(box.centre, json_io::ToVector3f(j["centre"], "box.centre"));
+  SGALIGN_ASSIGN_OR_RETURN(box.size, json_io::ToVector3f(j["size"], "box.size"));
+  if (j.contains("rotation")) {
+    SGALIGN_ASSIGN_OR_RETURN(box.rotation,
+                             json_io::ToMatrix3fRowMajor(j["rotation"], "box.rotation"));
+  }
+  return box;
+}
+
 StatusOr<SceneObject> ReadObject(const Json& j, const ValidationLimits& limits) {
   if (!j.is_object()) return InvalidArgument("expected an object, found {}", json_io::TypeName(j));
-  SGALIGN_RETURN_IF_ERROR(CheckKeys(j, {"id", "label", "attributes", "xyz", "rgb", "global_id",
-                                        "nyu40", "eigen13", "rio27", "ply_color", "affordances"},
-                                    "object"));
+  SGALIGN_RETURN_IF_ERROR(
+      CheckKeys(j,
+                {"id", "label", "attributes", "xyz", "rgb", "centroid", "box", "global_id", "nyu40",
+                 "eigen13", "rio27", "ply_color", "affordances"},
+                "object"));
   SceneObject o;
   if (!j.contains("id")) return InvalidArgument("object without \"id\"");
   SGALIGN_ASSIGN_OR_RETURN(o.id, ToInt32(j["id"], "id"));
@@ -110,6 +136,16 @@ StatusOr<SceneObject> ReadObject(const Json& j, const ValidationLimits& limits) 
     if (!rgb.ok()) return in_object(rgb.status());
     o.points.rgb = std::move(*rgb);
   }
+  if (j.contains("centroid")) {
+    auto centroid = json_io::ToVector3f(j["centroid"], "centroid");
+    if (!centroid.ok()) return in_object(centroid.status());
+    o.centroid = *centroid;
+  }
+  if (j.contains("box")) {
+    auto box = ReadBox(j["box"]);
+    if (!box.ok()) return in_object(box.status());
+    o.box = *box;
+  }
   for (auto [key, field] : {std::pair{"global_id", &o.global_id}, std::pair{"nyu40", &o.nyu40},
                             std::pair{"eigen13", &o.eigen13}, std::pair{"rio27", &o.rio27}}) {
     if (!j.contains(key)) continue;
@@ -132,9 +168,9 @@ StatusOr<SceneObject> ReadObject(const Json& j, const ValidationLimits& limits) 
 
 StatusOr<Relationship> ReadRelationship(const Json& j) {
   if (!j.is_array() || j.size() != 3) {
-    return InvalidArgument("expected [subject, object, predicate], found {}",
-                           j.is_array() ? fmt::format("an array of {}", j.size())
-                                        : std::string(json_io::TypeName(j)));
+    return InvalidArgument(
+        "expected [subject, object, predicate], found {}",
+        j.is_array() ? fmt::format("an array of {}", j.size()) : std::string(json_io::TypeName(j)));
   }
   Relationship r;
   SGALIGN_ASSIGN_OR_RETURN(r.subject_id, ToInt32(j[0], "subject"));
@@ -207,7 +243,8 @@ StatusOr<SceneGraph> ReadSceneBody(const Json& j, bool top_level, const Validati
   }
   const Json& objects = j["objects"];
   if (objects.size() > limits.max_objects) {
-    return ResourceExhausted("{} objects exceed the limit of {}", objects.size(), limits.max_objects);
+    return ResourceExhausted("{} objects exceed the limit of {}", objects.size(),
+                             limits.max_objects);
   }
   g.objects.reserve(objects.size());
   for (std::size_t i = 0; i < objects.size(); ++i) {
@@ -323,6 +360,34 @@ void AppendRgb(std::string* out, const std::vector<Rgb>& rgb) {
   out->push_back(']');
 }
 
+void AppendVec3(std::string* out, const Eigen::Vector3f& v) {
+  out->push_back('[');
+  AppendFloat(out, v.x());
+  out->append(", ");
+  AppendFloat(out, v.y());
+  out->append(", ");
+  AppendFloat(out, v.z());
+  out->push_back(']');
+}
+
+void AppendBox(std::string* out, const ObjectBox& box) {
+  out->append("{\"centre\": ");
+  AppendVec3(out, box.centre);
+  out->append(", \"size\": ");
+  AppendVec3(out, box.size);
+  if (box.rotation != Eigen::Matrix3f::Identity()) {
+    out->append(", \"rotation\": [");
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        if (r + c > 0) out->append(", ");
+        AppendFloat(out, box.rotation(r, c));
+      }
+    }
+    out->push_back(']');
+  }
+  out->push_back('}');
+}
+
 void AppendStringList(std::string* out, const std::vector<std::string>& words) {
   out->push_back('[');
   for (std::size_t i = 0; i < words.size(); ++i) {
@@ -359,8 +424,18 @@ void AppendObject(std::string* out, const SceneObject& o) {
     out->append(",\n          \"affordances\": ");
     AppendStringList(out, o.affordances);
   }
-  out->append(",\n          \"xyz\": ");
-  AppendXyz(out, o.points.xyz);
+  if (o.centroid) {
+    out->append(",\n          \"centroid\": ");
+    AppendVec3(out, *o.centroid);
+  }
+  if (o.box) {
+    out->append(",\n          \"box\": ");
+    AppendBox(out, *o.box);
+  }
+  if (!o.points.empty()) {
+    out->append(",\n          \"xyz\": ");
+    AppendXyz(out, o.points.xyz);
+  }
   if (o.points.has_color()) {
     out->append(",\n          \"rgb\": ");
     AppendRgb(out, o.points.rgb);
@@ -370,7 +445,8 @@ void AppendObject(std::string* out, const SceneObject& o) {
 
 void AppendScene(std::string* out, const SceneGraph& g) {
   auto it = std::back_inserter(*out);
-  fmt::format_to(it, "    {{\n      \"scene_id\": {},\n      \"objects\": [", json_io::Quote(g.scene_id));
+  fmt::format_to(it, "    {{\n      \"scene_id\": {},\n      \"objects\": [",
+                 json_io::Quote(g.scene_id));
   for (std::size_t i = 0; i < g.objects.size(); ++i) {
     out->append(i > 0 ? ",\n" : "\n");
     AppendObject(out, g.objects[i]);
@@ -396,7 +472,8 @@ void AppendScene(std::string* out, const SceneGraph& g) {
       AppendRgb(out, g.scan_cloud->points.rgb);
     }
     if (!g.scan_cloud->object_ids.empty()) {
-      fmt::format_to(it, ",\n        \"object_ids\": [{}]", fmt::join(g.scan_cloud->object_ids, ","));
+      fmt::format_to(it, ",\n        \"object_ids\": [{}]",
+                     fmt::join(g.scan_cloud->object_ids, ","));
     }
     out->append("\n      }");
   }
@@ -412,7 +489,11 @@ Status CheckWritable(const SceneGraph& g) {
   };
   const std::string scene = g.scene_id.empty() ? "<unnamed scene>" : g.scene_id;
   for (const SceneObject& o : g.objects) {
-    if (!finite(o.points.xyz)) {
+    const bool placement_finite =
+        (!o.centroid || o.centroid->allFinite()) &&
+        (!o.box ||
+         (o.box->centre.allFinite() && o.box->size.allFinite() && o.box->rotation.allFinite()));
+    if (!finite(o.points.xyz) || !placement_finite) {
       return InvalidArgument("scene {}: object {} has a non-finite coordinate", scene, o.id);
     }
   }
@@ -460,7 +541,8 @@ std::string SceneGraphsToJson(const std::vector<SceneGraph>& scenes) {
     points += g.TotalObjectPoints() + (g.scan_cloud ? g.scan_cloud->points.size() : 0);
   }
   out.reserve(1024 + points * 40);
-  fmt::format_to(std::back_inserter(out), "{{\n  \"format\": \"{}\",\n  \"version\": {},\n  \"scenes\": [",
+  fmt::format_to(std::back_inserter(out),
+                 "{{\n  \"format\": \"{}\",\n  \"version\": {},\n  \"scenes\": [",
                  kSceneGraphFormatName, kSceneGraphFormatVersion);
   for (std::size_t i = 0; i < scenes.size(); ++i) {
     out.append(i > 0 ? ",\n" : "\n");
@@ -470,7 +552,8 @@ std::string SceneGraphsToJson(const std::vector<SceneGraph>& scenes) {
   return out;
 }
 
-Status WriteSceneGraphJson(const std::filesystem::path& file, const std::vector<SceneGraph>& scenes) {
+Status WriteSceneGraphJson(const std::filesystem::path& file,
+                           const std::vector<SceneGraph>& scenes) {
   for (const SceneGraph& g : scenes) {
     SGALIGN_RETURN_IF_ERROR(CheckWritable(g).WithContext(file.string()));
   }

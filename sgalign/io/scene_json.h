@@ -1,8 +1,10 @@
 // The project's own JSON scene-graph format, "sgalign-scene-graph" version 1, specified in
 // docs/scene-graph-format.md. A file holds either one scene object or a collection
 // {"format": "sgalign-scene-graph", "version": 1, "scenes": [...]}. Points are packed flat
-// arrays ("xyz": [x0, y0, z0, x1, ...]); relationships are [subject, object, predicate] with
-// the predicate as an index into kPredicates or as its name.
+// arrays ("xyz": [x0, y0, z0, x1, ...]); an object without points (a graph-only scene) may
+// carry "centroid": [x, y, z] and "box": {"centre", "size", "rotation" (9 numbers, row by row;
+// optional, identity)}; relationships are [subject, object, predicate] with the predicate as an
+// index into kPredicates or as its name.
 //
 // Readers reject unknown keys (a typo must not silently drop data), validate every scene with
 // ValidateSceneGraph(limits), reject duplicate scene ids, and never return partial results.
@@ -33,12 +35,14 @@ StatusOr<std::vector<SceneGraph>> ReadSceneGraphJson(const std::filesystem::path
                                                      const ValidationLimits& limits = {});
 
 // Coordinates are written as the shortest decimal text that reads back to the same float;
-// predicates by name; 3RScan metadata only where it is set (non-zero, non-empty). A non-finite
-// coordinate is written as null (which the reader rejects).
+// predicates by name; 3RScan metadata, "centroid", "box" (its "rotation" unless identity) and
+// "xyz" only where set (non-zero, non-empty). A non-finite coordinate is written as null (which
+// the reader rejects).
 std::string SceneGraphsToJson(const std::vector<SceneGraph>& scenes);
 
 // As SceneGraphsToJson, written atomically; INVALID_ARGUMENT (nothing written) when a scene has a
 // non-finite coordinate or a predicate index outside kPredicates.
-Status WriteSceneGraphJson(const std::filesystem::path& file, const std::vector<SceneGraph>& scenes);
+Status WriteSceneGraphJson(const std::filesystem::path& file,
+                           const std::vector<SceneGraph>& scenes);
 
 }  // namespace sgalign

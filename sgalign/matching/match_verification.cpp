@@ -28,6 +28,7 @@ std::vector<int> RowOrder(const RowMatrixXf& s, Eigen::Index i) {
 }  // namespace
 
 std::vector<float> ObjectRadii(const SceneFeatures& f) {
+  if (f.object_radii.size() == static_cast<std::size_t>(f.num_objects())) return f.object_radii;
   std::vector<float> radii(static_cast<std::size_t>(f.num_objects()), 0.F);
   if (f.object_centres.rows() != f.num_objects() || f.num_points <= 0 ||
       f.points.rows() != static_cast<Eigen::Index>(f.num_objects()) * f.num_points)

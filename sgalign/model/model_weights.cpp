@@ -91,10 +91,11 @@ StatusOr<ModelInfo> ParseInfo(const std::map<std::string, std::string>& metadata
   info.metadata = metadata;
   info.vocab_size = vocab_size;
   const std::string* variant = get("variant");
-  if (variant == nullptr || (*variant != kModelVariant && *variant != kInvariantModelVariant)) {
-    return Unimplemented("metadata \"variant\" is {}; this build runs \"{}\" and \"{}\"",
+  if (variant == nullptr || (*variant != kModelVariant && *variant != kInvariantModelVariant &&
+                             *variant != kGraphModelVariant)) {
+    return Unimplemented("metadata \"variant\" is {}; this build runs \"{}\", \"{}\" and \"{}\"",
                          variant == nullptr ? "missing" : "\"" + *variant + "\"", kModelVariant,
-                         kInvariantModelVariant);
+                         kInvariantModelVariant, kGraphModelVariant);
   }
   info.variant = *variant;
   if (const std::string* m = get("modalities")) {
@@ -243,7 +244,9 @@ SafetensorsFile ModelWeights::ToSafetensors() const {
 }
 
 FeatureFrame InputFrame(const ModelInfo& info) {
-  return info.variant == kInvariantModelVariant ? FeatureFrame::kInvariant : FeatureFrame::kWorld;
+  return info.variant == kInvariantModelVariant || info.variant == kGraphModelVariant
+             ? FeatureFrame::kInvariant
+             : FeatureFrame::kWorld;
 }
 
 FeatureOptions ModelFeatureOptions(const ModelInfo& info) {
@@ -251,6 +254,7 @@ FeatureOptions ModelFeatureOptions(const ModelInfo& info) {
   options.frame = InputFrame(info);
   if (info.num_points > 0) options.num_points = info.num_points;
   if (auto edges = ParseStructureEdges(info.structure_edges)) options.structure_edges = *edges;
+  options.graph_only = info.variant == kGraphModelVariant;
   return options;
 }
 

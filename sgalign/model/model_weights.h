@@ -39,6 +39,9 @@ inline constexpr const char* kModelFormatVersion = "1";
 inline constexpr const char* kModelVariant = "sgaligner";  // paper-faithful, world frame
 // The same architecture on pose-invariant inputs (method.md section 6, invariant_frame.h).
 inline constexpr const char* kInvariantModelVariant = "sgalign-inv";
+// The graph-only variant (graph_features.h): structure, relationships and attributes on the
+// invariant frame's structure features from object positions, for scenes without points.
+inline constexpr const char* kGraphModelVariant = "sgalign-graph";
 
 // Metadata "structure_root": the root r of the structure feature c_r - c_i that S sees.
 // kMostRelatedRoot (also when the file does not say): the exported rows as they are (root = the
@@ -64,7 +67,8 @@ struct GatWeights {
 
 // What the file's "__metadata__" says about the model.
 struct ModelInfo {
-  std::string variant = kModelVariant;     // "variant": kModelVariant or kInvariantModelVariant
+  std::string variant =
+      kModelVariant;  // "variant": kModelVariant, kInvariantModelVariant, kGraph..
   Modalities trained = Modalities::All();  // "modalities"
   int num_points = 0;                      // "num_points"; 0 when the file does not say
   int vocab_size = 0;                      // V
@@ -94,7 +98,8 @@ struct ModelWeights {
   SafetensorsFile ToSafetensors() const;
 };
 
-// The frame of the inputs a variant was trained on: kInvariant for kInvariantModelVariant.
+// The frame of the inputs a variant was trained on: kInvariant for kInvariantModelVariant and
+// kGraphModelVariant.
 FeatureFrame InputFrame(const ModelInfo& info);
 // The pre-processing the model's metadata asks for: its frame, points per object and structure
 // edges (library defaults where the file records none; Load() has already checked the names).

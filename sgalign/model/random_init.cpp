@@ -68,6 +68,11 @@ ModelWeights RandomInitWeights(const RandomInitOptions& options) {
   w.info.structure_edges = options.structure_edges;
   w.info.structure_root = options.structure_root;
   w.info.variant = options.variant;
+  if (options.variant == kGraphModelVariant) {  // no object encoder: scenes without points
+    w.info.trained = Modalities::Of(Modality::kStructure)
+                         .With(Modality::kRelationship)
+                         .With(Modality::kAttribute);
+  }
   w.info.training = fmt::format(R"({{"init": "random", "seed": {}}})", options.seed);
   return w;
 }
@@ -77,7 +82,8 @@ Status WriteRandomInitModel(const std::filesystem::path& file, const RandomInitO
     return InvalidArgument("random init: vocab_size must be at least 1, got {}",
                            options.vocab_size);
   }
-  if (options.variant != kModelVariant && options.variant != kInvariantModelVariant) {
+  if (options.variant != kModelVariant && options.variant != kInvariantModelVariant &&
+      options.variant != kGraphModelVariant) {
     return InvalidArgument("random init: unknown variant '{}'", options.variant);
   }
   if (options.num_points < 1) {

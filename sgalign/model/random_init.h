@@ -21,12 +21,13 @@ namespace sgalign::model {
 
 struct RandomInitOptions {
   std::uint64_t seed = 0;
-  int vocab_size = 164;      // the reference implementation's attribute vocabulary size
-  int num_points = 512;      // recorded in the metadata
-  std::string vocabulary;    // vocabulary file name recorded in the metadata (may be empty)
+  int vocab_size = 164;    // the reference implementation's attribute vocabulary size
+  int num_points = 512;    // recorded in the metadata
+  std::string vocabulary;  // vocabulary file name recorded in the metadata (may be empty)
   std::string structure_edges = "relationships";
-  std::string structure_root;           // "" (not recorded), kMostRelatedRoot or kCentroidRoot
-  std::string variant = kModelVariant;  // or kInvariantModelVariant
+  std::string structure_root;  // "" (not recorded), kMostRelatedRoot or kCentroidRoot
+  // Or kInvariantModelVariant, or kGraphModelVariant (trained modalities S,R,A).
+  std::string variant = kModelVariant;
 };
 
 ModelWeights RandomInitWeights(const RandomInitOptions& options);

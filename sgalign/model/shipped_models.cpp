@@ -31,7 +31,8 @@ std::vector<fs::path> ShippedModelDirs() {
 std::vector<fs::path> FindShippedModels(const std::vector<fs::path>& dirs) {
   std::vector<fs::path> found;
   for (const fs::path& dir : dirs) {
-    for (const std::string_view name : {kShippedInvariantModelFile, kShippedWorldModelFile}) {
+    for (const std::string_view name :
+         {kShippedInvariantModelFile, kShippedWorldModelFile, kShippedGraphModelFile}) {
       std::error_code ec;
       if (!fs::is_regular_file(dir / name, ec)) continue;
       fs::path file = fs::weakly_canonical(dir / name, ec);

@@ -5,6 +5,7 @@
 //   models: in the first of ShippedModelDirs() that holds any of them
 //     sgalign-inv.safetensors   the pose-invariant variant: the default
 //     sgaligner.safetensors     the paper-faithful (world-frame) variant
+//     sgalign-graph.safetensors the graph-only variant (scenes without points)
 //   vocabulary: the file the model's metadata names ("vocabulary"), next to the model or in
 //     ../data/vocab/ beside the model's folder (the repository's layout: models/ and
 //     data/vocab/), else attributes.txt next to the model.
@@ -24,6 +25,7 @@ namespace sgalign::model {
 // The shipped models' file names, the default first.
 inline constexpr std::string_view kShippedInvariantModelFile = "sgalign-inv.safetensors";
 inline constexpr std::string_view kShippedWorldModelFile = "sgaligner.safetensors";
+inline constexpr std::string_view kShippedGraphModelFile = "sgalign-graph.safetensors";
 
 // `models/` under the working directory, then the source tree's `models/` as seen from a binary
 // in the build tree (<exe>/../../models), then an installed layout (<exe>/../share/sgalign/models).

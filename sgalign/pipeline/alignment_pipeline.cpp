@@ -173,21 +173,33 @@ class SgalignerPipeline final : public AlignmentPipeline {
       return InvalidArgument("unknown model variant '{}' (this server has '{}')",
                              options.model_variant, model_->info().variant);
     }
-    SGALIGN_ASSIGN_OR_RETURN(model::Modalities modalities,
+    SGALIGN_ASSIGN_OR_RETURN(model::Modalities requested,
                              model::Modalities::Parse(options.modalities));
+    for (const SceneGraph* scene : {&source, &reference}) {
+      if (!feature_options_.graph_only && scene->IsGraphOnly()) {
+        return FailedPrecondition(
+            "scene '{}' is a graph only (no object has points); model variant '{}' needs points: "
+            "the graph-only model ({}) aligns it",
+            scene->scene_id, model_->info().variant, model::kGraphModelVariant);
+      }
+    }
     AlignOptions resolved = options;
     if (!resolved.min_similarity) {
       resolved.min_similarity = DefaultMinSimilarity(model_->info().variant);
     }
-    SGALIGN_ASSIGN_OR_RETURN(const MatchVerificationConfig verification,
-                             MatchVerificationConfigFromOptions(resolved));
-
     const Clock::time_point start = Clock::now();
     // One fingerprint per scene, for both models' feature caches.
     const std::uint64_t src_key = SceneFingerprint(source);
     const std::uint64_t ref_key = SceneFingerprint(reference);
     SGALIGN_ASSIGN_OR_RETURN(auto src, Features(source, src_key, feature_options_, cache_));
     SGALIGN_ASSIGN_OR_RETURN(auto ref, Features(reference, ref_key, feature_options_, cache_));
+    // Graph-only scenes whose objects are not all placed have no geometry to verify.
+    const bool placed = src->object_centres.rows() == src->num_objects() &&
+                        ref->object_centres.rows() == ref->num_objects();
+    if (!placed) resolved.verify = false;
+    SGALIGN_ASSIGN_OR_RETURN(const model::Modalities modalities, Usable(requested, placed));
+    SGALIGN_ASSIGN_OR_RETURN(const MatchVerificationConfig verification,
+                             MatchVerificationConfigFromOptions(resolved));
     // The paper-faithful model sees both scenes relative to the source's centre (method.md 2).
     const Eigen::Vector3f origin = src->centre;
     model::SceneEmbeddings src_emb;
@@ -198,6 +210,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
         model_->Embed(*ref, origin, modalities, &ref_emb).WithContext("reference"));
     AlignResult result;
     result.min_similarity = *resolved.min_similarity;
+    result.modalities_used = modalities.ToString();
     result.embed_ms = MillisecondsSince(start);
 
     const Clock::time_point match_start = Clock::now();
@@ -218,13 +231,14 @@ class SgalignerPipeline final : public AlignmentPipeline {
     SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching verified,
                              VerifyAndAssign(sim.src_ref, src->object_centres, ref->object_centres,
                                              verification, src_radii, ref_radii));
-    ApplyVerification(verified, *src, *ref, options, &result);
+    ApplyVerification(verified, *src, *ref, resolved, &result);
     result.trace.first_pass_matches = result.matches;
     result.trace.first_pass_assignment = result.assignment;
     result.trace.first_pass_transform = result.coarse_transform;
     result.trace.first_pass_verified = result.verified;
     result.verify_ms = MillisecondsSince(verify_start);
-    if (options.refine && verified.verified) {
+    // The pose search refines on points; graph-only features have none.
+    if (options.refine && verified.verified && !feature_options_.graph_only) {
       SGALIGN_RETURN_IF_ERROR(Search({source, src_key}, {reference, ref_key}, *src, *ref, sim,
                                      verified, modalities, verification, options, &result));
     }
@@ -251,6 +265,11 @@ class SgalignerPipeline final : public AlignmentPipeline {
       return result;
     }
     SGALIGN_ASSIGN_OR_RETURN(AlignResult aligned, Align(source, reference, options.align));
+    if (feature_options_.graph_only) {
+      RegistrationResult result = RegisterFromCentres(aligned, options);
+      result.elapsed_ms = MillisecondsSince(start);
+      return result;
+    }
     SGALIGN_ASSIGN_OR_RETURN(RegistrationResult result,
                              RegisterAligned(source, reference, aligned, options, config));
     if (!result.success && options.full_cloud_fallback && aligned.overlapping) {
@@ -276,6 +295,25 @@ class SgalignerPipeline final : public AlignmentPipeline {
   }
 
  private:
+  // The modalities of `requested` this model can use: a point model runs what is asked (the
+  // model refuses what it was not trained with); the graph-only model runs those it has, S only
+  // when every object is placed.
+  StatusOr<model::Modalities> Usable(model::Modalities requested, bool placed) const {
+    if (!feature_options_.graph_only) return requested;
+    model::Modalities usable;
+    for (const model::Modality m : model::kModalityOrder) {
+      if (!requested.Has(m) || !model_->info().trained.Has(m)) continue;
+      if (m == model::Modality::kStructure && !placed) continue;
+      usable = usable.With(m);
+    }
+    if (usable.empty()) {
+      return InvalidArgument("modalities {}: the graph-only model has {}{}", requested.ToString(),
+                             model_->info().trained.ToString(),
+                             placed ? "" : " and the scenes' objects have no positions (no S)");
+    }
+    return usable;
+  }
+
   // The registration from an alignment, cheapest first: object-level ICP from the pose search's
   // transform (verified pairs), else the paper's fit on descriptors of the top-K matches.
   StatusOr<RegistrationResult> RegisterAligned(const SceneGraph& source,
@@ -316,6 +354,31 @@ class SgalignerPipeline final : public AlignmentPipeline {
     r.verified = aligned.verified;
     if (aligned.verified) r.coarse_transform = aligned.coarse_transform;
     if (!r.success) r.failure_reason = why + r.failure_reason;
+    return r;
+  }
+
+  // Graph-only scenes: the verified fit of the matched object centres is the answer (there are
+  // no points to refine it on or to fit descriptors to).
+  static RegistrationResult RegisterFromCentres(const AlignResult& aligned,
+                                                const RegisterOptions& options) {
+    RegistrationResult r;
+    r.seed = RegistrationSeed::kObjectCentres;
+    r.verified = aligned.verified;
+    r.coarse_transform = aligned.coarse_transform;
+    const std::vector<ObjectMatch> pairs =
+        RegistrationObjectPairs(aligned, options.align.assignment, options.align.top_k);
+    r.matches_used = MatchesUsed(aligned, pairs);
+    r.inliers = aligned.consistent_assigned;
+    r.correspondences = static_cast<int>(pairs.size());
+    if (aligned.verified) {
+      r.success = true;
+      r.transform = aligned.coarse_transform;
+    } else {
+      r.failure_reason =
+          "graph-only scenes: the matched object centres did not verify" +
+          (aligned.verification_failure.empty() ? std::string()
+                                                : " (" + aligned.verification_failure + ")");
+    }
     return r;
   }
 

@@ -47,6 +47,17 @@ std::uint64_t SceneFingerprint(const SceneGraph& graph) {
     if (!o.points.xyz.empty()) {
       h.Bytes(o.points.xyz.data(), o.points.xyz.size() * sizeof(Eigen::Vector3f));
     }
+    // A graph-only object's placement (hashed only when set: scenes with points keep their keys).
+    if (o.centroid) {
+      h.String("centroid");
+      h.Bytes(o.centroid->data(), sizeof(float) * 3);
+    }
+    if (o.box) {
+      h.String("box");
+      h.Bytes(o.box->centre.data(), sizeof(float) * 3);
+      h.Bytes(o.box->size.data(), sizeof(float) * 3);
+      h.Bytes(o.box->rotation.data(), sizeof(float) * 9);
+    }
   }
   h.Value(graph.relationships.size());
   for (const Relationship& r : graph.relationships) {

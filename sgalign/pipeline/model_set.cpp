@@ -31,7 +31,8 @@ class ModelSet final : public AlignmentPipeline {
 
   StatusOr<AlignResult> Align(const SceneGraph& source, const SceneGraph& reference,
                               const AlignOptions& options) const override {
-    SGALIGN_ASSIGN_OR_RETURN(const AlignmentPipeline* pipeline, Pick(options.model_variant));
+    SGALIGN_ASSIGN_OR_RETURN(const AlignmentPipeline* pipeline,
+                             PickFor(options.model_variant, source, reference));
     AlignOptions chosen = options;
     chosen.model_variant = pipeline->model_variant();
     return pipeline->Align(source, reference, chosen);
@@ -39,7 +40,8 @@ class ModelSet final : public AlignmentPipeline {
 
   StatusOr<RegistrationResult> Register(const SceneGraph& source, const SceneGraph& reference,
                                         const RegisterOptions& options) const override {
-    SGALIGN_ASSIGN_OR_RETURN(const AlignmentPipeline* pipeline, Pick(options.align.model_variant));
+    SGALIGN_ASSIGN_OR_RETURN(const AlignmentPipeline* pipeline,
+                             PickFor(options.align.model_variant, source, reference));
     RegisterOptions chosen = options;
     chosen.align.model_variant = pipeline->model_variant();
     return pipeline->Register(source, reference, chosen);
@@ -53,6 +55,18 @@ class ModelSet final : public AlignmentPipeline {
   }
 
  private:
+  // With no variant asked for, a pair with a graph-only scene goes to the graph-only model when
+  // the set has one (else to the default, which says why it cannot run it).
+  StatusOr<const AlignmentPipeline*> PickFor(const std::string& variant, const SceneGraph& source,
+                                             const SceneGraph& reference) const {
+    if (variant.empty() && (source.IsGraphOnly() || reference.IsGraphOnly())) {
+      for (const auto& p : pipelines_) {
+        if (p->model_variant() == model::kGraphModelVariant) return p.get();
+      }
+    }
+    return Pick(variant);
+  }
+
   StatusOr<const AlignmentPipeline*> Pick(const std::string& variant) const {
     if (variant.empty()) return pipelines_[default_index_].get();
     for (const auto& p : pipelines_) {

@@ -43,15 +43,21 @@ enum class VerificationModel {
 // The similarity floor of the assignment when AlignOptions::min_similarity is unset.
 inline constexpr float kDefaultMinSimilarity = 0.4F;           // variant "sgaligner"
 inline constexpr float kInvariantDefaultMinSimilarity = 0.6F;  // variant "sgalign-inv"
+inline constexpr float kGraphDefaultMinSimilarity = 0.6F;      // variant "sgalign-graph"
 // The floor for a model variant when the options leave it unset.
 inline float DefaultMinSimilarity(std::string_view variant) {
-  return variant == model::kInvariantModelVariant ? kInvariantDefaultMinSimilarity
-                                                  : kDefaultMinSimilarity;
+  if (variant == model::kInvariantModelVariant) return kInvariantDefaultMinSimilarity;
+  if (variant == model::kGraphModelVariant) return kGraphDefaultMinSimilarity;
+  return kDefaultMinSimilarity;
 }
 
 struct AlignOptions {
-  int top_k = 2;              // candidates reported per source node
-  std::string model_variant;  // empty = the service default
+  int top_k = 2;  // candidates reported per source node
+  // Empty = the service default, or the graph-only model ("sgalign-graph") when a scene of the
+  // pair is a graph only (SceneGraph::IsGraphOnly) and the service has it.
+  std::string model_variant;
+  // The modalities to use, of those the model has (AlignResult::modalities_used says which
+  // were): the graph-only model has no P, and without object positions no S either.
   std::string modalities = "P,S,R,A";
   float overlap_threshold = 0.6F;  // on the alignment score xi (method.md section 5)
 
@@ -162,6 +168,8 @@ struct AlignResult {
   // included, is refine_ms, part of match_ms).
   bool refined = false;
   double refine_ms = 0.0;
+  // The modalities the embeddings used ("P,S,R,A"; "S,R,A" for graph-only scenes).
+  std::string modalities_used;
   AlignTrace trace;
 };
 

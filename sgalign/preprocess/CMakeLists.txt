@@ -6,7 +6,7 @@ sgalign_library(sgalign_preprocess
   SOURCES deterministic_random.cpp farthest_point_sampling.cpp fps_kernel.cpp convex_hull.cpp
           quickhull.cpp qhull_corners.cpp
           kept_relationships.cpp structure_graph.cpp invariant_frame.cpp relationship_histogram.cpp
-          attribute_vocabulary.cpp scene_features_builder.cpp feature_set_builder.cpp
+          attribute_vocabulary.cpp scene_features_builder.cpp graph_features.cpp feature_set_builder.cpp
           feature_export.cpp
   PUBLIC_DEPS sgalign_core Eigen3::Eigen
   PRIVATE_DEPS sgalign_io Qhull::qhull_r nlohmann_json::nlohmann_json Threads::Threads)

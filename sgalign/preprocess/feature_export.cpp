@@ -33,8 +33,8 @@ Status ValidateScene(const SceneFeatures& f, std::size_t index, int num_points, 
     return fail(fmt::format("{} points per object, the set has {}", f.num_points, num_points));
   }
   if (f.points.rows() != n * num_points) {
-    return fail(fmt::format("{} point rows for {} objects of {} points", f.points.rows(), n,
-                            num_points));
+    return fail(
+        fmt::format("{} point rows for {} objects of {} points", f.points.rows(), n, num_points));
   }
   if (f.structure.rows() != n) return fail("structure rows differ from the object count");
   if (f.relationships.rows() != n || f.relationships.cols() != kNumPredicates) {
@@ -101,6 +101,8 @@ Json OptionsJson(const FeatureOptions& o) {
   j["histogram_unrelated_as_none"] = o.histogram.count_unrelated_as_none;
   j["seed"] = o.seed;
   j["frame"] = std::string(FeatureFrameName(o.frame));
+  // Written only for graph-only sets, so that point sets stay as they were.
+  if (o.graph_only) j["geometry"] = "centres";
   return j;
 }
 
@@ -183,9 +185,8 @@ Status WriteArrays(const fs::path& dir, const FeatureSet& set) {
   }
   SGALIGN_RETURN_IF_ERROR(WriteNpyFloat32(dir / "centres.npy", {s, 3}, centres));
   SGALIGN_RETURN_IF_ERROR(WriteNpyFloat32(dir / "structure.npy", {total, 3}, structure));
-  SGALIGN_RETURN_IF_ERROR(WriteNpyFloat32(dir / "relationships.npy",
-                                          {total, static_cast<std::size_t>(kNumPredicates)},
-                                          relationships));
+  SGALIGN_RETURN_IF_ERROR(WriteNpyFloat32(
+      dir / "relationships.npy", {total, static_cast<std::size_t>(kNumPredicates)}, relationships));
   SGALIGN_RETURN_IF_ERROR(WriteNpyFloat32(dir / "attributes.npy", {total, v}, attributes));
   SGALIGN_RETURN_IF_ERROR(WriteNpyInt32(dir / "object_ids.npy", {total}, object_ids));
   SGALIGN_RETURN_IF_ERROR(WriteNpyInt32(dir / "edges.npy", {total_edges, 2}, edges));
@@ -219,8 +220,10 @@ Status WriteFeatureSet(const fs::path& dir, const FeatureSet& set) {
   std::error_code ec;
   const bool exists = fs::exists(dir, ec);
   if (exists && (!fs::is_directory(dir, ec) || !IsReplaceable(dir))) {
-    return FailedPrecondition("{} exists and is not an (empty or) feature-set directory; "
-                              "refusing to replace it", dir.string());
+    return FailedPrecondition(
+        "{} exists and is not an (empty or) feature-set directory; "
+        "refusing to replace it",
+        dir.string());
   }
   fs::path parent = dir.parent_path();
   if (parent.empty()) parent = ".";
@@ -298,7 +301,8 @@ StatusOr<NpyArray> ReadArray(const fs::path& file, std::string_view descr,
   }
   if (!match) {
     std::string want;
-    for (const auto e : expected) want += (want.empty() ? "" : ", ") + (e < 0 ? "*" : std::to_string(e));
+    for (const auto e : expected)
+      want += (want.empty() ? "" : ", ") + (e < 0 ? "*" : std::to_string(e));
     std::string got;
     for (const auto e : a.shape) got += (got.empty() ? "" : ", ") + std::to_string(e);
     return InvalidArgument("{}: shape ({}), expected ({})", file.string(), got, want);
@@ -318,7 +322,8 @@ StatusOr<FeatureOptions> ParseOptions(const nlohmann::json& j) {
   o.min_object_points = j.at("min_object_points").get<std::size_t>();
   o.min_objects = j.at("min_objects").get<int>();
   const auto edges = ParseStructureEdges(j.at("structure_edges").get<std::string>());
-  if (!edges) return InvalidArgument("unknown structure_edges '{}'", j.at("structure_edges").dump());
+  if (!edges)
+    return InvalidArgument("unknown structure_edges '{}'", j.at("structure_edges").dump());
   o.structure_edges = *edges;
   const auto direction = ParseHistogramDirection(j.at("histogram_direction").get<std::string>());
   if (!direction) {
@@ -332,6 +337,11 @@ StatusOr<FeatureOptions> ParseOptions(const nlohmann::json& j) {
   const auto parsed_frame = ParseFeatureFrame(frame);
   if (!parsed_frame) return InvalidArgument("unknown frame '{}' (world or invariant)", frame);
   o.frame = *parsed_frame;
+  const std::string geometry = j.value("geometry", std::string("points"));
+  if (geometry != "points" && geometry != "centres") {
+    return InvalidArgument("unknown geometry '{}' (points or centres)", geometry);
+  }
+  o.graph_only = geometry == "centres";
   return o;
 }
 
@@ -355,8 +365,8 @@ StatusOr<FeatureSet> ParseIndex(const std::string& text, const std::string& wher
     }
     const int version = j.at("version").get<int>();
     if (version != kFeatureSetVersion) {
-      return InvalidArgument("{}: version {} is not supported (this build reads version {})",
-                             where, version, kFeatureSetVersion);
+      return InvalidArgument("{}: version {} is not supported (this build reads version {})", where,
+                             version, kFeatureSetVersion);
     }
     set.num_points = j.at("num_points").get<int>();
     set.vocabulary = j.at("vocabulary").get<std::string>();
@@ -418,9 +428,9 @@ StatusOr<FeatureSet> ReadFeatureSet(const fs::path& dir) {
   const auto t = static_cast<std::int64_t>(total);
   const auto p = static_cast<std::int64_t>(set.num_points);
   SGALIGN_ASSIGN_OR_RETURN(const NpyArray points, ReadArray(dir / "points.npy", "<f4", {t, p, 3}));
-  SGALIGN_ASSIGN_OR_RETURN(const NpyArray centres,
-                           ReadArray(dir / "centres.npy", "<f4",
-                                     {static_cast<std::int64_t>(ranges.size()), 3}));
+  SGALIGN_ASSIGN_OR_RETURN(
+      const NpyArray centres,
+      ReadArray(dir / "centres.npy", "<f4", {static_cast<std::int64_t>(ranges.size()), 3}));
   SGALIGN_ASSIGN_OR_RETURN(const NpyArray structure,
                            ReadArray(dir / "structure.npy", "<f4", {t, 3}));
   SGALIGN_ASSIGN_OR_RETURN(const NpyArray relationships,
@@ -429,9 +439,9 @@ StatusOr<FeatureSet> ReadFeatureSet(const fs::path& dir) {
                            ReadArray(dir / "attributes.npy", "<f4", {t, set.vocab_size}));
   SGALIGN_ASSIGN_OR_RETURN(const NpyArray object_ids,
                            ReadArray(dir / "object_ids.npy", "<i4", {t}));
-  SGALIGN_ASSIGN_OR_RETURN(const NpyArray edges,
-                           ReadArray(dir / "edges.npy", "<i4",
-                                     {static_cast<std::int64_t>(total_edges), 2}));
+  SGALIGN_ASSIGN_OR_RETURN(
+      const NpyArray edges,
+      ReadArray(dir / "edges.npy", "<i4", {static_cast<std::int64_t>(total_edges), 2}));
 
   const float* pts = As<float>(points);
   const float* ctr = As<float>(centres);
@@ -454,10 +464,10 @@ StatusOr<FeatureSet> ReadFeatureSet(const fs::path& dir) {
     f.points = Eigen::Map<const RowPoints>(pts + r.object_offset * np * 3, n * set.num_points, 3);
     f.centre = Eigen::Map<const Eigen::Vector3f>(ctr + 3 * i);
     f.structure = Eigen::Map<const RowPoints>(str + r.object_offset * 3, n, 3);
-    f.relationships = Eigen::Map<const RowMatrixXf>(rel + r.object_offset * kNumPredicates, n,
-                                                    kNumPredicates);
-    f.attributes = Eigen::Map<const RowMatrixXf>(att + r.object_offset * v, n,
-                                                 static_cast<Eigen::Index>(v));
+    f.relationships =
+        Eigen::Map<const RowMatrixXf>(rel + r.object_offset * kNumPredicates, n, kNumPredicates);
+    f.attributes =
+        Eigen::Map<const RowMatrixXf>(att + r.object_offset * v, n, static_cast<Eigen::Index>(v));
     f.edges.resize(r.num_edges);
     for (std::size_t e = 0; e < r.num_edges; ++e) {
       f.edges[e] = {edg[2 * (r.edge_offset + e)], edg[2 * (r.edge_offset + e) + 1]};

@@ -65,7 +65,8 @@ StatusOr<FeatureSet> BuildFeatureSet(std::span<const SceneGraph> scenes,
 
   FeatureSetReport rep;
   FeatureSet set;
-  set.num_points = options.features.num_points;
+  set.num_points =
+      options.features.graph_only ? 1 : options.features.num_points;  // graph: one each
   set.vocabulary = vocab.Identity();
   set.vocab_size = vocab.size();
   for (const AttributeTerm& t : vocab.terms()) set.vocabulary_terms.push_back(t.ToString());
@@ -88,7 +89,8 @@ StatusOr<FeatureSet> BuildFeatureSet(std::span<const SceneGraph> scenes,
 
   auto rows_of = [](const SceneFeatures& f) {
     std::unordered_map<std::int32_t, int> rows;
-    for (int r = 0; r < f.num_objects(); ++r) rows.emplace(f.object_ids[static_cast<std::size_t>(r)], r);
+    for (int r = 0; r < f.num_objects(); ++r)
+      rows.emplace(f.object_ids[static_cast<std::size_t>(r)], r);
     return rows;
   };
   for (const ScenePairSpec& spec : pairs) {

@@ -24,8 +24,8 @@ using RowPoints = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
 struct SceneFeatures {
   std::string scene_id;
-  std::vector<std::int32_t> object_ids;  // kept objects, in row order
-  int num_points = 512;                  // sampled points per object
+  std::vector<std::int32_t> object_ids;       // kept objects, in row order
+  int num_points = 512;                       // sampled points per object
   FeatureFrame frame = FeatureFrame::kWorld;  // a model runs only on features of its own frame
 
   // (num_objects * num_points) x 3, world frame (the frame the scene was given in): object i's
@@ -49,6 +49,9 @@ struct SceneFeatures {
   // Directed edges of the structure graph as (source row, target row); no self-loops (the GAT
   // layers add them). Message passing goes from source to target.
   std::vector<std::array<std::int32_t, 2>> edges;
+  // Graph-only features (graph_features.h): each object's radius from its box or points, for
+  // the verification's size allowance; empty otherwise (ObjectRadii takes it from the samples).
+  std::vector<float> object_radii;
 
   int num_objects() const { return static_cast<int>(object_ids.size()); }
 };

@@ -9,6 +9,7 @@
 #include "sgalign/core/predicates.h"
 #include "sgalign/preprocess/convex_hull.h"
 #include "sgalign/preprocess/deterministic_random.h"
+#include "sgalign/preprocess/graph_features.h"
 #include "sgalign/preprocess/kept_relationships.h"
 
 namespace sgalign {
@@ -20,8 +21,7 @@ constexpr int kMaxSampledPoints = 1 << 16;
 
 Status ValidateFeatureOptions(const FeatureOptions& options) {
   if (options.num_points < 1 || options.num_points > kMaxSampledPoints) {
-    return InvalidArgument("num_points {} is outside 1..{}", options.num_points,
-                           kMaxSampledPoints);
+    return InvalidArgument("num_points {} is outside 1..{}", options.num_points, kMaxSampledPoints);
   }
   if (options.min_objects < 1) {
     return InvalidArgument("min_objects {} must be at least 1", options.min_objects);
@@ -35,6 +35,7 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
   const std::string scene = graph.scene_id.empty() ? "<unnamed scene>" : graph.scene_id;
   auto in_scene = [&scene](const Status& s) { return s.WithContext("scene " + scene); };
   SGALIGN_RETURN_IF_ERROR(ValidateFeatureOptions(options));
+  if (options.graph_only) return BuildGraphFeatures(graph, vocab, options, report);
 
   // Kept objects, in scene order (method.md: "drop objects with fewer than 50 points").
   FeatureReport rep;
@@ -55,19 +56,18 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
   }
   if (kept.size() < static_cast<std::size_t>(options.min_objects)) {
     return in_scene(FailedPrecondition(
-        "only {} of {} objects have at least {} points; a scene needs {} such objects",
-        kept.size(), graph.objects.size(), options.min_object_points, options.min_objects));
+        "only {} of {} objects have at least {} points; a scene needs {} such objects", kept.size(),
+        graph.objects.size(), options.min_object_points, options.min_objects));
   }
 
   KeptRelationshipCounts counts;
-  SGALIGN_ASSIGN_OR_RETURN(
-      const std::vector<RowRelationship> relationships,
-      [&]() -> StatusOr<std::vector<RowRelationship>> {
-        auto r = KeptRelationships(graph.relationships, row_of_id, rep.dropped_object_ids,
-                                   &counts);
-        if (!r.ok()) return in_scene(r.status());
-        return r;
-      }());
+  SGALIGN_ASSIGN_OR_RETURN(const std::vector<RowRelationship> relationships,
+                           [&]() -> StatusOr<std::vector<RowRelationship>> {
+                             auto r = KeptRelationships(graph.relationships, row_of_id,
+                                                        rep.dropped_object_ids, &counts);
+                             if (!r.ok()) return in_scene(r.status());
+                             return r;
+                           }());
 
   const auto num_objects = static_cast<std::int32_t>(kept.size());
   const auto num_points = static_cast<Eigen::Index>(options.num_points);
@@ -94,15 +94,15 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
     barycentres[static_cast<std::size_t>(row)] = hull->barycentre;
     if (hull->shape != HullShape::kPolyhedron) ++rep.degenerate_hulls;
 
-    auto samples = FarthestPointSample(
-        xyz, options.num_points, ObjectSamplingSeed(options.seed, graph.scene_id, object.id));
+    auto samples = FarthestPointSample(xyz, options.num_points,
+                                       ObjectSamplingSeed(options.seed, graph.scene_id, object.id));
     if (!samples.ok()) {
       return in_scene(samples.status().WithContext(fmt::format("object {}", object.id)));
     }
     const Eigen::Index base = row * num_points;
     for (Eigen::Index k = 0; k < num_points; ++k) {
-      f.points.row(base + k) = xyz[static_cast<std::size_t>((*samples)[static_cast<std::size_t>(k)])]
-                                   .transpose();
+      f.points.row(base + k) =
+          xyz[static_cast<std::size_t>((*samples)[static_cast<std::size_t>(k)])].transpose();
     }
     if (options.frame == FeatureFrame::kInvariant) {
       ToCanonicalFrame(ObjectCanonicalFrame(xyz), &f.points, base, num_points);

@@ -35,11 +35,15 @@ struct FeatureOptions {
   std::size_t min_object_points = 50;      // objects with fewer points are dropped
   int min_objects = 2;                     // scenes with fewer kept objects are rejected
   StructureEdges structure_edges = StructureEdges::kComplete;  // the reference's choice
-  HistogramOptions histogram;              // outgoing, no "none" supplement
-  std::uint64_t seed = 0;                  // sampling seed (see ObjectSamplingSeed)
+  HistogramOptions histogram;                                  // outgoing, no "none" supplement
+  std::uint64_t seed = 0;  // sampling seed (see ObjectSamplingSeed)
   // kWorld: the paper's inputs. kInvariant: each object's samples in its canonical frame,
   // the distance/height structure features and centre = 0 (invariant_frame.h).
   FeatureFrame frame = FeatureFrame::kWorld;
+  // Objects placed by their position instead of sampled points, every object kept, one
+  // "sample" each (graph_features.h): the graph-only model's input. num_points and
+  // min_object_points are then unused.
+  bool graph_only = false;
 };
 
 // INVALID_ARGUMENT for out-of-range options (num_points < 1 or > 65536, min_objects < 1).
@@ -49,11 +53,11 @@ Status ValidateFeatureOptions(const FeatureOptions& options);
 struct FeatureReport {
   std::vector<std::int32_t> dropped_object_ids;  // too few points, in scene order
   std::int32_t root_object_id = 0;
-  int unknown_attribute_words = 0;               // words not in the vocabulary (ignored)
-  std::size_t relationships_kept = 0;            // distinct triples between kept objects
-  std::size_t relationships_duplicate = 0;       // repeated triples (counted once)
-  std::size_t relationships_dropped = 0;         // with a dropped end
-  int degenerate_hulls = 0;                      // barycentres from the flat/line/point fallback
+  int unknown_attribute_words = 0;          // words not in the vocabulary (ignored)
+  std::size_t relationships_kept = 0;       // distinct triples between kept objects
+  std::size_t relationships_duplicate = 0;  // repeated triples (counted once)
+  std::size_t relationships_dropped = 0;    // with a dropped end
+  int degenerate_hulls = 0;                 // barycentres from the flat/line/point fallback
 };
 
 // Errors (never a partial result):

@@ -6,7 +6,7 @@ set_property(DIRECTORY PROPERTY LABELS io)
 
 sgalign_test(io_test
   SOURCES scene_json_test.cpp ply_test.cpp npy_test.cpp rscan_test.cpp labelled_cloud_test.cpp
-          load_any_test.cpp class_names_test.cpp
+          load_any_test.cpp class_names_test.cpp node_link_test.cpp
   DEPS sgalign_io)
 
 # The `sgalign inspect` command on the committed fixtures.
@@ -38,8 +38,13 @@ if(TARGET sgalign)
            COMMAND $<TARGET_FILE:sgalign> inspect ${SGALIGN_IO_DATA}/rscan/objects.json
                    ${SGALIGN_IO_DATA}/io/truncated.ply)
   set_tests_properties(io_inspect_exits_1_on_a_bad_file PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME io_inspect_shows_where_graph_only_objects_are
+           COMMAND $<TARGET_FILE:sgalign> inspect ${SGALIGN_IO_DATA}/io/node-link-example.json)
+  set_tests_properties(io_inspect_shows_where_graph_only_objects_are PROPERTIES PASS_REGULAR_EXPRESSION
+    "node-link, 1 scene.*scene office-graph: 4 objects, 0 points, 5 relationships.*graph only: 2 objects with a centroid, 2 objects with a box.*table 3: at \\(1.500, 1.200, 0.400\\), box 1.200 x 0.800 x 0.800 m")
   set_tests_properties(io_inspect_reads_3dssg_fixture
     io_inspect_prints_json_for_labelled_ply_and_data_npy io_inspect_names_the_truncated_file
     io_inspect_exits_1_on_a_bad_file io_inspect_names_data_npy_objects_by_class
+    io_inspect_shows_where_graph_only_objects_are
     PROPERTIES LABELS cli)
 endif()

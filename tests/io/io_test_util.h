@@ -2,6 +2,7 @@
 // writes, and small scene graphs with every field set.
 #pragma once
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -115,6 +116,35 @@ inline void ExpectCloudsEqual(const PointCloud& expected, const PointCloud& actu
   EXPECT_EQ(expected.rgb, actual.rgb);
 }
 
+// A graph-only object (no points): a centroid and an oriented box (30 degrees about z).
+inline SceneObject MakePlacedObject(std::int32_t id, std::string label, float x) {
+  SceneObject o;
+  o.id = id;
+  o.label = std::move(label);
+  o.centroid = Eigen::Vector3f(x, 0.25F, 0.5F);
+  ObjectBox box;
+  box.centre = Eigen::Vector3f(x, 0.25F, 0.45F);
+  box.size = Eigen::Vector3f(0.6F, 0.4F, 0.9F);
+  const float c = std::cos(0.5235988F);
+  const float s = std::sin(0.5235988F);
+  box.rotation << c, -s, 0.F, s, c, 0.F, 0.F, 0.F, 1.F;
+  o.box = box;
+  return o;
+}
+
+inline void ExpectPlacementEqual(const SceneObject& e, const SceneObject& a) {
+  ASSERT_EQ(e.centroid.has_value(), a.centroid.has_value()) << "object " << e.id;
+  if (e.centroid) {
+    EXPECT_EQ(*e.centroid, *a.centroid) << "object " << e.id;
+  }
+  ASSERT_EQ(e.box.has_value(), a.box.has_value()) << "object " << e.id;
+  if (e.box) {
+    EXPECT_EQ(e.box->centre, a.box->centre) << "object " << e.id;
+    EXPECT_EQ(e.box->size, a.box->size) << "object " << e.id;
+    EXPECT_EQ(e.box->rotation, a.box->rotation) << "object " << e.id;
+  }
+}
+
 inline void ExpectObjectsEqual(const SceneObject& e, const SceneObject& a) {
   EXPECT_EQ(e.id, a.id);
   EXPECT_EQ(e.label, a.label);
@@ -125,6 +155,7 @@ inline void ExpectObjectsEqual(const SceneObject& e, const SceneObject& a) {
   EXPECT_EQ(e.rio27, a.rio27);
   EXPECT_EQ(e.ply_color, a.ply_color);
   EXPECT_EQ(e.affordances, a.affordances);
+  ExpectPlacementEqual(e, a);
   ExpectCloudsEqual(e.points, a.points);
 }
 

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <Eigen/LU>
 
 #include "sgalign/io/labelled_cloud.h"
 #include "sgalign/io/npy.h"
@@ -105,7 +106,8 @@ TEST(RScan, WrittenFilesAndCloudsLoadBackAsTheSameGraphs) {
   ASSERT_TRUE(WriteLabelledPly(dir / "scan-a" / "labels.instances.align.annotated.v2.ply",
                                LabelledCloudFromSceneGraph(scenes[0]))
                   .ok());
-  ASSERT_TRUE(WriteSubscanNpy(dir / "scan-b" / "data.npy", LabelledCloudFromSceneGraph(scenes[1])).ok());
+  ASSERT_TRUE(
+      WriteSubscanNpy(dir / "scan-b" / "data.npy", LabelledCloudFromSceneGraph(scenes[1])).ok());
 
   auto loaded = LoadRScanRoot(dir / "objects.json", dir / "relationships.json", dir.path());
   ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
@@ -113,7 +115,9 @@ TEST(RScan, WrittenFilesAndCloudsLoadBackAsTheSameGraphs) {
   ExpectScenesEqual(scenes[0], (*loaded)[0]);
   const SceneGraph& b = (*loaded)[1];
   ASSERT_EQ(b.objects.size(), scenes[1].objects.size());
-  for (std::size_t k = 0; k < b.objects.size(); ++k) ExpectObjectsEqual(scenes[1].objects[k], b.objects[k]);
+  for (std::size_t k = 0; k < b.objects.size(); ++k) {
+    ExpectObjectsEqual(scenes[1].objects[k], b.objects[k]);
+  }
   EXPECT_EQ(b.relationships, scenes[1].relationships);
 }
 
@@ -148,8 +152,9 @@ TEST(RScan, PredicateIndexAndNameMustAgree) {
   OneScan scan(kTwoObjects, R"([[2, 1, 15, "lying on"]])");
   Status s = scan.Load().status();
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(s.message(), HasSubstr("relationships.json: scan s: relationship 0: predicate index "
-                                     "15 is \"standing on\" but the name says \"lying on\" (index 16)"));
+  EXPECT_THAT(s.message(),
+              HasSubstr("relationships.json: scan s: relationship 0: predicate index "
+                        "15 is \"standing on\" but the name says \"lying on\" (index 16)"));
 }
 
 TEST(RScan, RejectsAnUnknownPredicateNameOrIndex) {
@@ -165,7 +170,8 @@ TEST(RScan, RejectsARelationshipToAnUnknownObject) {
 }
 
 TEST(RScan, RejectsDuplicateObjectIds) {
-  Status s = OneScan(R"([{"id": "1", "label": "floor"}, {"id": "1", "label": "chair"}])").Load().status();
+  Status s =
+      OneScan(R"([{"id": "1", "label": "floor"}, {"id": "1", "label": "chair"}])").Load().status();
   EXPECT_THAT(s.message(), HasSubstr("duplicate object id 1"));
 }
 
@@ -183,6 +189,97 @@ TEST(RScan, MissingCloudFileIsNotFoundNamingIt) {
   EXPECT_EQ(s.code(), StatusCode::kNotFound);
   EXPECT_THAT(s.message(), HasSubstr("scan s: cloud file"));
   EXPECT_THAT(s.message(), HasSubstr("s/labels.instances.align.annotated.v2.ply does not exist"));
+}
+
+TEST(RScan, AnEmptyCloudPathLoadsTheScanAsAGraphOnly) {
+  OneScan scan(R"([{"id": "1", "label": "floor", "attributes": {"color": ["gray"]}},
+                   {"id": "2", "label": "chair"}])",
+               R"([[2, 1, 15, "standing on"]])");
+  std::filesystem::remove_all(scan.dir / "s");
+  auto scenes = LoadRScanScenes(scan.dir / "objects.json", scan.dir / "relationships.json",
+                                [](const std::string&) { return std::filesystem::path(); });
+  ASSERT_TRUE(scenes.ok()) << scenes.status().ToString();
+  const SceneGraph& g = (*scenes)[0];
+  EXPECT_TRUE(g.IsGraphOnly());
+  EXPECT_FALSE(g.scan_cloud.has_value());
+  EXPECT_EQ(g.objects[0].attributes.at("color"), std::vector<std::string>{"gray"});
+  EXPECT_EQ(g.relationships, (std::vector<Relationship>{{2, 1, 15}}));
+  RScanLoadOptions options;
+  options.limits.require_points = true;
+  EXPECT_THAT(LoadRScanScenes(
+                  scan.dir / "objects.json", {},
+                  [](const std::string&) { return std::filesystem::path(); }, options)
+                  .status()
+                  .message(),
+              HasSubstr("object 1 (floor) has no points"));
+}
+
+// A semseg.v2.json as 3RScan writes it (extra keys included), with the given segGroups.
+std::string Semseg(std::string_view groups) {
+  return fmt::format(R"({{"sceneId": "tangonet.s", "appId": "stk.v1.0.0", "segGroups": {},
+                         "segmentsFile": "mesh.refined.0.010000.segs.v2.json"}})",
+                     groups);
+}
+
+constexpr std::string_view kChairGroup = R"({"id": 2, "objectId": 2, "partId": 2, "index": 1,
+    "label": "chair", "segments": [4, 8], "dominantNormal": [0, 0, 1],
+    "obb": {"centroid": [1.5, -0.25, 0.45], "axesLengths": [0.6, 0.5, 0.9],
+            "normalizedAxes": [0.707107, 0.707107, 0, -0.707107, 0.707107, 0, 0, 0, 1],
+            "min": [1, -1, 0], "max": [2, 0.5, 0.9]}})";
+
+TEST(RScan, SemsegBoxesHaveTheCentroidLengthsAndAxesOfTheObb) {
+  TempDir dir;
+  WriteRaw(
+      dir / "semseg.v2.json",
+      Semseg(fmt::format(R"([{}, {{"id": 7, "label": "wall", "segments": [1]}}])", kChairGroup)));
+  auto boxes = ReadRScanSemsegBoxes(dir / "semseg.v2.json");
+  ASSERT_TRUE(boxes.ok()) << boxes.status().ToString();
+  ASSERT_EQ(boxes->size(), 1U);  // the wall has no obb
+  const ObjectBox& b = boxes->at(2);
+  EXPECT_EQ(b.centre, Eigen::Vector3f(1.5F, -0.25F, 0.45F));
+  EXPECT_EQ(b.size, Eigen::Vector3f(0.6F, 0.5F, 0.9F));
+  // Columns are the axes, re-orthonormalised from the six printed digits.
+  EXPECT_TRUE(b.rotation.col(0).isApprox(Eigen::Vector3f(0.707107F, 0.707107F, 0), 1e-5F));
+  EXPECT_TRUE(b.rotation.col(1).isApprox(Eigen::Vector3f(-0.707107F, 0.707107F, 0), 1e-5F));
+  EXPECT_TRUE((b.rotation.transpose() * b.rotation).isIdentity(1e-6F));
+  EXPECT_NEAR(b.rotation.determinant(), 1.F, 1e-6F);
+}
+
+TEST(RScan, SemsegLeftHandedAxesDescribeTheSameBoxWithTheThirdAxisNegated) {
+  TempDir dir;
+  WriteRaw(dir / "semseg.v2.json", Semseg(R"([{"objectId": 3, "obb": {"centroid": [0, 0, 0],
+      "axesLengths": [1, 2, 3], "normalizedAxes": [1, 0, 0, 0, 1, 0, 0, 0, -1]}}])"));
+  auto boxes = ReadRScanSemsegBoxes(dir / "semseg.v2.json");
+  ASSERT_TRUE(boxes.ok()) << boxes.status().ToString();
+  EXPECT_EQ(boxes->at(3).rotation, Eigen::Matrix3f::Identity());
+}
+
+TEST(RScan, SemsegErrorsNameTheFileAndTheGroup) {
+  TempDir dir;
+  const std::filesystem::path file = dir / "semseg.v2.json";
+  auto error = [&](std::string_view text) {
+    WriteRaw(file, text);
+    return ReadRScanSemsegBoxes(file).status();
+  };
+  Status s = error(Semseg(R"([{"objectId": 3, "obb": {"centroid": [0, 0, 0],
+      "axesLengths": [1, 2, 3], "normalizedAxes": [1, 0, 0, 1, 0, 0, 0, 0, 1]}}])"));
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(),
+              HasSubstr(file.string() + ": segGroups[0]: object 3: "
+                                        "obb.normalizedAxes: the three axes are not orthonormal"));
+  s = error(Semseg(R"([{"objectId": 3, "obb": {"centroid": [0, 0], "axesLengths": [1, 2, 3],
+      "normalizedAxes": [1, 0, 0, 0, 1, 0, 0, 0, 1]}}])"));
+  EXPECT_THAT(s.message(), HasSubstr("segGroups[0]: object 3: obb.centroid: expected an array of "
+                                     "3 numbers"));
+  s = error(Semseg(R"([{"objectId": 3, "obb": {"centroid": [0, 0, 0], "axesLengths": [1, -2, 3],
+      "normalizedAxes": [1, 0, 0, 0, 1, 0, 0, 0, 1]}}])"));
+  EXPECT_THAT(s.message(), HasSubstr("lengths >= 0"));
+  s = error(Semseg(fmt::format("[{}, {}]", kChairGroup, kChairGroup)));
+  EXPECT_THAT(s.message(), HasSubstr("segGroups[1]: object 2 has a box already"));
+  s = error(R"({"segGroup": []})");
+  EXPECT_THAT(s.message(), HasSubstr(file.string() + ": expected {\"segGroups\": [...]}"));
+  s = error(R"({"segGroups": [)");
+  EXPECT_THAT(s.message(), HasSubstr(file.string() + ": JSON syntax error"));
 }
 
 TEST(RScan, ObjectsWithoutPointsAreRefusedOnlyWhenPointsAreRequired) {
@@ -224,7 +321,8 @@ TEST(RScan, RejectsMalformedJsonNamingTheFile) {
   Status s = scan.Load().status();
   EXPECT_THAT(s.message(), HasSubstr("relationships.json: JSON syntax error"));
   WriteRaw(scan.dir / "objects.json", R"({"scan": []})");
-  EXPECT_THAT(scan.Load().status().message(), HasSubstr("objects.json: expected {\"scans\": [...]}"));
+  EXPECT_THAT(scan.Load().status().message(),
+              HasSubstr("objects.json: expected {\"scans\": [...]}"));
 }
 
 TEST(RScan, CloudPathFallsBackToDataNpy) {

@@ -73,8 +73,7 @@ TEST(SceneGraphJson, CoordinatesSurviveTheRoundTripBitForBit) {
   SceneObject o;
   o.id = 1;
   o.label = "thing";
-  o.points.xyz = {{0.1F, -1.0e-7F, 12345.678F},
-                  {std::nextafter(1.0F, 2.0F), 3.4e-38F, -99999.99F}};
+  o.points.xyz = {{0.1F, -1.0e-7F, 12345.678F}, {std::nextafter(1.0F, 2.0F), 3.4e-38F, -99999.99F}};
   g.objects = {o};
   auto back = ParseSceneGraphJson(SceneGraphsToJson({g}));
   ASSERT_TRUE(back.ok()) << back.status().ToString();
@@ -152,7 +151,8 @@ TEST(SceneGraphJson, RejectsAnXyzArrayThatIsNotWholePoints) {
 }
 
 TEST(SceneGraphJson, RejectsColoursThatDoNotMatchThePoints) {
-  Status s = ParseError(R"({"objects": [{"id": 3, "label": "a", "xyz": [0, 0, 0], "rgb": [1, 2]}]})");
+  Status s =
+      ParseError(R"({"objects": [{"id": 3, "label": "a", "xyz": [0, 0, 0], "rgb": [1, 2]}]})");
   EXPECT_THAT(s.message(), HasSubstr("object 3: rgb: 2 values for 1 points"));
   s = ParseError(R"({"objects": [{"id": 3, "label": "a", "xyz": [0, 0, 0], "rgb": [1, 2, 300]}]})");
   EXPECT_THAT(s.message(), HasSubstr("not an integer in 0..255"));
@@ -192,6 +192,105 @@ TEST(SceneGraphJson, ObjectsWithoutPointsAreRefusedOnlyWhenPointsAreRequired) {
   ValidationLimits limits;
   limits.require_points = true;
   EXPECT_THAT(ParseError(kNoPoints, limits).message(), HasSubstr("has no points"));
+}
+
+// A graph-only scene (annotations without clouds): objects placed by centroid and box.
+std::vector<SceneGraph> GraphOnlyScenes() {
+  SceneGraph g;
+  g.scene_id = "graph-only";
+  SceneObject chair = testing::MakePlacedObject(2, "chair", 1.25F);
+  chair.attributes = {{"color", {"white"}}};
+  SceneObject lamp;  // a centroid, no box
+  lamp.id = 5;
+  lamp.label = "lamp";
+  lamp.centroid = Eigen::Vector3f(-0.1F, 2.F, 1.7F);
+  SceneObject floor;  // an axis-aligned box, no centroid
+  floor.id = 1;
+  floor.label = "floor";
+  floor.box = ObjectBox{Eigen::Vector3f(0, 0, -0.01F), Eigen::Vector3f(4, 3, 0.02F),
+                        Eigen::Matrix3f::Identity()};
+  SceneObject unplaced;  // no geometry at all
+  unplaced.id = 9;
+  unplaced.label = "picture";
+  g.objects = {chair, lamp, floor, unplaced};
+  g.relationships = {{2, 1, 15}, {5, 2, 6}};
+  return {g};
+}
+
+TEST(SceneGraphJson, GraphOnlyScenesRoundTripWithCentroidsAndBoxes) {
+  TempDir dir;
+  const std::vector<SceneGraph> scenes = GraphOnlyScenes();
+  ASSERT_TRUE(WriteSceneGraphJson(dir / "graph.json", scenes).ok());
+  auto read = ReadSceneGraphJson(dir / "graph.json");
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  ASSERT_EQ(read->size(), 1U);
+  ExpectScenesEqual(scenes[0], (*read)[0]);
+  EXPECT_TRUE((*read)[0].IsGraphOnly());
+}
+
+TEST(SceneGraphJson, WritesPlacementOnlyWhereSetAndNoEmptyXyz) {
+  const std::string text = SceneGraphsToJson(GraphOnlyScenes());
+  EXPECT_THAT(text, HasSubstr(R"("centroid": [-0.1, 2, 1.7])"));
+  EXPECT_THAT(text, HasSubstr(R"("box": {"centre": [0, 0, -0.01], "size": [4, 3, 0.02]})"));
+  EXPECT_THAT(text, HasSubstr(R"("rotation": [)"));  // the chair's box only
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("\"xyz\"")));
+  // Objects with points are written as before.
+  EXPECT_THAT(SceneGraphsToJson(SampleScenes()), ::testing::Not(HasSubstr("centroid")));
+}
+
+TEST(SceneGraphJson, ReadsCentroidAndBoxWithTheRotationDefaultingToIdentity) {
+  auto scenes = ParseSceneGraphJson(R"({"objects": [
+      {"id": 1, "label": "chair", "centroid": [1, 2, 3],
+       "box": {"centre": [1, 2, 2.5], "size": [0.5, 0.5, 1]}},
+      {"id": 2, "label": "door", "box": {"centre": [0, 0, 1], "size": [1, 0.1, 2],
+       "rotation": [0, -1, 0, 1, 0, 0, 0, 0, 1]}}]})");
+  ASSERT_TRUE(scenes.ok()) << scenes.status().ToString();
+  const SceneGraph& g = (*scenes)[0];
+  EXPECT_TRUE(g.IsGraphOnly());
+  EXPECT_EQ(*g.objects[0].centroid, Eigen::Vector3f(1, 2, 3));
+  EXPECT_EQ(g.objects[0].box->size, Eigen::Vector3f(0.5F, 0.5F, 1));
+  EXPECT_EQ(g.objects[0].box->rotation, Eigen::Matrix3f::Identity());
+  EXPECT_FALSE(g.objects[1].centroid.has_value());
+  // Row by row: the box's x axis (first column) is the world's y axis.
+  EXPECT_EQ(g.objects[1].box->rotation.col(0), Eigen::Vector3f(0, 1, 0));
+  EXPECT_EQ(ObjectPosition(g.objects[1]), Eigen::Vector3f(0, 0, 1));
+}
+
+TEST(SceneGraphJson, RejectsMalformedCentroidsAndBoxesNamingTheObject) {
+  EXPECT_THAT(ParseError(R"({"objects": [{"id": 4, "label": "a", "centroid": [1, 2]}]})").message(),
+              HasSubstr("objects[0]: object 4: centroid: expected an array of 3 numbers, found an "
+                        "array of 2"));
+  EXPECT_THAT(
+      ParseError(R"({"objects": [{"id": 4, "label": "a", "centroid": [1, "2", 3]}]})").message(),
+      HasSubstr("object 4: centroid: value 1 is string, not a number"));
+  EXPECT_THAT(ParseError(R"({"objects": [{"id": 4, "label": "a", "box": {"centre": [0, 0, 0]}}]})")
+                  .message(),
+              HasSubstr("object 4: box: needs \"centre\" and \"size\""));
+  EXPECT_THAT(ParseError(R"({"objects": [{"id": 4, "label": "a",
+                 "box": {"centre": [0, 0, 0], "size": [1, 1, 1], "rotate": []}}]})")
+                  .message(),
+              HasSubstr("object 4: box: unknown key \"rotate\""));
+  EXPECT_THAT(ParseError(R"({"objects": [{"id": 4, "label": "a",
+                 "box": {"centre": [0, 0, 0], "size": [1, 1, 1], "rotation": [1, 0, 0]}}]})")
+                  .message(),
+              HasSubstr("object 4: box.rotation: expected an array of 9 numbers"));
+  EXPECT_THAT(ParseError(R"({"objects": [{"id": 4, "label": "a",
+                 "box": {"centre": [0, 0, 0], "size": [1, 1, 1],
+                         "rotation": [2, 0, 0, 0, 1, 0, 0, 0, 1]}}]})")
+                  .message(),
+              HasSubstr("object 4: box rotation is not a rotation"));
+  EXPECT_THAT(ParseError(R"({"objects": [{"id": 4, "label": "a",
+                 "box": {"centre": [0, 0, 0], "size": [1, -1, 1]}}]})")
+                  .message(),
+              HasSubstr("object 4: box size must be finite and >= 0"));
+}
+
+TEST(SceneGraphJson, WriterRefusesANonFiniteCentroid) {
+  TempDir dir;
+  std::vector<SceneGraph> scenes = GraphOnlyScenes();
+  scenes[0].objects[1].centroid->x() = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(WriteSceneGraphJson(dir / "x.json", scenes).code(), StatusCode::kInvalidArgument);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.json"));
 }
 
 TEST(SceneGraphJson, RejectsASceneWithMoreObjectsThanTheLimit) {

@@ -1,5 +1,5 @@
 sgalign_test(pipeline_test SOURCES alignment_pipeline_test.cpp model_set_test.cpp pose_search_test.cpp
-                            options_test.cpp
+                            options_test.cpp graph_only_test.cpp
   DEPS sgalign_pipeline sgalign_pipeline_options sgalign_pose_search sgalign_model sgalign_preprocess sgalign_test_support
        sgalign_eval_geometry sgalign_dataset)
 

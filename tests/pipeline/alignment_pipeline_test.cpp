@@ -104,6 +104,23 @@ TEST_F(AlignmentPipelineTest, FingerprintChangesWhenAPointMoves) {
   EXPECT_NE(SceneFingerprint(moved), before);
 }
 
+TEST_F(AlignmentPipelineTest, FingerprintChangesWhenAGraphOnlyObjectsCentroidOrBoxMoves) {
+  SceneGraph graph = pair_->source;
+  for (SceneObject& o : graph.objects) {
+    o.centroid = ObjectPosition(o);
+    o.points = {};
+  }
+  const std::uint64_t before = SceneFingerprint(graph);
+  graph.objects[0].centroid->y() += 0.001F;
+  const std::uint64_t moved = SceneFingerprint(graph);
+  EXPECT_NE(moved, before);
+  graph.objects[1].box = ObjectBox{};
+  const std::uint64_t boxed = SceneFingerprint(graph);
+  EXPECT_NE(boxed, moved);
+  graph.objects[1].box->size.x() = 0.5F;
+  EXPECT_NE(SceneFingerprint(graph), boxed);
+}
+
 TEST_F(AlignmentPipelineTest, FullCloudRegistrationRecoversTheGroundTruthTransform) {
   auto pipeline = CreateAlignmentPipeline(Config());
   ASSERT_TRUE(pipeline.ok());

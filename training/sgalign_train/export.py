@@ -27,7 +27,9 @@ from .model import SGAligner
 FORMAT = "sgalign-model"
 FORMAT_VERSION = "1"
 # The model variant a feature frame trains (the C++ side picks its pre-processing from it).
-VARIANT_OF_FRAME = {"world": "sgaligner", "invariant": "sgalign-inv"}
+# "graph": invariant-frame structure features from object positions, no points (an export
+# written with `sgalign features --graph-only`).
+VARIANT_OF_FRAME = {"world": "sgaligner", "invariant": "sgalign-inv", "graph": "sgalign-graph"}
 
 
 class ModelFileError(ValueError):

@@ -159,7 +159,10 @@ class FeatureSet:
 
     @property
     def frame(self) -> str:
-        """The frame of the inputs: "world" (the paper's) or "invariant" (sgalign-inv)."""
+        """The frame of the inputs: "world" (the paper's), "invariant" (sgalign-inv), or "graph"
+        (an invariant-frame export of object positions without points, sgalign-graph)."""
+        if self.options.get("geometry") == "centres":
+            return "graph"
         return str(self.options.get("frame", "world"))
 
     def scene_rows(self, scene: int) -> slice:
