@@ -70,6 +70,14 @@ add_subdirectory(worker)
 add_subdirectory(tools)  # the offline subcommands of `sgalign`
 add_subdirectory(client)
 
+# `cmake --install`: the binaries in bin/, the shipped models with their vocabulary in
+# share/sgalign/models/, where an installed binary looks for them (sgalign/model/shipped_models.h),
+# so that `sgalign eval`, `sgalign-server` and the worker run without --model.
+install(TARGETS sgalign sgalign-server sgalign-worker RUNTIME DESTINATION bin)
+file(GLOB SGALIGN_SHIPPED_MODELS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*.safetensors)
+install(FILES ${SGALIGN_SHIPPED_MODELS} ${CMAKE_CURRENT_SOURCE_DIR}/data/vocab/attributes-v1.txt
+        DESTINATION share/sgalign/models)
+
 # Synthetic scenes for the tests and the benchmarks (tests/support), built for either.
 if(SGALIGN_BUILD_TESTS OR SGALIGN_BUILD_BENCHMARKS)
   add_subdirectory(tests/support)

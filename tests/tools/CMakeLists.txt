@@ -16,3 +16,9 @@ add_test(NAME tools_offline_commands_default_to_shipped_models
 set_tests_properties(tools_offline_commands_default_to_shipped_models PROPERTIES
   FIXTURES_REQUIRED cli_tiny TIMEOUT 300
   PASS_REGULAR_EXPRESSION "offline defaults: eval used the shipped sgalign-inv")
+
+add_test(NAME tools_install_lays_out_binaries_and_shipped_models
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${SGALIGN_CLI_TINY})
+set_tests_properties(tools_install_lays_out_binaries_and_shipped_models PROPERTIES
+  FIXTURES_REQUIRED cli_tiny TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "install: the installed sgalign found the shipped models")
