@@ -557,6 +557,8 @@ components:
           $ref: '#/components/schemas/Verification'
         overlappingByScore:
           type: boolean
+        modalitiesUsed:
+          type: string
     AssignedMatch:
       type: object
       additionalProperties: false
@@ -840,6 +842,19 @@ components:
             $ref: '#/components/schemas/MatchCandidate'
         bestIsInOwnGraph:
           type: boolean
+    OrientedBox:
+      type: object
+      additionalProperties: false
+      properties:
+        centre:
+          $ref: '#/components/schemas/Vector3'
+        size:
+          $ref: '#/components/schemas/Vector3'
+        rotation:
+          type: array
+          items:
+            type: number
+            format: float
     OverlapJob:
       type: object
       additionalProperties: false
@@ -1049,6 +1064,10 @@ components:
           type: array
           items:
             type: string
+        centroid:
+          $ref: '#/components/schemas/Vector3'
+        box:
+          $ref: '#/components/schemas/OrientedBox'
     ScenePose:
       type: object
       additionalProperties: false
@@ -1109,6 +1128,19 @@ components:
         numPoints:
           type: string
           format: int64
+    Vector3:
+      type: object
+      additionalProperties: false
+      properties:
+        x:
+          type: number
+          format: float
+        y:
+          type: number
+          format: float
+        z:
+          type: number
+          format: float
     Verification:
       type: object
       additionalProperties: false

@@ -10,6 +10,7 @@
 #include "client/lib/alignment_client.h"
 #include "service/server/alignment_server.h"
 #include "sgalign/model/random_init.h"
+#include "sgalign/pipeline/model_set.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 #include "tests/support/synthetic_scenes.h"
@@ -35,19 +36,33 @@ class RealPipelineE2eTest : public ::testing::Test {
     init.vocab_size = vocab->size();
     init.vocabulary = "attributes.txt";
     ASSERT_TRUE(model::WriteRandomInitModel(*dir_ / "model.safetensors", init).ok());
+    init.variant = model::kGraphModelVariant;
+    init.num_points = 1;
+    ASSERT_TRUE(model::WriteRandomInitModel(*dir_ / "graph.safetensors", init).ok());
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
     delete dir_;
   }
 
-  void SetUp() override {
+  static std::unique_ptr<AlignmentPipeline> Load(const char* file) {
     PipelineConfig config;
-    config.model_path = (*dir_ / "model.safetensors").string();
+    config.model_path = (*dir_ / file).string();
     config.vocabulary_path = (*dir_ / "attributes.txt").string();
     auto pipeline = CreateAlignmentPipeline(config);
-    ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
-    pipeline_ = std::move(pipeline).value();
+    EXPECT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+    return pipeline.ok() ? std::move(pipeline).value() : nullptr;
+  }
+
+  // The point model, and the graph-only one beside it (a model set, as the server loads the
+  // shipped models).
+  void SetUp() override {
+    std::vector<std::unique_ptr<AlignmentPipeline>> both;
+    both.push_back(Load("model.safetensors"));
+    both.push_back(Load("graph.safetensors"));
+    auto set = CreateModelSet(std::move(both), "");
+    ASSERT_TRUE(set.ok()) << set.status().ToString();
+    pipeline_ = std::move(set).value();
     backend_ = std::make_unique<ServiceBackend>(NewEmbeddedBackend());
     AlignmentServerOptions options;
     options.grpc = {"127.0.0.1", 0};
@@ -125,6 +140,38 @@ TEST_F(RealPipelineE2eTest, AlignAndRegisterAPairThroughTheService) {
   EXPECT_EQ(reg.result().registration().transform().m_size(), 16);
   if (!reg.result().registration().success()) {
     EXPECT_FALSE(reg.result().registration().failure_reason().empty());
+  }
+}
+
+// Scenes uploaded as graphs only (labels, attributes, relationships and centroids, no points) go
+// to the graph-only model unasked; the answers say which modalities were used and where the
+// transform came from.
+TEST_F(RealPipelineE2eTest, GraphOnlyScenesAreAlignedAndRegisteredOnTheirObjectCentres) {
+  SyntheticPair pair = Pair(4);
+  for (SceneGraph* g : {&pair.source, &pair.reference}) {
+    g->scan_cloud.reset();
+    for (SceneObject& o : g->objects) {
+      o.centroid = ObjectPosition(o);
+      o.points = {};
+    }
+  }
+  const std::string src = Upload(pair.source);
+  const std::string ref = Upload(pair.reference);
+  auto aligned = client_->Submit(client::AlignSpec(SceneByRef(src), SceneByRef(ref), {}));
+  ASSERT_TRUE(aligned.ok()) << aligned.status().ToString();
+  const v1::Job align = Await(aligned->job_id());
+  ASSERT_EQ(align.state(), v1::JOB_STATE_SUCCEEDED) << align.error().message();
+  EXPECT_EQ(align.result().align().modalities_used(), "S,R,A");
+  EXPECT_EQ(align.result().align().matches_size(),
+            static_cast<int>(pair.source.objects.size()));  // no object is too small to keep
+
+  auto registered = client_->Submit(client::RegisterSpec(SceneByRef(src), SceneByRef(ref)));
+  ASSERT_TRUE(registered.ok());
+  const v1::Job reg = Await(registered->job_id());
+  ASSERT_EQ(reg.state(), v1::JOB_STATE_SUCCEEDED) << reg.error().message();
+  EXPECT_EQ(reg.result().registration().seed(), "object_centres");
+  if (!reg.result().registration().success()) {
+    EXPECT_NE(reg.result().registration().failure_reason().find("graph-only"), std::string::npos);
   }
 }
 
