@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Retrains both shipped models from scratch on the generated benchmark (models/README.md):
+# Retrains the shipped models from scratch on the generated benchmark (models/README.md):
 # generates `small` with seed 1 (unless DATA already holds it), exports the training and
-# validation features, trains the paper-faithful and the pose-invariant model (each epoch
-# selected on validation) and copies weights, training records and logs into models/.
+# validation features, trains the paper-faithful, the pose-invariant and the graph-only model
+# (each epoch selected on validation) and copies weights, training records and logs into models/.
 #
 #   bash scripts/train-models.sh [DATA=out/small] [WORK=out]
 #
@@ -42,4 +42,15 @@ done
 cp "$work/train-inv/model.safetensors" models/sgalign-inv.safetensors
 cp "$work/train-inv/training_record.json" models/sgalign-inv.training.json
 cp "$work/train-inv/log.jsonl" models/sgalign-inv.log.jsonl
-echo "train-models: both models retrained (models/)"
+# Graph-only: the same moved scenes reduced to object positions (no points), S, R and A only.
+for split in train val; do
+  "$cli" features "$data" --split "$split" --moved --frame invariant --graph-only \
+    --vocab "$vocab" --out "$data/feat-graph-$split"
+done
+"$py" training/train.py --features "$data/feat-graph-train" --val-features "$data/feat-graph-val" \
+  --modalities S,R,A --epochs 5 --batch-pairs 4 --threads 2 --seed 0 \
+  --data-preset "small --seed 1" --out-dir "$work/train-graph"
+cp "$work/train-graph/model.safetensors" models/sgalign-graph.safetensors
+cp "$work/train-graph/training_record.json" models/sgalign-graph.training.json
+cp "$work/train-graph/log.jsonl" models/sgalign-graph.log.jsonl
+echo "train-models: the three models retrained (models/)"

@@ -632,7 +632,8 @@ TunePoint PriorPoint(const std::string& variant) {
 }
 
 TunePoint PriorThresholds(const std::string& variant) {
-  return {{"min_similarity", variant == model::kInvariantModelVariant ? 0.6F : 0.4F},
+  // The graph-only model starts where the pose-invariant one did (its inputs are a subset).
+  return {{"min_similarity", variant == model::kModelVariant ? 0.4F : 0.6F},
           {"consistency_threshold", 0.3F},
           {"consistency_size_factor", 2.F},
           {"consistency_bonus", 0.1F},

@@ -21,8 +21,9 @@ sys.path[:0] = [os.path.join(SOURCE_ROOT, "client", "python"), STUBS,
 
 import grpc  # noqa: E402
 
-from sgalign_client import (Client, SgalignError, arrays_from_subscan_npy, read_scene_json,  # noqa: E402
-                            scene_from_arrays, sgalign_pb2, write_scene_json)
+from sgalign_client import (Client, SgalignError, arrays_from_subscan_npy,  # noqa: E402
+                            graph_from_arrays, points_of, read_scene_json, scene_from_arrays,
+                            sgalign_pb2, write_scene_json)
 from sgalign_server import SgalignServer  # noqa: E402
 
 SUBSCENES = os.path.join(BENCHMARK, "subscenes")
@@ -86,6 +87,31 @@ class PythonClientTest(unittest.TestCase):
         on_anchors = [(s, r) for s, r in zip(a.src_ids, a.ref_ids) if s in anchors]
         correct = sum(1 for s, r in on_anchors if s == r)
         self.assertGreaterEqual(correct, 0.7 * len(anchors), (on_anchors, sorted(anchors)))
+
+    def graph_only(self, scan):
+        """The sub-scan as a scene-graph builder reports it: labels, attributes, relationships
+        and each object's centroid, no points."""
+        g = self.scenes[scan]
+        return graph_from_arrays(
+            [o.id for o in g.objects], [o.label for o in g.objects],
+            centroids=np.array([points_of(o.points).mean(axis=0) for o in g.objects]),
+            relationships=np.array([[r.subject_id, r.object_id, r.predicate]
+                                    for r in g.relationships], dtype=np.int64).reshape(-1, 3),
+            attributes={o.id: {a.kind: list(a.words) for a in o.attributes} for o in g.objects},
+            scene_id=scan + "-graph")
+
+    def test_graph_only_scenes_are_matched_on_their_graphs(self):
+        src, ref = self.graph_only(self.pair["src"]), self.graph_only(self.pair["ref"])
+        self.assertFalse(any(len(o.points.xyz) for o in src.objects))
+        a = self.client.align(src, ref)
+        self.assertEqual(a.modalities_used, "S,R,A")
+        anchors = set(self.pair["anchorIds"])
+        correct = sum(1 for s, r in zip(a.src_ids, a.ref_ids) if s in anchors and s == r)
+        self.assertGreaterEqual(correct, 0.7 * len(anchors))
+        r = self.client.register(src, ref)
+        self.assertEqual(r.seed, "object_centres")
+        if r.success:  # the sub-scans share the scan's frame
+            self.assertLess(np.linalg.norm(r.transform[:3, 3]), 0.3)
 
     def test_overlap_tells_the_pairs_apart(self):
         near = self.client.overlap(self.refs[self.pair["src"]], self.refs[self.pair["ref"]])

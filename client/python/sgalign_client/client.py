@@ -61,6 +61,7 @@ class Alignment:
     alignment_score: float         # xi
     overlapping: bool
     coarse_transform: np.ndarray   # (4, 4) source -> reference from object centres
+    modalities_used: str           # "P,S,R,A"; "S,R,A" for graph-only scenes
     raw: sgalign_pb2.AlignResult
 
 
@@ -81,7 +82,7 @@ class Registration:
     inliers: int
     fitness: float
     rmse: float
-    seed: str                      # pose_icp, unverified_fit or full_cloud
+    seed: str                      # pose_icp, unverified_fit, full_cloud or object_centres
     failure_reason: str
     raw: sgalign_pb2.RegistrationResult
 
@@ -111,7 +112,8 @@ def _alignment(r: sgalign_pb2.AlignResult) -> Alignment:
                                np.array([c.score for c in m.candidates], dtype=np.float32))
                     for m in r.matches},
         alignment_score=r.alignment_score, overlapping=r.overlapping,
-        coarse_transform=_matrix(r.verification.coarse_transform), raw=r)
+        coarse_transform=_matrix(r.verification.coarse_transform),
+        modalities_used=r.modalities_used, raw=r)
 
 
 def _registration(r: sgalign_pb2.RegistrationResult) -> Registration:

@@ -73,6 +73,56 @@ def scene_from_arrays(points: np.ndarray,
     return scene
 
 
+def graph_from_arrays(object_ids: Sequence[int],
+                      labels: Union[Mapping[int, str], Sequence[str], str] = "object",
+                      centroids: Optional[np.ndarray] = None,
+                      box_sizes: Optional[np.ndarray] = None,
+                      relationships: Optional[np.ndarray] = None,
+                      attributes: Optional[Mapping[int, Attributes]] = None,
+                      scene_id: str = "") -> SceneGraph:
+    """A graph-only scene graph (objects without points), as a scene-graph builder reports it.
+
+    object_ids: (K,) integer ids. labels: id -> label, a sequence in the order of object_ids, or
+    one label for all. centroids: (K, 3) metres, or None for a graph without positions (matched
+    on relationships and attributes only). box_sizes: (K, 3) full extents of axis-aligned boxes
+    about the centroids, or None. relationships and attributes as in scene_from_arrays. The
+    service aligns such scenes with its graph-only model (AlignResult.modalities_used says which
+    modalities it used) and registers them from the matched centroids (seed "object_centres").
+    """
+    ids = np.asarray(object_ids).astype(np.int64, copy=False)
+    if ids.ndim != 1:
+        raise ValueError(f"object_ids must have shape (K,), not {ids.shape}")
+    for name, array in (("centroids", centroids), ("box_sizes", box_sizes)):
+        if array is not None and np.asarray(array).shape != (ids.shape[0], 3):
+            raise ValueError(f"{name} must have shape ({ids.shape[0]}, 3), "
+                             f"not {np.asarray(array).shape}")
+    if box_sizes is not None and centroids is None:
+        raise ValueError("box_sizes need centroids (the boxes' centres)")
+    scene = SceneGraph(scene_id=scene_id)
+    for k, object_id in enumerate(ids.tolist()):
+        obj = scene.objects.add(id=int(object_id))
+        if isinstance(labels, str):
+            obj.label = labels
+        elif isinstance(labels, Mapping):
+            obj.label = labels.get(int(object_id), "object")
+        else:
+            obj.label = labels[k]
+        if centroids is not None:
+            x, y, z = (float(v) for v in np.asarray(centroids, dtype=np.float64)[k])
+            obj.centroid.x, obj.centroid.y, obj.centroid.z = x, y, z
+            if box_sizes is not None:
+                obj.box.centre.CopyFrom(obj.centroid)
+                sx, sy, sz = (float(v) for v in np.asarray(box_sizes, dtype=np.float64)[k])
+                obj.box.size.x, obj.box.size.y, obj.box.size.z = sx, sy, sz
+        for kind, words in (attributes or {}).get(int(object_id), {}).items():
+            obj.attributes.add(kind=kind, words=list(words))
+    for subject, target, predicate in np.asarray(
+            relationships if relationships is not None else np.zeros((0, 3)), dtype=np.int64):
+        scene.relationships.add(subject_id=int(subject), object_id=int(target),
+                                predicate=int(predicate))
+    return scene
+
+
 def arrays_from_subscan_npy(path: str) -> Dict[str, np.ndarray]:
     """The columns of a 3RScan sub-scan dump (data.npy, docs/file-formats.md) as plain arrays:
     "points" (N, 3) float32, "object_ids" (N,), and "rgb" (N, 3) uint8, "global_id", "nyu40",
@@ -130,5 +180,5 @@ def points_of(cloud: sgalign_pb2.PointCloud) -> np.ndarray:
     return np.asarray(cloud.xyz, dtype=np.float32).reshape(-1, 3)
 
 
-__all__ = ["SceneGraph", "scene_from_arrays", "arrays_from_subscan_npy", "read_scene_json",
-           "write_scene_json", "points_of"]
+__all__ = ["SceneGraph", "scene_from_arrays", "graph_from_arrays", "arrays_from_subscan_npy",
+           "read_scene_json", "write_scene_json", "points_of"]
