@@ -4,6 +4,7 @@
 #   fuzz_ply             PLY (ascii, binary both endians): ParsePlyVertices, the labelled scene
 #   fuzz_scene_json      the project's scene-graph JSON, and its writer's output read back
 #   fuzz_rscan_json      3DSSG objects.json + relationships.json: LoadRScanRoot on tests/data
+#   fuzz_node_link       networkx node-link JSON (graph only), and its writer's output read back
 #   fuzz_scene_proto     sgalign.v1.SceneGraph bytes: ValidatedScene, the stored form read back
 #   fuzz_submit_job_json SubmitJobRequest JSON: ParseRequestJson, AlignmentApi::SubmitJob
 #   fuzz_rest_http       raw HTTP at the REST gateway of an in-process server over loopback
@@ -33,6 +34,7 @@ sgalign_fuzzer(fuzz_npy SOURCES npy_fuzzer.cpp DEPS sgalign_io)
 sgalign_fuzzer(fuzz_ply SOURCES ply_fuzzer.cpp DEPS sgalign_io)
 sgalign_fuzzer(fuzz_scene_json SOURCES scene_json_fuzzer.cpp DEPS sgalign_io)
 sgalign_fuzzer(fuzz_rscan_json SOURCES rscan_json_fuzzer.cpp DEPS sgalign_io)
+sgalign_fuzzer(fuzz_node_link SOURCES node_link_fuzzer.cpp DEPS sgalign_io)
 sgalign_fuzzer(fuzz_scene_proto SOURCES scene_proto_fuzzer.cpp
   DEPS sgalign_service_frontend sgalign_service_codec)
 sgalign_fuzzer(fuzz_submit_job_json SOURCES submit_job_json_fuzzer.cpp

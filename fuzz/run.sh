@@ -21,7 +21,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 
-all_targets=(fuzz_npy fuzz_ply fuzz_scene_json fuzz_rscan_json fuzz_scene_proto
+all_targets=(fuzz_npy fuzz_ply fuzz_scene_json fuzz_rscan_json fuzz_node_link fuzz_scene_proto
              fuzz_submit_job_json fuzz_rest_http)
 runs=""
 seconds=60
@@ -59,6 +59,8 @@ cp "$data"/rscan/*/data.npy "$seeds/fuzz_npy/"
 cp "$data"/rscan/*/*.ply "$seeds/fuzz_ply/"
 cp "$data"/io/*.ply "$seeds/fuzz_ply/"
 cp "$data"/io/*.json "$seeds/fuzz_scene_json/"
+mkdir -p "$seeds/fuzz_node_link"
+cp "$data"/io/node-link-*.json "$seeds/fuzz_node_link/"
 { cat "$data/rscan/objects.json"; printf '\0'; cat "$data/rscan/relationships.json"; } \
   >"$seeds/fuzz_rscan_json/fixture-objects-and-relationships"
 cp "$data/rscan/objects.json" "$seeds/fuzz_rscan_json/fixture-objects-only"

@@ -29,7 +29,10 @@ bool SameObject(const SceneObject& a, const SceneObject& b) {
   return a.id == b.id && a.label == b.label && a.attributes == b.attributes &&
          SameCloud(a.points, b.points) && a.global_id == b.global_id && a.nyu40 == b.nyu40 &&
          a.eigen13 == b.eigen13 && a.rio27 == b.rio27 && a.ply_color == b.ply_color &&
-         a.affordances == b.affordances;
+         a.affordances == b.affordances && a.centroid == b.centroid &&
+         a.box.has_value() == b.box.has_value() &&
+         (!a.box || (a.box->centre == b.box->centre && a.box->size == b.box->size &&
+                     a.box->rotation == b.box->rotation));
 }
 
 bool SameScene(const SceneGraph& a, const SceneGraph& b) {
