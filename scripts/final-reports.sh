@@ -15,7 +15,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 data=${1:-out/small}
 work=${2:-out}
-cli=build/client/sgalign
+cli=${SGALIGN_CLI:-build/client/sgalign}  # a copy of the binary, so a rebuild cannot change it mid-run
 py=/usr/bin/python3
 vocab=data/vocab/attributes-v1.txt
 [[ -x $cli ]] || { echo "final-reports: build first ($cli missing)" >&2; exit 1; }

@@ -327,6 +327,7 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
     cell.set = set;
     cell.setting = setting;
     cell.modalities = modality_sets[m];
+    cell.all_modalities = modality_sets[m] == evaluated.model->info().trained;
     cell.overall = total.overall.Finish();
     for (std::size_t b = 0; b < kOverlapBins.size(); ++b) {
       cell.per_overlap[b] = total.per_overlap[b].Finish();
@@ -443,8 +444,8 @@ int OverlapBin(double overlap) {
   return 4;
 }
 
-std::string ModalitiesKey(Modalities modalities) {
-  if (modalities == Modalities::All()) return "all";
+std::string ModalitiesKey(Modalities modalities, bool all) {
+  if (all) return "all";
   std::string key = modalities.ToString();
   std::replace(key.begin(), key.end(), ',', '+');
   return key;
@@ -456,8 +457,21 @@ StatusOr<std::vector<NodeMatchingCell>> EvaluateNodeMatching(
   if (evaluated.model == nullptr || evaluated.vocabulary == nullptr) {
     return InvalidArgument("node-matching evaluation needs a model and its vocabulary");
   }
-  const std::vector<Modalities> modality_sets =
-      config.modality_sets.empty() ? DefaultModalitySets() : config.modality_sets;
+  // Each asked-for set restricted to the model's modalities (the graph-only model has no P), the
+  // empty and repeated ones left out.
+  const Modalities trained = evaluated.model->info().trained;
+  std::vector<Modalities> modality_sets;
+  for (const Modalities m :
+       config.modality_sets.empty() ? DefaultModalitySets() : config.modality_sets) {
+    Modalities usable;
+    for (const Modality k : model::kModalityOrder) {
+      if (m.Has(k) && trained.Has(k)) usable = usable.With(k);
+    }
+    if (!usable.empty() &&
+        std::find(modality_sets.begin(), modality_sets.end(), usable) == modality_sets.end()) {
+      modality_sets.push_back(usable);
+    }
+  }
   std::vector<NodeMatchingCell> cells;
   for (GraphSet set : config.sets) {
     SGALIGN_ASSIGN_OR_RETURN(BenchmarkSplit split,
@@ -496,7 +510,7 @@ nlohmann::json NodeMatchingJson(const std::vector<NodeMatchingCell>& cells) {
     }
     entry["assignment_variants"] = variants;
     root[std::string(FrameSettingName(c.setting))][std::string(GraphSetName(c.set))]
-        [ModalitiesKey(c.modalities)] = entry;
+        [ModalitiesKey(c.modalities, c.all_modalities)] = entry;
   }
   return root;
 }

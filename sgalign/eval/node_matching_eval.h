@@ -86,6 +86,7 @@ struct NodeMatchingCell {
   GraphSet set = GraphSet::kGroundTruth;
   FrameSetting setting = FrameSetting::kSameFrame;
   model::Modalities modalities;
+  bool all_modalities = false;  // every modality the model has (key "all")
   NodeMatchingMetrics overall;
   std::array<NodeMatchingMetrics, kOverlapBins.size()> per_overlap;
   int skipped_pairs = 0;  // a scene rejected by pre-processing, or no anchor left
@@ -113,8 +114,10 @@ StatusOr<std::vector<NodeMatchingCell>> EvaluateNodeMatching(
 // JSON of the cells: node_matching / <setting> / <set> / <modalities> / {metric: value,
 // per_overlap: {bin: {...}}, verified: {mrr, hits@1..5, verified_pairs, ...}, assignment:
 // {precision, recall, f1, unmatched_accuracy, ...}, assignment_variants: {<verified|plain>:
-// {<kind>: {<min_similarity>: {...}}}}}; modalities spelled "P", "P+S", "P+S+R", "all".
+// {<kind>: {<min_similarity>: {...}}}}}; modalities spelled "P", "P+S", "P+S+R", "all" (all of
+// the model's: S,R,A for the graph-only model).
 nlohmann::json NodeMatchingJson(const std::vector<NodeMatchingCell>& cells);
-std::string ModalitiesKey(model::Modalities modalities);
+// "all" for the model's every modality (`all`), else "P", "P+S", "S+R", ...
+std::string ModalitiesKey(model::Modalities modalities, bool all);
 
 }  // namespace sgalign

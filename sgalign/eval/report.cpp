@@ -43,7 +43,8 @@ const json& Field(const json& m, const std::string& key) {
 }
 
 const std::vector<std::pair<const char*, const char*>> kModalityRows = {
-    {"P", "P"}, {"P+S", "P + S"}, {"P+S+R", "P + S + R"}, {"all", "SGAligner (all)"}};
+    {"P", "P"},     {"P+S", "P + S"}, {"P+S+R", "P + S + R"},
+    {"S", "S"},     {"S+R", "S + R"}, {"all", "SGAligner (all)"}};  // S, S+R: the graph-only model
 
 const std::vector<std::pair<const char*, const char*>> kSetRows = {
     {"gt", "GT"},

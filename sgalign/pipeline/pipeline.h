@@ -43,7 +43,7 @@ enum class VerificationModel {
 // The similarity floor of the assignment when AlignOptions::min_similarity is unset.
 inline constexpr float kDefaultMinSimilarity = 0.4F;           // variant "sgaligner"
 inline constexpr float kInvariantDefaultMinSimilarity = 0.6F;  // variant "sgalign-inv"
-inline constexpr float kGraphDefaultMinSimilarity = 0.6F;      // variant "sgalign-graph"
+inline constexpr float kGraphDefaultMinSimilarity = 0.7F;      // variant "sgalign-graph"
 // The floor for a model variant when the options leave it unset.
 inline float DefaultMinSimilarity(std::string_view variant) {
   if (variant == model::kInvariantModelVariant) return kInvariantDefaultMinSimilarity;

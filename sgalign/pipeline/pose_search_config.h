@@ -18,7 +18,7 @@ struct PoseSearchConfig {
   float fine_distance = 0.06F;
   // Samples of each source object (of its farthest-point samples) that ICP and the score use.
   // 4..1024.
-  int points_per_object = 32;
+  int points_per_object = 64;
   // Weight of the frame-aware model's cosine in the similarity under a pose, 0..1 (the rest is
   // the first pass's); 1 = the frame-aware model alone. Without a frame-aware model the first
   // pass's similarities are used as they are.
