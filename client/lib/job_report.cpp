@@ -61,9 +61,11 @@ std::string ShortKindName(v1::JobKind kind) {
 }
 
 std::string FormatAlignResult(const v1::AlignResult& r) {
-  std::string out = fmt::format("alignment score xi {:.3f}  overlapping {}  ({} source objects)\n",
-                                r.alignment_score(), r.overlapping() ? "yes" : "no",
-                                r.matches_size());
+  std::string out =
+      fmt::format("alignment score xi {:.3f}  overlapping {}  ({} source objects)",
+                  r.alignment_score(), r.overlapping() ? "yes" : "no", r.matches_size());
+  if (!r.modalities_used().empty()) out += "  modalities " + r.modalities_used();
+  out += "\n";
   out += fmt::format("{:>8}  {:<40}  {}\n", "source", "candidates (reference id: score)", "self");
   for (const v1::NodeMatch& m : r.matches()) {
     std::string candidates;
@@ -77,7 +79,8 @@ std::string FormatAlignResult(const v1::AlignResult& r) {
   if (r.assignment_size() > 0) {
     out += "assignment (source -> reference: score, * = consistent):";
     for (const v1::AssignedMatch& a : r.assignment()) {
-      out += fmt::format(" {}->{}:{:.3f}{}", a.src_id(), a.ref_id(), a.score(), a.consistent() ? "*" : "");
+      out += fmt::format(" {}->{}:{:.3f}{}", a.src_id(), a.ref_id(), a.score(),
+                         a.consistent() ? "*" : "");
     }
     out += fmt::format("\nunmatched: {} source, {} reference objects\n", r.unmatched_source_size(),
                        r.unmatched_reference_size());
@@ -94,10 +97,11 @@ std::string FormatOverlapResult(const v1::OverlapResult& r) {
 std::string FormatRegistrationResult(const v1::RegistrationResult& r) {
   std::string out;
   if (r.success()) {
-    out += fmt::format("registered: {} inliers of {} correspondences (ratio {:.3f}), fitness "
-                       "{:.3f}, rmse {:.4f} m, {} node matches used, {:.1f} ms\n",
-                       r.inliers(), r.correspondences(), r.inlier_ratio(), r.fitness(), r.rmse(),
-                       r.matches_used_size(), r.elapsed_ms());
+    out += fmt::format(
+        "registered: {} inliers of {} correspondences (ratio {:.3f}), fitness "
+        "{:.3f}, rmse {:.4f} m, {} node matches used, {:.1f} ms\n",
+        r.inliers(), r.correspondences(), r.inlier_ratio(), r.fitness(), r.rmse(),
+        r.matches_used_size(), r.elapsed_ms());
   } else {
     out += fmt::format("not registered: {}\n", r.failure_reason());
   }
@@ -112,7 +116,8 @@ std::string FormatMosaicResult(const v1::MosaicResult& r) {
   for (const v1::ScenePose& p : r.poses()) {
     std::string translation = "-";
     if (p.placed() && p.pose().m_size() == 16) {
-      translation = fmt::format("{:.3f} {:.3f} {:.3f}", p.pose().m(3), p.pose().m(7), p.pose().m(11));
+      translation =
+          fmt::format("{:.3f} {:.3f} {:.3f}", p.pose().m(3), p.pose().m(7), p.pose().m(11));
     }
     out += fmt::format("{:>6}  {:<8}  {:<30}  {}\n", p.scene_index(), p.placed() ? "yes" : "no",
                        translation, p.scene_ref());
@@ -122,19 +127,24 @@ std::string FormatMosaicResult(const v1::MosaicResult& r) {
 
 std::string FormatResult(const v1::JobResult& result) {
   switch (result.kind_case()) {
-    case v1::JobResult::kAlign: return FormatAlignResult(result.align());
-    case v1::JobResult::kOverlap: return FormatOverlapResult(result.overlap());
-    case v1::JobResult::kRegistration: return FormatRegistrationResult(result.registration());
-    case v1::JobResult::kMosaic: return FormatMosaicResult(result.mosaic());
-    case v1::JobResult::KIND_NOT_SET: break;
+    case v1::JobResult::kAlign:
+      return FormatAlignResult(result.align());
+    case v1::JobResult::kOverlap:
+      return FormatOverlapResult(result.overlap());
+    case v1::JobResult::kRegistration:
+      return FormatRegistrationResult(result.registration());
+    case v1::JobResult::kMosaic:
+      return FormatMosaicResult(result.mosaic());
+    case v1::JobResult::KIND_NOT_SET:
+      break;
   }
   return "";
 }
 
 std::string FormatJob(const v1::Job& job) {
-  std::string out = fmt::format("job {}  {}  {}  attempts {}\n", job.job_id(),
-                                ShortKindName(job.kind()), ShortStateName(job.state()),
-                                job.attempts());
+  std::string out =
+      fmt::format("job {}  {}  {}  attempts {}\n", job.job_id(), ShortKindName(job.kind()),
+                  ShortStateName(job.state()), job.attempts());
   if (job.progress().total() > 0) {
     out += fmt::format("progress {}/{}\n", job.progress().done(), job.progress().total());
   }

@@ -373,6 +373,10 @@ class SgalignerPipeline final : public AlignmentPipeline {
     if (aligned.verified) {
       r.success = true;
       r.transform = aligned.coarse_transform;
+    } else if (!aligned.verification_attempted) {
+      r.failure_reason =
+          "graph-only scenes: not every object has a position (centroid or box), so the matches "
+          "could not be verified and there is no transform";
     } else {
       r.failure_reason =
           "graph-only scenes: the matched object centres did not verify" +

@@ -129,7 +129,8 @@ TEST_F(GraphOnlyTest, WithoutPositionsOnlyRelationshipsAndAttributesAreUsedAndNo
   const auto registered = graph->Register(bare, bare, RegisterOptions{});
   ASSERT_TRUE(registered.ok()) << registered.status().ToString();
   EXPECT_FALSE(registered->success);
-  EXPECT_NE(registered->failure_reason.find("did not verify"), std::string::npos);
+  EXPECT_NE(registered->failure_reason.find("not every object has a position"), std::string::npos)
+      << registered->failure_reason;
   AlignOptions only_s;
   only_s.modalities = "S";
   EXPECT_EQ(graph->Align(bare, bare, only_s).status().code(), StatusCode::kInvalidArgument);
