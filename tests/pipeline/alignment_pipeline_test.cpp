@@ -486,7 +486,10 @@ TEST_F(VerifiedAlignmentTest, PoseSearchRefinesTheTransformOnThePointsAndKeepsTr
   EXPECT_TRUE(r->trace.first_pass_verified);
   EXPECT_TRUE(r->trace.first_pass_transform.isApprox(first->coarse_transform));
   ASSERT_FALSE(r->trace.hypotheses.empty());
-  EXPECT_EQ(r->trace.hypotheses.front().origin, "centre_fit");
+  for (const auto& h : r->trace.hypotheses) {  // the centre fit and its yaw grid, screened
+    EXPECT_TRUE(h.origin == "centre_fit" || h.origin == "turned" || h.origin == "alternative")
+        << h.origin;
+  }
   ASSERT_GE(r->trace.chosen, 0);
   EXPECT_TRUE(r->trace.hypotheses[static_cast<std::size_t>(r->trace.chosen)].transform.isApprox(
       r->coarse_transform));

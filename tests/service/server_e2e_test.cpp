@@ -309,9 +309,24 @@ INSTANTIATE_TEST_SUITE_P(
             "AbsurdCoordinate",
             [](v1::SceneGraph* s) { s->mutable_objects(0)->mutable_points()->set_xyz(1, 3e7F); },
             StatusCode::kInvalidArgument, "exceeds"},
-        BadScene{"ObjectWithoutPoints",
-                 [](v1::SceneGraph* s) { s->mutable_objects(3)->clear_points(); },
-                 StatusCode::kInvalidArgument, "has no points"},
+        BadScene{"GraphOnlyObjectWithANonFiniteCentroid",
+                 [](v1::SceneGraph* s) {
+                   s->mutable_objects(3)->clear_points();
+                   s->mutable_objects(3)->mutable_centroid()->set_x(std::nanf(""));
+                 },
+                 StatusCode::kInvalidArgument, "centroid is not finite"},
+        BadScene{"BoxRotationThatIsNotARotation",
+                 [](v1::SceneGraph* s) {
+                   for (int k = 0; k < 9; ++k)
+                     s->mutable_objects(2)->mutable_box()->add_rotation(1.F);
+                 },
+                 StatusCode::kInvalidArgument, "is not a rotation"},
+        BadScene{"BoxRotationOfFiveValues",
+                 [](v1::SceneGraph* s) {
+                   for (int k = 0; k < 5; ++k)
+                     s->mutable_objects(2)->mutable_box()->add_rotation(0.F);
+                 },
+                 StatusCode::kInvalidArgument, "box rotation has 5 values"},
         BadScene{"XyzNotTriples",
                  [](v1::SceneGraph* s) { s->mutable_objects(1)->mutable_points()->add_xyz(0.F); },
                  StatusCode::kInvalidArgument, "not a multiple of 3"},
