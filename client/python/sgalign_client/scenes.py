@@ -19,6 +19,19 @@ SceneGraph = sgalign_pb2.SceneGraph
 Attributes = Mapping[str, Sequence[str]]  # kind -> words, e.g. {"color": ["white"]}
 
 
+def _add_attributes(obj: sgalign_pb2.SceneObject, attributes: Attributes) -> None:
+    for kind, words in attributes.items():
+        obj.attributes.add(kind=kind, words=list(words))
+
+
+def _add_relationships(scene: SceneGraph, relationships: Optional[np.ndarray]) -> None:
+    """(M, 3) rows of (subject_id, object_id, predicate index); None for none."""
+    for subject, target, predicate in np.asarray(
+            relationships if relationships is not None else np.zeros((0, 3)), dtype=np.int64):
+        scene.relationships.add(subject_id=int(subject), object_id=int(target),
+                                predicate=int(predicate))
+
+
 def scene_from_arrays(points: np.ndarray,
                       object_ids: np.ndarray,
                       labels: Union[Mapping[int, str], str] = "object",
@@ -59,12 +72,8 @@ def scene_from_arrays(points: np.ndarray,
         obj.points.xyz.extend(points[rows].ravel().tolist())
         if rgb is not None:
             obj.points.rgb = rgb[rows].tobytes()
-        for kind, words in (attributes or {}).get(int(object_id), {}).items():
-            obj.attributes.add(kind=kind, words=list(words))
-    for subject, target, predicate in np.asarray(
-            relationships if relationships is not None else np.zeros((0, 3)), dtype=np.int64):
-        scene.relationships.add(subject_id=int(subject), object_id=int(target),
-                                predicate=int(predicate))
+        _add_attributes(obj, (attributes or {}).get(int(object_id), {}))
+    _add_relationships(scene, relationships)
     if keep_scan_cloud:
         scene.scan_cloud.points.xyz.extend(points.ravel().tolist())
         if rgb is not None:
@@ -114,12 +123,8 @@ def graph_from_arrays(object_ids: Sequence[int],
                 obj.box.centre.CopyFrom(obj.centroid)
                 sx, sy, sz = (float(v) for v in np.asarray(box_sizes, dtype=np.float64)[k])
                 obj.box.size.x, obj.box.size.y, obj.box.size.z = sx, sy, sz
-        for kind, words in (attributes or {}).get(int(object_id), {}).items():
-            obj.attributes.add(kind=kind, words=list(words))
-    for subject, target, predicate in np.asarray(
-            relationships if relationships is not None else np.zeros((0, 3)), dtype=np.int64):
-        scene.relationships.add(subject_id=int(subject), object_id=int(target),
-                                predicate=int(predicate))
+        _add_attributes(obj, (attributes or {}).get(int(object_id), {}))
+    _add_relationships(scene, relationships)
     return scene
 
 
