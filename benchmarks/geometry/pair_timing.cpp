@@ -2,7 +2,10 @@
 // measured side by side in one run on the same pairs, every call cold (no descriptor or feature
 // cache; one thread). Times are process CPU milliseconds (the process runs one thread), which a
 // machine shared with other jobs disturbs far less than wall time; wall time is printed too.
-//  - registration: ours = AlignmentPipeline::Align (pre-processing, embedding, top-K node
+//  - registration: "service Register" = AlignmentPipeline::Register as the service calls it
+//    (Align with the pose search when --refine-model gives the frame-aware model, then the
+//    final fit and its fallbacks), mean / median / 95th percentile ms and RR, and the pose
+//    search's share; "SGAligner K" = AlignmentPipeline::Align (pre-processing, embedding, top-K node
 //    matching) + RegisterFromObjectMatches on the top-K candidates; "ground-truth matches" =
 //    RegisterFromObjectMatches on the true node matches alone; baseline = RegisterFullClouds.
 //    Mean and median ms, the ratio baseline / ours, and RR (RMSE < 0.2 m) of each.
@@ -15,11 +18,13 @@
 // Usage: geometry_pair_timing DATASET (--model M.safetensors --vocab V.txt | --random-model)
 //          [--split val] [--pairs N] [--setting same_frame|moved] [--k K] [--seed S]
 //          [--estimator own|pcl] [--no-icp] [--keep-planar] [--verbose] [--memory node|full]
+//          [--refine-model M.safetensors]
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <numeric>
@@ -74,6 +79,7 @@ struct Options {
   bool keep_planar = false;
   bool verbose = false;
   std::string memory;
+  std::string refine_model;
 };
 
 long PeakRssKb() {
@@ -87,6 +93,14 @@ double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2.0;
+}
+
+// The nearest-rank percentile, q in 0..1.
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
 double Mean(const std::vector<double>& v) {
@@ -136,6 +150,7 @@ Status Run(const Options& o) {
   PipelineConfig pc;
   pc.model_path = o.model;
   pc.vocabulary_path = o.vocab;
+  pc.refinement_model_path = o.refine_model;
   pc.feature_cache_entries = 0;
   const fs::path tmp = fs::temp_directory_path() / ("sgalign-pair-timing-" + std::to_string(::getpid()));
   if (o.random_model) SGALIGN_RETURN_IF_ERROR(WriteRandomModel(o, split, tmp, &pc));
@@ -201,7 +216,8 @@ Status Run(const Options& o) {
     idx.resize(std::min<std::size_t>(size, static_cast<std::size_t>(o.pairs)));
     return idx;
   };
-  Side node, anchors, full;
+  Side service, node, anchors, full;
+  std::vector<double> search_ms, register_ms;
   std::vector<double> align_ms, ratios, xi_ms, check_ms;
   const std::vector<std::size_t> chosen = sample(split.pairs.size(), o.seed);
   int done = 0;
@@ -217,7 +233,19 @@ Status Run(const Options& o) {
       return r.success && !shared.empty() &&
              GroundTruthRmse(shared, r.transform, gt) < kRegistrationRecallRmse;
     };
-    // Ours, the ground-truth matches and the baseline one after the other on the same pair.
+    // The service's Register (Align with the pose search, then the final fit), the paper's
+    // top-K fit, the ground-truth matches and the baseline one after the other on the same pair.
+    RegisterOptions ro;
+    ro.align = ao;
+    Stopwatch t_service;
+    SGALIGN_ASSIGN_OR_RETURN(AlignResult searched, pipeline.Align(src, ref, ao));
+    const double searched_ms = t_service.cpu();
+    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult served, pipeline.Register(src, ref, ro));
+    service.ms.push_back(t_service.cpu() - searched_ms);
+    service.wall.push_back(served.elapsed_ms);
+    service.registered += registered(served) ? 1 : 0;
+    search_ms.push_back(searched.refine_ms);
+    register_ms.push_back(served.elapsed_ms - searched_ms);
     Stopwatch t_ours;
     SGALIGN_ASSIGN_OR_RETURN(AlignResult aligned, pipeline.Align(src, ref, ao));
     const double a_ms = t_ours.cpu();
@@ -254,7 +282,8 @@ Status Run(const Options& o) {
       };
       std::printf("pair %s / %s, overlap %.2f, %zu anchors\n", p.src_id.c_str(), p.ref_id.c_str(),
                   p.overlap, truth.size());
-      line("ours", ours, ours_ms);
+      line("service", served, service.ms.back());
+      line("paper", ours, ours_ms);
       line("anchors", gt_reg, anchors_ms);
       line("full", base.registration, full_ms);
     }
@@ -288,6 +317,13 @@ Status Run(const Options& o) {
               o.estimator == RobustEstimator::kRansac ? "own" : "pcl", o.icp ? "on" : "off",
               o.keep_planar ? "described" : "skipped", o.random_model ? "random-init" : o.model.c_str());
   std::printf("registration, CPU ms per pair (mean / median; mean wall ms), RR:\n");
+  std::printf("  service Register (align + search + fit) %8.1f / %8.1f  (%8.1f)   RR %d/%d   "
+              "(95th pct %.1f; pose search %.1f, fit after Align %.1f)\n",
+              Mean(service.ms), Median(service.ms), Mean(service.wall), service.registered, n,
+              Percentile(service.ms, 0.95), Mean(search_ms), Mean(register_ms));
+  std::printf("  baseline / service Register: ratio of mean CPU %.2f, of median CPU %.2f\n",
+              Mean(full.ms) / std::max(1e-9, Mean(service.ms)),
+              Median(full.ms) / std::max(1e-9, Median(service.ms)));
   std::printf("  SGAligner K=%d (align + register)  %8.1f / %8.1f  (%8.1f)   RR %d/%d   (align alone %.1f)\n",
               o.k, Mean(node.ms), Median(node.ms), Mean(node.wall), node.registered, n, Mean(align_ms));
   std::printf("  ground-truth node matches        %8.1f / %8.1f  (%8.1f)   RR %d/%d\n", Mean(anchors.ms),
@@ -331,6 +367,7 @@ int main(int argc, char** argv) {
     else if (a == "--keep-planar") o.keep_planar = true;
     else if (a == "--verbose") o.verbose = true;
     else if (a == "--memory") o.memory = next();
+    else if (a == "--refine-model") o.refine_model = next();
     else if (!a.empty() && a[0] != '-' && o.dataset.empty()) o.dataset = a;
     else {
       std::fprintf(stderr, "unknown argument %s\n", a.c_str());

@@ -45,15 +45,27 @@ struct SearchContext {
   int stride = 1;  // of the source samples
   std::vector<float> src_radii;
   std::vector<float> ref_radii;
-  // Every object's points, built on first use: the source's samples (every `stride`-th), the
-  // reference's clouds (all samples, kd-tree and normals). Not thread-safe: one search's own.
+  // Every object's points, built on first use: the source's samples (every `stride`-th; for the
+  // screening, every kScreeningStride-th of those), the reference's clouds (all samples,
+  // kd-tree and normals). Not thread-safe: one search's own.
   mutable std::vector<std::optional<std::vector<Eigen::Vector3f>>> src_samples = {};
+  mutable std::vector<std::optional<std::vector<Eigen::Vector3f>>> src_screening = {};
   mutable std::vector<std::shared_ptr<const ObjectCloud>> ref_clouds = {};
 };
 
-const std::vector<Eigen::Vector3f>& SourceSamples(const SearchContext& ctx, int row) {
-  auto& cached = ctx.src_samples[static_cast<std::size_t>(row)];
-  if (!cached) cached = ObjectSamples(ctx.input.source, row, ctx.stride);
+// The screening judges its many starts on every 4th of the search's source samples (16 of
+// points_per_object's 64): on the moved validation pairs the pipeline's MRR, Hits@1 and
+// assignment F1 stayed within 0.0004 of the screening on all samples (ground-truth and
+// predicted graphs; final poses over 30 degrees off: 5 and 29 against 4 and 29), for 2.7x less
+// CPU in all (docs/geometry.md, "Cost").
+constexpr int kScreeningStride = 4;
+
+const std::vector<Eigen::Vector3f>& SourceSamples(const SearchContext& ctx, int row,
+                                                  bool screening = false) {
+  auto& cached = (screening ? ctx.src_screening : ctx.src_samples)[static_cast<std::size_t>(row)];
+  if (!cached) {
+    cached = ObjectSamples(ctx.input.source, row, ctx.stride * (screening ? kScreeningStride : 1));
+  }
   return *cached;
 }
 
@@ -65,11 +77,12 @@ const std::shared_ptr<const ObjectCloud>& ReferenceCloud(const SearchContext& ct
 }
 
 // The matched pairs' points, each weighted by its pose-free similarity (negative as 0).
-MatchedObjectSet PairSet(const SearchContext& ctx, const std::vector<std::pair<int, int>>& pairs) {
+MatchedObjectSet PairSet(const SearchContext& ctx, const std::vector<std::pair<int, int>>& pairs,
+                         bool screening = false) {
   std::vector<MatchedObjectSet::SharedPair> out;
   out.reserve(pairs.size());
   for (const auto& [s, r] : pairs) {
-    out.push_back({SourceSamples(ctx, s), ReferenceCloud(ctx, r),
+    out.push_back({SourceSamples(ctx, s, screening), ReferenceCloud(ctx, r),
                    std::max(0.F, ctx.input.first_pass_similarity(s, r))});
   }
   return MatchedObjectSet(std::move(out));
@@ -236,8 +249,8 @@ StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
 }
 
 // A start judged without the model: the assignment under it on the first pass's similarities,
-// ICP on its consistent pairs, the score of the pairs under the refined pose. Infeasible starts
-// score -1.
+// ICP on its consistent pairs (the screening's samples), the score of the pairs under the
+// refined pose. Infeasible starts score -1.
 StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h) {
   const SimilarityUnderPose fixed = [&](const Eigen::Matrix4f&) -> StatusOr<RowMatrixXf> {
     return ctx.input.first_pass_similarity;
@@ -245,7 +258,7 @@ StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h) {
   SGALIGN_ASSIGN_OR_RETURN(const Assigned at, AssignUnder(ctx, h->start, fixed));
   if (!Enough(ctx, at.matching)) return -1.F;
   const std::vector<std::pair<int, int>> pairs = ConsistentPairs(at.matching);
-  const MatchedObjectSet set = PairSet(ctx, pairs);
+  const MatchedObjectSet set = PairSet(ctx, pairs, /*screening=*/true);
   if (h->origin != PoseOrigin::kSharedFrame) h->start = RefineObjectIcp(set, h->start, ctx.icp);
   return PoseScore(set, h->start, ctx.tau);
 }
@@ -335,6 +348,7 @@ StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
                           sized ? ObjectRadii(input.source) : std::vector<float>{},
                           sized ? ObjectRadii(input.reference) : std::vector<float>{}};
   ctx.src_samples.resize(static_cast<std::size_t>(input.source.num_objects()));
+  ctx.src_screening.resize(static_cast<std::size_t>(input.source.num_objects()));
   ctx.ref_clouds.resize(static_cast<std::size_t>(input.reference.num_objects()));
   PoseSearchResult out;
   SGALIGN_ASSIGN_OR_RETURN(out.hypotheses, Screened(ctx));

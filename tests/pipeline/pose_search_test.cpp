@@ -213,8 +213,13 @@ TEST_F(PoseSearchTest, AWrongCentreFitIsMendedAndTheSharedFrameIsAStartOnlyWhenT
   auto with = Search(src, ref, sim, *first, /*shared_frame=*/true, one);
   ASSERT_TRUE(with.ok()) << with.status().ToString();
   ASSERT_TRUE(with->found);
-  ASSERT_EQ(with->hypotheses.size(), 1U);  // the best screened start only
+  // The best screened start, and the shared frame when that is not it.
+  ASSERT_GE(with->hypotheses.size(), 1U);
+  ASSERT_LE(with->hypotheses.size(), 2U);
   EXPECT_NE(with->hypotheses[0].origin, PoseOrigin::kCentreFit);
+  if (with->hypotheses.size() == 2) {
+    EXPECT_EQ(with->hypotheses[1].origin, PoseOrigin::kSharedFrame);
+  }
   EXPECT_LT(RelativeRotationErrorDeg(with->matching.transform, Eigen::Matrix4f::Identity()), 0.3);
   EXPECT_LT(RelativeTranslationErrorCm(with->matching.transform, Eigen::Matrix4f::Identity()), 2.0);
   // Not told, the search has no such start, and a start of the yaw grid, with the translation
