@@ -6,6 +6,7 @@
 //                [--settings same_frame,moved]
 //                [--json docs/results.json] [--markdown docs/results.md] [--notes FILE]
 //                [--threads N] [--refine-model W.safetensors] [--same-frame-shared BOOL]
+//                [--precision fp32|bf16]
 //
 // The report is one JSON document: "meta" (command, data set, preset, seed, model, machine)
 // plus one section per task; the markdown is rendered from that JSON only (sgalign/eval/
@@ -79,6 +80,8 @@ struct EvalArgs {
   bool same_frame_shared = true;  // node_matching: the same-frame setting says so to Align
   // geometry task: which parts run
   std::vector<std::string> geometry_parts = {"overlap_check", "registration", "mosaicking"};
+  // --precision: the object encoder's arithmetic in every model this command loads
+  model::kernels::Precision precision = model::kernels::Precision::kFp32;
 };
 
 // What every task shares: the parsed arguments and the loaded model with its pre-processing.
@@ -154,6 +157,7 @@ Status RunGeometryTask(const EvalContext& context, nlohmann::json* report) {
   pipeline_config.vocabulary_path = context.args->vocab_path;
   pipeline_config.refinement_model_path = context.args->refine_model_path;
   pipeline_config.pose_search = context.args->pose_search;
+  pipeline_config.precision = context.args->precision;
   pipeline_config.feature_cache_entries = 0;
   SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
   const auto start = std::chrono::steady_clock::now();
@@ -260,6 +264,7 @@ Status WriteText(const std::string& path, const std::string& text) {
 // Loads the model and its vocabulary; the pre-processing follows the model's metadata.
 Status LoadModel(const EvalArgs& args, EvalContext* context) {
   model::ModelOptions model_options;
+  model_options.precision = args.precision;
   SGALIGN_ASSIGN_OR_RETURN(context->model,
                            model::SgalignerModel::Load(args.model_path, model_options));
   SGALIGN_ASSIGN_OR_RETURN(context->vocabulary, AttributeVocabulary::Load(args.vocab_path));
@@ -292,6 +297,7 @@ Status LoadModel(const EvalArgs& args, EvalContext* context) {
   pipeline_config.vocabulary_path = args.vocab_path;
   pipeline_config.refinement_model_path = args.refine_model_path;
   pipeline_config.pose_search = args.pose_search;
+  pipeline_config.precision = args.precision;
   pipeline_config.feature_cache_entries = 8192;
   SGALIGN_ASSIGN_OR_RETURN(context->pipeline, CreateAlignmentPipeline(pipeline_config));
   e.pipeline = context->pipeline.get();
@@ -308,6 +314,7 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
       {"seed", manifest.contains("seed") ? manifest["seed"] : nlohmann::json("unknown")},
       {"split", args.split},
       {"model", args.model_path},
+      {"precision", std::string(model::kernels::PrecisionName(args.precision))},
       {"model_variant", info.variant},
       {"model_num_points", context.evaluated.features.num_points},
       {"model_structure_edges",
@@ -803,6 +810,7 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
       pc.vocabulary_path = args.vocab_path;
       pc.refinement_model_path = context.args->refine_model_path;
       pc.pose_search = ps;
+      pc.precision = context.args->precision;
       pc.feature_cache_entries = 8192;
       SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pc));
       NodeMatchingEvalConfig config;
@@ -855,6 +863,7 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
     PipelineConfig pipeline_config;
     pipeline_config.model_path = args.model_path;
     pipeline_config.vocabulary_path = args.vocab_path;
+    pipeline_config.precision = context.args->precision;
     pipeline_config.feature_cache_entries = 0;
     SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
     std::cerr << "tune: overlap check on the validation split\n";
@@ -1154,6 +1163,15 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
       ->delimiter(',')
       ->check(CLI::IsMember({"overlap_check", "registration", "mosaicking"}))
       ->capture_default_str();
+  cmd->add_option_function<std::string>(
+         "--precision",
+         [args](const std::string& name) {
+           args->precision =
+               name == "bf16" ? model::kernels::Precision::kBf16 : model::kernels::Precision::kFp32;
+         },
+         "arithmetic of the models' object encoder: fp32 (the default) or bf16 (CPUs with "
+         "AVX512-BF16; docs/model-speed.md)")
+      ->check(CLI::IsMember({"fp32", "bf16"}));
   cmd->callback([args, exit_code] {
     args->command_line = Invocation();
     const Status s = RunEval(*args);

@@ -1,5 +1,6 @@
 // SGAligner inference speed (docs/model-speed.md): one scene of 30 objects x 512 points,
-// one thread, per kernel variant:
+// one thread, per kernel variant (argument 0: 0 baseline, 1 AVX2, 2 AVX-512, all FP32, and 3 the
+// BF16 object encoder on the AVX-512 kernels, label "avx512-bf16"):
 //   BM_EmbedScene    the whole Embed() call, all four modalities
 //   BM_ObjectEncoder Embed() with P only: the PointNet (3->64->128->256, max-pool, 256->100);
 //                    counter GFLOPs = its floating-point work per second
@@ -92,16 +93,22 @@ kernels::InstructionSet IsaArg(const benchmark::State& state) {
   return static_cast<kernels::InstructionSet>(state.range(0));
 }
 
+// Argument 0 of the model benchmarks: an FP32 instruction set, or kBf16Variant.
+constexpr int kBf16Variant = 3;
+
 std::unique_ptr<SgalignerModel> ModelFor(benchmark::State& state, int threads = 1) {
-  const kernels::InstructionSet isa = IsaArg(state);
-  state.SetLabel(std::string(kernels::InstructionSetName(isa)));
-  if (!kernels::CpuSupports(isa)) {
+  const bool bf16 = state.range(0) == kBf16Variant;
+  const kernels::InstructionSet isa = bf16 ? kernels::InstructionSet::kAvx512 : IsaArg(state);
+  const kernels::Precision precision = bf16 ? kernels::Precision::kBf16 : kernels::Precision::kFp32;
+  state.SetLabel(bf16 ? "avx512-bf16" : std::string(kernels::InstructionSetName(isa)));
+  if (!kernels::CpuSupports(isa) || !kernels::CpuSupports(precision)) {
     state.SkipWithError("this CPU cannot run these kernels");
     return nullptr;
   }
   ModelOptions options;
   options.threads = threads;
   options.instruction_set = isa;
+  options.precision = precision;
   StatusOr<std::unique_ptr<SgalignerModel>> model =
       SgalignerModel::FromWeights(BenchmarkWeights(), options);
   if (!model.ok()) {
@@ -171,9 +178,17 @@ void IsaArgs(benchmark::internal::Benchmark* b) {
   for (int isa = 0; isa <= 2; ++isa) b->Arg(isa);
 }
 
-BENCHMARK(BM_EmbedScene)->ArgsProduct({{0, 1, 2}, {1}})->Args({2, 2})
-    ->Unit(benchmark::kMillisecond)->MinTime(1.0);
-BENCHMARK(BM_ObjectEncoder)->Apply(IsaArgs)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+void VariantArgs(benchmark::internal::Benchmark* b) {
+  for (int variant = 0; variant <= kBf16Variant; ++variant) b->Arg(variant);
+}
+
+BENCHMARK(BM_EmbedScene)
+    ->ArgsProduct({{0, 1, 2, kBf16Variant}, {1}})
+    ->Args({2, 2})
+    ->Args({kBf16Variant, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK(BM_ObjectEncoder)->Apply(VariantArgs)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_GemmPeak)->Apply(IsaArgs)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 template <typename Matrix>

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Model speed, C++ next to PyTorch, one thread each, one scene of 30 objects x 512 points
-# (docs/model-speed.md). Prints the C++ figures per kernel variant, the PyTorch figures, the
-# ratio, and the object encoder's GFLOP/s next to the SGEMM peak measured by the same binary.
+# (docs/model-speed.md). Prints the C++ figures per kernel variant (the FP32 ones and, where the
+# CPU has AVX512-BF16, the BF16 object encoder "avx512-bf16"), the PyTorch figures, the ratios,
+# and the object encoder's GFLOP/s next to the FP32 SGEMM peak measured by the same binary.
 #
 #   benchmarks/model/run_model_speed.sh [BUILD_DIR]        (default build-model)
 #
@@ -69,6 +70,17 @@ for isa in ("baseline", "avx2", "avx512"):
           f"{g['GFLOPs']:19.1f} {share:8.0%}")
     if best is None or e["cpu_time"] < best[1]["cpu_time"]:
         best = (isa, e, o, g)
+# The BF16 encoder's share is of the FP32 SGEMM peak (its own arithmetic has twice the peak).
+bf16 = None
+e, o, g = find("BM_EmbedScene", "avx512-bf16"), find("BM_ObjectEncoder", "avx512-bf16"), \
+    find("BM_GemmPeak", "avx512")
+if e is None or o is None:
+    print(f"{'avx512-bf16':12} (not supported by this CPU)")
+else:
+    bf16 = (e, o)
+    share = f"{o['GFLOPs'] / g['GFLOPs']:8.0%}" if g else f"{'-':>8}"
+    print(f"{'avx512-bf16':12} {e['cpu_time']:10.2f} / {e['real_time']:8.2f} {o['GFLOPs']:16.1f} "
+          f"{(g['GFLOPs'] if g else float('nan')):19.1f} {share} (of the FP32 peak)")
 
 print()
 for label, run in (("default malloc", torch), ("freed memory kept", retained)):
@@ -89,4 +101,19 @@ for label, run in (("default malloc", torch), ("freed memory kept", retained)):
               f"wall {t['wall'] / e['real_time']:.2f}x")
 print(f"object encoder: {o['GFLOPs']:.1f} GFLOP/s = {o['GFLOPs'] / peak:.0%} of the measured "
       f"SGEMM peak {peak:.1f} GFLOP/s")
+if bf16 is not None:
+    be, bo = bf16
+    fe, fo = find("BM_EmbedScene", "avx512"), find("BM_ObjectEncoder", "avx512")
+    print()
+    print("C++ BF16 object encoder (avx512-bf16):")
+    if fe and fo:
+        print(f"ratio C++ FP32 avx512 / C++ BF16: embed cpu {fe['cpu_time'] / be['cpu_time']:.2f}x, "
+              f"wall {fe['real_time'] / be['real_time']:.2f}x; object encoder cpu "
+              f"{fo['cpu_time'] / bo['cpu_time']:.2f}x")
+    for label, run in (("default malloc", torch), ("freed memory kept", retained)):
+        for form in ("addmm", "conv1d"):
+            t = run[f"embed_{form}_ms"]
+            tuned = "tuned " if label == "freed memory kept" else ""
+            print(f"ratio {tuned}PyTorch({form}, {label}) / C++ BF16: "
+                  f"cpu {t['cpu'] / be['cpu_time']:.2f}x, wall {t['wall'] / be['real_time']:.2f}x")
 PY

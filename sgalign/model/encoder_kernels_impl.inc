@@ -105,6 +105,6 @@ void PoolObjectFeatures(const PointMlpView& mlp, const float* points, int num_ob
 
 // The variant's table, picked up by encoder_kernels.cpp.
 extern const EncoderKernels kKernels;
-const EncoderKernels kKernels{SGALIGN_KERNEL_ISA, &PoolObjectFeatures, &GemmAbt};
+const EncoderKernels kKernels{SGALIGN_KERNEL_ISA, Precision::kFp32, &PoolObjectFeatures, &GemmAbt};
 
 }  // namespace sgalign::model::kernels::SGALIGN_KERNEL_NAMESPACE

@@ -55,6 +55,23 @@ SgalignerModel::SgalignerModel(ModelWeights weights, const kernels::EncoderKerne
   mlp_view_.b1 = weights_.point_mlp[1].bias.data();
   mlp_view_.w2 = weights_.point_mlp[2].weight.data();
   mlp_view_.b2 = weights_.point_mlp[2].bias.data();
+  if (kernels_->precision == kernels::Precision::kBf16) {
+    // Packed once here, not per call: 80 KiB, two 64-byte-aligned blocks (whole cache lines per
+    // weight vector) in one buffer.
+    constexpr std::size_t kAlignElements = 64 / sizeof(std::uint16_t);
+    const std::size_t w1_size =
+        RoundUp(kernels::Bf16PackedElements(kernels::kHidden1, kernels::kHidden0), kAlignElements);
+    const std::size_t w2_size = kernels::Bf16PackedElements(kernels::kHidden2, kernels::kHidden1);
+    bf16_weights_.resize(w1_size + w2_size + kAlignElements);
+    const auto address = reinterpret_cast<std::uintptr_t>(bf16_weights_.data());
+    const std::size_t skip = (64 - address % 64) % 64 / sizeof(std::uint16_t);
+    std::uint16_t* w1 = bf16_weights_.data() + skip;
+    std::uint16_t* w2 = w1 + w1_size;
+    kernels::PackBf16Weights(mlp_view_.w1, kernels::kHidden1, kernels::kHidden0, w1);
+    kernels::PackBf16Weights(mlp_view_.w2, kernels::kHidden2, kernels::kHidden1, w2);
+    mlp_view_.w1_bf16 = w1;
+    mlp_view_.w2_bf16 = w2;
+  }
 }
 
 StatusOr<std::unique_ptr<SgalignerModel>> SgalignerModel::Load(const std::filesystem::path& file,
@@ -68,14 +85,27 @@ StatusOr<std::unique_ptr<SgalignerModel>> SgalignerModel::FromWeights(
   if (options.threads < 1) {
     return InvalidArgument("model options: threads must be at least 1, got {}", options.threads);
   }
-  const kernels::InstructionSet isa =
-      options.instruction_set.value_or(kernels::BestInstructionSet());
+  kernels::InstructionSet isa = options.instruction_set.value_or(kernels::BestInstructionSet());
+  if (options.precision == kernels::Precision::kBf16) {
+    // The BF16 encoder is AVX-512 code and the rest of its model runs on the AVX-512 kernels.
+    if (options.instruction_set.has_value() && isa != kernels::InstructionSet::kAvx512) {
+      return InvalidArgument(
+          "model options: the bf16 object encoder runs on the avx512 kernels, not on the {} "
+          "ones (leave instruction_set unset or set it to avx512)",
+          kernels::InstructionSetName(isa));
+    }
+    if (!kernels::CpuSupports(kernels::Precision::kBf16)) {
+      return FailedPrecondition(
+          "model options: this CPU cannot run the bf16 object encoder (it needs AVX512-BF16)");
+    }
+    isa = kernels::InstructionSet::kAvx512;
+  }
   if (!kernels::CpuSupports(isa)) {
     return FailedPrecondition("model options: this CPU cannot run the {} kernels",
                               kernels::InstructionSetName(isa));
   }
-  return std::unique_ptr<SgalignerModel>(
-      new SgalignerModel(std::move(weights), &kernels::KernelsFor(isa), options.threads));
+  return std::unique_ptr<SgalignerModel>(new SgalignerModel(
+      std::move(weights), &kernels::KernelsFor(isa, options.precision), options.threads));
 }
 
 Status SgalignerModel::CheckScene(const SceneFeatures& scene, const Eigen::Vector3f& origin,

@@ -23,6 +23,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -45,6 +46,13 @@ struct ModelOptions {
   // Kernel variant; unset = the best one this CPU supports. Forcing one the CPU cannot run is a
   // FAILED_PRECONDITION at Load().
   std::optional<kernels::InstructionSet> instruction_set;
+  // Arithmetic of the object encoder's per-point MLP (encoder_kernels.h). kBf16 runs the encoder
+  // about 2.3x faster than the FP32 AVX-512 kernels, with per-object cosine of the joint
+  // embeddings to FP32 above 0.99998 on the benchmark's sub-scenes (docs/model-speed.md). It needs
+  // AVX512-BF16: a CPU without it is a FAILED_PRECONDITION at Load(); it runs on the AVX-512
+  // kernels, so instruction_set must be unset or kAvx512 (INVALID_ARGUMENT otherwise). Every
+  // other layer of the model stays FP32.
+  kernels::Precision precision = kernels::Precision::kFp32;
 };
 
 // The output of Embed() for one scene of n objects (row i = SceneFeatures::object_ids[i]).
@@ -95,6 +103,8 @@ class SgalignerModel {
   const ModelInfo& info() const { return weights_.info; }
   const ModelWeights& weights() const { return weights_; }
   kernels::InstructionSet instruction_set() const { return kernels_->isa; }
+  // The object encoder's arithmetic (ModelOptions::precision).
+  kernels::Precision precision() const { return kernels_->precision; }
   int threads() const { return threads_; }
   // Joint embedding width for a set of modalities: 100 per modality.
   static int JointDims(Modalities enabled) { return kEmbeddingDims * enabled.count(); }
@@ -112,6 +122,9 @@ class SgalignerModel {
 
   ModelWeights weights_;
   RowMatrixXf first_layer_t_;  // object_encoder.mlp.0.weight transposed, [3, 64]
+  // kBf16 only: mlp.1 and mlp.2 weights packed for the BF16 encoder (PackBf16Weights), each
+  // 64-byte aligned inside this buffer; empty in FP32.
+  std::vector<std::uint16_t> bf16_weights_;
   kernels::PointMlpView mlp_view_;
   const kernels::EncoderKernels* kernels_;
   int threads_;

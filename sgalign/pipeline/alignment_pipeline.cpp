@@ -134,6 +134,7 @@ StatusOr<LoadedModel> LoadModel(const std::string& path, const PipelineConfig& c
                                 const AttributeVocabulary& vocabulary) {
   model::ModelOptions model_options;
   model_options.threads = config.threads_per_job;
+  model_options.precision = config.precision;
   LoadedModel out;
   SGALIGN_ASSIGN_OR_RETURN(out.model, model::SgalignerModel::Load(path, model_options));
   const model::ModelInfo& info = out.model->info();

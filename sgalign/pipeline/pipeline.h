@@ -29,6 +29,7 @@
 #include "sgalign/geometry/mosaic.h"
 #include "sgalign/geometry/registration_result.h"
 #include "sgalign/matching/assignment_kind.h"
+#include "sgalign/model/encoder_kernels.h"
 #include "sgalign/model/model_weights.h"
 #include "sgalign/pipeline/pose_search_config.h"
 
@@ -243,6 +244,9 @@ struct PipelineConfig {
   PoseSearchConfig pose_search;              // pose_search.h
   int threads_per_job = 1;                   // threads one Embed() call may use
   std::size_t feature_cache_entries = 1024;  // scenes whose features are kept (LRU)
+  // Arithmetic of the models' object encoder (model::ModelOptions::precision): FP32 by default;
+  // bf16 needs a CPU with AVX512-BF16, else creating the pipeline fails (FAILED_PRECONDITION).
+  model::kernels::Precision precision = model::kernels::Precision::kFp32;
 };
 
 // The real pipeline: pre-processing + SGAligner model + node matching + geometry.

@@ -2,7 +2,7 @@
 sgalign_test(model_test
   SOURCES safetensors_test.cpp modalities_test.cpp model_weights_test.cpp random_init_test.cpp
           layers_test.cpp encoder_kernels_test.cpp sgaligner_model_test.cpp
-          invariant_embedding_test.cpp
+          invariant_embedding_test.cpp bf16_encoder_test.cpp
   DEPS sgalign_model sgalign_preprocess)
 
 # The instruction-set variants of the object encoder's kernels must not share inline code with
