@@ -5,12 +5,14 @@
 //  - registration: "service Register" = AlignmentPipeline::Register as the service calls it
 //    (Align with the pose search when --refine-model gives the frame-aware model, then the
 //    final fit and its fallbacks), mean / median / 95th percentile ms and RR, and the pose
-//    search's share; "SGAligner K" = AlignmentPipeline::Align (pre-processing, embedding, top-K node
-//    matching) + RegisterFromObjectMatches on the top-K candidates; "ground-truth matches" =
+//    search's share; "SGAligner K" = AlignmentPipeline::Align (pre-processing, embedding, top-K
+//    node matching) + RegisterFromObjectMatches on the top-K candidates; "ground-truth matches" =
 //    RegisterFromObjectMatches on the true node matches alone; baseline = RegisterFullClouds.
 //    Mean and median ms, the ratio baseline / ours, and RR (RMSE < 0.2 m) of each.
 //  - overlap check on the same overlapping pairs plus as many non-overlapping ones: Align (xi)
-//    vs CheckFullCloudOverlap, mean ms and ratio.
+//    vs CheckFullCloudOverlap, mean ms and ratio; and the overlap check's first pass alone
+//    (Align with refine off: both scenes embedded, matched, verified) with its matching and
+//    verification part, what a call on cached embeddings costs. --bf16: the BF16 object encoder.
 // `--memory node|full` instead registers the largest pair (most sub-scene points) once and
 // prints the peak resident set before and after (getrusage; run each method in its own process).
 // docs/geometry.md records the figures and the command.
@@ -18,7 +20,7 @@
 // Usage: geometry_pair_timing DATASET (--model M.safetensors --vocab V.txt | --random-model)
 //          [--split val] [--pairs N] [--setting same_frame|moved] [--k K] [--seed S]
 //          [--estimator own|pcl] [--no-icp] [--keep-planar] [--verbose] [--memory node|full]
-//          [--refine-model M.safetensors]
+//          [--refine-model M.safetensors] [--bf16]
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -32,9 +34,9 @@
 #include <string>
 #include <vector>
 
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
-#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/registration.h"
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/model/random_init.h"
@@ -52,7 +54,9 @@ class Stopwatch {
  public:
   Stopwatch() : wall_(Clock::now()), cpu_(CpuMs()) {}
   double cpu() const { return CpuMs() - cpu_; }
-  double wall() const { return std::chrono::duration<double, std::milli>(Clock::now() - wall_).count(); }
+  double wall() const {
+    return std::chrono::duration<double, std::milli>(Clock::now() - wall_).count();
+  }
 
  private:
   static double CpuMs() {
@@ -80,6 +84,7 @@ struct Options {
   bool verbose = false;
   std::string memory;
   std::string refine_model;
+  bool bf16 = false;
 };
 
 long PeakRssKb() {
@@ -110,8 +115,9 @@ double Mean(const std::vector<double>& v) {
 // A randomly initialised model and a vocabulary of the split's words, in a temporary folder.
 Status WriteRandomModel(const Options& o, const BenchmarkSplit& split, const fs::path& dir,
                         PipelineConfig* pc) {
-  SGALIGN_ASSIGN_OR_RETURN(AttributeVocabulary vocab,
-                           AttributeVocabulary::Build(split.subscenes, VocabularyMode::kKindQualified));
+  SGALIGN_ASSIGN_OR_RETURN(
+      AttributeVocabulary vocab,
+      AttributeVocabulary::Build(split.subscenes, VocabularyMode::kKindQualified));
   fs::create_directories(dir);
   SGALIGN_RETURN_IF_ERROR(vocab.Save(dir / "attributes.txt"));
   model::RandomInitOptions init;
@@ -140,7 +146,7 @@ std::vector<Eigen::Vector3f> SharedPoints(const SceneGraph& src, const SceneGrap
 }
 
 struct Side {
-  std::vector<double> ms;    // CPU
+  std::vector<double> ms;  // CPU
   std::vector<double> wall;
   int registered = 0;
 };
@@ -151,8 +157,10 @@ Status Run(const Options& o) {
   pc.model_path = o.model;
   pc.vocabulary_path = o.vocab;
   pc.refinement_model_path = o.refine_model;
+  if (o.bf16) pc.precision = model::kernels::Precision::kBf16;
   pc.feature_cache_entries = 0;
-  const fs::path tmp = fs::temp_directory_path() / ("sgalign-pair-timing-" + std::to_string(::getpid()));
+  const fs::path tmp =
+      fs::temp_directory_path() / ("sgalign-pair-timing-" + std::to_string(::getpid()));
   if (o.random_model) SGALIGN_RETURN_IF_ERROR(WriteRandomModel(o, split, tmp, &pc));
   auto created = CreateAlignmentPipeline(pc);
   if (o.random_model) fs::remove_all(tmp);
@@ -192,18 +200,21 @@ Status Run(const Options& o) {
     bool ok = false;
     if (o.memory == "node") {
       SGALIGN_ASSIGN_OR_RETURN(AlignResult aligned, pipeline.Align(src, ref, ao));
-      SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r, RegisterFromObjectMatches(src, ref, TopK(aligned, o.k), rc));
+      SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r,
+                               RegisterFromObjectMatches(src, ref, TopK(aligned, o.k), rc));
       ok = r.success;
     } else {
-      SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r,
-                               RegisterFullClouds(src.scan_cloud->points, ref.scan_cloud->points, rc));
+      SGALIGN_ASSIGN_OR_RETURN(
+          RegistrationResult r,
+          RegisterFullClouds(src.scan_cloud->points, ref.scan_cloud->points, rc));
       ok = r.success;
     }
     const long after = PeakRssKb();
-    std::printf("memory %s, pair %s / %s (%zu points in all): peak RSS before %ld KiB, after %ld "
-                "KiB, increase %ld KiB (success=%d)\n",
-                o.memory.c_str(), largest->src_id.c_str(), largest->ref_id.c_str(), most, before,
-                after, after - before, ok ? 1 : 0);
+    std::printf(
+        "memory %s, pair %s / %s (%zu points in all): peak RSS before %ld KiB, after %ld "
+        "KiB, increase %ld KiB (success=%d)\n",
+        o.memory.c_str(), largest->src_id.c_str(), largest->ref_id.c_str(), most, before, after,
+        after - before, ok ? 1 : 0);
     return Status::Ok();
   }
 
@@ -218,7 +229,18 @@ Status Run(const Options& o) {
   };
   Side service, node, anchors, full;
   std::vector<double> search_ms, register_ms;
-  std::vector<double> align_ms, ratios, xi_ms, check_ms;
+  std::vector<double> align_ms, ratios, xi_ms, check_ms, first_ms, first_match_ms;
+  AlignOptions first_only = ao;
+  first_only.refine = false;
+  // The overlap check's first pass alone (both scenes embedded, matched, verified; no pose
+  // search), and its matching + verification part (what a call on cached embeddings costs).
+  const auto time_first_pass = [&](const SceneGraph& src, const SceneGraph& ref) -> Status {
+    Stopwatch t;
+    SGALIGN_ASSIGN_OR_RETURN(AlignResult first, pipeline.Align(src, ref, first_only));
+    first_ms.push_back(t.cpu());
+    first_match_ms.push_back(first.match_ms);
+    return Status::Ok();
+  };
   const std::vector<std::size_t> chosen = sample(split.pairs.size(), o.seed);
   int done = 0;
   for (std::size_t i : chosen) {
@@ -226,9 +248,9 @@ Status Run(const Options& o) {
     const SceneGraph src = scene(p.src_id);
     const SceneGraph ref = scene(p.ref_id);
     const Eigen::Matrix4f gt = pose(p.ref_id) * InverseRigidTransform(pose(p.src_id));
-    const std::vector<Eigen::Vector3f> shared = TransformPoints(
-        pose(p.src_id), SharedPoints(split.subscenes[split.index.at(p.src_id)],
-                                     split.subscenes[split.index.at(p.ref_id)]));
+    const std::vector<Eigen::Vector3f> shared =
+        TransformPoints(pose(p.src_id), SharedPoints(split.subscenes[split.index.at(p.src_id)],
+                                                     split.subscenes[split.index.at(p.ref_id)]));
     const auto registered = [&](const RegistrationResult& r) {
       return r.success && !shared.empty() &&
              GroundTruthRmse(shared, r.transform, gt) < kRegistrationRecallRmse;
@@ -249,7 +271,8 @@ Status Run(const Options& o) {
     Stopwatch t_ours;
     SGALIGN_ASSIGN_OR_RETURN(AlignResult aligned, pipeline.Align(src, ref, ao));
     const double a_ms = t_ours.cpu();
-    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult ours, RegisterFromObjectMatches(src, ref, TopK(aligned, o.k), rc));
+    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult ours,
+                             RegisterFromObjectMatches(src, ref, TopK(aligned, o.k), rc));
     const double ours_ms = t_ours.cpu();
     node.wall.push_back(t_ours.wall());
     std::vector<ObjectMatch> truth;
@@ -257,12 +280,14 @@ Status Run(const Options& o) {
       if (src.FindObject(id) && ref.FindObject(id)) truth.emplace_back(id, id);
     }
     Stopwatch t_anchors;
-    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult gt_reg, RegisterFromObjectMatches(src, ref, truth, rc));
+    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult gt_reg,
+                             RegisterFromObjectMatches(src, ref, truth, rc));
     const double anchors_ms = t_anchors.cpu();
     anchors.wall.push_back(t_anchors.wall());
     Stopwatch t_full;
-    SGALIGN_ASSIGN_OR_RETURN(FullCloudOverlap base,
-                             CheckFullCloudOverlap(src.scan_cloud->points, ref.scan_cloud->points, rc, {}));
+    SGALIGN_ASSIGN_OR_RETURN(
+        FullCloudOverlap base,
+        CheckFullCloudOverlap(src.scan_cloud->points, ref.scan_cloud->points, rc, {}));
     const double full_ms = t_full.cpu();
     full.wall.push_back(t_full.wall());
     align_ms.push_back(a_ms);
@@ -289,6 +314,7 @@ Status Run(const Options& o) {
     }
     xi_ms.push_back(a_ms);
     check_ms.push_back(full_ms);
+    SGALIGN_RETURN_IF_ERROR(time_first_pass(src, ref));
     std::fprintf(stderr, "\roverlapping pairs %d/%zu", ++done, chosen.size());
   }
   std::fprintf(stderr, "\n");
@@ -301,42 +327,56 @@ Status Run(const Options& o) {
     Stopwatch t_xi;
     SGALIGN_ASSIGN_OR_RETURN(AlignResult aligned, pipeline.Align(src, ref, ao));
     xi_ms.push_back(t_xi.cpu());
+    SGALIGN_RETURN_IF_ERROR(time_first_pass(src, ref));
     Stopwatch t_check;
-    SGALIGN_ASSIGN_OR_RETURN(FullCloudOverlap base,
-                             CheckFullCloudOverlap(src.scan_cloud->points, ref.scan_cloud->points, rc, {}));
+    SGALIGN_ASSIGN_OR_RETURN(
+        FullCloudOverlap base,
+        CheckFullCloudOverlap(src.scan_cloud->points, ref.scan_cloud->points, rc, {}));
     check_ms.push_back(t_check.cpu());
     std::fprintf(stderr, "\rnon-overlapping pairs %d/%zu", ++done, negatives.size());
   }
   std::fprintf(stderr, "\n");
 
   const int n = static_cast<int>(node.ms.size());
-  std::printf("dataset %s, split %s, setting %s, %d overlapping + %zu non-overlapping pairs, seed "
-              "%llu, K=%d, estimator %s, ICP %s, planar objects %s, model %s\n",
-              o.dataset.c_str(), o.split.c_str(), o.moved ? "moved" : "same_frame", n,
-              negatives.size(), static_cast<unsigned long long>(o.seed), o.k,
-              o.estimator == RobustEstimator::kRansac ? "own" : "pcl", o.icp ? "on" : "off",
-              o.keep_planar ? "described" : "skipped", o.random_model ? "random-init" : o.model.c_str());
+  std::printf(
+      "dataset %s, split %s, setting %s, %d overlapping + %zu non-overlapping pairs, seed "
+      "%llu, K=%d, estimator %s, ICP %s, planar objects %s, model %s\n",
+      o.dataset.c_str(), o.split.c_str(), o.moved ? "moved" : "same_frame", n, negatives.size(),
+      static_cast<unsigned long long>(o.seed), o.k,
+      o.estimator == RobustEstimator::kRansac ? "own" : "pcl", o.icp ? "on" : "off",
+      o.keep_planar ? "described" : "skipped", o.random_model ? "random-init" : o.model.c_str());
   std::printf("registration, CPU ms per pair (mean / median; mean wall ms), RR:\n");
-  std::printf("  service Register (align + search + fit) %8.1f / %8.1f  (%8.1f)   RR %d/%d   "
-              "(95th pct %.1f; pose search %.1f, fit after Align %.1f)\n",
-              Mean(service.ms), Median(service.ms), Mean(service.wall), service.registered, n,
-              Percentile(service.ms, 0.95), Mean(search_ms), Mean(register_ms));
+  std::printf(
+      "  service Register (align + search + fit) %8.1f / %8.1f  (%8.1f)   RR %d/%d   "
+      "(95th pct %.1f; pose search %.1f, fit after Align %.1f)\n",
+      Mean(service.ms), Median(service.ms), Mean(service.wall), service.registered, n,
+      Percentile(service.ms, 0.95), Mean(search_ms), Mean(register_ms));
   std::printf("  baseline / service Register: ratio of mean CPU %.2f, of median CPU %.2f\n",
               Mean(full.ms) / std::max(1e-9, Mean(service.ms)),
               Median(full.ms) / std::max(1e-9, Median(service.ms)));
-  std::printf("  SGAligner K=%d (align + register)  %8.1f / %8.1f  (%8.1f)   RR %d/%d   (align alone %.1f)\n",
-              o.k, Mean(node.ms), Median(node.ms), Mean(node.wall), node.registered, n, Mean(align_ms));
-  std::printf("  ground-truth node matches        %8.1f / %8.1f  (%8.1f)   RR %d/%d\n", Mean(anchors.ms),
-              Median(anchors.ms), Mean(anchors.wall), anchors.registered, n);
-  std::printf("  full-cloud baseline              %8.1f / %8.1f  (%8.1f)   RR %d/%d\n", Mean(full.ms),
-              Median(full.ms), Mean(full.wall), full.registered, n);
-  std::printf("  baseline / SGAligner: ratio of mean CPU %.2f, median of per-pair ratios %.2f, "
-              "ratio of mean wall %.2f\n",
-              Mean(full.ms) / std::max(1e-9, Mean(node.ms)), Median(ratios),
-              Mean(full.wall) / std::max(1e-9, Mean(node.wall)));
-  std::printf("overlap check, CPU ms per pair over %zu pairs: SGAligner (xi) %.1f, full cloud %.1f, "
-              "ratio %.1f\n",
-              xi_ms.size(), Mean(xi_ms), Mean(check_ms), Mean(check_ms) / std::max(1e-9, Mean(xi_ms)));
+  std::printf(
+      "  SGAligner K=%d (align + register)  %8.1f / %8.1f  (%8.1f)   RR %d/%d   (align alone "
+      "%.1f)\n",
+      o.k, Mean(node.ms), Median(node.ms), Mean(node.wall), node.registered, n, Mean(align_ms));
+  std::printf("  ground-truth node matches        %8.1f / %8.1f  (%8.1f)   RR %d/%d\n",
+              Mean(anchors.ms), Median(anchors.ms), Mean(anchors.wall), anchors.registered, n);
+  std::printf("  full-cloud baseline              %8.1f / %8.1f  (%8.1f)   RR %d/%d\n",
+              Mean(full.ms), Median(full.ms), Mean(full.wall), full.registered, n);
+  std::printf(
+      "  baseline / SGAligner: ratio of mean CPU %.2f, median of per-pair ratios %.2f, "
+      "ratio of mean wall %.2f\n",
+      Mean(full.ms) / std::max(1e-9, Mean(node.ms)), Median(ratios),
+      Mean(full.wall) / std::max(1e-9, Mean(node.wall)));
+  std::printf(
+      "overlap check, CPU ms per pair over %zu pairs: SGAligner (xi) %.1f, full cloud %.1f, "
+      "ratio %.1f\n",
+      xi_ms.size(), Mean(xi_ms), Mean(check_ms), Mean(check_ms) / std::max(1e-9, Mean(xi_ms)));
+  std::printf(
+      "overlap check's first pass (embedded, matched, verified; no pose search), CPU ms "
+      "per pair: mean %.2f, median %.2f; its matching + verification alone (wall): mean "
+      "%.3f, median %.3f; object encoder %s\n",
+      Mean(first_ms), Median(first_ms), Mean(first_match_ms), Median(first_match_ms),
+      o.bf16 ? "bf16" : "fp32");
   return Status::Ok();
 }
 
@@ -354,21 +394,39 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--model") o.model = next();
-    else if (a == "--vocab") o.vocab = next();
-    else if (a == "--random-model") o.random_model = true;
-    else if (a == "--split") o.split = next();
-    else if (a == "--pairs") o.pairs = std::stoi(next());
-    else if (a == "--setting") o.moved = next() == "moved";
-    else if (a == "--k") o.k = std::stoi(next());
-    else if (a == "--seed") o.seed = std::stoull(next());
-    else if (a == "--estimator") o.estimator = next() == "pcl" ? sgalign::RobustEstimator::kPclRansac : sgalign::RobustEstimator::kRansac;
-    else if (a == "--no-icp") o.icp = false;
-    else if (a == "--keep-planar") o.keep_planar = true;
-    else if (a == "--verbose") o.verbose = true;
-    else if (a == "--memory") o.memory = next();
-    else if (a == "--refine-model") o.refine_model = next();
-    else if (!a.empty() && a[0] != '-' && o.dataset.empty()) o.dataset = a;
+    if (a == "--model")
+      o.model = next();
+    else if (a == "--vocab")
+      o.vocab = next();
+    else if (a == "--random-model")
+      o.random_model = true;
+    else if (a == "--split")
+      o.split = next();
+    else if (a == "--pairs")
+      o.pairs = std::stoi(next());
+    else if (a == "--setting")
+      o.moved = next() == "moved";
+    else if (a == "--k")
+      o.k = std::stoi(next());
+    else if (a == "--seed")
+      o.seed = std::stoull(next());
+    else if (a == "--estimator")
+      o.estimator = next() == "pcl" ? sgalign::RobustEstimator::kPclRansac
+                                    : sgalign::RobustEstimator::kRansac;
+    else if (a == "--no-icp")
+      o.icp = false;
+    else if (a == "--keep-planar")
+      o.keep_planar = true;
+    else if (a == "--verbose")
+      o.verbose = true;
+    else if (a == "--memory")
+      o.memory = next();
+    else if (a == "--refine-model")
+      o.refine_model = next();
+    else if (a == "--bf16")
+      o.bf16 = true;
+    else if (!a.empty() && a[0] != '-' && o.dataset.empty())
+      o.dataset = a;
     else {
       std::fprintf(stderr, "unknown argument %s\n", a.c_str());
       return 2;
@@ -376,7 +434,9 @@ int main(int argc, char** argv) {
   }
   if (o.dataset.empty() || (!o.random_model && (o.model.empty() || o.vocab.empty())) ||
       (!o.memory.empty() && o.memory != "node" && o.memory != "full")) {
-    std::fprintf(stderr, "usage: geometry_pair_timing DATASET (--model M --vocab V | --random-model) [options]\n");
+    std::fprintf(
+        stderr,
+        "usage: geometry_pair_timing DATASET (--model M --vocab V | --random-model) [options]\n");
     return 2;
   }
   const sgalign::Status s = sgalign::Run(o);
