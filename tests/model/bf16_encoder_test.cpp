@@ -207,18 +207,25 @@ TEST(Bf16PackingTest, PanelsHoldEachOutputColumnsPairOfInputs) {
 // one point block, a partial second block, two full blocks.
 class Bf16KernelTest : public ::testing::TestWithParam<int> {};
 
-TEST_P(Bf16KernelTest, AgreesWithTheFp32KernelWithinBf16Rounding) {
-  SKIP_WITHOUT_BF16();
-  const int num_points = GetParam();
-  const Bf16PointNet net(5);
-  const SceneFeatures scene =
-      testing::RandomScene(12, 7, num_points, 8, Eigen::Vector3f(10.0F, -4.0F, 1.0F));
+// The BF16 kernel's pooled features against the FP32 AVX-512 kernel's within the bounds above;
+// returns the FP32 ones.
+RowMatrixXf ExpectBf16AgreesWithFp32(const Bf16PointNet& net, const SceneFeatures& scene) {
   const RowMatrixXf fp32 = Pool(kernels::KernelsFor(InstructionSet::kAvx512), net, scene);
   const RowMatrixXf bf16 =
       Pool(kernels::KernelsFor(InstructionSet::kAvx512, Precision::kBf16), net, scene);
   const Agreement a = Compare(bf16, fp32);
   EXPECT_GE(a.min_cosine, kMinPooledCosine);
   EXPECT_LE(a.max_normwise_error, kMaxNormwiseError);
+  return fp32;
+}
+
+TEST_P(Bf16KernelTest, AgreesWithTheFp32KernelWithinBf16Rounding) {
+  SKIP_WITHOUT_BF16();
+  const int num_points = GetParam();
+  const Bf16PointNet net(5);
+  const SceneFeatures scene =
+      testing::RandomScene(12, 7, num_points, 8, Eigen::Vector3f(10.0F, -4.0F, 1.0F));
+  const RowMatrixXf fp32 = ExpectBf16AgreesWithFp32(net, scene);
   EXPECT_GT(fp32.cwiseAbs().maxCoeff(), 0.1F);  // the comparison is not between zeros
 }
 
@@ -241,12 +248,7 @@ TEST(Bf16KernelTest, AgreesWithTheFp32KernelOnARealSizedScene) {
   const Bf16PointNet net(1);
   const SceneFeatures scene =
       testing::RandomScene(30, 30, 512, 8, Eigen::Vector3f(2.0F, 3.0F, 0.F));
-  const RowMatrixXf fp32 = Pool(kernels::KernelsFor(InstructionSet::kAvx512), net, scene);
-  const RowMatrixXf bf16 =
-      Pool(kernels::KernelsFor(InstructionSet::kAvx512, Precision::kBf16), net, scene);
-  const Agreement a = Compare(bf16, fp32);
-  EXPECT_GE(a.min_cosine, kMinPooledCosine);
-  EXPECT_LE(a.max_normwise_error, kMaxNormwiseError);
+  ExpectBf16AgreesWithFp32(net, scene);
 }
 
 // --- the model's precision ----------------------------------------------------------------------
