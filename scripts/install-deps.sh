@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config curl git ccache
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler grpc-proto
-  libeigen3-dev libpcl-dev libqhull-dev libhiredis-dev prometheus-cpp-dev redis-server
+  libeigen3-dev libceres-dev libpcl-dev libqhull-dev libhiredis-dev prometheus-cpp-dev redis-server
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libcpp-httplib-dev libnanoflann-dev
   python3-torch python3-numpy python3-grpcio python3-protobuf python3-yaml libopenblas0-pthread

@@ -4,11 +4,18 @@
 find_package(PCL 1.13 REQUIRED COMPONENTS common io features registration kdtree search filters
              sample_consensus)
 find_package(nanoflann REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
 
 # Rigid transforms, voxel grid: no PCL.
 sgalign_library(sgalign_geometry_base
   SOURCES rigid_transform.cpp voxel_downsample.cpp
   PUBLIC_DEPS sgalign_core Eigen3::Eigen)
+
+# The global mosaic's pose graph (pose_graph.h): the only user of Ceres, kept private here.
+sgalign_library(sgalign_pose_graph
+  SOURCES pose_graph.cpp
+  PUBLIC_DEPS sgalign_core Eigen3::Eigen
+  PRIVATE_DEPS Ceres::ceres)
 
 # The paper's registration and reconstruction metrics: no PCL, for the evaluation report.
 sgalign_library(sgalign_eval_geometry
@@ -18,7 +25,7 @@ sgalign_library(sgalign_eval_geometry
 sgalign_library(sgalign_geometry
   SOURCES ransac.cpp pcl_ransac.cpp fpfh_features.cpp feature_matching.cpp icp.cpp
           registration.cpp coarse_alignment.cpp mosaic.cpp object_icp.cpp
-  PUBLIC_DEPS sgalign_geometry_base sgalign_core
+  PUBLIC_DEPS sgalign_geometry_base sgalign_pose_graph sgalign_core
   PRIVATE_DEPS nanoflann::nanoflann pcl_common pcl_features pcl_search pcl_kdtree
                pcl_sample_consensus pcl_registration)
 

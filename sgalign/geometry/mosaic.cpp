@@ -1,12 +1,15 @@
 #include "sgalign/geometry/mosaic.h"
 
+#include <algorithm>
+
 #include "sgalign/geometry/rigid_transform.h"
 
 namespace sgalign {
 
 StatusOr<MosaicResult> CombineToOrigin(int num_scenes, const std::vector<MosaicEdge>& edges,
                                        int origin, const MosaicConfig& config) {
-  if (num_scenes < 1) return InvalidArgument("mosaic: num_scenes must be >= 1 (got {})", num_scenes);
+  if (num_scenes < 1)
+    return InvalidArgument("mosaic: num_scenes must be >= 1 (got {})", num_scenes);
   if (origin < 0 || origin >= num_scenes)
     return InvalidArgument("mosaic: origin {} outside [0, {})", origin, num_scenes);
   for (std::size_t e = 0; e < edges.size(); ++e) {
@@ -40,7 +43,8 @@ StatusOr<MosaicResult> CombineToOrigin(int num_scenes, const std::vector<MosaicE
         if (edge.src_index == placed) other = edge.ref_index;
         if (other < 0 || result.poses[static_cast<std::size_t>(other)]) continue;
         int& b = best_edge[static_cast<std::size_t>(other)];
-        if (b < 0 || edge.registration.inliers > edges[static_cast<std::size_t>(b)].registration.inliers)
+        if (b < 0 ||
+            edge.registration.inliers > edges[static_cast<std::size_t>(b)].registration.inliers)
           b = static_cast<int>(e);
       }
     }
@@ -52,7 +56,8 @@ StatusOr<MosaicResult> CombineToOrigin(int num_scenes, const std::vector<MosaicE
       if (edge.src_index == static_cast<int>(s)) {
         result.poses[s] = *result.poses[static_cast<std::size_t>(edge.ref_index)] * t;
       } else {
-        result.poses[s] = *result.poses[static_cast<std::size_t>(edge.src_index)] * InverseRigidTransform(t);
+        result.poses[s] =
+            *result.poses[static_cast<std::size_t>(edge.src_index)] * InverseRigidTransform(t);
       }
       result.edges.push_back(edge);
       next.push_back(static_cast<int>(s));
@@ -62,6 +67,34 @@ StatusOr<MosaicResult> CombineToOrigin(int num_scenes, const std::vector<MosaicE
   }
   for (std::size_t s = 0; s < n; ++s)
     if (!result.poses[s]) result.unplaced.push_back(static_cast<int>(s));
+  return result;
+}
+
+StatusOr<MosaicResult> CombineGlobal(int num_scenes, const std::vector<MosaicEdge>& edges,
+                                     int origin, const PoseGraphConfig& config,
+                                     std::span<const Eigen::Vector3f> scene_centres) {
+  std::vector<PoseGraphEdge> graph;
+  std::vector<std::size_t> used;  // the MosaicEdge of each graph edge
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    const MosaicEdge& edge = edges[e];
+    if (!edge.registration.success) continue;
+    const float weight = static_cast<float>(std::max(1, edge.registration.inliers));
+    graph.push_back({edge.src_index, edge.ref_index, edge.registration.transform, weight});
+    used.push_back(e);
+  }
+  SGALIGN_ASSIGN_OR_RETURN(PoseGraphResult solved,
+                           OptimisePoseGraph(num_scenes, graph, origin, config, scene_centres));
+  MosaicResult result;
+  result.poses = std::move(solved.poses);
+  for (int s = 0; s < num_scenes; ++s)
+    if (!result.poses[static_cast<std::size_t>(s)]) result.unplaced.push_back(s);
+  for (std::size_t g = 0; g < graph.size(); ++g) {
+    MosaicEdge edge = edges[used[g]];
+    edge.residual = solved.residuals[g];
+    (solved.kept[g] ? result.edges : result.rejected_edges).push_back(std::move(edge));
+  }
+  result.component = std::move(solved.component);
+  result.component_poses = std::move(solved.component_poses);
   return result;
 }
 

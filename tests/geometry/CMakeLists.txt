@@ -6,3 +6,6 @@ sgalign_test(geometry_registration_test
   SOURCES robust_fit_test.cpp feature_matching_test.cpp registration_test.cpp coarse_alignment_test.cpp mosaic_test.cpp
           object_icp_test.cpp
   DEPS sgalign_geometry sgalign_eval_geometry sgalign_test_support)
+sgalign_test(geometry_pose_graph_test
+  SOURCES pose_graph_test.cpp
+  DEPS sgalign_geometry sgalign_eval_geometry sgalign_test_support)

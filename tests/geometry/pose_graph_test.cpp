@@ -1,0 +1,237 @@
+#include "sgalign/geometry/pose_graph.h"
+
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+#include "sgalign/geometry/metrics/registration_metrics.h"
+#include "sgalign/geometry/mosaic.h"
+#include "sgalign/geometry/rigid_transform.h"
+#include "tests/support/synthetic_scenes.h"
+
+namespace sgalign {
+namespace {
+
+// Scene i's frame is the map frame moved by world[i]: its true pose (scene -> origin frame) is
+// world[origin] * world[i]^-1, and an edge i -> j carries world[j] * world[i]^-1.
+struct Layout {
+  std::vector<Eigen::Matrix4f> world;
+  Eigen::Matrix4f Relative(int i, int j) const {
+    return world[static_cast<std::size_t>(j)] *
+           InverseRigidTransform(world[static_cast<std::size_t>(i)]);
+  }
+  Eigen::Matrix4f TruePose(int i, int origin = 0) const { return Relative(i, origin); }
+};
+
+Eigen::Matrix4f Tilted(const Eigen::Matrix4f& m, float roll, float pitch) {
+  Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
+  t.topLeftCorner<3, 3>() = (Eigen::AngleAxisf(roll, Eigen::Vector3f::UnitX()) *
+                             Eigen::AngleAxisf(pitch, Eigen::Vector3f::UnitY()))
+                                .toRotationMatrix();
+  return t * m;
+}
+
+Layout MakeLayout(int n, std::uint64_t seed, float tilt = 0.F) {
+  SyntheticRng rng(seed);
+  Layout l;
+  for (int i = 0; i < n; ++i) {
+    Eigen::Matrix4f m = RandomYawTransform(rng, 4.F);
+    if (tilt > 0.F) m = Tilted(m, rng.Uniform(-tilt, tilt), rng.Uniform(-tilt, tilt));
+    l.world.push_back(m);
+  }
+  return l;
+}
+
+PoseGraphEdge Edge(const Layout& l, int i, int j) { return {i, j, l.Relative(i, j), 100.F}; }
+
+// A ring 0-1-...-(n-1)-0 plus chords i -> i+2: every scene is on several loops.
+std::vector<PoseGraphEdge> RingWithChords(const Layout& l) {
+  const int n = static_cast<int>(l.world.size());
+  std::vector<PoseGraphEdge> edges;
+  for (int i = 0; i < n; ++i) edges.push_back(Edge(l, i, (i + 1) % n));
+  for (int i = 0; i < n; ++i) edges.push_back(Edge(l, (i + 2) % n, i));
+  return edges;
+}
+
+void ExpectPosesNear(const PoseGraphResult& r, const Layout& l, double max_deg, double max_cm) {
+  for (std::size_t i = 0; i < l.world.size(); ++i) {
+    ASSERT_TRUE(r.poses[i].has_value()) << "scene " << i;
+    EXPECT_LT(RelativeRotationErrorDeg(*r.poses[i], l.TruePose(static_cast<int>(i))), max_deg)
+        << "scene " << i;
+    EXPECT_LT(RelativeTranslationErrorCm(*r.poses[i], l.TruePose(static_cast<int>(i))), max_cm)
+        << "scene " << i;
+  }
+}
+
+TEST(PoseGraph, ExactEdgesGiveTheTruePosesAndZeroResiduals) {
+  const Layout l = MakeLayout(8, 3);
+  const std::vector<PoseGraphEdge> edges = RingWithChords(l);
+  auto r = OptimisePoseGraph(8, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ExpectPosesNear(*r, l, 1e-3, 1e-3);
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    EXPECT_TRUE(r->kept[e]);
+    EXPECT_TRUE(r->residuals[e].evaluated);
+    EXPECT_LT(r->residuals[e].translation_m, 1e-4);
+    EXPECT_LT(r->residuals[e].rotation_deg, 0.05);  // float transforms: acos near 1
+  }
+  for (int c : r->component) EXPECT_EQ(c, 0);
+}
+
+TEST(PoseGraph, ACorruptedEdgeIsRejectedAndTheOthersKeepTheTruePoses) {
+  const Layout l = MakeLayout(8, 5);
+  std::vector<PoseGraphEdge> edges = RingWithChords(l);
+  // Edge 3 -> 4 off by 40 degrees and 1.5 m, with more inliers than any other.
+  edges[3].transform = YawTranslationTransform(0.7F, {1.5F, -0.5F, 0.F}) * edges[3].transform;
+  edges[3].weight = 1000.F;
+  auto r = OptimisePoseGraph(8, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->kept[3]);
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    if (e != 3) {
+      EXPECT_TRUE(r->kept[e]) << "edge " << e;
+    }
+  }
+  EXPECT_GT(r->residuals[3].rotation_deg, 30.F);
+  ExpectPosesNear(*r, l, 1e-2, 1e-2);
+}
+
+TEST(PoseGraph, NoisyEdgesAreAveragedAndCloserThanAChain) {
+  const Layout l = MakeLayout(10, 7);
+  std::vector<PoseGraphEdge> edges = RingWithChords(l);
+  SyntheticRng rng(11);
+  for (PoseGraphEdge& e : edges) {
+    e.transform = YawTranslationTransform(rng.Normal(0.005F), {rng.Normal(0.01F), rng.Normal(0.01F),
+                                                               rng.Normal(0.005F)}) *
+                  e.transform;
+  }
+  auto r = OptimisePoseGraph(10, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  for (bool k : r->kept) EXPECT_TRUE(k);
+  ExpectPosesNear(*r, l, 1.0, 5.0);
+}
+
+TEST(PoseGraph, FourDofKeepsEachScenesTiltAndSixDofFixesAWrongTilt) {
+  // Scenes tilted by up to 3 degrees; exact edges. Growth gives each scene its tilt from the
+  // chain, so both models recover the poses exactly.
+  const Layout l = MakeLayout(6, 13, 0.05F);
+  const std::vector<PoseGraphEdge> edges = RingWithChords(l);
+  for (PoseGraphModel model : {PoseGraphModel::kYawTranslation, PoseGraphModel::kRigid}) {
+    PoseGraphConfig config;
+    config.model = model;
+    auto r = OptimisePoseGraph(6, edges, 0, config);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ExpectPosesNear(*r, l, 1e-2, 1e-2);
+  }
+  // One edge's tilt is wrong by 2 degrees (within the bounds, so kept): 4-DoF keeps the tilt
+  // growth gave each scene, so the error stays whole on some edges; 6-DoF spreads it over the
+  // loops, and the largest residual drops.
+  std::vector<PoseGraphEdge> tilted = edges;
+  tilted[0].transform = Tilted(tilted[0].transform, 0.035F, 0.F);
+  PoseGraphConfig four;
+  PoseGraphConfig six;
+  six.model = PoseGraphModel::kRigid;
+  auto r4 = OptimisePoseGraph(6, tilted, 0, four);
+  auto r6 = OptimisePoseGraph(6, tilted, 0, six);
+  ASSERT_TRUE(r4.ok() && r6.ok());
+  const auto largest = [](const PoseGraphResult& r) {
+    float m = 0.F;
+    for (const EdgeResidual& e : r.residuals) m = std::max(m, e.rotation_deg);
+    return m;
+  };
+  for (std::size_t e = 0; e < tilted.size(); ++e) {
+    EXPECT_TRUE(r4->kept[e]);
+    EXPECT_TRUE(r6->kept[e]);
+  }
+  EXPECT_GT(largest(*r4), 1.5F);
+  EXPECT_LT(largest(*r6), largest(*r4) - 0.3F);
+}
+
+TEST(PoseGraph, DisconnectedComponentsArePlacedInTheirOwnFrames) {
+  const Layout l = MakeLayout(6, 17);
+  // {0, 1, 2} and {3, 4, 5}, no edge between them.
+  const std::vector<PoseGraphEdge> edges = {Edge(l, 1, 0), Edge(l, 2, 1), Edge(l, 2, 0),
+                                            Edge(l, 4, 3), Edge(l, 5, 4)};
+  auto r = OptimisePoseGraph(6, edges, 1, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  for (int s : {0, 1, 2}) {
+    ASSERT_TRUE(r->poses[static_cast<std::size_t>(s)].has_value());
+    EXPECT_EQ(r->component[static_cast<std::size_t>(s)], 0);
+    EXPECT_LT(RelativeTranslationErrorCm(*r->poses[static_cast<std::size_t>(s)], l.TruePose(s, 1)),
+              1e-3);
+  }
+  for (int s : {3, 4, 5}) {
+    EXPECT_FALSE(r->poses[static_cast<std::size_t>(s)].has_value());
+    EXPECT_EQ(r->component[static_cast<std::size_t>(s)], 1);
+    // In the frame of the component's lowest scene, 3.
+    EXPECT_LT(RelativeTranslationErrorCm(r->component_poses[static_cast<std::size_t>(s)],
+                                         l.TruePose(s, 3)),
+              1e-3);
+  }
+}
+
+TEST(PoseGraph, ASceneSeenOnlyByABridgeIsPlacedThroughIt) {
+  const Layout l = MakeLayout(4, 19);
+  // 3 hangs off 2 by one edge; nothing can check it, so it is kept.
+  const std::vector<PoseGraphEdge> edges = {Edge(l, 1, 0), Edge(l, 2, 1), Edge(l, 2, 0),
+                                            Edge(l, 2, 3)};
+  auto r = OptimisePoseGraph(4, edges, 0, {});
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->kept[3]);
+  ExpectPosesNear(*r, l, 1e-2, 1e-2);
+}
+
+TEST(PoseGraph, InvalidInputIsRefused) {
+  const Eigen::Matrix4f id = Eigen::Matrix4f::Identity();
+  EXPECT_EQ(OptimisePoseGraph(0, {}, 0, {}).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(OptimisePoseGraph(2, {}, 2, {}).status().code(), StatusCode::kInvalidArgument);
+  const std::vector<PoseGraphEdge> self = {{1, 1, id, 1.F}};
+  EXPECT_EQ(OptimisePoseGraph(2, self, 0, {}).status().code(), StatusCode::kInvalidArgument);
+  Eigen::Matrix4f nan = id;
+  nan(0, 3) = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<PoseGraphEdge> bad = {{0, 1, nan, 1.F}};
+  EXPECT_EQ(OptimisePoseGraph(2, bad, 0, {}).status().code(), StatusCode::kInvalidArgument);
+  PoseGraphConfig config;
+  config.max_rounds = 0;
+  EXPECT_EQ(OptimisePoseGraph(2, {}, 0, config).status().code(), StatusCode::kInvalidArgument);
+  const std::vector<Eigen::Vector3f> centres(3, Eigen::Vector3f::Zero());
+  EXPECT_EQ(OptimisePoseGraph(2, {}, 0, {}, centres).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(CombineGlobal, PlacesAllScenesAndReportsRejectedEdgesWithResiduals) {
+  const Layout l = MakeLayout(6, 23);
+  std::vector<MosaicEdge> edges;
+  for (const PoseGraphEdge& g : RingWithChords(l)) {
+    MosaicEdge e;
+    e.src_index = g.src_index;
+    e.ref_index = g.ref_index;
+    e.registration.success = true;
+    e.registration.transform = g.transform;
+    e.registration.inliers = 50;
+    edges.push_back(e);
+  }
+  edges[2].registration.transform = YawTranslationTransform(2.F, {0.F, 2.F, 0.F});
+  MosaicEdge failed;
+  failed.src_index = 5;
+  failed.ref_index = 1;
+  failed.registration.success = false;
+  edges.push_back(failed);
+  auto r = CombineGlobal(6, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->unplaced.empty());
+  ASSERT_EQ(r->rejected_edges.size(), 1U);
+  EXPECT_EQ(r->rejected_edges[0].src_index, edges[2].src_index);
+  EXPECT_GT(r->rejected_edges[0].residual.translation_m, 1.F);
+  EXPECT_EQ(r->edges.size(), edges.size() - 2);  // neither the rejected nor the failed edge
+  for (const MosaicEdge& e : r->edges) EXPECT_LT(e.residual.translation_m, 1e-3F);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_LT(RelativeTranslationErrorCm(*r->poses[static_cast<std::size_t>(i)], l.TruePose(i)),
+              1e-2);
+  }
+}
+
+}  // namespace
+}  // namespace sgalign
