@@ -1,7 +1,9 @@
-// `sgalign mosaic SCENE...`: places every scene of a batch in the frame of one origin scene
-// (each scene registered to the origin, as in the paper), optionally writing the merged map as
-// a PLY with one colour per scene.
+// `sgalign mosaic SCENE...`: places every scene of a batch in the frame of one origin scene,
+// optionally writing the merged map as a PLY with one colour per scene. --mosaic global (the
+// default): every pair screened, the candidates registered and combined by the robust pose graph
+// (docs/mosaicking.md); --mosaic to_origin: each scene registered to the origin, as in the paper.
 #include <iostream>
+#include <optional>
 
 #include "client/commands.h"
 #include "client/lib/command_support.h"
@@ -46,6 +48,12 @@ void AddMosaicCommand(CLI::App& app, int* exit_code) {
     double wait_timeout_s = 3600;
     std::string idempotency_key;
     std::string method = "node";
+    std::string mosaic = "global";
+    std::optional<int> top_k;
+    std::optional<float> min_score;
+    std::string pose_graph = "4dof";
+    std::optional<float> max_residual_m;
+    std::optional<float> max_residual_deg;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("scenes", args->scenes, "scene files (every scene in each) or scene refs")
@@ -59,6 +67,21 @@ void AddMosaicCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--idempotency-key", args->idempotency_key, "resubmit-safe key");
   cmd->add_option("--method", args->method, "registration: node or full")
       ->check(CLI::IsMember({"node", "full"}));
+  cmd->add_option("--mosaic", args->mosaic,
+                  "global: screen all pairs, robust pose graph; to_origin: the paper's protocol")
+      ->check(CLI::IsMember({"global", "to_origin"}))
+      ->capture_default_str();
+  cmd->add_option("--top-k", args->top_k, "global: partners kept per scene by the screening [4]");
+  cmd->add_option("--min-score", args->min_score,
+                  "global: also every pair with this screening score or more [0.5]");
+  cmd->add_option("--pose-graph", args->pose_graph,
+                  "global: 4dof (yaw about gravity + translation) or 6dof")
+      ->check(CLI::IsMember({"4dof", "6dof"}))
+      ->capture_default_str();
+  cmd->add_option("--max-residual-m", args->max_residual_m,
+                  "global: an edge farther than this from the poses is rejected [0.25]");
+  cmd->add_option("--max-residual-deg", args->max_residual_deg,
+                  "global: ... or rotated farther than this [5]");
   client::AddConnectionFlags(cmd, &args->connection);
   cmd->callback([args, exit_code] {
     auto scenes = client::ReadScenes(args->scenes, false);
@@ -83,6 +106,17 @@ void AddMosaicCommand(CLI::App& app, int* exit_code) {
     options.mutable_registration()->set_method(args->method == "full"
                                                    ? v1::REGISTRATION_METHOD_FULL_CLOUD
                                                    : v1::REGISTRATION_METHOD_NODE_MATCHES);
+    options.set_method(args->mosaic == "to_origin" ? v1::MOSAIC_METHOD_TO_ORIGIN
+                                                   : v1::MOSAIC_METHOD_GLOBAL);
+    if (args->top_k) options.mutable_screening()->set_top_k(*args->top_k);
+    if (args->min_score) options.mutable_screening()->set_min_score(*args->min_score);
+    options.mutable_pose_graph()->set_model(args->pose_graph == "6dof"
+                                                ? v1::POSE_GRAPH_MODEL_RIGID
+                                                : v1::POSE_GRAPH_MODEL_YAW_TRANSLATION);
+    if (args->max_residual_m)
+      options.mutable_pose_graph()->set_max_translation_residual(*args->max_residual_m);
+    if (args->max_residual_deg)
+      options.mutable_pose_graph()->set_max_rotation_residual_deg(*args->max_residual_deg);
     client::SubmitOptions submit;
     submit.idempotency_key = args->idempotency_key;
     auto job = c.Submit(client::MosaicSpec(std::move(inputs), options), submit);

@@ -13,6 +13,7 @@ void AddRegisterCommand(CLI::App& app, int* exit_code) {
     double inlier_threshold = 0;
     double confidence = 0;
     bool no_icp = false;
+    bool full_cloud_fallback = false;
     bool no_full_cloud_fallback = false;
   };
   auto args = std::make_shared<Args>();
@@ -24,8 +25,11 @@ void AddRegisterCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--inlier-threshold", args->inlier_threshold, "metres (service default 0.03)");
   cmd->add_option("--confidence", args->confidence, "RANSAC confidence (service default 0.999)");
   cmd->add_flag("--no-icp", args->no_icp, "skip the ICP refinement");
-  cmd->add_flag("--no-full-cloud-fallback", args->no_full_cloud_fallback,
-                "never register the whole clouds when the node matches give no strong estimate");
+  cmd->add_flag("--full-cloud-fallback", args->full_cloud_fallback,
+                "register the whole clouds when the matched objects give no accepted fit (about a "
+                "second a pair)");
+  // The default since the fallback became opt-in; kept so that scripts using it still run.
+  cmd->add_flag("--no-full-cloud-fallback", args->no_full_cloud_fallback)->group("");
   cmd->callback([args, exit_code] {
     v1::RegisterOptions options;
     *options.mutable_align() = client::AlignOptionsOf(args->pair);
@@ -36,7 +40,9 @@ void AddRegisterCommand(CLI::App& app, int* exit_code) {
     }
     if (args->confidence > 0) options.set_confidence(args->confidence);
     if (args->no_icp) options.set_refine_icp(false);
-    if (args->no_full_cloud_fallback) options.set_full_cloud_fallback(false);
+    if (args->full_cloud_fallback && !args->no_full_cloud_fallback) {
+      options.set_full_cloud_fallback(true);
+    }
     *exit_code =
         client::RunPairCommand("register", args->pair, [&](v1::SceneInput s, v1::SceneInput r) {
           return client::RegisterSpec(std::move(s), std::move(r), options);

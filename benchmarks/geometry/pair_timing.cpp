@@ -15,12 +15,14 @@
 //    verification part, what a call on cached embeddings costs. --bf16: the BF16 object encoder.
 // `--memory node|full` instead registers the largest pair (most sub-scene points) once and
 // prints the peak resident set before and after (getrusage; run each method in its own process).
+// `--service-only` times the service's Register and the overlap check's first pass alone (the
+// other paths, and the ratios, are skipped): a quick look while changing the final fit.
 // docs/geometry.md records the figures and the command.
 //
 // Usage: geometry_pair_timing DATASET (--model M.safetensors --vocab V.txt | --random-model)
 //          [--split val] [--pairs N] [--setting same_frame|moved] [--k K] [--seed S]
 //          [--estimator own|pcl] [--no-icp] [--keep-planar] [--verbose] [--memory node|full]
-//          [--refine-model M.safetensors] [--bf16]
+//          [--refine-model M.safetensors] [--bf16] [--service-only]
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -85,6 +87,7 @@ struct Options {
   std::string memory;
   std::string refine_model;
   bool bf16 = false;
+  bool service_only = false;
 };
 
 long PeakRssKb() {
@@ -228,7 +231,7 @@ Status Run(const Options& o) {
     return idx;
   };
   Side service, node, anchors, full;
-  std::vector<double> search_ms, register_ms;
+  std::vector<double> search_ms, register_ms, rre_deg, rte_cm;
   std::vector<double> align_ms, ratios, xi_ms, check_ms, first_ms, first_match_ms;
   AlignOptions first_only = ao;
   first_only.refine = false;
@@ -268,6 +271,15 @@ Status Run(const Options& o) {
     service.registered += registered(served) ? 1 : 0;
     search_ms.push_back(searched.refine_ms);
     register_ms.push_back(served.elapsed_ms - searched_ms);
+    if (registered(served)) {
+      rre_deg.push_back(RelativeRotationErrorDeg(served.transform, gt));
+      rte_cm.push_back(RelativeTranslationErrorCm(served.transform, gt));
+    }
+    if (o.service_only) {
+      SGALIGN_RETURN_IF_ERROR(time_first_pass(src, ref));
+      std::fprintf(stderr, "\roverlapping pairs %d/%zu", ++done, chosen.size());
+      continue;
+    }
     Stopwatch t_ours;
     SGALIGN_ASSIGN_OR_RETURN(AlignResult aligned, pipeline.Align(src, ref, ao));
     const double a_ms = t_ours.cpu();
@@ -324,6 +336,10 @@ Status Run(const Options& o) {
     const SubscenePair& p = split.non_overlapping_pairs[i];
     const SceneGraph src = scene(p.src_id);
     const SceneGraph ref = scene(p.ref_id);
+    if (o.service_only) {
+      SGALIGN_RETURN_IF_ERROR(time_first_pass(src, ref));
+      continue;
+    }
     Stopwatch t_xi;
     SGALIGN_ASSIGN_OR_RETURN(AlignResult aligned, pipeline.Align(src, ref, ao));
     xi_ms.push_back(t_xi.cpu());
@@ -337,7 +353,7 @@ Status Run(const Options& o) {
   }
   std::fprintf(stderr, "\n");
 
-  const int n = static_cast<int>(node.ms.size());
+  const int n = static_cast<int>(service.ms.size());
   std::printf(
       "dataset %s, split %s, setting %s, %d overlapping + %zu non-overlapping pairs, seed "
       "%llu, K=%d, estimator %s, ICP %s, planar objects %s, model %s\n",
@@ -351,6 +367,15 @@ Status Run(const Options& o) {
       "(95th pct %.1f; pose search %.1f, fit after Align %.1f)\n",
       Mean(service.ms), Median(service.ms), Mean(service.wall), service.registered, n,
       Percentile(service.ms, 0.95), Mean(search_ms), Mean(register_ms));
+  std::printf("  service Register's registered pairs: median RRE %.2f deg, median RTE %.2f cm\n",
+              Median(rre_deg), Median(rte_cm));
+  if (o.service_only) {
+    std::printf(
+        "overlap check's first pass, CPU ms per pair: mean %.2f, median %.2f; its matching + "
+        "verification alone (wall): mean %.3f, median %.3f\n",
+        Mean(first_ms), Median(first_ms), Mean(first_match_ms), Median(first_match_ms));
+    return Status::Ok();
+  }
   std::printf("  baseline / service Register: ratio of mean CPU %.2f, of median CPU %.2f\n",
               Mean(full.ms) / std::max(1e-9, Mean(service.ms)),
               Median(full.ms) / std::max(1e-9, Median(service.ms)));
@@ -425,6 +450,8 @@ int main(int argc, char** argv) {
       o.refine_model = next();
     else if (a == "--bf16")
       o.bf16 = true;
+    else if (a == "--service-only")
+      o.service_only = true;
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())
       o.dataset = a;
     else {

@@ -110,17 +110,37 @@ std::string FormatRegistrationResult(const v1::RegistrationResult& r) {
 }
 
 std::string FormatMosaicResult(const v1::MosaicResult& r) {
+  const bool global = r.method() == v1::MOSAIC_METHOD_GLOBAL;
   std::string out = fmt::format("{} scenes, {} placed, {} not placed\n", r.poses_size(),
                                 r.poses_size() - r.unplaced_size(), r.unplaced_size());
-  out += fmt::format("{:>6}  {:<8}  {:<30}  {}\n", "scene", "placed", "translation (m)", "ref");
+  if (global) {
+    out += fmt::format(
+        "global: {} pairs screened, {} registered ({} failed), {} edges kept, {} rejected\n",
+        r.screened_pairs(), r.candidate_pairs(), r.failed_pairs(), r.edges_size(),
+        r.rejected_edges_size());
+  }
+  out += fmt::format("{:>6}  {:<8}  {:>9}  {:<30}  {}\n", "scene", "placed", "component",
+                     "translation (m)", "ref");
   for (const v1::ScenePose& p : r.poses()) {
     std::string translation = "-";
     if (p.placed() && p.pose().m_size() == 16) {
       translation =
           fmt::format("{:.3f} {:.3f} {:.3f}", p.pose().m(3), p.pose().m(7), p.pose().m(11));
     }
-    out += fmt::format("{:>6}  {:<8}  {:<30}  {}\n", p.scene_index(), p.placed() ? "yes" : "no",
-                       translation, p.scene_ref());
+    out +=
+        fmt::format("{:>6}  {:<8}  {:>9}  {:<30}  {}\n", p.scene_index(), p.placed() ? "yes" : "no",
+                    global ? std::to_string(p.component()) : "-", translation, p.scene_ref());
+  }
+  if (global) {
+    out += fmt::format("{:>5}  {:>5}  {:<8}  {:>10}  {:>10}  {:>9}\n", "src", "ref", "edge",
+                       "resid (m)", "resid (deg)", "score");
+    const auto edge_row = [&](const v1::MosaicEdge& e, const char* kind) {
+      out += fmt::format("{:>5}  {:>5}  {:<8}  {:>10.4f}  {:>10.3f}  {:>9.3f}\n", e.src_index(),
+                         e.ref_index(), kind, e.residual().translation_m(),
+                         e.residual().rotation_deg(), e.screening_score());
+    };
+    for (const v1::MosaicEdge& e : r.edges()) edge_row(e, "kept");
+    for (const v1::MosaicEdge& e : r.rejected_edges()) edge_row(e, "rejected");
   }
   return out;
 }

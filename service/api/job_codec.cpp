@@ -197,6 +197,57 @@ StatusOr<MosaicOptions> MosaicOptionsFromProto(const v1::MosaicOptions& proto, i
                            proto.origin_index(), num_scenes - 1);
   }
   o.origin_index = proto.origin_index();
+  switch (proto.method()) {
+    case v1::MOSAIC_METHOD_UNSPECIFIED:
+    case v1::MOSAIC_METHOD_GLOBAL:
+      o.method = MosaicMethod::kGlobal;
+      break;
+    case v1::MOSAIC_METHOD_TO_ORIGIN:
+      o.method = MosaicMethod::kToOrigin;
+      break;
+    default:
+      return InvalidArgument("options.method {} is not a MosaicMethod",
+                             static_cast<int>(proto.method()));
+  }
+  const v1::MosaicScreeningOptions& sc = proto.screening();
+  if (sc.has_top_k()) {
+    if (sc.top_k() < 0 || sc.top_k() > 100)
+      return InvalidArgument("options.screening.top_k {} is out of range 0..100", sc.top_k());
+    o.screening.top_k = sc.top_k();
+  }
+  if (sc.has_min_score()) {
+    if (!(sc.min_score() >= 0.F) || !std::isfinite(sc.min_score()))
+      return InvalidArgument("options.screening.min_score {} must be a number >= 0",
+                             sc.min_score());
+    o.screening.min_score = sc.min_score();
+  }
+  const v1::PoseGraphOptions& pg = proto.pose_graph();
+  switch (pg.model()) {
+    case v1::POSE_GRAPH_MODEL_UNSPECIFIED:
+    case v1::POSE_GRAPH_MODEL_YAW_TRANSLATION:
+      o.pose_graph.model = PoseGraphModel::kYawTranslation;
+      break;
+    case v1::POSE_GRAPH_MODEL_RIGID:
+      o.pose_graph.model = PoseGraphModel::kRigid;
+      break;
+    default:
+      return InvalidArgument("options.pose_graph.model {} is not a PoseGraphModel",
+                             static_cast<int>(pg.model()));
+  }
+  if (pg.has_max_translation_residual()) {
+    const float v = pg.max_translation_residual();
+    if (!(v > 0.F && v <= 100.F))
+      return InvalidArgument(
+          "options.pose_graph.max_translation_residual {} is out of range (0, 100]", v);
+    o.pose_graph.max_translation_residual = v;
+  }
+  if (pg.has_max_rotation_residual_deg()) {
+    const float v = pg.max_rotation_residual_deg();
+    if (!(v > 0.F && v <= 180.F))
+      return InvalidArgument(
+          "options.pose_graph.max_rotation_residual_deg {} is out of range (0, 180]", v);
+    o.pose_graph.max_rotation_residual_deg = v;
+  }
   return o;
 }
 
@@ -356,14 +407,24 @@ void MosaicResultToProto(const MosaicResult& result, const std::vector<std::stri
     if (i < scene_refs.size()) pose->set_scene_ref(scene_refs[i]);
     pose->set_placed(result.poses[i].has_value());
     if (result.poses[i]) TransformToProto(*result.poses[i], pose->mutable_pose());
+    if (i < result.component.size()) pose->set_component(result.component[i]);
+    if (i < result.component_poses.size())
+      TransformToProto(result.component_poses[i], pose->mutable_component_pose());
   }
   for (int u : result.unplaced) out->add_unplaced(u);
-  for (const MosaicEdge& e : result.edges) {
-    v1::MosaicEdge* pe = out->add_edges();
+  const auto add = [](const MosaicEdge& e, v1::MosaicEdge* pe) {
     pe->set_src_index(e.src_index);
     pe->set_ref_index(e.ref_index);
     RegistrationResultToProto(e.registration, pe->mutable_registration());
-  }
+    pe->set_screening_score(e.screening_score);
+    if (e.residual.evaluated) {
+      pe->mutable_residual()->set_evaluated(true);
+      pe->mutable_residual()->set_translation_m(e.residual.translation_m);
+      pe->mutable_residual()->set_rotation_deg(e.residual.rotation_deg);
+    }
+  };
+  for (const MosaicEdge& e : result.edges) add(e, out->add_edges());
+  for (const MosaicEdge& e : result.rejected_edges) add(e, out->add_rejected_edges());
 }
 
 v1::JobKind JobKindToProto(JobKind kind) { return static_cast<v1::JobKind>(kind); }

@@ -22,7 +22,9 @@ namespace sgalign::service {
 // assignment enum values, inlier_threshold > 0 (<= 10 m), confidence in (0, 1), min_fitness 0..1.
 StatusOr<AlignOptions> AlignOptionsFromProto(const v1::AlignOptions& proto);
 StatusOr<RegisterOptions> RegisterOptionsFromProto(const v1::RegisterOptions& proto);
-// origin_index is checked against num_scenes.
+// origin_index is checked against num_scenes; method, screening (top_k 0..100, min_score >= 0)
+// and pose_graph (model, max_translation_residual (0, 100] m, max_rotation_residual_deg
+// (0, 180]) as documented in the proto; UNSPECIFIED method = GLOBAL.
 StatusOr<MosaicOptions> MosaicOptionsFromProto(const v1::MosaicOptions& proto, int num_scenes);
 
 void NodeMatchesToProto(const std::vector<NodeMatch>& matches,

@@ -126,7 +126,13 @@ struct ServiceMetrics::Families {
                           .Name("sgalign_registrations_total")
                           .Help("Registrations run by workers (register jobs and mosaic pairs), "
                                 "by the estimate the transform came from and the outcome")
-                          .Register(r)) {}
+                          .Register(r)),
+        mosaic_pairs(
+            prometheus::BuildCounter()
+                .Name("sgalign_mosaic_pairs_total")
+                .Help("Pairs of global mosaics by stage: screened, candidate (registered), "
+                      "kept and rejected by the pose graph, failed registrations")
+                .Register(r)) {}
 
   Family<Counter>& submitted;
   Family<Counter>& completed;
@@ -150,6 +156,7 @@ struct ServiceMetrics::Families {
   Counter& scene_misses;
   Family<Counter>& uploads;
   Family<Counter>& registrations;
+  Family<Counter>& mosaic_pairs;
 
   std::mutex sample_mu;
   JobQueue* queue = nullptr;      // guarded by sample_mu
@@ -224,6 +231,10 @@ void ServiceMetrics::SceneUploaded(bool created) {
 void ServiceMetrics::Registration(std::string_view seed, bool success) {
   f_->registrations.Add({{"seed", std::string(seed)}, {"outcome", success ? "success" : "failed"}})
       .Increment();
+}
+
+void ServiceMetrics::MosaicPairs(std::string_view stage, std::int64_t count) {
+  f_->mosaic_pairs.Add({{"stage", std::string(stage)}}).Increment(static_cast<double>(count));
 }
 
 void ServiceMetrics::SetBackendSources(JobQueue* queue, SceneStore* scenes) {

@@ -22,6 +22,10 @@
 //                                                        transform came from
 //                                                        (RegistrationSeedName); outcome =
 //                                                        success|failed
+//   sgalign_mosaic_pairs_total{stage}                   global mosaics' pairs: screened (all
+//                                                        N(N-1)/2 scored), candidate (registered),
+//                                                        kept / rejected by the pose graph, failed
+//                                                        (registration failed)
 //
 // Task kinds in the per-task metrics: align, overlap, register, mosaic_plan, mosaic_pair,
 // mosaic_combine. Job kinds: align, overlap, register, mosaic.
@@ -67,6 +71,8 @@ class ServiceMetrics {
   void SceneUploaded(bool created);
   // One registration finished by a worker (a register job or a mosaic pair).
   void Registration(std::string_view seed, bool success);
+  // Pairs of a global mosaic at one stage: "screened", "candidate", "kept", "rejected", "failed".
+  void MosaicPairs(std::string_view stage, std::int64_t count);
 
   // Sampled gauges: SampleBackend() asks the queue and the scene store (either may be null) for
   // their sizes; the /metrics handler calls it before serialising. The sources are borrowed

@@ -348,7 +348,7 @@ class WorkerLoop::Impl {
           if (started.status().code() == StatusCode::kFailedPrecondition) return Ack();
           return Retry(started.status());
         }
-        if (record->kind == JobKind::kMosaic) return PlanMosaic(*started, spec);
+        if (record->kind == JobKind::kMosaic) return PlanMosaic(*started, spec, running);
         return RunPairJob(*started, spec, running);
       }
       case internal::Task::kPair:
@@ -481,8 +481,120 @@ class WorkerLoop::Impl {
     return FinishOrRetry(record, outcome);
   }
 
-  // Mosaic step 1: fan out one pair task per scene other than the origin.
-  TaskEnd PlanMosaic(const JobRecord& record, const v1::JobSpec& spec) {
+  // Mosaic step 1. TO_ORIGIN: one pair task per scene other than the origin (part index = scene
+  // index). GLOBAL: the screening's candidate pairs, from a plan stored as part 0 (so that a
+  // redelivered plan reuses it), as parts 1..M.
+  TaskEnd PlanMosaic(const JobRecord& record, const v1::JobSpec& spec, RunningTask& running) {
+    const int n = spec.mosaic().scenes_size();
+    auto options = MosaicOptionsFromProto(spec.mosaic().options(), n);
+    if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
+    if (options->method == MosaicMethod::kToOrigin) return PlanMosaicToOrigin(record, spec);
+    auto stored = backend_.jobs->GetPartResults(record.job_id);
+    if (!stored.ok()) return Retry(stored.status());
+    if (!stored->contains(0)) {
+      auto planned = ScreenMosaic(record, spec, *options, running);
+      if (!planned.ok()) return *planned.status_end;
+      auto put = backend_.jobs->PutPartResult(record.job_id, 0, planned->SerializeAsString());
+      if (!put.ok()) {
+        if (put.status().code() == StatusCode::kFailedPrecondition ||
+            put.status().code() == StatusCode::kNotFound) {
+          return Ack();  // the job ended meanwhile (cancelled)
+        }
+        return Retry(put.status());
+      }
+      if (metrics_ != nullptr) {
+        metrics_->MosaicPairs("screened", planned->screened_pairs());
+        metrics_->MosaicPairs("candidate", planned->pairs_size());
+      }
+      stored = backend_.jobs->GetPartResults(record.job_id);  // the first plan written wins
+      if (!stored.ok()) return Retry(stored.status());
+    }
+    internal::MosaicPlan plan;
+    if (!plan.ParseFromString(stored->at(0))) {
+      return FinishOrRetry(record, Failed(DataLoss("the stored mosaic plan is corrupt")));
+    }
+    const int total = plan.pairs_size();
+    const int done = static_cast<int>(stored->size()) - 1;
+    Status s = backend_.jobs->UpdateProgress(record.job_id, done, total);
+    if (!s.ok()) return Retry(s);
+    if (done >= total) return EnqueueCombine(record);
+    EnqueueOptions follow_up;
+    follow_up.exempt_from_limit = true;
+    for (const internal::MosaicPair& p : plan.pairs()) {
+      if (stored->contains(p.part_index())) continue;
+      internal::Task pair;
+      pair.set_job_id(record.job_id);
+      *pair.mutable_pair() = p;
+      s = backend_.queue->Enqueue(record.job_id, pair.SerializeAsString(), follow_up);
+      if (!s.ok()) return Retry(s);  // a redelivery enqueues the missing pairs
+    }
+    return Ack();
+  }
+
+  // A step's answer or how its task ends.
+  template <typename T>
+  struct StepOr {
+    std::optional<T> value;
+    std::optional<TaskEnd> status_end;
+    bool ok() const { return value.has_value(); }
+    const T* operator->() const { return &*value; }
+    const T& operator*() const { return *value; }
+  };
+
+  // The global plan: every scene loaded, screened by the pipeline, the candidates as pair tasks
+  // (the later scene of each pair registered to the earlier).
+  StepOr<internal::MosaicPlan> ScreenMosaic(const JobRecord& record, const v1::JobSpec& spec,
+                                            const MosaicOptions& options, RunningTask& running) {
+    StepOr<internal::MosaicPlan> out;
+    std::vector<std::shared_ptr<const SceneGraph>> scenes;
+    std::vector<const SceneGraph*> pointers;
+    for (const v1::SceneInput& input : spec.mosaic().scenes()) {
+      auto scene = LoadScene(record, input.scene_ref());
+      if (!scene.ok()) {
+        out.status_end = SceneFailure(record, scene.status());
+        return out;
+      }
+      pointers.push_back(scene->get());
+      scenes.push_back(std::move(*scene));
+    }
+    auto screened = pipeline_.ScreenMosaic(pointers, options);
+    if (auto end = Interrupted(running)) {
+      out.status_end = *end;
+      return out;
+    }
+    if (!screened.ok()) {
+      out.status_end = IsPipelineRetryable(screened.status())
+                           ? Retry(screened.status())
+                           : FinishOrRetry(record, Failed(screened.status()));
+      return out;
+    }
+    internal::MosaicPlan plan;
+    const int count = static_cast<int>(screened->pairs.candidates.size());
+    for (int k = 0; k < count; ++k) {
+      const ScreenedPair& c = screened->pairs.candidates[static_cast<std::size_t>(k)];
+      internal::MosaicPair* p = plan.add_pairs();
+      p->set_part_index(k + 1);
+      p->set_src_index(c.b);
+      p->set_ref_index(c.a);
+      p->set_pair_count(count);
+      p->set_screening_score(c.score);
+    }
+    plan.set_screened_pairs(screened->pairs.screened_pairs);
+    for (const Eigen::Vector3f& c : screened->scene_centres) {
+      for (int k = 0; k < 3; ++k) plan.add_scene_centres(c[k]);
+    }
+    plan.set_embed_ms(screened->embed_ms);
+    plan.set_score_ms(screened->pairs.score_ms);
+    spdlog::info(
+        "worker {}: job {}: screened {} pairs of {} scenes in {:.1f} ms (+{:.1f} ms "
+        "embedding): {} candidates",
+        options_.worker_id, record.job_id, plan.screened_pairs(), spec.mosaic().scenes_size(),
+        plan.score_ms(), plan.embed_ms(), count);
+    out.value = std::move(plan);
+    return out;
+  }
+
+  TaskEnd PlanMosaicToOrigin(const JobRecord& record, const v1::JobSpec& spec) {
     const int n = spec.mosaic().scenes_size();
     const int origin = spec.mosaic().options().origin_index();
     const int total = n - 1;
@@ -519,7 +631,8 @@ class WorkerLoop::Impl {
     return Ack();
   }
 
-  // Mosaic step 2 (N-1 times, any worker): register one scene to the origin, store the edge.
+  // Mosaic step 2 (once per pair, any worker): register one scene to another, store the edge.
+  // The task that stores the last pair enqueues the combine.
   TaskEnd RunMosaicPair(const JobRecord& record, const v1::JobSpec& spec,
                         const internal::MosaicPair& pair, RunningTask& running) {
     const auto& scenes = spec.mosaic().scenes();
@@ -539,13 +652,14 @@ class WorkerLoop::Impl {
     v1::MosaicEdge edge;
     edge.set_src_index(pair.src_index());
     edge.set_ref_index(pair.ref_index());
+    edge.set_screening_score(pair.screening_score());
     if (registered.ok()) {
       CountRegistration(*registered);
       RegistrationResultToProto(*registered, edge.mutable_registration());
     } else if (IsPipelineRetryable(registered.status())) {
       return Retry(registered.status());
     } else {
-      // This pair's failure leaves its scene unplaced; the mosaic goes on.
+      // This pair's failure leaves its edge out; the mosaic goes on.
       RegistrationResult failed;
       failed.failure_reason = registered.status().ToString();
       RegistrationResultToProto(failed, edge.mutable_registration());
@@ -559,10 +673,13 @@ class WorkerLoop::Impl {
       }
       return Retry(count.status());
     }
-    const int total = scenes.size() - 1;
-    Status s = backend_.jobs->UpdateProgress(record.job_id, *count, total);
+    // GLOBAL: part 0 is the plan; TO_ORIGIN: every part is a pair.
+    const bool global = pair.pair_count() > 0;
+    const int total = global ? pair.pair_count() : scenes.size() - 1;
+    const int done = global ? *count - 1 : *count;
+    Status s = backend_.jobs->UpdateProgress(record.job_id, done, total);
     if (!s.ok()) return Retry(s);
-    if (*count >= total) return EnqueueCombine(record);
+    if (done >= total) return EnqueueCombine(record);
     return Ack();
   }
 
@@ -573,28 +690,65 @@ class WorkerLoop::Impl {
     if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
     auto parts = backend_.jobs->GetPartResults(record.job_id);
     if (!parts.ok()) return Retry(parts.status());
-    if (static_cast<int>(parts->size()) < n - 1) {
-      return Retry(
-          Status(StatusCode::kAborted, fmt::format("{} of {} pairs stored", parts->size(), n - 1)));
+    const bool global = options->method == MosaicMethod::kGlobal;
+    internal::MosaicPlan plan;
+    int expected = n - 1;
+    if (global) {
+      auto it = parts->find(0);
+      if (it == parts->end())
+        return Retry(Status(StatusCode::kAborted, "the mosaic plan is not stored"));
+      if (!plan.ParseFromString(it->second)) {
+        return FinishOrRetry(record, Failed(DataLoss("the stored mosaic plan is corrupt")));
+      }
+      expected = plan.pairs_size() + 1;
+    }
+    if (static_cast<int>(parts->size()) < expected) {
+      return Retry(Status(StatusCode::kAborted,
+                          fmt::format("{} of {} mosaic parts stored", parts->size(), expected)));
     }
     std::vector<MosaicEdge> edges;
     edges.reserve(parts->size());
+    int failed = 0;
     for (const auto& [index, bytes] : *parts) {
+      if (global && index == 0) continue;
       v1::MosaicEdge pe;
       if (!pe.ParseFromString(bytes)) {
         return FinishOrRetry(record, Failed(DataLoss("stored pair {} is corrupt", index)));
       }
-      edges.push_back(
-          {pe.src_index(), pe.ref_index(), RegistrationResultFromProto(pe.registration())});
+      MosaicEdge edge;
+      edge.src_index = pe.src_index();
+      edge.ref_index = pe.ref_index();
+      edge.registration = RegistrationResultFromProto(pe.registration());
+      edge.screening_score = pe.screening_score();
+      if (!edge.registration.success) ++failed;
+      edges.push_back(std::move(edge));
     }
-    auto combined = pipeline_.CombineMosaic(n, std::move(edges), *options);
+    const int candidates = static_cast<int>(edges.size());
+    std::vector<Eigen::Vector3f> centres;
+    if (plan.scene_centres_size() == 3 * n) {
+      for (int i = 0; i < n; ++i) {
+        centres.emplace_back(plan.scene_centres(3 * i), plan.scene_centres(3 * i + 1),
+                             plan.scene_centres(3 * i + 2));
+      }
+    }
+    auto combined = pipeline_.CombineMosaic(n, std::move(edges), *options, centres);
     if (auto end = Interrupted(running)) return *end;
     if (!combined.ok()) {
       if (IsPipelineRetryable(combined.status())) return Retry(combined.status());
       return FinishOrRetry(record, Failed(combined.status()));
     }
     v1::JobResult result;
-    MosaicResultToProto(*combined, SceneRefsOfSpec(spec), result.mutable_mosaic());
+    v1::MosaicResult* mosaic = result.mutable_mosaic();
+    MosaicResultToProto(*combined, SceneRefsOfSpec(spec), mosaic);
+    mosaic->set_method(global ? v1::MOSAIC_METHOD_GLOBAL : v1::MOSAIC_METHOD_TO_ORIGIN);
+    mosaic->set_screened_pairs(global ? plan.screened_pairs() : n - 1);
+    mosaic->set_candidate_pairs(candidates);
+    mosaic->set_failed_pairs(failed);
+    if (metrics_ != nullptr && global) {
+      metrics_->MosaicPairs("kept", static_cast<std::int64_t>(combined->edges.size()));
+      metrics_->MosaicPairs("rejected", static_cast<std::int64_t>(combined->rejected_edges.size()));
+      metrics_->MosaicPairs("failed", failed);
+    }
     JobOutcome outcome;
     outcome.state = JobState::kSucceeded;
     result.SerializeToString(&outcome.result);

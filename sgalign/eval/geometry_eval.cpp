@@ -449,9 +449,9 @@ StatusOr<std::vector<MosaicRecord>> EvaluateMosaic(const EvalContext& ctx, const
       const std::string& method = node ? node_method : std::string("full_cloud");
       MosaicEdge edge;
       if (const RegistrationResult* r = cached(id, origin_id, method)) {
-        edge = {i, 0, *r};
+        edge = {i, 0, *r, 0.F, {}};
       } else if (const RegistrationResult* back = cached(origin_id, id, method)) {
-        edge = {0, i, *back};
+        edge = {0, i, *back, 0.F, {}};
       } else {
         const SceneGraph& src = view.Scene(id);
         const SceneGraph& ref = view.Scene(origin_id);

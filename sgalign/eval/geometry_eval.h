@@ -125,7 +125,7 @@ struct GeometryEvalConfig {
   // kK rows keep the paper's plain ranking (verify off).
   bool verified = true;
   AlignOptions verified_align;
-  bool full_cloud_fallback = true;  // RegisterOptions::full_cloud_fallback
+  bool full_cloud_fallback = false;  // RegisterOptions::full_cloud_fallback
 
   int max_pairs = 0;  // > 0: a seeded sample of this many overlapping pairs (0 = all)
   int max_scans = 0;  // > 0: mosaics of the first this many scans (0 = all)

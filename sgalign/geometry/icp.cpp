@@ -13,11 +13,16 @@
 
 namespace sgalign {
 std::vector<Eigen::Vector3f> PcaNormals(const PointKdTree& tree, int k) {
-  const auto& pts = tree.points();
-  std::vector<Eigen::Vector3f> normals(pts.size(), Eigen::Vector3f::Zero());
+  return PcaNormalsAt(tree.points(), tree, k);
+}
+
+std::vector<Eigen::Vector3f> PcaNormalsAt(std::span<const Eigen::Vector3f> at,
+                                          const PointKdTree& surface, int k) {
+  const auto& pts = surface.points();
+  std::vector<Eigen::Vector3f> normals(at.size(), Eigen::Vector3f::Zero());
   std::vector<Neighbour> nn;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    tree.KNearest(pts[i], static_cast<std::size_t>(std::max(3, k)), nn);
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    surface.KNearest(at[i], static_cast<std::size_t>(std::max(3, k)), nn);
     if (nn.size() < 3) continue;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const auto& n : nn) mean += pts[n.index].cast<double>();

@@ -35,6 +35,10 @@ struct IcpResult {
 // Unoriented PCA normals of the tree's points from their k nearest neighbours (point-to-plane
 // needs no orientation); zero where fewer than 3 neighbours exist.
 std::vector<Eigen::Vector3f> PcaNormals(const PointKdTree& tree, int k);
+// The same at the points `at`, from their k nearest neighbours in `surface` (e.g. a subsample's
+// normals from the cloud it was drawn from).
+std::vector<Eigen::Vector3f> PcaNormalsAt(std::span<const Eigen::Vector3f> at,
+                                          const PointKdTree& surface, int k);
 
 // Refines `initial` (mapping src into ref). Fewer than 6 usable pairs in an iteration stops the
 // refinement and returns the transform reached so far (`initial` at worst).

@@ -102,6 +102,17 @@ Eigen::Matrix4f IcpStage(const MatchedObjectSet& set, Eigen::Matrix4f t, float d
 ObjectCloud::ObjectCloud(std::vector<Eigen::Vector3f> points)
     : tree_(std::move(points)), normals_(PcaNormals(tree_, kNormalNeighbours)) {}
 
+ObjectCloud::ObjectCloud(std::vector<Eigen::Vector3f> points,
+                         std::span<const Eigen::Vector3f> surface)
+    : tree_(std::move(points)) {
+  if (surface.size() <= tree_.size()) {
+    normals_ = PcaNormals(tree_, kNormalNeighbours);
+    return;
+  }
+  const PointKdTree dense(std::vector<Eigen::Vector3f>(surface.begin(), surface.end()));
+  normals_ = PcaNormalsAt(tree_.points(), dense, kNormalNeighbours);
+}
+
 MatchedObjectSet::MatchedObjectSet(std::vector<ObjectPointPair> pairs) {
   pairs_.reserve(pairs.size());
   for (ObjectPointPair& p : pairs) {

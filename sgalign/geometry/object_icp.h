@@ -43,6 +43,10 @@ struct ObjectPointPair {
 class ObjectCloud {
  public:
   explicit ObjectCloud(std::vector<Eigen::Vector3f> points);
+  // `points` drawn from `surface`: their normals from their neighbours in `surface`, so that a
+  // sparse subsample keeps the normals of the dense cloud (10 neighbours of a sparse L-shaped
+  // object would span both its faces).
+  ObjectCloud(std::vector<Eigen::Vector3f> points, std::span<const Eigen::Vector3f> surface);
   const PointKdTree& tree() const { return tree_; }
   std::span<const Eigen::Vector3f> normals() const { return normals_; }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -326,11 +327,19 @@ StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source, const Sc
                                               const RegistrationConfig& config,
                                               const PoseFitConfig& fit) {
   SGALIGN_RETURN_IF_ERROR(CheckObjectInputs(source, reference, matches, config, pose));
+  if (fit.source_samples == 0 || fit.reference_samples == 0) {
+    return InvalidArgument("pose fit: source_samples and reference_samples must be > 0 (got {}, {})",
+                           fit.source_samples, fit.reference_samples);
+  }
   const auto start = std::chrono::steady_clock::now();
-  // One pair per match; each object's points downsampled once.
+  // Each object's points downsampled once (the fitness uses them all); ICP runs on an even spread
+  // of at most fit.source_samples of a source object's and on a cloud of at most
+  // fit.reference_samples of a reference object's, each cloud built once.
   std::map<std::int32_t, std::vector<Eigen::Vector3f>> src_points;
   std::map<std::int32_t, std::vector<Eigen::Vector3f>> ref_points;
-  const auto downsampled = [&](const SceneGraph& g, std::int32_t id, auto& cache) {
+  std::map<std::int32_t, std::shared_ptr<const ObjectCloud>> ref_clouds;
+  const auto downsampled = [&](const SceneGraph& g, std::int32_t id,
+                               auto& cache) -> const std::vector<Eigen::Vector3f>& {
     auto it = cache.find(id);
     if (it == cache.end()) {
       it = cache.emplace(id, VoxelDownsample(g.FindObject(id)->points.xyz, config.icp.voxel_size))
@@ -338,9 +347,18 @@ StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source, const Sc
     }
     return it->second;
   };
-  std::vector<ObjectPointPair> pairs;
+  std::vector<MatchedObjectSet::SharedPair> pairs;
   for (const auto& [s, r] : matches) {
-    pairs.push_back({downsampled(source, s, src_points), downsampled(reference, r, ref_points)});
+    auto cloud = ref_clouds.find(r);
+    if (cloud == ref_clouds.end()) {
+      const std::vector<Eigen::Vector3f>& dense = downsampled(reference, r, ref_points);
+      cloud = ref_clouds
+                  .emplace(r, std::make_shared<const ObjectCloud>(
+                                  SpreadSubsample(dense, fit.reference_samples), dense))
+                  .first;
+    }
+    pairs.push_back(
+        {SpreadSubsample(downsampled(source, s, src_points), fit.source_samples), cloud->second});
   }
   const MatchedObjectSet set(std::move(pairs));
   const Eigen::Matrix4f t = RefineObjectIcp(set, pose, fit.icp);

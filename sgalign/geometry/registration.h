@@ -122,15 +122,22 @@ StatusOr<RegistrationResult> RegisterFromObjectFeatures(
     ObjectRegistrationDetail* detail = nullptr);
 
 // The final fit of a verified alignment (the pipeline's Register): object-level ICP
-// (object_icp.h) on the matched objects' points, each voxel-downsampled by config.icp.voxel_size,
-// from `pose` (the pose search's transform, already fitted on the objects' samples). A success
+// (object_icp.h) on the matched objects' points, each voxel-downsampled by config.icp.voxel_size
+// and then spread-subsampled to fit.source_samples / fit.reference_samples per object, from
+// `pose` (the pose search's transform, already fitted on the objects' samples). A success
 // when Open3D's fitness of the matched source points against the matched reference points at
 // the inlier threshold reaches min_fitness (seed kPoseIcp, no correspondences, inliers = the
 // points within the threshold); else success=false with the fitness reached. verified and
-// coarse_transform (= pose) are set either way. INVALID_ARGUMENT for an unknown object id.
+// coarse_transform (= pose) are set either way. INVALID_ARGUMENT for an unknown object id or
+// zero samples.
 struct PoseFitConfig {
   ObjectIcpConfig icp{{0.15F, 0.06F}, 10, 0.1F};  // from the samples' 0.06 m to the points
   float min_fitness = 0.2F;
+  // ICP's points per object (SpreadSubsample of the downsampled points; each > 0): a wall's
+  // thousands of points constrain the pose no better than a few hundred, and cost their number
+  // in every step. Chosen on validation (docs/geometry.md, "Registration's speed").
+  std::size_t source_samples = 256;
+  std::size_t reference_samples = 1024;
 };
 StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source, const SceneGraph& reference,
                                               std::span<const ObjectMatch> matches,

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 
 namespace sgalign {
 
@@ -44,6 +45,25 @@ std::vector<Eigen::Vector3f> VoxelDownsample(std::span<const Eigen::Vector3f> po
     out.push_back((sum / static_cast<double>(end - begin)).cast<float>());
     begin = end;
   }
+  return out;
+}
+
+std::vector<Eigen::Vector3f> SpreadSubsample(std::span<const Eigen::Vector3f> points,
+                                             std::size_t max_points) {
+  const std::size_t n = points.size();
+  if (n <= max_points) return {points.begin(), points.end()};
+  // 1 / golden ratio^2 = 2 - golden ratio: the Weyl sequence i * step / n then fills [0, 1)
+  // as evenly as any rotation can.
+  constexpr double kFraction = 0.3819660112501051;
+  auto step = static_cast<std::size_t>(std::llround(kFraction * static_cast<double>(n)));
+  step = std::max<std::size_t>(step, 1);
+  while (std::gcd(step, n) != 1) ++step;
+  std::vector<std::size_t> picked(max_points);
+  for (std::size_t i = 0; i < max_points; ++i) picked[i] = (i * step) % n;
+  std::sort(picked.begin(), picked.end());
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(max_points);
+  for (std::size_t i : picked) out.push_back(points[i]);
   return out;
 }
 

@@ -17,4 +17,12 @@ namespace sgalign {
 std::vector<Eigen::Vector3f> VoxelDownsample(std::span<const Eigen::Vector3f> points,
                                              float voxel_size);
 
+// At most `max_points` of `points`, spread over the whole list, in their order: all of them when
+// there are no more than that; else the indices i * step mod n (i < max_points, step the integer
+// nearest n / golden ratio^2 that is coprime to n, so no index repeats). On voxel-sorted points
+// this keeps a quasi-random even spread over the surface, without a fixed stride's stripes.
+// Deterministic, no random state.
+std::vector<Eigen::Vector3f> SpreadSubsample(std::span<const Eigen::Vector3f> points,
+                                             std::size_t max_points);
+
 }  // namespace sgalign

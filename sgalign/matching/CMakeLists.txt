@@ -1,5 +1,5 @@
 sgalign_library(sgalign_matching
-  SOURCES node_matching.cpp assignment.cpp
+  SOURCES node_matching.cpp assignment.cpp pair_screening.cpp
   PUBLIC_DEPS sgalign_core Eigen3::Eigen)
 
 # Verification needs the geometry library (coarse_alignment.h); kept apart so that plain node

@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
 #include <utility>
 
@@ -16,6 +17,7 @@
 #include "sgalign/io/labelled_cloud.h"
 #include "sgalign/matching/match_verification.h"
 #include "sgalign/matching/node_matching.h"
+#include "sgalign/matching/pair_screening.h"
 #include "sgalign/model/sgaligner_model.h"
 #include "sgalign/pipeline/feature_cache.h"
 #include "sgalign/pipeline/options.h"
@@ -124,6 +126,26 @@ std::vector<NodeMatch> MatchesUsed(const AlignResult& aligned,
   return out;
 }
 
+// A scene's centre for the pose graph's residuals: the mean of its object points (or of the
+// objects' centroids in a graph-only scene); the frame origin when it has neither.
+Eigen::Vector3f SceneCentre(const SceneGraph& scene) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  std::size_t count = 0;
+  for (const SceneObject& o : scene.objects) {
+    for (const Eigen::Vector3f& p : o.points.xyz) sum += p.cast<double>();
+    count += o.points.size();
+  }
+  if (count == 0) {
+    for (const SceneObject& o : scene.objects) {
+      if (!o.centroid) continue;
+      sum += o.centroid->cast<double>();
+      ++count;
+    }
+  }
+  if (count == 0) return Eigen::Vector3f::Zero();
+  return (sum / static_cast<double>(count)).cast<float>();
+}
+
 // A model with the pre-processing its metadata asks for.
 struct LoadedModel {
   std::unique_ptr<model::SgalignerModel> model;
@@ -156,7 +178,8 @@ class SgalignerPipeline final : public AlignmentPipeline {
         feature_options_(main.features),
         cache_(cache_entries),
         pose_search_(pose_search),
-        frame_cache_(frame ? cache_entries : 0) {
+        frame_cache_(frame ? cache_entries : 0),
+        screening_cache_(cache_entries) {
     if (frame) {
       frame_model_ = std::move(frame->model);
       frame_feature_options_ = frame->features;
@@ -290,9 +313,63 @@ class SgalignerPipeline final : public AlignmentPipeline {
     return result;
   }
 
-  StatusOr<MosaicResult> CombineMosaic(int num_scenes, std::vector<MosaicEdge> edges,
-                                       const MosaicOptions& options) const override {
-    return CombineToOrigin(num_scenes, edges, options.origin_index);
+  StatusOr<MosaicScreening> ScreenMosaic(std::span<const SceneGraph* const> scenes,
+                                         const MosaicOptions& options) const override {
+    SGALIGN_RETURN_IF_ERROR(ValidatePairScreeningConfig(options.screening));
+    SGALIGN_ASSIGN_OR_RETURN(const model::Modalities requested,
+                             model::Modalities::Parse(options.registration.align.modalities));
+    const Clock::time_point start = Clock::now();
+    MosaicScreening out;
+    std::vector<std::shared_ptr<const ScreeningEmbedding>> embeddings;
+    embeddings.reserve(scenes.size());
+    // One key per scene content and modalities: the cached rows are that embedding's.
+    const std::uint64_t modality_salt =
+        std::hash<std::string>{}(requested.ToString()) * 0x9E3779B97F4A7C15ULL;
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      const SceneGraph* scene = scenes[i];
+      if (scene == nullptr) return InvalidArgument("mosaic screening: scene {} is null", i);
+      if (!feature_options_.graph_only && scene->IsGraphOnly()) {
+        return FailedPrecondition(
+            "mosaic screening: scene {} ('{}') is a graph only; model variant '{}' needs points", i,
+            scene->scene_id, model_->info().variant);
+      }
+      out.scene_centres.push_back(SceneCentre(*scene));
+      const std::uint64_t key = SceneFingerprint(*scene);
+      if (auto cached = screening_cache_.Find(key ^ modality_salt)) {
+        embeddings.push_back(std::move(cached));
+        continue;
+      }
+      SGALIGN_ASSIGN_OR_RETURN(auto features, Features(*scene, key, feature_options_, cache_));
+      const bool placed = features->object_centres.rows() == features->num_objects();
+      SGALIGN_ASSIGN_OR_RETURN(const model::Modalities modalities, Usable(requested, placed));
+      model::SceneEmbeddings emb;
+      // The invariant model's rows do not depend on the origin; a world-frame model sees each
+      // scene about its own centre.
+      SGALIGN_RETURN_IF_ERROR(model_->Embed(*features, features->centre, modalities, &emb)
+                                  .WithContext(fmt::format("mosaic screening, scene {}", i)));
+      auto made = std::make_shared<const ScreeningEmbedding>(MakeScreeningEmbedding(emb.joint));
+      screening_cache_.Insert(key ^ modality_salt, made);
+      embeddings.push_back(std::move(made));
+    }
+    out.embed_ms = MillisecondsSince(start);
+    std::vector<const ScreeningEmbedding*> rows;
+    rows.reserve(embeddings.size());
+    for (const auto& e : embeddings) rows.push_back(e.get());
+    SGALIGN_ASSIGN_OR_RETURN(out.pairs, ScreenPairs(rows, options.screening));
+    return out;
+  }
+
+  StatusOr<MosaicResult> CombineMosaic(
+      int num_scenes, std::vector<MosaicEdge> edges, const MosaicOptions& options,
+      std::span<const Eigen::Vector3f> scene_centres) const override {
+    switch (options.method) {
+      case MosaicMethod::kToOrigin:
+        return CombineToOrigin(num_scenes, edges, options.origin_index);
+      case MosaicMethod::kGlobal:
+        break;
+    }
+    return CombineGlobal(num_scenes, edges, options.origin_index, options.pose_graph,
+                         scene_centres);
   }
 
  private:
@@ -464,6 +541,8 @@ class SgalignerPipeline final : public AlignmentPipeline {
   PoseSearchConfig pose_search_;
   FeatureOptions frame_feature_options_;
   mutable FeatureCache frame_cache_;
+  // Global mosaics' per-scene screening embeddings (ScreenMosaic), by content and modalities.
+  mutable ContentCache<ScreeningEmbedding> screening_cache_;
 };
 
 }  // namespace

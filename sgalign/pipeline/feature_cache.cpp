@@ -68,38 +68,4 @@ std::uint64_t SceneFingerprint(const SceneGraph& graph) {
   return h.value();
 }
 
-std::shared_ptr<const SceneFeatures> FeatureCache::Find(std::uint64_t key) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  auto it = map_.find(key);
-  if (it == map_.end()) {
-    ++misses_;
-    return nullptr;
-  }
-  ++hits_;
-  lru_.splice(lru_.begin(), lru_, it->second.position);
-  return it->second.features;
-}
-
-void FeatureCache::Insert(std::uint64_t key, std::shared_ptr<const SceneFeatures> features) {
-  if (max_entries_ == 0) return;
-  std::lock_guard<std::mutex> lock(mutex_);
-  auto it = map_.find(key);
-  if (it != map_.end()) {
-    it->second.features = std::move(features);
-    lru_.splice(lru_.begin(), lru_, it->second.position);
-    return;
-  }
-  lru_.push_front(key);
-  map_.emplace(key, Entry{std::move(features), lru_.begin()});
-  while (map_.size() > max_entries_) {
-    map_.erase(lru_.back());
-    lru_.pop_back();
-  }
-}
-
-PipelineCacheStats FeatureCache::stats() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return {hits_, misses_, map_.size()};
-}
-
 }  // namespace sgalign

@@ -47,11 +47,25 @@ class ModelSet final : public AlignmentPipeline {
     return pipeline->Register(source, reference, chosen);
   }
 
-  StatusOr<MosaicResult> CombineMosaic(int num_scenes, std::vector<MosaicEdge> edges,
-                                       const MosaicOptions& options) const override {
+  // Screening embeds with the pose-invariant model where the set has it (its rows do not depend
+  // on the scenes' frames), whatever model registers the pairs.
+  StatusOr<MosaicScreening> ScreenMosaic(std::span<const SceneGraph* const> scenes,
+                                         const MosaicOptions& options) const override {
+    for (const auto& p : pipelines_) {
+      if (p->model_variant() == model::kInvariantModelVariant)
+        return p->ScreenMosaic(scenes, options);
+    }
     SGALIGN_ASSIGN_OR_RETURN(const AlignmentPipeline* pipeline,
                              Pick(options.registration.align.model_variant));
-    return pipeline->CombineMosaic(num_scenes, std::move(edges), options);
+    return pipeline->ScreenMosaic(scenes, options);
+  }
+
+  StatusOr<MosaicResult> CombineMosaic(
+      int num_scenes, std::vector<MosaicEdge> edges, const MosaicOptions& options,
+      std::span<const Eigen::Vector3f> scene_centres) const override {
+    SGALIGN_ASSIGN_OR_RETURN(const AlignmentPipeline* pipeline,
+                             Pick(options.registration.align.model_variant));
+    return pipeline->CombineMosaic(num_scenes, std::move(edges), options, scene_centres);
   }
 
  private:

@@ -17,6 +17,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,8 +28,10 @@
 #include "sgalign/core/scene_graph.h"
 #include "sgalign/core/status.h"
 #include "sgalign/geometry/mosaic.h"
+#include "sgalign/geometry/pose_graph.h"
 #include "sgalign/geometry/registration_result.h"
 #include "sgalign/matching/assignment_kind.h"
+#include "sgalign/matching/pair_screening.h"
 #include "sgalign/model/encoder_kernels.h"
 #include "sgalign/model/model_weights.h"
 #include "sgalign/pipeline/pose_search_config.h"
@@ -188,13 +191,35 @@ struct RegisterOptions {
   float min_fitness = 0.2F;
   // When that is rejected (or the pair did not verify): the paper's fit on descriptors of the
   // matched objects; when that fails too and the overlap check accepts the pair
-  // (AlignResult::overlapping), the whole clouds. Off: no whole-cloud registration.
-  bool full_cloud_fallback = true;
+  // (AlignResult::overlapping) and this is on, the whole clouds (about a second a pair; off by
+  // default).
+  bool full_cloud_fallback = false;
+};
+
+// How a mosaic combines its scenes (docs/mosaicking.md).
+enum class MosaicMethod {
+  // The product's default (method.md section 6): every pair screened on cached embeddings
+  // (pair_screening.h), the candidates registered, and all edges combined by the robust pose
+  // graph (pose_graph.h): a scene that does not overlap the origin is placed through any chain,
+  // and a wrong edge is rejected.
+  kGlobal,
+  // The paper's protocol: every scene registered to the origin only (CombineToOrigin).
+  kToOrigin,
 };
 
 struct MosaicOptions {
   RegisterOptions registration;
   int origin_index = 0;  // which scene is the common frame
+  MosaicMethod method = MosaicMethod::kGlobal;
+  PairScreeningConfig screening;  // kGlobal
+  PoseGraphConfig pose_graph;     // kGlobal
+};
+
+// Step 1 of a global mosaic: the candidate pairs, and what the pose graph needs of each scene.
+struct MosaicScreening {
+  PairScreening pairs;
+  std::vector<Eigen::Vector3f> scene_centres;  // per scene, the mean of its object points
+  double embed_ms = 0.0;                       // the screening embeddings (cache misses)
 };
 
 // Progress and cancellation for long jobs. Both may be null.
@@ -228,10 +253,18 @@ class AlignmentPipeline {
   virtual StatusOr<RegistrationResult> Register(const SceneGraph& source,
                                                 const SceneGraph& reference,
                                                 const RegisterOptions& options) const = 0;
+  // Step 1 of a global mosaic (MosaicMethod::kGlobal): every pair of `scenes` scored on one
+  // cached embedding per scene (pair_screening.h; the pose-invariant model's where the
+  // pipeline has it), the candidates chosen by options.screening. Errors: as Align's for a scene
+  // the model cannot embed; an invalid screening config is INVALID_ARGUMENT.
+  virtual StatusOr<MosaicScreening> ScreenMosaic(std::span<const SceneGraph* const> scenes,
+                                                 const MosaicOptions& options) const = 0;
   // The pairwise step of a mosaic is Register(); this combines the pairwise results into
-  // poses (the paper's protocol: every scene registered to the origin scene).
-  virtual StatusOr<MosaicResult> CombineMosaic(int num_scenes, std::vector<MosaicEdge> edges,
-                                               const MosaicOptions& options) const = 0;
+  // poses: by options.method, the robust pose graph (CombineGlobal) or the paper's protocol
+  // (CombineToOrigin). scene_centres: MosaicScreening::scene_centres (may be empty).
+  virtual StatusOr<MosaicResult> CombineMosaic(
+      int num_scenes, std::vector<MosaicEdge> edges, const MosaicOptions& options,
+      std::span<const Eigen::Vector3f> scene_centres) const = 0;
 };
 
 struct PipelineConfig {

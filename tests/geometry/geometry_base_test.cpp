@@ -97,5 +97,29 @@ TEST(VoxelDownsample, DoesNotDependOnInputOrderAndDropsNonFinitePoints) {
   EXPECT_EQ(VoxelDownsample(reversed, 0.F).size(), pts.size());
 }
 
+TEST(SpreadSubsample, KeepsShortListsAndSpreadsDistinctPicksOverLongOnes) {
+  std::vector<Eigen::Vector3f> line;
+  for (int i = 0; i < 1000; ++i) line.emplace_back(static_cast<float>(i), 0.F, 0.F);
+  EXPECT_EQ(SpreadSubsample(line, 1000), line);
+  EXPECT_EQ(SpreadSubsample(line, 5000), line);
+  // n = 1000: the golden step 382 shares a factor with n, the next coprime one is used.
+  for (std::size_t keep : {1U, 7U, 100U, 999U}) {
+    const auto picked = SpreadSubsample(line, keep);
+    ASSERT_EQ(picked.size(), keep);
+    for (std::size_t i = 1; i < picked.size(); ++i) {
+      EXPECT_LT(picked[i - 1].x(), picked[i].x()) << "in order, no repeat";
+    }
+  }
+  // Even: no gap between neighbouring picks (or to the ends) over 3x the mean gap of 10.
+  const auto hundred = SpreadSubsample(line, 100);
+  float widest = std::max(hundred.front().x(), 999.F - hundred.back().x());
+  for (std::size_t i = 1; i < hundred.size(); ++i) {
+    widest = std::max(widest, hundred[i].x() - hundred[i - 1].x());
+  }
+  EXPECT_LE(widest, 30.F);
+  EXPECT_EQ(SpreadSubsample(line, 100), hundred);  // deterministic
+  EXPECT_TRUE(SpreadSubsample(line, 0).empty());
+}
+
 }  // namespace
 }  // namespace sgalign

@@ -8,6 +8,7 @@
 
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/rigid_transform.h"
+#include "sgalign/geometry/voxel_downsample.h"
 #include "tests/support/synthetic_scenes.h"
 
 namespace sgalign {
@@ -325,6 +326,32 @@ TEST(RegisterFromPose, RefinesAPoseOffByCentimetresOnTheMatchedObjectsPoints) {
     EXPECT_LT(RelativeTranslationErrorCm(r->transform, p.gt), 1.0) << seed;
     EXPECT_GT(r->fitness, 0.5F);
   }
+}
+
+TEST(RegisterFromPose, ItsSamplesPerObjectKeepThePoseWithinHalfADegreeAndACentimetre) {
+  // One object of about 6,300 downsampled points: ICP on the default 256 / 1,024 of them.
+  const RegistrationConfig config;
+  const PoseFitConfig fit;
+  for (std::uint64_t seed : {404U, 505U, 606U}) {
+    const LShapedPair p = MakeLShapedPair(seed);
+    ASSERT_GT(VoxelDownsample(p.source.FindObject(1)->points.xyz, config.icp.voxel_size).size(),
+              4 * fit.reference_samples)
+        << "the caps must bite";
+    auto r = RegisterFromPose(p.source, p.reference, std::vector<ObjectMatch>{{1, 1}},
+                              PoseNear(p.gt), config, fit);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_TRUE(r->success) << r->failure_reason;
+    EXPECT_LT(RelativeRotationErrorDeg(r->transform, p.gt), 0.5) << seed;
+    EXPECT_LT(RelativeTranslationErrorCm(r->transform, p.gt), 1.0) << seed;
+  }
+  PoseFitConfig none = fit;
+  none.reference_samples = 0;
+  const LShapedPair p = MakeLShapedPair(404);
+  EXPECT_EQ(RegisterFromPose(p.source, p.reference, std::vector<ObjectMatch>{{1, 1}}, p.gt,
+                             config, none)
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
 }
 
 TEST(RegisterFromPose, RejectsAPoseTheMatchedPointsDoNotSupport) {

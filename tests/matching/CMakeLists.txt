@@ -2,3 +2,4 @@ sgalign_test(matching_test SOURCES node_matching_test.cpp DEPS sgalign_matching)
 sgalign_test(assignment_test SOURCES assignment_test.cpp DEPS sgalign_matching sgalign_test_support)
 sgalign_test(match_verification_test SOURCES match_verification_test.cpp
   DEPS sgalign_match_verification sgalign_test_support sgalign_eval_geometry)
+sgalign_test(pair_screening_test SOURCES pair_screening_test.cpp DEPS sgalign_matching)

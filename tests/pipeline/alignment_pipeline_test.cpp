@@ -150,10 +150,13 @@ TEST_F(AlignmentPipelineTest, NodeMatchRegistrationReportsTheMatchesItUsed) {
 
 TEST_F(AlignmentPipelineTest, WhenTheNodeMatchFitsAreRejectedTheWholeCloudsAreRegistered) {
   // The untrained model's node matches are noise. A fitness no fit from them reaches rejects
-  // ICP from the pose and the fit on descriptors: the whole clouds give the transform.
+  // ICP from the pose and the fit on descriptors: the whole clouds give the transform, when asked
+  // (the fallback is off by default).
   auto pipeline = CreateAlignmentPipeline(Config());
   ASSERT_TRUE(pipeline.ok());
   RegisterOptions options;
+  EXPECT_FALSE(options.full_cloud_fallback);
+  options.full_cloud_fallback = true;
   options.align.top_k = 1;
   options.min_fitness = 0.95F;
   auto result = (*pipeline)->Register(pair_->source, pair_->reference, options);
@@ -416,8 +419,9 @@ TEST_F(VerifiedAlignmentTest, RegistrationUsesTheConsistentPairsAndSaysWhereItsT
   }
   EXPECT_EQ(r->seed, RegistrationSeed::kPoseIcp);
   // A fitness nobody reaches rejects ICP from the pose and the fit on descriptors: the whole
-  // clouds are next (the pair overlaps), and the stage says so.
+  // clouds are next when asked (the pair overlaps), and the stage says so.
   o.min_fitness = 1.F;
+  o.full_cloud_fallback = true;
   auto fallback = pipeline->Register(pair_->source, pair_->reference, o);
   ASSERT_TRUE(fallback.ok()) << fallback.status().ToString();
   EXPECT_EQ(fallback->seed, RegistrationSeed::kFullCloud);

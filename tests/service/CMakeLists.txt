@@ -4,7 +4,8 @@ set_property(DIRECTORY PROPERTY LABELS service)
 
 sgalign_library(sgalign_service_testing
   SOURCES label_matching_pipeline.cpp test_scenes.cpp
-  PUBLIC_DEPS sgalign_core)
+  PUBLIC_DEPS sgalign_core
+  PRIVATE_DEPS sgalign_matching sgalign_geometry)
 
 sgalign_test(service_store_test
   SOURCES embedded_job_queue_test.cpp embedded_stores_test.cpp job_admission_test.cpp

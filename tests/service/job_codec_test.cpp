@@ -107,11 +107,11 @@ TEST(JobCodec, OutOfRangeVerificationOptionsAreInvalidArgument) {
   ASSERT_TRUE(ok.ok());
   EXPECT_FLOAT_EQ(ok->min_fitness, 0.5F);
   EXPECT_TRUE(ok->align.shared_frame);
-  EXPECT_TRUE(ok->full_cloud_fallback);  // unset: on
-  r.set_full_cloud_fallback(false);
-  const auto off = RegisterOptionsFromProto(r);
-  ASSERT_TRUE(off.ok());
-  EXPECT_FALSE(off->full_cloud_fallback);
+  EXPECT_FALSE(ok->full_cloud_fallback);  // unset: off
+  r.set_full_cloud_fallback(true);
+  const auto on = RegisterOptionsFromProto(r);
+  ASSERT_TRUE(on.ok());
+  EXPECT_TRUE(on->full_cloud_fallback);
 }
 
 AlignResult VerifiedResult() {

@@ -1,7 +1,9 @@
 #include "tests/service/label_matching_pipeline.h"
 
 #include <algorithm>
+#include <functional>
 #include <stdexcept>
+#include <string>
 
 namespace sgalign::service::testing {
 namespace {
@@ -131,10 +133,41 @@ StatusOr<RegistrationResult> LabelMatchingPipeline::Register(const SceneGraph& s
   return result;
 }
 
-StatusOr<MosaicResult> LabelMatchingPipeline::CombineMosaic(int num_scenes,
-                                                            std::vector<MosaicEdge> edges,
-                                                            const MosaicOptions& options) const {
+StatusOr<MosaicScreening> LabelMatchingPipeline::ScreenMosaic(
+    std::span<const SceneGraph* const> scenes, const MosaicOptions& options) const {
   SGALIGN_RETURN_IF_ERROR(Enter());
+  constexpr int kWidth = 64;
+  MosaicScreening out;
+  std::vector<ScreeningEmbedding> embeddings;
+  for (const SceneGraph* scene : scenes) {
+    RowMatrixXf rows = RowMatrixXf::Zero(static_cast<Eigen::Index>(scene->objects.size()), kWidth);
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    std::size_t points = 0;
+    for (std::size_t i = 0; i < scene->objects.size(); ++i) {
+      const SceneObject& o = scene->objects[i];
+      rows(static_cast<Eigen::Index>(i),
+           static_cast<Eigen::Index>(std::hash<std::string>{}(o.label) % kWidth)) = 1.F;
+      for (const Eigen::Vector3f& p : o.points.xyz) sum += p;
+      points += o.points.size();
+    }
+    out.scene_centres.push_back(points > 0 ? Eigen::Vector3f(sum / static_cast<float>(points))
+                                           : Eigen::Vector3f::Zero());
+    embeddings.push_back(MakeScreeningEmbedding(rows));
+  }
+  std::vector<const ScreeningEmbedding*> pointers;
+  for (const ScreeningEmbedding& e : embeddings) pointers.push_back(&e);
+  SGALIGN_ASSIGN_OR_RETURN(out.pairs, ScreenPairs(pointers, options.screening));
+  return out;
+}
+
+StatusOr<MosaicResult> LabelMatchingPipeline::CombineMosaic(
+    int num_scenes, std::vector<MosaicEdge> edges, const MosaicOptions& options,
+    std::span<const Eigen::Vector3f> scene_centres) const {
+  SGALIGN_RETURN_IF_ERROR(Enter());
+  if (options.method == MosaicMethod::kGlobal) {
+    return CombineGlobal(num_scenes, edges, options.origin_index, options.pose_graph,
+                         scene_centres);
+  }
   MosaicResult result;
   result.poses.assign(static_cast<std::size_t>(num_scenes), std::nullopt);
   result.poses[static_cast<std::size_t>(options.origin_index)] = Eigen::Matrix4f::Identity();

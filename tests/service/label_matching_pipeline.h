@@ -1,8 +1,10 @@
 // A deterministic test double of AlignmentPipeline, for the service's plumbing tests only (never
 // used by a server binary): objects match when their labels are equal; registration is the
-// translation between the centroids of matched objects; a mosaic places every scene whose edge
-// to the origin succeeded. It can hold calls at a gate (to test full queues, cancellation and
-// deadlines) and fail on request.
+// translation between the centroids of matched objects. Mosaics: the screening embeds each
+// object as a one-hot vector of its label and runs the real pair screening (pair_screening.h);
+// a global mosaic is combined by the real pose graph (CombineGlobal), a TO_ORIGIN one places
+// every scene whose edge to the origin succeeded. It can hold calls at a gate (to test full queues,
+// cancellation and deadlines) and fail on request.
 //
 // Thread-safety: all methods are thread-safe.
 #pragma once
@@ -22,8 +24,11 @@ class LabelMatchingPipeline final : public AlignmentPipeline {
                               const AlignOptions& options) const override;
   StatusOr<RegistrationResult> Register(const SceneGraph& source, const SceneGraph& reference,
                                         const RegisterOptions& options) const override;
-  StatusOr<MosaicResult> CombineMosaic(int num_scenes, std::vector<MosaicEdge> edges,
-                                       const MosaicOptions& options) const override;
+  StatusOr<MosaicScreening> ScreenMosaic(std::span<const SceneGraph* const> scenes,
+                                         const MosaicOptions& options) const override;
+  StatusOr<MosaicResult> CombineMosaic(
+      int num_scenes, std::vector<MosaicEdge> edges, const MosaicOptions& options,
+      std::span<const Eigen::Vector3f> scene_centres) const override;
 
   // While closed, every call waits at the gate (counted in waiting()) until Open().
   void Close();

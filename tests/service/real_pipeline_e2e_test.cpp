@@ -184,6 +184,7 @@ TEST_F(RealPipelineE2eTest, MosaicOfFourSubScenesGivesAPosePerScene) {
   }
   v1::MosaicOptions options;
   options.set_origin_index(1);
+  options.set_method(v1::MOSAIC_METHOD_TO_ORIGIN);
   auto job = client_->Submit(client::MosaicSpec(scenes, options));
   ASSERT_TRUE(job.ok()) << job.status().ToString();
   const v1::Job done = Await(job->job_id());
@@ -199,6 +200,37 @@ TEST_F(RealPipelineE2eTest, MosaicOfFourSubScenesGivesAPosePerScene) {
   EXPECT_EQ(m.poses_size() - m.unplaced_size(),
             static_cast<int>(std::count_if(m.poses().begin(), m.poses().end(),
                                            [](const v1::ScenePose& p) { return p.placed(); })));
+}
+
+// The global mosaic (the default) with the real pipeline: the screening embeds each scene once
+// and keeps each scene's best partners, every candidate is registered, the pose graph combines
+// them. The model is untrained: the test checks the shape of the answer.
+TEST_F(RealPipelineE2eTest, GlobalMosaicScreensRegistersAndCombines) {
+  const SyntheticPair a = Pair(5);
+  const SyntheticPair b = Pair(6);
+  std::vector<v1::SceneInput> scenes;
+  for (const SceneGraph* s : {&a.source, &a.reference, &b.source, &b.reference}) {
+    scenes.push_back(SceneByRef(Upload(*s)));
+  }
+  v1::MosaicOptions options;
+  options.mutable_screening()->set_top_k(1);
+  options.mutable_screening()->set_min_score(2.F);  // the top-1 partners only
+  auto job = client_->Submit(client::MosaicSpec(scenes, options));
+  ASSERT_TRUE(job.ok()) << job.status().ToString();
+  const v1::Job done = Await(job->job_id());
+  ASSERT_EQ(done.state(), v1::JOB_STATE_SUCCEEDED) << done.error().message();
+  const v1::MosaicResult& m = done.result().mosaic();
+  EXPECT_EQ(m.method(), v1::MOSAIC_METHOD_GLOBAL);
+  EXPECT_EQ(m.screened_pairs(), 6);
+  // Each scene's best partner: at least 2 distinct pairs (mutual bests), at most 4.
+  EXPECT_GE(m.candidate_pairs(), 2);
+  EXPECT_LE(m.candidate_pairs(), 4);
+  EXPECT_EQ(done.progress().done(), m.candidate_pairs());
+  ASSERT_EQ(m.poses_size(), 4);
+  ASSERT_TRUE(m.poses(0).placed());
+  EXPECT_EQ(m.poses(0).component(), 0);
+  EXPECT_EQ(m.edges_size() + m.rejected_edges_size() + m.failed_pairs(), m.candidate_pairs());
+  for (const v1::ScenePose& p : m.poses()) EXPECT_EQ(p.placed(), p.component() == 0);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // REST with an HTTP client.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -161,6 +162,7 @@ TEST_F(ServerE2eTest, MosaicProgressIsVisibleAndEveryScenePlaced) {
   }
   v1::MosaicOptions options;
   options.set_origin_index(5);
+  options.set_method(v1::MOSAIC_METHOD_TO_ORIGIN);  // the paper's protocol: 11 pairs
   auto job = c->Submit(MosaicSpec(scenes, options));
   ASSERT_TRUE(job.ok()) << job.status().ToString();
   int max_total = 0;
@@ -176,6 +178,95 @@ TEST_F(ServerE2eTest, MosaicProgressIsVisibleAndEveryScenePlaced) {
   ASSERT_EQ(m.poses_size(), 12);
   EXPECT_EQ(m.unplaced_size(), 0);
   EXPECT_NEAR(m.poses(9).pose().m(7), -4.F, 1e-5);  // scene 9 is 4 m further along y than 5
+}
+
+// Scene i sees the objects `labels` of one room, each at a fixed place in the room, from its
+// own frame: the room's frame moved by -shift (so scene i's pose in the room is +shift).
+SceneGraph RoomView(const std::string& id, const std::vector<std::string>& labels,
+                    const Eigen::Vector3f& shift) {
+  static const std::vector<std::string> kRoom = {"chair", "table", "lamp", "sofa",
+                                                 "bed",   "door",  "desk", "shelf"};
+  SceneGraph scene;
+  scene.scene_id = id;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const auto place = std::find(kRoom.begin(), kRoom.end(), labels[i]) - kRoom.begin();
+    SceneObject o;
+    o.id = static_cast<std::int32_t>(i + 1);
+    o.label = labels[i];
+    for (int k = 0; k < 8; ++k) {
+      o.points.xyz.emplace_back(Eigen::Vector3f(1.5F * static_cast<float>(place),
+                                                0.3F * static_cast<float>(place % 3),
+                                                0.1F * static_cast<float>(k)) -
+                                shift);
+    }
+    scene.objects.push_back(std::move(o));
+  }
+  for (std::size_t i = 1; i < labels.size(); ++i) {
+    scene.relationships.push_back(
+        {static_cast<std::int32_t>(i), static_cast<std::int32_t>(i + 1), 1});
+  }
+  return scene;
+}
+
+// A chain of views: 2 shares nothing with the origin 0 and 3 shares nothing with 0 or 1. The
+// global mosaic (the default) screens every pair, registers the candidates, and places 2 through
+// 1 and 3 through 2; the paper's protocol cannot place them.
+TEST_F(ServerE2eTest, GlobalMosaicPlacesScenesThatDoNotOverlapTheOriginThroughNeighbours) {
+  auto c = Client();
+  const std::vector<Eigen::Vector3f> shifts = {
+      {0.F, 0.F, 0.F}, {2.F, -1.F, 0.F}, {5.F, 1.F, 0.F}, {7.F, 0.5F, 0.F}};
+  const std::vector<std::vector<std::string>> labels = {{"chair", "table", "lamp"},
+                                                        {"lamp", "sofa", "bed"},
+                                                        {"bed", "door", "desk"},
+                                                        {"desk", "shelf", "door"}};
+  std::vector<v1::SceneInput> scenes;
+  for (std::size_t i = 0; i < shifts.size(); ++i) {
+    auto up = c->UploadScene(RoomView("view" + std::to_string(i), labels[i], shifts[i]));
+    ASSERT_TRUE(up.ok()) << up.status().ToString();
+    scenes.push_back(SceneByRef(up->scene_ref()));
+  }
+  auto job = c->Submit(MosaicSpec(scenes, v1::MosaicOptions()));
+  ASSERT_TRUE(job.ok()) << job.status().ToString();
+  auto done = c->WaitJob(job->job_id(), std::chrono::seconds(60));
+  ASSERT_TRUE(done.ok()) << done.status().ToString();
+  ASSERT_EQ(done->state(), v1::JOB_STATE_SUCCEEDED) << done->error().message();
+  const v1::MosaicResult& m = done->result().mosaic();
+  EXPECT_EQ(m.method(), v1::MOSAIC_METHOD_GLOBAL);
+  EXPECT_EQ(m.screened_pairs(), 6);
+  EXPECT_EQ(done->progress().total(), m.candidate_pairs());
+  EXPECT_EQ(done->progress().done(), m.candidate_pairs());
+  ASSERT_EQ(m.poses_size(), 4);
+  EXPECT_EQ(m.unplaced_size(), 0);
+  for (std::size_t i = 0; i < shifts.size(); ++i) {
+    const v1::ScenePose& p = m.poses(static_cast<int>(i));
+    ASSERT_TRUE(p.placed()) << i;
+    EXPECT_EQ(p.component(), 0);
+    EXPECT_NEAR(p.pose().m(3), shifts[i].x(), 1e-4) << i;
+    EXPECT_NEAR(p.pose().m(7), shifts[i].y(), 1e-4) << i;
+  }
+  // No edge joins 2 or 3 to the origin: they were placed through chains.
+  for (const v1::MosaicEdge& e : m.edges()) {
+    EXPECT_TRUE(e.registration().success());
+    EXPECT_TRUE(e.residual().evaluated());
+    EXPECT_LT(e.residual().translation_m(), 1e-3F);
+    const bool to_origin = e.src_index() == 0 || e.ref_index() == 0;
+    const bool far = e.src_index() >= 2 || e.ref_index() >= 2;
+    EXPECT_FALSE(to_origin && far) << e.src_index() << " -> " << e.ref_index();
+  }
+  EXPECT_TRUE(m.rejected_edges().empty());
+
+  // The paper's protocol on the same batch: only the scene that overlaps the origin is placed.
+  v1::MosaicOptions to_origin;
+  to_origin.set_method(v1::MOSAIC_METHOD_TO_ORIGIN);
+  auto paper = c->Submit(MosaicSpec(scenes, to_origin));
+  ASSERT_TRUE(paper.ok());
+  auto paper_done = c->WaitJob(paper->job_id(), std::chrono::seconds(60));
+  ASSERT_TRUE(paper_done.ok());
+  const v1::MosaicResult& pm = paper_done->result().mosaic();
+  EXPECT_EQ(pm.method(), v1::MOSAIC_METHOD_TO_ORIGIN);
+  EXPECT_TRUE(pm.poses(1).placed());
+  EXPECT_FALSE(pm.poses(2).placed());
+  EXPECT_FALSE(pm.poses(3).placed());
 }
 
 TEST_F(ServerE2eTest, RestFacadeServesTheSameHandlers) {

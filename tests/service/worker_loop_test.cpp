@@ -86,6 +86,9 @@ TEST_F(WorkerLoopTest, AlignJobSucceedsWithTheMatchesOfThePipeline) {
 
 TEST_F(WorkerLoopTest, MosaicOf200ScenesFansOutAndPlacesEveryScene) {
   v1::SubmitJobRequest request;
+  // The paper's protocol: every scene registered to the origin, 199 pair tasks.
+  request.mutable_spec()->mutable_mosaic()->mutable_options()->set_method(
+      v1::MOSAIC_METHOD_TO_ORIGIN);
   std::vector<std::string> refs;
   for (int i = 0; i < 200; ++i) {
     SceneGraph scene =

@@ -26,7 +26,7 @@ sgalign_test(redis_stores_test
 # `sgalign-scripted-worker` (the sgalign-worker process around a scripted pipeline).
 add_executable(sgalign-scripted-worker scripted_worker_main.cpp scripted_pipeline.cpp)
 target_include_directories(sgalign-scripted-worker PRIVATE ${SGALIGN_SOURCE_ROOT})
-target_link_libraries(sgalign-scripted-worker PRIVATE sgalign_worker_process spdlog::spdlog
+target_link_libraries(sgalign-scripted-worker PRIVATE sgalign_worker_process sgalign_geometry spdlog::spdlog
                                                       CLI11::CLI11)
 sgalign_target_warnings(sgalign-scripted-worker)
 

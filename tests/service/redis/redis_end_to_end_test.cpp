@@ -52,6 +52,10 @@ TEST_F(RedisServiceTest, MosaicBatchFansOutOverTwoWorkerProcesses) {
   v1::JobResult result;
   ASSERT_TRUE(result.ParseFromString(done.result));
   ASSERT_EQ(result.mosaic().poses_size(), kScenes);
+  // The default, global: the scripted screening keeps the chain (i, i + 1), kScenes - 1 pairs,
+  // and the pose graph places every scene through it.
+  EXPECT_EQ(result.mosaic().method(), v1::MOSAIC_METHOD_GLOBAL);
+  EXPECT_EQ(result.mosaic().screened_pairs(), kScenes * (kScenes - 1) / 2);
   for (const auto& pose : result.mosaic().poses()) EXPECT_TRUE(pose.placed());
   EXPECT_EQ(result.mosaic().edges_size(), kScenes - 1);
   std::set<int> pids;
@@ -96,8 +100,8 @@ TEST_F(RedisServiceTest, SubmitWithAnIdempotencyKeyRunsTheJobOnce) {
 TEST_F(RedisServiceTest, WorkerExportsPrometheusMetricsAndProbes) {
   auto port = FindFreeLoopbackPort();
   ASSERT_TRUE(port.ok());
-  ChildProcess worker = StartWorker(
-      {.worker_id = "worker-a", .metrics_listen = fmt::format("127.0.0.1:{}", *port)});
+  ChildProcess worker =
+      StartWorker({.worker_id = "worker-a", .metrics_listen = fmt::format("127.0.0.1:{}", *port)});
   EXPECT_EQ(WaitUntilTerminal(Submit(AlignRequest({"chair"}))).state, JobState::kSucceeded);
 
   // The worker ran a job, so its exporter is up.

@@ -27,8 +27,7 @@ Status ScriptedPipeline::Act(const SceneGraph& source) const {
   return Status::Ok();
 }
 
-StatusOr<AlignResult> ScriptedPipeline::Align(const SceneGraph& source,
-                                              const SceneGraph& reference,
+StatusOr<AlignResult> ScriptedPipeline::Align(const SceneGraph& source, const SceneGraph& reference,
                                               const AlignOptions& options) const {
   SGALIGN_RETURN_IF_ERROR(Act(source));
   AlignResult result;
@@ -40,8 +39,9 @@ StatusOr<AlignResult> ScriptedPipeline::Align(const SceneGraph& source,
     result.matches.push_back(std::move(match));
   }
   result.alignment_score =
-      reference.objects.empty() ? 0.F
-                                : static_cast<float>(n) / static_cast<float>(reference.objects.size());
+      reference.objects.empty()
+          ? 0.F
+          : static_cast<float>(n) / static_cast<float>(reference.objects.size());
   result.overlapping = result.alignment_score > options.overlap_threshold;
   result.match_ms = static_cast<double>(getpid());
   return result;
@@ -62,9 +62,23 @@ StatusOr<RegistrationResult> ScriptedPipeline::Register(const SceneGraph& source
   return result;
 }
 
-StatusOr<MosaicResult> ScriptedPipeline::CombineMosaic(int num_scenes,
-                                                       std::vector<MosaicEdge> edges,
-                                                       const MosaicOptions& options) const {
+StatusOr<MosaicScreening> ScriptedPipeline::ScreenMosaic(std::span<const SceneGraph* const> scenes,
+                                                         const MosaicOptions& /*options*/) const {
+  MosaicScreening out;
+  const int n = static_cast<int>(scenes.size());
+  out.pairs.screened_pairs = static_cast<std::int64_t>(n) * (n - 1) / 2;
+  for (int i = 0; i + 1 < n; ++i) out.pairs.candidates.push_back({i, i + 1, 1.F});
+  out.scene_centres.assign(scenes.size(), Eigen::Vector3f::Zero());
+  return out;
+}
+
+StatusOr<MosaicResult> ScriptedPipeline::CombineMosaic(
+    int num_scenes, std::vector<MosaicEdge> edges, const MosaicOptions& options,
+    std::span<const Eigen::Vector3f> scene_centres) const {
+  if (options.method == MosaicMethod::kGlobal) {
+    return CombineGlobal(num_scenes, edges, options.origin_index, options.pose_graph,
+                         scene_centres);
+  }
   MosaicResult result;
   result.poses.assign(static_cast<std::size_t>(num_scenes), std::nullopt);
   if (options.origin_index >= 0 && options.origin_index < num_scenes) {

@@ -6,7 +6,8 @@
 //   an object labelled "crash"        the process dies (SIGKILL) in the middle of the call
 // Results: Align matches source object i to reference object i (score 1); Register succeeds
 // with the identity. Both carry the pid of the process that computed them (AlignResult::match_ms,
-// RegistrationResult::elapsed_ms), so a test can tell whose result was stored.
+// RegistrationResult::elapsed_ms), so a test can tell whose result was stored. A global mosaic's
+// screening keeps the chain of consecutive scenes (i, i + 1), and the real pose graph combines it.
 //
 // Thread-safety: immutable; calls may run concurrently.
 #pragma once
@@ -25,8 +26,11 @@ class ScriptedPipeline final : public AlignmentPipeline {
                               const AlignOptions& options) const override;
   StatusOr<RegistrationResult> Register(const SceneGraph& source, const SceneGraph& reference,
                                         const RegisterOptions& options) const override;
-  StatusOr<MosaicResult> CombineMosaic(int num_scenes, std::vector<MosaicEdge> edges,
-                                       const MosaicOptions& options) const override;
+  StatusOr<MosaicScreening> ScreenMosaic(std::span<const SceneGraph* const> scenes,
+                                         const MosaicOptions& options) const override;
+  StatusOr<MosaicResult> CombineMosaic(
+      int num_scenes, std::vector<MosaicEdge> edges, const MosaicOptions& options,
+      std::span<const Eigen::Vector3f> scene_centres) const override;
 
  private:
   // Applies the label script of `source`; an error for "unavailable".
