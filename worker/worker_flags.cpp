@@ -4,6 +4,8 @@
 #include <cctype>
 #include <thread>
 
+#include "sgalign/model/encoder_kernels.h"
+
 namespace sgalign::worker {
 namespace {
 
@@ -61,6 +63,9 @@ void AddWorkerFlags(CLI::App& app, WorkerFlags* f) {
        "seconds a finished job and its result are kept (as the front end's)");
   Flag(app, "scene-ttl-s", &f->scene_ttl_s, "seconds an unused scene is kept (as the front end's)");
   Flag(app, "log-level", &f->log_level, "trace, debug, info, warn, error");
+  Flag(app, "precision", &f->precision,
+       "arithmetic of the models' object encoder: fp32, or bf16 (CPUs with AVX512-BF16, about "
+       "2.4x faster; docs/model-speed.md); a CPU without it refuses to start");
 }
 
 Status CheckListenAddress(const std::string& address, const char* flag) {
@@ -133,6 +138,9 @@ StatusOr<WorkerSettings> WorkerSettingsFromFlags(const WorkerFlags& f) {
   s.pipeline.model_path = f.model;
   s.pipeline.vocabulary_path = f.vocab;
   s.pipeline.threads_per_job = f.threads_per_job;
+  const auto precision = model::kernels::PrecisionFromName(f.precision);
+  if (!precision) return InvalidArgument("--precision '{}': expected fp32 or bf16", f.precision);
+  s.pipeline.precision = *precision;
   return s;
 }
 

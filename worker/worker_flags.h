@@ -53,6 +53,7 @@ struct WorkerFlags {
   std::int64_t result_ttl_s = 24 * 3600;
   std::int64_t scene_ttl_s = 24 * 3600;
   std::string log_level = "info";
+  std::string precision = "fp32";  // the object encoder's arithmetic (model::kernels::Precision)
 };
 
 void AddWorkerFlags(CLI::App& app, WorkerFlags* flags);

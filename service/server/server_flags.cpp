@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "service/rest/viewer_files.h"
+#include "sgalign/model/encoder_kernels.h"
 
 namespace sgalign::service {
 namespace {
@@ -75,6 +76,9 @@ void AddServerFlags(CLI::App& app, ServerFlags* f) {
   Flag(app, "port-file", &f->port_file,
        "once serving, write the bound ports here (lines 'grpc N', 'rest N', 'metrics N')");
   Flag(app, "log-level", &f->log_level, "trace, debug, info, warn, error");
+  Flag(app, "precision", &f->precision,
+       "arithmetic of the models' object encoder: fp32, or bf16 (CPUs with AVX512-BF16, about "
+       "2.4x faster; docs/model-speed.md); a CPU without it refuses to start");
 }
 
 StatusOr<QueueDepthBudgets> QueueDepthBudgetsFromFlags(const ServerFlags& f) {
@@ -126,6 +130,9 @@ StatusOr<AlignmentServerOptions> ServerOptionsFromFlags(const ServerFlags& f,
   SGALIGN_RETURN_IF_ERROR(positive(f.max_mosaic_task_s, "max-mosaic-task-s"));
   if (f.max_message_mb > 2047) return InvalidArgument("--max-message-mb is at most 2047");
   if (f.drain_timeout_s < 0) return InvalidArgument("--drain-timeout-s must not be negative");
+  if (!model::kernels::PrecisionFromName(f.precision)) {
+    return InvalidArgument("--precision '{}': expected fp32 or bf16", f.precision);
+  }
 
   RequestLimits& limits = o.api.limits;
   limits.max_message_bytes = static_cast<std::size_t>(f.max_message_mb) << 20;

@@ -73,6 +73,7 @@ struct ServerFlags {
   std::string viewer_dir;
   std::string port_file;
   std::string log_level = "info";
+  std::string precision = "fp32";  // the object encoder's arithmetic (model::kernels::Precision)
 };
 
 void AddServerFlags(CLI::App& app, ServerFlags* flags);

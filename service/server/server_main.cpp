@@ -62,8 +62,12 @@ StatusOr<std::unique_ptr<sgalign::AlignmentPipeline>> MakePipeline(const ServerF
   selection.model = flags.model;
   selection.vocab = flags.vocab;
   selection.search_dirs = sgalign::service::DefaultModelDirs();
+  sgalign::PipelineConfig config;
+  // ServerOptionsFromFlags has refused any other name.
+  config.precision =
+      sgalign::model::kernels::PrecisionFromName(flags.precision).value_or(config.precision);
   SGALIGN_ASSIGN_OR_RETURN(sgalign::service::ServedModel served,
-                           sgalign::service::LoadServedModel(selection, sgalign::PipelineConfig{}));
+                           sgalign::service::LoadServedModel(selection, config));
   if (served.random_init) {
     spdlog::warn("sgalign-server: serving a {}{}", served.Describe(),
                  flags.model.empty() ? "; no trained model (models/sgalign-inv.safetensors, "

@@ -18,6 +18,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string_view>
 
 namespace sgalign::model::kernels {
@@ -87,6 +88,13 @@ std::string_view InstructionSetName(InstructionSet isa);  // "baseline", "avx2",
 enum class Precision { kFp32 = 0, kBf16 = 1 };
 
 std::string_view PrecisionName(Precision precision);  // "fp32", "bf16"
+// The Precision of a PrecisionName; nullopt for any other text. Inline: flag parsers of builds
+// without the model library (a front end only) use it.
+inline std::optional<Precision> PrecisionFromName(std::string_view name) {
+  if (name == "fp32") return Precision::kFp32;
+  if (name == "bf16") return Precision::kBf16;
+  return std::nullopt;
+}
 
 // One compiled variant of the kernels.
 struct EncoderKernels {

@@ -166,6 +166,17 @@ TEST(ServerFlags, BadTenantLinesAreClearErrors) {
       << "the same line twice is harmless";
 }
 
+TEST(ServerFlags, PrecisionIsFp32UnlessBf16IsAsked) {
+  CLI::App app;
+  ServerFlags flags;
+  AddServerFlags(app, &flags);
+  EXPECT_EQ(flags.precision, "fp32");
+  EXPECT_TRUE(Parse({"--precision", "bf16"}).ok());
+  const auto bad = Parse({"--precision", "fp16"});
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("--precision"), std::string::npos) << bad.status().ToString();
+}
+
 TEST(ServerFlags, BadValuesAreClearErrors) {
   EXPECT_EQ(Parse({"--listen", "nohost"}).status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(Parse({"--listen", "127.0.0.1:70000"}).status().code(), StatusCode::kInvalidArgument);

@@ -55,3 +55,7 @@ sgalign_test(redis_server_e2e_test
        sgalign_client PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 target_compile_definitions(redis_server_e2e_test PRIVATE
   ServerE2eTest=RedisServerE2eTest MalformedSceneTest=RedisMalformedSceneTest)
+
+sgalign_test(worker_flags_test
+  SOURCES worker_flags_test.cpp
+  DEPS sgalign_worker_process)
