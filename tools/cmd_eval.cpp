@@ -33,6 +33,7 @@
 
 #include "sgalign/eval/bootstrap.h"
 #include "sgalign/eval/geometry_eval.h"
+#include "sgalign/eval/mosaicking_eval.h"
 #include "sgalign/eval/node_matching_eval.h"
 #include "sgalign/eval/report.h"
 #include "sgalign/io/file_io.h"
@@ -82,6 +83,12 @@ struct EvalArgs {
   std::vector<std::string> geometry_parts = {"overlap_check", "registration", "mosaicking"};
   // --precision: the object encoder's arithmetic in every model this command loads
   model::kernels::Precision precision = model::kernels::Precision::kFp32;
+  // mosaicking task (mosaicking_eval.h): scans (0 = all), screening, pose graph, corruption
+  int mosaic_scans = 0;
+  PairScreeningConfig mosaic_screening;
+  PoseGraphConfig mosaic_pose_graph;
+  std::string mosaic_pose_graph_model = "4dof";
+  double mosaic_corrupt_fraction = 0.1;
 };
 
 // What every task shares: the parsed arguments and the loaded model with its pre-processing.
@@ -170,9 +177,47 @@ Status RunGeometryTask(const EvalContext& context, nlohmann::json* report) {
   return Status::Ok();
 }
 
+// Global mosaicking (mosaicking_eval.h): each scan's sub-scenes as one mosaic job through the
+// serving pipeline (ScreenMosaic, Register, CombineMosaic), in the moved setting when --settings
+// has it (else the same frame), with its feature cache on as the service has it.
+Status RunMosaickingTask(const EvalContext& context, nlohmann::json* report) {
+  MosaickingEvalConfig config;
+  config.split = context.args->split;
+  config.moved = std::find(context.settings.begin(), context.settings.end(),
+                           FrameSetting::kMoved) != context.settings.end();
+  config.max_scans = context.args->mosaic_scans;
+  config.corrupt_fraction = context.args->mosaic_corrupt_fraction;
+  config.options.screening = context.args->mosaic_screening;
+  config.options.pose_graph = context.args->mosaic_pose_graph;
+  config.options.pose_graph.model = context.args->mosaic_pose_graph_model == "6dof"
+                                        ? PoseGraphModel::kRigid
+                                        : PoseGraphModel::kYawTranslation;
+  config.threads = context.args->threads;
+  config.progress = [](int done, int total) {
+    std::cerr << "\rmosaicking: scan " << done << "/" << total << (done == total ? "\n" : "")
+              << std::flush;
+  };
+  PipelineConfig pipeline_config;
+  pipeline_config.model_path = context.args->model_path;
+  pipeline_config.vocabulary_path = context.args->vocab_path;
+  pipeline_config.refinement_model_path = context.args->refine_model_path;
+  pipeline_config.pose_search = context.args->pose_search;
+  pipeline_config.precision = context.args->precision;
+  SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
+  const auto start = std::chrono::steady_clock::now();
+  SGALIGN_ASSIGN_OR_RETURN(MosaickingEvalResult result,
+                           EvaluateMosaicking(context.args->dataset, *pipeline, config));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  (*report)["mosaicking"] = MosaickingJson(result);
+  (*report)["meta"]["mosaicking_seconds"] = fmt::format("{:.1f}", seconds);
+  return Status::Ok();
+}
+
 constexpr EvalTask kTasks[] = {
     {"node_matching", RunNodeMatchingTask, RenderNodeMatchingMarkdown},
     {"geometry", RunGeometryTask, RenderGeometryMarkdown},
+    {"mosaicking", RunMosaickingTask, RenderMosaickingMarkdown},
 };
 
 StatusOr<std::vector<const EvalTask*>> ParseTasks(const std::vector<std::string>& names) {
@@ -1091,7 +1136,8 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "benchmark folder (sgalign generate, or real data in that layout)")
       ->required();
   AddModelOptions(cmd, &args->model_path, &args->vocab_path);
-  cmd->add_option("--tasks", args->tasks, "report sections, in order: node_matching, geometry")
+  cmd->add_option("--tasks", args->tasks,
+                  "report sections, in order: node_matching, geometry, mosaicking")
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--json", args->json_path, "write the report as JSON here");
@@ -1157,6 +1203,31 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "scenes share a frame (AlignOptions::shared_frame: the identity is one more "
                   "pose hypothesis); false measures the same-frame pairs as if moved "
                   "(true/false)")
+      ->capture_default_str();
+  cmd->add_option("--mosaic-scans", args->mosaic_scans,
+                  "mosaicking task: the first this many scans of the split (0 = all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--mosaic-top-k", args->mosaic_screening.top_k,
+                  "mosaicking task: screening partners per scene")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--mosaic-min-score", args->mosaic_screening.min_score,
+                  "mosaicking task: and every pair with this screening score or more")
+      ->capture_default_str();
+  cmd->add_option("--mosaic-pose-graph", args->mosaic_pose_graph_model,
+                  "mosaicking task: 4dof (yaw about gravity) or 6dof")
+      ->check(CLI::IsMember({"4dof", "6dof"}))
+      ->capture_default_str();
+  cmd->add_option("--mosaic-max-residual-m", args->mosaic_pose_graph.max_translation_residual,
+                  "mosaicking task: the pose graph's translation bound (m)")
+      ->capture_default_str();
+  cmd->add_option("--mosaic-max-residual-deg", args->mosaic_pose_graph.max_rotation_residual_deg,
+                  "mosaicking task: the pose graph's rotation bound (deg)")
+      ->capture_default_str();
+  cmd->add_option("--mosaic-corrupt-fraction", args->mosaic_corrupt_fraction,
+                  "mosaicking task: share of successful edges replaced by wrong transforms")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--geometry-parts", args->geometry_parts,
                   "geometry task: overlap_check, registration, mosaicking")

@@ -25,3 +25,13 @@ if(TARGET sgalign_dataset)
                 nlohmann_json::nlohmann_json
     PRIVATE_DEPS sgalign_eval sgalign_matching sgalign_pipeline_options fmt::fmt Threads::Threads)
 endif()
+
+# Global mosaicking on a benchmark split (mosaicking_eval.h): the mosaicking section of
+# `sgalign eval`, through the serving pipeline's ScreenMosaic / Register / CombineMosaic.
+if(TARGET sgalign_dataset)
+  sgalign_library(sgalign_eval_mosaicking
+    SOURCES mosaicking_eval.cpp
+    PUBLIC_DEPS sgalign_pipeline sgalign_geometry sgalign_eval_geometry sgalign_dataset
+                nlohmann_json::nlohmann_json
+    PRIVATE_DEPS sgalign_eval fmt::fmt Threads::Threads)
+endif()

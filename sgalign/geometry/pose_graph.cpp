@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <tuple>
+#include <unordered_map>
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -122,6 +124,7 @@ class PoseGraphSolver {
         poses_(static_cast<std::size_t>(n), Matrix4d::Identity()),
         tree_(static_cast<std::size_t>(n), -1),
         kept_(edges.size(), false),
+        trusted_(edges.size(), false),
         adjacent_(static_cast<std::size_t>(n)) {
     for (std::size_t e = 0; e < edges_.size(); ++e) {
       adjacent_[static_cast<std::size_t>(edges_[e].src_index)].push_back(static_cast<int>(e));
@@ -132,14 +135,46 @@ class PoseGraphSolver {
 
   // Step 1 for every growth tree: the origin's first, then one per remaining scene.
   void Grow(int origin) {
+    MarkTrustedEdges();
     GrowFrom(origin);
     for (int s = 0; s < n_; ++s) {
       if (tree_[static_cast<std::size_t>(s)] < 0) GrowFrom(s);
     }
   }
 
+  // Step 1b: a scene placed early by one edge (every neighbour of a root starts with a single
+  // proposal) may have been placed by a wrong edge that later scenes contradict. Each scene
+  // proposes itself again from all its placed neighbours; when a larger agreeing cluster than
+  // the one its pose has now exists, the scene moves there. Until nothing moves.
+  void Revote() {
+    for (int pass = 0; pass < 2 * n_ + 1; ++pass) {
+      bool moved = false;
+      for (int s = 0; s < n_; ++s) {
+        const int root = tree_[static_cast<std::size_t>(s)];
+        if (root < 0 || root == s) continue;
+        Candidate best = BestCluster(s, root);
+        int support = 0;
+        for (int e : adjacent_[static_cast<std::size_t>(s)]) {
+          const int other = Other(static_cast<std::size_t>(e), s);
+          if (tree_[static_cast<std::size_t>(other)] != root) continue;
+          if (best.trusted && !trusted_[static_cast<std::size_t>(e)]) continue;
+          if (Agree(poses_[static_cast<std::size_t>(s)], Proposal(static_cast<std::size_t>(e), s),
+                    s))
+            ++support;
+        }
+        if (best.size > support) {
+          poses_[static_cast<std::size_t>(s)] = best.pose;
+          moved = true;
+        }
+      }
+      if (!moved) break;
+    }
+    Recheck();
+  }
+
   // Steps 2 and 3. Returns the first solver error.
   Status Optimise() {
+    Revote();
     bool changed = true;
     while (changed) {
       SGALIGN_RETURN_IF_ERROR(SolveRound());
@@ -214,17 +249,29 @@ class PoseGraphSolver {
     double weight = 0.0;
     Matrix4d pose = Matrix4d::Identity();
     std::vector<int> cluster;  // edge indices
+    bool trusted = false;      // the proposals were the trusted edges'
+    int proposals = 0;
   };
+  // Proposals come from the scene's trusted edges (those on a consistent triangle) when it has
+  // any to the tree, else from all its edges to the tree (`trusted` says which).
   Candidate BestCluster(int scene, int root) const {
     Candidate best;
     std::vector<std::pair<int, Matrix4d>> proposals;
+    best.trusted = false;
+    for (int e : adjacent_[static_cast<std::size_t>(scene)]) {
+      const int other = Other(static_cast<std::size_t>(e), scene);
+      if (tree_[static_cast<std::size_t>(other)] == root && trusted_[static_cast<std::size_t>(e)])
+        best.trusted = true;
+    }
     for (int e : adjacent_[static_cast<std::size_t>(scene)]) {
       const int other = Other(static_cast<std::size_t>(e), scene);
       if (tree_[static_cast<std::size_t>(other)] != root) continue;
+      if (best.trusted && !trusted_[static_cast<std::size_t>(e)]) continue;
       proposals.emplace_back(e, Proposal(static_cast<std::size_t>(e), scene));
     }
     for (const auto& [e, pose] : proposals) {
       Candidate c;
+      c.trusted = best.trusted;
       c.pose = pose;
       for (const auto& [f, other_pose] : proposals) {
         if (!Agree(pose, other_pose, scene)) continue;
@@ -236,7 +283,68 @@ class PoseGraphSolver {
       if (c.size > best.size || (c.size == best.size && c.weight > best.weight))
         best = std::move(c);
     }
+    best.proposals = static_cast<int>(proposals.size());
     return best;
+  }
+
+  // The transform from frame `from` to frame `to` along edge e (one of its ends each).
+  Matrix4d Along(std::size_t e, int from) const {
+    return edges_[e].src_index == from ? transforms_[e] : Inverse(transforms_[e]);
+  }
+
+  // The cycle-consistency check: an edge is trusted when, with two other edges, it closes a loop
+  // i -> j -> k -> i whose composition is the identity within 1.5 times the bounds, or failing
+  // that a loop of four, i -> j -> l -> k -> i, within 2 times the bounds (a wrong edge would
+  // need a second wrong edge that cancels it).
+  void MarkTrustedEdges() {
+    std::unordered_map<std::uint64_t, int> edge_of;  // (min, max) scene pair -> an edge
+    const auto key = [](int a, int b) {
+      return (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+             static_cast<std::uint32_t>(std::max(a, b));
+    };
+    for (std::size_t e = 0; e < edges_.size(); ++e)
+      edge_of.emplace(key(edges_[e].src_index, edges_[e].ref_index), static_cast<int>(e));
+    const auto closes = [&](const Matrix4d& loop, const Vector3d& c, double factor) {
+      return AngleDeg(loop.topLeftCorner<3, 3>()) <= factor * config_.max_rotation_residual_deg &&
+             (Apply(loop, c) - c).norm() <= factor * config_.max_translation_residual;
+    };
+    for (std::size_t e = 0; e < edges_.size(); ++e) {
+      const int i = edges_[e].src_index;
+      const int j = edges_[e].ref_index;
+      const Vector3d& c = centres_[static_cast<std::size_t>(i)];
+      const Matrix4d ij = Along(e, i);
+      for (int g : adjacent_[static_cast<std::size_t>(i)]) {  // g: i - k
+        const int k = Other(static_cast<std::size_t>(g), i);
+        if (k == j) continue;
+        auto f = edge_of.find(key(j, k));
+        if (f == edge_of.end()) continue;
+        const Matrix4d loop = Along(static_cast<std::size_t>(g), k) *
+                              Along(static_cast<std::size_t>(f->second), j) * ij;
+        if (closes(loop, c, 1.5)) {
+          trusted_[e] = true;
+          break;
+        }
+      }
+      if (trusted_[e]) continue;
+      for (int g : adjacent_[static_cast<std::size_t>(i)]) {  // g: i - k
+        const int k = Other(static_cast<std::size_t>(g), i);
+        if (k == j) continue;
+        const Matrix4d ki = Along(static_cast<std::size_t>(g), k);
+        for (int h : adjacent_[static_cast<std::size_t>(j)]) {  // h: j - l
+          const int l = Other(static_cast<std::size_t>(h), j);
+          if (l == i || l == k) continue;
+          auto f = edge_of.find(key(l, k));
+          if (f == edge_of.end()) continue;
+          const Matrix4d loop = ki * Along(static_cast<std::size_t>(f->second), l) *
+                                Along(static_cast<std::size_t>(h), j) * ij;
+          if (closes(loop, c, 2.0)) {
+            trusted_[e] = true;
+            break;
+          }
+        }
+        if (trusted_[e]) break;
+      }
+    }
   }
 
   void GrowFrom(int root) {
@@ -262,7 +370,8 @@ class PoseGraphSolver {
           continue;
         }
         const Candidate& b = *frontier[static_cast<std::size_t>(pick)];
-        if (c->size > b.size || (c->size == b.size && c->weight > b.weight)) pick = s;
+        if (std::tie(c->trusted, c->size, c->weight) > std::tie(b.trusted, b.size, b.weight))
+          pick = s;
       }
       if (pick < 0) break;
       Candidate chosen = std::move(*frontier[static_cast<std::size_t>(pick)]);
@@ -391,6 +500,7 @@ class PoseGraphSolver {
   std::vector<Matrix4d> poses_;             // per scene, in the frame of its growth tree's root
   std::vector<int> tree_;                   // per scene, the root of its growth tree (-1: none yet)
   std::vector<bool> kept_;                  // per edge
+  std::vector<bool> trusted_;               // per edge: on a consistent triangle
   std::vector<std::vector<int>> adjacent_;  // per scene, its edges
   int rounds_ = 0;
   int iterations_ = 0;

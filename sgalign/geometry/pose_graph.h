@@ -10,13 +10,19 @@
 // points.
 //
 // The method, in order:
-//  1. Consistent growth (the cycle-consistency check): from a root, scenes are placed one at a
-//     time. For an unplaced scene, each edge to a placed scene proposes a pose; the proposals
-//     that agree (within the residual bounds) form clusters, and the scene with the largest
-//     agreeing cluster is placed next (ties: more inliers, lower index), so a scene seen
-//     through several loops is placed before one seen by a single edge. The cluster's edges are
-//     kept; the scene's edges to placed scenes outside it (the chain through the trusted edges
-//     disagrees with them) are rejected.
+//  0. Cycle consistency on short loops: an edge that closes a loop i -> j -> k -> i with two
+//     other edges, the composition the identity within 1.5 times the bounds, or failing that a
+//     loop of four within 2 times the bounds, is trusted (a wrong edge would need a second wrong
+//     edge that cancels it).
+//  1. Consistent growth: from a root, scenes are placed one at a time. For an unplaced scene,
+//     each edge to a placed scene proposes a pose (only its trusted edges when it has any to the
+//     placed scenes); the proposals that agree (within the residual bounds) form clusters, and
+//     the scene with the largest agreeing cluster is placed next (trusted proposals first; ties:
+//     more inliers, lower index), so a scene seen through loops is placed before one seen by a
+//     single edge. Then every scene votes again with all its placed neighbours: one placed early
+//     by a single wrong edge moves to the pose a larger agreeing cluster gives it (until nothing
+//     moves), and every edge is kept or rejected by its agreement with the poses (a rejected
+//     edge: the chain through the trusted edges disagrees with it).
 //  2. A Ceres least-squares optimisation over the kept edges with a robust (Cauchy) loss, one
 //     pose fixed per connected component: 4-DoF by default (yaw about gravity, z, and the
 //     translation; each scene's tilt stays the one growth gave it), 6-DoF as an option.

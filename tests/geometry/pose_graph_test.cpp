@@ -99,6 +99,39 @@ TEST(PoseGraph, ACorruptedEdgeIsRejectedAndTheOthersKeepTheTruePoses) {
   ExpectPosesNear(*r, l, 1e-2, 1e-2);
 }
 
+// The heaviest edge of the origin is wrong: growth places its scene first, by that edge alone;
+// the scenes placed after it contradict it, and the scene moves to their agreeing pose.
+TEST(PoseGraph, AWrongEdgeThatPlacedASceneFirstIsOutvotedLater) {
+  const Layout l = MakeLayout(8, 29);
+  std::vector<PoseGraphEdge> edges = RingWithChords(l);
+  ASSERT_EQ(edges[0].src_index, 0);
+  ASSERT_EQ(edges[0].ref_index, 1);
+  edges[0].transform = YawTranslationTransform(-1.2F, {0.F, 2.F, 0.F}) * edges[0].transform;
+  edges[0].weight = 1000.F;
+  auto r = OptimisePoseGraph(8, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->kept[0]);
+  for (std::size_t e = 1; e < edges.size(); ++e) {
+    EXPECT_TRUE(r->kept[e]) << "edge " << e;
+  }
+  ExpectPosesNear(*r, l, 1e-2, 1e-2);
+}
+
+// Two triangles sharing the wrong edge 0 - 1: neither triangle closes, but the loop of four
+// around them does, so its edges are trusted and the shared edge is rejected.
+TEST(PoseGraph, AWrongEdgeOnNoConsistentTriangleIsCaughtByALoopOfFour) {
+  const Layout l = MakeLayout(4, 31);
+  std::vector<PoseGraphEdge> edges = {Edge(l, 1, 0), Edge(l, 2, 0), Edge(l, 2, 1), Edge(l, 3, 0),
+                                      Edge(l, 3, 1)};
+  edges[0].transform = YawTranslationTransform(0.9F, {1.F, 1.F, 0.F}) * edges[0].transform;
+  edges[0].weight = 1000.F;
+  auto r = OptimisePoseGraph(4, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->kept[0]);
+  for (std::size_t e = 1; e < edges.size(); ++e) EXPECT_TRUE(r->kept[e]) << "edge " << e;
+  ExpectPosesNear(*r, l, 1e-2, 1e-2);
+}
+
 TEST(PoseGraph, NoisyEdgesAreAveragedAndCloserThanAChain) {
   const Layout l = MakeLayout(10, 7);
   std::vector<PoseGraphEdge> edges = RingWithChords(l);
