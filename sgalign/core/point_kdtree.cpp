@@ -1,8 +1,12 @@
 #include "sgalign/core/point_kdtree.h"
 
+#include <cmath>
+#include <limits>
 #include <utility>
 
 #include <nanoflann.hpp>
+
+#include "sgalign/core/point_scan.h"
 
 namespace sgalign {
 namespace {
@@ -20,6 +24,22 @@ struct PointSource {
   }
 };
 
+detail::PointColumns ToColumns(const std::vector<Eigen::Vector3f>& points) {
+  detail::PointColumns c;
+  c.size = points.size();
+  const std::size_t lanes = detail::kScanLanes;
+  const std::size_t padded = (points.size() + lanes - 1) / lanes * lanes;
+  c.x.assign(padded, detail::kScanFar);
+  c.y.assign(padded, detail::kScanFar);
+  c.z.assign(padded, detail::kScanFar);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    c.x[i] = points[i].x();
+    c.y[i] = points[i].y();
+    c.z[i] = points[i].z();
+  }
+  return c;
+}
+
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointSource>,
                                                  PointSource, 3, std::uint32_t>;
 
@@ -27,9 +47,15 @@ using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<fl
 
 struct PointKdTree::Index {
   explicit Index(const std::vector<Eigen::Vector3f>* points)
-      : source{points}, tree(3, source, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {}
+      : source{points},
+        tree(3, source, nanoflann::KDTreeSingleIndexAdaptorParams(16)),
+        scan(!points->empty() && points->size() <= kScanMaxPoints && detail::CanScan()) {
+    if (scan) columns = ToColumns(*points);
+  }
   PointSource source;
   Tree tree;
+  bool scan;  // Nearest and NearestWithin scan `columns` (point_scan.h)
+  detail::PointColumns columns;
 };
 
 PointKdTree::PointKdTree(std::vector<Eigen::Vector3f> points)
@@ -51,11 +77,39 @@ PointKdTree& PointKdTree::operator=(PointKdTree&& other) noexcept {
 
 std::optional<Neighbour> PointKdTree::Nearest(const Eigen::Vector3f& query) const {
   if (points_.empty()) return std::nullopt;
+  if (index_->scan) {
+    const detail::ScanResult r =
+        detail::ScanNearest(index_->columns, query.x(), query.y(), query.z(),
+                            std::numeric_limits<float>::infinity());
+    if (r.index >= 0) return Neighbour{static_cast<std::uint32_t>(r.index), r.squared_distance};
+  }
   std::uint32_t index = 0;
   float d2 = 0.F;
   nanoflann::KNNResultSet<float, std::uint32_t> result(1);
   result.init(&index, &d2);
   index_->tree.findNeighbors(result, query.data(), nanoflann::SearchParams());
+  return Neighbour{index, d2};
+}
+
+std::optional<Neighbour> PointKdTree::NearestWithin(const Eigen::Vector3f& query,
+                                                    float max_squared_distance) const {
+  if (points_.empty() || !(max_squared_distance >= 0.F)) return std::nullopt;
+  const float bound =
+      std::nextafter(max_squared_distance, std::numeric_limits<float>::infinity());
+  if (index_->scan) {
+    const detail::ScanResult r = detail::ScanNearest(index_->columns, query.x(), query.y(), query.z(), bound);
+    if (r.index < 0) return std::nullopt;
+    return Neighbour{static_cast<std::uint32_t>(r.index), r.squared_distance};
+  }
+  std::uint32_t index = 0;
+  float d2 = 0.F;
+  nanoflann::KNNResultSet<float, std::uint32_t> result(1);
+  result.init(&index, &d2);
+  // The result set's worst distance is the search's pruning bound; nanoflann keeps a point only
+  // when it is strictly closer, so the bound is the next float up (inclusive of the bound).
+  d2 = bound;
+  index_->tree.findNeighbors(result, query.data(), nanoflann::SearchParams());
+  if (result.size() == 0) return std::nullopt;
   return Neighbour{index, d2};
 }
 

@@ -35,6 +35,16 @@ class PointKdTree {
 
   // The closest point, or nullopt when the tree is empty.
   std::optional<Neighbour> Nearest(const Eigen::Vector3f& query) const;
+  // The closest point if it lies within `max_squared_distance` (inclusive), else nullopt: the
+  // same answer as Nearest() filtered by that bound, found faster because the search prunes
+  // every branch beyond it (ICP's correspondences, truncated scores).
+  std::optional<Neighbour> NearestWithin(const Eigen::Vector3f& query,
+                                         float max_squared_distance) const;
+  // Up to this many points, on CPUs with AVX-512, Nearest and NearestWithin scan every point
+  // 16 at a time instead of descending the tree (several times faster at the few hundred
+  // points of an object's samples; point_scan.h): the same point and distance, to the bit,
+  // except that among points at exactly the same distance the scan takes the lowest index.
+  static constexpr std::size_t kScanMaxPoints = 512;
   // Up to k closest points, closest first (fewer when the tree holds fewer). Clears `out`.
   void KNearest(const Eigen::Vector3f& query, std::size_t k, std::vector<Neighbour>& out) const;
   // Every point closer than `radius`, closest first. Clears `out`.

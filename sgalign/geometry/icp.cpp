@@ -57,8 +57,8 @@ IcpResult RefinePointToPlane(std::span<const Eigen::Vector3f> src,
     int pairs = 0;
     for (const auto& p : src_pts) {
       const Eigen::Vector3f pt = TransformPoint(tf, p);
-      const auto nn = ref_tree.Nearest(pt);
-      if (!nn || nn->squared_distance > max_d2) continue;
+      const auto nn = ref_tree.NearestWithin(pt, max_d2);
+      if (!nn) continue;
       const Eigen::Vector3d n = normals[nn->index].cast<double>();
       if (n.squaredNorm() < 0.5) continue;
       const Eigen::Vector3d pd = pt.cast<double>();
@@ -112,7 +112,7 @@ AlignmentQuality EvaluateAlignment(std::span<const Eigen::Vector3f> src, const P
   const float t2 = threshold * threshold;
   double sum = 0.0;
   for (const auto& p : src) {
-    const auto nn = ref.Nearest(TransformPoint(transform, p));
+    const auto nn = ref.NearestWithin(TransformPoint(transform, p), t2);
     if (nn && nn->squared_distance < t2) {
       ++q.matched;
       sum += nn->squared_distance;

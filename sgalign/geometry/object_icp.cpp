@@ -41,8 +41,8 @@ std::vector<PlanePair> PlanePairs(const MatchedObjectSet& set, const Eigen::Matr
     const PointKdTree& tree = set.reference(o);
     for (const Eigen::Vector3f& x : set.source(o)) {
       const Eigen::Vector3f moved = r * x + d;
-      const auto nn = tree.Nearest(moved);
-      if (!nn || nn->squared_distance > max_d2) continue;
+      const auto nn = tree.NearestWithin(moved, max_d2);
+      if (!nn) continue;
       const Eigen::Vector3f& n = set.normals(o)[nn->index];
       if (n.squaredNorm() < 0.5F) continue;  // no normal: too few neighbours
       pairs.push_back(
@@ -149,7 +149,8 @@ float PointAgreement(std::span<const Eigen::Vector3f> source, const PointKdTree&
   const float tau2 = tau * tau;
   double sum = 0.0;
   for (const Eigen::Vector3f& x : source) {
-    const auto nn = tree.Nearest(r * x + d);
+    // Points farther than tau add nothing.
+    const auto nn = tree.NearestWithin(r * x + d, tau2);
     if (nn) sum += std::max(0.F, 1.F - nn->squared_distance / tau2);
   }
   return static_cast<float>(sum / static_cast<double>(source.size()));

@@ -34,6 +34,41 @@ TEST(PointKdTree, FindsTheSameNeighboursAsBruteForce) {
   }
 }
 
+TEST(PointKdTree, NearestAndNearestWithinAgreeWithTheTreeToTheBit) {
+  // Small trees scan (kScanMaxPoints, on AVX-512 CPUs), larger ones descend; KNearest(1) always
+  // descends. Same point, same squared distance; NearestWithin is Nearest cut at its bound,
+  // the bound included.
+  SyntheticRng rng(5);
+  for (std::size_t n : {1U, 2U, 15U, 16U, 17U, 64U, 256U, 512U, 513U, 2000U}) {
+    std::vector<Eigen::Vector3f> pts;
+    for (std::size_t i = 0; i < n; ++i)
+      pts.emplace_back(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+    const PointKdTree tree(pts);
+    std::vector<Neighbour> nn;
+    for (int q = 0; q < 300; ++q) {
+      const Eigen::Vector3f x(rng.Uniform(-2, 2), rng.Uniform(-2, 2), rng.Uniform(-2, 2));
+      tree.KNearest(x, 1, nn);
+      ASSERT_EQ(nn.size(), 1U);
+      const auto near = tree.Nearest(x);
+      ASSERT_TRUE(near.has_value());
+      EXPECT_EQ(near->index, nn[0].index) << n;
+      EXPECT_EQ(near->squared_distance, nn[0].squared_distance) << n;
+      for (float bound : {0.01F, 0.1F, nn[0].squared_distance, 10.F}) {
+        const auto within = tree.NearestWithin(x, bound);
+        if (nn[0].squared_distance <= bound) {
+          ASSERT_TRUE(within.has_value()) << n << " bound " << bound;
+          EXPECT_EQ(within->index, nn[0].index) << n;
+          EXPECT_EQ(within->squared_distance, nn[0].squared_distance) << n;
+        } else {
+          EXPECT_FALSE(within.has_value()) << n << " bound " << bound;
+        }
+      }
+    }
+  }
+  EXPECT_FALSE(PointKdTree({}).Nearest({0, 0, 0}).has_value());
+  EXPECT_FALSE(PointKdTree({{0, 0, 0}}).NearestWithin({1, 0, 0}, -1.F).has_value());
+}
+
 TEST(PointKdTree, StaysValidAfterAMove) {
   PointKdTree a(std::vector<Eigen::Vector3f>{{0, 0, 0}, {1, 0, 0}});
   PointKdTree b(std::move(a));
