@@ -157,7 +157,7 @@ RegistrationResult RegisterCorrespondences(std::span<const PointCorrespondence> 
 namespace {
 
 // Descriptors of object `id` of the source (true) or reference (false) scene.
-using DescriptorSource = std::function<const LocalFeatures&(bool source, std::int32_t id)>;
+using DescriptorSource = DescriptorLookup;
 
 // The body shared by both entry points; ids and configuration are valid.
 RegistrationResult RegisterObjects(const SceneGraph& source, const SceneGraph& reference,
@@ -289,6 +289,22 @@ StatusOr<RegistrationResult> RegisterFromObjectMatches(
   };
   RegistrationResult r =
       RegisterObjects(source, reference, matches, descriptors, config, coarse_prior, detail);
+  r.elapsed_ms = MillisecondsSince(start);
+  return r;
+}
+
+StatusOr<RegistrationResult> RegisterFromObjectDescriptors(
+    const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
+    const DescriptorLookup& lookup, const RegistrationConfig& config) {
+  const auto start = std::chrono::steady_clock::now();
+  SGALIGN_RETURN_IF_ERROR(CheckObjectInputs(source, reference, matches, config, std::nullopt));
+  if (matches.empty()) {
+    RegistrationResult r = Failure("no object matches", 0);
+    r.elapsed_ms = MillisecondsSince(start);
+    return r;
+  }
+  RegistrationResult r =
+      RegisterObjects(source, reference, matches, lookup, config, std::nullopt, nullptr);
   r.elapsed_ms = MillisecondsSince(start);
   return r;
 }

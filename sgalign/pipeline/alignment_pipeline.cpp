@@ -6,12 +6,14 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <span>
 #include <string>
 #include <utility>
 
+#include "sgalign/geometry/local_features.h"
 #include "sgalign/geometry/mosaic.h"
 #include "sgalign/geometry/registration.h"
 #include "sgalign/io/labelled_cloud.h"
@@ -168,6 +170,29 @@ StatusOr<LoadedModel> LoadModel(const std::string& path, const PipelineConfig& c
   return out;
 }
 
+// FPFH descriptors of one scene's objects, each computed the first time a registration of the
+// scene needs it: a mosaic registers a scene against many, and the descriptor fit is the
+// costly step of a rejected pose fit. The pipeline's RegistrationConfig always has the default
+// FeatureConfig, so the scene's content is the whole key. Thread-safe; a returned reference
+// stays valid while the entry lives (std::map nodes do not move).
+class SceneDescriptors {
+ public:
+  const LocalFeatures& Of(const SceneGraph& scene, std::int32_t id,
+                          const FeatureConfig& config) const {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (auto it = kept_.find(id); it != kept_.end()) return it->second;
+    }
+    LocalFeatures computed = ComputeFpfhFeatures(scene.FindObject(id)->points.xyz, config);
+    std::lock_guard<std::mutex> lock(mutex_);
+    return kept_.try_emplace(id, std::move(computed)).first->second;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  mutable ObjectFeatures kept_;  // guarded by mutex_
+};
+
 class SgalignerPipeline final : public AlignmentPipeline {
  public:
   SgalignerPipeline(LoadedModel main, std::optional<LoadedModel> frame,
@@ -179,7 +204,8 @@ class SgalignerPipeline final : public AlignmentPipeline {
         cache_(cache_entries),
         pose_search_(pose_search),
         frame_cache_(frame ? cache_entries : 0),
-        screening_cache_(cache_entries) {
+        screening_cache_(cache_entries),
+        descriptor_cache_(cache_entries) {
     if (frame) {
       frame_model_ = std::move(frame->model);
       frame_feature_options_ = frame->features;
@@ -417,8 +443,14 @@ class SgalignerPipeline final : public AlignmentPipeline {
     plain.matches = aligned.trace.similarity_matches;
     const std::vector<ObjectMatch> pairs =
         RegistrationObjectPairs(plain, AssignmentKind::kTopK, options.align.top_k);
-    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r,
-                             RegisterFromObjectMatches(source, reference, pairs, config));
+    const std::shared_ptr<const SceneDescriptors> src_descriptors = Descriptors(source);
+    const std::shared_ptr<const SceneDescriptors> ref_descriptors = Descriptors(reference);
+    const DescriptorLookup lookup = [&](bool src, std::int32_t id) -> const LocalFeatures& {
+      return src ? src_descriptors->Of(source, id, config.features)
+                 : ref_descriptors->Of(reference, id, config.features);
+    };
+    SGALIGN_ASSIGN_OR_RETURN(RegistrationResult r, RegisterFromObjectDescriptors(
+                                                       source, reference, pairs, lookup, config));
     r.matches_used = MatchesUsed(plain, pairs);
     r.seed = RegistrationSeed::kUnverifiedFit;
     // The same evidence as ICP's: the matched objects' points must agree under the transform
@@ -518,6 +550,15 @@ class SgalignerPipeline final : public AlignmentPipeline {
     return Status::Ok();
   }
 
+  // The scene's kept descriptors (a new, empty entry the first time).
+  std::shared_ptr<const SceneDescriptors> Descriptors(const SceneGraph& scene) const {
+    const std::uint64_t key = SceneFingerprint(scene);
+    if (auto kept = descriptor_cache_.Find(key)) return kept;
+    auto fresh = std::make_shared<const SceneDescriptors>();
+    descriptor_cache_.Insert(key, fresh);
+    return fresh;
+  }
+
   // `key` = SceneFingerprint(graph).
   StatusOr<std::shared_ptr<const SceneFeatures>> Features(const SceneGraph& graph,
                                                           std::uint64_t key,
@@ -543,6 +584,8 @@ class SgalignerPipeline final : public AlignmentPipeline {
   mutable FeatureCache frame_cache_;
   // Global mosaics' per-scene screening embeddings (ScreenMosaic), by content and modalities.
   mutable ContentCache<ScreeningEmbedding> screening_cache_;
+  // Registrations' per-scene object descriptors (SceneDescriptors), by content.
+  mutable ContentCache<SceneDescriptors> descriptor_cache_;
 };
 
 }  // namespace

@@ -1,7 +1,9 @@
 #include "sgalign/geometry/registration.h"
 
 #include <limits>
+#include <map>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -298,6 +300,57 @@ TEST(RegisterFromObjectMatches, DescribesPlanarObjectsOnlyWhenTheRestFails) {
   ASSERT_TRUE(all.ok());
   EXPECT_FALSE(detail.planar_fallback);
   EXPECT_EQ(detail.described_source, (std::vector<std::int32_t>{1, 2}));
+}
+
+// The same fit from a lookup (a per-scene cache's): asked only for what the fit uses, each
+// object once per side, the planar wall not at all when the solid registers.
+TEST(RegisterFromObjectDescriptors, AsksForWhatTheFitUsesAndEqualsComputingThem) {
+  SyntheticRng rng(33);
+  const Eigen::Matrix4f gt = YawTranslationTransform(0.5F, {1, 0, 0});
+  SceneObject wall;
+  wall.id = 1;
+  wall.points.xyz = SamplePlanarPatch({-2, 2, 0}, {4, 0, 0}, {0, 0, 2.5F}, 200.F, 0.003F, rng);
+  SceneObject solid;
+  solid.id = 2;
+  solid.points.xyz = SampleLShapedObject(800.F, 0.003F, rng);
+  SceneGraph src;
+  src.scene_id = "src";
+  src.objects = {wall, solid};
+  SceneGraph ref = src;
+  ref.scene_id = "ref";
+  for (SceneObject& o : ref.objects) o.points.xyz = TransformPoints(gt, o.points.xyz);
+  const RegistrationConfig config;
+  const std::vector<ObjectMatch> both = {{1, 1}, {2, 2}};
+
+  std::map<std::pair<bool, std::int32_t>, int> asked;
+  ObjectFeatures kept_src;
+  ObjectFeatures kept_ref;
+  const DescriptorLookup lookup = [&](bool source, std::int32_t id) -> const LocalFeatures& {
+    ++asked[{source, id}];
+    ObjectFeatures& kept = source ? kept_src : kept_ref;
+    const SceneGraph& scene = source ? src : ref;
+    return kept.try_emplace(id, ComputeFpfhFeatures(scene.FindObject(id)->points.xyz,
+                                                    config.features))
+        .first->second;
+  };
+  const auto looked_up = RegisterFromObjectDescriptors(src, ref, both, lookup, config);
+  ASSERT_TRUE(looked_up.ok()) << looked_up.status().ToString();
+  const auto computed = RegisterFromObjectMatches(src, ref, both, config);
+  ASSERT_TRUE(computed.ok());
+  ASSERT_TRUE(looked_up->success) << looked_up->failure_reason;
+  EXPECT_TRUE(looked_up->transform.isApprox(computed->transform));
+  EXPECT_EQ(looked_up->inliers, computed->inliers);
+  EXPECT_EQ(asked.count({true, 1}), 0U) << "the wall is not described when the solid registers";
+  EXPECT_EQ((asked[{true, 2}]), 1);
+  EXPECT_EQ((asked[{false, 2}]), 1);
+  // Ids are checked before any lookup.
+  asked.clear();
+  EXPECT_EQ(RegisterFromObjectDescriptors(src, ref, std::vector<ObjectMatch>{{2, 9}}, lookup,
+                                          config)
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_TRUE(asked.empty());
 }
 
 }  // namespace

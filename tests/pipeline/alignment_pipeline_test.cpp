@@ -173,6 +173,11 @@ TEST_F(AlignmentPipelineTest, WhenTheNodeMatchFitsAreRejectedTheWholeCloudsAreRe
   ASSERT_TRUE(refused.ok());
   EXPECT_FALSE(refused->success);
   EXPECT_NE(refused->failure_reason.find("fitness"), std::string::npos) << refused->failure_reason;
+  // Again, on the descriptors kept with each scene by the first call: the same answer.
+  auto again = (*pipeline)->Register(pair_->source, pair_->reference, no_fallback);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->failure_reason, refused->failure_reason);
+  EXPECT_EQ(again->correspondences, refused->correspondences);
   options.min_fitness = RegisterOptions{}.min_fitness;
   // A pair the overlap check rejects (here: a coverage nobody reaches) never gets the whole
   // clouds' transform: between scenes that do not overlap it would be a false placement.
