@@ -73,7 +73,7 @@ void AddMosaicCommand(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_option("--top-k", args->top_k, "global: partners kept per scene by the screening [4]");
   cmd->add_option("--min-score", args->min_score,
-                  "global: also every pair with this screening score or more [0.5]");
+                  "global: also every pair with this screening score or more [0.8]");
   cmd->add_option("--pose-graph", args->pose_graph,
                   "global: 4dof (yaw about gravity + translation) or 6dof")
       ->check(CLI::IsMember({"4dof", "6dof"}))

@@ -597,6 +597,18 @@ components:
       properties:
         jobId:
           type: string
+    EdgeResidual:
+      type: object
+      additionalProperties: false
+      properties:
+        translationM:
+          type: number
+          format: float
+        rotationDeg:
+          type: number
+          format: float
+        evaluated:
+          type: boolean
     Error:
       type: object
       properties:
@@ -793,6 +805,11 @@ components:
           format: int32
         registration:
           $ref: '#/components/schemas/RegistrationResult'
+        screeningScore:
+          type: number
+          format: float
+        residual:
+          $ref: '#/components/schemas/EdgeResidual'
     MosaicJob:
       type: object
       additionalProperties: false
@@ -803,6 +820,12 @@ components:
             $ref: '#/components/schemas/SceneInput'
         options:
           $ref: '#/components/schemas/MosaicOptions'
+    MosaicMethod:
+      type: string
+      enum:
+      - MOSAIC_METHOD_UNSPECIFIED
+      - MOSAIC_METHOD_GLOBAL
+      - MOSAIC_METHOD_TO_ORIGIN
     MosaicOptions:
       type: object
       additionalProperties: false
@@ -812,6 +835,12 @@ components:
         originIndex:
           type: integer
           format: int32
+        method:
+          $ref: '#/components/schemas/MosaicMethod'
+        screening:
+          $ref: '#/components/schemas/MosaicScreeningOptions'
+        poseGraph:
+          $ref: '#/components/schemas/PoseGraphOptions'
     MosaicResult:
       type: object
       additionalProperties: false
@@ -829,6 +858,31 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/MosaicEdge'
+        rejectedEdges:
+          type: array
+          items:
+            $ref: '#/components/schemas/MosaicEdge'
+        method:
+          $ref: '#/components/schemas/MosaicMethod'
+        screenedPairs:
+          type: string
+          format: int64
+        candidatePairs:
+          type: integer
+          format: int32
+        failedPairs:
+          type: integer
+          format: int32
+    MosaicScreeningOptions:
+      type: object
+      additionalProperties: false
+      properties:
+        topK:
+          type: integer
+          format: int32
+        minScore:
+          type: number
+          format: float
     NodeMatch:
       type: object
       additionalProperties: false
@@ -907,6 +961,24 @@ components:
         rgb:
           type: string
           format: byte
+    PoseGraphModel:
+      type: string
+      enum:
+      - POSE_GRAPH_MODEL_UNSPECIFIED
+      - POSE_GRAPH_MODEL_YAW_TRANSLATION
+      - POSE_GRAPH_MODEL_RIGID
+    PoseGraphOptions:
+      type: object
+      additionalProperties: false
+      properties:
+        model:
+          $ref: '#/components/schemas/PoseGraphModel'
+        maxTranslationResidual:
+          type: number
+          format: float
+        maxRotationResidualDeg:
+          type: number
+          format: float
     RegisterJob:
       type: object
       additionalProperties: false
@@ -1080,6 +1152,11 @@ components:
         placed:
           type: boolean
         pose:
+          $ref: '#/components/schemas/Transform'
+        component:
+          type: integer
+          format: int32
+        componentPose:
           $ref: '#/components/schemas/Transform'
     StreamJobProgressRequest:
       type: object

@@ -356,6 +356,56 @@ StatusOr<MosaickingEvalResult> EvaluateMosaicking(const std::filesystem::path& d
     }
     if (config.progress) config.progress(static_cast<int>(b + 1), static_cast<int>(batches.size()));
   }
+  // All the batches' sub-scenes screened as one batch.
+  std::vector<const SceneGraph*> all;
+  std::vector<std::string> ids;
+  for (const ScanBatch& b : batches) {
+    for (const std::string& id : b.ids) {
+      all.push_back(&view.Scene(id));
+      ids.push_back(id);
+    }
+  }
+  const auto screen_all = [&](const PairScreeningConfig& screening,
+                              SplitScreeningRecord* rec) -> Status {
+    MosaicOptions options = config.options;
+    options.method = MosaicMethod::kGlobal;
+    options.screening = screening;
+    auto screened = pipeline.ScreenMosaic(all, options);
+    if (!screened.ok()) return screened.status();
+    rec->top_k = screening.top_k;
+    rec->min_score = screening.min_score;
+    rec->subscenes = static_cast<int>(all.size());
+    rec->screened_pairs = screened->pairs.screened_pairs;
+    rec->candidates = static_cast<int>(screened->pairs.candidates.size());
+    rec->embed_ms = screened->embed_ms;
+    rec->score_ms = screened->pairs.score_ms;
+    std::set<std::pair<std::string, std::string>> kept;
+    for (const ScreenedPair& c : screened->pairs.candidates) {
+      const std::string& a = ids[static_cast<std::size_t>(c.a)];
+      const std::string& b = ids[static_cast<std::size_t>(c.b)];
+      if (ScanOf(a) == ScanOf(b)) ++rec->same_scan_candidates;
+      kept.emplace(std::min(a, b), std::max(a, b));
+    }
+    const std::set<std::string> present(ids.begin(), ids.end());
+    for (const SubscenePair& p : split.pairs) {
+      if (!present.contains(p.src_id) || !present.contains(p.ref_id)) continue;
+      ++rec->overlapping_pairs;
+      if (kept.contains({std::min(p.src_id, p.ref_id), std::max(p.src_id, p.ref_id)}))
+        ++rec->overlapping_candidates;
+    }
+    return Status::Ok();
+  };
+  Status s = screen_all(config.options.screening, &result.split_screening);
+  if (!s.ok() && s.code() != StatusCode::kFailedPrecondition) return s;
+  if (s.ok()) {
+    for (int k : {1, 2, 3, 4, 6}) {
+      for (float min_score : {0.5F, 0.6F, 0.7F, 0.8F, 0.9F, 2.F}) {
+        SplitScreeningRecord rec;
+        SGALIGN_RETURN_IF_ERROR(screen_all({k, min_score}, &rec));
+        result.screening_grid.push_back(rec);
+      }
+    }
+  }
   return result;
 }
 
@@ -406,6 +456,32 @@ nlohmann::json MosaickingJson(const MosaickingEvalResult& result) {
       {"screen_ms_per_scan_incl_embedding",
        result.scans.empty() ? 0.0 : screen_ms / static_cast<double>(result.scans.size())},
       {"register_ms_per_candidate", candidates > 0 ? register_ms / candidates : 0.0}};
+
+  const SplitScreeningRecord& w = result.split_screening;
+  j["screening_whole_split"] = {
+      {"subscenes", w.subscenes},
+      {"pairs_screened", w.screened_pairs},
+      {"candidates", w.candidates},
+      {"same_scan_candidates", w.same_scan_candidates},
+      {"overlapping_pairs", w.overlapping_pairs},
+      {"overlapping_candidates", w.overlapping_candidates},
+      {"recall_of_overlapping_pairs",
+       w.overlapping_pairs > 0 ? static_cast<double>(w.overlapping_candidates) / w.overlapping_pairs
+                               : 0.0},
+      {"score_ms", w.score_ms},
+      {"score_ms_per_pair",
+       w.screened_pairs > 0 ? w.score_ms / static_cast<double>(w.screened_pairs) : 0.0}};
+
+  nlohmann::json grid = nlohmann::json::array();
+  for (const SplitScreeningRecord& g : result.screening_grid) {
+    grid.push_back({{"top_k", g.top_k},
+                    {"min_score", g.min_score},
+                    {"candidates", g.candidates},
+                    {"same_scan_candidates", g.same_scan_candidates},
+                    {"overlapping_candidates", g.overlapping_candidates},
+                    {"overlapping_pairs", g.overlapping_pairs}});
+  }
+  j["screening_grid"] = grid;
 
   for (const char* method : {"global", "global_corrupted", "to_origin"}) {
     int scenes = 0;
@@ -536,6 +612,14 @@ std::string RenderMosaickingMarkdown(const nlohmann::json& report) {
       sc["candidates_registered"].get<int>(), sc["recall_of_overlapping_pairs"].get<double>(),
       sc["recall_ci95"][0].get<double>(), sc["recall_ci95"][1].get<double>(),
       sc["score_ms_per_pair"].get<double>());
+  const nlohmann::json& w = m["screening_whole_split"];
+  md += fmt::format(
+      "All {} sub-scenes screened as one batch: {} pairs scored in {:.0f} ms ({:.4f} ms per pair), "
+      "{} candidates ({} within one scan), recall of the overlapping pairs {} of {}.\n\n",
+      w["subscenes"].get<int>(), w["pairs_screened"].get<std::int64_t>(),
+      w["score_ms"].get<double>(), w["score_ms_per_pair"].get<double>(), w["candidates"].get<int>(),
+      w["same_scan_candidates"].get<int>(), w["overlapping_candidates"].get<int>(),
+      w["overlapping_pairs"].get<int>());
   md +=
       "| method | placed | within 5 cm / 2 deg | scans all within | RRE med (deg) | RTE med (cm) "
       "| Acc (m) | Comp (m) | F1 | kept | rejected |\n";

@@ -92,8 +92,27 @@ struct MosaicScanRecord {
   std::vector<MosaicRunRecord> runs;
 };
 
+// The screening of all the evaluated sub-scenes as ONE batch (scans of many rooms, as a large
+// mosaic job sees them): how many pairs it keeps, and which.
+struct SplitScreeningRecord {
+  int subscenes = 0;
+  std::int64_t screened_pairs = 0;
+  int candidates = 0;
+  int same_scan_candidates = 0;  // both sub-scenes of one scan
+  int overlapping_pairs = 0;     // the split's overlapping pairs among them
+  int overlapping_candidates = 0;
+  double embed_ms = 0.0;  // the pipeline's screening embeddings (cached by the per-scan runs)
+  double score_ms = 0.0;
+  int top_k = 0;
+  float min_score = 0.F;
+};
+
 struct MosaickingEvalResult {
   std::vector<MosaicScanRecord> scans;
+  SplitScreeningRecord split_screening;  // with the configured screening
+  // The same for a grid of screening settings (top_k 1..6 x min_score 0.5..0.9 and none), for
+  // choosing the defaults on validation.
+  std::vector<SplitScreeningRecord> screening_grid;
   int skipped_scans = 0;  // the pipeline rejected a scene (FAILED_PRECONDITION)
   MosaickingEvalConfig config;
 };

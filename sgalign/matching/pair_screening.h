@@ -33,7 +33,10 @@ ScreeningEmbedding MakeScreeningEmbedding(const RowMatrixXf& joint);
 
 struct PairScreeningConfig {
   int top_k = 4;           // partners kept per scene, >= 0
-  float min_score = 0.5F;  // and every pair scoring at least this, [0, 1] (> 1: none)
+  // and every pair scoring at least this, [0, 1] (> 1: none); 0.8 chosen on the validation split
+  // (docs/mosaicking.md): it keeps the recall of a batch of many rooms at 85 % of the
+  // overlapping pairs with 890 of 25651 pairs, where 0.5 kept 8558.
+  float min_score = 0.8F;
 };
 
 Status ValidatePairScreeningConfig(const PairScreeningConfig& config);
