@@ -277,11 +277,12 @@ Status Run(const Options& o) {
     }
     if (o.service_only) {
       if (o.verbose) {
-        std::printf("pair %s / %s, overlap %.2f: %7.1f ms (pose search %6.1f ms), %s, seed %s%s%s\n",
-                    p.src_id.c_str(), p.ref_id.c_str(), p.overlap, service.ms.back(),
-                    searched.refine_ms, registered(served) ? "registered" : "NOT registered",
-                    std::string(RegistrationSeedName(served.seed)).c_str(),
-                    served.success ? "" : ": ", served.failure_reason.c_str());
+        std::printf(
+            "pair %s / %s, overlap %.2f: %7.1f ms (pose search %6.1f ms), %s, seed %s%s%s\n",
+            p.src_id.c_str(), p.ref_id.c_str(), p.overlap, service.ms.back(), searched.refine_ms,
+            registered(served) ? "registered" : "NOT registered",
+            std::string(RegistrationSeedName(served.seed)).c_str(), served.success ? "" : ": ",
+            served.failure_reason.c_str());
       }
       SGALIGN_RETURN_IF_ERROR(time_first_pass(src, ref));
       std::fprintf(stderr, "\roverlapping pairs %d/%zu", ++done, chosen.size());

@@ -78,9 +78,8 @@ PointKdTree& PointKdTree::operator=(PointKdTree&& other) noexcept {
 std::optional<Neighbour> PointKdTree::Nearest(const Eigen::Vector3f& query) const {
   if (points_.empty()) return std::nullopt;
   if (index_->scan) {
-    const detail::ScanResult r =
-        detail::ScanNearest(index_->columns, query.x(), query.y(), query.z(),
-                            std::numeric_limits<float>::infinity());
+    const detail::ScanResult r = detail::ScanNearest(
+        index_->columns, query.x(), query.y(), query.z(), std::numeric_limits<float>::infinity());
     if (r.index >= 0) return Neighbour{static_cast<std::uint32_t>(r.index), r.squared_distance};
   }
   std::uint32_t index = 0;
@@ -94,10 +93,10 @@ std::optional<Neighbour> PointKdTree::Nearest(const Eigen::Vector3f& query) cons
 std::optional<Neighbour> PointKdTree::NearestWithin(const Eigen::Vector3f& query,
                                                     float max_squared_distance) const {
   if (points_.empty() || !(max_squared_distance >= 0.F)) return std::nullopt;
-  const float bound =
-      std::nextafter(max_squared_distance, std::numeric_limits<float>::infinity());
+  const float bound = std::nextafter(max_squared_distance, std::numeric_limits<float>::infinity());
   if (index_->scan) {
-    const detail::ScanResult r = detail::ScanNearest(index_->columns, query.x(), query.y(), query.z(), bound);
+    const detail::ScanResult r =
+        detail::ScanNearest(index_->columns, query.x(), query.y(), query.z(), bound);
     if (r.index < 0) return std::nullopt;
     return Neighbour{static_cast<std::uint32_t>(r.index), r.squared_distance};
   }

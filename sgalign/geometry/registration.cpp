@@ -293,9 +293,11 @@ StatusOr<RegistrationResult> RegisterFromObjectMatches(
   return r;
 }
 
-StatusOr<RegistrationResult> RegisterFromObjectDescriptors(
-    const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
-    const DescriptorLookup& lookup, const RegistrationConfig& config) {
+StatusOr<RegistrationResult> RegisterFromObjectDescriptors(const SceneGraph& source,
+                                                           const SceneGraph& reference,
+                                                           std::span<const ObjectMatch> matches,
+                                                           const DescriptorLookup& lookup,
+                                                           const RegistrationConfig& config) {
   const auto start = std::chrono::steady_clock::now();
   SGALIGN_RETURN_IF_ERROR(CheckObjectInputs(source, reference, matches, config, std::nullopt));
   if (matches.empty()) {
@@ -344,8 +346,9 @@ StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source, const Sc
                                               const PoseFitConfig& fit) {
   SGALIGN_RETURN_IF_ERROR(CheckObjectInputs(source, reference, matches, config, pose));
   if (fit.source_samples == 0 || fit.reference_samples == 0) {
-    return InvalidArgument("pose fit: source_samples and reference_samples must be > 0 (got {}, {})",
-                           fit.source_samples, fit.reference_samples);
+    return InvalidArgument(
+        "pose fit: source_samples and reference_samples must be > 0 (got {}, {})",
+        fit.source_samples, fit.reference_samples);
   }
   const auto start = std::chrono::steady_clock::now();
   // Each object's points downsampled once (the fitness uses them all); ICP runs on an even spread

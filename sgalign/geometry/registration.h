@@ -116,9 +116,11 @@ using ObjectFeatures = std::map<std::int32_t, LocalFeatures>;
 // when the fit without them fails): a per-scene cache computes them there, once. The ids are
 // validated before any lookup; elapsed_ms covers the lookups too.
 using DescriptorLookup = std::function<const LocalFeatures&(bool source, std::int32_t id)>;
-StatusOr<RegistrationResult> RegisterFromObjectDescriptors(
-    const SceneGraph& source, const SceneGraph& reference, std::span<const ObjectMatch> matches,
-    const DescriptorLookup& lookup, const RegistrationConfig& config);
+StatusOr<RegistrationResult> RegisterFromObjectDescriptors(const SceneGraph& source,
+                                                           const SceneGraph& reference,
+                                                           std::span<const ObjectMatch> matches,
+                                                           const DescriptorLookup& lookup,
+                                                           const RegistrationConfig& config);
 
 // RegisterFromObjectMatches with the descriptors given: every object a match names must have an
 // entry (INVALID_ARGUMENT otherwise; an empty entry gives no correspondences). elapsed_ms covers

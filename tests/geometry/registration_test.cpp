@@ -329,8 +329,8 @@ TEST(RegisterFromObjectDescriptors, AsksForWhatTheFitUsesAndEqualsComputingThem)
     ++asked[{source, id}];
     ObjectFeatures& kept = source ? kept_src : kept_ref;
     const SceneGraph& scene = source ? src : ref;
-    return kept.try_emplace(id, ComputeFpfhFeatures(scene.FindObject(id)->points.xyz,
-                                                    config.features))
+    return kept
+        .try_emplace(id, ComputeFpfhFeatures(scene.FindObject(id)->points.xyz, config.features))
         .first->second;
   };
   const auto looked_up = RegisterFromObjectDescriptors(src, ref, both, lookup, config);
@@ -345,11 +345,11 @@ TEST(RegisterFromObjectDescriptors, AsksForWhatTheFitUsesAndEqualsComputingThem)
   EXPECT_EQ((asked[{false, 2}]), 1);
   // Ids are checked before any lookup.
   asked.clear();
-  EXPECT_EQ(RegisterFromObjectDescriptors(src, ref, std::vector<ObjectMatch>{{2, 9}}, lookup,
-                                          config)
-                .status()
-                .code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      RegisterFromObjectDescriptors(src, ref, std::vector<ObjectMatch>{{2, 9}}, lookup, config)
+          .status()
+          .code(),
+      StatusCode::kInvalidArgument);
   EXPECT_TRUE(asked.empty());
 }
 
@@ -400,11 +400,11 @@ TEST(RegisterFromPose, ItsSamplesPerObjectKeepThePoseWithinHalfADegreeAndACentim
   PoseFitConfig none = fit;
   none.reference_samples = 0;
   const LShapedPair p = MakeLShapedPair(404);
-  EXPECT_EQ(RegisterFromPose(p.source, p.reference, std::vector<ObjectMatch>{{1, 1}}, p.gt,
-                             config, none)
-                .status()
-                .code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      RegisterFromPose(p.source, p.reference, std::vector<ObjectMatch>{{1, 1}}, p.gt, config, none)
+          .status()
+          .code(),
+      StatusCode::kInvalidArgument);
 }
 
 TEST(RegisterFromPose, RejectsAPoseTheMatchedPointsDoNotSupport) {

@@ -174,7 +174,8 @@ TEST(ServerFlags, PrecisionIsFp32UnlessBf16IsAsked) {
   EXPECT_TRUE(Parse({"--precision", "bf16"}).ok());
   const auto bad = Parse({"--precision", "fp16"});
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(bad.status().message().find("--precision"), std::string::npos) << bad.status().ToString();
+  EXPECT_NE(bad.status().message().find("--precision"), std::string::npos)
+      << bad.status().ToString();
 }
 
 TEST(ServerFlags, BadValuesAreClearErrors) {
