@@ -82,6 +82,9 @@ for entry in index:
 scans = {r["sceneId"].rsplit("_", 1)[0] for r in rows}
 rooms = {room.get(s, s) for s in scans}
 print(f"# {n} sub-scenes of {len(scans)} scans of {len(rooms)} rooms", file=sys.stderr)
+with open(sys.argv[1] + ".rooms", "w") as out:
+    for r in rows:
+        out.write(room.get(r["sceneId"].rsplit("_", 1)[0], "?") + "\n")
 for r in rows:
     print(r["sceneRef"])
 PY
@@ -93,9 +96,11 @@ start=$(date +%s.%N)
 mapfile -t refs <"$work/refs.txt"
 "${client[@]}" mosaic "${refs[@]}" "${server[@]}" --json --wait-timeout 3600 >"$work/result.json"
 end=$(date +%s.%N)
-python3 - "$work/result.json" "$start" "$end" <<'PY'
-import json, sys
+if [ -n "${SGALIGN_SCALE_OUT:-}" ]; then cp "$work/result.json" "$SGALIGN_SCALE_OUT"; fi
+python3 - "$work/result.json" "$start" "$end" "$work/uploaded.txt.rooms" <<'PY'
+import collections, json, sys
 job = json.load(open(sys.argv[1]))
+rooms = open(sys.argv[4]).read().split()
 m = job["result"]["mosaic"]
 poses = m["poses"]
 placed = sum(1 for p in poses if p.get("placed"))
@@ -105,6 +110,11 @@ print(f"pairs screened {m.get('screenedPairs', 0)}, registered {m.get('candidate
       f"(failed {m.get('failedPairs', 0)}), edges kept {len(m.get('edges', []))}, "
       f"rejected {len(m.get('rejectedEdges', []))}")
 print(f"scenes {len(poses)}, placed in the origin's frame {placed}, components {len(components)}")
+members = collections.defaultdict(list)
+for i, p in enumerate(poses):
+    members[p.get("component", 0)].append(i)
+for c in sorted(members, key=lambda c: -len(members[c])):
+    print(f"  component {c}: {len(members[c])} scenes of {len({rooms[i] for i in members[c]})} rooms")
 PY
 grep -h "screened" "$work"/worker-*.log | sed 's/^.*screened/screened/' || true
 echo "peak memory (VmHWM): server $(hwm_mib "$server_pid") MiB, workers" \

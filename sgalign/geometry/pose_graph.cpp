@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <numeric>
 #include <tuple>
@@ -184,7 +185,55 @@ class PoseGraphSolver {
         break;
       }
     }
+    CutUnverifiedLinks();
     return Status::Ok();
+  }
+
+  // Step 4: a kept edge that no loop verifies (untrusted) and that alone joins two groups of
+  // scenes (a bridge of the kept edges) is rejected when both groups have more than
+  // max_unverified_attach scenes: two rooms joined by one look-alike registration would
+  // otherwise share a frame, and nothing could tell. Cutting a bridge moves no pose (no loop
+  // runs through it), so no new solve is needed.
+  void CutUnverifiedLinks() {
+    const auto n = static_cast<std::size_t>(n_);
+    std::vector<int> order(n, -1);
+    std::vector<int> low(n, 0);
+    std::vector<int> size(n, 1);
+    std::vector<std::pair<std::size_t, int>> bridges;  // (edge, scene on the far side)
+    int clock = 0;
+    std::vector<int> members;
+    // Tarjan's bridges over the kept edges; subtree sizes give the two sides of each bridge.
+    const std::function<void(int, int)> visit = [&](int s, int via) {
+      order[static_cast<std::size_t>(s)] = low[static_cast<std::size_t>(s)] = clock++;
+      members.push_back(s);
+      for (int e : adjacent_[static_cast<std::size_t>(s)]) {
+        if (!kept_[static_cast<std::size_t>(e)] || e == via) continue;
+        const int t = Other(static_cast<std::size_t>(e), s);
+        const auto ti = static_cast<std::size_t>(t);
+        if (order[ti] < 0) {
+          visit(t, e);
+          size[static_cast<std::size_t>(s)] += size[ti];
+          low[static_cast<std::size_t>(s)] = std::min(low[static_cast<std::size_t>(s)], low[ti]);
+          if (low[ti] > order[static_cast<std::size_t>(s)])
+            bridges.emplace_back(static_cast<std::size_t>(e), t);
+        } else {
+          low[static_cast<std::size_t>(s)] = std::min(low[static_cast<std::size_t>(s)], order[ti]);
+        }
+      }
+    };
+    for (int s = 0; s < n_; ++s) {
+      if (order[static_cast<std::size_t>(s)] >= 0) continue;
+      members.clear();
+      const std::size_t first_bridge = bridges.size();
+      visit(s, -1);
+      const int total = static_cast<int>(members.size());
+      for (std::size_t b = first_bridge; b < bridges.size(); ++b) {
+        const auto [e, far] = bridges[b];
+        const int far_side = size[static_cast<std::size_t>(far)];
+        if (!trusted_[e] && std::min(far_side, total - far_side) > config_.max_unverified_attach)
+          kept_[e] = false;
+      }
+    }
   }
 
   PoseGraphResult Result(int origin) {
@@ -517,6 +566,9 @@ Status ValidatePoseGraphConfig(const PoseGraphConfig& c) {
   if (!positive(c.translation_sigma) || !positive(c.rotation_sigma_deg) || !positive(c.loss_scale))
     return InvalidArgument("pose graph: sigmas and loss scale must be > 0 (got {} m, {} deg, {})",
                            c.translation_sigma, c.rotation_sigma_deg, c.loss_scale);
+  if (c.max_unverified_attach < 0)
+    return InvalidArgument("pose graph: max_unverified_attach must be >= 0 (got {})",
+                           c.max_unverified_attach);
   if (c.max_rounds < 1 || c.max_iterations < 1)
     return InvalidArgument("pose graph: max_rounds and max_iterations must be >= 1 (got {}, {})",
                            c.max_rounds, c.max_iterations);

@@ -29,6 +29,9 @@
 //  3. Every edge is checked against the optimised poses: a kept edge past the bounds is
 //     rejected, a rejected one within them kept again; then 2 again, until nothing changes or
 //     max_rounds.
+//  4. A kept edge that no loop verifies and that alone joins two groups of more than
+//     max_unverified_attach scenes each is rejected: one look-alike registration between two
+//     rooms would otherwise put both in one frame, and nothing could tell.
 // Every scene connected to the origin through kept edges is placed, in the origin's frame.
 // Other components are reported with their poses in the frame of their own root (their lowest
 // scene index): a client can mosaic them on their own.
@@ -66,6 +69,10 @@ struct PoseGraphConfig {
   float loss_scale = 3.F;
   int max_rounds = 5;        // optimise / re-check rounds, >= 1
   int max_iterations = 100;  // Ceres iterations per round, >= 1
+  // A kept edge on no consistent loop that alone joins two groups of scenes is rejected unless
+  // one group has at most this many scenes (1: a single scene may hang by one unverified edge;
+  // two groups never share a frame on one; a large value turns the cut off).
+  int max_unverified_attach = 1;
 };
 
 Status ValidatePoseGraphConfig(const PoseGraphConfig& config);

@@ -217,6 +217,33 @@ TEST(PoseGraph, ASceneSeenOnlyByABridgeIsPlacedThroughIt) {
   ExpectPosesNear(*r, l, 1e-2, 1e-2);
 }
 
+// Two rooms, each a triangle of right edges, joined by one registration that no loop checks:
+// the link is cut and each room is a component of its own, rather than both in one frame on
+// the word of one edge. Allowing such links (max_unverified_attach) joins them.
+TEST(PoseGraph, TwoGroupsJoinedByOneUnverifiedEdgeStayApart) {
+  const Layout l = MakeLayout(6, 37);
+  std::vector<PoseGraphEdge> edges = {Edge(l, 1, 0), Edge(l, 2, 1), Edge(l, 2, 0),
+                                      Edge(l, 4, 3), Edge(l, 5, 4), Edge(l, 5, 3)};
+  edges.push_back({3, 2, YawTranslationTransform(0.4F, {2.F, 0.F, 0.F}), 100.F});
+  auto r = OptimisePoseGraph(6, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->kept[6]);
+  for (int s : {0, 1, 2}) EXPECT_EQ(r->component[static_cast<std::size_t>(s)], 0);
+  for (int s : {3, 4, 5}) {
+    EXPECT_EQ(r->component[static_cast<std::size_t>(s)], 1);
+    EXPECT_FALSE(r->poses[static_cast<std::size_t>(s)].has_value());
+    EXPECT_LT(RelativeTranslationErrorCm(r->component_poses[static_cast<std::size_t>(s)],
+                                         l.TruePose(s, 3)),
+              1e-2);
+  }
+  PoseGraphConfig join;
+  join.max_unverified_attach = 1000;
+  auto joined = OptimisePoseGraph(6, edges, 0, join);
+  ASSERT_TRUE(joined.ok());
+  EXPECT_TRUE(joined->kept[6]);
+  for (const auto& pose : joined->poses) EXPECT_TRUE(pose.has_value());
+}
+
 TEST(PoseGraph, InvalidInputIsRefused) {
   const Eigen::Matrix4f id = Eigen::Matrix4f::Identity();
   EXPECT_EQ(OptimisePoseGraph(0, {}, 0, {}).status().code(), StatusCode::kInvalidArgument);

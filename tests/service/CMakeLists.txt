@@ -16,7 +16,7 @@ sgalign_test(service_codec_test
   DEPS sgalign_service_codec sgalign_service_testing)
 
 sgalign_test(service_job_codec_test
-  SOURCES job_codec_test.cpp
+  SOURCES job_codec_test.cpp mosaic_options_codec_test.cpp
   DEPS sgalign_service_codec)
 
 sgalign_test(service_job_watcher_test

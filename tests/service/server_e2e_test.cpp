@@ -208,9 +208,10 @@ SceneGraph RoomView(const std::string& id, const std::vector<std::string>& label
   return scene;
 }
 
-// A chain of views: 2 shares nothing with the origin 0 and 3 shares nothing with 0 or 1. The
-// global mosaic (the default) screens every pair, registers the candidates, and places 2 through
-// 1 and 3 through 2; the paper's protocol cannot place them.
+// Views of one room: 2 and 3 share nothing with the origin 0; 1 overlaps 0, 2 and 3, and 2
+// overlaps 3 (a loop 1-2-3 that verifies those edges). The global mosaic (the default) screens
+// every pair, registers the candidates, and places 2 and 3 through their neighbours; the paper's
+// protocol cannot place them.
 TEST_F(ServerE2eTest, GlobalMosaicPlacesScenesThatDoNotOverlapTheOriginThroughNeighbours) {
   auto c = Client();
   const std::vector<Eigen::Vector3f> shifts = {
@@ -218,7 +219,7 @@ TEST_F(ServerE2eTest, GlobalMosaicPlacesScenesThatDoNotOverlapTheOriginThroughNe
   const std::vector<std::vector<std::string>> labels = {{"chair", "table", "lamp"},
                                                         {"lamp", "sofa", "bed"},
                                                         {"bed", "door", "desk"},
-                                                        {"desk", "shelf", "door"}};
+                                                        {"desk", "shelf", "sofa"}};
   std::vector<v1::SceneInput> scenes;
   for (std::size_t i = 0; i < shifts.size(); ++i) {
     auto up = c->UploadScene(RoomView("view" + std::to_string(i), labels[i], shifts[i]));
