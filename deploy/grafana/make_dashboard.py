@@ -99,6 +99,10 @@ ROWS = [
                      "{{seed}} {{outcome}}")],
                    "Registrations (register jobs and mosaic pairs) per second by where the "
                    "transform came from; full_cloud is the costly last resort.", stack=True),
+        timeseries("Global mosaic pairs", "reqps",
+                   [(f"sum by (stage) (rate(sgalign_mosaic_pairs_total[{RATE}]))", "{{stage}}")],
+                   "Pairs of global mosaics per second: screened (scored on embeddings), "
+                   "candidate (registered), kept and rejected by the pose graph, failed."),
         timeseries("Retries and dead letters", "reqps",
                    [(f"sum by (kind) (rate(sgalign_tasks_retried_total[{RATE}]))", "retried {{kind}}"),
                     (f"sum by (kind) (rate(sgalign_tasks_dead_lettered_total[{RATE}]))",

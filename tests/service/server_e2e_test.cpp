@@ -255,6 +255,14 @@ TEST_F(ServerE2eTest, GlobalMosaicPlacesScenesThatDoNotOverlapTheOriginThroughNe
     EXPECT_FALSE(to_origin && far) << e.src_index() << " -> " << e.ref_index();
   }
   EXPECT_TRUE(m.rejected_edges().empty());
+  // The pairs of each stage are counted.
+  httplib::Client http("127.0.0.1", RestPort());
+  const std::string metrics = http.Get("/metrics")->body;
+  EXPECT_EQ(Sample(metrics, "sgalign_mosaic_pairs_total{stage=\"screened\"}"), 6);
+  EXPECT_EQ(Sample(metrics, "sgalign_mosaic_pairs_total{stage=\"candidate\"}"),
+            m.candidate_pairs());
+  EXPECT_EQ(Sample(metrics, "sgalign_mosaic_pairs_total{stage=\"kept\"}"), m.edges_size());
+  EXPECT_EQ(Sample(metrics, "sgalign_mosaic_pairs_total{stage=\"failed\"}"), m.failed_pairs());
 
   // The paper's protocol on the same batch: only the scene that overlaps the origin is placed.
   v1::MosaicOptions to_origin;
