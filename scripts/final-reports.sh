@@ -7,7 +7,7 @@
 #
 #   bash scripts/final-reports.sh [DATA=out/small] [WORK=out]
 #
-# Takes about 45 minutes on 2 cores (the invariant model's report most of it). Needs a built
+# Takes about 2.5 hours on 2 shared cores (the invariant model's report most of it). Needs a built
 # tree (scripts/build.sh) and the benchmark (`sgalign generate --preset small --seed 1`).
 # The tuning step fails when the shipped thresholds are not its fixed point: the final runs
 # then do not start.
