@@ -47,17 +47,19 @@ TEST_F(RedisServiceTest, MosaicBatchFansOutOverTwoWorkerProcesses) {
   }
   const JobRecord done = WaitUntilTerminal(Submit(request));
   ASSERT_EQ(done.state, JobState::kSucceeded) << done.error.ToString();
-  EXPECT_EQ(done.progress.total, kScenes - 1);
-  EXPECT_EQ(done.progress.done, kScenes - 1);
+  // The default, global: the scripted screening keeps (i, i + 1) and (i, i + 2), 2 N - 3 pairs
+  // registered as pair tasks, and the pose graph places every scene through them.
+  constexpr int kPairs = 2 * kScenes - 3;
+  EXPECT_EQ(done.progress.total, kPairs);
+  EXPECT_EQ(done.progress.done, kPairs);
   v1::JobResult result;
   ASSERT_TRUE(result.ParseFromString(done.result));
   ASSERT_EQ(result.mosaic().poses_size(), kScenes);
-  // The default, global: the scripted screening keeps the chain (i, i + 1), kScenes - 1 pairs,
-  // and the pose graph places every scene through it.
   EXPECT_EQ(result.mosaic().method(), v1::MOSAIC_METHOD_GLOBAL);
   EXPECT_EQ(result.mosaic().screened_pairs(), kScenes * (kScenes - 1) / 2);
+  EXPECT_EQ(result.mosaic().candidate_pairs(), kPairs);
   for (const auto& pose : result.mosaic().poses()) EXPECT_TRUE(pose.placed());
-  EXPECT_EQ(result.mosaic().edges_size(), kScenes - 1);
+  EXPECT_EQ(result.mosaic().edges_size(), kPairs);
   std::set<int> pids;
   for (const auto& edge : result.mosaic().edges()) {
     pids.insert(static_cast<int>(edge.registration().elapsed_ms()));

@@ -67,7 +67,10 @@ StatusOr<MosaicScreening> ScriptedPipeline::ScreenMosaic(std::span<const SceneGr
   MosaicScreening out;
   const int n = static_cast<int>(scenes.size());
   out.pairs.screened_pairs = static_cast<std::int64_t>(n) * (n - 1) / 2;
-  for (int i = 0; i + 1 < n; ++i) out.pairs.candidates.push_back({i, i + 1, 1.F});
+  for (int i = 0; i + 1 < n; ++i) {
+    out.pairs.candidates.push_back({i, i + 1, 1.F});
+    if (i + 2 < n) out.pairs.candidates.push_back({i, i + 2, 1.F});
+  }
   out.scene_centres.assign(scenes.size(), Eigen::Vector3f::Zero());
   return out;
 }

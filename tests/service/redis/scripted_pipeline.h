@@ -7,7 +7,8 @@
 // Results: Align matches source object i to reference object i (score 1); Register succeeds
 // with the identity. Both carry the pid of the process that computed them (AlignResult::match_ms,
 // RegistrationResult::elapsed_ms), so a test can tell whose result was stored. A global mosaic's
-// screening keeps the chain of consecutive scenes (i, i + 1), and the real pose graph combines it.
+// screening keeps the pairs (i, i + 1) and (i, i + 2) (loops of three that verify each edge),
+// and the real pose graph combines them.
 //
 // Thread-safety: immutable; calls may run concurrently.
 #pragma once
