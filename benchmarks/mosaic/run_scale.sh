@@ -8,6 +8,7 @@
 #
 #   bash benchmarks/mosaic/run_scale.sh [BUILD_DIR] [N]
 #   SGALIGN_SCALE_DATA=out/big SGALIGN_SCALE_SPLIT=train bash benchmarks/mosaic/run_scale.sh
+#   SGALIGN_SCALE_MOSAIC_ARGS="--mosaic to_origin" bash benchmarks/mosaic/run_scale.sh build 100
 #
 # It starts its own redis-server on a free loopback port (nothing persisted) and stops every
 # process it started, by pid, on exit.
@@ -94,7 +95,10 @@ echo "machine: $(nproc) cores, $(sed -n 's/^model name[[:space:]]*: //p' /proc/c
 echo "data: $data ($split split), first $n sub-scenes"
 start=$(date +%s.%N)
 mapfile -t refs <"$work/refs.txt"
-"${client[@]}" mosaic "${refs[@]}" "${server[@]}" --json --wait-timeout 3600 >"$work/result.json"
+# SGALIGN_SCALE_MOSAIC_ARGS: more `sgalign mosaic` flags, e.g. "--mosaic to_origin".
+read -r -a mosaic_args <<<"${SGALIGN_SCALE_MOSAIC_ARGS:-}"
+"${client[@]}" mosaic "${refs[@]}" "${server[@]}" "${mosaic_args[@]}" --json --wait-timeout 3600 \
+  >"$work/result.json"
 end=$(date +%s.%N)
 if [ -n "${SGALIGN_SCALE_OUT:-}" ]; then cp "$work/result.json" "$SGALIGN_SCALE_OUT"; fi
 python3 - "$work/result.json" "$start" "$end" "$work/uploaded.txt.rooms" <<'PY'
