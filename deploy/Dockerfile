@@ -46,8 +46,9 @@ RUN --mount=type=cache,target=/var/cache/apt,sharing=locked \
  && apt-get install -y -qq --no-install-recommends \
       build-essential cmake pkg-config ccache \
       libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler grpc-proto \
-      libssl-dev libeigen3-dev libpcl-dev libqhull-dev libhiredis-dev prometheus-cpp-dev \
-      nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libcpp-httplib-dev \
+      libssl-dev libeigen3-dev libceres-dev libpcl-dev libqhull-dev libhiredis-dev \
+      prometheus-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev \
+      libcpp-httplib-dev \
       libnanoflann-dev libjs-three \
  >/dev/null
 
