@@ -175,6 +175,11 @@ StatusOr<LoadedModel> LoadModel(const std::string& path, const PipelineConfig& c
 // costly step of a rejected pose fit. The pipeline's RegistrationConfig always has the default
 // FeatureConfig, so the scene's content is the whole key. Thread-safe; a returned reference
 // stays valid while the entry lives (std::map nodes do not move).
+//
+// A scene's descriptors are 39 floats a downsampled point (point, normal, 33-bin FPFH): a few MB
+// for a room's sub-scene, against about 0.1 MB of its pre-processed features, so fewer scenes
+// are kept than features.
+constexpr std::size_t kDescriptorCacheScenes = 64;
 class SceneDescriptors {
  public:
   const LocalFeatures& Of(const SceneGraph& scene, std::int32_t id,
@@ -205,7 +210,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
         pose_search_(pose_search),
         frame_cache_(frame ? cache_entries : 0),
         screening_cache_(cache_entries),
-        descriptor_cache_(cache_entries) {
+        descriptor_cache_(std::min(cache_entries, kDescriptorCacheScenes)) {
     if (frame) {
       frame_model_ = std::move(frame->model);
       frame_feature_options_ = frame->features;
