@@ -9,7 +9,7 @@
 sgalign_library(sgalign_service_store
   SOURCES job_record.cpp backend.cpp queue/embedded_job_queue.cpp queue/job_admission.cpp
           store/embedded_stores.cpp store/job_store.cpp store/scene_keepalive.cpp
-          store/tenant.cpp
+          store/tenant.cpp shutdown_signal.cpp
   PUBLIC_DEPS sgalign_core Threads::Threads
   PRIVATE_DEPS OpenSSL::Crypto fmt::fmt)
 

@@ -1,8 +1,5 @@
 #include "worker/worker_process.h"
 
-#include <pthread.h>
-#include <signal.h>
-
 #include <atomic>
 #include <memory>
 
@@ -13,16 +10,16 @@
 #include "service/metrics/metrics_http_server.h"
 #include "service/metrics/service_metrics.h"
 #include "service/redis/redis_backend.h"
+#include "service/shutdown_signal.h"
 #include "service/worker/worker_loop.h"
 
 namespace sgalign::worker {
 
 int RunWorkerProcess(const WorkerSettings& settings, const PipelineFactory& make_pipeline) {
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  if (Status installed = service::InstallShutdownSignals(); !installed.ok()) {
+    spdlog::error("sgalign-worker: {}", installed.ToString());
+    return 1;
+  }
 
   auto pipeline = make_pipeline(settings.pipeline);
   if (!pipeline.ok()) {
@@ -66,8 +63,7 @@ int RunWorkerProcess(const WorkerSettings& settings, const PipelineFactory& make
                settings.loop.parallel_tasks, endpoint,
                settings.metrics_listen ? "on " + *settings.metrics_listen : "off");
 
-  int signal_number = 0;
-  sigwait(&signals, &signal_number);
+  const int signal_number = service::WaitForShutdownSignal();
   spdlog::info("sgalign-worker {}: signal {}: draining", loop.worker_id(), signal_number);
   taking_tasks = false;
   loop.Stop();

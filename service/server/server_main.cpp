@@ -2,20 +2,19 @@
 // over the embedded queue: one process serves everything. With --redis it shares a Redis
 // backend with other front ends and `sgalign-worker` processes. Flags: server_flags.h and
 // docs/service.md. SIGTERM or SIGINT shut it down gracefully.
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
 
-#include <pthread.h>
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
 #include "service/backend.h"
 #include "service/server/alignment_server.h"
 #include "service/server/server_flags.h"
+#include "service/shutdown_signal.h"
 #include "sgalign/pipeline/pipeline.h"
 #ifdef SGALIGN_HAVE_PIPELINE
 #include "service/server/served_model.h"
@@ -97,12 +96,12 @@ int main(int argc, char** argv) {
   }
   spdlog::set_level(spdlog::level::from_str(flags.log_level));
 
-  // Signals are taken by sigwait() below; every thread started from here on inherits the mask.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  // SIGTERM / SIGINT are taken by WaitForShutdownSignal() below (service/shutdown_signal.h: a
+  // handler, since a library may have started threads before main).
+  if (sgalign::Status installed = sgalign::service::InstallShutdownSignals(); !installed.ok()) {
+    spdlog::error("sgalign-server: {}", installed.ToString());
+    return 1;
+  }
 
   const char* env_tokens = std::getenv("SGALIGN_API_TOKENS");
   auto options = sgalign::service::ServerOptionsFromFlags(flags, env_tokens ? env_tokens : "");
@@ -144,8 +143,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  int signal_number = 0;
-  sigwait(&signals, &signal_number);
+  const int signal_number = sgalign::service::WaitForShutdownSignal();
   spdlog::info("sgalign-server: signal {}: shutting down", signal_number);
   server.Shutdown(std::chrono::seconds(5));
   if (backend->queue) backend->queue->Shutdown();
