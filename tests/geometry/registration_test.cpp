@@ -256,24 +256,37 @@ TEST(RegisterFromObjectFeatures, GivesTheSameResultAsComputingTheDescriptorsInTh
   EXPECT_EQ(missing.status().code(), StatusCode::kInvalidArgument);
 }
 
-// A wall and a solid object, both matched: the first attempt describes the solid only and
-// registers; the wall's points still take part (ICP, fitness). With nothing but the wall, the
-// first attempt has no correspondences and the wall is described after all.
-TEST(RegisterFromObjectMatches, DescribesPlanarObjectsOnlyWhenTheRestFails) {
+// A wall (object 1, planar) and a solid object (2), the reference moved by a yaw and a shift.
+struct WallAndSolidPair {
+  SceneGraph src, ref;
+  Eigen::Matrix4f gt;
+};
+WallAndSolidPair MakeWallAndSolidPair() {
   SyntheticRng rng(33);
-  const Eigen::Matrix4f gt = YawTranslationTransform(0.5F, {1, 0, 0});
+  WallAndSolidPair p;
+  p.gt = YawTranslationTransform(0.5F, {1, 0, 0});
   SceneObject wall;
   wall.id = 1;
   wall.points.xyz = SamplePlanarPatch({-2, 2, 0}, {4, 0, 0}, {0, 0, 2.5F}, 200.F, 0.003F, rng);
   SceneObject solid;
   solid.id = 2;
   solid.points.xyz = SampleLShapedObject(800.F, 0.003F, rng);
-  SceneGraph src;
-  src.scene_id = "src";
-  src.objects = {wall, solid};
-  SceneGraph ref = src;
-  ref.scene_id = "ref";
-  for (SceneObject& o : ref.objects) o.points.xyz = TransformPoints(gt, o.points.xyz);
+  p.src.scene_id = "src";
+  p.src.objects = {wall, solid};
+  p.ref = p.src;
+  p.ref.scene_id = "ref";
+  for (SceneObject& o : p.ref.objects) o.points.xyz = TransformPoints(p.gt, o.points.xyz);
+  return p;
+}
+
+// A wall and a solid object, both matched: the first attempt describes the solid only and
+// registers; the wall's points still take part (ICP, fitness). With nothing but the wall, the
+// first attempt has no correspondences and the wall is described after all.
+TEST(RegisterFromObjectMatches, DescribesPlanarObjectsOnlyWhenTheRestFails) {
+  const WallAndSolidPair pair = MakeWallAndSolidPair();
+  const SceneGraph& src = pair.src;
+  const SceneGraph& ref = pair.ref;
+  const Eigen::Matrix4f& gt = pair.gt;
 
   const std::vector<ObjectMatch> both = {{1, 1}, {2, 2}};
   ObjectRegistrationDetail detail;
@@ -305,20 +318,9 @@ TEST(RegisterFromObjectMatches, DescribesPlanarObjectsOnlyWhenTheRestFails) {
 // The same fit from a lookup (a per-scene cache's): asked only for what the fit uses, each
 // object once per side, the planar wall not at all when the solid registers.
 TEST(RegisterFromObjectDescriptors, AsksForWhatTheFitUsesAndEqualsComputingThem) {
-  SyntheticRng rng(33);
-  const Eigen::Matrix4f gt = YawTranslationTransform(0.5F, {1, 0, 0});
-  SceneObject wall;
-  wall.id = 1;
-  wall.points.xyz = SamplePlanarPatch({-2, 2, 0}, {4, 0, 0}, {0, 0, 2.5F}, 200.F, 0.003F, rng);
-  SceneObject solid;
-  solid.id = 2;
-  solid.points.xyz = SampleLShapedObject(800.F, 0.003F, rng);
-  SceneGraph src;
-  src.scene_id = "src";
-  src.objects = {wall, solid};
-  SceneGraph ref = src;
-  ref.scene_id = "ref";
-  for (SceneObject& o : ref.objects) o.points.xyz = TransformPoints(gt, o.points.xyz);
+  const WallAndSolidPair pair = MakeWallAndSolidPair();
+  const SceneGraph& src = pair.src;
+  const SceneGraph& ref = pair.ref;
   const RegistrationConfig config;
   const std::vector<ObjectMatch> both = {{1, 1}, {2, 2}};
 
