@@ -351,8 +351,15 @@ n = int(sys.argv[2])
 state = job.get("state", "")
 progress = job.get("progress", {})
 done, total = int(progress.get("done", 0)), int(progress.get("total", 0))
-print(f"state {state}, pairs {done}/{total}, attempts {job.get('attempts')}")
-sys.exit(0 if state.endswith("SUCCEEDED") and total == n - 1 and done == total else 1)
+mosaic = job.get("result", {}).get("mosaic", {})
+# The global method registers the screening's candidate pairs (at least n - 1 to connect n
+# scenes), to_origin exactly n - 1; either way every pair task must have run to the end.
+expected = int(mosaic.get("candidatePairs", n - 1))
+poses = len(mosaic.get("poses", []))
+print(f"state {state}, pairs {done}/{total} (candidates {expected}), poses {poses} of {n}, "
+      f"attempts {job.get('attempts')}")
+sys.exit(0 if state.endswith("SUCCEEDED") and total == expected and done == total and
+         total >= n - 1 and poses == n else 1)
 PY
 after=$(curl -fsS "http://127.0.0.1:$p_w2/metrics" |
         awk '/^sgalign_job_run_seconds_count\{kind="mosaic_pair"\}/ { print $2 + 0 }')
