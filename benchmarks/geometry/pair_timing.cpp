@@ -42,6 +42,7 @@
 #include "sgalign/geometry/registration.h"
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/model/random_init.h"
+#include "sgalign/pipeline/feature_cache.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 
@@ -166,9 +167,16 @@ Status Run(const Options& o) {
       fs::temp_directory_path() / ("sgalign-pair-timing-" + std::to_string(::getpid()));
   if (o.random_model) SGALIGN_RETURN_IF_ERROR(WriteRandomModel(o, split, tmp, &pc));
   auto created = CreateAlignmentPipeline(pc);
+  // The same pipeline with the service's caches (features and embeddings kept per scene): the
+  // overlap check as a repeated call on uploaded scenes costs it.
+  PipelineConfig warm_config = pc;
+  warm_config.feature_cache_entries = PipelineConfig{}.feature_cache_entries;
+  auto warm_created = CreateAlignmentPipeline(warm_config);
   if (o.random_model) fs::remove_all(tmp);
   if (!created.ok()) return created.status();
+  if (!warm_created.ok()) return warm_created.status();
   const AlignmentPipeline& pipeline = **created;
+  const AlignmentPipeline& warm = **warm_created;
 
   RegistrationConfig rc;
   rc.estimator = o.estimator;
@@ -232,7 +240,7 @@ Status Run(const Options& o) {
   };
   Side service, node, anchors, full;
   std::vector<double> search_ms, register_ms, rre_deg, rte_cm;
-  std::vector<double> align_ms, ratios, xi_ms, check_ms, first_ms, first_match_ms;
+  std::vector<double> align_ms, ratios, xi_ms, check_ms, first_ms, first_match_ms, cached_ms;
   AlignOptions first_only = ao;
   first_only.refine = false;
   // The overlap check's first pass alone (both scenes embedded, matched, verified; no pose
@@ -242,6 +250,31 @@ Status Run(const Options& o) {
     SGALIGN_ASSIGN_OR_RETURN(AlignResult first, pipeline.Align(src, ref, first_only));
     first_ms.push_back(t.cpu());
     first_match_ms.push_back(first.match_ms);
+    // On cached features and embeddings: one call fills the caches, then kCachedRepeats calls
+    // are timed together (one call is near the clock's resolution).
+    constexpr int kCachedRepeats = 20;
+    // The scenes as a worker holds them (service/worker/worker_loop.cpp): loaded once from the
+    // store, their content fingerprint computed once.
+    SceneGraph stored_src = src;
+    SceneGraph stored_ref = ref;
+    stored_src.content_key = ComputeSceneFingerprint(stored_src);
+    stored_ref.content_key = ComputeSceneFingerprint(stored_ref);
+    SGALIGN_ASSIGN_OR_RETURN(AlignResult filled, warm.Align(stored_src, stored_ref, first_only));
+    // The calling thread's CPU time: the call runs on it alone, and a busy machine's waits stay
+    // out of it.
+    const auto thread_cpu_ms = [] {
+      timespec now{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+      return static_cast<double>(now.tv_sec) * 1e3 + static_cast<double>(now.tv_nsec) / 1e6;
+    };
+    const double cached_start = thread_cpu_ms();
+    for (int r = 0; r < kCachedRepeats; ++r) {
+      SGALIGN_ASSIGN_OR_RETURN(AlignResult again, warm.Align(stored_src, stored_ref, first_only));
+      if (again.overlapping != filled.overlapping) {
+        return Internal("the cached overlap check disagrees with its first call");
+      }
+    }
+    cached_ms.push_back((thread_cpu_ms() - cached_start) / kCachedRepeats);
     return Status::Ok();
   };
   const std::vector<std::size_t> chosen = sample(split.pairs.size(), o.seed);
@@ -380,8 +413,10 @@ Status Run(const Options& o) {
   if (o.service_only) {
     std::printf(
         "overlap check's first pass, CPU ms per pair: mean %.2f, median %.2f; its matching + "
-        "verification alone (wall): mean %.3f, median %.3f\n",
-        Mean(first_ms), Median(first_ms), Mean(first_match_ms), Median(first_match_ms));
+        "verification alone (wall): mean %.3f, median %.3f; the whole check on cached features "
+        "and embeddings (thread CPU): mean %.3f, median %.3f, 95th percentile %.3f\n",
+        Mean(first_ms), Median(first_ms), Mean(first_match_ms), Median(first_match_ms),
+        Mean(cached_ms), Median(cached_ms), Percentile(cached_ms, 0.95));
     return Status::Ok();
   }
   std::printf("  baseline / service Register: ratio of mean CPU %.2f, of median CPU %.2f\n",
@@ -407,9 +442,10 @@ Status Run(const Options& o) {
   std::printf(
       "overlap check's first pass (embedded, matched, verified; no pose search), CPU ms "
       "per pair: mean %.2f, median %.2f; its matching + verification alone (wall): mean "
-      "%.3f, median %.3f; object encoder %s\n",
+      "%.3f, median %.3f; the whole check on cached features and embeddings (thread CPU): mean %.3f, "
+      "median %.3f; object encoder %s\n",
       Mean(first_ms), Median(first_ms), Mean(first_match_ms), Median(first_match_ms),
-      o.bf16 ? "bf16" : "fp32");
+      Mean(cached_ms), Median(cached_ms), o.bf16 ? "bf16" : "fp32");
   return Status::Ok();
 }
 

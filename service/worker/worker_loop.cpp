@@ -19,6 +19,7 @@
 #include "service/store/tenant.h"
 #include "service/worker/scene_cache.h"
 #include "sgalign/internal/task.pb.h"
+#include "sgalign/pipeline/feature_cache.h"
 #include "sgalign/v1/sgalign.pb.h"
 
 namespace sgalign::service {
@@ -409,7 +410,10 @@ class WorkerLoop::Impl {
         SceneStoreKey(record.tenant, ref),
         [this](const std::string& r) -> StatusOr<SceneGraph> {
           SGALIGN_ASSIGN_OR_RETURN(std::string bytes, backend_.scenes->Get(r));
-          return DecodeStoredScene(bytes);
+          SGALIGN_ASSIGN_OR_RETURN(SceneGraph scene, DecodeStoredScene(bytes));
+          // Cached scenes never change: their fingerprint is computed once, not per call.
+          scene.content_key = ComputeSceneFingerprint(scene);
+          return scene;
         },
         &hit);
     if (metrics_ != nullptr && scene.ok()) metrics_->SceneCache(hit);

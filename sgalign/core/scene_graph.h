@@ -84,6 +84,12 @@ struct SceneGraph {
   std::vector<SceneObject> objects;
   std::vector<Relationship> relationships;
   std::optional<ScanCloud> scan_cloud;
+  // Optional: the content fingerprint (ComputeSceneFingerprint, pipeline/feature_cache.h) of a
+  // scene that no longer changes, set once by its owner (the service's workers, for the scenes
+  // they load from the content-addressed store), so that caches keyed by content do not hash
+  // every point on every call. 0 = not set: computed per call. Whoever changes a scene that
+  // carries one must reset it.
+  std::uint64_t content_key = 0;
 
   // Returns the object with this id, or nullptr. Linear scan: build an index for hot loops.
   const SceneObject* FindObject(std::int32_t id) const;

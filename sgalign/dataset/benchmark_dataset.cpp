@@ -220,6 +220,7 @@ StatusOr<BenchmarkSplit> LoadBenchmarkSplit(const fs::path& root, std::string_vi
 
 SceneGraph TransformedSceneGraph(const SceneGraph& graph, const Eigen::Matrix4f& transform) {
   SceneGraph out = graph;
+  out.content_key = 0;  // another content
   const Eigen::Matrix3f r = transform.topLeftCorner<3, 3>();
   const Eigen::Vector3f t = transform.topRightCorner<3, 1>();
   for (SceneObject& o : out.objects) {

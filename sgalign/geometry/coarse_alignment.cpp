@@ -21,13 +21,40 @@ struct Consensus {
   }
 };
 
+// A hypothesis' consensus over the candidates (MSAC-style truncated quadratic, Torr and
+// Zisserman 2000): per source object the best max(0, score) * (1 - (r / tau)^2) of its
+// candidates with residual r < tau. Score() runs once per plausible minimal sample (thousands a
+// call), so the candidates are kept grouped by source in structure-of-arrays form and the
+// residuals compared squared: one loop over contiguous floats that the compiler vectorises.
 class Scorer {
  public:
   Scorer(std::span<const Eigen::Vector3f> src, std::span<const Eigen::Vector3f> ref,
          std::span<const CandidateMatch> cand, float tau)
-      : src_(src), ref_(ref), cand_(cand), tau_(tau) {
-    // Candidates grouped by source index, so consensus counts each source object once.
-    for (std::size_t i = 0; i < cand.size(); ++i) groups_[cand[i].src_index].push_back(static_cast<int>(i));
+      : src_(src), ref_(ref), cand_(cand), tau_(tau), tau2_(tau * tau), inv_tau2_(1.F / (tau * tau)) {
+    // Candidates grouped by source index (ascending; each group in candidate order), so
+    // consensus counts each source object once.
+    order_.resize(cand.size());
+    for (std::size_t i = 0; i < cand.size(); ++i) order_[i] = static_cast<int>(i);
+    std::stable_sort(order_.begin(), order_.end(),
+                     [&](int a, int b) { return cand[static_cast<std::size_t>(a)].src_index < cand[static_cast<std::size_t>(b)].src_index; });
+    const std::size_t n = cand.size();
+    for (auto* v : {&sx_, &sy_, &sz_, &rx_, &ry_, &rz_, &weight_}) v->resize(n);
+    value_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const CandidateMatch& c = cand[static_cast<std::size_t>(order_[k])];
+      const Eigen::Vector3f& a = src[static_cast<std::size_t>(c.src_index)];
+      const Eigen::Vector3f& b = ref[static_cast<std::size_t>(c.ref_index)];
+      sx_[k] = a.x();
+      sy_[k] = a.y();
+      sz_[k] = a.z();
+      rx_[k] = b.x();
+      ry_[k] = b.y();
+      rz_[k] = b.z();
+      weight_[k] = std::max(0.F, c.score);
+      if (k + 1 == n || cand[static_cast<std::size_t>(order_[k + 1])].src_index != c.src_index) {
+        group_end_.push_back(static_cast<int>(k + 1));
+      }
+    }
   }
 
   float Residual(const Eigen::Matrix4f& t, int i) const {
@@ -42,17 +69,39 @@ class Scorer {
   }
 
   Consensus Score(const Eigen::Matrix4f& t) const {
+    const float m00 = t(0, 0), m01 = t(0, 1), m02 = t(0, 2), t0 = t(0, 3);
+    const float m10 = t(1, 0), m11 = t(1, 1), m12 = t(1, 2), t1 = t(1, 3);
+    const float m20 = t(2, 0), m21 = t(2, 1), m22 = t(2, 2), t2 = t(2, 3);
+    const std::size_t n = sx_.size();
+    const float* __restrict sx = sx_.data();
+    const float* __restrict sy = sy_.data();
+    const float* __restrict sz = sz_.data();
+    const float* __restrict rx = rx_.data();
+    const float* __restrict ry = ry_.data();
+    const float* __restrict rz = rz_.data();
+    const float* __restrict w = weight_.data();
+    float* __restrict value = value_.data();
+    const float tau2 = tau2_;
+    const float inv_tau2 = inv_tau2_;
+    for (std::size_t k = 0; k < n; ++k) {
+      const float dx = m00 * sx[k] + m01 * sy[k] + m02 * sz[k] + t0 - rx[k];
+      const float dy = m10 * sx[k] + m11 * sy[k] + m12 * sz[k] + t1 - ry[k];
+      const float dz = m20 * sx[k] + m21 * sy[k] + m22 * sz[k] + t2 - rz[k];
+      const float r2 = dx * dx + dy * dy + dz * dz;
+      const float u = 1.F - r2 * inv_tau2;
+      const float v = w[k] * (u > 0.F ? u : 0.F);
+      value[k] = r2 < tau2 ? v : -1.F;
+    }
     Consensus c;
-    for (const auto& [src, members] : groups_) {
-      double best = -1.0;
-      for (int i : members) {
-        const float r = Residual(t, i);
-        if (r < tau_) best = std::max(best, static_cast<double>(std::max(0.F, cand_[static_cast<std::size_t>(i)].score) * Weight(r)));
-      }
-      if (best >= 0.0) {
+    int begin = 0;
+    for (const int end : group_end_) {
+      float best = -1.F;
+      for (int k = begin; k < end; ++k) best = std::max(best, value[k]);
+      if (best >= 0.F) {
         ++c.sources;
-        c.soft += best;
+        c.soft += static_cast<double>(best);
       }
+      begin = end;
     }
     return c;
   }
@@ -60,10 +109,12 @@ class Scorer {
   // For each source with a consistent candidate, the candidate with the smallest residual.
   std::vector<int> ClosestConsistent(const Eigen::Matrix4f& t) const {
     std::vector<int> out;
-    for (const auto& [src, members] : groups_) {
+    int begin = 0;
+    for (const int end : group_end_) {
       int best = -1;
       float best_r = tau_;
-      for (int i : members) {
+      for (int k = begin; k < end; ++k) {
+        const int i = order_[static_cast<std::size_t>(k)];
         const float r = Residual(t, i);
         if (r < best_r) {
           best_r = r;
@@ -71,6 +122,7 @@ class Scorer {
         }
       }
       if (best >= 0) out.push_back(best);
+      begin = end;
     }
     std::sort(out.begin(), out.end());
     return out;
@@ -84,15 +136,32 @@ class Scorer {
   std::span<const Eigen::Vector3f> src_, ref_;
   std::span<const CandidateMatch> cand_;
   float tau_;
-  std::map<int, std::vector<int>> groups_;
+  float tau2_;
+  float inv_tau2_;
+  std::vector<int> order_;      // grouped position -> candidate index
+  std::vector<int> group_end_;  // per source group, one past its last grouped position
+  std::vector<float> sx_, sy_, sz_, rx_, ry_, rz_, weight_;  // by grouped position
+  mutable std::vector<float> value_;  // Score()'s per-candidate values (one Scorer per call)
 };
 
 std::optional<Eigen::Matrix4f> FitModel(const Scorer& s, std::span<const int> idx, CoarseModel model) {
-  std::vector<Eigen::Vector3f> a;
-  std::vector<Eigen::Vector3f> b;
-  for (int i : idx) {
-    a.push_back(s.Src(i));
-    b.push_back(s.Ref(i));
+  // Minimal samples (thousands a call) on the stack; refinement's supports in vectors.
+  constexpr std::size_t kMinimal = 3;
+  std::array<Eigen::Vector3f, kMinimal> a_minimal;
+  std::array<Eigen::Vector3f, kMinimal> b_minimal;
+  std::vector<Eigen::Vector3f> a_support;
+  std::vector<Eigen::Vector3f> b_support;
+  std::span<Eigen::Vector3f> a(a_minimal.data(), std::min(idx.size(), kMinimal));
+  std::span<Eigen::Vector3f> b(b_minimal.data(), a.size());
+  if (idx.size() > kMinimal) {
+    a_support.resize(idx.size());
+    b_support.resize(idx.size());
+    a = a_support;
+    b = b_support;
+  }
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    a[k] = s.Src(idx[k]);
+    b[k] = s.Ref(idx[k]);
   }
   return model == CoarseModel::kYawTranslation ? FitYawTranslation(a, b) : FitRigidTransform(a, b);
 }
@@ -120,6 +189,70 @@ bool SampleIsPlausible(const Scorer& s, std::span<const int> idx, const Verifica
   }
   return true;
 }
+
+// SampleIsPlausible for the 4-DoF model's 2-match samples (a, b) of every b > a, in one loop
+// over contiguous coordinates (vectorised): plausible[b] = 1 when (a, b) passes. The same tests
+// and arithmetic, so the same samples pass.
+class PairPreTest {
+ public:
+  PairPreTest(const Scorer& s, std::int64_t n, const VerificationConfig& cfg)
+      : slack_(2.F * cfg.inlier_threshold), min_separation_(cfg.min_sample_separation) {
+    const auto size = static_cast<std::size_t>(n);
+    for (auto* v : {&sx_, &sy_, &sz_, &rx_, &ry_, &rz_}) v->resize(size);
+    src_index_.resize(size);
+    ref_index_.resize(size);
+    plausible_.resize(size);
+    for (std::size_t i = 0; i < size; ++i) {
+      const int c = static_cast<int>(i);
+      sx_[i] = s.Src(c).x();
+      sy_[i] = s.Src(c).y();
+      sz_[i] = s.Src(c).z();
+      rx_[i] = s.Ref(c).x();
+      ry_[i] = s.Ref(c).y();
+      rz_[i] = s.Ref(c).z();
+      src_index_[i] = s[c].src_index;
+      ref_index_[i] = s[c].ref_index;
+    }
+  }
+
+  const std::vector<char>& With(int a) {
+    const auto ua = static_cast<std::size_t>(a);
+    const float ax = sx_[ua], ay = sy_[ua], az = sz_[ua];
+    const float bx = rx_[ua], by = ry_[ua], bz = rz_[ua];
+    const int as = src_index_[ua], ar = ref_index_[ua];
+    const float slack = slack_, min_separation = min_separation_;
+    // Local restrict pointers: stores through char would otherwise alias every member.
+    const float* __restrict sx = sx_.data();
+    const float* __restrict sy = sy_.data();
+    const float* __restrict sz = sz_.data();
+    const float* __restrict rx = rx_.data();
+    const float* __restrict ry = ry_.data();
+    const float* __restrict rz = rz_.data();
+    const int* __restrict si = src_index_.data();
+    const int* __restrict ri = ref_index_.data();
+    char* __restrict plausible = plausible_.data();
+    const std::size_t n = sx_.size();
+    for (std::size_t b = ua + 1; b < n; ++b) {
+      const float dsx = ax - sx[b], dsy = ay - sy[b], dsz = az - sz[b];
+      const float drx = bx - rx[b], dry = by - ry[b], drz = bz - rz[b];
+      const float hs = std::sqrt(dsx * dsx + dsy * dsy);
+      const float hr = std::sqrt(drx * drx + dry * dry);
+      // & rather than &&: no branches, so the loop vectorises.
+      const int distinct = static_cast<int>(si[b] != as) & static_cast<int>(ri[b] != ar);
+      const int rigid = static_cast<int>(std::abs(hs - hr) < slack) &
+                        static_cast<int>(std::abs(dsz - drz) < slack);
+      plausible[b] = static_cast<char>(distinct & rigid & static_cast<int>(!(hs < min_separation)));
+    }
+    return plausible_;
+  }
+
+ private:
+  float slack_;
+  float min_separation_;
+  std::vector<float> sx_, sy_, sz_, rx_, ry_, rz_;
+  std::vector<int> src_index_, ref_index_;
+  std::vector<char> plausible_;
+};
 
 }  // namespace
 
@@ -165,8 +298,7 @@ StatusOr<CoarseAlignment> VerifyMatchesGeometrically(
 
   Consensus best;
   std::optional<Eigen::Matrix4f> best_t;
-  const auto consider = [&](std::span<const int> idx) {
-    if (!SampleIsPlausible(scorer, idx, config)) return;
+  const auto consider_plausible = [&](std::span<const int> idx) {
     const auto t = FitModel(scorer, idx, config.model);
     if (!t) return;
     const Consensus c = scorer.Score(*t);
@@ -175,23 +307,30 @@ StatusOr<CoarseAlignment> VerifyMatchesGeometrically(
       best_t = *t;
     }
   };
+  const auto consider = [&](std::span<const int> idx) {
+    if (SampleIsPlausible(scorer, idx, config)) consider_plausible(idx);
+  };
 
   const std::int64_t exhaustive = sample_size == 2 ? n * (n - 1) / 2 : n * (n - 1) * (n - 2) / 6;
-  if (exhaustive <= config.max_exhaustive_samples) {
+  if (exhaustive <= config.max_exhaustive_samples && sample_size == 2) {
+    PairPreTest pre_test(scorer, n, config);
+    std::array<int, 2> idx{};
+    for (int a = 0; a < n; ++a) {
+      const std::vector<char>& plausible = pre_test.With(a);
+      for (int b = a + 1; b < n; ++b) {
+        if (!plausible[static_cast<std::size_t>(b)]) continue;
+        idx = {a, b};
+        consider_plausible(idx);
+      }
+    }
+  } else if (exhaustive <= config.max_exhaustive_samples) {
     std::array<int, 3> idx{};
     for (int a = 0; a < n; ++a)
-      for (int b = a + 1; b < n; ++b) {
-        idx[0] = a;
-        idx[1] = b;
-        if (sample_size == 2) {
-          consider(std::span<const int>(idx.data(), 2));
-          continue;
-        }
+      for (int b = a + 1; b < n; ++b)
         for (int c = b + 1; c < n; ++c) {
-          idx[2] = c;
-          consider(std::span<const int>(idx.data(), 3));
+          idx = {a, b, c};
+          consider(idx);
         }
-      }
   } else {
     std::mt19937_64 rng(config.seed);
     const auto pick = [&](std::int64_t range) {

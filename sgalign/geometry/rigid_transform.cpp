@@ -94,12 +94,18 @@ std::optional<Eigen::Matrix4f> FitYawTranslation(std::span<const Eigen::Vector3f
     sum_dot += p.x() * q.x() + p.y() * q.y();
     sum_cross += p.x() * q.y() - p.y() * q.x();
   }
-  double yaw = 0.0;
+  // The yaw is atan2(sum_cross, sum_dot); its cosine and sine are the sums over their norm (no
+  // trigonometry: this runs for every minimal sample of the verification).
+  double c = 1.0;
+  double sn = 0.0;
   if (src.size() > 1) {
     if (std::abs(sum_dot) + std::abs(sum_cross) < 1e-12) return std::nullopt;
-    yaw = std::atan2(sum_cross, sum_dot);
+    const double norm = std::sqrt(sum_dot * sum_dot + sum_cross * sum_cross);
+    c = sum_dot / norm;
+    sn = sum_cross / norm;
   }
-  const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Matrix3d r;
+  r << c, -sn, 0.0, sn, c, 0.0, 0.0, 0.0, 1.0;
   const Eigen::Vector3d t = cr - r * cs;
   return MakeRigidTransform(r.cast<float>(), t.cast<float>());
 }

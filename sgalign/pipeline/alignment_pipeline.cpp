@@ -198,6 +198,13 @@ class SceneDescriptors {
   mutable ObjectFeatures kept_;  // guarded by mutex_
 };
 
+// What Align needs of one scene after its features: the joint embedding
+// (model::SceneEmbeddings::joint) and the objects' radii (ObjectRadii, for the verification).
+struct EmbeddedScene {
+  RowMatrixXf joint;
+  std::vector<float> radii;
+};
+
 class SgalignerPipeline final : public AlignmentPipeline {
  public:
   SgalignerPipeline(LoadedModel main, std::optional<LoadedModel> frame,
@@ -207,6 +214,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
         vocabulary_(std::move(vocabulary)),
         feature_options_(main.features),
         cache_(cache_entries),
+        embedding_cache_(cache_entries),
         pose_search_(pose_search),
         frame_cache_(frame ? cache_entries : 0),
         screening_cache_(cache_entries),
@@ -257,19 +265,17 @@ class SgalignerPipeline final : public AlignmentPipeline {
                              MatchVerificationConfigFromOptions(resolved));
     // The paper-faithful model sees both scenes relative to the source's centre (method.md 2).
     const Eigen::Vector3f origin = src->centre;
-    model::SceneEmbeddings src_emb;
-    model::SceneEmbeddings ref_emb;
-    SGALIGN_RETURN_IF_ERROR(
-        model_->Embed(*src, origin, modalities, &src_emb).WithContext("source"));
-    SGALIGN_RETURN_IF_ERROR(
-        model_->Embed(*ref, origin, modalities, &ref_emb).WithContext("reference"));
+    SGALIGN_ASSIGN_OR_RETURN(const auto src_emb,
+                             Embedded(*src, src_key, origin, modalities, "source"));
+    SGALIGN_ASSIGN_OR_RETURN(const auto ref_emb,
+                             Embedded(*ref, ref_key, origin, modalities, "reference"));
     AlignResult result;
     result.min_similarity = *resolved.min_similarity;
     result.modalities_used = modalities.ToString();
     result.embed_ms = MillisecondsSince(start);
 
     const Clock::time_point match_start = Clock::now();
-    const PairSimilarity sim = ComputePairSimilarity(src_emb.joint, ref_emb.joint);
+    const PairSimilarity sim = ComputePairSimilarity(src_emb->joint, ref_emb->joint);
     result.matches = TopKMatches(sim, src->object_ids, ref->object_ids, options.top_k);
     result.trace.similarity_matches = result.matches;
     result.alignment_score = AlignmentScore(result.matches, ref->num_objects());
@@ -277,15 +283,12 @@ class SgalignerPipeline final : public AlignmentPipeline {
     result.overlapping = result.overlapping_by_score;
 
     const Clock::time_point verify_start = Clock::now();
-    std::vector<float> src_radii;
-    std::vector<float> ref_radii;
-    if (verification.verify && verification.size_factor > 0.F) {
-      src_radii = ObjectRadii(*src);
-      ref_radii = ObjectRadii(*ref);
-    }
-    SGALIGN_ASSIGN_OR_RETURN(const VerifiedMatching verified,
-                             VerifyAndAssign(sim.src_ref, src->object_centres, ref->object_centres,
-                                             verification, src_radii, ref_radii));
+    const bool sized = verification.verify && verification.size_factor > 0.F;
+    SGALIGN_ASSIGN_OR_RETURN(
+        const VerifiedMatching verified,
+        VerifyAndAssign(sim.src_ref, src->object_centres, ref->object_centres, verification,
+                        sized ? std::span<const float>(src_emb->radii) : std::span<const float>(),
+                        sized ? std::span<const float>(ref_emb->radii) : std::span<const float>()));
     ApplyVerification(verified, *src, *ref, resolved, &result);
     result.trace.first_pass_matches = result.matches;
     result.trace.first_pass_assignment = result.assignment;
@@ -577,10 +580,30 @@ class SgalignerPipeline final : public AlignmentPipeline {
     return std::shared_ptr<const SceneFeatures>(shared);
   }
 
+  // A scene's joint embedding about `origin` and its objects' radii, kept by content, origin and
+  // modalities: the invariant model's origin is always zero, so a scene is embedded once for
+  // every pair it is in; a world-frame model's reference rows depend on the source's centre, so
+  // they are reused only for the same source.
+  StatusOr<std::shared_ptr<const EmbeddedScene>> Embedded(const SceneFeatures& features,
+                                                          std::uint64_t key,
+                                                          const Eigen::Vector3f& origin,
+                                                          model::Modalities modalities,
+                                                          const char* role) const {
+    const std::uint64_t embedding_key = EmbeddingKey(key, origin, modalities.bits());
+    if (auto cached = embedding_cache_.Find(embedding_key)) return cached;
+    model::SceneEmbeddings emb;
+    SGALIGN_RETURN_IF_ERROR(model_->Embed(features, origin, modalities, &emb).WithContext(role));
+    auto shared = std::make_shared<const EmbeddedScene>(
+        EmbeddedScene{std::move(emb.joint), ObjectRadii(features)});
+    embedding_cache_.Insert(embedding_key, shared);
+    return std::shared_ptr<const EmbeddedScene>(shared);
+  }
+
   std::unique_ptr<model::SgalignerModel> model_;
   AttributeVocabulary vocabulary_;
   FeatureOptions feature_options_;
   mutable FeatureCache cache_;
+  mutable ContentCache<EmbeddedScene> embedding_cache_;  // Embedded()
   // The world-frame model of the pose search (null: none, or the main model is world-frame) and
   // its features' cache.
   std::unique_ptr<model::SgalignerModel> frame_model_;

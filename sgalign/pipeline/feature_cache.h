@@ -19,8 +19,16 @@
 
 namespace sgalign {
 
-// FNV-1a 64 over the scene id, objects (id, label, attributes, points) and relationships.
+// A 64-bit content hash over the scene id, objects (id, label, attributes, points, placement)
+// and relationships (never 0).
+std::uint64_t ComputeSceneFingerprint(const SceneGraph& graph);
+// The key caches use: graph.content_key when set, else ComputeSceneFingerprint(graph).
 std::uint64_t SceneFingerprint(const SceneGraph& graph);
+
+// The key of a scene's embeddings: its fingerprint, the origin its points were seen about
+// (method.md section 2; zero for the invariant frame) and the modalities embedded.
+std::uint64_t EmbeddingKey(std::uint64_t scene_key, const Eigen::Vector3f& origin,
+                           std::uint8_t modality_bits);
 
 // One value per scene content, least recently used dropped: FeatureCache for pre-processed
 // features, and the pipeline's per-scene screening embeddings (global mosaics).

@@ -105,6 +105,18 @@ TEST(FitYawTranslation, RecoversYawAndTranslationAndIgnoresTilt) {
   EXPECT_NEAR((*fit)(2, 2), 1.F, 1e-6);  // rotation about z only
 }
 
+// A minimal sample (two points) at yaws in every quadrant: the rotation's cosine and sine come
+// from the sums directly, with the sign of each.
+TEST(FitYawTranslation, TwoPointsGiveTheYawInEveryQuadrant) {
+  const std::vector<Eigen::Vector3f> src = {{0.5F, -0.2F, 0.F}, {-1.F, 2.F, 0.4F}};
+  for (const float yaw : {-3.1F, -1.7F, -0.2F, 0.F, 0.7F, 1.8F, 3.1F}) {
+    const Eigen::Matrix4f t = YawTranslationTransform(yaw, {-0.4F, 1.5F, 0.1F});
+    const auto fit = FitYawTranslation(src, TransformPoints(t, src));
+    ASSERT_TRUE(fit.has_value()) << yaw;
+    EXPECT_TRUE(fit->isApprox(t, 1e-5F)) << "yaw " << yaw << "\n" << *fit << "\n" << t;
+  }
+}
+
 TEST(InverseRigidTransform, ComposesToIdentity) {
   SyntheticRng rng(9);
   const Eigen::Matrix4f t = RandomRigidTransform(rng, 5.F);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <limits>
 #include <set>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -95,6 +96,77 @@ TEST_F(AlignmentPipelineTest, RepeatedScenesArePreprocessedOnce) {
   EXPECT_EQ(stats.misses, 2U);
   EXPECT_EQ(stats.hits, 2U);
   EXPECT_EQ(stats.entries, 2U);
+}
+
+// The answer of an Align call, every figure compared exactly.
+void ExpectSameAnswer(const AlignResult& a, const AlignResult& b) {
+  EXPECT_EQ(a.alignment_score, b.alignment_score);
+  EXPECT_EQ(a.overlapping, b.overlapping);
+  EXPECT_EQ(a.verified, b.verified);
+  EXPECT_EQ(a.coarse_transform, b.coarse_transform);
+  ASSERT_EQ(a.matches.size(), b.matches.size());
+  for (std::size_t i = 0; i < a.matches.size(); ++i) {
+    EXPECT_EQ(a.matches[i].src_id, b.matches[i].src_id);
+    ASSERT_EQ(a.matches[i].candidates.size(), b.matches[i].candidates.size());
+    for (std::size_t k = 0; k < a.matches[i].candidates.size(); ++k) {
+      EXPECT_EQ(a.matches[i].candidates[k].ref_id, b.matches[i].candidates[k].ref_id);
+      EXPECT_EQ(a.matches[i].candidates[k].score, b.matches[i].candidates[k].score);
+    }
+  }
+  ASSERT_EQ(a.assignment.size(), b.assignment.size());
+  for (std::size_t i = 0; i < a.assignment.size(); ++i) {
+    EXPECT_EQ(a.assignment[i].src_id, b.assignment[i].src_id);
+    EXPECT_EQ(a.assignment[i].ref_id, b.assignment[i].ref_id);
+  }
+}
+
+// Embeddings are kept per scene, origin and modalities: this (world-frame) model sees both
+// scenes about the source's centre, so a reference embedded for one source must not be reused
+// for another. Every warm answer equals a pipeline's without caches.
+TEST_F(AlignmentPipelineTest, CachedEmbeddingsGiveTheAnswerOfAPipelineWithoutCaches) {
+  PipelineConfig cold_config = Config();
+  cold_config.feature_cache_entries = 0;
+  auto cold = CreateAlignmentPipeline(cold_config);
+  auto warm = CreateAlignmentPipeline(Config());
+  ASSERT_TRUE(cold.ok() && warm.ok());
+  const SceneGraph& a = pair_->source;
+  const SceneGraph& b = pair_->reference;
+  AlignOptions psr;
+  psr.modalities = "P,S,R";
+  for (const auto& [src, ref, options] :
+       {std::tuple{&a, &b, AlignOptions{}}, std::tuple{&b, &a, AlignOptions{}},
+        std::tuple{&a, &b, psr}, std::tuple{&b, &b, AlignOptions{}},
+        std::tuple{&a, &b, AlignOptions{}}}) {
+    auto expected = (*cold)->Align(*src, *ref, options);
+    auto got = (*warm)->Align(*src, *ref, options);
+    ASSERT_TRUE(expected.ok() && got.ok());
+    ExpectSameAnswer(*got, *expected);
+  }
+}
+
+TEST_F(AlignmentPipelineTest, FingerprintReadsEveryByteAndTakesTheOwnersKeyWhenSet) {
+  const SceneGraph& scene = pair_->source;
+  const std::uint64_t key = ComputeSceneFingerprint(scene);
+  EXPECT_NE(key, 0U);
+  EXPECT_EQ(SceneFingerprint(scene), key);
+  // The last point of the last object (the hash's tail), a label, a relationship.
+  SceneGraph last_point = scene;
+  last_point.objects.back().points.xyz.back().z() += 0.001F;
+  EXPECT_NE(ComputeSceneFingerprint(last_point), key);
+  SceneGraph label = scene;
+  label.objects[1].label += "s";
+  EXPECT_NE(ComputeSceneFingerprint(label), key);
+  SceneGraph related = scene;
+  related.relationships.push_back({scene.objects[0].id, scene.objects[1].id, 3});
+  const std::uint64_t related_key = ComputeSceneFingerprint(related);
+  EXPECT_NE(related_key, key);
+  related.relationships.back().predicate = 4;
+  EXPECT_NE(ComputeSceneFingerprint(related), related_key);
+  // A key set by the scene's owner is taken as is; computing ignores it.
+  SceneGraph owned = scene;
+  owned.content_key = 42;
+  EXPECT_EQ(SceneFingerprint(owned), 42U);
+  EXPECT_EQ(ComputeSceneFingerprint(owned), key);
 }
 
 TEST_F(AlignmentPipelineTest, FingerprintChangesWhenAPointMoves) {
