@@ -426,14 +426,16 @@ class SgalignerPipeline final : public AlignmentPipeline {
     return usable;
   }
 
-  // The registration from an alignment, cheapest first: object-level ICP from the pose search's
-  // transform (verified pairs), else the paper's fit on descriptors of the top-K matches.
+  // The registration from an alignment: object-level ICP from the pose search's transform when
+  // the pair verified, else the paper's fit on descriptors of the top-K matches. A verified pose
+  // whose ICP the points reject is the answer too (not registered): the descriptor fit on the
+  // unverified ranking is the weaker hypothesis, and on the realistic validation split it placed
+  // none of the 10 such pairs among 200, at about a second each (docs/geometry.md).
   StatusOr<RegistrationResult> RegisterAligned(const SceneGraph& source,
                                                const SceneGraph& reference,
                                                const AlignResult& aligned,
                                                const RegisterOptions& options,
                                                const RegistrationConfig& config) const {
-    std::string why;
     if (aligned.verified) {
       const std::vector<ObjectMatch> pairs =
           RegistrationObjectPairs(aligned, options.align.assignment, options.align.top_k);
@@ -443,8 +445,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
           RegistrationResult r,
           RegisterFromPose(source, reference, pairs, aligned.coarse_transform, config, fit));
       r.matches_used = MatchesUsed(aligned, pairs);
-      if (r.success) return r;
-      why = r.failure_reason + "; ";
+      return r;
     }
     // The paper's path on the similarity ranking: every source's top-K candidates.
     AlignResult plain;
@@ -469,9 +470,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
                                      r.fitness, options.min_fitness);
       r.transform = Eigen::Matrix4f::Identity();
     }
-    r.verified = aligned.verified;
-    if (aligned.verified) r.coarse_transform = aligned.coarse_transform;
-    if (!r.success) r.failure_reason = why + r.failure_reason;
+    r.verified = false;
     return r;
   }
 
