@@ -73,10 +73,10 @@ std::string_view ChangeClassName(ChangeClass c);
 struct ChangeDetectionConfig {
   float agreement_tau = 0.05F;           // PointAgreement's truncation, (0, 1]
   float in_place_min_agreement = 0.5F;   // step a, (0, 1]
-  float moved_min_gain = 0.1F;           // step a: agreement gained by a small shift, [0, 1]
+  float moved_min_gain = 0.05F;          // step a: agreement gained by a small shift, [0, 1]
   float min_motion_translation = 0.05F;  // step a: the centre's displacement, >= 0
   float min_motion_rotation_deg = 10.F;  // step a: the turn, >= 0
-  float moved_min_agreement = 0.5F;      // step b, (0, 1]
+  float moved_min_agreement = 0.6F;      // step b, (0, 1]
   float moved_min_similarity = 0.5F;     // step b: the model's gate for pairs of other labels
   float max_motion = 3.F;                // step b: the farthest a centre is searched, > 0
   float max_size_ratio = 2.F;            // step b: larger / smaller bounding-box diagonal, >= 1

@@ -10,71 +10,13 @@
 
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/rigid_transform.h"
-#include "tests/support/synthetic_scenes.h"
+#include "tests/support/rescan_scenes.h"
 
 namespace sgalign {
 namespace {
 
-constexpr float kDensity = 900.F;  // points per m^2
-constexpr float kNoise = 0.003F;
-
 Eigen::Matrix4f Pose(float x, float y, float z, float yaw = 0.F) {
   return YawTranslationTransform(yaw, Eigen::Vector3f(x, y, z));
-}
-
-SceneObject Object(std::int32_t id, std::string label, std::vector<Eigen::Vector3f> points) {
-  SceneObject o;
-  o.id = id;
-  o.label = std::move(label);
-  o.points.xyz = std::move(points);
-  return o;
-}
-
-// The room in the reference frame; `rescan` applies the changes. Points sampled with `seed`.
-struct RoomChanges {
-  Eigen::Matrix4f moved_motion = Eigen::Matrix4f::Identity();  // of object 4, reference frame
-  bool rescan = false;
-};
-
-SceneGraph MakeRoom(const RoomChanges& changes, std::uint64_t seed) {
-  SyntheticRng rng(seed);
-  SceneGraph g;
-  g.scene_id = changes.rescan ? "rescan" : "reference";
-  g.objects.push_back(Object(
-      1, "floor", SamplePlanarPatch({0, 0, 0}, {6, 0, 0}, {0, 5, 0}, kDensity, kNoise, rng)));
-  g.objects.push_back(Object(
-      2, "wall", SamplePlanarPatch({0, 0, 0}, {6, 0, 0}, {0, 0, 2.5F}, kDensity, kNoise, rng)));
-  g.objects.push_back(Object(
-      3, "table",
-      SampleBoxSurface({1.4F, 0.8F, 0.75F}, Pose(1.5F, 3.F, 0.375F), kDensity, kNoise, rng)));
-  // The L-shaped object has no symmetry: its motion is determined.
-  std::vector<Eigen::Vector3f> l_shape = SampleLShapedObject(kDensity, kNoise, rng);
-  const Eigen::Matrix4f l_pose = Pose(4.F, 2.F, 0.45F, 0.3F);
-  const Eigen::Matrix4f l_where =
-      changes.rescan ? Eigen::Matrix4f(changes.moved_motion * l_pose) : l_pose;
-  g.objects.push_back(Object(4, "sofa", TransformPoints(l_where, l_shape)));
-  g.objects.push_back(Object(
-      5, "cabinet",
-      SampleBoxSurface({0.6F, 0.5F, 1.2F}, Pose(5.3F, 4.2F, 0.6F, 0.2F), kDensity, kNoise, rng)));
-  std::vector<Eigen::Vector3f> box =
-      SampleBoxSurface({0.4F, 0.3F, 0.35F}, Pose(2.5F, 1.F, 0.175F, 0.7F), kDensity, kNoise, rng);
-  if (!changes.rescan) g.objects.push_back(Object(6, "box", std::move(box)));  // removed
-  g.objects.push_back(Object(7, changes.rescan ? "cushion" : "pillow",
-                             SampleBoxSurface({0.45F, 0.45F, 0.15F}, Pose(1.2F, 3.1F, 0.825F, 0.4F),
-                                              kDensity, kNoise, rng)));
-  if (changes.rescan) {  // added: a bag on the floor
-    g.objects.push_back(Object(9, "bag",
-                               SampleBoxSurface({0.35F, 0.2F, 0.4F}, Pose(0.8F, 1.5F, 0.2F, 1.1F),
-                                                kDensity, kNoise, rng)));
-  }
-  return g;
-}
-
-// The rescan expressed in its own frame: points p_rescan = T^-1 p_reference.
-SceneGraph InOwnFrame(SceneGraph g, const Eigen::Matrix4f& rescan_to_reference) {
-  const Eigen::Matrix4f to_rescan = InverseRigidTransform(rescan_to_reference);
-  for (SceneObject& o : g.objects) o.points.xyz = TransformPoints(to_rescan, o.points.xyz);
-  return g;
 }
 
 struct Fixture {
@@ -85,15 +27,8 @@ struct Fixture {
 };
 
 Fixture MakeFixture() {
-  Fixture f;
-  // The sofa turned by 0.6 rad about its own centre and pushed 0.9 m.
-  const Eigen::Vector3f centre(4.F, 2.F, 0.45F);
-  f.motion = Pose(centre.x() - 0.7F, centre.y() + 0.55F, centre.z(), 0.6F) *
-             Pose(-centre.x(), -centre.y(), -centre.z());
-  f.reference = MakeRoom({}, 11);
-  f.truth = Pose(1.7F, -2.4F, 0.05F, 2.1F);
-  f.rescan = InOwnFrame(MakeRoom({f.motion, true}, 12), f.truth);
-  return f;
+  SyntheticRescan s = MakeSyntheticRescan(Pose(1.7F, -2.4F, 0.05F, 2.1F));
+  return {std::move(s.reference), std::move(s.rescan), s.rescan_to_reference, s.motion};
 }
 
 std::map<std::int32_t, const ObjectChange*> ByReference(const ChangeDetectionResult& r) {
@@ -164,8 +99,8 @@ TEST(ChangeDetectionTest, RefinesAnInexactRegistrationOnTheObjectsInPlace) {
   plain.refine_rounds = 0;
   auto unrefined = ClassifyObjectChanges(f.reference, f.rescan, off, {}, plain);
   ASSERT_TRUE(unrefined.ok());
-  EXPECT_LT(unrefined->counts.unchanged, 4) << unrefined->counts.moved << " moved, "
-                                            << unrefined->counts.removed << " removed";
+  EXPECT_LT(unrefined->counts.unchanged, 4)
+      << unrefined->counts.moved << " moved, " << unrefined->counts.removed << " removed";
 }
 
 TEST(ChangeDetectionTest, AMovedObjectOfAnotherLabelNeedsTheModelsSimilarity) {
@@ -191,10 +126,11 @@ TEST(ChangeDetectionTest, AMovedObjectOfAnotherLabelNeedsTheModelsSimilarity) {
 }
 
 TEST(ChangeDetectionTest, AnUnchangedRescanHasOnlyUnchangedObjects) {
-  const SceneGraph reference = MakeRoom({}, 21);
-  SceneGraph again = MakeRoom({}, 22);
+  const SceneGraph reference = MakeSyntheticRescanRoom(21);
   const Eigen::Matrix4f truth = Pose(-3.F, 1.F, 0.F, -1.2F);
-  auto r = ClassifyObjectChanges(reference, InOwnFrame(again, truth), truth, {}, {});
+  const SceneGraph again =
+      MovedSceneGraph(MakeSyntheticRescanRoom(22), InverseRigidTransform(truth));
+  auto r = ClassifyObjectChanges(reference, again, truth, {}, {});
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->counts.unchanged, static_cast<int>(reference.objects.size()));
   EXPECT_EQ(r->counts.moved + r->counts.removed + r->counts.added + r->counts.relabelled, 0);
