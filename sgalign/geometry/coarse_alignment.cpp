@@ -26,34 +26,81 @@ struct Consensus {
 // candidates with residual r < tau. Score() runs once per plausible minimal sample (thousands a
 // call), so the candidates are kept grouped by source in structure-of-arrays form and the
 // residuals compared squared: one loop over contiguous floats that the compiler vectorises.
+// Score()'s per-candidate loop: value[k] = w[k] * max(0, 1 - r^2 / tau^2) when r^2 < tau^2, else
+// -1, with r the residual of candidate k under the transform m (row-major 3x4). Per element and
+// without FMA, so every clone gives the same floats; GCC adds an AVX-512 clone chosen at load
+// time (16 candidates an instruction instead of 4).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+[[gnu::target_clones("avx512f", "default")]]
+#endif
+void ConsensusValues(const float* __restrict sx, const float* __restrict sy,
+                     const float* __restrict sz, const float* __restrict rx,
+                     const float* __restrict ry, const float* __restrict rz,
+                     const float* __restrict w, std::size_t n, const float* __restrict m,
+                     float tau2, float inv_tau2, float* __restrict value) {
+  for (std::size_t k = 0; k < n; ++k) {
+    const float dx = m[0] * sx[k] + m[1] * sy[k] + m[2] * sz[k] + m[3] - rx[k];
+    const float dy = m[4] * sx[k] + m[5] * sy[k] + m[6] * sz[k] + m[7] - ry[k];
+    const float dz = m[8] * sx[k] + m[9] * sy[k] + m[10] * sz[k] + m[11] - rz[k];
+    const float r2 = dx * dx + dy * dy + dz * dz;
+    const float u = 1.F - r2 * inv_tau2;
+    const float v = w[k] * (u > 0.F ? u : 0.F);
+    value[k] = r2 < tau2 ? v : -1.F;
+  }
+}
+
+// Score()'s per-group best: best[g] = max over the K ranks of value[r * groups + g] (values
+// are -1 or >= 0, so the order does not matter). An AVX-512 clone as for ConsensusValues.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+[[gnu::target_clones("avx512f", "default")]]
+#endif
+void GroupBest(const float* __restrict value, std::size_t ranks, std::size_t groups,
+               float* __restrict best) {
+  for (std::size_t g = 0; g < groups; ++g) best[g] = value[g];
+  for (std::size_t r = 1; r < ranks; ++r) {
+    const float* __restrict row = value + r * groups;
+    for (std::size_t g = 0; g < groups; ++g) best[g] = row[g] > best[g] ? row[g] : best[g];
+  }
+}
+
 class Scorer {
  public:
   Scorer(std::span<const Eigen::Vector3f> src, std::span<const Eigen::Vector3f> ref,
          std::span<const CandidateMatch> cand, float tau)
       : src_(src), ref_(ref), cand_(cand), tau_(tau), tau2_(tau * tau), inv_tau2_(1.F / (tau * tau)) {
     // Candidates grouped by source index (ascending; each group in candidate order), so
-    // consensus counts each source object once.
-    order_.resize(cand.size());
-    for (std::size_t i = 0; i < cand.size(); ++i) order_[i] = static_cast<int>(i);
-    std::stable_sort(order_.begin(), order_.end(),
-                     [&](int a, int b) { return cand[static_cast<std::size_t>(a)].src_index < cand[static_cast<std::size_t>(b)].src_index; });
-    const std::size_t n = cand.size();
-    for (auto* v : {&sx_, &sy_, &sz_, &rx_, &ry_, &rz_, &weight_}) v->resize(n);
+    // consensus counts each source object once. Laid out rank-major: the r-th candidate of
+    // group g at r * groups + g, groups with fewer candidates padded with NaN coordinates
+    // (never consistent), so that the best of each group is an elementwise maximum.
+    std::map<int, std::vector<int>> by_source;
+    for (std::size_t i = 0; i < cand.size(); ++i) by_source[cand[i].src_index].push_back(static_cast<int>(i));
+    groups_ = by_source.size();
+    ranks_ = 0;
+    for (const auto& [source, members] : by_source) ranks_ = std::max(ranks_, members.size());
+    const std::size_t n = ranks_ * groups_;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (auto* v : {&sx_, &sy_, &sz_, &rx_, &ry_, &rz_}) v->assign(n, nan);
+    weight_.assign(n, 0.F);
+    order_.assign(n, -1);
     value_.resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const CandidateMatch& c = cand[static_cast<std::size_t>(order_[k])];
-      const Eigen::Vector3f& a = src[static_cast<std::size_t>(c.src_index)];
-      const Eigen::Vector3f& b = ref[static_cast<std::size_t>(c.ref_index)];
-      sx_[k] = a.x();
-      sy_[k] = a.y();
-      sz_[k] = a.z();
-      rx_[k] = b.x();
-      ry_[k] = b.y();
-      rz_[k] = b.z();
-      weight_[k] = std::max(0.F, c.score);
-      if (k + 1 == n || cand[static_cast<std::size_t>(order_[k + 1])].src_index != c.src_index) {
-        group_end_.push_back(static_cast<int>(k + 1));
+    best_.resize(groups_);
+    std::size_t g = 0;
+    for (const auto& [source, members] : by_source) {
+      for (std::size_t r = 0; r < members.size(); ++r) {
+        const std::size_t k = r * groups_ + g;
+        const CandidateMatch& c = cand[static_cast<std::size_t>(members[r])];
+        const Eigen::Vector3f& a = src[static_cast<std::size_t>(c.src_index)];
+        const Eigen::Vector3f& b = ref[static_cast<std::size_t>(c.ref_index)];
+        sx_[k] = a.x();
+        sy_[k] = a.y();
+        sz_[k] = a.z();
+        rx_[k] = b.x();
+        ry_[k] = b.y();
+        rz_[k] = b.z();
+        weight_[k] = std::max(0.F, c.score);
+        order_[k] = members[r];
       }
+      ++g;
     }
   }
 
@@ -69,39 +116,17 @@ class Scorer {
   }
 
   Consensus Score(const Eigen::Matrix4f& t) const {
-    const float m00 = t(0, 0), m01 = t(0, 1), m02 = t(0, 2), t0 = t(0, 3);
-    const float m10 = t(1, 0), m11 = t(1, 1), m12 = t(1, 2), t1 = t(1, 3);
-    const float m20 = t(2, 0), m21 = t(2, 1), m22 = t(2, 2), t2 = t(2, 3);
-    const std::size_t n = sx_.size();
-    const float* __restrict sx = sx_.data();
-    const float* __restrict sy = sy_.data();
-    const float* __restrict sz = sz_.data();
-    const float* __restrict rx = rx_.data();
-    const float* __restrict ry = ry_.data();
-    const float* __restrict rz = rz_.data();
-    const float* __restrict w = weight_.data();
-    float* __restrict value = value_.data();
-    const float tau2 = tau2_;
-    const float inv_tau2 = inv_tau2_;
-    for (std::size_t k = 0; k < n; ++k) {
-      const float dx = m00 * sx[k] + m01 * sy[k] + m02 * sz[k] + t0 - rx[k];
-      const float dy = m10 * sx[k] + m11 * sy[k] + m12 * sz[k] + t1 - ry[k];
-      const float dz = m20 * sx[k] + m21 * sy[k] + m22 * sz[k] + t2 - rz[k];
-      const float r2 = dx * dx + dy * dy + dz * dz;
-      const float u = 1.F - r2 * inv_tau2;
-      const float v = w[k] * (u > 0.F ? u : 0.F);
-      value[k] = r2 < tau2 ? v : -1.F;
-    }
+    const float m[12] = {t(0, 0), t(0, 1), t(0, 2), t(0, 3), t(1, 0), t(1, 1),
+                         t(1, 2), t(1, 3), t(2, 0), t(2, 1), t(2, 2), t(2, 3)};
+    ConsensusValues(sx_.data(), sy_.data(), sz_.data(), rx_.data(), ry_.data(), rz_.data(),
+                    weight_.data(), sx_.size(), m, tau2_, inv_tau2_, value_.data());
+    GroupBest(value_.data(), ranks_, groups_, best_.data());
     Consensus c;
-    int begin = 0;
-    for (const int end : group_end_) {
-      float best = -1.F;
-      for (int k = begin; k < end; ++k) best = std::max(best, value[k]);
+    for (const float best : best_) {
       if (best >= 0.F) {
         ++c.sources;
         c.soft += static_cast<double>(best);
       }
-      begin = end;
     }
     return c;
   }
@@ -109,20 +134,19 @@ class Scorer {
   // For each source with a consistent candidate, the candidate with the smallest residual.
   std::vector<int> ClosestConsistent(const Eigen::Matrix4f& t) const {
     std::vector<int> out;
-    int begin = 0;
-    for (const int end : group_end_) {
+    for (std::size_t g = 0; g < groups_; ++g) {
       int best = -1;
       float best_r = tau_;
-      for (int k = begin; k < end; ++k) {
-        const int i = order_[static_cast<std::size_t>(k)];
-        const float r = Residual(t, i);
-        if (r < best_r) {
-          best_r = r;
+      for (std::size_t r = 0; r < ranks_; ++r) {
+        const int i = order_[r * groups_ + g];
+        if (i < 0) continue;
+        const float residual = Residual(t, i);
+        if (residual < best_r) {
+          best_r = residual;
           best = i;
         }
       }
       if (best >= 0) out.push_back(best);
-      begin = end;
     }
     std::sort(out.begin(), out.end());
     return out;
@@ -138,10 +162,13 @@ class Scorer {
   float tau_;
   float tau2_;
   float inv_tau2_;
-  std::vector<int> order_;      // grouped position -> candidate index
-  std::vector<int> group_end_;  // per source group, one past its last grouped position
-  std::vector<float> sx_, sy_, sz_, rx_, ry_, rz_, weight_;  // by grouped position
-  mutable std::vector<float> value_;  // Score()'s per-candidate values (one Scorer per call)
+  std::size_t groups_ = 0;  // source objects with candidates
+  std::size_t ranks_ = 0;   // the most candidates of one source
+  std::vector<int> order_;  // rank-major position -> candidate index (-1: padding)
+  std::vector<float> sx_, sy_, sz_, rx_, ry_, rz_, weight_;  // by rank-major position
+  // Score()'s scratch (one Scorer per call): per position, per group.
+  mutable std::vector<float> value_;
+  mutable std::vector<float> best_;
 };
 
 std::optional<Eigen::Matrix4f> FitModel(const Scorer& s, std::span<const int> idx, CoarseModel model) {
@@ -190,9 +217,36 @@ bool SampleIsPlausible(const Scorer& s, std::span<const int> idx, const Verifica
   return true;
 }
 
+// PairPreTest's loop: plausible[b] for every b in (a, n). Branch-free (& rather than &&) so that
+// it vectorises; the same comparisons as SampleIsPlausible, and an AVX-512 clone as for
+// ConsensusValues.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+[[gnu::target_clones("avx512f", "default")]]
+#endif
+void PlausibleSecondMatches(const float* __restrict sx, const float* __restrict sy,
+                            const float* __restrict sz, const float* __restrict rx,
+                            const float* __restrict ry, const float* __restrict rz,
+                            const int* __restrict si, const int* __restrict ri, std::size_t a,
+                            std::size_t n, float slack, float min_separation,
+                            char* __restrict plausible) {
+  const float ax = sx[a], ay = sy[a], az = sz[a];
+  const float bx = rx[a], by = ry[a], bz = rz[a];
+  const int as = si[a], ar = ri[a];
+  for (std::size_t b = a + 1; b < n; ++b) {
+    const float dsx = ax - sx[b], dsy = ay - sy[b], dsz = az - sz[b];
+    const float drx = bx - rx[b], dry = by - ry[b], drz = bz - rz[b];
+    const float hs = std::sqrt(dsx * dsx + dsy * dsy);
+    const float hr = std::sqrt(drx * drx + dry * dry);
+    const int distinct = static_cast<int>(si[b] != as) & static_cast<int>(ri[b] != ar);
+    const int rigid = static_cast<int>(std::abs(hs - hr) < slack) &
+                      static_cast<int>(std::abs(dsz - drz) < slack);
+    plausible[b] = static_cast<char>(distinct & rigid & static_cast<int>(!(hs < min_separation)));
+  }
+}
+
 // SampleIsPlausible for the 4-DoF model's 2-match samples (a, b) of every b > a, in one loop
-// over contiguous coordinates (vectorised): plausible[b] = 1 when (a, b) passes. The same tests
-// and arithmetic, so the same samples pass.
+// over contiguous coordinates (PlausibleSecondMatches): plausible[b] = 1 when (a, b) passes. The
+// same tests and arithmetic, so the same samples pass.
 class PairPreTest {
  public:
   PairPreTest(const Scorer& s, std::int64_t n, const VerificationConfig& cfg)
@@ -217,32 +271,9 @@ class PairPreTest {
 
   const std::vector<char>& With(int a) {
     const auto ua = static_cast<std::size_t>(a);
-    const float ax = sx_[ua], ay = sy_[ua], az = sz_[ua];
-    const float bx = rx_[ua], by = ry_[ua], bz = rz_[ua];
-    const int as = src_index_[ua], ar = ref_index_[ua];
-    const float slack = slack_, min_separation = min_separation_;
-    // Local restrict pointers: stores through char would otherwise alias every member.
-    const float* __restrict sx = sx_.data();
-    const float* __restrict sy = sy_.data();
-    const float* __restrict sz = sz_.data();
-    const float* __restrict rx = rx_.data();
-    const float* __restrict ry = ry_.data();
-    const float* __restrict rz = rz_.data();
-    const int* __restrict si = src_index_.data();
-    const int* __restrict ri = ref_index_.data();
-    char* __restrict plausible = plausible_.data();
-    const std::size_t n = sx_.size();
-    for (std::size_t b = ua + 1; b < n; ++b) {
-      const float dsx = ax - sx[b], dsy = ay - sy[b], dsz = az - sz[b];
-      const float drx = bx - rx[b], dry = by - ry[b], drz = bz - rz[b];
-      const float hs = std::sqrt(dsx * dsx + dsy * dsy);
-      const float hr = std::sqrt(drx * drx + dry * dry);
-      // & rather than &&: no branches, so the loop vectorises.
-      const int distinct = static_cast<int>(si[b] != as) & static_cast<int>(ri[b] != ar);
-      const int rigid = static_cast<int>(std::abs(hs - hr) < slack) &
-                        static_cast<int>(std::abs(dsz - drz) < slack);
-      plausible[b] = static_cast<char>(distinct & rigid & static_cast<int>(!(hs < min_separation)));
-    }
+    PlausibleSecondMatches(sx_.data(), sy_.data(), sz_.data(), rx_.data(), ry_.data(), rz_.data(),
+                           src_index_.data(), ref_index_.data(), ua, sx_.size(), slack_,
+                           min_separation_, plausible_.data());
     return plausible_;
   }
 

@@ -18,16 +18,28 @@ RowMatrixXf CosineSimilarity(const RowMatrixXf& a, const RowMatrixXf& b) {
   return NormalisedRows(a) * NormalisedRows(b).transpose();
 }
 
+namespace {
+// Rounding can put the cosine of two equal rows a few ulps above 1; clamped, so that a
+// similarity floor of 1 means "nothing is similar enough".
+RowMatrixXf ClampedCosines(const RowMatrixXf& m) { return m.cwiseMax(-1.F).cwiseMin(1.F); }
+}  // namespace
+
+SimilarityRows MakeSimilarityRows(const RowMatrixXf& embeddings) {
+  SimilarityRows out;
+  out.normalised = NormalisedRows(embeddings);
+  out.self = ClampedCosines(out.normalised * out.normalised.transpose());
+  return out;
+}
+
+PairSimilarity ComputePairSimilarity(const SimilarityRows& src, const SimilarityRows& ref) {
+  return {ClampedCosines(src.normalised * ref.normalised.transpose()), src.self};
+}
+
 PairSimilarity ComputePairSimilarity(const RowMatrixXf& src_embeddings,
                                      const RowMatrixXf& ref_embeddings) {
   const RowMatrixXf src = NormalisedRows(src_embeddings);
   const RowMatrixXf ref = NormalisedRows(ref_embeddings);
-  // Rounding can put the cosine of two equal rows a few ulps above 1; clamped, so that a
-  // similarity floor of 1 means "nothing is similar enough".
-  const auto cosine = [](const RowMatrixXf& m) -> RowMatrixXf {
-    return m.cwiseMax(-1.F).cwiseMin(1.F);
-  };
-  return {cosine(src * ref.transpose()), cosine(src * src.transpose())};
+  return {ClampedCosines(src * ref.transpose()), ClampedCosines(src * src.transpose())};
 }
 
 std::vector<NodeMatch> TopKMatches(const PairSimilarity& sim,

@@ -29,6 +29,16 @@ struct PairSimilarity {
 PairSimilarity ComputePairSimilarity(const RowMatrixXf& src_embeddings,
                                      const RowMatrixXf& ref_embeddings);
 
+// One scene's side of the similarities, computed once per scene where a scene is in many pairs:
+// its rows L2-normalised, and their cosines with one another (src_src when it is the source).
+struct SimilarityRows {
+  RowMatrixXf normalised;
+  RowMatrixXf self;
+};
+SimilarityRows MakeSimilarityRows(const RowMatrixXf& embeddings);
+// The same as ComputePairSimilarity on the two scenes' embeddings.
+PairSimilarity ComputePairSimilarity(const SimilarityRows& src, const SimilarityRows& ref);
+
 // For each source row: its best k reference candidates (best first) and whether its best
 // candidate over the union of both graphs (minus itself) lies in the source graph.
 std::vector<NodeMatch> TopKMatches(const PairSimilarity& sim,

@@ -198,10 +198,11 @@ class SceneDescriptors {
   mutable ObjectFeatures kept_;  // guarded by mutex_
 };
 
-// What Align needs of one scene after its features: the joint embedding
-// (model::SceneEmbeddings::joint) and the objects' radii (ObjectRadii, for the verification).
+// What Align needs of one scene after its features: its side of the similarities (the joint
+// embedding's rows normalised, and their cosines with one another) and the objects' radii
+// (ObjectRadii, for the verification).
 struct EmbeddedScene {
-  RowMatrixXf joint;
+  SimilarityRows rows;
   std::vector<float> radii;
 };
 
@@ -275,7 +276,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
     result.embed_ms = MillisecondsSince(start);
 
     const Clock::time_point match_start = Clock::now();
-    const PairSimilarity sim = ComputePairSimilarity(src_emb->joint, ref_emb->joint);
+    const PairSimilarity sim = ComputePairSimilarity(src_emb->rows, ref_emb->rows);
     result.matches = TopKMatches(sim, src->object_ids, ref->object_ids, options.top_k);
     result.trace.similarity_matches = result.matches;
     result.alignment_score = AlignmentScore(result.matches, ref->num_objects());
@@ -579,7 +580,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
     return std::shared_ptr<const SceneFeatures>(shared);
   }
 
-  // A scene's joint embedding about `origin` and its objects' radii, kept by content, origin and
+  // A scene's similarity rows about `origin` and its objects' radii, kept by content, origin and
   // modalities: the invariant model's origin is always zero, so a scene is embedded once for
   // every pair it is in; a world-frame model's reference rows depend on the source's centre, so
   // they are reused only for the same source.
@@ -593,7 +594,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
     model::SceneEmbeddings emb;
     SGALIGN_RETURN_IF_ERROR(model_->Embed(features, origin, modalities, &emb).WithContext(role));
     auto shared = std::make_shared<const EmbeddedScene>(
-        EmbeddedScene{std::move(emb.joint), ObjectRadii(features)});
+        EmbeddedScene{MakeSimilarityRows(emb.joint), ObjectRadii(features)});
     embedding_cache_.Insert(embedding_key, shared);
     return std::shared_ptr<const EmbeddedScene>(shared);
   }
