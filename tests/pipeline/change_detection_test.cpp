@@ -103,6 +103,35 @@ TEST(ChangeDetectionTest, RefinesAnInexactRegistrationOnTheObjectsInPlace) {
       << unrefined->counts.moved << " moved, " << unrefined->counts.removed << " removed";
 }
 
+TEST(ChangeDetectionTest, ARegistrationBiasedByTheMovedObjectIsRefined) {
+  // The rescan registered by the mean offset of the centres of same-label objects, the moved one
+  // included (as a naive registration would): off by about a fifth of that object's push.
+  Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
+  t.block<3, 1>(0, 3) = Eigen::Vector3f(1.5F, -2.F, 0.1F);
+  const SyntheticRescan s =
+      MakeSyntheticRescan(t, 11, 12, Eigen::Vector3f(-0.25F, 0.15F, 0.F), 0.3F);
+  Eigen::Vector3f offset = Eigen::Vector3f::Zero();
+  int pairs = 0;
+  for (const SceneObject& a : s.rescan.objects) {
+    for (const SceneObject& b : s.reference.objects) {
+      if (a.label != b.label) continue;
+      offset += Centroid(b.points.xyz) - Centroid(a.points.xyz);
+      ++pairs;
+    }
+  }
+  Eigen::Matrix4f biased = Eigen::Matrix4f::Identity();
+  biased.block<3, 1>(0, 3) = offset / static_cast<float>(pairs);
+  ASSERT_GT(RelativeTranslationErrorCm(biased, t), 3.0);
+  auto r = ClassifyObjectChanges(s.reference, s.rescan, biased, {}, {});
+  ASSERT_TRUE(r.ok());
+  EXPECT_LT(RelativeTranslationErrorCm(r->transform, t), 1.5);
+  EXPECT_EQ(r->counts.unchanged, 4);
+  EXPECT_EQ(r->counts.moved, 1);
+  EXPECT_EQ(r->counts.removed, 1);
+  EXPECT_EQ(r->counts.added, 1);
+  EXPECT_EQ(r->counts.relabelled, 1);
+}
+
 TEST(ChangeDetectionTest, AMovedObjectOfAnotherLabelNeedsTheModelsSimilarity) {
   Fixture f = MakeFixture();
   for (SceneObject& o : f.rescan.objects) {

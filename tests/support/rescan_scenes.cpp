@@ -75,12 +75,13 @@ SceneGraph MovedSceneGraph(SceneGraph graph, const Eigen::Matrix4f& transform) {
 SceneGraph MakeSyntheticRescanRoom(std::uint64_t seed) { return MakeRoom({}, seed); }
 
 SyntheticRescan MakeSyntheticRescan(const Eigen::Matrix4f& rescan_to_reference,
-                                    std::uint64_t reference_seed, std::uint64_t rescan_seed) {
+                                    std::uint64_t reference_seed, std::uint64_t rescan_seed,
+                                    const Eigen::Vector3f& shift, float yaw) {
   SyntheticRescan f;
-  // The sofa turned by 0.6 rad about its own centre and pushed 0.9 m.
+  // The sofa turned about its own centre and pushed.
   f.moved_centre = Eigen::Vector3f(4.F, 2.F, 0.45F);
   const Eigen::Vector3f& centre = f.moved_centre;
-  f.motion = Pose(centre.x() - 0.7F, centre.y() + 0.55F, centre.z(), 0.6F) *
+  f.motion = Pose(centre.x() + shift.x(), centre.y() + shift.y(), centre.z() + shift.z(), yaw) *
              Pose(-centre.x(), -centre.y(), -centre.z());
   f.reference = MakeRoom({}, reference_seed);
   f.rescan_to_reference = rescan_to_reference;

@@ -22,10 +22,12 @@ struct SyntheticRescan {
   Eigen::Vector3f moved_centre = Eigen::Vector3f::Zero();  // object 4's centre before
 };
 
-// The rescan expressed by `rescan_to_reference` (p_reference = T p_rescan).
-SyntheticRescan MakeSyntheticRescan(const Eigen::Matrix4f& rescan_to_reference,
-                                    std::uint64_t reference_seed = 11,
-                                    std::uint64_t rescan_seed = 12);
+// The rescan expressed by `rescan_to_reference` (p_reference = T p_rescan); object 4 is turned
+// by `yaw` (radians) about its centre and pushed by `shift` (metres, the reference frame).
+SyntheticRescan MakeSyntheticRescan(
+    const Eigen::Matrix4f& rescan_to_reference, std::uint64_t reference_seed = 11,
+    std::uint64_t rescan_seed = 12,
+    const Eigen::Vector3f& shift = Eigen::Vector3f(-0.7F, 0.55F, 0.F), float yaw = 0.6F);
 
 // The room of the reference scan (no change), sampled with `seed`, in the reference frame.
 SceneGraph MakeSyntheticRescanRoom(std::uint64_t seed);
