@@ -7,6 +7,7 @@
 #include <set>
 #include <tuple>
 
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/geometry/voxel_downsample.h"
 
 namespace sgalign {
@@ -107,6 +108,20 @@ bool Near(const PlacedExtent& a, const PlacedExtent& b, float margin) {
   return true;
 }
 
+// The share of (at most 256 of) the smaller object's points within `distance` of the other's.
+// Objects without points (graph-only scenes) share everything once their boxes meet.
+float SharedShare(const SceneObject& a, const SceneObject& b, float distance) {
+  const SceneObject& small = a.points.size() <= b.points.size() ? a : b;
+  const SceneObject& large = &small == &a ? b : a;
+  if (small.points.empty() || large.points.empty()) return 1.F;
+  const PointKdTree tree(large.points.xyz);
+  const std::vector<Eigen::Vector3f> probe = SpreadSubsample(small.points.xyz, 256);
+  const float d2 = distance * distance;
+  int near = 0;
+  for (const Eigen::Vector3f& p : probe) near += tree.NearestWithin(p, d2) ? 1 : 0;
+  return static_cast<float>(near) / static_cast<float>(probe.size());
+}
+
 }  // namespace
 
 StatusOr<MosaicMap> BuildMosaicMap(std::span<const SceneGraph* const> scenes,
@@ -119,6 +134,9 @@ StatusOr<MosaicMap> BuildMosaicMap(std::span<const SceneGraph* const> scenes,
   if (!(std::isfinite(config.fuse_distance) && config.fuse_distance > 0.F)) {
     return InvalidArgument("mosaic map: fuse_distance {} must be a finite number > 0 (metres)",
                            config.fuse_distance);
+  }
+  if (!(config.min_shared >= 0.F && config.min_shared <= 1.F)) {
+    return InvalidArgument("mosaic map: min_shared {} must be in [0, 1]", config.min_shared);
   }
   if (!(std::isfinite(config.fused_voxel) && config.fused_voxel >= 0.F)) {
     return InvalidArgument("mosaic map: fused_voxel {} must be a finite number >= 0 (metres)",
@@ -183,6 +201,12 @@ StatusOr<MosaicMap> BuildMosaicMap(std::span<const SceneGraph* const> scenes,
         const auto& ea = extents[static_cast<std::size_t>(a->second)];
         const auto& eb = extents[static_cast<std::size_t>(b->second)];
         if (!ea || !eb || !Near(*ea, *eb, config.fuse_distance)) continue;
+        const SceneObject& oa = placed_objects[static_cast<std::size_t>(a->second)];
+        const SceneObject& ob = placed_objects[static_cast<std::size_t>(b->second)];
+        if (config.same_label && oa.label != ob.label) continue;
+        if (SharedShare(oa, ob, config.fuse_distance) < config.min_shared) {
+          continue;
+        }
         candidates.push_back({c.score, a->second, b->second});
       }
     }

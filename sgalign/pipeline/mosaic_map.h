@@ -5,9 +5,14 @@
 // Fusion: an object seen by several scenes becomes one map object. Two objects are fused when a
 // kept edge of the mosaic matched them (its registration's matches_used: the best candidate of
 // each source object, only the candidates consistent with the verified transform when the edge
-// was verified) and, with both scenes placed by the mosaic's poses, the axis-aligned boxes of
-// their placed points, each grown by `fuse_distance`, intersect (boxes, not centres: two partial
-// views of one wall or floor have centres metres apart, but their extents meet). The matches are
+// was verified) and, with both scenes placed by the mosaic's poses, they share surface: at least
+// `min_shared` of the smaller object's points (256 of them, spread) lie within `fuse_distance`
+// of the other's (points, not centres: two partial views of one wall have centres metres apart;
+// and not boxes alone: two walls meeting at a corner have boxes that touch). A cheap test first:
+// their axis-aligned boxes, grown by `fuse_distance`, must intersect. Two views of one object
+// that share no surface (two ends of a long wall) stay two map objects. With `same_label` (the
+// default) the two must also carry the same label: a match between touching objects (a pillow and
+// the bed it lies on) shares surface too. The matches are
 // taken best score first; a match that would put two objects of one scene into one map object is
 // skipped, so every map object has at most one member per scene. A fused object takes the label,
 // attributes and metadata of its member with the most points, and the union of the members' points
@@ -23,7 +28,8 @@
 //
 // Errors (INVALID_ARGUMENT): poses.size() != scenes.size(), a null scene, a non-finite pose, an
 // edge index outside the scenes, fuse_distance or fused_voxel not finite and > 0 (fused_voxel may
-// be 0: no downsampling); FAILED_PRECONDITION when no scene is placed. Pure function; thread-safe.
+// be 0: no downsampling), min_shared outside [0, 1]; FAILED_PRECONDITION when no scene is placed.
+// Pure function; thread-safe.
 #pragma once
 
 #include <cstdint>
@@ -40,7 +46,9 @@
 namespace sgalign {
 
 struct MosaicMapConfig {
-  float fuse_distance = 0.3F;  // metres each placed box grows by before they must intersect
+  float fuse_distance = 0.1F;  // metres between a point of one and the other object's points
+  float min_shared = 0.2F;     // share of the smaller object's points that must lie that close
+  bool same_label = true;      // and the two must carry the same label
   float fused_voxel = 0.02F;   // metres; 0 = keep every point of every member
 };
 

@@ -79,9 +79,9 @@ class LocalizationTest : public ::testing::Test {
     return pair;
   }
 
-  static RegisterOptions Options() {
-    RegisterOptions o;
-    o.align.modalities = "A";
+  static LocalizeOptions Options() {
+    LocalizeOptions o;
+    o.registration.align.modalities = "A";
     return o;
   }
 
@@ -109,6 +109,13 @@ TEST_F(LocalizationTest, ALocalScanGetsItsPoseInTheWholeRoomAndTrueMatches) {
   EXPECT_TRUE(r->alignment.verified);
   EXPECT_EQ(r->map_objects, static_cast<int>(pair.reference.objects.size()));
   EXPECT_EQ(r->scan_objects, static_cast<int>(r->alignment.matches.size()));
+  EXPECT_EQ(r->alignment.matches.front().candidates.size(), 2U);  // the registration's K
+  LocalizeOptions ranked = Options();
+  ranked.top_k = 5;
+  auto five = Localize(*pipeline_, pair.source, pair.reference, ranked);
+  ASSERT_TRUE(five.ok());
+  EXPECT_EQ(five->alignment.matches.front().candidates.size(), 5U);
+  EXPECT_EQ(five->registration.matches_used.size(), r->registration.matches_used.size());
   int correct = 0;
   for (const NodeMatch& m : r->alignment.matches) {
     ASSERT_FALSE(m.candidates.empty());
@@ -125,12 +132,16 @@ TEST_F(LocalizationTest, ALocalScanGetsItsPoseInTheWholeRoomAndTrueMatches) {
 
 TEST_F(LocalizationTest, BadOptionsAreInvalidArgument) {
   const SyntheticPair pair = Cut(0.4F, 0.F, 4);
-  RegisterOptions o = Options();
-  o.min_fitness = 2.F;
+  LocalizeOptions o = Options();
+  o.registration.min_fitness = 2.F;
   EXPECT_EQ(Localize(*pipeline_, pair.source, pair.reference, o).status().code(),
             StatusCode::kInvalidArgument);
   o = Options();
-  o.align.top_k = 0;
+  o.registration.align.top_k = 0;
+  EXPECT_EQ(Localize(*pipeline_, pair.source, pair.reference, o).status().code(),
+            StatusCode::kInvalidArgument);
+  o = Options();
+  o.top_k = -1;
   EXPECT_EQ(Localize(*pipeline_, pair.source, pair.reference, o).status().code(),
             StatusCode::kInvalidArgument);
 }
@@ -240,6 +251,33 @@ TEST_F(LocalizationTest, MosaicMapKeepsApartMatchesThatTheirPosesContradict) {
   built = BuildMosaicMap(scenes, m.poses, m.edges);
   ASSERT_TRUE(built.ok());
   EXPECT_EQ(built->map.objects.size(), m.pair.reference.objects.size());
+}
+
+TEST_F(LocalizationTest, MosaicMapFusesOnlyMatchesOfOneLabelThatShareSurface) {
+  TwoSceneMosaic m = MakeMosaic(Cut(0.6F, 0.35F, 5));
+  const SceneGraph* scenes[] = {&m.pair.source, &m.pair.reference};
+  auto all = BuildMosaicMap(scenes, m.poses, m.edges);
+  ASSERT_TRUE(all.ok());
+  // Another label on one side of the first match: that pair stays two map objects.
+  SceneObject* relabelled = m.pair.reference.FindObject(m.pair.anchors[0].second);
+  ASSERT_NE(relabelled, nullptr);
+  relabelled->label += "-other";
+  auto by_label = BuildMosaicMap(scenes, m.poses, m.edges);
+  ASSERT_TRUE(by_label.ok());
+  EXPECT_EQ(by_label->fused_objects, all->fused_objects - 1);
+  MosaicMapConfig any_label;
+  any_label.same_label = false;
+  auto ignored = BuildMosaicMap(scenes, m.poses, m.edges, any_label);
+  ASSERT_TRUE(ignored.ok());
+  EXPECT_EQ(ignored->fused_objects, all->fused_objects);
+  // A's pose 1 m too high: the grown boxes of its walls still meet B's, but the walls share only
+  // part of their surface (and floors and furniture none), below a strict share of 0.9.
+  m.poses[0]->col(3).head<3>() += Eigen::Vector3f(0.F, 0.F, 1.F);
+  MosaicMapConfig strict;
+  strict.min_shared = 0.9F;
+  auto apart = BuildMosaicMap(scenes, m.poses, m.edges, strict);
+  ASSERT_TRUE(apart.ok());
+  EXPECT_LT(apart->fused_objects, by_label->fused_objects);
 }
 
 TEST_F(LocalizationTest, MosaicMapNeverFusesTwoObjectsOfOneScene) {
