@@ -1,9 +1,10 @@
-// Localize jobs end to end: a real server (AlignmentServer over the embedded backend, gRPC and
-// REST on loopback) with the real pipeline and a randomly initialised model. Every object of the
-// constructed room gets an attribute word of its own, so the attribute modality alone identifies
-// it and the answers can be checked against the known poses: a cut of the room localised in the
-// whole room (SubmitJob, the synchronous Localize RPC, POST /v1/localize), in the map of a
-// mosaic job of two overlapping cuts, and the bad requests.
+// Localize jobs end to end: a real server (AlignmentServer over the embedded backend, or over
+// Redis as tests/service/redis runs this suite; gRPC and REST on loopback) with the real pipeline
+// and a randomly initialised model. Every object of the constructed room gets an attribute word of
+// its own, so the attribute modality alone identifies it and the answers can be checked against the
+// known poses: a cut of the room localised in the whole room (SubmitJob, the synchronous Localize
+// RPC, POST /v1/localize), in the map of a mosaic job of two overlapping cuts, and the bad
+// requests.
 #include <filesystem>
 #include <map>
 #include <string>
@@ -21,6 +22,7 @@
 #include "sgalign/model/random_init.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
+#include "tests/service/server_fixture.h"
 #include "tests/support/synthetic_scenes.h"
 
 // After Eigen: glibc's <resolv.h>, which httplib includes, defines the macro _res.
@@ -80,7 +82,8 @@ class LocalizeE2eTest : public ::testing::Test {
     auto pipeline = CreateAlignmentPipeline(config);
     ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
     pipeline_ = std::move(pipeline).value();
-    backend_ = std::make_unique<ServiceBackend>(NewEmbeddedBackend());
+    // Embedded, or Redis where tests/service/redis runs this suite (redis_server_e2e_backend.cpp).
+    backend_ = std::make_unique<ServiceBackend>(testing::MakeServerBackend({}));
     AlignmentServerOptions options;
     options.grpc = {"127.0.0.1", 0};
     options.rest = ListenAddress{"127.0.0.1", 0};
