@@ -14,6 +14,8 @@ void AddAlignCommand(CLI::App& app, int* exit_code);     // align SOURCE REFEREN
 void AddOverlapCommand(CLI::App& app, int* exit_code);   // overlap SOURCE REFERENCE
 void AddRegisterCommand(CLI::App& app, int* exit_code);  // register SOURCE REFERENCE
 void AddMosaicCommand(CLI::App& app, int* exit_code);    // mosaic SCENE... [--ply OUT]
+void AddChangesCommand(CLI::App& app, int* exit_code);   // changes REFERENCE RESCAN
+void AddLocalizeCommand(CLI::App& app, int* exit_code);  // localize SCAN MAP|job:<id>
 void AddJobsCommand(CLI::App& app, int* exit_code);      // jobs get|wait|cancel|list
 
 }  // namespace sgalign::cli

@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   sgalign::cli::AddOverlapCommand(app, &exit_code);
   sgalign::cli::AddRegisterCommand(app, &exit_code);
   sgalign::cli::AddMosaicCommand(app, &exit_code);
+  sgalign::cli::AddChangesCommand(app, &exit_code);
+  sgalign::cli::AddLocalizeCommand(app, &exit_code);
   sgalign::cli::AddJobsCommand(app, &exit_code);
   try {
     app.parse(argc, argv);

@@ -112,7 +112,8 @@ paths:
         schema:
           type: string
           example: mosaic
-        description: 'only jobs of this kind: align, overlap, register, mosaic (or JOB_KIND_*)'
+        description: 'only jobs of this kind: align, overlap, register, mosaic, localize, changes (or
+          JOB_KIND_*)'
       - name: page_size
         in: query
         required: false
@@ -346,6 +347,72 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/RegistrationResult'
+        default:
+          $ref: '#/components/responses/Error'
+      security:
+      - {}
+      - bearer: []
+  /v1/localize:
+    post:
+      summary: A local scan's pose in a prior map (a scene or a finished mosaic), synchronously
+      operationId: Localize
+      tags:
+      - SceneAlignment
+      parameters:
+      - name: timeout
+        in: query
+        required: false
+        schema:
+          type: string
+          example: 30s
+        description: how long the call may take, a duration like 30s or 0.5s
+      requestBody:
+        required: false
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/LocalizeJob'
+        description: 'sgalign.v1.LocalizeJob in the proto JSON mapping (an empty body: every field unset)'
+      responses:
+        '200':
+          description: sgalign.v1.LocalizeResult
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/LocalizeResult'
+        default:
+          $ref: '#/components/responses/Error'
+      security:
+      - {}
+      - bearer: []
+  /v1/changes:
+    post:
+      summary: Change detection of a rescan against its reference scan, synchronously
+      operationId: DetectChanges
+      tags:
+      - SceneAlignment
+      parameters:
+      - name: timeout
+        in: query
+        required: false
+        schema:
+          type: string
+          example: 30s
+        description: how long the call may take, a duration like 30s or 0.5s
+      requestBody:
+        required: false
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ChangesJob'
+        description: 'sgalign.v1.ChangesJob in the proto JSON mapping (an empty body: every field unset)'
+      responses:
+        '200':
+          description: sgalign.v1.ChangesResult
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ChangesResult'
         default:
           $ref: '#/components/responses/Error'
       security:
@@ -597,6 +664,99 @@ components:
       properties:
         jobId:
           type: string
+    ChangeClass:
+      type: string
+      enum:
+      - CHANGE_CLASS_UNSPECIFIED
+      - CHANGE_CLASS_UNCHANGED
+      - CHANGE_CLASS_MOVED
+      - CHANGE_CLASS_REMOVED
+      - CHANGE_CLASS_ADDED
+      - CHANGE_CLASS_RELABELLED
+    ChangeCounts:
+      type: object
+      additionalProperties: false
+      properties:
+        unchanged:
+          type: integer
+          format: int32
+        moved:
+          type: integer
+          format: int32
+        removed:
+          type: integer
+          format: int32
+        added:
+          type: integer
+          format: int32
+        relabelled:
+          type: integer
+          format: int32
+    ChangeDetectionOptions:
+      type: object
+      additionalProperties: false
+      properties:
+        registration:
+          $ref: '#/components/schemas/RegisterOptions'
+        agreementTau:
+          type: number
+          format: float
+        inPlaceMinAgreement:
+          type: number
+          format: float
+        movedMinGain:
+          type: number
+          format: float
+        minMotionTranslation:
+          type: number
+          format: float
+        minMotionRotationDeg:
+          type: number
+          format: float
+        movedMinAgreement:
+          type: number
+          format: float
+        movedMinSimilarity:
+          type: number
+          format: float
+        maxMotion:
+          type: number
+          format: float
+        refineRounds:
+          type: integer
+          format: int32
+    ChangesJob:
+      type: object
+      additionalProperties: false
+      properties:
+        reference:
+          $ref: '#/components/schemas/SceneInput'
+        rescan:
+          $ref: '#/components/schemas/SceneInput'
+        options:
+          $ref: '#/components/schemas/ChangeDetectionOptions'
+    ChangesResult:
+      type: object
+      additionalProperties: false
+      properties:
+        registered:
+          type: boolean
+        registration:
+          $ref: '#/components/schemas/RegistrationResult'
+        transform:
+          $ref: '#/components/schemas/Transform'
+        objects:
+          type: array
+          items:
+            $ref: '#/components/schemas/ObjectChange'
+        counts:
+          $ref: '#/components/schemas/ChangeCounts'
+        registerMs:
+          type: number
+          format: double
+        classifyMs:
+          type: number
+          format: double
     EdgeResidual:
       type: object
       additionalProperties: false
@@ -713,6 +873,8 @@ components:
       - JOB_KIND_OVERLAP
       - JOB_KIND_REGISTER
       - JOB_KIND_MOSAIC
+      - JOB_KIND_LOCALIZE
+      - JOB_KIND_CHANGES
     JobProgress:
       type: object
       additionalProperties: false
@@ -735,7 +897,11 @@ components:
           $ref: '#/components/schemas/RegistrationResult'
         mosaic:
           $ref: '#/components/schemas/MosaicResult'
-      description: at most one of align, overlap, registration, mosaic (kind)
+        localize:
+          $ref: '#/components/schemas/LocalizeResult'
+        changes:
+          $ref: '#/components/schemas/ChangesResult'
+      description: at most one of align, overlap, registration, mosaic, localize, changes (kind)
     JobSpec:
       type: object
       additionalProperties: false
@@ -748,7 +914,11 @@ components:
           $ref: '#/components/schemas/RegisterJob'
         mosaic:
           $ref: '#/components/schemas/MosaicJob'
-      description: at most one of align, overlap, registration, mosaic (kind)
+        localize:
+          $ref: '#/components/schemas/LocalizeJob'
+        changes:
+          $ref: '#/components/schemas/ChangesJob'
+      description: at most one of align, overlap, registration, mosaic, localize, changes (kind)
     JobState:
       type: string
       enum:
@@ -781,6 +951,102 @@ components:
             $ref: '#/components/schemas/Job'
         nextPageToken:
           type: string
+    LocalizationMap:
+      type: object
+      additionalProperties: false
+      properties:
+        scene:
+          $ref: '#/components/schemas/SceneInput'
+        mosaicJobId:
+          type: string
+      description: at most one of scene, mosaicJobId (source)
+    LocalizeJob:
+      type: object
+      additionalProperties: false
+      properties:
+        scan:
+          $ref: '#/components/schemas/SceneInput'
+        map:
+          $ref: '#/components/schemas/LocalizationMap'
+        options:
+          $ref: '#/components/schemas/LocalizeOptions'
+    LocalizeOptions:
+      type: object
+      additionalProperties: false
+      properties:
+        registration:
+          $ref: '#/components/schemas/RegisterOptions'
+        topK:
+          type: integer
+          format: int32
+        refineOnMap:
+          type: boolean
+        fuseDistance:
+          type: number
+          format: float
+    LocalizeResult:
+      type: object
+      additionalProperties: false
+      properties:
+        localized:
+          type: boolean
+        pose:
+          $ref: '#/components/schemas/Transform'
+        alignment:
+          $ref: '#/components/schemas/AlignResult'
+        registration:
+          $ref: '#/components/schemas/RegistrationResult'
+        scanObjects:
+          type: integer
+          format: int32
+        mapObjects:
+          type: integer
+          format: int32
+        scanCoverage:
+          type: number
+          format: float
+        mapRefined:
+          type: boolean
+        mapFitness:
+          type: number
+          format: float
+        elapsedMs:
+          type: number
+          format: double
+        mapSceneRef:
+          type: string
+        mosaicJobId:
+          type: string
+        mapObjectsSources:
+          type: array
+          items:
+            $ref: '#/components/schemas/MapObject'
+        fusedObjects:
+          type: integer
+          format: int32
+    MapObject:
+      type: object
+      additionalProperties: false
+      properties:
+        mapId:
+          type: integer
+          format: int32
+        sources:
+          type: array
+          items:
+            $ref: '#/components/schemas/MapObjectSource'
+    MapObjectSource:
+      type: object
+      additionalProperties: false
+      properties:
+        sceneIndex:
+          type: integer
+          format: int32
+        sceneRef:
+          type: string
+        objectId:
+          type: integer
+          format: int32
     MatchCandidate:
       type: object
       additionalProperties: false
@@ -896,6 +1162,36 @@ components:
             $ref: '#/components/schemas/MatchCandidate'
         bestIsInOwnGraph:
           type: boolean
+    ObjectChange:
+      type: object
+      additionalProperties: false
+      properties:
+        change:
+          $ref: '#/components/schemas/ChangeClass'
+        referenceId:
+          type: integer
+          format: int32
+        rescanId:
+          type: integer
+          format: int32
+        referenceLabel:
+          type: string
+        rescanLabel:
+          type: string
+        motion:
+          $ref: '#/components/schemas/Transform'
+        motionTranslationM:
+          type: number
+          format: float
+        motionRotationDeg:
+          type: number
+          format: float
+        agreement:
+          type: number
+          format: float
+        similarity:
+          type: number
+          format: float
     OrientedBox:
       type: object
       additionalProperties: false

@@ -310,6 +310,37 @@ std::vector<std::pair<std::string, v1::SubmitJobRequest>> SubmitRequests() {
   *mosaic.mutable_spec()->mutable_mosaic()->mutable_options()->mutable_registration() =
       EveryRegisterOption();
   out.emplace_back("mosaic-three", mosaic);
+
+  v1::SubmitJobRequest changes;
+  SetScene(changes.mutable_spec()->mutable_changes()->mutable_reference(), a);
+  SetScene(changes.mutable_spec()->mutable_changes()->mutable_rescan(), b);
+  v1::ChangeDetectionOptions* co = changes.mutable_spec()->mutable_changes()->mutable_options();
+  *co->mutable_registration() = EveryRegisterOption();
+  co->set_agreement_tau(0.06F);
+  co->set_in_place_min_agreement(0.4F);
+  co->set_moved_min_gain(0.1F);
+  co->set_min_motion_translation(0.03F);
+  co->set_min_motion_rotation_deg(8.F);
+  co->set_moved_min_agreement(0.5F);
+  co->set_moved_min_similarity(0.3F);
+  co->set_max_motion(2.F);
+  co->set_refine_rounds(1);
+  out.emplace_back("changes-every-option", changes);
+
+  v1::SubmitJobRequest localize;
+  SetScene(localize.mutable_spec()->mutable_localize()->mutable_scan(), a);
+  SetScene(localize.mutable_spec()->mutable_localize()->mutable_map()->mutable_scene(),
+           FullScene());
+  v1::LocalizeOptions* lo = localize.mutable_spec()->mutable_localize()->mutable_options();
+  *lo->mutable_registration() = EveryRegisterOption();
+  lo->set_top_k(5);
+  lo->set_refine_on_map(false);
+  lo->set_fuse_distance(0.4F);
+  out.emplace_back("localize-scene-every-option", localize);
+  v1::SubmitJobRequest in_mosaic;
+  in_mosaic.mutable_spec()->mutable_localize()->mutable_scan()->set_scene_ref(RefOf(a));
+  in_mosaic.mutable_spec()->mutable_localize()->mutable_map()->set_mosaic_job_id("job-unknown");
+  out.emplace_back("localize-mosaic-job", in_mosaic);
   return out;
 }
 
@@ -370,6 +401,16 @@ void RestSeeds(const fs::path& dir) {
         Request("POST", "/v1/overlap", kTokenB, Json(requests[1].second.spec().overlap())));
   write("sync-register", Request("POST", "/v1/register?timeout=0.5s", kTokenA,
                                  Json(requests[2].second.spec().registration())));
+  for (const auto& [name, request] : requests) {
+    if (request.spec().has_localize()) {
+      write("sync-" + name, Request("POST", "/v1/localize?timeout=0.5s", kTokenA,
+                                    Json(request.spec().localize())));
+    }
+    if (request.spec().has_changes()) {
+      write("sync-changes", Request("POST", "/v1/changes?timeout=0.5s", kTokenB,
+                                    Json(request.spec().changes())));
+    }
+  }
   write("list-jobs",
         Request("GET", "/v1/jobs?state=succeeded&kind=align&page_size=10&page_token=", kTokenA) +
             Request("GET", "/v1/jobs?state=JOB_STATE_RUNNING&kind=JOB_KIND_MOSAIC", kTokenB));

@@ -39,7 +39,17 @@ geometry=(--tasks node_matching,geometry --geometry-pairs 20 --geometry-scans 4 
 "$cli" eval "$data" --split test --final --model models/sgalign-inv.safetensors --vocab "$vocab" \
   --refine-model models/sgaligner.safetensors "${geometry[@]}" \
   --json "$work/results-inv.json" --markdown "$work/results-inv.md"
+# Localisation in a prior map (docs/localization.md), the service's pairing of the models.
+"$cli" eval "$data" --split test --final --model models/sgalign-inv.safetensors --vocab "$vocab" \
+  --refine-model models/sgaligner.safetensors --tasks localization --threads 2 \
+  --json docs/results-localization.json --markdown docs/results-localization.md
 
+# Change detection's one test run (docs/change-detection.md; thresholds from its validation grid,
+# docs/tune/changes-val-pass*.md), with the pipeline the server runs (the invariant model and the
+# paper-faithful one for the pose search).
+"$cli" eval "$data" --split test --final --model models/sgalign-inv.safetensors --vocab "$vocab" \
+  --refine-model models/sgaligner.safetensors --tasks changes --threads 2 \
+  --json "$work/results-changes.json" --markdown "$work/results-changes.md"
 # 3. docs/: the reports, the side-by-side (with the reports before the realistic benchmark).
 git show d2c7c60:docs/results.json > "$work/earlier-paper.json"
 git show d2c7c60:docs/results-inv.json > "$work/earlier-inv.json"
@@ -48,5 +58,8 @@ git show d2c7c60:docs/results-inv.json > "$work/earlier-inv.json"
 cp "$work/results-paper.json" docs/results.json
 cp "$work/results-inv.json" docs/results-inv.json
 cp "$work/results-inv.md" docs/results-inv.md
-cat "$work/results-paper.md" docs/results-notes.md "$work/compare.md" > docs/results.md
-echo "final-reports: docs/results.md, results.json, results-inv.md, results-inv.json written"
+cp "$work/results-changes.json" docs/results-changes.json
+{ cat "$work/results-paper.md" docs/results-notes.md "$work/compare.md"
+  sed '1s/.*/# Change detection on the test split/' "$work/results-changes.md"; } > docs/results.md
+echo "final-reports: docs/results.md, results.json, results-inv.md, results-inv.json," \
+  "results-changes.json written"

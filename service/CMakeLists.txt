@@ -17,6 +17,7 @@ sgalign_library(sgalign_service_store
 sgalign_library(sgalign_service_codec
   SOURCES api/scene_codec.cpp api/job_codec.cpp
   PUBLIC_DEPS sgalign_core sgalign_service_store sgalign_proto sgalign_proto_scene
+              sgalign_change_detection sgalign_localization
   PRIVATE_DEPS OpenSSL::Crypto)
 
 # Every metric, and the /metrics /healthz /readyz HTTP server that workers run too.
@@ -29,7 +30,7 @@ sgalign_library(sgalign_service_metrics
 sgalign_library(sgalign_service_worker
   SOURCES worker/worker_loop.cpp worker/scene_cache.cpp
   PUBLIC_DEPS sgalign_service_store sgalign_service_codec sgalign_service_metrics
-  PRIVATE_DEPS spdlog::spdlog)
+  PRIVATE_DEPS sgalign_pipeline sgalign_change_detection sgalign_localization spdlog::spdlog)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/redis/CMakeLists.txt)
   add_subdirectory(redis)

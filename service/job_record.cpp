@@ -6,12 +6,14 @@
 namespace sgalign::service {
 namespace {
 
-constexpr std::array<std::pair<JobKind, std::string_view>, 4> kKindNames = {{
+constexpr auto kKindNames = std::to_array<std::pair<JobKind, std::string_view>>({
     {JobKind::kAlign, "align"},
     {JobKind::kOverlap, "overlap"},
     {JobKind::kRegister, "register"},
     {JobKind::kMosaic, "mosaic"},
-}};
+    {JobKind::kLocalize, "localize"},
+    {JobKind::kChanges, "changes"},
+});
 
 constexpr std::array<std::pair<JobState, std::string_view>, 5> kStateNames = {{
     {JobState::kQueued, "queued"},
@@ -51,7 +53,12 @@ std::optional<JobState> JobStateFromName(std::string_view name) {
   return std::nullopt;
 }
 
-bool IsValidJobKind(int value) { return value >= 1 && value <= 4; }
+bool IsValidJobKind(int value) {
+  for (const auto& [k, name] : kKindNames) {
+    if (static_cast<int>(k) == value) return true;
+  }
+  return false;
+}
 bool IsValidJobState(int value) { return value >= 1 && value <= 5; }
 
 }  // namespace sgalign::service

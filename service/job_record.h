@@ -31,7 +31,8 @@ using WallClock = std::chrono::system_clock;
 using WallTime = WallClock::time_point;
 
 // The job kinds of the API (sgalign.v1.JobKind). Values are stable: stores may persist them.
-enum class JobKind : int { kAlign = 1, kOverlap = 2, kRegister = 3, kMosaic = 4 };
+enum class JobKind : int { kAlign = 1, kOverlap = 2, kRegister = 3, kMosaic = 4, kLocalize = 5,
+                       kChanges = 6 };
 
 // The lifecycle states (sgalign.v1.JobState). Values are stable: stores may persist them.
 enum class JobState : int {
@@ -42,7 +43,8 @@ enum class JobState : int {
   kCancelled = 5,
 };
 
-// "align", "overlap", "register", "mosaic": the label value used in metrics and logs.
+// "align", "overlap", "register", "mosaic", "localize", "changes": the label value used in
+// metrics and logs.
 std::string_view JobKindName(JobKind kind);
 // "queued", "running", "succeeded", "failed", "cancelled".
 std::string_view JobStateName(JobState state);

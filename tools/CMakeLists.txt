@@ -8,7 +8,9 @@ sgalign_library(sgalign_tools
   PUBLIC_DEPS CLI11::CLI11
   PRIVATE_DEPS sgalign_core sgalign_pipeline_options fmt::fmt nlohmann_json::nlohmann_json)
 foreach(lib sgalign_io sgalign_preprocess sgalign_generator sgalign_dataset sgalign_model
-            sgalign_eval_report sgalign_eval_geometry_report sgalign_eval_mosaicking)
+            sgalign_eval_report sgalign_eval_geometry_report sgalign_eval_mosaicking
+            sgalign_eval_localization
+            sgalign_eval_changes)
   if(TARGET ${lib})
     target_link_libraries(sgalign_tools PRIVATE ${lib})
   endif()

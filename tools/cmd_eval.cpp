@@ -32,7 +32,9 @@
 #include <thread>
 
 #include "sgalign/eval/bootstrap.h"
+#include "sgalign/eval/changes_eval.h"
 #include "sgalign/eval/geometry_eval.h"
+#include "sgalign/eval/localization_eval.h"
 #include "sgalign/eval/mosaicking_eval.h"
 #include "sgalign/eval/node_matching_eval.h"
 #include "sgalign/eval/report.h"
@@ -89,6 +91,12 @@ struct EvalArgs {
   PoseGraphConfig mosaic_pose_graph;
   std::string mosaic_pose_graph_model = "4dof";
   double mosaic_corrupt_fraction = 0.1;
+  // changes task (changes_eval.h): rescans (0 = all), and the threshold grid for tuning
+  int changes_rescans = 0;
+  bool changes_grid = false;
+  // localization task (localization_eval.h): the first N sub-scenes of the split (0 = all)
+  int localization_subscenes = 0;
+  MapRefinementConfig localization_refinement;  // the map refinement (localization.h)
 };
 
 // What every task shares: the parsed arguments and the loaded model with its pre-processing.
@@ -214,10 +222,76 @@ Status RunMosaickingTask(const EvalContext& context, nlohmann::json* report) {
   return Status::Ok();
 }
 
+// Change detection (changes_eval.h): every rescan of the split against its reference scan
+// through the serving pipeline's Register and Align, then the classification a changes job runs.
+Status RunChangesTask(const EvalContext& context, nlohmann::json* report) {
+  ChangesEvalConfig config;
+  config.split = context.args->split;
+  config.max_rescans = context.args->changes_rescans;
+  if (context.args->changes_grid) config.grid = ChangesThresholdGrid(config.options.config);
+  config.threads = context.args->threads;
+  config.progress = [](int done, int total) {
+    std::cerr << "\rchanges: rescan " << done << "/" << total << (done == total ? "\n" : "")
+              << std::flush;
+  };
+  PipelineConfig pipeline_config;
+  pipeline_config.model_path = context.args->model_path;
+  pipeline_config.vocabulary_path = context.args->vocab_path;
+  pipeline_config.refinement_model_path = context.args->refine_model_path;
+  pipeline_config.pose_search = context.args->pose_search;
+  pipeline_config.precision = context.args->precision;
+  SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
+  const auto start = std::chrono::steady_clock::now();
+  SGALIGN_ASSIGN_OR_RETURN(ChangesEvalResult result,
+                           EvaluateChanges(context.args->dataset, *pipeline, config));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  (*report)["changes"] = ChangesJson(result);
+  (*report)["meta"]["changes_seconds"] = fmt::format("{:.1f}", seconds);
+  return Status::Ok();
+}
+
+// Localisation in a prior map (localization_eval.h, the paper's Table 7 (i)): each sub-scene of
+// the split against its whole scan through Localize, the code a localize job runs, in the frame
+// settings of --settings.
+Status RunLocalizationTask(const EvalContext& context, nlohmann::json* report) {
+  LocalizationEvalConfig config;
+  config.split = context.args->split;
+  const auto has = [&](FrameSetting s) {
+    return std::find(context.settings.begin(), context.settings.end(), s) != context.settings.end();
+  };
+  config.same_frame = has(FrameSetting::kSameFrame);
+  config.moved = has(FrameSetting::kMoved);
+  config.max_subscenes = context.args->localization_subscenes;
+  config.options.refinement = context.args->localization_refinement;
+  config.threads = context.args->threads;
+  config.progress = [](int done, int total) {
+    std::cerr << "\rlocalization: " << done << "/" << total << (done == total ? "\n" : "")
+              << std::flush;
+  };
+  PipelineConfig pipeline_config;
+  pipeline_config.model_path = context.args->model_path;
+  pipeline_config.vocabulary_path = context.args->vocab_path;
+  pipeline_config.refinement_model_path = context.args->refine_model_path;
+  pipeline_config.pose_search = context.args->pose_search;
+  pipeline_config.precision = context.args->precision;
+  SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pipeline_config));
+  const auto start = std::chrono::steady_clock::now();
+  SGALIGN_ASSIGN_OR_RETURN(LocalizationEvalResult result,
+                           EvaluateLocalization(context.args->dataset, *pipeline, config));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  (*report)["localization"] = LocalizationJson(result);
+  (*report)["meta"]["localization_seconds"] = fmt::format("{:.1f}", seconds);
+  return Status::Ok();
+}
+
 constexpr EvalTask kTasks[] = {
     {"node_matching", RunNodeMatchingTask, RenderNodeMatchingMarkdown},
     {"geometry", RunGeometryTask, RenderGeometryMarkdown},
     {"mosaicking", RunMosaickingTask, RenderMosaickingMarkdown},
+    {"changes", RunChangesTask, RenderChangesMarkdown},
+    {"localization", RunLocalizationTask, RenderLocalizationMarkdown},
 };
 
 StatusOr<std::vector<const EvalTask*>> ParseTasks(const std::vector<std::string>& names) {
@@ -1137,7 +1211,8 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
       ->required();
   AddModelOptions(cmd, &args->model_path, &args->vocab_path);
   cmd->add_option("--tasks", args->tasks,
-                  "report sections, in order: node_matching, geometry, mosaicking")
+                  "report sections, in order: node_matching, geometry, mosaicking, changes, "
+                  "localization")
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--json", args->json_path, "write the report as JSON here");
@@ -1229,6 +1304,38 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "mosaicking task: share of successful edges replaced by wrong transforms")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  cmd->add_option("--localization-subscenes", args->localization_subscenes,
+                  "localization task: the first this many sub-scenes of the split (0 = all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--localization-refine", args->localization_refinement.enabled,
+                  "localization task: refine the pose on the whole map (true/false)")
+      ->capture_default_str();
+  cmd->add_option("--localization-min-gain", args->localization_refinement.min_gain,
+                  "localization task: map fitness the refined pose must gain over the "
+                  "registration's")
+      ->capture_default_str();
+  cmd->add_option("--localization-run-below", args->localization_refinement.run_below_fitness,
+                  "localization task: refine only registrations whose map fitness is below this "
+                  "(1 = always)")
+      ->capture_default_str();
+  cmd->add_option("--localization-min-fitness", args->localization_refinement.min_fitness,
+                  "localization task: map fitness the refined pose must reach")
+      ->capture_default_str();
+  cmd->add_option("--localization-inlier", args->localization_refinement.inlier_distance,
+                  "localization task: distance (m) within which a scan point is on the map")
+      ->capture_default_str();
+  cmd->add_option("--localization-schedule", args->localization_refinement.schedule,
+                  "localization task: the refinement's correspondence distances (m), e.g. "
+                  "0.8,0.4,0.2,0.1,0.05")
+      ->delimiter(',');
+  cmd->add_option("--changes-rescans", args->changes_rescans,
+                  "changes task: the first this many rescans of the split (0 = all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_flag("--changes-grid", args->changes_grid,
+                "changes task: also the threshold grid on the same registrations (for tuning "
+                "on validation)");
   cmd->add_option("--geometry-parts", args->geometry_parts,
                   "geometry task: overlap_check, registration, mosaicking")
       ->delimiter(',')

@@ -109,6 +109,14 @@ class GrpcAlignmentClient final : public AlignmentClient {
                                             std::chrono::milliseconds timeout) override {
     return Unary<v1::RegistrationResult>(job, &v1::SceneAlignment::Stub::Register, timeout);
   }
+  StatusOr<v1::ChangesResult> DetectChanges(const v1::ChangesJob& job,
+                                            std::chrono::milliseconds timeout) override {
+    return Unary<v1::ChangesResult>(job, &v1::SceneAlignment::Stub::DetectChanges, timeout);
+  }
+  StatusOr<v1::LocalizeResult> Localize(const v1::LocalizeJob& job,
+                                        std::chrono::milliseconds timeout) override {
+    return Unary<v1::LocalizeResult>(job, &v1::SceneAlignment::Stub::Localize, timeout);
+  }
 
  private:
   void Prepare(grpc::ClientContext* context, std::chrono::milliseconds timeout) const {
@@ -190,6 +198,33 @@ v1::JobSpec RegisterSpec(v1::SceneInput source, v1::SceneInput reference,
   *spec.mutable_registration()->mutable_source() = std::move(source);
   *spec.mutable_registration()->mutable_reference() = std::move(reference);
   *spec.mutable_registration()->mutable_options() = options;
+  return spec;
+}
+
+v1::JobSpec LocalizeInScene(v1::SceneInput scan, v1::SceneInput map,
+                            const v1::LocalizeOptions& options) {
+  v1::JobSpec spec;
+  *spec.mutable_localize()->mutable_scan() = std::move(scan);
+  *spec.mutable_localize()->mutable_map()->mutable_scene() = std::move(map);
+  *spec.mutable_localize()->mutable_options() = options;
+  return spec;
+}
+
+v1::JobSpec LocalizeInMosaic(v1::SceneInput scan, const std::string& mosaic_job_id,
+                             const v1::LocalizeOptions& options) {
+  v1::JobSpec spec;
+  *spec.mutable_localize()->mutable_scan() = std::move(scan);
+  spec.mutable_localize()->mutable_map()->set_mosaic_job_id(mosaic_job_id);
+  *spec.mutable_localize()->mutable_options() = options;
+  return spec;
+}
+
+v1::JobSpec ChangesSpec(v1::SceneInput reference, v1::SceneInput rescan,
+                        const v1::ChangeDetectionOptions& options) {
+  v1::JobSpec spec;
+  *spec.mutable_changes()->mutable_reference() = std::move(reference);
+  *spec.mutable_changes()->mutable_rescan() = std::move(rescan);
+  *spec.mutable_changes()->mutable_options() = options;
   return spec;
 }
 

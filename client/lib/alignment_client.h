@@ -82,6 +82,10 @@ class AlignmentClient {
                                                    std::chrono::milliseconds timeout) = 0;
   virtual StatusOr<v1::RegistrationResult> Register(const v1::RegisterJob& job,
                                                     std::chrono::milliseconds timeout) = 0;
+  virtual StatusOr<v1::ChangesResult> DetectChanges(const v1::ChangesJob& job,
+                                                    std::chrono::milliseconds timeout) = 0;
+  virtual StatusOr<v1::LocalizeResult> Localize(const v1::LocalizeJob& job,
+                                                std::chrono::milliseconds timeout) = 0;
 };
 
 // Scene inputs and job specs.
@@ -94,5 +98,13 @@ v1::JobSpec OverlapSpec(v1::SceneInput source, v1::SceneInput reference,
 v1::JobSpec RegisterSpec(v1::SceneInput source, v1::SceneInput reference,
                          const v1::RegisterOptions& options = {});
 v1::JobSpec MosaicSpec(std::vector<v1::SceneInput> scenes, const v1::MosaicOptions& options = {});
+// Localisation of a scan in a prior map: a scene (LocalizeInScene) or a mosaic job that succeeded.
+v1::JobSpec LocalizeInScene(v1::SceneInput scan, v1::SceneInput map,
+                            const v1::LocalizeOptions& options = {});
+v1::JobSpec LocalizeInMosaic(v1::SceneInput scan, const std::string& mosaic_job_id,
+                             const v1::LocalizeOptions& options = {});
+// Change detection: the rescan (in its own frame) against the reference scan of the room.
+v1::JobSpec ChangesSpec(v1::SceneInput reference, v1::SceneInput rescan,
+                        const v1::ChangeDetectionOptions& options = {});
 
 }  // namespace sgalign::client

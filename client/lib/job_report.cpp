@@ -1,6 +1,8 @@
 #include "client/lib/job_report.h"
 
 #include <algorithm>
+#include <cctype>
+#include <map>
 
 #include <fmt/format.h>
 #include <google/protobuf/util/json_util.h>
@@ -145,6 +147,87 @@ std::string FormatMosaicResult(const v1::MosaicResult& r) {
   return out;
 }
 
+std::string FormatChangesResult(const v1::ChangesResult& r) {
+  std::string out;
+  if (!r.registered()) {
+    return fmt::format("not registered: {} (no object classified)\n",
+                       r.registration().failure_reason());
+  }
+  const v1::ChangeCounts& c = r.counts();
+  out += fmt::format(
+      "{} unchanged, {} moved, {} removed, {} added, {} relabelled ({:.0f} ms registration, "
+      "{:.0f} ms classification)\n",
+      c.unchanged(), c.moved(), c.removed(), c.added(), c.relabelled(), r.register_ms(),
+      r.classify_ms());
+  out += fmt::format("{:<11}  {:>9}  {:>9}  {:<24}  {:>8}  {:>8}\n", "change", "reference",
+                     "rescan", "label", "moved m", "turn deg");
+  for (const v1::ObjectChange& o : r.objects()) {
+    if (o.change() == v1::CHANGE_CLASS_UNCHANGED) continue;
+    std::string name = v1::ChangeClass_Name(o.change());
+    name = name.substr(std::string("CHANGE_CLASS_").size());
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+    std::string label = o.has_reference_id() ? o.reference_label() : o.rescan_label();
+    if (o.has_reference_id() && o.has_rescan_id() && o.reference_label() != o.rescan_label()) {
+      label = o.reference_label() + " -> " + o.rescan_label();
+    }
+    const bool moved = o.change() == v1::CHANGE_CLASS_MOVED;
+    out += fmt::format("{:<11}  {:>9}  {:>9}  {:<24}  {:>8}  {:>8}\n", name,
+                       o.has_reference_id() ? std::to_string(o.reference_id()) : "-",
+                       o.has_rescan_id() ? std::to_string(o.rescan_id()) : "-", label,
+                       moved ? fmt::format("{:.3f}", o.motion_translation_m()) : "-",
+                       moved ? fmt::format("{:.1f}", o.motion_rotation_deg()) : "-");
+  }
+  out += "transform (rescan -> reference):\n" + MatrixText(r.transform());
+  return out;
+}
+
+std::string FormatLocalizeResult(const v1::LocalizeResult& r) {
+  const std::string map = !r.mosaic_job_id().empty() ? "mosaic job " + r.mosaic_job_id()
+                                                     : "scene " + r.map_scene_ref();
+  std::string out;
+  if (r.localized()) {
+    out += fmt::format(
+        "localized in {}{}: map fitness {:.3f} (share of the scan's points on the map), "
+        "{:.0f} ms\n",
+        map, r.map_refined() ? " (pose refined on the whole map)" : "", r.map_fitness(),
+        r.elapsed_ms());
+  } else {
+    const std::string& why = r.registration().failure_reason();
+    out += fmt::format("not localized in {}: {}\n", map, why.empty() ? "no pose" : why);
+  }
+  out += fmt::format(
+      "{} scan objects, {} map objects{}; scan coverage {:.3f} (consistent matches / scan "
+      "objects)\n",
+      r.scan_objects(), r.map_objects(),
+      r.map_objects_sources_size() > 0
+          ? fmt::format(" ({} fused from several scenes)", r.fused_objects())
+          : std::string(),
+      r.scan_coverage());
+  out += "pose (scan -> map):\n" + MatrixText(r.pose());
+  // Each assigned scan object with the map object it is, and for a mosaic map where that is.
+  std::map<int, const v1::MapObject*> by_id;
+  for (const v1::MapObject& m : r.map_objects_sources()) by_id[m.map_id()] = &m;
+  const v1::AlignResult& a = r.alignment();
+  if (a.assignment_size() > 0) {
+    out += fmt::format("{:>8}  {:>8}  {:>7}  {:<10}  {}\n", "scan", "map", "score", "consistent",
+                       by_id.empty() ? "" : "map object = (scene index:object id)");
+    for (const v1::AssignedMatch& m : a.assignment()) {
+      std::string sources;
+      if (auto it = by_id.find(m.ref_id()); it != by_id.end()) {
+        for (const v1::MapObjectSource& s : it->second->sources()) {
+          sources += fmt::format("{}:{} ", s.scene_index(), s.object_id());
+        }
+      }
+      out += fmt::format("{:>8}  {:>8}  {:>7.3f}  {:<10}  {}\n", m.src_id(), m.ref_id(), m.score(),
+                         m.consistent() ? "yes" : "", sources);
+    }
+    out += fmt::format("unmatched: {} scan, {} map objects\n", a.unmatched_source_size(),
+                       a.unmatched_reference_size());
+  }
+  return out;
+}
+
 std::string FormatResult(const v1::JobResult& result) {
   switch (result.kind_case()) {
     case v1::JobResult::kAlign:
@@ -155,6 +238,10 @@ std::string FormatResult(const v1::JobResult& result) {
       return FormatRegistrationResult(result.registration());
     case v1::JobResult::kMosaic:
       return FormatMosaicResult(result.mosaic());
+    case v1::JobResult::kLocalize:
+      return FormatLocalizeResult(result.localize());
+    case v1::JobResult::kChanges:
+      return FormatChangesResult(result.changes());
     case v1::JobResult::KIND_NOT_SET:
       break;
   }

@@ -22,6 +22,12 @@ std::string FormatAlignResult(const v1::AlignResult& result);
 std::string FormatOverlapResult(const v1::OverlapResult& result);
 std::string FormatRegistrationResult(const v1::RegistrationResult& result);
 std::string FormatMosaicResult(const v1::MosaicResult& result);
+// The counts per class, then one line per object that changed (unchanged objects are counted,
+// not listed): class, ids and labels in both scans, a moved object's displacement and turn.
+std::string FormatChangesResult(const v1::ChangesResult& result);
+// The pose, the scores and each assigned scan object with its map object (for a mosaic map:
+// the scene objects it stands for).
+std::string FormatLocalizeResult(const v1::LocalizeResult& result);
 std::string FormatResult(const v1::JobResult& result);
 
 // "job-1 mosaic running [##########..........]  12/24 pairs" for a terminal line that is

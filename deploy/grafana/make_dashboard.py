@@ -103,6 +103,17 @@ ROWS = [
                    [(f"sum by (stage) (rate(sgalign_mosaic_pairs_total[{RATE}]))", "{{stage}}")],
                    "Pairs of global mosaics per second: screened (scored on embeddings), "
                    "candidate (registered), kept and rejected by the pose graph, failed."),
+        timeseries("Localisations", "reqps",
+                   [(f"sum by (outcome, map) (rate(sgalign_localizations_total[{RATE}]))",
+                     "{{outcome}} ({{map}} map)")],
+                   "Localize jobs per second by outcome (registered, map_refined, "
+                   "not_localized) and by the map they ran against (a scene or a mosaic).",
+                   stack=True),
+        timeseries("Change detection: objects by class", "reqps",
+                   [(f"sum by (class) (rate(sgalign_changes_objects_total[{RATE}]))",
+                     "{{class}}")],
+                   "Objects classified by changes jobs per second: unchanged, moved, removed, "
+                   "added, relabelled.", stack=True),
         timeseries("Retries and dead letters", "reqps",
                    [(f"sum by (kind) (rate(sgalign_tasks_retried_total[{RATE}]))", "retried {{kind}}"),
                     (f"sum by (kind) (rate(sgalign_tasks_dead_lettered_total[{RATE}]))",

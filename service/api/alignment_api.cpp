@@ -214,6 +214,38 @@ StatusOr<v1::Job> AlignmentApi::SubmitJob(const std::string& tenant,
       SGALIGN_RETURN_IF_ERROR(MosaicOptionsFromProto(spec.mosaic().options(), n).status());
       break;
     }
+    case JobKind::kLocalize: {
+      v1::LocalizeJob* job = spec.mutable_localize();
+      SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, job->mutable_scan(), "spec.localize.scan",
+                                           &pending, &points));
+      switch (job->map().source_case()) {
+        case v1::LocalizationMap::kScene:
+          SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, job->mutable_map()->mutable_scene(),
+                                               "spec.localize.map.scene", &pending, &points));
+          break;
+        case v1::LocalizationMap::kMosaicJobId: {
+          const std::string& id = job->map().mosaic_job_id();
+          SGALIGN_RETURN_IF_ERROR(CheckJobId(id).WithContext("spec.localize.map.mosaic_job_id"));
+          SGALIGN_ASSIGN_OR_RETURN(JobRecord mosaic, backend_.jobs->GetOwned(id, tenant));
+          SGALIGN_RETURN_IF_ERROR(
+              MosaicMapSourceOf(mosaic).status().WithContext("spec.localize.map"));
+          break;
+        }
+        case v1::LocalizationMap::SOURCE_NOT_SET:
+          return InvalidArgument(
+              "spec.localize.map: no map given (set scene, or mosaic_job_id of a mosaic that "
+              "succeeded)");
+      }
+      SGALIGN_RETURN_IF_ERROR(LocalizeOptionsFromProto(job->options()).status());
+      break;
+    }
+    case JobKind::kChanges:
+      SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, spec.mutable_changes()->mutable_reference(),
+                                           "spec.changes.reference", &pending, &points));
+      SGALIGN_RETURN_IF_ERROR(ResolveScene(tenant, spec.mutable_changes()->mutable_rescan(),
+                                           "spec.changes.rescan", &pending, &points));
+      SGALIGN_RETURN_IF_ERROR(ChangeDetectionOptionsFromProto(spec.changes().options()).status());
+      break;
   }
 
   // The request is valid: store its inline scenes, then the job, then enqueue.

@@ -189,6 +189,57 @@ StatusOr<RegisterOptions> RegisterOptionsFromProto(const v1::RegisterOptions& pr
   return o;
 }
 
+StatusOr<ChangeDetectionOptions> ChangeDetectionOptionsFromProto(
+    const v1::ChangeDetectionOptions& proto) {
+  ChangeDetectionOptions o;
+  SGALIGN_ASSIGN_OR_RETURN(o.registration, RegisterOptionsFromProto(proto.registration()));
+  ChangeDetectionConfig& c = o.config;
+  if (proto.has_agreement_tau()) c.agreement_tau = proto.agreement_tau();
+  if (proto.has_in_place_min_agreement()) c.in_place_min_agreement = proto.in_place_min_agreement();
+  if (proto.has_moved_min_gain()) c.moved_min_gain = proto.moved_min_gain();
+  if (proto.has_min_motion_translation()) c.min_motion_translation = proto.min_motion_translation();
+  if (proto.has_min_motion_rotation_deg()) {
+    c.min_motion_rotation_deg = proto.min_motion_rotation_deg();
+  }
+  if (proto.has_moved_min_agreement()) c.moved_min_agreement = proto.moved_min_agreement();
+  if (proto.has_moved_min_similarity()) c.moved_min_similarity = proto.moved_min_similarity();
+  if (proto.has_max_motion()) c.max_motion = proto.max_motion();
+  if (proto.has_refine_rounds()) c.refine_rounds = proto.refine_rounds();
+  const Status valid = ValidateChangeDetectionConfig(c);
+  if (!valid.ok()) return InvalidArgument("options.{}", valid.message());
+  return o;
+}
+
+void ChangesResultToProto(const ChangeDetectionResult& result, v1::ChangesResult* out) {
+  out->set_registered(result.registered);
+  RegistrationResultToProto(result.registration, out->mutable_registration());
+  TransformToProto(result.registered ? result.transform : result.registration.transform,
+                   out->mutable_transform());
+  for (const ObjectChange& c : result.objects) {
+    v1::ObjectChange* pc = out->add_objects();
+    pc->set_change(static_cast<v1::ChangeClass>(static_cast<int>(c.change) + 1));
+    if (c.reference_id) pc->set_reference_id(*c.reference_id);
+    if (c.rescan_id) pc->set_rescan_id(*c.rescan_id);
+    pc->set_reference_label(c.reference_label);
+    pc->set_rescan_label(c.rescan_label);
+    if (c.change == ChangeClass::kMoved) {
+      TransformToProto(c.motion, pc->mutable_motion());
+      pc->set_motion_translation_m(c.motion_translation);
+      pc->set_motion_rotation_deg(c.motion_rotation_deg);
+    }
+    pc->set_agreement(c.agreement);
+    pc->set_similarity(c.similarity);
+  }
+  v1::ChangeCounts* counts = out->mutable_counts();
+  counts->set_unchanged(result.counts.unchanged);
+  counts->set_moved(result.counts.moved);
+  counts->set_removed(result.counts.removed);
+  counts->set_added(result.counts.added);
+  counts->set_relabelled(result.counts.relabelled);
+  out->set_register_ms(result.register_ms);
+  out->set_classify_ms(result.classify_ms);
+}
+
 StatusOr<MosaicOptions> MosaicOptionsFromProto(const v1::MosaicOptions& proto, int num_scenes) {
   MosaicOptions o;
   SGALIGN_ASSIGN_OR_RETURN(o.registration, RegisterOptionsFromProto(proto.registration()));
@@ -427,6 +478,97 @@ void MosaicResultToProto(const MosaicResult& result, const std::vector<std::stri
   for (const MosaicEdge& e : result.rejected_edges) add(e, out->add_rejected_edges());
 }
 
+StatusOr<LocalizeJobOptions> LocalizeOptionsFromProto(const v1::LocalizeOptions& proto) {
+  LocalizeJobOptions o;
+  SGALIGN_ASSIGN_OR_RETURN(o.localize.registration, RegisterOptionsFromProto(proto.registration()));
+  if (proto.has_top_k()) {
+    if (proto.top_k() < 1 || proto.top_k() > 50) {
+      return InvalidArgument("options.top_k {} is out of range 1..50", proto.top_k());
+    }
+    o.localize.top_k = proto.top_k();
+  }
+  if (proto.has_refine_on_map()) o.localize.refinement.enabled = proto.refine_on_map();
+  if (proto.has_fuse_distance()) {
+    const float d = proto.fuse_distance();
+    if (!(std::isfinite(d) && d > 0.F && d <= 10.F)) {
+      return InvalidArgument("options.fuse_distance {} m is out of range (0, 10]", d);
+    }
+    o.map.fuse_distance = d;
+  }
+  return o;
+}
+
+StatusOr<MosaicMapSource> MosaicMapSourceOf(const JobRecord& mosaic_job) {
+  if (mosaic_job.kind != JobKind::kMosaic) {
+    return InvalidArgument("job {} is a {} job, not a mosaic: a map is a scene or a mosaic job",
+                           mosaic_job.job_id, JobKindName(mosaic_job.kind));
+  }
+  if (mosaic_job.state != JobState::kSucceeded) {
+    return FailedPrecondition("mosaic job {} is {}: a map needs a mosaic that succeeded",
+                              mosaic_job.job_id, JobStateName(mosaic_job.state));
+  }
+  v1::JobSpec spec;
+  v1::JobResult result;
+  if (!spec.ParseFromString(mosaic_job.request) || !spec.has_mosaic() ||
+      !result.ParseFromString(mosaic_job.result) || !result.has_mosaic()) {
+    return DataLoss("the stored request or result of mosaic job {} is corrupt", mosaic_job.job_id);
+  }
+  MosaicMapSource out;
+  out.scene_refs = SceneRefsOfSpec(spec);
+  const int n = static_cast<int>(out.scene_refs.size());
+  out.poses.resize(out.scene_refs.size());
+  for (const v1::ScenePose& p : result.mosaic().poses()) {
+    if (p.scene_index() < 0 || p.scene_index() >= n) {
+      return DataLoss("mosaic job {}: a pose names scene {} of {}", mosaic_job.job_id,
+                      p.scene_index(), n);
+    }
+    if (!p.placed()) continue;
+    auto pose = TransformFromProto(p.pose());
+    if (!pose.ok()) {
+      return DataLoss("mosaic job {}: {}", mosaic_job.job_id, pose.status().message());
+    }
+    out.poses[static_cast<std::size_t>(p.scene_index())] = *pose;
+  }
+  for (const v1::MosaicEdge& e : result.mosaic().edges()) {
+    MosaicEdge edge;
+    edge.src_index = e.src_index();
+    edge.ref_index = e.ref_index();
+    edge.registration = RegistrationResultFromProto(e.registration());
+    edge.screening_score = e.screening_score();
+    out.edges.push_back(std::move(edge));
+  }
+  return out;
+}
+
+void LocalizeResultToProto(const LocalizationResult& result, const MosaicMap* map,
+                           const std::vector<std::string>& scene_refs, v1::LocalizeResult* out) {
+  out->set_localized(result.localized);
+  TransformToProto(result.pose, out->mutable_pose());
+  AlignResultToProto(result.alignment, out->mutable_alignment());
+  RegistrationResultToProto(result.registration, out->mutable_registration());
+  out->set_scan_objects(result.scan_objects);
+  out->set_map_objects(result.map_objects);
+  out->set_scan_coverage(result.scan_coverage);
+  out->set_map_refined(result.map_refined);
+  out->set_map_fitness(result.map_fitness);
+  out->set_elapsed_ms(result.elapsed_ms);
+  if (map == nullptr) return;
+  out->set_fused_objects(map->fused_objects);
+  for (std::size_t i = 0; i < map->sources.size(); ++i) {
+    v1::MapObject* mo = out->add_map_objects_sources();
+    mo->set_map_id(i < map->map.objects.size() ? map->map.objects[i].id
+                                               : static_cast<std::int32_t>(i + 1));
+    for (const MapObjectSource& s : map->sources[i]) {
+      v1::MapObjectSource* ps = mo->add_sources();
+      ps->set_scene_index(s.scene_index);
+      if (s.scene_index >= 0 && static_cast<std::size_t>(s.scene_index) < scene_refs.size()) {
+        ps->set_scene_ref(scene_refs[static_cast<std::size_t>(s.scene_index)]);
+      }
+      ps->set_object_id(s.object_id);
+    }
+  }
+}
+
 v1::JobKind JobKindToProto(JobKind kind) { return static_cast<v1::JobKind>(kind); }
 v1::JobState JobStateToProto(JobState state) { return static_cast<v1::JobState>(state); }
 
@@ -450,10 +592,15 @@ StatusOr<JobKind> KindOfSpec(const v1::JobSpec& spec) {
       return JobKind::kRegister;
     case v1::JobSpec::kMosaic:
       return JobKind::kMosaic;
+    case v1::JobSpec::kLocalize:
+      return JobKind::kLocalize;
+    case v1::JobSpec::kChanges:
+      return JobKind::kChanges;
     case v1::JobSpec::KIND_NOT_SET:
       break;
   }
-  return InvalidArgument("spec: no job kind set (align, overlap, registration or mosaic)");
+  return InvalidArgument("spec: no job kind set (align, overlap, registration, mosaic, localize or "
+                         "changes)");
 }
 
 std::vector<std::string> SceneRefsOfSpec(const v1::JobSpec& spec) {
@@ -474,6 +621,15 @@ std::vector<std::string> SceneRefsOfSpec(const v1::JobSpec& spec) {
       break;
     case v1::JobSpec::kMosaic:
       for (const v1::SceneInput& s : spec.mosaic().scenes()) refs.push_back(s.scene_ref());
+      break;
+    case v1::JobSpec::kLocalize:
+      refs.push_back(spec.localize().scan().scene_ref());
+      if (spec.localize().map().has_scene()) {
+        refs.push_back(spec.localize().map().scene().scene_ref());
+      }
+      break;
+    case v1::JobSpec::kChanges:
+      pair(spec.changes().reference(), spec.changes().rescan());
       break;
     case v1::JobSpec::KIND_NOT_SET:
       break;

@@ -408,4 +408,22 @@ grpc::ServerUnaryReactor* SceneAlignmentGrpcService::Register(grpc::CallbackServ
   });
 }
 
+grpc::ServerUnaryReactor* SceneAlignmentGrpcService::Localize(grpc::CallbackServerContext* context,
+                                                              const v1::LocalizeJob* request,
+                                                              v1::LocalizeResult* response) {
+  v1::JobSpec spec;
+  *spec.mutable_localize() = *request;
+  return SyncCall("Localize", context, std::move(spec),
+                  [response](v1::JobResult& r) { *response = std::move(*r.mutable_localize()); });
+}
+
+grpc::ServerUnaryReactor* SceneAlignmentGrpcService::DetectChanges(
+    grpc::CallbackServerContext* context, const v1::ChangesJob* request,
+    v1::ChangesResult* response) {
+  v1::JobSpec spec;
+  *spec.mutable_changes() = *request;
+  return SyncCall("DetectChanges", context, std::move(spec),
+                  [response](v1::JobResult& r) { *response = std::move(*r.mutable_changes()); });
+}
+
 }  // namespace sgalign::service

@@ -1,9 +1,9 @@
 // The gRPC adapter of AlignmentApi: sgalign.v1.SceneAlignment on the callback API. Thin: each
 // method authenticates (the token names the call's tenant), calls AlignmentApi for that tenant, turns the sgalign::Status into a grpc::Status with
 // the same code, and counts the request (sgalign_requests_total{rpc,code}). Waiting RPCs
-// (WaitJob, StreamJobProgress, Align, CheckOverlap, Register) are reactors driven by the
-// JobWatcher, so no gRPC thread blocks; they honour the call's deadline and the client's
-// cancellation (a synchronous call's job is cancelled when its call ends first).
+// (WaitJob, StreamJobProgress, Align, CheckOverlap, Register, Localize, DetectChanges) are
+// reactors driven by the JobWatcher, so no gRPC thread blocks; they honour the call's deadline
+// and the client's cancellation (a synchronous call's job is cancelled when its call ends first).
 //
 // Thread-safety: gRPC calls the methods from its threads concurrently; the service holds no
 // mutable state of its own. Ownership: the API, the authenticator and the metrics (may be null)
@@ -56,6 +56,12 @@ class SceneAlignmentGrpcService final : public v1::SceneAlignment::CallbackServi
   grpc::ServerUnaryReactor* Register(grpc::CallbackServerContext* context,
                                      const v1::RegisterJob* request,
                                      v1::RegistrationResult* response) override;
+  grpc::ServerUnaryReactor* Localize(grpc::CallbackServerContext* context,
+                                     const v1::LocalizeJob* request,
+                                     v1::LocalizeResult* response) override;
+  grpc::ServerUnaryReactor* DetectChanges(grpc::CallbackServerContext* context,
+                                          const v1::ChangesJob* request,
+                                          v1::ChangesResult* response) override;
 
  private:
   // The tenant of the call's token (TokenAuthenticator::Check).

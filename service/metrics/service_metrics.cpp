@@ -132,7 +132,18 @@ struct ServiceMetrics::Families {
                 .Name("sgalign_mosaic_pairs_total")
                 .Help("Pairs of global mosaics by stage: screened, candidate (registered), "
                       "kept and rejected by the pose graph, failed registrations")
-                .Register(r)) {}
+                .Register(r)),
+        changes_objects(prometheus::BuildCounter()
+                            .Name("sgalign_changes_objects_total")
+                            .Help("Objects classified by changes jobs, by class: unchanged, "
+                                  "moved, removed, added, relabelled")
+                            .Register(r)),
+        localizations(prometheus::BuildCounter()
+                          .Name("sgalign_localizations_total")
+                          .Help("Localize jobs finished by workers, by outcome: registered (the "
+                                "registration's pose), map_refined (the pose refined on the "
+                                "whole map), not_localized; and by map: scene, mosaic")
+                          .Register(r)) {}
 
   Family<Counter>& submitted;
   Family<Counter>& completed;
@@ -157,6 +168,8 @@ struct ServiceMetrics::Families {
   Family<Counter>& uploads;
   Family<Counter>& registrations;
   Family<Counter>& mosaic_pairs;
+  Family<Counter>& changes_objects;
+  Family<Counter>& localizations;
 
   std::mutex sample_mu;
   JobQueue* queue = nullptr;      // guarded by sample_mu
@@ -237,6 +250,11 @@ void ServiceMetrics::MosaicPairs(std::string_view stage, std::int64_t count) {
   f_->mosaic_pairs.Add({{"stage", std::string(stage)}}).Increment(static_cast<double>(count));
 }
 
+void ServiceMetrics::ChangesObjects(std::string_view change_class, std::int64_t count) {
+  f_->changes_objects.Add({{"class", std::string(change_class)}})
+      .Increment(static_cast<double>(count));
+}
+
 void ServiceMetrics::SetBackendSources(JobQueue* queue, SceneStore* scenes) {
   std::lock_guard lock(f_->sample_mu);
   f_->queue = queue;
@@ -260,6 +278,10 @@ void ServiceMetrics::SampleBackend() {
       f_->scene_bytes.Set(static_cast<double>(stats->bytes));
     }
   }
+}
+
+void ServiceMetrics::Localization(std::string_view outcome, std::string_view map) {
+  f_->localizations.Add({{"outcome", std::string(outcome)}, {"map", std::string(map)}}).Increment();
 }
 
 }  // namespace sgalign::service

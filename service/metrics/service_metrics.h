@@ -26,9 +26,14 @@
 //                                                        N(N-1)/2 scored), candidate (registered),
 //                                                        kept / rejected by the pose graph, failed
 //                                                        (registration failed)
+//   sgalign_changes_objects_total{class}                objects classified by changes jobs:
+//                                                        unchanged, moved, removed, added,
+//                                                        relabelled
+//   sgalign_localizations_total{outcome,map}            localize jobs: registered, map_refined,
+//                                                        not_localized; map scene or mosaic
 //
-// Task kinds in the per-task metrics: align, overlap, register, mosaic_plan, mosaic_pair,
-// mosaic_combine. Job kinds: align, overlap, register, mosaic.
+// Task kinds in the per-task metrics: align, overlap, register, localize, changes, mosaic_plan,
+// mosaic_pair, mosaic_combine. Job kinds: align, overlap, register, mosaic, localize, changes.
 //
 // Thread-safety: all methods are thread-safe (prometheus-cpp metrics are atomic; the families
 // are created once in the constructor). Ownership: the registry must outlive this object.
@@ -73,6 +78,11 @@ class ServiceMetrics {
   void Registration(std::string_view seed, bool success);
   // Pairs of a global mosaic at one stage: "screened", "candidate", "kept", "rejected", "failed".
   void MosaicPairs(std::string_view stage, std::int64_t count);
+  // Objects of a finished changes job in one class (ChangeClassName: "unchanged", "moved", ...).
+  void ChangesObjects(std::string_view change_class, std::int64_t count);
+  // A finished localize job: outcome "registered", "map_refined" or "not_localized"; map
+  // "scene" or "mosaic".
+  void Localization(std::string_view outcome, std::string_view map);
 
   // Sampled gauges: SampleBackend() asks the queue and the scene store (either may be null) for
   // their sizes; the /metrics handler calls it before serialising. The sources are borrowed

@@ -18,7 +18,7 @@
 //   and in flight). Enqueue() fails with RESOURCE_EXHAUSTED when depth >= max_depth, unless the
 //   message is a follow-up of an already accepted job (EnqueueOptions::exempt_from_limit): what
 //   the service accepted is never dropped.
-// - Lanes (both backends): small jobs (align, overlap, register,
+// - Lanes (both backends): small jobs (align, overlap, register, localize,
 //   the synchronous calls) go in the priority lane, everything else (mosaics and their pair and
 //   combine tasks) in the bulk lane. Each lane has its own depth budget, so a mosaic's follow-ups
 //   fill the bulk budget only and never refuse a small job; and Dequeue() takes from the

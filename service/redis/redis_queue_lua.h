@@ -12,7 +12,8 @@ namespace sgalign::redis::lua {
 
 // Helpers prepended to every queue script (and to the admission scripts, redis_store_lua.h).
 //
-// Lanes (service/queue/job_queue.h): lane 'p' (priority: align, overlap, register) has the
+// Lanes (service/queue/job_queue.h): lane 'p' (priority: align, overlap, register, localize,
+// changes) has the
 // stream P queue:priority and the delayed set P queue:priority:delayed; lane 'b' (bulk: mosaics
 // and their pair and combine tasks) keeps the keys of the single stream that came before lanes,
 // P queue and P queue:delayed, so entries written then are still read. A message carries its

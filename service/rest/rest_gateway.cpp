@@ -343,6 +343,16 @@ struct RestGateway::Impl {
           "Register", req, res, &v1::JobSpec::set_allocated_registration,
           [](v1::JobResult& r) -> const google::protobuf::Message& { return r.registration(); });
     });
+    s.Post("/v1/localize", [this](const httplib::Request& req, httplib::Response& res) {
+      Sync<v1::LocalizeJob>(
+          "Localize", req, res, &v1::JobSpec::set_allocated_localize,
+          [](v1::JobResult& r) -> const google::protobuf::Message& { return r.localize(); });
+    });
+    s.Post("/v1/changes", [this](const httplib::Request& req, httplib::Response& res) {
+      Sync<v1::ChangesJob>(
+          "DetectChanges", req, res, &v1::JobSpec::set_allocated_changes,
+          [](v1::JobResult& r) -> const google::protobuf::Message& { return r.changes(); });
+    });
     // The map viewer: static files, open like /healthz (the page asks for the token and sends
     // it with its /v1/ calls). Its own policy keeps it to this origin: no script, style or
     // connection elsewhere.

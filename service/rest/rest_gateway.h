@@ -9,6 +9,7 @@
 //   GET  /v1/jobs/{job_id}:wait        ?timeout=30s            -> Job   (also POST)
 //   POST /v1/jobs/{job_id}:cancel                              -> Job
 //   POST /v1/align | /v1/overlap | /v1/register   AlignJob | OverlapJob | RegisterJob
+//   POST /v1/changes                              ChangesJob
 //                                      ?timeout=120s           -> the result message
 //   GET  /metrics  /healthz  /readyz   (no authentication)
 //   GET  /viewer  /viewer/{file}       the map viewer's page and assets (no authentication: the

@@ -63,6 +63,10 @@ const char* TaskKindName(const internal::Task& task, JobKind kind) {
       return "register";
     case JobKind::kMosaic:
       return "mosaic_plan";
+    case JobKind::kLocalize:
+      return "localize";
+    case JobKind::kChanges:
+      return "changes";
   }
   return "unknown";
 }
@@ -350,6 +354,7 @@ class WorkerLoop::Impl {
           return Retry(started.status());
         }
         if (record->kind == JobKind::kMosaic) return PlanMosaic(*started, spec, running);
+        if (record->kind == JobKind::kLocalize) return RunLocalize(*started, spec, running);
         return RunPairJob(*started, spec, running);
       }
       case internal::Task::kPair:
@@ -410,10 +415,10 @@ class WorkerLoop::Impl {
         SceneStoreKey(record.tenant, ref),
         [this](const std::string& r) -> StatusOr<SceneGraph> {
           SGALIGN_ASSIGN_OR_RETURN(std::string bytes, backend_.scenes->Get(r));
-          SGALIGN_ASSIGN_OR_RETURN(SceneGraph scene, DecodeStoredScene(bytes));
+          SGALIGN_ASSIGN_OR_RETURN(SceneGraph decoded, DecodeStoredScene(bytes));
           // Cached scenes never change: their fingerprint is computed once, not per call.
-          scene.content_key = ComputeSceneFingerprint(scene);
-          return scene;
+          decoded.content_key = ComputeSceneFingerprint(decoded);
+          return decoded;
         },
         &hit);
     if (metrics_ != nullptr && scene.ok()) metrics_->SceneCache(hit);
@@ -430,7 +435,7 @@ class WorkerLoop::Impl {
     return Retry(s);
   }
 
-  // align, overlap and register: one pipeline call on a pair of scenes.
+  // align, overlap, register and changes: one pipeline call on a pair of scenes.
   TaskEnd RunPairJob(const JobRecord& record, const v1::JobSpec& spec, RunningTask& running) {
     const std::vector<std::string> refs = SceneRefsOfSpec(spec);
     if (refs.size() != 2) return FinishOrRetry(record, Failed(DataLoss("malformed stored spec")));
@@ -472,12 +477,116 @@ class WorkerLoop::Impl {
         }
         break;
       }
+      case v1::JobSpec::kChanges: {
+        // Scene refs are in the spec's order: refs[0] the reference scan, refs[1] the rescan.
+        auto options = ChangeDetectionOptionsFromProto(spec.changes().options());
+        if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
+        auto changes = DetectChanges(pipeline_, **source, **reference, *options);
+        if (auto end = Interrupted(running)) return *end;
+        if (!changes.ok()) {
+          failure = changes.status();
+        } else {
+          CountRegistration(changes->registration);
+          if (metrics_ != nullptr) {
+            for (ChangeClass c : kChangeClasses) {
+              metrics_->ChangesObjects(ChangeClassName(c), changes->counts.Of(c));
+            }
+          }
+          ChangesResultToProto(*changes, result.mutable_changes());
+        }
+        break;
+      }
       default:
         return FinishOrRetry(record, Failed(DataLoss("stored spec has no pair job")));
     }
     if (!failure.ok()) {
       if (IsPipelineRetryable(failure)) return Retry(failure);
       return FinishOrRetry(record, Failed(failure));
+    }
+    JobOutcome outcome;
+    outcome.state = JobState::kSucceeded;
+    result.SerializeToString(&outcome.result);
+    return FinishOrRetry(record, outcome);
+  }
+
+  // localize: the scan against a scene map, or against the map built from a mosaic job's result
+  // and scenes (mosaic_map.h), then Localize (localization.h).
+  TaskEnd RunLocalize(const JobRecord& record, const v1::JobSpec& spec, RunningTask& running) {
+    if (!spec.has_localize()) {
+      return FinishOrRetry(record, Failed(DataLoss("malformed stored spec")));
+    }
+    const v1::LocalizeJob& job = spec.localize();
+    auto options = LocalizeOptionsFromProto(job.options());
+    if (!options.ok()) return FinishOrRetry(record, Failed(options.status()));
+    auto scan = LoadScene(record, job.scan().scene_ref());
+    if (!scan.ok()) return SceneFailure(record, scan.status());
+
+    std::shared_ptr<const SceneGraph> map_scene;
+    std::optional<MosaicMap> mosaic_map;
+    MosaicMapSource source;
+    if (job.map().has_scene()) {
+      auto loaded = LoadScene(record, job.map().scene().scene_ref());
+      if (!loaded.ok()) return SceneFailure(record, loaded.status());
+      map_scene = std::move(*loaded);
+    } else {
+      // The mosaic job as it is now (it succeeded at submit; a terminal record never changes,
+      // but it may have expired).
+      auto mosaic = backend_.jobs->GetOwned(job.map().mosaic_job_id(), record.tenant);
+      if (!mosaic.ok()) {
+        if (mosaic.status().code() == StatusCode::kNotFound) {
+          return FinishOrRetry(record, Failed(mosaic.status().WithContext("map")));
+        }
+        return Retry(mosaic.status());
+      }
+      auto made = MosaicMapSourceOf(*mosaic);
+      if (!made.ok()) return FinishOrRetry(record, Failed(made.status().WithContext("map")));
+      source = std::move(*made);
+      std::vector<std::shared_ptr<const SceneGraph>> scenes;
+      std::vector<const SceneGraph*> pointers;
+      for (std::size_t i = 0; i < source.scene_refs.size(); ++i) {
+        if (!source.poses[i]) {  // unplaced scenes are not in the map: not needed
+          pointers.push_back(nullptr);
+          continue;
+        }
+        auto scene = LoadScene(record, source.scene_refs[i]);
+        if (!scene.ok()) {
+          return SceneFailure(record, scene.status().WithContext(fmt::format(
+                                          "map: scene {} of mosaic job {}", i,
+                                          job.map().mosaic_job_id())));
+        }
+        pointers.push_back(scene->get());
+        scenes.push_back(std::move(*scene));
+      }
+      // BuildMosaicMap skips unplaced scenes but wants a scene for each: an empty stand-in.
+      const SceneGraph empty;
+      for (const SceneGraph*& p : pointers) {
+        if (p == nullptr) p = &empty;
+      }
+      auto built = BuildMosaicMap(pointers, source.poses, source.edges, options->map);
+      if (!built.ok()) return FinishOrRetry(record, Failed(built.status().WithContext("map")));
+      mosaic_map = std::move(*built);
+    }
+    const SceneGraph& map = mosaic_map ? mosaic_map->map : *map_scene;
+    auto localized = Localize(pipeline_, **scan, map, options->localize);
+    if (auto end = Interrupted(running)) return *end;
+    if (!localized.ok()) {
+      if (IsPipelineRetryable(localized.status())) return Retry(localized.status());
+      return FinishOrRetry(record, Failed(localized.status()));
+    }
+    CountRegistration(localized->registration);
+    if (metrics_ != nullptr) {
+      metrics_->Localization(!localized->localized ? "not_localized"
+                             : localized->map_refined ? "map_refined"
+                                                      : "registered",
+                             job.map().has_scene() ? "scene" : "mosaic");
+    }
+    v1::JobResult result;
+    v1::LocalizeResult* out = result.mutable_localize();
+    LocalizeResultToProto(*localized, mosaic_map ? &*mosaic_map : nullptr, source.scene_refs, out);
+    if (job.map().has_scene()) {
+      out->set_map_scene_ref(job.map().scene().scene_ref());
+    } else {
+      out->set_mosaic_job_id(job.map().mosaic_job_id());
     }
     JobOutcome outcome;
     outcome.state = JobState::kSucceeded;
@@ -912,6 +1021,10 @@ std::chrono::milliseconds TaskRuntimeLimits::For(JobKind kind) const {
       return registration;
     case JobKind::kMosaic:
       return mosaic;
+    case JobKind::kLocalize:  // a node matching, a registration and the refinement on the map
+      return registration;
+    case JobKind::kChanges:  // a registration and the classification of its objects
+      return registration;
   }
   return align;
 }

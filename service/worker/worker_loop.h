@@ -13,6 +13,9 @@
 //      the second Finish() is a no-op (idempotent result write).
 //   4. Errors: backend errors (UNAVAILABLE, ...) release the message with exponential backoff
 //      (bounded retries); errors of the request itself (INVALID_ARGUMENT, ...) fail the job.
+// Localize jobs: one task. A scene map is loaded like any scene; a mosaic map is built from the
+// mosaic job's stored request (scene refs) and result (poses, kept edges) and its placed scenes
+// (BuildMosaicMap, sgalign/pipeline/mosaic_map.h), then Localize (localization.h) runs.
 // Mosaic jobs of N scenes: the "plan" task enqueues N-1 pair tasks (every scene registered to the
 // origin scene, as in the paper); each pair task stores its edge with PutPartResult() and
 // reports progress (pairs done / total); the task that stores the last pair enqueues the combine
@@ -58,7 +61,7 @@ namespace sgalign::service {
 struct TaskRuntimeLimits {
   std::chrono::milliseconds align{300'000};
   std::chrono::milliseconds overlap{300'000};
-  std::chrono::milliseconds registration{600'000};
+  std::chrono::milliseconds registration{600'000};  // register, localize and changes jobs
   std::chrono::milliseconds mosaic{600'000};  // each task of a mosaic: plan, pair, combine
 
   std::chrono::milliseconds For(JobKind kind) const;

@@ -35,3 +35,21 @@ if(TARGET sgalign_dataset)
                 nlohmann_json::nlohmann_json
     PRIVATE_DEPS sgalign_eval fmt::fmt Threads::Threads)
 endif()
+
+# Change detection on a benchmark split's rescans (changes_eval.h): the changes section of
+# `sgalign eval`, through the same AlignRescan / ClassifyAlignedRescan a changes job runs.
+if(TARGET sgalign_dataset)
+  sgalign_library(sgalign_eval_changes
+    SOURCES changes_eval.cpp
+    PUBLIC_DEPS sgalign_change_detection sgalign_pipeline sgalign_eval nlohmann_json::nlohmann_json
+    PRIVATE_DEPS sgalign_eval_geometry sgalign_geometry sgalign_dataset fmt::fmt Threads::Threads)
+endif()
+
+# Localisation of each sub-scene in its whole scan (localization_eval.h): the paper's Table 7 (i),
+# the localization section of `sgalign eval`, through the localize job's Localize.
+if(TARGET sgalign_dataset)
+  sgalign_library(sgalign_eval_localization
+    SOURCES localization_eval.cpp
+    PUBLIC_DEPS sgalign_localization sgalign_pipeline sgalign_dataset nlohmann_json::nlohmann_json
+    PRIVATE_DEPS sgalign_eval sgalign_eval_geometry fmt::fmt Threads::Threads)
+endif()

@@ -17,3 +17,18 @@ sgalign_library(sgalign_pipeline
   PUBLIC_DEPS sgalign_core Eigen3::Eigen
   PRIVATE_DEPS sgalign_pipeline_options sgalign_preprocess sgalign_model sgalign_matching
                sgalign_match_verification sgalign_pose_search sgalign_geometry sgalign_io)
+
+# Localisation in a prior map (localization.h) and the map of a finished mosaic (mosaic_map.h):
+# what a localize job runs, through the pipeline's Align and Register (the AlignmentPipeline
+# interface only, no link to the model, so that the service's libraries can hold it).
+sgalign_library(sgalign_localization
+  SOURCES localization.cpp mosaic_map.cpp
+  PUBLIC_DEPS sgalign_geometry sgalign_core Eigen3::Eigen)
+
+# Change detection (change_detection.h): a rescan against its reference scan, through the
+# pipeline's Register and Align (the AlignmentPipeline interface only: no link to the model, so
+# the service's worker library can hold it), then an object-level classification.
+sgalign_library(sgalign_change_detection
+  SOURCES change_detection.cpp
+  PUBLIC_DEPS sgalign_geometry sgalign_core Eigen3::Eigen
+  PRIVATE_DEPS sgalign_matching)

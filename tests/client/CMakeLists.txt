@@ -15,3 +15,14 @@ if(TARGET sgalign_python_stubs AND TARGET sgalign-server)
   set_tests_properties(client_python_client_against_a_real_server PROPERTIES
     FIXTURES_REQUIRED cli_tiny TIMEOUT 600 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
+
+# `sgalign localize` against a real sgalign-server (the shipped models) on the tiny benchmark:
+# the table, the JSON, and the errors of a bad MAP.
+if(TARGET sgalign-server)
+  add_test(NAME client_localize_command_against_a_real_server
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/localize_cli_test.sh $<TARGET_FILE:sgalign-server>
+                   $<TARGET_FILE:sgalign> ${SGALIGN_CLI_TINY})
+  set_tests_properties(client_localize_command_against_a_real_server PROPERTIES
+    FIXTURES_REQUIRED cli_tiny TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "localize cli: localised")
+endif()

@@ -51,6 +51,26 @@ def load_scene(scan):
         relationships=np.array(rels, dtype=np.int64).reshape(-1, 3), scene_id=scan)
 
 
+def load_scan(scan):
+    """A whole scan: its labelled PLY (binary little endian: x y z float, r g b uchar, objectId
+    globalId ushort, NYU40 Eigen13 RIO27 uchar) and the labels of 3DSSG/objects.json."""
+    with open(os.path.join(BENCHMARK, "3RScan", scan, "labels.instances.align.annotated.v2.ply"),
+              "rb") as f:
+        data = f.read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    vertex = np.dtype([("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("red", "u1"), ("green", "u1"),
+                       ("blue", "u1"), ("objectId", "<u2"), ("globalId", "<u2"), ("NYU40", "u1"),
+                       ("Eigen13", "u1"), ("RIO27", "u1")])
+    v = np.frombuffer(data, dtype=vertex, offset=end)
+    with open(os.path.join(BENCHMARK, "3DSSG", "objects.json")) as f:
+        objects = next(s for s in json.load(f)["scans"] if s["scan"] == scan)["objects"]
+    labels = {int(o["id"]): o["label"] for o in objects}
+    keep = np.isin(v["objectId"], list(labels))
+    points = np.stack([v["x"], v["y"], v["z"]], axis=1)[keep]
+    return scene_from_arrays(points, v["objectId"][keep].astype(np.int64), labels=labels,
+                             scene_id=scan)
+
+
 class PythonClientTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -138,6 +158,35 @@ class PythonClientTest(unittest.TestCase):
         self.assertLess(angle, 2.0)
         self.assertLess(np.linalg.norm(r.transform[:3, 3]), 0.05)
         np.testing.assert_allclose(r.transform[3], [0, 0, 0, 1])
+
+    def test_changes_of_a_rescan_name_every_object(self):
+        # A test room's first rescan against its reference scan (whole scans, the rescan in its
+        # own frame), against the truth of 3RScan.json: nearly every object in its true class.
+        with open(os.path.join(BENCHMARK, "3RScan", "3RScan.json")) as f:
+            room = next(e for e in json.load(f) if e["type"] == "test" and e["scans"])
+        rescan = room["scans"][0]
+        reference, again = load_scan(room["reference"]), load_scan(rescan["reference"])
+        r = self.client.changes(reference, again)
+        self.assertTrue(r.registered, r.registration.failure_reason)
+        ref_ids = sorted(o.id for o in reference.objects)
+        self.assertEqual(sorted(o.reference_id for o in r.objects if o.reference_id is not None),
+                         ref_ids)
+        self.assertEqual(sum(r.counts.values()), len(r.objects))
+        moved = {m["instance_reference"] for m in rescan["rigid"]}
+        relabelled = {m["id"] for m in rescan["relabelled"]}
+        truth = {i: "removed" if i in rescan["removed"] else "moved" if i in moved else
+                 "relabelled" if i in relabelled else "unchanged" for i in ref_ids}
+        truth.update({i: "added" for i in rescan["added"]})
+        right = sum(1 for o in r.objects
+                    if truth.get(o.reference_id if o.reference_id is not None else o.rescan_id)
+                    == o.change)
+        self.assertGreaterEqual(right, 0.8 * len(r.objects))
+        for o in r.objects:
+            if o.change == "moved":
+                self.assertEqual(o.motion.shape, (4, 4))
+        with self.assertRaises(SgalignError) as bad:
+            self.client.changes(reference, again, moved_min_agreement=2.0)
+        self.assertEqual(bad.exception.code, grpc.StatusCode.INVALID_ARGUMENT)
 
     def test_mosaic_reports_progress_and_a_pose_per_scan(self):
         scan = self.pair["src"].rsplit("_", 1)[0]

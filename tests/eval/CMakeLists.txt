@@ -12,3 +12,9 @@ if(TARGET sgalign_eval_report AND TARGET sgalign_generator)
   sgalign_test(node_matching_eval_test SOURCES node_matching_eval_test.cpp
     DEPS sgalign_eval_report sgalign_generator sgalign_model sgalign_pipeline fmt::fmt)
 endif()
+
+# The change-detection evaluation on the generated tiny benchmark (changes_eval.h).
+if(TARGET sgalign_eval_changes AND TARGET sgalign_generator)
+  sgalign_test(changes_eval_test SOURCES changes_eval_test.cpp
+    DEPS sgalign_eval_changes sgalign_generator sgalign_dataset)
+endif()

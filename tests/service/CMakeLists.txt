@@ -16,7 +16,7 @@ sgalign_test(service_codec_test
   DEPS sgalign_service_codec sgalign_service_testing)
 
 sgalign_test(service_job_codec_test
-  SOURCES job_codec_test.cpp mosaic_options_codec_test.cpp
+  SOURCES job_codec_test.cpp mosaic_options_codec_test.cpp localize_codec_test.cpp
   DEPS sgalign_service_codec)
 
 sgalign_test(service_job_watcher_test
@@ -53,6 +53,14 @@ sgalign_test(service_real_pipeline_test
   DEPS sgalign_service_frontend sgalign_client sgalign_pipeline sgalign_model sgalign_preprocess
        sgalign_test_support)
 
+# Localize jobs through a real server (gRPC, the sync call, REST) with the real pipeline: scene
+# maps, a mosaic job's map, bad requests.
+sgalign_test(service_localize_e2e_test
+  SOURCES localize_e2e_test.cpp server_fixture.cpp
+  DEPS sgalign_service_frontend sgalign_service_testing sgalign_client sgalign_pipeline
+       sgalign_model sgalign_preprocess sgalign_eval_geometry sgalign_test_support
+       PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+
 sgalign_test(service_served_model_test
   SOURCES served_model_test.cpp
   DEPS sgalign_service_model sgalign_model sgalign_preprocess sgalign_test_support)
@@ -74,3 +82,15 @@ sgalign_test(service_rest_overload_test
   SOURCES rest_overload_test.cpp server_fixture.cpp
   DEPS sgalign_service_frontend sgalign_service_testing sgalign_client PkgConfig::HTTPLIB
        nlohmann_json::nlohmann_json)
+
+# Change detection end to end over loopback gRPC and REST (changes_e2e_test.cpp).
+sgalign_test(service_changes_e2e_test
+  SOURCES changes_e2e_test.cpp server_fixture.cpp
+  DEPS sgalign_service_frontend sgalign_service_testing sgalign_client sgalign_test_support
+       sgalign_eval_geometry PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+       sgalign_service_worker sgalign_pipeline)  # the worker loop's scene fingerprints
+
+# Change detection's options and results through the codec (changes_codec_test.cpp).
+sgalign_test(service_changes_codec_test
+  SOURCES changes_codec_test.cpp
+  DEPS sgalign_service_codec)

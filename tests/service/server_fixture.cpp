@@ -32,6 +32,10 @@ void SetServerBackendFactory(ServerBackendFactory factory) {
   BackendFactory() = std::move(factory);
 }
 
+ServiceBackend MakeServerBackend(const EmbeddedQueueOptions& queue) {
+  return BackendFactory() ? BackendFactory()(queue) : NewEmbeddedBackend(queue, {});
+}
+
 void ServerFixture::Configure(
     std::function<void(AlignmentServerOptions*, EmbeddedQueueOptions*)> change) {
   change_ = std::move(change);

@@ -19,6 +19,9 @@ namespace sgalign::service::testing {
 // a real Redis.
 using ServerBackendFactory = std::function<ServiceBackend(const EmbeddedQueueOptions&)>;
 void SetServerBackendFactory(ServerBackendFactory factory);
+// The backend the installed factory makes (the embedded one when none is installed), for suites
+// that build their own server (localize_e2e_test.cpp, with the real pipeline).
+ServiceBackend MakeServerBackend(const EmbeddedQueueOptions& queue);
 
 class ServerFixture : public ::testing::Test {
  protected:

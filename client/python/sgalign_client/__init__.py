@@ -15,11 +15,14 @@ except ImportError as e:  # pragma: no cover - a message for a missing build ste
 
 from sgalign_client.client import (Alignment, Client, JobProgress, Mosaic, OverlapDecision,
                                    Registration, SgalignError)
+from sgalign_client.client import Changes, ObjectChange
+from sgalign_client.client import Localization
 from sgalign_client.scenes import (SceneGraph, arrays_from_subscan_npy, graph_from_arrays,
                                    points_of, read_scene_json, scene_from_arrays,
                                    write_scene_json)
 
-__all__ = ["Alignment", "Client", "JobProgress", "Mosaic", "OverlapDecision", "Registration",
+__all__ = ["Alignment", "Changes", "Localization", "ObjectChange", "Client",
+           "JobProgress", "Mosaic", "OverlapDecision", "Registration",
            "SgalignError", "SceneGraph", "arrays_from_subscan_npy", "graph_from_arrays",
            "points_of",
            "read_scene_json", "scene_from_arrays", "write_scene_json", "sgalign_pb2"]

@@ -6,6 +6,7 @@
         alignment = client.align(src, ref, top_k=3)                     # Alignment
         registration = client.register(src, ref)                        # .transform: (4, 4)
         mosaic = client.mosaic([a, b, c], progress=print)               # .poses: (N, 4, 4)
+        changes = client.changes(reference, rescan)                     # .objects, .counts
 
 Every call raises SgalignError (with the gRPC status code) when the server refuses it; the job
 calls submit a job, wait for it (reporting progress) and return its result as numpy arrays.
@@ -95,6 +96,42 @@ class Mosaic:
     raw: sgalign_pb2.MosaicResult
 
 
+@dataclasses.dataclass
+class Localization:
+    """A scan's pose in a prior map (LocalizeResult)."""
+    localized: bool
+    pose: np.ndarray               # (4, 4) float64, scan frame -> map frame (identity if not)
+    alignment: "Alignment"         # ref ids are map object ids
+    registration: "Registration"   # the registration's own answer
+    scan_coverage: float           # consistent matches / scan objects
+    map_fitness: float             # share of the scan's points on the map under `pose`
+    map_refined: bool              # the pose was refined on the whole map
+    map_sources: Dict[int, List[Tuple[int, int]]]  # mosaic maps: map id -> [(scene, object id)]
+    raw: sgalign_pb2.LocalizeResult
+
+
+@dataclasses.dataclass
+class ObjectChange:
+    """One object of a changes job (ObjectChange): its class and ids in both scans."""
+    change: str                    # unchanged, moved, removed, added, relabelled
+    reference_id: Optional[int]    # None for added
+    rescan_id: Optional[int]       # None for removed
+    reference_label: str
+    rescan_label: str
+    motion: np.ndarray             # (4, 4) moved: reference frame, where it was -> where it is
+
+
+@dataclasses.dataclass
+class Changes:
+    """A rescan against its reference scan (ChangesResult)."""
+    registered: bool
+    transform: np.ndarray          # (4, 4) rescan -> reference, refined on the objects in place
+    objects: List[ObjectChange]
+    counts: Dict[str, int]         # per class
+    registration: "Registration"
+    raw: sgalign_pb2.ChangesResult
+
+
 def _matrix(transform: sgalign_pb2.Transform) -> np.ndarray:
     if len(transform.m) != 16:
         return np.eye(4)
@@ -129,6 +166,30 @@ def _mosaic(r: sgalign_pb2.MosaicResult) -> Mosaic:
     return Mosaic(poses=poses, placed=np.array([p.placed for p in r.poses], dtype=bool),
                   edges=[(e.src_index, e.ref_index, _registration(e.registration))
                          for e in r.edges], raw=r)
+
+
+def _localization(r: sgalign_pb2.LocalizeResult) -> Localization:
+    return Localization(
+        localized=r.localized, pose=_matrix(r.pose), alignment=_alignment(r.alignment),
+        registration=_registration(r.registration), scan_coverage=r.scan_coverage,
+        map_fitness=r.map_fitness, map_refined=r.map_refined,
+        map_sources={m.map_id: [(s.scene_index, s.object_id) for s in m.sources]
+                     for m in r.map_objects_sources}, raw=r)
+
+
+def _changes(r: sgalign_pb2.ChangesResult) -> Changes:
+    def name(c: int) -> str:
+        return sgalign_pb2.ChangeClass.Name(c)[len("CHANGE_CLASS_"):].lower()
+    objects = [ObjectChange(
+        change=name(o.change),
+        reference_id=o.reference_id if o.HasField("reference_id") else None,
+        rescan_id=o.rescan_id if o.HasField("rescan_id") else None,
+        reference_label=o.reference_label, rescan_label=o.rescan_label,
+        motion=_matrix(o.motion) if o.HasField("motion") else np.eye(4)) for o in r.objects]
+    counts = {k: getattr(r.counts, k) for k in
+              ("unchanged", "moved", "removed", "added", "relabelled")}
+    return Changes(registered=r.registered, transform=_matrix(r.transform), objects=objects,
+                   counts=counts, registration=_registration(r.registration), raw=r)
 
 
 def _scene_input(scene: SceneLike) -> sgalign_pb2.SceneInput:
@@ -234,7 +295,7 @@ class Client:
         """submit + wait: the succeeded job's result."""
         return self.wait(self.submit(spec), progress, timeout_s).result
 
-    # --- the four job kinds -----------------------------------------------------------------
+    # --- the job kinds -----------------------------------------------------------------------
 
     def align(self, source: SceneLike, reference: SceneLike, progress: Optional[Progress] = None,
               **options) -> Alignment:
@@ -275,6 +336,34 @@ class Client:
                 origin_index=origin_index,
                 registration=sgalign_pb2.RegisterOptions(**(registration or {})))))
         return _mosaic(self.run(spec, progress, timeout_s).mosaic)
+
+    def localize(self, scan: SceneLike, map_scene: Optional[SceneLike] = None,
+                 mosaic_job_id: str = "", progress: Optional[Progress] = None,
+                 registration: Optional[dict] = None, **options) -> Localization:
+        """The scan's pose in a prior map: a scene (map_scene) or a mosaic job that succeeded
+        (mosaic_job_id). LocalizeOptions as keywords (top_k, refine_on_map, fuse_distance);
+        `registration` the RegisterOptions."""
+        if (map_scene is None) == (not mosaic_job_id):
+            raise ValueError("localize: give either map_scene or mosaic_job_id")
+        prior = (sgalign_pb2.LocalizationMap(mosaic_job_id=mosaic_job_id) if mosaic_job_id
+                 else sgalign_pb2.LocalizationMap(scene=_scene_input(map_scene)))
+        spec = sgalign_pb2.JobSpec(localize=sgalign_pb2.LocalizeJob(
+            scan=_scene_input(scan), map=prior,
+            options=sgalign_pb2.LocalizeOptions(
+                registration=sgalign_pb2.RegisterOptions(**(registration or {})), **options)))
+        return _localization(self.run(spec, progress).localize)
+
+    def changes(self, reference: SceneLike, rescan: SceneLike,
+                progress: Optional[Progress] = None, registration: Optional[dict] = None,
+                **options) -> Changes:
+        """What changed since the reference scan: every object unchanged, moved (with its
+        motion), removed, added or relabelled. ChangeDetectionOptions as keywords (e.g.
+        moved_min_agreement=0.6); `registration` the RegisterOptions."""
+        spec = sgalign_pb2.JobSpec(changes=sgalign_pb2.ChangesJob(
+            reference=_scene_input(reference), rescan=_scene_input(rescan),
+            options=sgalign_pb2.ChangeDetectionOptions(
+                registration=sgalign_pb2.RegisterOptions(**(registration or {})), **options)))
+        return _changes(self.run(spec, progress).changes)
 
 
 def _state(job: Optional[sgalign_pb2.Job]) -> str:

@@ -59,3 +59,20 @@ target_compile_definitions(redis_server_e2e_test PRIVATE
 sgalign_test(worker_flags_test
   SOURCES worker_flags_test.cpp
   DEPS sgalign_worker_process)
+
+# The change-detection end-to-end suite (../changes_e2e_test.cpp), unchanged, over Redis.
+sgalign_test(redis_changes_e2e_test
+  SOURCES ../changes_e2e_test.cpp ../server_fixture.cpp redis_server_e2e_backend.cpp
+  DEPS sgalign_redis sgalign_redis_test_fixture sgalign_service_frontend sgalign_service_testing
+       sgalign_client sgalign_test_support sgalign_eval_geometry
+       PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+       sgalign_service_worker sgalign_pipeline)  # the worker loop's scene fingerprints
+target_compile_definitions(redis_changes_e2e_test PRIVATE ChangesE2eTest=RedisChangesE2eTest)
+
+# Localize jobs (tests/service/localize_e2e_test.cpp, the real pipeline) over the Redis backend.
+sgalign_test(redis_localize_e2e_test
+  SOURCES ../localize_e2e_test.cpp ../server_fixture.cpp redis_server_e2e_backend.cpp
+  DEPS sgalign_redis sgalign_redis_test_fixture sgalign_service_frontend sgalign_service_testing
+       sgalign_client sgalign_pipeline sgalign_model sgalign_preprocess sgalign_eval_geometry
+       sgalign_test_support PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+target_compile_definitions(redis_localize_e2e_test PRIVATE LocalizeE2eTest=RedisLocalizeE2eTest)
