@@ -12,7 +12,9 @@
 //  - overlap check on the same overlapping pairs plus as many non-overlapping ones: Align (xi)
 //    vs CheckFullCloudOverlap, mean ms and ratio; and the overlap check's first pass alone
 //    (Align with refine off: both scenes embedded, matched, verified) with its matching and
-//    verification part, what a call on cached embeddings costs. --bf16: the BF16 object encoder.
+//    verification part; and the whole check on cached scenes (a pipeline with the service's
+//    caches, the scenes carrying their content key as a worker's do: one call to fill the
+//    caches, then 20 timed, thread CPU). --bf16: the BF16 object encoder.
 // `--memory node|full` instead registers the largest pair (most sub-scene points) once and
 // prints the peak resident set before and after (getrusage; run each method in its own process).
 // `--service-only` times the service's Register and the overlap check's first pass alone (the
