@@ -161,6 +161,7 @@ TEST_F(LocalizeE2eTest, AScanIsLocalisedInTheWholeRoomThroughJobsTheSyncCallAndR
   const std::string scan = Upload(pair.source);
   const std::string map = Upload(pair.reference);
   httplib::Client http("127.0.0.1", server_->rest_port());
+  http.set_read_timeout(300, 0);  // a localisation takes seconds, and much longer sanitized
   const std::string before = http.Get("/metrics")->body;
 
   v1::LocalizeOptions options = Options();
