@@ -276,7 +276,7 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
         }
         const PairSimilarity sim = ComputePairSimilarity(src_emb.joint, ref_emb.joint);
         acc[m].overall.AddPair(sim, anchors, room);
-        if (bin >= 0) acc[m].per_overlap[static_cast<std::size_t>(bin)].AddPair(sim, anchors);
+        if (bin >= 0) acc[m].per_overlap[static_cast<std::size_t>(bin)].AddPair(sim, anchors, room);
         VerifiedMatching first_pass;
         s = AddVerifiedPair(sim, *src, *ref, anchors, config, room, &acc[m], &first_pass);
         if (s.ok() && refine) {

@@ -55,9 +55,10 @@ double AllCorrectAmongMostConfident(std::vector<AnchorRanking> ranked, std::size
 
 class NodeMatchingAccumulator {
  public:
-  // room: the pair's room, the unit the confidence intervals resample.
+  // room: the pair's room, the unit the confidence intervals resample (required: pairs given
+  // no room would all fall in one group, and the interval would shrink to the point).
   void AddPair(const PairSimilarity& sim, const std::vector<std::array<int, 2>>& anchors,
-               const std::string& room = {});
+               const std::string& room);
   void Merge(const NodeMatchingAccumulator& other);
   NodeMatchingMetrics Finish() const;
 

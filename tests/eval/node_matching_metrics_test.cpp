@@ -16,7 +16,7 @@ TEST(NodeMatchingMetricsTest, PerfectMatchingGivesMrrOneAndFullRecall) {
   RowMatrixXf ss(2, 2);
   ss << 1.F, 0.3F, 0.3F, 1.F;
   NodeMatchingAccumulator acc;
-  acc.AddPair(Sim(sr, ss), {{0, 0}, {1, 1}});
+  acc.AddPair(Sim(sr, ss), {{0, 0}, {1, 1}}, "room");
   const NodeMatchingMetrics m = acc.Finish();
   EXPECT_EQ(m.anchors, 2);
   EXPECT_DOUBLE_EQ(m.mrr, 1.0);
@@ -33,7 +33,7 @@ TEST(NodeMatchingMetricsTest, UnionCandidatesIncludeOwnGraphNodesAndCountSelfMat
   RowMatrixXf ss(2, 2);
   ss << 1.F, 0.8F, 0.8F, 1.F;
   NodeMatchingAccumulator acc;
-  acc.AddPair(Sim(sr, ss), {{0, 0}, {1, 1}});
+  acc.AddPair(Sim(sr, ss), {{0, 0}, {1, 1}}, "room");
   const NodeMatchingMetrics m = acc.Finish();
   // Anchor 0: rank 2 in the union (twin first), rank 1 among reference nodes only.
   EXPECT_DOUBLE_EQ(m.mrr, (0.5 + 1.0) / 2);
@@ -67,9 +67,9 @@ TEST(NodeMatchingMetricsTest, MetricsAreMicroAveragedOverAnchorsAndMacroOverPair
   sr2 << 0.9F, 0.8F, 0.7F;
   RowMatrixXf ss2 = RowMatrixXf::Identity(3, 3);
   NodeMatchingAccumulator a;
-  a.AddPair(Sim(sr1, ss1), {{0, 0}});
+  a.AddPair(Sim(sr1, ss1), {{0, 0}}, "room a");
   NodeMatchingAccumulator b;
-  b.AddPair(Sim(sr2, ss2), {{0, 0}, {1, 0}, {2, 0}});
+  b.AddPair(Sim(sr2, ss2), {{0, 0}, {1, 0}, {2, 0}}, "room b");
   a.Merge(b);
   const NodeMatchingMetrics m = a.Finish();
   EXPECT_EQ(m.pairs, 2);
@@ -78,6 +78,28 @@ TEST(NodeMatchingMetricsTest, MetricsAreMicroAveragedOverAnchorsAndMacroOverPair
   EXPECT_DOUBLE_EQ(m.hits[2], 1.0);
   EXPECT_DOUBLE_EQ(m.hits[0], 0.75);
   EXPECT_DOUBLE_EQ(m.sgar_all, 0.5);
+}
+
+// The intervals resample rooms: pairs of two rooms that disagree give an interval around the
+// estimate with the two rooms' values at its ends, not a point.
+TEST(NodeMatchingMetricsTest, IntervalsResampleThePairsRooms) {
+  RowMatrixXf right(1, 2);
+  right << 0.9F, 0.1F;
+  RowMatrixXf wrong(1, 2);
+  wrong << 0.1F, 0.9F;
+  const RowMatrixXf self = RowMatrixXf::Identity(1, 1);
+  NodeMatchingAccumulator acc;
+  for (int k = 0; k < 3; ++k) {
+    acc.AddPair(Sim(right, self), {{0, 0}}, "room a");
+    acc.AddPair(Sim(wrong, self), {{0, 0}}, "room b");
+  }
+  const NodeMatchingMetrics m = acc.Finish();
+  EXPECT_DOUBLE_EQ(m.hits[0], 0.5);
+  EXPECT_LT(m.hits1_ci[0], m.hits[0]);
+  EXPECT_GT(m.hits1_ci[1], m.hits[0]);
+  EXPECT_GE(m.hits1_ci[0], 0.0);
+  EXPECT_LE(m.hits1_ci[1], 1.0);
+  EXPECT_LT(m.mrr_ci[0], m.mrr_ci[1]);
 }
 
 }  // namespace
