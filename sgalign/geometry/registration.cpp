@@ -339,21 +339,21 @@ StatusOr<RegistrationResult> RegisterFromObjectFeatures(
   return r;
 }
 
-StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source, const SceneGraph& reference,
-                                              std::span<const ObjectMatch> matches,
-                                              const Eigen::Matrix4f& pose,
-                                              const RegistrationConfig& config,
-                                              const PoseFitConfig& fit) {
-  SGALIGN_RETURN_IF_ERROR(CheckObjectInputs(source, reference, matches, config, pose));
-  if (fit.source_samples == 0 || fit.reference_samples == 0) {
-    return InvalidArgument(
-        "pose fit: source_samples and reference_samples must be > 0 (got {}, {})",
-        fit.source_samples, fit.reference_samples);
-  }
-  const auto start = std::chrono::steady_clock::now();
-  // Each object's points downsampled once (the fitness uses them all); ICP runs on an even spread
-  // of at most fit.source_samples of a source object's and on a cloud of at most
-  // fit.reference_samples of a reference object's, each cloud built once.
+namespace {
+
+// The pose fit's clouds. Each object's points downsampled once (the fitness uses them all); ICP
+// runs on an even spread of at most fit.source_samples of a source object's and on a cloud of at
+// most fit.reference_samples of a reference object's, each cloud built once.
+struct PoseFitClouds {
+  MatchedObjectSet set;
+  // Every matched object's downsampled points, each object once (the fitness's clouds).
+  std::vector<Eigen::Vector3f> source_points;
+  std::vector<Eigen::Vector3f> reference_points;
+};
+
+PoseFitClouds BuildPoseFitClouds(const SceneGraph& source, const SceneGraph& reference,
+                                 std::span<const ObjectMatch> matches, float voxel_size,
+                                 const PoseFitConfig& fit) {
   std::map<std::int32_t, std::vector<Eigen::Vector3f>> src_points;
   std::map<std::int32_t, std::vector<Eigen::Vector3f>> ref_points;
   std::map<std::int32_t, std::shared_ptr<const ObjectCloud>> ref_clouds;
@@ -361,8 +361,7 @@ StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source, const Sc
                                auto& cache) -> const std::vector<Eigen::Vector3f>& {
     auto it = cache.find(id);
     if (it == cache.end()) {
-      it = cache.emplace(id, VoxelDownsample(g.FindObject(id)->points.xyz, config.icp.voxel_size))
-               .first;
+      it = cache.emplace(id, VoxelDownsample(g.FindObject(id)->points.xyz, voxel_size)).first;
     }
     return it->second;
   };
@@ -379,17 +378,37 @@ StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source, const Sc
     pairs.push_back(
         {SpreadSubsample(downsampled(source, s, src_points), fit.source_samples), cloud->second});
   }
-  const MatchedObjectSet set(std::move(pairs));
-  const Eigen::Matrix4f t = RefineObjectIcp(set, pose, fit.icp);
+  PoseFitClouds out{MatchedObjectSet(std::move(pairs)), {}, {}};
+  for (const auto& [id, xyz] : src_points) {
+    out.source_points.insert(out.source_points.end(), xyz.begin(), xyz.end());
+  }
+  for (const auto& [id, xyz] : ref_points) {
+    out.reference_points.insert(out.reference_points.end(), xyz.begin(), xyz.end());
+  }
+  return out;
+}
+
+}  // namespace
+
+StatusOr<RegistrationResult> RegisterFromPose(const SceneGraph& source, const SceneGraph& reference,
+                                              std::span<const ObjectMatch> matches,
+                                              const Eigen::Matrix4f& pose,
+                                              const RegistrationConfig& config,
+                                              const PoseFitConfig& fit) {
+  SGALIGN_RETURN_IF_ERROR(CheckObjectInputs(source, reference, matches, config, pose));
+  if (fit.source_samples == 0 || fit.reference_samples == 0) {
+    return InvalidArgument(
+        "pose fit: source_samples and reference_samples must be > 0 (got {}, {})",
+        fit.source_samples, fit.reference_samples);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  PoseFitClouds clouds = BuildPoseFitClouds(source, reference, matches, config.icp.voxel_size, fit);
+  const Eigen::Matrix4f t = RefineObjectIcp(clouds.set, pose, fit.icp);
   // Open3D's fitness on the matched objects: their source points against all their reference
   // points, each object once.
-  std::vector<Eigen::Vector3f> src_all;
-  std::vector<Eigen::Vector3f> ref_all;
-  for (const auto& [id, xyz] : src_points) src_all.insert(src_all.end(), xyz.begin(), xyz.end());
-  for (const auto& [id, xyz] : ref_points) ref_all.insert(ref_all.end(), xyz.begin(), xyz.end());
-  const PointKdTree ref_tree(std::move(ref_all));
+  const PointKdTree ref_tree(std::move(clouds.reference_points));
   const AlignmentQuality q =
-      EvaluateAlignment(src_all, ref_tree, t, config.ransac.inlier_threshold);
+      EvaluateAlignment(clouds.source_points, ref_tree, t, config.ransac.inlier_threshold);
   RegistrationResult r;
   r.verified = true;
   r.coarse_transform = pose;

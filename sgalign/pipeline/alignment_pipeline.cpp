@@ -229,8 +229,10 @@ class SgalignerPipeline final : public AlignmentPipeline {
   PipelineCacheStats cache_stats() const override { return cache_.stats(); }
   std::string model_variant() const override { return model_->info().variant; }
 
-  StatusOr<AlignResult> Align(const SceneGraph& source, const SceneGraph& reference,
-                              const AlignOptions& options) const override {
+  // An align request's options and scenes checked against this model; the modalities asked for.
+  StatusOr<model::Modalities> CheckAlignRequest(const SceneGraph& source,
+                                                const SceneGraph& reference,
+                                                const AlignOptions& options) const {
     if (options.top_k < 1)
       return InvalidArgument("top_k must be at least 1, got {}", options.top_k);
     if (!options.model_variant.empty() && options.model_variant != model_->info().variant) {
@@ -247,6 +249,13 @@ class SgalignerPipeline final : public AlignmentPipeline {
             scene->scene_id, model_->info().variant, model::kGraphModelVariant);
       }
     }
+    return requested;
+  }
+
+  StatusOr<AlignResult> Align(const SceneGraph& source, const SceneGraph& reference,
+                              const AlignOptions& options) const override {
+    SGALIGN_ASSIGN_OR_RETURN(const model::Modalities requested,
+                             CheckAlignRequest(source, reference, options));
     AlignOptions resolved = options;
     if (!resolved.min_similarity) {
       resolved.min_similarity = DefaultMinSimilarity(model_->info().variant);
