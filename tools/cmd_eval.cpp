@@ -94,8 +94,12 @@ struct EvalArgs {
   // changes task (changes_eval.h): rescans (0 = all), and the threshold grid for tuning
   int changes_rescans = 0;
   bool changes_grid = false;
-  // localization task (localization_eval.h): the first N sub-scenes of the split (0 = all)
+  // localization task (localization_eval.h): Table 7's scenarios, the first N sub-scenes of
+  // the split for (i) and the first N rescans for (ii) and (iii) (0 = all)
+  std::vector<std::string> localization_scenarios = {"unchanged", "changed_scan",
+                                                     "changed_local"};
   int localization_subscenes = 0;
+  int localization_rescans = 0;
   MapRefinementConfig localization_refinement;  // the map refinement (localization.h)
 };
 
@@ -251,9 +255,10 @@ Status RunChangesTask(const EvalContext& context, nlohmann::json* report) {
   return Status::Ok();
 }
 
-// Localisation in a prior map (localization_eval.h, the paper's Table 7 (i)): each sub-scene of
-// the split against its whole scan through Localize, the code a localize job runs, in the frame
-// settings of --settings.
+// Localisation in a prior map (localization_eval.h, the paper's Table 7): (i) each sub-scene of
+// the split against its whole scan, (ii) each rescan against its reference scan, (iii) rescans'
+// sub-scenes against their reference's, through Localize, the code a localize job runs, in the
+// frame settings of --settings.
 Status RunLocalizationTask(const EvalContext& context, nlohmann::json* report) {
   LocalizationEvalConfig config;
   config.split = context.args->split;
@@ -262,7 +267,13 @@ Status RunLocalizationTask(const EvalContext& context, nlohmann::json* report) {
   };
   config.same_frame = has(FrameSetting::kSameFrame);
   config.moved = has(FrameSetting::kMoved);
+  config.scenarios.clear();
+  for (const std::string& name : context.args->localization_scenarios) {
+    SGALIGN_ASSIGN_OR_RETURN(const LocalizationScenario scenario, ParseLocalizationScenario(name));
+    config.scenarios.push_back(scenario);
+  }
   config.max_subscenes = context.args->localization_subscenes;
+  config.max_rescans = context.args->localization_rescans;
   config.options.refinement = context.args->localization_refinement;
   config.threads = context.args->threads;
   config.progress = [](int done, int total) {
@@ -1304,8 +1315,19 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "mosaicking task: share of successful edges replaced by wrong transforms")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  cmd->add_option("--localization-scenarios", args->localization_scenarios,
+                  "localization task: the paper's Table 7 rows, unchanged (i), changed_scan (ii), "
+                  "changed_local (iii)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"unchanged", "changed_scan", "changed_local"}))
+      ->capture_default_str();
   cmd->add_option("--localization-subscenes", args->localization_subscenes,
-                  "localization task: the first this many sub-scenes of the split (0 = all)")
+                  "localization task: (i) on the first this many sub-scenes of the split (0 = all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--localization-rescans", args->localization_rescans,
+                  "localization task: (ii) and (iii) on the first this many rescans of the split "
+                  "(0 = all)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--localization-refine", args->localization_refinement.enabled,

@@ -45,11 +45,11 @@ if(TARGET sgalign_dataset)
     PRIVATE_DEPS sgalign_eval_geometry sgalign_geometry sgalign_dataset fmt::fmt Threads::Threads)
 endif()
 
-# Localisation of each sub-scene in its whole scan (localization_eval.h): the paper's Table 7 (i),
-# the localization section of `sgalign eval`, through the localize job's Localize.
+# Localisation in a prior map (localization_eval.h): the paper's Table 7, rows (i) to (iii), the
+# localization section of `sgalign eval`, through the localize job's Localize.
 if(TARGET sgalign_dataset)
   sgalign_library(sgalign_eval_localization
     SOURCES localization_eval.cpp
     PUBLIC_DEPS sgalign_localization sgalign_pipeline sgalign_dataset nlohmann_json::nlohmann_json
-    PRIVATE_DEPS sgalign_eval sgalign_eval_geometry fmt::fmt Threads::Threads)
+    PRIVATE_DEPS sgalign_eval sgalign_eval_geometry sgalign_core fmt::fmt Threads::Threads)
 endif()

@@ -5,11 +5,14 @@
 #include <algorithm>
 #include <atomic>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <unordered_map>
 #include <unordered_set>
 
+#include "sgalign/core/point_kdtree.h"
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/eval/bootstrap.h"
 #include "sgalign/geometry/metrics/registration_metrics.h"
@@ -31,41 +34,51 @@ int RankOf(const NodeMatch& match, std::int32_t id) {
   return 0;
 }
 
+// The inverse of a rigid transform: [R^T, -R^T t].
+Eigen::Matrix4f RigidInverse(const Eigen::Matrix4f& t) {
+  Eigen::Matrix4f out = Eigen::Matrix4f::Identity();
+  const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
+  out.topLeftCorner<3, 3>() = r.transpose();
+  out.topRightCorner<3, 1>() = -r.transpose() * t.topRightCorner<3, 1>();
+  return out;
+}
+
 struct Job {
-  const SceneGraph* subscene = nullptr;
+  LocalizationScenario scenario = LocalizationScenario::kUnchanged;
+  const SceneGraph* source = nullptr;
   const SceneGraph* map = nullptr;
+  std::string room;
   bool moved = false;
+  std::optional<Eigen::Matrix4f> place;  // applied to the source before it is localised
+  Eigen::Matrix4f truth = Eigen::Matrix4f::Identity();  // the source as localised -> the map
+  // The anchors when given ((iii)); otherwise the source's objects that are objects of the map.
+  std::optional<std::unordered_set<std::int32_t>> anchors;
+  double overlap = 0.0;
 };
 
 StatusOr<LocalizationRecord> EvaluateOne(const AlignmentPipeline& pipeline, const Job& job,
-                                         const BenchmarkSplit& split,
                                          const LocalizationEvalConfig& config) {
   LocalizationRecord rec;
-  rec.subscene_id = job.subscene->scene_id;
-  rec.room = RoomOf(split, rec.subscene_id);
+  rec.scenario = job.scenario;
+  rec.subscene_id = job.source->scene_id;
+  rec.map_id = job.map->scene_id;
+  rec.room = job.room;
   rec.moved = job.moved;
+  rec.overlap = job.overlap;
   rec.map_objects = static_cast<int>(job.map->objects.size());
-  Eigen::Matrix4f gt = Eigen::Matrix4f::Identity();
-  SceneGraph moved_scene;
-  const SceneGraph* scan = job.subscene;
-  if (job.moved) {
-    const auto it = split.moved_transforms.find(rec.subscene_id);
-    if (it == split.moved_transforms.end()) {
-      return NotFound("no moved transform for sub-scene {}", rec.subscene_id);
-    }
-    moved_scene = TransformedSceneGraph(*job.subscene, it->second);
-    scan = &moved_scene;
-    // The inverse of the rigid M: [R^T, -R^T t].
-    const Eigen::Matrix3f r = it->second.topLeftCorner<3, 3>();
-    gt.topLeftCorner<3, 3>() = r.transpose();
-    gt.topRightCorner<3, 1>() = -r.transpose() * it->second.topRightCorner<3, 1>();
+  const Eigen::Matrix4f& gt = job.truth;
+  SceneGraph placed;
+  const SceneGraph* scan = job.source;
+  if (job.place) {
+    placed = TransformedSceneGraph(*job.source, *job.place);
+    scan = &placed;
   }
   LocalizeOptions options = config.options;
   options.top_k = std::max(1, rec.map_objects);
   auto localized = Localize(pipeline, *scan, *job.map, options);
   if (!localized.ok()) {
     if (localized.status().code() != StatusCode::kFailedPrecondition) {
-      return localized.status().WithContext(rec.subscene_id);
+      return localized.status().WithContext(rec.subscene_id + " in " + rec.map_id);
     }
     rec.rejected = true;
     return rec;
@@ -73,10 +86,11 @@ StatusOr<LocalizationRecord> EvaluateOne(const AlignmentPipeline& pipeline, cons
   const LocalizationResult& r = *localized;
   std::unordered_set<std::int32_t> map_ids;
   for (const SceneObject& o : job.map->objects) map_ids.insert(o.id);
+  const std::unordered_set<std::int32_t>& anchors = job.anchors ? *job.anchors : map_ids;
   std::unordered_map<std::int32_t, const NodeMatch*> plain;
   for (const NodeMatch& m : r.alignment.trace.similarity_matches) plain[m.src_id] = &m;
   for (const NodeMatch& m : r.alignment.matches) {
-    if (!map_ids.contains(m.src_id)) continue;  // not an anchor
+    if (!anchors.contains(m.src_id)) continue;
     rec.ranks.push_back(RankOf(m, m.src_id));
     const auto p = plain.find(m.src_id);
     rec.similarity_ranks.push_back(p == plain.end() ? 0 : RankOf(*p->second, m.src_id));
@@ -113,6 +127,114 @@ StatusOr<LocalizationRecord> EvaluateOne(const AlignmentPipeline& pipeline, cons
     rec.registered = rec.rmse < kRegistrationRecallRmse;
   }
   return rec;
+}
+
+// A rescan of the split with its reference scan (both whole) and what 3RScan.json says of it.
+struct RescanPair {
+  const SceneGraph* reference = nullptr;
+  const SceneGraph* rescan = nullptr;
+  std::shared_ptr<const RescanInfo> info;
+};
+
+StatusOr<std::vector<RescanPair>> SplitRescans(
+    const std::filesystem::path& root, const LocalizationEvalConfig& config,
+    const std::unordered_map<std::string, const SceneGraph*>& scan_by_id) {
+  SGALIGN_ASSIGN_OR_RETURN(const std::vector<ScanIndexEntry> index, LoadScanIndex(root));
+  std::vector<RescanPair> out;
+  for (const ScanIndexEntry& e : index) {
+    if (e.split != config.split) continue;
+    for (const RescanInfo& r : e.rescans) {
+      const auto ref = scan_by_id.find(e.reference_id);
+      const auto res = scan_by_id.find(r.scan_id);
+      if (ref == scan_by_id.end() || res == scan_by_id.end()) {
+        return InvalidArgument("{}: rescan {} of {} is not among the {} split's scans",
+                               root.string(), r.scan_id, e.reference_id, config.split);
+      }
+      out.push_back({ref->second, res->second, std::make_shared<const RescanInfo>(r)});
+    }
+  }
+  if (config.max_rescans > 0 && static_cast<int>(out.size()) > config.max_rescans) {
+    out.resize(static_cast<std::size_t>(config.max_rescans));
+  }
+  return out;
+}
+
+// (i): each sub-scene against its whole scan, as stored (the scan's frame).
+StatusOr<std::vector<Job>> UnchangedJobs(
+    const BenchmarkSplit& split,
+    const std::unordered_map<std::string, const SceneGraph*>& scan_by_id,
+    const LocalizationEvalConfig& config) {
+  std::size_t count = split.subscenes.size();
+  if (config.max_subscenes > 0) count = std::min<std::size_t>(count, config.max_subscenes);
+  std::vector<Job> out;
+  for (std::size_t i = 0; i < count; ++i) {
+    const SceneGraph& sub = split.subscenes[i];
+    const auto it = scan_by_id.find(ScanOf(sub.scene_id));
+    if (it == scan_by_id.end()) {
+      return NotFound("sub-scene {}: its scan {} is not in the {} split's scans", sub.scene_id,
+                      ScanOf(sub.scene_id), config.split);
+    }
+    out.push_back({LocalizationScenario::kUnchanged, &sub, it->second, RoomOf(split, sub.scene_id),
+                   false, std::nullopt, Eigen::Matrix4f::Identity(), std::nullopt, 1.0});
+  }
+  return out;
+}
+
+// Every object point of a scene, mapped by `t`.
+std::vector<Eigen::Vector3f> ObjectPoints(const SceneGraph& g, const Eigen::Matrix4f& t) {
+  std::vector<Eigen::Vector3f> out;
+  const Eigen::Matrix3f r = t.topLeftCorner<3, 3>();
+  const Eigen::Vector3f shift = t.topRightCorner<3, 1>();
+  for (const SceneObject& o : g.objects) {
+    for (const Eigen::Vector3f& p : o.points.xyz) out.emplace_back(r * p + shift);
+  }
+  return out;
+}
+
+// (iii): each sub-scene of a rescan against each sub-scene of its reference scan that it overlaps
+// (header: the share of its object points near a reference point under the true transform in
+// [0.1, 0.9], at least one anchor); the source placed in the reference's frame.
+std::vector<Job> ChangedLocalJobs(const BenchmarkSplit& split,
+                                  const std::vector<RescanPair>& rescans) {
+  std::unordered_map<std::string, std::vector<const SceneGraph*>> subscenes_of;
+  for (const SceneGraph& s : split.subscenes) subscenes_of[ScanOf(s.scene_id)].push_back(&s);
+  const auto of = [&](const std::string& scan) {
+    const auto it = subscenes_of.find(scan);
+    return it == subscenes_of.end() ? std::vector<const SceneGraph*>{} : it->second;
+  };
+  const float d2 = kChangedLocalOverlapDistance * kChangedLocalOverlapDistance;
+  std::unordered_map<const SceneGraph*, std::shared_ptr<const PointKdTree>> trees;
+  std::vector<Job> out;
+  for (const RescanPair& r : rescans) {
+    for (const SceneGraph* q : of(r.reference->scene_id)) {
+      auto& tree = trees[q];
+      if (!tree)
+        tree = std::make_shared<const PointKdTree>(ObjectPoints(*q, Eigen::Matrix4f::Identity()));
+      std::unordered_map<std::int32_t, std::size_t> ref_points;
+      for (const SceneObject& o : q->objects) ref_points[o.id] = o.points.xyz.size();
+      for (const SceneGraph* s : of(r.rescan->scene_id)) {
+        std::unordered_set<std::int32_t> anchors;
+        for (const SceneObject& o : s->objects) {
+          const auto it = ref_points.find(o.id);
+          if (o.id > 0 && it != ref_points.end() &&
+              std::min(it->second, o.points.xyz.size()) >=
+                  static_cast<std::size_t>(kMinAnchorPoints))
+            anchors.insert(o.id);
+        }
+        if (anchors.empty()) continue;
+        const std::vector<Eigen::Vector3f> points = ObjectPoints(*s, r.info->to_reference);
+        if (points.empty() || tree->empty()) continue;
+        std::size_t seen = 0;
+        for (const Eigen::Vector3f& p : points) seen += tree->NearestWithin(p, d2) ? 1 : 0;
+        const double overlap = static_cast<double>(seen) / static_cast<double>(points.size());
+        if (overlap < 0.1 || overlap > 0.9) continue;
+        out.push_back({LocalizationScenario::kChangedLocal, s, q, r.reference->scene_id, false,
+                       r.info->to_reference, Eigen::Matrix4f::Identity(), std::move(anchors),
+                       overlap});
+      }
+    }
+  }
+  return out;
 }
 
 double Median(std::vector<double> v) {
@@ -272,9 +394,14 @@ StatusOr<LocalizationEvalResult> EvaluateLocalization(const std::filesystem::pat
   if (!config.same_frame && !config.moved) {
     return InvalidArgument("localization eval: no frame setting (same_frame, moved) chosen");
   }
-  if (config.max_subscenes < 0 || config.threads < 1) {
-    return InvalidArgument("localization eval: max_subscenes {} must be >= 0 and threads {} >= 1",
-                           config.max_subscenes, config.threads);
+  if (config.scenarios.empty()) {
+    return InvalidArgument(
+        "localization eval: no scenario (unchanged, changed_scan, changed_local) chosen");
+  }
+  if (config.max_subscenes < 0 || config.max_rescans < 0 || config.threads < 1) {
+    return InvalidArgument(
+        "localization eval: max_subscenes {} and max_rescans {} must be >= 0, threads {} >= 1",
+        config.max_subscenes, config.max_rescans, config.threads);
   }
   BenchmarkLoadOptions load;
   load.keep_scan_cloud = false;  // objects' points only: the map has no use for the whole cloud
@@ -284,20 +411,46 @@ StatusOr<LocalizationEvalResult> EvaluateLocalization(const std::filesystem::pat
                            LoadBenchmarkScans(dataset_root, config.split, load));
   std::unordered_map<std::string, const SceneGraph*> scan_by_id;
   for (const SceneGraph& s : scans) scan_by_id[s.scene_id] = &s;
+  const auto chosen = [&](LocalizationScenario s) {
+    return std::find(config.scenarios.begin(), config.scenarios.end(), s) != config.scenarios.end();
+  };
+  std::vector<RescanPair> rescans;
+  if (chosen(LocalizationScenario::kChangedScan) || chosen(LocalizationScenario::kChangedLocal)) {
+    SGALIGN_ASSIGN_OR_RETURN(rescans, SplitRescans(dataset_root, config, scan_by_id));
+  }
 
-  std::size_t count = split.subscenes.size();
-  if (config.max_subscenes > 0) count = std::min<std::size_t>(count, config.max_subscenes);
   std::vector<Job> jobs;
-  for (const bool moved : {false, true}) {
-    if ((moved && !config.moved) || (!moved && !config.same_frame)) continue;
-    for (std::size_t i = 0; i < count; ++i) {
-      const SceneGraph& sub = split.subscenes[i];
-      const auto it = scan_by_id.find(ScanOf(sub.scene_id));
-      if (it == scan_by_id.end()) {
-        return NotFound("sub-scene {}: its scan {} is not in the {} split's scans", sub.scene_id,
-                        ScanOf(sub.scene_id), config.split);
+  for (const LocalizationScenario scenario : config.scenarios) {
+    std::vector<Job> sources;  // in the map's frame (same_frame)
+    if (scenario == LocalizationScenario::kUnchanged) {
+      SGALIGN_ASSIGN_OR_RETURN(sources, UnchangedJobs(split, scan_by_id, config));
+    } else if (scenario == LocalizationScenario::kChangedScan) {
+      for (const RescanPair& r : rescans) {
+        sources.push_back({scenario, r.rescan, r.reference, r.reference->scene_id, false,
+                           r.info->to_reference, Eigen::Matrix4f::Identity(), std::nullopt, 0.0});
       }
-      jobs.push_back({&sub, it->second, moved});
+    } else {
+      sources = ChangedLocalJobs(split, rescans);
+    }
+    for (const bool moved : {false, true}) {
+      if ((moved && !config.moved) || (!moved && !config.same_frame)) continue;
+      for (Job job : sources) {
+        job.moved = moved;
+        if (moved && scenario == LocalizationScenario::kUnchanged) {
+          const auto it = split.moved_transforms.find(job.source->scene_id);
+          if (it == split.moved_transforms.end()) {
+            return NotFound("no moved transform for sub-scene {}", job.source->scene_id);
+          }
+          job.place = it->second;
+          job.truth = RigidInverse(it->second);
+        } else if (moved) {
+          // The rescan's own frame, as stored: the truth is the transform the same-frame
+          // setting applies.
+          job.truth = *job.place;
+          job.place.reset();
+        }
+        jobs.push_back(std::move(job));
+      }
     }
   }
 
@@ -312,7 +465,7 @@ StatusOr<LocalizationEvalResult> EvaluateLocalization(const std::filesystem::pat
     for (;;) {
       const std::size_t k = next.fetch_add(1);
       if (k >= jobs.size()) return;
-      auto rec = EvaluateOne(pipeline, jobs[k], split, config);
+      auto rec = EvaluateOne(pipeline, jobs[k], config);
       std::lock_guard lock(mu);
       if (!rec.ok()) {
         if (failure.ok()) failure = rec.status();
@@ -332,37 +485,90 @@ StatusOr<LocalizationEvalResult> EvaluateLocalization(const std::filesystem::pat
   return out;
 }
 
+std::string_view LocalizationScenarioName(LocalizationScenario scenario) {
+  switch (scenario) {
+    case LocalizationScenario::kUnchanged:
+      return "unchanged";
+    case LocalizationScenario::kChangedScan:
+      return "changed_scan";
+    case LocalizationScenario::kChangedLocal:
+      return "changed_local";
+  }
+  return "unchanged";
+}
+
+StatusOr<LocalizationScenario> ParseLocalizationScenario(std::string_view name) {
+  for (const LocalizationScenario s : kLocalizationScenarios) {
+    if (LocalizationScenarioName(s) == name) return s;
+  }
+  return InvalidArgument(
+      "unknown localization scenario '{}' (expected unchanged, changed_scan or changed_local)",
+      name);
+}
+
 nlohmann::json LocalizationJson(const LocalizationEvalResult& result) {
   nlohmann::json j;
   j["split"] = result.config.split;
-  std::vector<const LocalizationRecord*> same, moved;
-  for (const LocalizationRecord& r : result.records) (r.moved ? moved : same).push_back(&r);
-  j["subscenes"] = std::max(same.size(), moved.size());
-  j["max_subscenes"] = result.config.max_subscenes;
-  const MapRefinementConfig& mr = result.config.options.refinement;
-  j["refinement"] = {{"enabled", mr.enabled},
-                     {"schedule", mr.schedule},
-                     {"inlier_distance", mr.inlier_distance},
-                     {"min_gain", mr.min_gain},
-                     {"min_fitness", mr.min_fitness},
-                     {"run_below_fitness", mr.run_below_fitness}};
   const MapRefinementConfig& refinement = result.config.options.refinement;
-  if (!same.empty()) {
-    j["same_frame"] = SettingJson(same);
-    j["same_frame"]["refinement_grid"] = RefinementGrid(same, refinement);
+  j["refinement"] = {{"enabled", refinement.enabled},
+                     {"schedule", refinement.schedule},
+                     {"inlier_distance", refinement.inlier_distance},
+                     {"min_gain", refinement.min_gain},
+                     {"min_fitness", refinement.min_fitness},
+                     {"run_below_fitness", refinement.run_below_fitness}};
+  j["max_subscenes"] = result.config.max_subscenes;
+  j["max_rescans"] = result.config.max_rescans;
+  j["scenarios"] = nlohmann::json::array();
+  for (const LocalizationScenario scenario : result.config.scenarios) {
+    std::vector<const LocalizationRecord*> same, moved;
+    for (const LocalizationRecord& r : result.records) {
+      if (r.scenario == scenario) (r.moved ? moved : same).push_back(&r);
+    }
+    const std::string name(LocalizationScenarioName(scenario));
+    j["scenarios"].push_back(name);
+    // Scenario (i) at the top level, as before (ii) and (iii) existed.
+    nlohmann::json& at = scenario == LocalizationScenario::kUnchanged ? j : j[name];
+    at["pairs"] = std::max(same.size(), moved.size());
+    if (scenario == LocalizationScenario::kUnchanged) j["subscenes"] = at["pairs"];
+    if (!same.empty()) {
+      at["same_frame"] = SettingJson(same);
+      at["same_frame"]["refinement_grid"] = RefinementGrid(same, refinement);
+    }
+    if (!moved.empty()) {
+      at["moved"] = SettingJson(moved);
+      at["moved"]["refinement_grid"] = RefinementGrid(moved, refinement);
+    }
+    switch (scenario) {
+      case LocalizationScenario::kUnchanged:
+        at["paper"] = {
+            {"setting", "Table 7 (i): local scene on its prior map, no changes (real 3RScan)"},
+            {"mrr", kPaperLocalizationMrr},
+            {"hits", kPaperLocalizationHits},
+            {"pairs", kPaperLocalizationPairs}};
+        break;
+      case LocalizationScenario::kChangedScan:
+        at["paper"] = {{"setting", "Table 7 (ii): scene on a prior map with changes (real 3RScan)"},
+                       {"mrr", kPaperChangedScanMrr},
+                       {"hits", kPaperChangedScanHits},
+                       {"pairs", kPaperChangedScanPairs}};
+        break;
+      case LocalizationScenario::kChangedLocal:
+        at["paper"] = {
+            {"setting",
+             "Table 7 (iii): local scene on a local prior map with changes (real 3RScan)"},
+            {"mrr", kPaperChangedLocalMrr},
+            {"hits", kPaperChangedLocalHits},
+            {"pairs", kPaperChangedLocalPairs}};
+        break;
+    }
   }
-  if (!moved.empty()) {
-    j["moved"] = SettingJson(moved);
-    j["moved"]["refinement_grid"] = RefinementGrid(moved, refinement);
-  }
-  j["paper"] = {{"setting", "Table 7 (i): local scene on its prior map, no changes (real 3RScan)"},
-                {"mrr", kPaperLocalizationMrr},
-                {"hits", kPaperLocalizationHits},
-                {"pairs", kPaperLocalizationPairs}};
   nlohmann::json per = nlohmann::json::array();
   for (const LocalizationRecord& r : result.records) {
-    per.push_back({{"subscene", r.subscene_id},
+    per.push_back({{"scenario", LocalizationScenarioName(r.scenario)},
+                   {"subscene", r.subscene_id},
+                   {"map", r.map_id},
                    {"moved", r.moved},
+                   {"overlap", r.overlap},
                    {"rejected", r.rejected},
                    {"scan_objects", r.scan_objects},
                    {"map_objects", r.map_objects},
@@ -384,71 +590,102 @@ nlohmann::json LocalizationJson(const LocalizationEvalResult& result) {
   return j;
 }
 
+namespace {
+
+// A scenario's section of the report: scenario (i) is the top level.
+const nlohmann::json* ScenarioJson(const nlohmann::json& l, LocalizationScenario scenario) {
+  if (scenario == LocalizationScenario::kUnchanged) {
+    return l.contains("same_frame") || l.contains("moved") ? &l : nullptr;
+  }
+  const std::string name(LocalizationScenarioName(scenario));
+  return l.contains(name) ? &l[name] : nullptr;
+}
+
+constexpr std::array<const char*, 3> kScenarioRows = {"(i) local scene in its whole scan",
+                                                      "(ii) rescan on its reference scan",
+                                                      "(iii) local rescan on a local reference"};
+
+}  // namespace
+
 std::string RenderLocalizationMarkdown(const nlohmann::json& report) {
   if (!report.contains("localization")) return {};
   const nlohmann::json& l = report["localization"];
   std::string md = fmt::format(
-      "\n## Localisation in a prior map ({} split, {} sub-scenes, each against its whole scan)\n\n"
-      "The paper's Table 7 (i): a local scene aligned to the scene graph of its entire scan "
-      "(no changes). Node matching ranks every map object for each anchor (candidates: the map's "
+      "\n## Localisation in a prior map ({} split; the paper's Table 7)\n\n"
+      "(i) each sub-scene against the scene graph of its entire scan (no changes); (ii) each "
+      "rescan, whole, against its reference scan (a map with changes); (iii) each sub-scene of a "
+      "rescan against each sub-scene of its reference that it overlaps (a local map with "
+      "changes). Node matching ranks every map object for each anchor (candidates: the map's "
       "objects); registration is the pose the localize job returns.\n\n",
-      l["split"].get<std::string>(), l["subscenes"].get<int>());
-  md += "| setting | pairs | MRR | Hits@1 | Hits@2 | Hits@3 | Hits@4 | Hits@5 |\n";
-  md += "|---|---|---|---|---|---|---|---|\n";
-  const nlohmann::json& p = l["paper"];
-  md += fmt::format(
-      "| paper, Table 7 (i) (real 3RScan) | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | "
-      "{:.3f} | {:.3f} |\n",
-      p["pairs"].get<int>(), p["mrr"].get<double>(), p["hits"][0].get<double>(),
-      p["hits"][1].get<double>(), p["hits"][2].get<double>(), p["hits"][3].get<double>(),
-      p["hits"][4].get<double>());
-  for (const char* setting : {"same_frame", "moved"}) {
-    if (!l.contains(setting)) continue;
-    const nlohmann::json& s = l[setting];
-    for (const bool plain : {false, true}) {
-      const nlohmann::json& r = plain ? s["similarity"] : s;
+      l["split"].get<std::string>());
+  md += "| scenario | setting | pairs | MRR | Hits@1 | Hits@2 | Hits@3 | Hits@4 | Hits@5 |\n";
+  md += "|---|---|---|---|---|---|---|---|---|\n";
+  for (std::size_t k = 0; k < kLocalizationScenarios.size(); ++k) {
+    const nlohmann::json* sj = ScenarioJson(l, kLocalizationScenarios[k]);
+    if (sj == nullptr) continue;
+    if (sj->contains("paper")) {
+      const nlohmann::json& p = (*sj)["paper"];
       md += fmt::format(
-          "| ours, {}, {} | {} | {:.3f}{} | {:.3f}{} | {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n",
-          setting, plain ? "similarity ranking" : "verified ranking (the answer)",
-          s["pairs"].get<int>(), r["mrr"].get<double>(),
-          plain ? std::string()
-                : fmt::format(" [{:.3f}, {:.3f}]", s["mrr_ci95"][0].get<double>(),
-                              s["mrr_ci95"][1].get<double>()),
-          r["hits"][0].get<double>(),
-          plain ? std::string()
-                : fmt::format(" [{:.3f}, {:.3f}]", s["hits1_ci95"][0].get<double>(),
-                              s["hits1_ci95"][1].get<double>()),
-          r["hits"][1].get<double>(), r["hits"][2].get<double>(), r["hits"][3].get<double>(),
-          r["hits"][4].get<double>());
+          "| {} | paper (real 3RScan) | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} "
+          "|\n",
+          kScenarioRows[k], p["pairs"].get<int>(), p["mrr"].get<double>(),
+          p["hits"][0].get<double>(), p["hits"][1].get<double>(), p["hits"][2].get<double>(),
+          p["hits"][3].get<double>(), p["hits"][4].get<double>());
+    }
+    for (const char* setting : {"same_frame", "moved"}) {
+      if (!sj->contains(setting)) continue;
+      const nlohmann::json& s = (*sj)[setting];
+      for (const bool plain : {false, true}) {
+        const nlohmann::json& r = plain ? s["similarity"] : s;
+        md += fmt::format(
+            "| {} | {}, {} | {} | {:.3f}{} | {:.3f}{} | {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n",
+            kScenarioRows[k], setting,
+            plain ? "similarity ranking" : "verified ranking (the answer)", s["pairs"].get<int>(),
+            r["mrr"].get<double>(),
+            plain ? std::string()
+                  : fmt::format(" [{:.3f}, {:.3f}]", s["mrr_ci95"][0].get<double>(),
+                                s["mrr_ci95"][1].get<double>()),
+            r["hits"][0].get<double>(),
+            plain ? std::string()
+                  : fmt::format(" [{:.3f}, {:.3f}]", s["hits1_ci95"][0].get<double>(),
+                                s["hits1_ci95"][1].get<double>()),
+            r["hits"][1].get<double>(), r["hits"][2].get<double>(), r["hits"][3].get<double>(),
+            r["hits"][4].get<double>());
+      }
     }
   }
   md +=
-      "\n| setting | localised | localised wrongly | RR (RMSE < 0.2 m) | RRE mean / median (deg) | "
-      "RTE mean / "
-      "median (cm) | verified | scan coverage | xi | assignment P / R | map refined | ms mean / "
-      "median |\n";
-  md += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const char* setting : {"same_frame", "moved"}) {
-    if (!l.contains(setting)) continue;
-    const nlohmann::json& s = l[setting];
-    md += fmt::format(
-        "| {} | {:.3f} | {:.3f} | {:.3f} [{:.3f}, {:.3f}] | {:.2f} / {:.2f} | {:.2f} / {:.2f} | "
-        "{:.3f} | "
-        "{:.3f} | {:.3f} | {:.3f} / {:.3f} | {:.3f} | {:.0f} / {:.0f} |\n",
-        setting, s["localized"].get<double>(), s["localized_wrong"].get<double>(),
-        s["rr"].get<double>(), s["rr_ci95"][0].get<double>(), s["rr_ci95"][1].get<double>(),
-        s["rre_deg_mean"].get<double>(), s["rre_deg_median"].get<double>(),
-        s["rte_cm_mean"].get<double>(), s["rte_cm_median"].get<double>(),
-        s["verified"].get<double>(), s["scan_coverage"].get<double>(), s["xi"].get<double>(),
-        s["assignment"]["precision"].get<double>(), s["assignment"]["recall"].get<double>(),
-        s["map_refined"].get<double>(), s["ms_mean"].get<double>(), s["ms_median"].get<double>());
+      "\n| scenario | setting | localised | localised wrongly | RR (RMSE < 0.2 m) | RRE mean / "
+      "median (deg) | RTE mean / median (cm) | verified | scan coverage | xi | assignment P / R | "
+      "map refined | ms mean / median |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (std::size_t k = 0; k < kLocalizationScenarios.size(); ++k) {
+    const nlohmann::json* sj = ScenarioJson(l, kLocalizationScenarios[k]);
+    if (sj == nullptr) continue;
+    for (const char* setting : {"same_frame", "moved"}) {
+      if (!sj->contains(setting)) continue;
+      const nlohmann::json& s = (*sj)[setting];
+      md += fmt::format(
+          "| {} | {} | {:.3f} | {:.3f} | {:.3f} [{:.3f}, {:.3f}] | {:.2f} / {:.2f} | {:.2f} / "
+          "{:.2f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} / {:.3f} | {:.3f} | {:.0f} / {:.0f} |\n",
+          kScenarioRows[k], setting, s["localized"].get<double>(),
+          s["localized_wrong"].get<double>(), s["rr"].get<double>(), s["rr_ci95"][0].get<double>(),
+          s["rr_ci95"][1].get<double>(), s["rre_deg_mean"].get<double>(),
+          s["rre_deg_median"].get<double>(), s["rte_cm_mean"].get<double>(),
+          s["rte_cm_median"].get<double>(), s["verified"].get<double>(),
+          s["scan_coverage"].get<double>(), s["xi"].get<double>(),
+          s["assignment"]["precision"].get<double>(), s["assignment"]["recall"].get<double>(),
+          s["map_refined"].get<double>(), s["ms_mean"].get<double>(), s["ms_median"].get<double>());
+    }
   }
   md +=
-      "\nRR counts every sub-scene (a failed localisation is not registered); localised wrongly: "
-      "placed with RMSE >= 0.2 m; RRE and RTE are "
-      "over the localised ones. xi is the paper's alignment score, normalised by the map's "
-      "objects (small for a large map whatever the scan); scan coverage = consistent assigned "
-      "pairs / the scan's kept objects. Intervals: 95 %, bootstrap by room.\n";
+      "\nRR counts every pair (a failed localisation is not registered); localised wrongly: "
+      "placed with RMSE >= 0.2 m (over the source's object points, whatever moved); RRE and RTE "
+      "are over the localised ones. Moved: for (i) the sub-scene moved by its stored transform, "
+      "for (ii) and (iii) the rescan in its own frame. xi is the paper's alignment score, "
+      "normalised by the map's objects (small for a large map whatever the scan); scan coverage "
+      "= consistent assigned pairs / the source's kept objects. Intervals: 95 %, bootstrap by "
+      "room.\n";
   return md;
 }
 

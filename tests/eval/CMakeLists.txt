@@ -18,3 +18,9 @@ if(TARGET sgalign_eval_changes AND TARGET sgalign_generator)
   sgalign_test(changes_eval_test SOURCES changes_eval_test.cpp
     DEPS sgalign_eval_changes sgalign_generator sgalign_dataset)
 endif()
+
+# The localisation evaluation's scenarios on the generated tiny benchmark (localization_eval.h).
+if(TARGET sgalign_eval_localization AND TARGET sgalign_generator)
+  sgalign_test(localization_eval_test SOURCES localization_eval_test.cpp
+    DEPS sgalign_eval_localization sgalign_generator sgalign_dataset)
+endif()
