@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <random>
+#include <utility>
 
 #include "sgalign/geometry/rigid_transform.h"
 
@@ -65,29 +66,42 @@ void GroupBest(const float* __restrict value, std::size_t ranks, std::size_t gro
 
 class Scorer {
  public:
+  // Groups (source objects) are scored in blocks of kBlock: a hypothesis that cannot reach the
+  // best one's count of sources is dropped after the block that shows it (Score's `bound`).
+  static constexpr std::size_t kBlock = 16;
+
   Scorer(std::span<const Eigen::Vector3f> src, std::span<const Eigen::Vector3f> ref,
          std::span<const CandidateMatch> cand, float tau)
       : src_(src), ref_(ref), cand_(cand), tau_(tau), tau2_(tau * tau), inv_tau2_(1.F / (tau * tau)) {
     // Candidates grouped by source index (ascending; each group in candidate order), so
-    // consensus counts each source object once. Laid out rank-major: the r-th candidate of
-    // group g at r * groups + g, groups with fewer candidates padded with NaN coordinates
-    // (never consistent), so that the best of each group is an elementwise maximum.
+    // consensus counts each source object once. Each block of kBlock groups is laid out
+    // rank-major: the r-th candidate of the block's group k at base + r * kBlock + k, groups with
+    // fewer candidates (and the last block's missing groups) padded with NaN coordinates (never
+    // consistent), so that the best of each group is an elementwise maximum.
     std::map<int, std::vector<int>> by_source;
     for (std::size_t i = 0; i < cand.size(); ++i) by_source[cand[i].src_index].push_back(static_cast<int>(i));
-    groups_ = by_source.size();
-    ranks_ = 0;
-    for (const auto& [source, members] : by_source) ranks_ = std::max(ranks_, members.size());
-    const std::size_t n = ranks_ * groups_;
+    std::vector<const std::vector<int>*> groups;
+    for (const auto& [source, members] : by_source) groups.push_back(&members);
+    groups_ = groups.size();
+    std::size_t n = 0;
+    for (std::size_t first = 0; first < groups_; first += kBlock) {
+      Block b{n, 0, std::min(kBlock, groups_ - first)};
+      for (std::size_t k = 0; k < b.width; ++k) b.ranks = std::max(b.ranks, groups[first + k]->size());
+      n += b.ranks * kBlock;
+      blocks_.push_back(b);
+    }
     const float nan = std::numeric_limits<float>::quiet_NaN();
     for (auto* v : {&sx_, &sy_, &sz_, &rx_, &ry_, &rz_}) v->assign(n, nan);
     weight_.assign(n, 0.F);
     order_.assign(n, -1);
-    value_.resize(n);
-    best_.resize(groups_);
-    std::size_t g = 0;
-    for (const auto& [source, members] : by_source) {
+    std::size_t max_block = 0;
+    for (const Block& b : blocks_) max_block = std::max(max_block, b.ranks * kBlock);
+    value_.resize(max_block);
+    best_.resize(kBlock);
+    for (std::size_t g = 0; g < groups_; ++g) {
+      const std::vector<int>& members = *groups[g];
       for (std::size_t r = 0; r < members.size(); ++r) {
-        const std::size_t k = r * groups_ + g;
+        const std::size_t k = Position(g, r);
         const CandidateMatch& c = cand[static_cast<std::size_t>(members[r])];
         const Eigen::Vector3f& a = src[static_cast<std::size_t>(c.src_index)];
         const Eigen::Vector3f& b = ref[static_cast<std::size_t>(c.ref_index)];
@@ -100,7 +114,6 @@ class Scorer {
         weight_[k] = std::max(0.F, c.score);
         order_[k] = members[r];
       }
-      ++g;
     }
   }
 
@@ -115,18 +128,28 @@ class Scorer {
     return u < 1.F ? 1.F - u * u : 0.F;
   }
 
-  Consensus Score(const Eigen::Matrix4f& t) const {
+  // The consensus of `t`, or sources = -1 once it cannot reach `bound` sources (the best
+  // hypothesis' count: a hypothesis with fewer never replaces it). Groups are summed in the same
+  // order whether or not a bound is given, so a hypothesis scored in full gets the same value.
+  Consensus Score(const Eigen::Matrix4f& t, int bound = 0) const {
     const float m[12] = {t(0, 0), t(0, 1), t(0, 2), t(0, 3), t(1, 0), t(1, 1),
                          t(1, 2), t(1, 3), t(2, 0), t(2, 1), t(2, 2), t(2, 3)};
-    ConsensusValues(sx_.data(), sy_.data(), sz_.data(), rx_.data(), ry_.data(), rz_.data(),
-                    weight_.data(), sx_.size(), m, tau2_, inv_tau2_, value_.data());
-    GroupBest(value_.data(), ranks_, groups_, best_.data());
     Consensus c;
-    for (const float best : best_) {
-      if (best >= 0.F) {
-        ++c.sources;
-        c.soft += static_cast<double>(best);
+    std::size_t remaining = groups_;
+    for (const Block& b : blocks_) {
+      const std::size_t n = b.ranks * kBlock;
+      ConsensusValues(sx_.data() + b.base, sy_.data() + b.base, sz_.data() + b.base,
+                      rx_.data() + b.base, ry_.data() + b.base, rz_.data() + b.base,
+                      weight_.data() + b.base, n, m, tau2_, inv_tau2_, value_.data());
+      GroupBest(value_.data(), b.ranks, kBlock, best_.data());
+      for (std::size_t k = 0; k < b.width; ++k) {
+        if (best_[k] >= 0.F) {
+          ++c.sources;
+          c.soft += static_cast<double>(best_[k]);
+        }
       }
+      remaining -= b.width;
+      if (c.sources + static_cast<int>(remaining) < bound) return Consensus{-1, 0.0};
     }
     return c;
   }
@@ -137,8 +160,8 @@ class Scorer {
     for (std::size_t g = 0; g < groups_; ++g) {
       int best = -1;
       float best_r = tau_;
-      for (std::size_t r = 0; r < ranks_; ++r) {
-        const int i = order_[r * groups_ + g];
+      for (std::size_t r = 0; r < blocks_[g / kBlock].ranks; ++r) {
+        const int i = order_[Position(g, r)];
         if (i < 0) continue;
         const float residual = Residual(t, i);
         if (residual < best_r) {
@@ -162,16 +185,63 @@ class Scorer {
   float tau_;
   float tau2_;
   float inv_tau2_;
+  struct Block {
+    std::size_t base = 0;   // its first position
+    std::size_t ranks = 0;  // the most candidates of one of its groups
+    std::size_t width = 0;  // its groups (kBlock but in the last block)
+  };
+  std::size_t Position(std::size_t group, std::size_t rank) const {
+    return blocks_[group / kBlock].base + rank * kBlock + group % kBlock;
+  }
+
   std::size_t groups_ = 0;  // source objects with candidates
-  std::size_t ranks_ = 0;   // the most candidates of one source
-  std::vector<int> order_;  // rank-major position -> candidate index (-1: padding)
-  std::vector<float> sx_, sy_, sz_, rx_, ry_, rz_, weight_;  // by rank-major position
-  // Score()'s scratch (one Scorer per call): per position, per group.
+  std::vector<Block> blocks_;
+  std::vector<int> order_;  // position -> candidate index (-1: padding)
+  std::vector<float> sx_, sy_, sz_, rx_, ry_, rz_, weight_;  // by position
+  // Score()'s scratch (one Scorer per call): one block's positions, its groups.
   mutable std::vector<float> value_;
   mutable std::vector<float> best_;
 };
 
+// FitYawTranslation (rigid_transform.h) of a 2-match sample, the verification's minimal sample:
+// the same arithmetic in the same order (centroids summed in double from zero, the sums of the
+// horizontal dot and cross products, the rotation's cosine and sine from their norm), written
+// out so that it inlines into the sample loop instead of two centroid calls and two span loops.
+std::optional<Eigen::Matrix4f> FitYawTwo(const Eigen::Vector3f& a0, const Eigen::Vector3f& a1,
+                                         const Eigen::Vector3f& b0, const Eigen::Vector3f& b1) {
+  const auto centroid = [](const Eigen::Vector3f& p, const Eigen::Vector3f& q) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    sum += p.cast<double>();
+    sum += q.cast<double>();
+    return (sum / 2.0).cast<float>().cast<double>().eval();
+  };
+  const Eigen::Vector3d cs = centroid(a0, a1);
+  const Eigen::Vector3d cr = centroid(b0, b1);
+  double sum_dot = 0.0;
+  double sum_cross = 0.0;
+  for (const auto& [a, b] : {std::pair{&a0, &b0}, std::pair{&a1, &b1}}) {
+    const Eigen::Vector3d p = a->cast<double>() - cs;
+    const Eigen::Vector3d q = b->cast<double>() - cr;
+    sum_dot += p.x() * q.x() + p.y() * q.y();
+    sum_cross += p.x() * q.y() - p.y() * q.x();
+  }
+  if (std::abs(sum_dot) + std::abs(sum_cross) < 1e-12) return std::nullopt;
+  const double norm = std::sqrt(sum_dot * sum_dot + sum_cross * sum_cross);
+  const double c = sum_dot / norm;
+  const double sn = sum_cross / norm;
+  Eigen::Matrix3d r;
+  r << c, -sn, 0.0, sn, c, 0.0, 0.0, 0.0, 1.0;
+  const Eigen::Vector3d t = cr - r * cs;
+  Eigen::Matrix4f out = Eigen::Matrix4f::Identity();
+  out.topLeftCorner<3, 3>() = r.cast<float>();
+  out.topRightCorner<3, 1>() = t.cast<float>();
+  return out;
+}
+
 std::optional<Eigen::Matrix4f> FitModel(const Scorer& s, std::span<const int> idx, CoarseModel model) {
+  if (model == CoarseModel::kYawTranslation && idx.size() == 2) {
+    return FitYawTwo(s.Src(idx[0]), s.Src(idx[1]), s.Ref(idx[0]), s.Ref(idx[1]));
+  }
   // Minimal samples (thousands a call) on the stack; refinement's supports in vectors.
   constexpr std::size_t kMinimal = 3;
   std::array<Eigen::Vector3f, kMinimal> a_minimal;
@@ -332,7 +402,7 @@ StatusOr<CoarseAlignment> VerifyMatchesGeometrically(
   const auto consider_plausible = [&](std::span<const int> idx) {
     const auto t = FitModel(scorer, idx, config.model);
     if (!t) return;
-    const Consensus c = scorer.Score(*t);
+    const Consensus c = scorer.Score(*t, best_t ? best.sources : 0);
     if (!best_t || c.BetterThan(best)) {
       best = c;
       best_t = *t;
@@ -404,7 +474,7 @@ StatusOr<CoarseAlignment> VerifyMatchesGeometrically(
     if (static_cast<int>(support.size()) < sample_size) break;
     const auto refit = FitModel(scorer, support, config.model);
     if (!refit) break;
-    const Consensus c = scorer.Score(*refit);
+    const Consensus c = scorer.Score(*refit, best.sources);
     if (best.BetterThan(c)) break;
     auto next = scorer.ClosestConsistent(*refit);
     const bool same = next == support;

@@ -74,6 +74,55 @@ TEST(VerifyMatchesGeometrically, RandomSamplingFindsTheSameAnswerAsExhaustiveSea
   EXPECT_LT(RelativeRotationErrorDeg(a->transform, gt), 1.0);
 }
 
+// Scores are computed in blocks of 16 source objects and a hypothesis' scoring stops once it
+// cannot reach the best one's count of sources: with 40 sources (three blocks, the last one
+// partial), 0 to 4 wrong candidates each, and 8 sources whose only candidates are wrong, the
+// answer is still every source with its correct candidate, each candidate's residual as the
+// transform gives it.
+TEST(VerifyMatchesGeometrically, ManySourcesInSeveralBlocksKeepEveryConsistentSource) {
+  SyntheticRng rng(11);
+  const Eigen::Matrix4f gt = YawTranslationTransform(0.8F, {-2.F, 1.F, 0.1F});
+  constexpr int kObjects = 40;
+  std::vector<Eigen::Vector3f> src, ref;
+  for (int i = 0; i < kObjects; ++i) {
+    const Eigen::Vector3f p(rng.Uniform(0, 9), rng.Uniform(0, 7), rng.Uniform(0, 1.5F));
+    src.push_back(p);
+    ref.push_back(TransformPoint(gt, p) +
+                  Eigen::Vector3f(rng.Normal(0.03F), rng.Normal(0.03F), rng.Normal(0.03F)));
+  }
+  std::vector<CandidateMatch> candidates;
+  int with_correct = 0;
+  for (int i = 0; i < kObjects; ++i) {
+    const bool correct = i % 5 != 0;  // 8 sources without their counterpart
+    if (correct) {
+      candidates.push_back({i, i, 0.7F});
+      ++with_correct;
+    }
+    const int wrong = correct ? rng.Below(5) : 1 + rng.Below(4);
+    for (int k = 0; k < wrong; ++k) {
+      const int r = (i + 1 + rng.Below(kObjects - 1)) % kObjects;
+      candidates.push_back({i, r, 0.9F});
+    }
+  }
+  const auto a = VerifyMatchesGeometrically(src, ref, candidates, VerificationConfig{});
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  ASSERT_TRUE(a->success) << a->failure_reason;
+  EXPECT_LT(RelativeRotationErrorDeg(a->transform, gt), 1.0);
+  EXPECT_LT(RelativeTranslationErrorCm(a->transform, gt), 5.0);
+  EXPECT_GE(a->consistent_sources, with_correct);
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const CandidateMatch& c = candidates[k];
+    const float residual = (TransformPoint(a->transform, src[static_cast<std::size_t>(c.src_index)]) -
+                            ref[static_cast<std::size_t>(c.ref_index)])
+                               .norm();
+    EXPECT_NEAR(a->residuals[k], residual, 1e-4F) << k;
+    if (c.src_index == c.ref_index) {
+      EXPECT_TRUE(std::binary_search(a->consistent.begin(), a->consistent.end(), static_cast<int>(k)))
+          << k;
+    }
+  }
+}
+
 TEST(VerifyMatchesGeometrically, SixDofModelRecoversATiltedTransform) {
   SyntheticRng rng(3);
   const Eigen::Matrix4f gt = RandomRigidTransform(rng, 3.F);
