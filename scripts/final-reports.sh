@@ -39,7 +39,9 @@ geometry=(--tasks node_matching,geometry --geometry-pairs 20 --geometry-scans 4 
 "$cli" eval "$data" --split test --final --model models/sgalign-inv.safetensors --vocab "$vocab" \
   --refine-model models/sgaligner.safetensors "${geometry[@]}" \
   --json "$work/results-inv.json" --markdown "$work/results-inv.md"
-# Localisation in a prior map (docs/localization.md), the service's pairing of the models.
+# Localisation in a prior map (docs/localization.md), the service's pairing of the models: the
+# paper's Table 7 rows (i) to (iii) in one report (the rows with changes were first run on their
+# own, into docs/results-localization-changes.*).
 "$cli" eval "$data" --split test --final --model models/sgalign-inv.safetensors --vocab "$vocab" \
   --refine-model models/sgaligner.safetensors --tasks localization --threads 2 \
   --json docs/results-localization.json --markdown docs/results-localization.md

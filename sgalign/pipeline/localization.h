@@ -1,4 +1,4 @@
-// Localisation in a prior map (paper Sec. 4.4, Table 7 scenario (i); method.md section 6): a
+// Localisation in a prior map (paper Sec. 4.4, Table 7; method.md section 6): a
 // local scan is aligned to a larger map (a full scan, or the fused scenes of a mosaic:
 // mosaic_map.h) by the pipeline's own node matching and registration, and gets its pose in the
 // map's frame.
