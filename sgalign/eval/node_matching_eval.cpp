@@ -89,6 +89,7 @@ struct CellAccumulators {
   VerifiedRankingAccumulator refined;
   AssignmentAccumulator refined_assignment;
   int refined_pairs = 0;
+  std::map<std::string, int> chosen_origins;  // the pose search's chosen hypothesis, by origin
   // Per verified pair: the first pass's and the refined (polished) transform's errors against the
   // ground truth, degrees and metres.
   std::vector<std::array<double, 4>> transform_errors;
@@ -218,6 +219,9 @@ Status AddPipelinePair(const AlignmentPipeline& pipeline, const SceneGraph& src_
   acc->refined.AddPair(m, anchors, room);
   acc->refined_assignment.AddPair(m, anchors, src.num_objects(), ref.num_objects(), room);
   if (r.refined) ++acc->refined_pairs;
+  if (r.trace.chosen >= 0 && r.trace.chosen < static_cast<int>(r.trace.hypotheses.size())) {
+    ++acc->chosen_origins[r.trace.hypotheses[static_cast<std::size_t>(r.trace.chosen)].origin];
+  }
   return Status::Ok();
 }
 
@@ -319,6 +323,7 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
       total.refined.Merge(thread_acc[m].refined);
       total.refined_assignment.Merge(thread_acc[m].refined_assignment);
       total.refined_pairs += thread_acc[m].refined_pairs;
+      for (const auto& [origin, n] : thread_acc[m].chosen_origins) total.chosen_origins[origin] += n;
       total.transform_errors.insert(total.transform_errors.end(),
                                     thread_acc[m].transform_errors.begin(),
                                     thread_acc[m].transform_errors.end());
@@ -342,6 +347,7 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
       cell.refined = total.refined.Finish();
       cell.refined_assignment = total.refined_assignment.Finish();
       cell.refined_pairs = total.refined_pairs;
+      cell.chosen_origins = total.chosen_origins;
       cell.transform_errors = std::move(total.transform_errors);
     }
     cells->push_back(cell);
@@ -501,6 +507,7 @@ nlohmann::json NodeMatchingJson(const std::vector<NodeMatchingCell>& cells) {
     if (c.has_refined) {
       entry["refined"] = VerifiedJson(c.refined);
       entry["refined"]["refined_pairs"] = c.refined_pairs;
+      entry["refined"]["chosen_origins"] = c.chosen_origins;
       entry["refined_assignment"] = AssignmentJson(c.refined_assignment);
       entry["refined"]["transform_errors"] = TransformErrorsJson(c.transform_errors);
     }

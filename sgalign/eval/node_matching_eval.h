@@ -102,6 +102,9 @@ struct NodeMatchingCell {
   VerifiedRankingMetrics refined;
   AssignmentMetrics refined_assignment;
   int refined_pairs = 0;
+  // Pairs by the origin of the hypothesis the pose search chose (PoseHypothesisTrace::origin:
+  // centre_fit, alternative, turned, shared_frame); JSON refined/chosen_origins.
+  std::map<std::string, int> chosen_origins;
   // Per verified pair: {first pass rotation error (deg), translation error (m), the same for
   // the pipeline's transform} against the ground truth; JSON refined/transform_errors.
   std::vector<std::array<double, 4>> transform_errors;

@@ -186,6 +186,7 @@ TEST_F(NodeMatchingEvalTest, TheReportsPipelineEntriesAreThePipelinesAlignOfEach
   ASSERT_TRUE(test.ok());
   VerifiedRankingAccumulator ranking;
   int refined = 0;
+  std::map<std::string, int> chosen;  // the pose search's chosen hypothesis, by origin
   for (const SubscenePair& pair : test->pairs) {
     const SceneGraph src = TransformedSceneGraph(test->subscenes[test->index.at(pair.src_id)],
                                                  test->moved_transforms.at(pair.src_id));
@@ -199,6 +200,9 @@ TEST_F(NodeMatchingEvalTest, TheReportsPipelineEntriesAreThePipelinesAlignOfEach
     auto r = (*pipeline)->Align(src, ref, options);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
     refined += r->refined ? 1 : 0;
+    if (r->trace.chosen >= 0) {
+      ++chosen[r->trace.hypotheses[static_cast<std::size_t>(r->trace.chosen)].origin];
+    }
     // Rows of the features, anchors by id, the ranking by Align's candidates.
     std::map<std::int32_t, int> src_row;
     std::map<std::int32_t, int> ref_row;
@@ -225,6 +229,7 @@ TEST_F(NodeMatchingEvalTest, TheReportsPipelineEntriesAreThePipelinesAlignOfEach
   EXPECT_DOUBLE_EQ(cells[0].refined.mrr, direct.mrr);
   EXPECT_DOUBLE_EQ(cells[0].refined.hits[0], direct.hits[0]);
   EXPECT_EQ(cells[0].refined_pairs, refined);
+  EXPECT_EQ(cells[0].chosen_origins, chosen);
   std::filesystem::remove_all(dir);
 }
 
