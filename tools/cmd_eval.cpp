@@ -434,6 +434,18 @@ Status LoadModel(const EvalArgs& args, EvalContext* context) {
   return Status::Ok();
 }
 
+// A file as the report names it: relative to the working directory when it lies under it (a
+// shipped model found next to the executable has an absolute path that names the machine, not
+// the file), else as given.
+std::string ReportPath(const std::string& path) {
+  if (path.empty()) return path;
+  std::error_code ec;
+  const std::filesystem::path rel =
+      std::filesystem::proximate(std::filesystem::path(path), std::filesystem::current_path(), ec);
+  if (ec || rel.empty() || *rel.begin() == "..") return path;
+  return rel.generic_string();
+}
+
 nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
   const nlohmann::json manifest = DatasetManifest(args.dataset);
   const model::ModelInfo& info = context.model->info();
@@ -443,7 +455,7 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
       {"preset", manifest.contains("preset") ? manifest["preset"] : nlohmann::json("unknown")},
       {"seed", manifest.contains("seed") ? manifest["seed"] : nlohmann::json("unknown")},
       {"split", args.split},
-      {"model", args.model_path},
+      {"model", ReportPath(args.model_path)},
       {"precision", std::string(model::kernels::PrecisionName(args.precision))},
       {"model_variant", info.variant},
       {"model_num_points", context.evaluated.features.num_points},
@@ -469,7 +481,7 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
   // Only what the file records: sgalign-inv's structure features have no root.
   if (!info.structure_root.empty()) meta["model_structure_root"] = info.structure_root;
   if (context.frame_model) {
-    meta["refinement_model"] = args.refine_model_path;
+    meta["refinement_model"] = ReportPath(args.refine_model_path);
     meta["refinement_model_variant"] = context.frame_model->info().variant;
   }
   return meta;
