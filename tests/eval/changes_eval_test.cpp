@@ -13,6 +13,7 @@
 
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/generator/benchmark_generator.h"
+#include "tests/support/pair_only_pipeline.h"
 
 namespace sgalign {
 namespace {
@@ -20,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // Register answers each rescan's true transform (3RScan.json); Align ranks nothing.
-class OracleRegistration final : public AlignmentPipeline {
+class OracleRegistration final : public PairOnlyPipeline {
  public:
   explicit OracleRegistration(std::map<std::string, Eigen::Matrix4f> truth)
       : truth_(std::move(truth)) {}
@@ -39,14 +40,6 @@ class OracleRegistration final : public AlignmentPipeline {
     r.success = true;
     r.transform = it->second;
     return r;
-  }
-  StatusOr<MosaicScreening> ScreenMosaic(std::span<const SceneGraph* const>,
-                                         const MosaicOptions&) const override {
-    return Unimplemented("no mosaics here");
-  }
-  StatusOr<MosaicResult> CombineMosaic(int, std::vector<MosaicEdge>, const MosaicOptions&,
-                                       std::span<const Eigen::Vector3f>) const override {
-    return Unimplemented("no mosaics here");
   }
 
  private:

@@ -17,6 +17,7 @@
 
 #include "sgalign/dataset/benchmark_dataset.h"
 #include "sgalign/generator/benchmark_generator.h"
+#include "tests/support/pair_only_pipeline.h"
 
 namespace sgalign {
 namespace {
@@ -46,7 +47,7 @@ struct Known {
   Eigen::Matrix4f frame = Eigen::Matrix4f::Identity();
 };
 
-class Oracle final : public AlignmentPipeline {
+class Oracle final : public PairOnlyPipeline {
  public:
   Oracle(std::map<std::string, Known> known, std::map<std::string, Eigen::Matrix4f> moved)
       : known_(std::move(known)), moved_(std::move(moved)) {}
@@ -97,14 +98,6 @@ class Oracle final : public AlignmentPipeline {
     }
     r.failure_reason = "a frame the oracle does not know";
     return r;
-  }
-  StatusOr<MosaicScreening> ScreenMosaic(std::span<const SceneGraph* const>,
-                                         const MosaicOptions&) const override {
-    return Unimplemented("no mosaics here");
-  }
-  StatusOr<MosaicResult> CombineMosaic(int, std::vector<MosaicEdge>, const MosaicOptions&,
-                                       std::span<const Eigen::Vector3f>) const override {
-    return Unimplemented("no mosaics here");
   }
 
  private:
