@@ -476,7 +476,9 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
                          {"fine_distance", ps.fine_distance},
                          {"points_per_object", ps.points_per_object},
                          {"frame_weight", ps.frame_weight},
-                         {"max_tilt", ps.max_tilt}};
+                         {"max_tilt", ps.max_tilt},
+                         {"yaw_steps", ps.yaw_steps},
+                         {"screening_stride", ps.screening_stride}};
   meta["same_frame_shared"] = args.same_frame_shared;
   // Only what the file records: sgalign-inv's structure features have no root.
   if (!info.structure_root.empty()) meta["model_structure_root"] = info.structure_root;
@@ -713,6 +715,18 @@ const std::vector<TuneParameterSpec>& TuneParameterSpecs() {
        kPoseSearchCriterion,
        {0.F, 0.05F, 0.1F},
        TuneSource::kPoseSearch},
+      {"yaw_steps",
+       kPoseSearchCriterion,
+       {12.F, 24.F, 36.F, 48.F},
+       TuneSource::kPoseSearch,
+       "",
+       true},
+      {"screening_stride",
+       kPoseSearchCriterion,
+       {1.F, 2.F, 4.F, 8.F},
+       TuneSource::kPoseSearch,
+       "",
+       true},
   };
   return specs;
 }
@@ -731,6 +745,8 @@ void AddPoseSearch(const PoseSearchConfig& c, TunePoint* p) {
   (*p)["points_per_object"] = static_cast<float>(c.points_per_object);
   (*p)["frame_weight"] = c.frame_weight;
   (*p)["max_tilt"] = c.max_tilt;
+  (*p)["yaw_steps"] = static_cast<float>(c.yaw_steps);
+  (*p)["screening_stride"] = static_cast<float>(c.screening_stride);
 }
 
 PoseSearchConfig PoseSearchAt(const TunePoint& p) {
@@ -742,6 +758,8 @@ PoseSearchConfig PoseSearchAt(const TunePoint& p) {
   c.points_per_object = static_cast<int>(std::lround(p.at("points_per_object")));
   c.frame_weight = p.at("frame_weight");
   c.max_tilt = p.at("max_tilt");
+  c.yaw_steps = static_cast<int>(std::lround(p.at("yaw_steps")));
+  c.screening_stride = static_cast<int>(std::lround(p.at("screening_stride")));
   return c;
 }
 
@@ -776,6 +794,8 @@ TunePoint PriorPoint(const std::string& variant) {
   written.points_per_object = 32;
   written.frame_weight = 1.F;
   written.max_tilt = 0.1F;
+  written.yaw_steps = 12;  // the 30-degree grid it was written with
+  written.screening_stride = 1;
   AddPoseSearch(written, &p);
   return p;
 }
@@ -945,7 +965,9 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
                                       ps.fine_distance,
                                       static_cast<float>(ps.points_per_object),
                                       ps.frame_weight,
-                                      ps.max_tilt};
+                                      ps.max_tilt,
+                                      static_cast<float>(ps.yaw_steps),
+                                      static_cast<float>(ps.screening_stride)};
       if (auto it = evaluated.find(key); it != evaluated.end()) return it->second;
       PipelineConfig pc;
       pc.model_path = args.model_path;
@@ -1294,12 +1316,12 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
       },
       "the pose search's settings where they differ from the shipped ones, "
       "FIELD=VALUE[:FIELD=VALUE...] (hypotheses, rounds, coarse_distance, fine_distance, "
-      "points_per_object, frame_weight, max_tilt), e.g. hypotheses=3; for comparisons on "
+      "points_per_object, frame_weight, max_tilt, yaw_steps, screening_stride), e.g. hypotheses=3; for comparisons on "
       "validation (sgalign tune chooses them)");
   cmd->add_option("--same-frame-shared", args->same_frame_shared,
                   "node_matching task: in the same-frame setting, tell the pipeline that the "
-                  "scenes share a frame (AlignOptions::shared_frame: the identity is one more "
-                  "pose hypothesis); false measures the same-frame pairs as if moved "
+                  "scenes share a frame (AlignOptions::shared_frame: the identity is the pose "
+                  "where the points bear it out); false measures the same-frame pairs as if moved "
                   "(true/false)")
       ->capture_default_str();
   cmd->add_option("--mosaic-scans", args->mosaic_scans,

@@ -123,6 +123,10 @@ StatusOr<PoseSearchConfig> ParsePoseSearchSpec(std::string_view spec) {
       c.frame_weight = static_cast<float>(v);
     } else if (field == "max_tilt") {
       c.max_tilt = static_cast<float>(v);
+    } else if (field == "yaw_steps") {
+      c.yaw_steps = count();
+    } else if (field == "screening_stride") {
+      c.screening_stride = count();
     } else {
       return InvalidArgument("pose search: no setting '{}'", field);
     }

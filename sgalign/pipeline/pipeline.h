@@ -102,7 +102,8 @@ struct AlignOptions {
   // when min_similarity is unset).
   bool refine = true;
   // The scenes already share a frame (one device's map, rescans registered to their reference):
-  // the identity is one more pose hypothesis. Off by default: the pose is found from the graphs.
+  // the identity is the pose wherever the matched objects' points bear it out, and the pose
+  // search runs only where they do not. Off by default: the pose is found from the graphs.
   bool shared_frame = false;
 };
 

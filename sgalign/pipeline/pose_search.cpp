@@ -1,6 +1,7 @@
 #include "sgalign/pipeline/pose_search.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -46,25 +47,19 @@ struct SearchContext {
   std::vector<float> src_radii;
   std::vector<float> ref_radii;
   // Every object's points, built on first use: the source's samples (every `stride`-th; for the
-  // screening, every kScreeningStride-th of those), the reference's clouds (all samples,
+  // screening, every config.screening_stride-th of those), the reference's clouds (all samples,
   // kd-tree and normals). Not thread-safe: one search's own.
   mutable std::vector<std::optional<std::vector<Eigen::Vector3f>>> src_samples = {};
   mutable std::vector<std::optional<std::vector<Eigen::Vector3f>>> src_screening = {};
   mutable std::vector<std::shared_ptr<const ObjectCloud>> ref_clouds = {};
 };
 
-// The screening judges its many starts on every 4th of the search's source samples (16 of
-// points_per_object's 64): on the moved validation pairs the pipeline's MRR, Hits@1 and
-// assignment F1 stayed within 0.0004 of the screening on all samples (ground-truth and
-// predicted graphs; final poses over 30 degrees off: 5 and 29 against 4 and 29), for 2.7x less
-// CPU in all (docs/geometry.md, "Cost").
-constexpr int kScreeningStride = 4;
-
 const std::vector<Eigen::Vector3f>& SourceSamples(const SearchContext& ctx, int row,
                                                   bool screening = false) {
   auto& cached = (screening ? ctx.src_screening : ctx.src_samples)[static_cast<std::size_t>(row)];
   if (!cached) {
-    cached = ObjectSamples(ctx.input.source, row, ctx.stride * (screening ? kScreeningStride : 1));
+    cached = ObjectSamples(ctx.input.source, row,
+                           ctx.stride * (screening ? ctx.config.screening_stride : 1));
   }
   return *cached;
 }
@@ -80,7 +75,6 @@ const std::shared_ptr<const ObjectCloud>& ReferenceCloud(const SearchContext& ct
 MatchedObjectSet PairSet(const SearchContext& ctx, const std::vector<std::pair<int, int>>& pairs,
                          bool screening = false) {
   std::vector<MatchedObjectSet::SharedPair> out;
-  out.reserve(pairs.size());
   for (const auto& [s, r] : pairs) {
     out.push_back({SourceSamples(ctx, s, screening), ReferenceCloud(ctx, r),
                    std::max(0.F, ctx.input.first_pass_similarity(s, r))});
@@ -198,16 +192,8 @@ Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const std::vector<std
   return n > 0 ? mean : best.second;
 }
 
-// Yaws about gravity each centre-fit pose is also tried at (a full turn in this many steps): an
-// indoor room's shell fits itself turned by 90 or 180 degrees, and where walls and floor
-// outweigh the furniture the centre fit takes such a pose; furniture along the walls allows
-// others. 10 degrees: on the moved validation pairs a 30-degree grid left 7 of 552 pairs more
-// than 30 degrees off, this one 3 (ICP at the coarse distance converges from 5 degrees off).
-constexpr int kYawSteps = 36;
-
 // The starts: the centre fit and its alternatives, each also at the other yaws of the grid
-// (with the translation most candidate centres vote for), and the identity when the frame is
-// shared.
+// (with the translation most candidate centres vote for).
 StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
   std::vector<PoseHypothesis> out;
   out.push_back({PoseOrigin::kCentreFit, ctx.input.first_pass.transform});
@@ -233,8 +219,9 @@ StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
   const std::size_t fits = out.size();
   const std::vector<std::vector<int>> top = TopCandidates(ctx);
   for (std::size_t f = 0; f < fits; ++f) {
-    for (int step = 1; step < kYawSteps; ++step) {
-      const float yaw = 2.F * static_cast<float>(M_PI) * static_cast<float>(step) / kYawSteps;
+    for (int step = 1; step < ctx.config.yaw_steps; ++step) {
+      const float yaw = 2.F * static_cast<float>(M_PI) * static_cast<float>(step) /
+                        static_cast<float>(ctx.config.yaw_steps);
       const Eigen::Matrix3f r =
           Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix() *
           out[f].start.topLeftCorner<3, 3>();
@@ -244,7 +231,6 @@ StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
       out.push_back({PoseOrigin::kTurned, t});
     }
   }
-  if (ctx.input.shared_frame) out.push_back({PoseOrigin::kSharedFrame});
   return out;
 }
 
@@ -259,14 +245,12 @@ StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h) {
   if (!Enough(ctx, at.matching)) return -1.F;
   const std::vector<std::pair<int, int>> pairs = ConsistentPairs(at.matching);
   const MatchedObjectSet set = PairSet(ctx, pairs, /*screening=*/true);
-  if (h->origin != PoseOrigin::kSharedFrame) h->start = RefineObjectIcp(set, h->start, ctx.icp);
+  h->start = RefineObjectIcp(set, h->start, ctx.icp);
   return PoseScore(set, h->start, ctx.tau);
 }
 
-// The starts that go on to the alternation: the `hypotheses` best screened, and the frame the
-// request says is shared always (the first pass's similarities of noisy graphs may leave it too
-// few pairs to pass the screening, the frame-aware model's not).
-StatusOr<std::vector<PoseHypothesis>> Screened(const SearchContext& ctx) {
+// The starts that go on to the alternation, appended to `out`: the `hypotheses` best screened.
+Status Screened(const SearchContext& ctx, std::vector<PoseHypothesis>* out) {
   SGALIGN_ASSIGN_OR_RETURN(std::vector<PoseHypothesis> starts, Starts(ctx));
   std::vector<std::pair<float, std::size_t>> screened;
   for (std::size_t h = 0; h < starts.size(); ++h) {
@@ -278,14 +262,31 @@ StatusOr<std::vector<PoseHypothesis>> Screened(const SearchContext& ctx) {
   if (screened.empty()) screened.emplace_back(0.F, 0);  // the centre fit, to report it
   screened.resize(
       std::min<std::size_t>(screened.size(), static_cast<std::size_t>(ctx.config.hypotheses)));
-  std::vector<PoseHypothesis> out;
-  for (const auto& [score, h] : screened) out.push_back(starts[h]);
-  if (ctx.input.shared_frame && std::none_of(out.begin(), out.end(), [](const PoseHypothesis& h) {
-        return h.origin == PoseOrigin::kSharedFrame;
-      })) {
-    out.push_back(starts.back());
+  for (const auto& [score, h] : screened) out->push_back(starts[h]);
+  return Status::Ok();
+}
+
+// The request's frame is borne out by the points when at least kFramePairs of its consistent
+// assigned pairs lay their points onto each other with PointAgreement >= kFrameAgreement: two
+// pairs are the fewest that fix a pose about gravity. The consistency of the centres alone is
+// no evidence, as a frame-aware model pairs objects by place under any pose. Chosen on
+// validation (docs/results-notes.md, "The shared frame"; ground-truth and predicted graphs,
+// every modality set): the rule holds for 99.3 % of the same-frame pairs and for 8 of 2,132
+// moved pairs told that they share a frame (at 3 pairs and 0.1: 98.8 % and 14; at 3 and 0.25:
+// 97.3 % and none).
+constexpr int kFramePairs = 2;
+constexpr float kFrameAgreement = 0.25F;
+
+// Letting the score choose between a supported frame and the screened starts kept another pose
+// in 29 of 552 same-frame validation pairs of predicted graphs, at 0.003 MRR.
+bool FrameSupported(const SearchContext& ctx, const VerifiedMatching& frame) {
+  int supported = 0;
+  for (const auto& [s, r] : ConsistentPairs(frame)) {
+    const float agreement = PointAgreement(SourceSamples(ctx, s), ReferenceCloud(ctx, r)->tree(),
+                                           Eigen::Matrix4f::Identity(), ctx.tau);
+    if (agreement >= kFrameAgreement && ++supported >= kFramePairs) return true;
   }
-  return out;
+  return false;
 }
 
 // The chosen matching's ranking with the consistency bonus from the points: a consistent
@@ -308,20 +309,22 @@ void RankByPoints(const SearchContext& ctx, VerifiedMatching* matching) {
   }
 }
 
+// Hypothesis h's assignment becomes the answer when it is feasible and outscores the kept one.
+void KeepIfBetter(std::size_t h, std::optional<Assigned> assigned, PoseSearchResult* out) {
+  if (!assigned || (out->found && out->hypotheses[h].score <= out->score)) return;
+  out->found = true;
+  out->chosen = static_cast<int>(h);
+  out->score = out->hypotheses[h].score;
+  out->matching = std::move(assigned->matching);
+  out->similarity = std::move(assigned->similarity);
+}
+
 }  // namespace
 
 std::string_view PoseOriginName(PoseOrigin origin) {
-  switch (origin) {
-    case PoseOrigin::kCentreFit:
-      return "centre_fit";
-    case PoseOrigin::kAlternative:
-      return "alternative";
-    case PoseOrigin::kTurned:
-      return "turned";
-    case PoseOrigin::kSharedFrame:
-      return "shared_frame";
-  }
-  return "centre_fit";
+  static constexpr std::array<std::string_view, 4> kNames = {"centre_fit", "alternative",
+                                                             "turned", "shared_frame"};
+  return kNames[static_cast<std::size_t>(origin)];
 }
 
 StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
@@ -351,15 +354,23 @@ StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
   ctx.src_screening.resize(static_cast<std::size_t>(input.source.num_objects()));
   ctx.ref_clouds.resize(static_cast<std::size_t>(input.reference.num_objects()));
   PoseSearchResult out;
-  SGALIGN_ASSIGN_OR_RETURN(out.hypotheses, Screened(ctx));
-  for (std::size_t h = 0; h < out.hypotheses.size(); ++h) {
-    SGALIGN_ASSIGN_OR_RETURN(std::optional<Assigned> assigned, Alternate(ctx, &out.hypotheses[h]));
-    if (!assigned || (out.found && out.hypotheses[h].score <= out.score)) continue;
-    out.found = true;
-    out.chosen = static_cast<int>(h);
-    out.score = out.hypotheses[h].score;
-    out.matching = std::move(assigned->matching);
-    out.similarity = std::move(assigned->similarity);
+  // The frame the request says is shared is the pose where the points bear it out
+  // (FrameSupported); elsewhere it is one more hypothesis beside the screened starts.
+  bool supported = false;
+  if (input.shared_frame) {
+    out.hypotheses.push_back({PoseOrigin::kSharedFrame});
+    SGALIGN_ASSIGN_OR_RETURN(std::optional<Assigned> frame, Alternate(ctx, &out.hypotheses[0]));
+    supported = frame && FrameSupported(ctx, frame->matching);
+    KeepIfBetter(0, std::move(frame), &out);
+  }
+  if (!supported) {
+    const std::size_t first = out.hypotheses.size();
+    SGALIGN_RETURN_IF_ERROR(Screened(ctx, &out.hypotheses));
+    for (std::size_t h = first; h < out.hypotheses.size(); ++h) {
+      SGALIGN_ASSIGN_OR_RETURN(std::optional<Assigned> assigned,
+                               Alternate(ctx, &out.hypotheses[h]));
+      KeepIfBetter(h, std::move(assigned), &out);
+    }
   }
   if (out.found) {
     RankByPoints(ctx, &out.matching);

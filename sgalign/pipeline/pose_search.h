@@ -6,11 +6,15 @@
 //     candidates the poses before it explain), each of these also turned about gravity in steps
 //     of 10 degrees (with the translation most candidate centres vote for: an indoor room's
 //     shell fits itself turned by 90 or 180 degrees, and where it outweighs the furniture the
-//     centre fit takes a turned pose), and the identity only when the request says the scenes
-//     share a frame. Every start is screened without the model (the assignment on the first pass's
-//     similarities, ICP, the score of step 3), and the `hypotheses` best go on; the shared frame
-//     always goes on, and is judged as given (ICP would only move an exact frame off by the bias
-//     of partial views).
+//     centre fit takes a turned pose). Every start is screened without the model (the
+//     assignment on the first pass's similarities, ICP, the score of step 3), and the
+//     `hypotheses` best go on. When the request says the scenes share a frame, the identity is
+//     tried first and judged as given (ICP would only move an exact frame off by the bias of
+//     partial views): where the points bear it out (two of its consistent assigned pairs lie on
+//     each other) it is the answer, and the starts above are tried only where they
+//     do not, the frame then one hypothesis among them (validation, same frame, predicted
+//     graphs: letting the score choose among the identity and the screened starts kept another
+//     pose in 29 of 552 pairs, and the ranking lost 0.003 MRR; docs/results-notes.md).
 //  2. Each hypothesis alternates assignment and pose until neither changes: the assignment under
 //     the pose (similarities under the pose, consistency of the centres with it, one-to-one
 //     assignment), then object-level ICP (object_icp.h) on its consistent pairs from the pose.

@@ -25,6 +25,13 @@ Status ValidatePoseSearchConfig(const PoseSearchConfig& c) {
   if (!(c.max_tilt >= 0.F && c.max_tilt <= 0.5F)) {
     return InvalidArgument("pose search: max_tilt {} is outside 0..0.5 rad", c.max_tilt);
   }
+  if (c.yaw_steps < 1 || c.yaw_steps > 72) {
+    return InvalidArgument("pose search: yaw_steps {} is outside 1..72", c.yaw_steps);
+  }
+  if (c.screening_stride < 1 || c.screening_stride > 16) {
+    return InvalidArgument("pose search: screening_stride {} is outside 1..16",
+                           c.screening_stride);
+  }
   return Status::Ok();
 }
 

@@ -26,6 +26,16 @@ struct PoseSearchConfig {
   // The finest ICP stage may take out a tilt of gravity between the scans up to this (radians);
   // 0 = about gravity only. 0..0.5.
   float max_tilt = 0.1F;
+  // Each centre-fit pose is also tried turned about gravity at the other steps of a full turn in
+  // this many steps (an indoor room's shell fits itself turned by 90 or 180 degrees, and where
+  // walls and floor outweigh the furniture the centre fit takes such a pose), with the
+  // translation most candidate centres vote for. ICP at the coarse distance converges from about
+  // 5 degrees off. 1..72; 1 = no turned starts.
+  int yaw_steps = 36;
+  // The screening of the starts judges each on every screening_stride-th of the search's source
+  // samples (points_per_object / screening_stride of them): it only ranks the starts, and the
+  // `hypotheses` best are then judged on all samples. 1..16.
+  int screening_stride = 4;
 };
 
 }  // namespace sgalign

@@ -574,12 +574,15 @@ TEST_F(VerifiedAlignmentTest, PoseSearchRefinesTheTransformOnThePointsAndKeepsTr
   ASSERT_GE(r->trace.chosen, 0);
   EXPECT_TRUE(r->trace.hypotheses[static_cast<std::size_t>(r->trace.chosen)].transform.isApprox(
       r->coarse_transform));
-  // Told that the scenes share a frame (they do not: the pair is moved), the identity is one
-  // more start, and the score keeps the right pose.
+  // Told that the scenes share a frame (they do not: the pair is moved), the identity is tried
+  // first; its pairs' points do not lie on each other, so the search runs, with the identity as
+  // one more hypothesis, and finds the right pose.
   AlignOptions shared = Options();
   shared.shared_frame = true;
   auto told = (*pipeline)->Align(pair_->source, pair_->reference, shared);
   ASSERT_TRUE(told.ok()) << told.status().ToString();
+  ASSERT_GE(told->trace.hypotheses.size(), 2U);
+  EXPECT_EQ(told->trace.hypotheses[0].origin, "shared_frame");
   ASSERT_GE(told->trace.chosen, 0);
   EXPECT_NE(told->trace.hypotheses[static_cast<std::size_t>(told->trace.chosen)].origin,
             "shared_frame");

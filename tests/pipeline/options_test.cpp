@@ -86,9 +86,12 @@ TEST(RegistrationObjectPairs, VerifiedTopKTakesTheConsistentCandidates) {
 }
 
 TEST(ParsePoseSearchSpec, ChangesTheNamedFieldsAndRefusesWhatIsNotASetting) {
-  auto c = ParsePoseSearchSpec("hypotheses=3:max_tilt=0:fine_distance=0.05");
+  auto c = ParsePoseSearchSpec(
+      "hypotheses=3:max_tilt=0:fine_distance=0.05:yaw_steps=12:screening_stride=1");
   ASSERT_TRUE(c.ok()) << c.status().ToString();
   EXPECT_EQ(c->hypotheses, 3);
+  EXPECT_EQ(c->yaw_steps, 12);
+  EXPECT_EQ(c->screening_stride, 1);
   EXPECT_FLOAT_EQ(c->max_tilt, 0.F);
   EXPECT_FLOAT_EQ(c->fine_distance, 0.05F);
   EXPECT_EQ(c->rounds, PoseSearchConfig{}.rounds);  // the others keep their defaults
@@ -96,7 +99,7 @@ TEST(ParsePoseSearchSpec, ChangesTheNamedFieldsAndRefusesWhatIsNotASetting) {
   ASSERT_TRUE(empty.ok());
   EXPECT_EQ(empty->hypotheses, PoseSearchConfig{}.hypotheses);
   for (const char* bad : {"hypotheses", "turns=2", "rounds=x", "rounds=", "hypotheses=0",
-                          "frame_weight=nan", "max_tilt=3"}) {
+                          "frame_weight=nan", "max_tilt=3", "yaw_steps=0", "screening_stride=0"}) {
     EXPECT_EQ(ParsePoseSearchSpec(bad).status().code(), StatusCode::kInvalidArgument) << bad;
   }
 }

@@ -196,7 +196,7 @@ TEST_F(PoseSearchTest, AlternationRecoversTheMotionFromACentreFitThatIsOffByDegr
   }
 }
 
-TEST_F(PoseSearchTest, AWrongCentreFitIsMendedAndTheSharedFrameIsAStartOnlyWhenTold) {
+TEST_F(PoseSearchTest, ASharedFrameIsThePoseWhenToldAndAWrongCentreFitIsMendedWhenNot) {
   // The reference moved into the source's frame (the shared-frame setting): the identity is the
   // truth. The centre fit is 45 degrees and a metre off.
   const SceneFeatures src = World(pair_->source);
@@ -213,13 +213,14 @@ TEST_F(PoseSearchTest, AWrongCentreFitIsMendedAndTheSharedFrameIsAStartOnlyWhenT
   auto with = Search(src, ref, sim, *first, /*shared_frame=*/true, one);
   ASSERT_TRUE(with.ok()) << with.status().ToString();
   ASSERT_TRUE(with->found);
-  // The best screened start, and the shared frame when that is not it.
-  ASSERT_GE(with->hypotheses.size(), 1U);
-  ASSERT_LE(with->hypotheses.size(), 2U);
-  EXPECT_NE(with->hypotheses[0].origin, PoseOrigin::kCentreFit);
-  if (with->hypotheses.size() == 2) {
-    EXPECT_EQ(with->hypotheses[1].origin, PoseOrigin::kSharedFrame);
-  }
+  // The shared frame leaves enough consistent pairs: it is the answer, judged as given, and no
+  // other start is tried.
+  ASSERT_EQ(with->hypotheses.size(), 1U);
+  EXPECT_EQ(with->hypotheses[0].origin, PoseOrigin::kSharedFrame);
+  EXPECT_TRUE(with->hypotheses[0].feasible);
+  EXPECT_EQ(with->hypotheses[0].rounds, 0);
+  EXPECT_EQ(with->chosen, 0);
+  EXPECT_TRUE(with->matching.transform.isIdentity());
   EXPECT_LT(RelativeRotationErrorDeg(with->matching.transform, Eigen::Matrix4f::Identity()), 0.3);
   EXPECT_LT(RelativeTranslationErrorCm(with->matching.transform, Eigen::Matrix4f::Identity()), 2.0);
   // Not told, the search has no such start, and a start of the yaw grid, with the translation
@@ -236,6 +237,13 @@ TEST_F(PoseSearchTest, AWrongCentreFitIsMendedAndTheSharedFrameIsAStartOnlyWhenT
             PoseOrigin::kTurned);
   EXPECT_LT(RelativeRotationErrorDeg(without->matching.transform, Eigen::Matrix4f::Identity()),
             0.3);
+  // A yaw grid of one step has no turned starts.
+  PoseSearchConfig no_turns = all;
+  no_turns.yaw_steps = 1;
+  auto plain = Search(src, ref, sim, *first, /*shared_frame=*/false, no_turns);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  ASSERT_FALSE(plain->hypotheses.empty());
+  for (const PoseHypothesis& h : plain->hypotheses) EXPECT_NE(h.origin, PoseOrigin::kTurned);
 }
 
 TEST_F(PoseSearchTest, RefusesBadSettingsAnUnverifiedFirstPassAndSizesThatDisagree) {
@@ -247,7 +255,7 @@ TEST_F(PoseSearchTest, RefusesBadSettingsAnUnverifiedFirstPassAndSizesThatDisagr
   const auto code = [&](const PoseSearchConfig& c) {
     return Search(src, ref, sim, *first, false, c).status().code();
   };
-  std::vector<PoseSearchConfig> bad(7);
+  std::vector<PoseSearchConfig> bad(10);
   bad[0].hypotheses = 0;
   bad[1].rounds = 0;
   bad[2].fine_distance = 0.F;
@@ -255,6 +263,9 @@ TEST_F(PoseSearchTest, RefusesBadSettingsAnUnverifiedFirstPassAndSizesThatDisagr
   bad[4].points_per_object = 2;
   bad[5].frame_weight = 1.5F;
   bad[6].max_tilt = std::numeric_limits<float>::quiet_NaN();
+  bad[7].yaw_steps = 0;
+  bad[8].yaw_steps = 73;
+  bad[9].screening_stride = 17;
   for (const PoseSearchConfig& c : bad) EXPECT_EQ(code(c), StatusCode::kInvalidArgument);
   EXPECT_EQ(code({}), StatusCode::kOk);
   VerifiedMatching unverified = *first;
