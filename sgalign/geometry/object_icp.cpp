@@ -168,6 +168,12 @@ float PoseScore(const MatchedObjectSet& set, const Eigen::Matrix4f& transform, f
   return score;
 }
 
+float MaxPoseScore(const MatchedObjectSet& set) {
+  float bound = 0.F;
+  for (std::size_t o = 0; o < set.size(); ++o) bound += set.weight(o);
+  return bound;
+}
+
 float GravityTilt(const Eigen::Matrix4f& transform) {
   return std::acos(std::clamp(transform(2, 2), -1.F, 1.F));
 }

@@ -96,6 +96,9 @@ Eigen::Matrix4f RefineObjectIcp(const MatchedObjectSet& set, const Eigen::Matrix
 float PoseScore(const MatchedObjectSet& set, const Eigen::Matrix4f& transform, float tau,
                 std::vector<float>* per_pair = nullptr);
 
+// The largest score any transform can reach: the pairs' weights summed in PoseScore's order (each
+// agreement is at most 1, and rounding keeps the order), so PoseScore(set, t, tau) <= this.
+float MaxPoseScore(const MatchedObjectSet& set);
 // The mean of max(0, 1 - d^2 / tau^2) over the source points, d to the nearest point of `tree`:
 // one pair's term of PoseScore, for pairs outside a set (e.g. every candidate of a ranking).
 float PointAgreement(std::span<const Eigen::Vector3f> source, const PointKdTree& tree,

@@ -174,9 +174,7 @@ Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const std::vector<std
           at = o;
         }
       }
-      if (!at) continue;
-      ++out.first;
-      out.second += *at;
+      if (at) out = {out.first + 1, out.second + *at};
     }
     if (out.first > 0) out.second /= static_cast<float>(out.first);
     return out;
@@ -236,15 +234,15 @@ StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
 
 // A start judged without the model: the assignment under it on the first pass's similarities,
 // ICP on its consistent pairs (the screening's samples), the score of the pairs under the
-// refined pose. Infeasible starts score -1.
-StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h) {
+// refined pose. Infeasible starts, and those that cannot score above `floor`, score -1.
+StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h, float floor) {
   const SimilarityUnderPose fixed = [&](const Eigen::Matrix4f&) -> StatusOr<RowMatrixXf> {
     return ctx.input.first_pass_similarity;
   };
   SGALIGN_ASSIGN_OR_RETURN(const Assigned at, AssignUnder(ctx, h->start, fixed));
   if (!Enough(ctx, at.matching)) return -1.F;
-  const std::vector<std::pair<int, int>> pairs = ConsistentPairs(at.matching);
-  const MatchedObjectSet set = PairSet(ctx, pairs, /*screening=*/true);
+  const MatchedObjectSet set = PairSet(ctx, ConsistentPairs(at.matching), /*screening=*/true);
+  if (MaxPoseScore(set) <= floor) return -1.F;  // cannot pass it: not refined
   h->start = RefineObjectIcp(set, h->start, ctx.icp);
   return PoseScore(set, h->start, ctx.tau);
 }
@@ -252,17 +250,21 @@ StatusOr<float> Screen(const SearchContext& ctx, PoseHypothesis* h) {
 // The starts that go on to the alternation, appended to `out`: the `hypotheses` best screened.
 Status Screened(const SearchContext& ctx, std::vector<PoseHypothesis>* out) {
   SGALIGN_ASSIGN_OR_RETURN(std::vector<PoseHypothesis> starts, Starts(ctx));
-  std::vector<std::pair<float, std::size_t>> screened;
+  // The k best so far (score, start), by score, the earlier start first of equal scores: a
+  // later start must pass the last to go on.
+  const auto k = static_cast<std::size_t>(ctx.config.hypotheses);
+  std::vector<std::pair<float, std::size_t>> best;
   for (std::size_t h = 0; h < starts.size(); ++h) {
-    SGALIGN_ASSIGN_OR_RETURN(const float score, Screen(ctx, &starts[h]));
-    if (score >= 0.F) screened.emplace_back(score, h);
+    const float floor = best.size() < k ? -1.F : best.back().first;
+    SGALIGN_ASSIGN_OR_RETURN(const float score, Screen(ctx, &starts[h], floor));
+    if (score < 0.F) continue;
+    best.insert(std::upper_bound(best.begin(), best.end(), score,
+                                 [](float v, const auto& b) { return v > b.first; }),
+                {score, h});
+    if (best.size() > k) best.pop_back();
   }
-  std::stable_sort(screened.begin(), screened.end(),
-                   [](const auto& a, const auto& b) { return a.first > b.first; });
-  if (screened.empty()) screened.emplace_back(0.F, 0);  // the centre fit, to report it
-  screened.resize(
-      std::min<std::size_t>(screened.size(), static_cast<std::size_t>(ctx.config.hypotheses)));
-  for (const auto& [score, h] : screened) out->push_back(starts[h]);
+  if (best.empty()) best.emplace_back(0.F, 0);  // the centre fit, to report it
+  for (const auto& [score, h] : best) out->push_back(starts[h]);
   return Status::Ok();
 }
 
