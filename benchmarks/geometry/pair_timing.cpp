@@ -25,6 +25,7 @@
 //          [--split val] [--pairs N] [--setting same_frame|moved] [--k K] [--seed S]
 //          [--estimator own|pcl] [--no-icp] [--keep-planar] [--verbose] [--memory node|full]
 //          [--refine-model M.safetensors] [--bf16] [--service-only]
+//          [--pose-search FIELD=VALUE[:FIELD=VALUE...]] (sgalign eval's spelling)
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -45,6 +46,7 @@
 #include "sgalign/geometry/rigid_transform.h"
 #include "sgalign/model/random_init.h"
 #include "sgalign/pipeline/feature_cache.h"
+#include "sgalign/pipeline/options.h"
 #include "sgalign/pipeline/pipeline.h"
 #include "sgalign/preprocess/attribute_vocabulary.h"
 
@@ -91,6 +93,7 @@ struct Options {
   std::string refine_model;
   bool bf16 = false;
   bool service_only = false;
+  std::string pose_search;  // FIELD=VALUE[:...] where the pose search differs from the shipped
 };
 
 long PeakRssKb() {
@@ -163,6 +166,7 @@ Status Run(const Options& o) {
   pc.model_path = o.model;
   pc.vocabulary_path = o.vocab;
   pc.refinement_model_path = o.refine_model;
+  SGALIGN_ASSIGN_OR_RETURN(pc.pose_search, ParsePoseSearchSpec(o.pose_search));
   if (o.bf16) pc.precision = model::kernels::Precision::kBf16;
   pc.feature_cache_entries = 0;
   const fs::path tmp =
@@ -498,6 +502,8 @@ int main(int argc, char** argv) {
       o.bf16 = true;
     else if (a == "--service-only")
       o.service_only = true;
+    else if (a == "--pose-search")
+      o.pose_search = next();
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())
       o.dataset = a;
     else {
