@@ -40,18 +40,23 @@ float Shipped(const std::string& name, std::string_view variant) {
   if (name == "points_per_object") return static_cast<float>(ps.points_per_object);
   if (name == "frame_weight") return ps.frame_weight;
   if (name == "max_tilt") return ps.max_tilt;
+  if (name == "yaw_steps") return static_cast<float>(ps.yaw_steps);
+  if (name == "screening_stride") return static_cast<float>(ps.screening_stride);
   ADD_FAILURE() << "a tuned parameter this test does not know: " << name;
   return -1.F;
 }
 
 // `recorded_before_shipping`: the record was made before the defaults were set to its result
-// (its reproduces_shipped says false); the defaults must still be its chosen values.
+// (its reproduces_shipped says false); the defaults must still be its chosen values. `start`:
+// where the tuning started (prior: the values before any tuning; shipped: a check that the
+// defaults are a fixed point).
 void ExpectShippedIsTheFixedPoint(const std::string& model, std::string_view variant,
-                                  std::size_t parameters, bool recorded_before_shipping = false) {
+                                  std::size_t parameters, bool recorded_before_shipping = false,
+                                  const std::string& start = "prior") {
   const nlohmann::json t = ReadTuned(model);
   ASSERT_TRUE(t.contains("chosen")) << model;
   EXPECT_EQ(t.value("split", ""), "val");
-  EXPECT_EQ(t.value("start", ""), "prior");
+  EXPECT_EQ(t.value("start", ""), start);
   EXPECT_TRUE(t.value("converged", false)) << model;
   if (!recorded_before_shipping) {
     EXPECT_TRUE(t.value("reproduces_shipped", false)) << model;
@@ -80,6 +85,14 @@ TEST(ShippedThresholds, TheGraphOnlyFloorIsItsTunedFixedPoint) {
 TEST(ShippedThresholds, ThePoseSearchSettingsAreTheirTunedFixedPoint) {
   ExpectShippedIsTheFixedPoint("sgalign-inv-pose-search", model::kInvariantModelVariant, 7,
                                /*recorded_before_shipping=*/true);
+}
+
+// The yaw grid of the starts and the screening's stride: the fixed point of `sgalign tune
+// --parameters yaw_steps,screening_stride --start shipped` (docs/tune/sgalign-inv-pose-search-
+// starts.md; one pass, 5 minutes on 2 cores).
+TEST(ShippedThresholds, TheYawGridAndTheScreeningStrideAreTheirTunedFixedPoint) {
+  ExpectShippedIsTheFixedPoint("sgalign-inv-pose-search-starts", model::kInvariantModelVariant, 2,
+                               /*recorded_before_shipping=*/false, "shipped");
 }
 
 }  // namespace
