@@ -471,11 +471,9 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
   }
   const PoseSearchConfig& ps = args.pose_search;
   meta["pose_search"] = {{"hypotheses", ps.hypotheses},
-                         {"rounds", ps.rounds},
                          {"coarse_distance", ps.coarse_distance},
                          {"fine_distance", ps.fine_distance},
                          {"points_per_object", ps.points_per_object},
-                         {"frame_weight", ps.frame_weight},
                          {"max_tilt", ps.max_tilt},
                          {"yaw_steps", ps.yaw_steps},
                          {"screening_stride", ps.screening_stride}};
@@ -687,12 +685,6 @@ const std::vector<TuneParameterSpec>& TuneParameterSpecs() {
        TuneSource::kPoseSearch,
        "",
        true},
-      {"rounds",
-       kPoseSearchCriterion,
-       {1.F, 3.F, 5.F},
-       TuneSource::kPoseSearch,
-       "",
-       true},
       {"coarse_distance",
        kPoseSearchCriterion,
        {0.25F, 0.4F, 0.6F},
@@ -707,10 +699,6 @@ const std::vector<TuneParameterSpec>& TuneParameterSpecs() {
        TuneSource::kPoseSearch,
        "",
        true},
-      {"frame_weight",
-       kPoseSearchCriterion,
-       {0.7F, 0.85F, 1.F},
-       TuneSource::kPoseSearch},
       {"max_tilt",
        kPoseSearchCriterion,
        {0.F, 0.05F, 0.1F},
@@ -739,11 +727,9 @@ TunePoint PriorThresholds(const std::string& variant);
 // The pose search's fields as a point's entries, and back.
 void AddPoseSearch(const PoseSearchConfig& c, TunePoint* p) {
   (*p)["hypotheses"] = static_cast<float>(c.hypotheses);
-  (*p)["rounds"] = static_cast<float>(c.rounds);
   (*p)["coarse_distance"] = c.coarse_distance;
   (*p)["fine_distance"] = c.fine_distance;
   (*p)["points_per_object"] = static_cast<float>(c.points_per_object);
-  (*p)["frame_weight"] = c.frame_weight;
   (*p)["max_tilt"] = c.max_tilt;
   (*p)["yaw_steps"] = static_cast<float>(c.yaw_steps);
   (*p)["screening_stride"] = static_cast<float>(c.screening_stride);
@@ -752,11 +738,9 @@ void AddPoseSearch(const PoseSearchConfig& c, TunePoint* p) {
 PoseSearchConfig PoseSearchAt(const TunePoint& p) {
   PoseSearchConfig c;
   c.hypotheses = static_cast<int>(std::lround(p.at("hypotheses")));
-  c.rounds = static_cast<int>(std::lround(p.at("rounds")));
   c.coarse_distance = p.at("coarse_distance");
   c.fine_distance = p.at("fine_distance");
   c.points_per_object = static_cast<int>(std::lround(p.at("points_per_object")));
-  c.frame_weight = p.at("frame_weight");
   c.max_tilt = p.at("max_tilt");
   c.yaw_steps = static_cast<int>(std::lround(p.at("yaw_steps")));
   c.screening_stride = static_cast<int>(std::lround(p.at("screening_stride")));
@@ -788,11 +772,9 @@ TunePoint PriorPoint(const std::string& variant) {
   TunePoint p = PriorThresholds(variant);
   PoseSearchConfig written;
   written.hypotheses = 2;
-  written.rounds = 5;
   written.coarse_distance = 0.4F;
   written.fine_distance = 0.06F;
   written.points_per_object = 32;
-  written.frame_weight = 1.F;
   written.max_tilt = 0.1F;
   written.yaw_steps = 12;  // the 30-degree grid it was written with
   written.screening_stride = 1;
@@ -960,11 +942,9 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
     std::map<std::vector<float>, GroupedSums> evaluated;
     const auto rr_at = [&](const PoseSearchConfig& ps) -> StatusOr<GroupedSums> {
       const std::vector<float> key = {static_cast<float>(ps.hypotheses),
-                                      static_cast<float>(ps.rounds),
                                       ps.coarse_distance,
                                       ps.fine_distance,
                                       static_cast<float>(ps.points_per_object),
-                                      ps.frame_weight,
                                       ps.max_tilt,
                                       static_cast<float>(ps.yaw_steps),
                                       static_cast<float>(ps.screening_stride)};
@@ -1315,8 +1295,8 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
         args->pose_search = *parsed;
       },
       "the pose search's settings where they differ from the shipped ones, "
-      "FIELD=VALUE[:FIELD=VALUE...] (hypotheses, rounds, coarse_distance, fine_distance, "
-      "points_per_object, frame_weight, max_tilt, yaw_steps, screening_stride), e.g. hypotheses=3; for comparisons on "
+      "FIELD=VALUE[:FIELD=VALUE...] (hypotheses, coarse_distance, fine_distance, "
+      "points_per_object, max_tilt, yaw_steps, screening_stride), e.g. hypotheses=3; for comparisons on "
       "validation (sgalign tune chooses them)");
   cmd->add_option("--same-frame-shared", args->same_frame_shared,
                   "node_matching task: in the same-frame setting, tell the pipeline that the "

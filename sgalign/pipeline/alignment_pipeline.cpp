@@ -546,7 +546,8 @@ class SgalignerPipeline final : public AlignmentPipeline {
     MatchVerificationConfig c = verification;
     c.min_similarity = options.min_similarity.value_or(DefaultMinSimilarity(frame.info().variant));
     model::EmbeddingWorkspace workspace;
-    const float w = pose_search_.frame_weight;
+    // The frame-aware model's similarities alone: mixing in the first pass's was worse on
+    // validation (a weight of 0.85 for the frame-aware model: -0.0033 MRR [-0.0043, -0.0024]).
     const SimilarityUnderPose under = [&](const Eigen::Matrix4f& pose) -> StatusOr<RowMatrixXf> {
       SGALIGN_ASSIGN_OR_RETURN(const SceneFeatures moved, TransformedWorldFeatures(sw, pose));
       model::SceneEmbeddings src_emb;
@@ -556,9 +557,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
                                   .WithContext("pose search, source"));
       SGALIGN_RETURN_IF_ERROR(frame.Embed(rw, moved.centre, modalities, &workspace, &ref_emb)
                                   .WithContext("pose search, reference"));
-      RowMatrixXf s = CosineSimilarity(src_emb.joint, ref_emb.joint);
-      if (w < 1.F) s = w * s + (1.F - w) * sim.src_ref;
-      return s;
+      return CosineSimilarity(src_emb.joint, ref_emb.joint);
     };
     const PoseSearchInput input{sw, rw, sim.src_ref, first_pass, c, options.shared_frame};
     SGALIGN_ASSIGN_OR_RETURN(const PoseSearchResult found, SearchPose(input, under, pose_search_));

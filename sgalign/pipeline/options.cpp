@@ -111,16 +111,12 @@ StatusOr<PoseSearchConfig> ParsePoseSearchSpec(std::string_view spec) {
     const auto count = [&] { return static_cast<int>(std::lround(v)); };
     if (field == "hypotheses") {
       c.hypotheses = count();
-    } else if (field == "rounds") {
-      c.rounds = count();
     } else if (field == "coarse_distance") {
       c.coarse_distance = static_cast<float>(v);
     } else if (field == "fine_distance") {
       c.fine_distance = static_cast<float>(v);
     } else if (field == "points_per_object") {
       c.points_per_object = count();
-    } else if (field == "frame_weight") {
-      c.frame_weight = static_cast<float>(v);
     } else if (field == "max_tilt") {
       c.max_tilt = static_cast<float>(v);
     } else if (field == "yaw_steps") {

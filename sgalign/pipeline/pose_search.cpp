@@ -107,6 +107,11 @@ bool Enough(const SearchContext& ctx, const VerifiedMatching& m) {
   return ConsistentAssigned(m) >= ctx.input.verification.fit.min_consistent;
 }
 
+// Assignment-pose alternations per hypothesis at most; most stop earlier, when their consistent
+// pairs stop changing. Once a setting: on validation 1 and 3 were within the interval of 5
+// (docs/tune/sgalign-inv-pose-search.md).
+constexpr int kMaxRounds = 5;
+
 // One hypothesis: assignment and pose alternated until the consistent pairs stop changing.
 StatusOr<std::optional<Assigned>> Alternate(const SearchContext& ctx, PoseHypothesis* h) {
   SGALIGN_ASSIGN_OR_RETURN(Assigned current, AssignUnder(ctx, h->start));
@@ -116,7 +121,7 @@ StatusOr<std::optional<Assigned>> Alternate(const SearchContext& ctx, PoseHypoth
   std::vector<std::pair<int, int>> pairs = ConsistentPairs(current.matching);
   // A frame the request says is shared is exact: ICP would only move it off by the bias of
   // partial views, so it is judged as given.
-  const int rounds = h->origin == PoseOrigin::kSharedFrame ? 0 : ctx.config.rounds;
+  const int rounds = h->origin == PoseOrigin::kSharedFrame ? 0 : kMaxRounds;
   for (int round = 0; round < rounds; ++round) {
     const Eigen::Matrix4f pose = RefineObjectIcp(PairSet(ctx, pairs), h->transform, ctx.icp);
     SGALIGN_ASSIGN_OR_RETURN(Assigned next, AssignUnder(ctx, pose));

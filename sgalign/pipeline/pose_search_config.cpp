@@ -6,9 +6,6 @@ Status ValidatePoseSearchConfig(const PoseSearchConfig& c) {
   if (c.hypotheses < 1 || c.hypotheses > 8) {
     return InvalidArgument("pose search: hypotheses {} is outside 1..8", c.hypotheses);
   }
-  if (c.rounds < 1 || c.rounds > 20) {
-    return InvalidArgument("pose search: rounds {} is outside 1..20", c.rounds);
-  }
   if (!(c.fine_distance > 0.F) || !(c.coarse_distance >= c.fine_distance) ||
       !(c.coarse_distance <= 2.F)) {
     return InvalidArgument(
@@ -18,9 +15,6 @@ Status ValidatePoseSearchConfig(const PoseSearchConfig& c) {
   if (c.points_per_object < 4 || c.points_per_object > 1024) {
     return InvalidArgument("pose search: points_per_object {} is outside 4..1024",
                            c.points_per_object);
-  }
-  if (!(c.frame_weight >= 0.F && c.frame_weight <= 1.F)) {
-    return InvalidArgument("pose search: frame_weight {} is outside 0..1", c.frame_weight);
   }
   if (!(c.max_tilt >= 0.F && c.max_tilt <= 0.5F)) {
     return InvalidArgument("pose search: max_tilt {} is outside 0..0.5 rad", c.max_tilt);

@@ -600,7 +600,7 @@ TEST_F(VerifiedAlignmentTest, PoseSearchRefinesTheTransformOnThePointsAndKeepsTr
   wrong.pose_search.max_tilt = -0.01F;
   EXPECT_EQ(CreateAlignmentPipeline(wrong).status().code(), StatusCode::kInvalidArgument);
   wrong = c;
-  wrong.pose_search.frame_weight = 2.F;
+  wrong.pose_search.yaw_steps = 0;
   EXPECT_EQ(CreateAlignmentPipeline(wrong).status().code(), StatusCode::kInvalidArgument);
 }
 

@@ -94,12 +94,12 @@ TEST(ParsePoseSearchSpec, ChangesTheNamedFieldsAndRefusesWhatIsNotASetting) {
   EXPECT_EQ(c->screening_stride, 1);
   EXPECT_FLOAT_EQ(c->max_tilt, 0.F);
   EXPECT_FLOAT_EQ(c->fine_distance, 0.05F);
-  EXPECT_EQ(c->rounds, PoseSearchConfig{}.rounds);  // the others keep their defaults
+  EXPECT_EQ(c->points_per_object, PoseSearchConfig{}.points_per_object);  // the others: defaults
   auto empty = ParsePoseSearchSpec("");
   ASSERT_TRUE(empty.ok());
   EXPECT_EQ(empty->hypotheses, PoseSearchConfig{}.hypotheses);
   for (const char* bad : {"hypotheses", "turns=2", "rounds=x", "rounds=", "hypotheses=0",
-                          "frame_weight=nan", "max_tilt=3", "yaw_steps=0", "screening_stride=0"}) {
+                          "max_tilt=nan", "max_tilt=3", "rounds=5", "frame_weight=1", "yaw_steps=0", "screening_stride=0"}) {
     EXPECT_EQ(ParsePoseSearchSpec(bad).status().code(), StatusCode::kInvalidArgument) << bad;
   }
 }

@@ -255,17 +255,15 @@ TEST_F(PoseSearchTest, RefusesBadSettingsAnUnverifiedFirstPassAndSizesThatDisagr
   const auto code = [&](const PoseSearchConfig& c) {
     return Search(src, ref, sim, *first, false, c).status().code();
   };
-  std::vector<PoseSearchConfig> bad(10);
+  std::vector<PoseSearchConfig> bad(8);
   bad[0].hypotheses = 0;
-  bad[1].rounds = 0;
-  bad[2].fine_distance = 0.F;
-  bad[3].coarse_distance = 0.01F;  // below fine_distance
-  bad[4].points_per_object = 2;
-  bad[5].frame_weight = 1.5F;
-  bad[6].max_tilt = std::numeric_limits<float>::quiet_NaN();
-  bad[7].yaw_steps = 0;
-  bad[8].yaw_steps = 73;
-  bad[9].screening_stride = 17;
+  bad[1].fine_distance = 0.F;
+  bad[2].coarse_distance = 0.01F;  // below fine_distance
+  bad[3].points_per_object = 2;
+  bad[4].max_tilt = std::numeric_limits<float>::quiet_NaN();
+  bad[5].yaw_steps = 0;
+  bad[6].yaw_steps = 73;
+  bad[7].screening_stride = 17;
   for (const PoseSearchConfig& c : bad) EXPECT_EQ(code(c), StatusCode::kInvalidArgument);
   EXPECT_EQ(code({}), StatusCode::kOk);
   VerifiedMatching unverified = *first;

@@ -34,11 +34,13 @@ float Shipped(const std::string& name, std::string_view variant) {
   if (name == "overlap_threshold") return o.overlap_threshold;
   const PoseSearchConfig ps;
   if (name == "hypotheses") return static_cast<float>(ps.hypotheses);
-  if (name == "rounds") return static_cast<float>(ps.rounds);
+  // No longer settings, fixed at what the tuning chose: the alternation's cap (kMaxRounds,
+  // pose_search.cpp) and the frame-aware model's similarities alone (alignment_pipeline.cpp).
+  if (name == "rounds") return 5.F;
+  if (name == "frame_weight") return 1.F;
   if (name == "coarse_distance") return ps.coarse_distance;
   if (name == "fine_distance") return ps.fine_distance;
   if (name == "points_per_object") return static_cast<float>(ps.points_per_object);
-  if (name == "frame_weight") return ps.frame_weight;
   if (name == "max_tilt") return ps.max_tilt;
   if (name == "yaw_steps") return static_cast<float>(ps.yaw_steps);
   if (name == "screening_stride") return static_cast<float>(ps.screening_stride);
@@ -79,7 +81,7 @@ TEST(ShippedThresholds, TheGraphOnlyFloorIsItsTunedFixedPoint) {
   ExpectShippedIsTheFixedPoint("sgalign-graph", model::kGraphModelVariant, 1);
 }
 
-// The pose search's seven settings: the fixed point of `sgalign tune --parameters hypotheses,...`
+// The pose search's settings as they were (seven; two of them are constants now): the fixed point of `sgalign tune --parameters hypotheses,...`
 // from the values it was written with (docs/tune/sgalign-inv-pose-search.md; 46 minutes on 2
 // cores, so recorded once, before points_per_object was set to its result, 64).
 TEST(ShippedThresholds, ThePoseSearchSettingsAreTheirTunedFixedPoint) {
