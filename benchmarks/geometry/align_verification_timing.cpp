@@ -31,7 +31,7 @@
 // third variant, "refined" (AlignOptions::refine, the pose search of pose_search.h), is timed
 // and registered beside the others; "verified" then has the search off. `--pose-variant`
 // (repeatable, with --refine-model): one more pipeline whose pose search has the named
-// PoseSearchConfig fields changed (e.g. `rounds=1:hypotheses=1`, `max_tilt=0`), timed in the
+// PoseSearchConfig fields changed (e.g. `yaw_steps=12:hypotheses=1`, `max_tilt=0`), timed in the
 // same loop, so a setting's cost is a ratio of one run.
 #include <algorithm>
 #include <chrono>

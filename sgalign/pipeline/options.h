@@ -37,7 +37,7 @@ std::vector<std::pair<std::int32_t, std::int32_t>> RegistrationObjectPairs(
     const AlignResult& aligned, AssignmentKind assignment, int top_k);
 
 // The defaults with the fields a spec names changed: "FIELD=VALUE[:FIELD=VALUE...]", fields of
-// PoseSearchConfig by name (e.g. "rounds=1:hypotheses=1"), for the research commands that
+// PoseSearchConfig by name (e.g. "yaw_steps=12:hypotheses=1"), for the research commands that
 // compare settings. INVALID_ARGUMENT for an unknown field, a value that is not a number, or a
 // result out of range (ValidatePoseSearchConfig's message).
 StatusOr<PoseSearchConfig> ParsePoseSearchSpec(std::string_view spec);

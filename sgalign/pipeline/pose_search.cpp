@@ -329,8 +329,8 @@ void KeepIfBetter(std::size_t h, std::optional<Assigned> assigned, PoseSearchRes
 }  // namespace
 
 std::string_view PoseOriginName(PoseOrigin origin) {
-  static constexpr std::array<std::string_view, 4> kNames = {"centre_fit", "alternative",
-                                                             "turned", "shared_frame"};
+  static constexpr std::array<std::string_view, 4> kNames = {"centre_fit", "alternative", "turned",
+                                                             "shared_frame"};
   return kNames[static_cast<std::size_t>(origin)];
 }
 

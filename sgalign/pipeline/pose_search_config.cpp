@@ -23,8 +23,7 @@ Status ValidatePoseSearchConfig(const PoseSearchConfig& c) {
     return InvalidArgument("pose search: yaw_steps {} is outside 1..72", c.yaw_steps);
   }
   if (c.screening_stride < 1 || c.screening_stride > 16) {
-    return InvalidArgument("pose search: screening_stride {} is outside 1..16",
-                           c.screening_stride);
+    return InvalidArgument("pose search: screening_stride {} is outside 1..16", c.screening_stride);
   }
   return Status::Ok();
 }

@@ -98,8 +98,9 @@ TEST(ParsePoseSearchSpec, ChangesTheNamedFieldsAndRefusesWhatIsNotASetting) {
   auto empty = ParsePoseSearchSpec("");
   ASSERT_TRUE(empty.ok());
   EXPECT_EQ(empty->hypotheses, PoseSearchConfig{}.hypotheses);
-  for (const char* bad : {"hypotheses", "turns=2", "rounds=x", "rounds=", "hypotheses=0",
-                          "max_tilt=nan", "max_tilt=3", "rounds=5", "frame_weight=1", "yaw_steps=0", "screening_stride=0"}) {
+  for (const char* bad :
+       {"hypotheses", "turns=2", "rounds=x", "rounds=", "hypotheses=0", "max_tilt=nan",
+        "max_tilt=3", "rounds=5", "frame_weight=1", "yaw_steps=0", "screening_stride=0"}) {
     EXPECT_EQ(ParsePoseSearchSpec(bad).status().code(), StatusCode::kInvalidArgument) << bad;
   }
 }

@@ -81,9 +81,10 @@ TEST(ShippedThresholds, TheGraphOnlyFloorIsItsTunedFixedPoint) {
   ExpectShippedIsTheFixedPoint("sgalign-graph", model::kGraphModelVariant, 1);
 }
 
-// The pose search's settings as they were (seven; two of them are constants now): the fixed point of `sgalign tune --parameters hypotheses,...`
-// from the values it was written with (docs/tune/sgalign-inv-pose-search.md; 46 minutes on 2
-// cores, so recorded once, before points_per_object was set to its result, 64).
+// The pose search's settings as they were (seven; two of them are constants now): the fixed point
+// of `sgalign tune --parameters hypotheses,...` from the values it was written with
+// (docs/tune/sgalign-inv-pose-search.md; 46 minutes on 2 cores, so recorded once, before
+// points_per_object was set to its result, 64).
 TEST(ShippedThresholds, ThePoseSearchSettingsAreTheirTunedFixedPoint) {
   ExpectShippedIsTheFixedPoint("sgalign-inv-pose-search", model::kInvariantModelVariant, 7,
                                /*recorded_before_shipping=*/true);
