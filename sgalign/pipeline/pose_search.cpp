@@ -6,6 +6,7 @@
 #include <memory>
 #include <numeric>
 #include <optional>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -113,7 +114,9 @@ bool Enough(const SearchContext& ctx, const VerifiedMatching& m) {
 constexpr int kMaxRounds = 5;
 
 // One hypothesis: assignment and pose alternated until the consistent pairs stop changing.
-StatusOr<std::optional<Assigned>> Alternate(const SearchContext& ctx, PoseHypothesis* h) {
+// `agreements`, when not null: PoseScore's per-pair agreements of the final pairs.
+StatusOr<std::optional<Assigned>> Alternate(const SearchContext& ctx, PoseHypothesis* h,
+                                            std::vector<float>* agreements = nullptr) {
   SGALIGN_ASSIGN_OR_RETURN(Assigned current, AssignUnder(ctx, h->start));
   h->transform = h->start;
   if (!Enough(ctx, current.matching)) return std::optional<Assigned>();
@@ -135,7 +138,7 @@ StatusOr<std::optional<Assigned>> Alternate(const SearchContext& ctx, PoseHypoth
     if (same) break;
   }
   h->consistent_pairs = static_cast<int>(pairs.size());
-  h->score = PoseScore(PairSet(ctx, pairs), h->transform, ctx.tau);
+  h->score = PoseScore(PairSet(ctx, pairs), h->transform, ctx.tau, agreements);
   return std::optional<Assigned>(std::move(current));
 }
 
@@ -285,15 +288,11 @@ constexpr int kFramePairs = 2;
 constexpr float kFrameAgreement = 0.25F;
 
 // Letting the score choose between a supported frame and the screened starts kept another pose
-// in 29 of 552 same-frame validation pairs of predicted graphs, at 0.003 MRR.
-bool FrameSupported(const SearchContext& ctx, const VerifiedMatching& frame) {
-  int supported = 0;
-  for (const auto& [s, r] : ConsistentPairs(frame)) {
-    const float agreement = PointAgreement(SourceSamples(ctx, s), ReferenceCloud(ctx, r)->tree(),
-                                           Eigen::Matrix4f::Identity(), ctx.tau);
-    if (agreement >= kFrameAgreement && ++supported >= kFramePairs) return true;
-  }
-  return false;
+// in 29 of 552 same-frame validation pairs of predicted graphs, at 0.003 MRR. `agreements`: the
+// frame's consistent pairs' (Alternate, judged as given).
+bool FrameSupported(std::span<const float> agreements) {
+  return std::count_if(agreements.begin(), agreements.end(),
+                       [](float a) { return a >= kFrameAgreement; }) >= kFramePairs;
 }
 
 // The chosen matching's ranking with the consistency bonus from the points: a consistent
@@ -366,8 +365,10 @@ StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
   bool supported = false;
   if (input.shared_frame) {
     out.hypotheses.push_back({PoseOrigin::kSharedFrame});
-    SGALIGN_ASSIGN_OR_RETURN(std::optional<Assigned> frame, Alternate(ctx, &out.hypotheses[0]));
-    supported = frame && FrameSupported(ctx, frame->matching);
+    std::vector<float> agreements;
+    SGALIGN_ASSIGN_OR_RETURN(std::optional<Assigned> frame,
+                             Alternate(ctx, &out.hypotheses[0], &agreements));
+    supported = frame && FrameSupported(agreements);
     KeepIfBetter(0, std::move(frame), &out);
   }
   if (!supported) {
