@@ -81,6 +81,7 @@ struct EvalArgs {
   std::string refine_model_path;
   PoseSearchConfig pose_search;   // the shipped settings; `sgalign tune` varies them
   bool same_frame_shared = true;  // node_matching: the same-frame setting says so to Align
+  bool moved_shared = false;       // node_matching: the moved setting says so too (diagnostic)
   // geometry task: which parts run
   std::vector<std::string> geometry_parts = {"overlap_check", "registration", "mosaicking"};
   // --precision: the object encoder's arithmetic in every model this command loads
@@ -132,6 +133,7 @@ Status RunNodeMatchingTask(const EvalContext& context, nlohmann::json* report) {
   config.size_factors = context.args->size_factor_variants;
   config.consistency_bonuses = context.args->bonus_variants;
   config.same_frame_shared = context.args->same_frame_shared;
+  config.moved_shared = context.args->moved_shared;
   config.settings = context.settings;
   config.threads = context.args->threads;
   // The assignment's floor as the service applies it to this model (pipeline.h).
@@ -478,6 +480,7 @@ nlohmann::json MetaJson(const EvalArgs& args, const EvalContext& context) {
                          {"yaw_steps", ps.yaw_steps},
                          {"screening_stride", ps.screening_stride}};
   meta["same_frame_shared"] = args.same_frame_shared;
+  if (args.moved_shared) meta["moved_shared"] = true;
   // Only what the file records: sgalign-inv's structure features have no root.
   if (!info.structure_root.empty()) meta["model_structure_root"] = info.structure_root;
   if (context.frame_model) {
@@ -604,6 +607,7 @@ struct TuneArgs {
   std::string markdown_path;
   int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   int overlap_pairs = 200;  // overlapping (and as many non-overlapping) pairs of the overlap grid
+  int registration_pairs = 0;  // overlapping pairs of the registration grids (0 = every one)
   int max_passes = 4;
   std::string start = "prior";
   std::vector<std::string> parameters = {
@@ -625,9 +629,15 @@ struct TuneArgs {
 // and the search's settings barely matter there), pooled over the ground-truth graphs and the
 // predicted ones: on ground truth alone the ranking is at its ceiling (MRR 0.9996), where no
 // setting can show a gain, and predicted graphs are what a robot's scene graphs are like.
-enum class TuneSource { kAssignment, kVerifiedRanking, kOverlap, kPoseSearch };
+// The registration's settings are judged on the pipeline's own Register (the service's), every
+// overlapping validation pair (overlap >= 10 %) in both frame settings, by the F1 of its answer:
+// precision = correct fits / fits returned, recall = correct fits / pairs, correct = RMSE
+// below 0.2 m (RR's). RR alone would favour accepting every fit, however poor.
+enum class TuneSource { kAssignment, kVerifiedRanking, kOverlap, kPoseSearch, kRegistration };
 constexpr const char* kPoseSearchCriterion =
     "MRR of the pipeline's ranking, moved, ground-truth and predicted graphs";
+constexpr const char* kRegistrationCriterion =
+    "F1 of Register's fits (correct: RMSE < 0.2 m), both frame settings";
 
 struct TuneParameterSpec {
   const char* name;       // the AlignOptions field
@@ -715,6 +725,26 @@ const std::vector<TuneParameterSpec>& TuneParameterSpecs() {
        TuneSource::kPoseSearch,
        "",
        true},
+      {"min_fitness",
+       kRegistrationCriterion,
+       {0.1F, 0.2F, 0.3F, 0.4F, 0.5F},
+       TuneSource::kRegistration},
+      {"inlier_threshold",
+       kRegistrationCriterion,
+       {0.02F, 0.03F, 0.05F},
+       TuneSource::kRegistration},
+      {"min_consistent",
+       kRegistrationCriterion,
+       {2.F, 3.F, 4.F, 5.F},
+       TuneSource::kRegistration,
+       "",
+       true},
+      {"top_k",
+       kRegistrationCriterion,
+       {1.F, 2.F, 3.F},
+       TuneSource::kRegistration,
+       "",
+       true},
   };
   return specs;
 }
@@ -756,7 +786,12 @@ TunePoint ShippedPoint(const std::string& variant) {
 
 TunePoint ShippedThresholds(const std::string& variant) {
   const AlignOptions o;
+  const RegisterOptions r;
   return {{"min_similarity", DefaultMinSimilarity(variant)},
+          {"min_fitness", r.min_fitness},
+          {"inlier_threshold", r.inlier_threshold},
+          {"min_consistent", static_cast<float>(o.min_consistent)},
+          {"top_k", static_cast<float>(o.top_k)},
           {"consistency_threshold", o.consistency_threshold},
           {"consistency_size_factor", o.consistency_size_factor},
           {"consistency_bonus", o.consistency_bonus},
@@ -784,7 +819,12 @@ TunePoint PriorPoint(const std::string& variant) {
 
 TunePoint PriorThresholds(const std::string& variant) {
   // The graph-only model starts where the pose-invariant one did (its inputs are a subset).
+  // The registration's were written with the values shipped today (never tuned before).
   return {{"min_similarity", variant == model::kModelVariant ? 0.4F : 0.6F},
+          {"min_fitness", 0.2F},
+          {"inlier_threshold", 0.03F},
+          {"min_consistent", 3.F},
+          {"top_k", 2.F},
           {"consistency_threshold", 0.3F},
           {"consistency_size_factor", 2.F},
           {"consistency_bonus", 0.1F},
@@ -804,6 +844,8 @@ AlignOptions OptionsAt(const TunePoint& p) {
   o.verify_candidates = static_cast<int>(std::lround(p.at("verify_candidates")));
   o.min_coverage = p.at("min_coverage");
   o.overlap_threshold = p.at("overlap_threshold");
+  o.min_consistent = static_cast<int>(std::lround(p.at("min_consistent")));
+  o.top_k = static_cast<int>(std::lround(p.at("top_k")));
   return o;
 }
 
@@ -993,6 +1035,71 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
     }
   }
 
+  // The registration's settings: the pipeline's Register on every overlapping validation pair,
+  // one evaluation per distinct setting of the others; min_fitness is applied afterwards to
+  // each fit's recorded fitness (the evaluation keeps every fit, min_fitness 0), which gives
+  // the answer Register would give at that threshold.
+  if (wants_from(TuneSource::kRegistration)) {
+    std::map<TunePoint, std::vector<RegistrationRecord>> evaluated;
+    const auto records_at = [&](TunePoint at) -> StatusOr<const std::vector<RegistrationRecord>*> {
+      at.erase("min_fitness");
+      if (auto it = evaluated.find(at); it != evaluated.end()) return &it->second;
+      PipelineConfig pc;
+      pc.model_path = args.model_path;
+      pc.vocabulary_path = args.vocab_path;
+      pc.refinement_model_path = context.args->refine_model_path;
+      pc.pose_search = PoseSearchAt(at);
+      pc.precision = context.args->precision;
+      pc.feature_cache_entries = 8192;
+      SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pc));
+      GeometryEvalConfig geometry;
+      geometry.split = "val";
+      geometry.overlap_check = false;
+      geometry.registration = true;
+      geometry.mosaicking = false;
+      geometry.full_cloud_baseline = false;
+      geometry.top_k = {};
+      geometry.anchors = false;
+      geometry.verified = true;
+      geometry.verified_align = OptionsAt(at);
+      geometry.registration_config.ransac.inlier_threshold = at.at("inlier_threshold");
+      geometry.min_fitness = 0.F;
+      geometry.max_pairs = args.registration_pairs;
+      geometry.threads = args.threads;
+      std::cerr << "tune: the pipeline's registration on the validation split\n";
+      SGALIGN_ASSIGN_OR_RETURN(GeometryEvalResult result,
+                               EvaluateGeometry(args.dataset, *pipeline, geometry));
+      return &evaluated.emplace(at, std::move(result.registration)).first->second;
+    };
+    // F1 by room: 2 correct / (fits returned + pairs), each pair's fit kept when its fitness
+    // reaches min_fitness.
+    const auto f1_at = [&](const TunePoint& at) -> StatusOr<GroupedSums> {
+      SGALIGN_ASSIGN_OR_RETURN(const std::vector<RegistrationRecord>* records, records_at(at));
+      const float min_fitness = at.at("min_fitness");
+      GroupedSums f1;
+      for (const RegistrationRecord& r : *records) {
+        if (r.method != "verified") continue;
+        const bool kept = r.success && r.fitness >= min_fitness;
+        const bool correct = kept && r.metrics.registered;
+        f1.Add(r.room, correct ? 2.0 : 0.0, (kept ? 1.0 : 0.0) + 1.0);
+      }
+      return f1;
+    };
+    for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
+      if (!grids.count(spec.name) || spec.source != TuneSource::kRegistration) continue;
+      std::vector<GridValue> values;
+      for (float v : grids[spec.name]) {
+        TunePoint at = point;
+        at[spec.name] = v;
+        GridValue g;
+        g.value = v;
+        SGALIGN_ASSIGN_OR_RETURN(g.by_room, f1_at(at));
+        values.push_back(std::move(g));
+      }
+      add(spec, std::move(values));
+    }
+  }
+
   // The overlap decisions, on the pipeline's verified Align of validation pairs at the point.
   if (wants_from(TuneSource::kOverlap)) {
     GeometryEvalConfig geometry;
@@ -1092,7 +1199,9 @@ Status RunTune(const TuneArgs& args) {
       std::any_of(args.parameters.begin(), args.parameters.end(), [](const std::string& name) {
         return std::any_of(TuneParameterSpecs().begin(), TuneParameterSpecs().end(),
                            [&](const TuneParameterSpec& spec) {
-                             return spec.name == name && spec.source == TuneSource::kPoseSearch;
+                             return spec.name == name &&
+                                    (spec.source == TuneSource::kPoseSearch ||
+                                     spec.source == TuneSource::kRegistration);
                            });
       });
   if (wants_pose_search && eval_args.refine_model_path.empty() &&
@@ -1194,6 +1303,11 @@ void AddTuneCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--overlap-pairs", args->overlap_pairs,
                   "overlapping pairs (and as many non-overlapping ones) of the overlap grids")
       ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--registration-pairs", args->registration_pairs,
+                  "overlapping pairs of the registration grids, a seeded sample (0 = every "
+                  "overlapping validation pair with overlap >= 10 %)")
+      ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd->add_option("--start", args->start,
                   "where the search starts: prior (the values before any tuning on validation) "
@@ -1304,6 +1418,10 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "where the points bear it out); false measures the same-frame pairs as if moved "
                   "(true/false)")
       ->capture_default_str();
+  cmd->add_flag("--moved-shared", args->moved_shared,
+                "node_matching task, a diagnostic of the shared-frame rule: tell the pipeline "
+                "that the moved setting's scenes share a frame too (false: every frame the rule "
+                "takes there is a wrong one; JSON refined/shared_frame counts them)");
   cmd->add_option("--mosaic-scans", args->mosaic_scans,
                   "mosaicking task: the first this many scans of the split (0 = all)")
       ->check(CLI::NonNegativeNumber)

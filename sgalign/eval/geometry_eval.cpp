@@ -214,6 +214,7 @@ StatusOr<std::optional<RegistrationResult>> RegisterThroughPipeline(const EvalCo
   options.confidence = ctx.config.registration_config.ransac.confidence;
   options.refine_icp = ctx.config.registration_config.refine_icp;
   options.full_cloud_fallback = ctx.config.full_cloud_fallback;
+  options.min_fitness = ctx.config.min_fitness;
   auto r = ctx.pipeline.Register(src, ref, options);
   if (r.ok()) return std::optional<RegistrationResult>(std::move(r).value());
   if (r.status().code() == StatusCode::kFailedPrecondition) {
@@ -245,6 +246,7 @@ RegistrationRecord MakeRecord(const SubscenePair& pair, bool moved, std::string 
   rec.failure_reason = r.failure_reason;
   rec.correspondences = r.correspondences;
   rec.inliers = r.inliers;
+  rec.fitness = r.fitness;
   rec.registration_ms = r.elapsed_ms;
   PairRegistrationInput in;
   in.success = r.success;
@@ -281,8 +283,9 @@ StatusOr<PairOutcome> EvaluatePair(const EvalContext& ctx, const SettingView& vi
 
   const bool do_registration =
       overlapping && cfg.registration && RegistrationOverlapRange(pair.overlap) >= 0;
-  const int max_k =
-      do_registration ? std::max(1, *std::max_element(cfg.top_k.begin(), cfg.top_k.end())) : 1;
+  const int max_k = do_registration && !cfg.top_k.empty()
+                        ? std::max(1, *std::max_element(cfg.top_k.begin(), cfg.top_k.end()))
+                        : 1;
   SGALIGN_ASSIGN_OR_RETURN(std::optional<AlignResult> aligned, AlignPair(ctx, src, ref, max_k));
   std::optional<AlignResult> verified;
   if (cfg.verified) {
@@ -384,9 +387,11 @@ StatusOr<PairOutcome> EvaluatePair(const EvalContext& ctx, const SettingView& vi
     out.registrations.push_back(
         MakeRecord(pair, view.moved, "anchors", r, putative, geo, src, ref));
   }
-  out.registrations.push_back(
-      MakeRecord(pair, view.moved, "full_cloud", full.registration, full_putative, geo, src, ref));
-  out.results.emplace_back("full_cloud", full.registration);
+  if (cfg.full_cloud_baseline) {
+    out.registrations.push_back(MakeRecord(pair, view.moved, "full_cloud", full.registration,
+                                           full_putative, geo, src, ref));
+    out.results.emplace_back("full_cloud", full.registration);
+  }
   return out;
 }
 
@@ -982,7 +987,9 @@ Status ValidateGeometryEvalConfig(const GeometryEvalConfig& c) {
   for (int k : c.top_k) {
     if (k < 1) return InvalidArgument("geometry eval: top_k values must be >= 1 (got {})", k);
   }
-  if (c.registration && c.top_k.empty()) return InvalidArgument("geometry eval: top_k is empty");
+  if (c.registration && c.top_k.empty() && !c.verified) {
+    return InvalidArgument("geometry eval: registration with no top_k and no verified method");
+  }
   if (c.mosaic_top_k < 1) return InvalidArgument("geometry eval: mosaic_top_k must be >= 1");
   for (float t : c.xi_thresholds) {
     if (!std::isfinite(t)) return InvalidArgument("geometry eval: xi thresholds must be finite");
@@ -990,10 +997,18 @@ Status ValidateGeometryEvalConfig(const GeometryEvalConfig& c) {
   if (!std::isfinite(c.baseline_threshold)) {
     return InvalidArgument("geometry eval: baseline_threshold must be finite");
   }
-  if (!c.full_cloud_baseline && (c.registration || c.mosaicking)) {
+  // Without the baseline no descriptors are computed: the paper's top-K fits and the anchors
+  // need them, and the report compares them and the mosaics with it. The pipeline's verified
+  // registration alone (the tuning command's) computes what it needs itself.
+  const bool descriptor_methods = !c.top_k.empty() || c.anchors;
+  if (!c.full_cloud_baseline && (c.mosaicking || (c.registration && descriptor_methods))) {
     return InvalidArgument(
-        "geometry eval: registration and mosaicking compare with the full-cloud baseline; it "
-        "can only be left out of an overlap check on its own");
+        "geometry eval: registration (but the verified one alone, with no top_k and no anchors) "
+        "and mosaicking compare with the full-cloud baseline; it can be left out of an overlap "
+        "check or of the verified registration on its own");
+  }
+  if (!(c.min_fitness >= 0.F && c.min_fitness <= 1.F)) {
+    return InvalidArgument("geometry eval: min_fitness {} is out of range 0..1", c.min_fitness);
   }
   if (c.max_pairs < 0 || c.max_scans < 0) {
     return InvalidArgument("geometry eval: max_pairs and max_scans must be >= 0");

@@ -126,6 +126,10 @@ struct GeometryEvalConfig {
   bool verified = true;
   AlignOptions verified_align;
   bool full_cloud_fallback = false;  // RegisterOptions::full_cloud_fallback
+  // RegisterOptions::min_fitness of the verified registration. 0 keeps every fit's transform,
+  // so that a threshold can be applied afterwards to RegistrationRecord::fitness (the tuning
+  // command does).
+  float min_fitness = RegisterOptions{}.min_fitness;
 
   int max_pairs = 0;  // > 0: a seeded sample of this many overlapping pairs (0 = all)
   int max_scans = 0;  // > 0: mosaics of the first this many scans (0 = all)
@@ -169,6 +173,9 @@ struct RegistrationRecord {
   PairRegistrationMetrics metrics;
   int correspondences = 0;
   int inliers = 0;
+  // RegistrationResult::fitness: the share of the fit's source points within the inlier
+  // threshold of the reference's (of the matched objects for "verified"); kept for a failed fit.
+  float fitness = 0.F;
   double align_ms = 0.0;         // embedding + matching (0 for "anchors" and "full_cloud")
   double registration_ms = 0.0;  // the geometric registration itself
 };

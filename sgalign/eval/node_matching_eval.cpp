@@ -12,6 +12,7 @@
 
 #include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/geometry/rigid_transform.h"
+#include "sgalign/pipeline/pose_search.h"
 
 namespace sgalign {
 namespace {
@@ -90,6 +91,8 @@ struct CellAccumulators {
   AssignmentAccumulator refined_assignment;
   int refined_pairs = 0;
   std::map<std::string, int> chosen_origins;  // the pose search's chosen hypothesis, by origin
+  int frames_feasible = 0;                    // told shared, the frame hypothesis feasible
+  int frames_supported = 0;                   // ... and borne out by the points
   // Per verified pair: the first pass's and the refined (polished) transform's errors against the
   // ground truth, degrees and metres.
   std::vector<std::array<double, 4>> transform_errors;
@@ -202,7 +205,8 @@ Status AddPipelinePair(const AlignmentPipeline& pipeline, const SceneGraph& src_
   AlignOptions options = config.align;
   options.modalities = modalities.ToString();
   options.top_k = std::max(1, ref.num_objects());
-  options.shared_frame = setting == FrameSetting::kSameFrame && config.same_frame_shared;
+  options.shared_frame = setting == FrameSetting::kSameFrame ? config.same_frame_shared
+                                                             : config.moved_shared;
   SGALIGN_ASSIGN_OR_RETURN(const AlignResult r, pipeline.Align(src_graph, ref_graph, options));
   if (r.matches.size() != static_cast<std::size_t>(src.num_objects())) {
     return FailedPrecondition("the pipeline kept {} source objects, the evaluation {}",
@@ -221,6 +225,13 @@ Status AddPipelinePair(const AlignmentPipeline& pipeline, const SceneGraph& src_
   if (r.refined) ++acc->refined_pairs;
   if (r.trace.chosen >= 0 && r.trace.chosen < static_cast<int>(r.trace.hypotheses.size())) {
     ++acc->chosen_origins[r.trace.hypotheses[static_cast<std::size_t>(r.trace.chosen)].origin];
+  }
+  // The frame hypothesis comes first when the request says the frame is shared.
+  if (options.shared_frame && !r.trace.hypotheses.empty() &&
+      r.trace.hypotheses.front().origin == PoseOriginName(PoseOrigin::kSharedFrame) &&
+      r.trace.hypotheses.front().feasible) {
+    ++acc->frames_feasible;
+    if (r.trace.frame_supported) ++acc->frames_supported;
   }
   return Status::Ok();
 }
@@ -324,6 +335,8 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
       total.refined_assignment.Merge(thread_acc[m].refined_assignment);
       total.refined_pairs += thread_acc[m].refined_pairs;
       for (const auto& [origin, n] : thread_acc[m].chosen_origins) total.chosen_origins[origin] += n;
+      total.frames_feasible += thread_acc[m].frames_feasible;
+      total.frames_supported += thread_acc[m].frames_supported;
       total.transform_errors.insert(total.transform_errors.end(),
                                     thread_acc[m].transform_errors.begin(),
                                     thread_acc[m].transform_errors.end());
@@ -348,6 +361,8 @@ Status EvaluateSetting(const BenchmarkSplit& split, GraphSet set, FrameSetting s
       cell.refined_assignment = total.refined_assignment.Finish();
       cell.refined_pairs = total.refined_pairs;
       cell.chosen_origins = total.chosen_origins;
+      cell.frames_feasible = total.frames_feasible;
+      cell.frames_supported = total.frames_supported;
       cell.transform_errors = std::move(total.transform_errors);
     }
     cells->push_back(cell);
@@ -508,6 +523,8 @@ nlohmann::json NodeMatchingJson(const std::vector<NodeMatchingCell>& cells) {
       entry["refined"] = VerifiedJson(c.refined);
       entry["refined"]["refined_pairs"] = c.refined_pairs;
       entry["refined"]["chosen_origins"] = c.chosen_origins;
+      entry["refined"]["shared_frame"] = {{"feasible", c.frames_feasible},
+                                          {"supported", c.frames_supported}};
       entry["refined_assignment"] = AssignmentJson(c.refined_assignment);
       entry["refined"]["transform_errors"] = TransformErrorsJson(c.transform_errors);
     }

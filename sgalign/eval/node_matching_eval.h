@@ -80,6 +80,10 @@ struct NodeMatchingEvalConfig {
   // user who knows it would; the moved setting never is.
   AlignOptions align;
   bool same_frame_shared = true;
+  // A diagnostic of the shared-frame rule: the moved setting's pairs are told that they share a
+  // frame, which is false, so every frame the rule takes there is a wrong one
+  // (NodeMatchingCell::frames_supported).
+  bool moved_shared = false;
 };
 
 struct NodeMatchingCell {
@@ -105,6 +109,11 @@ struct NodeMatchingCell {
   // Pairs by the origin of the hypothesis the pose search chose (PoseHypothesisTrace::origin:
   // centre_fit, alternative, turned, shared_frame); JSON refined/chosen_origins.
   std::map<std::string, int> chosen_origins;
+  // Pairs told that they share a frame whose frame hypothesis was feasible (left enough
+  // consistent pairs), and those of them where the points bore it out (AlignTrace::
+  // frame_supported); JSON refined/shared_frame/{feasible, supported}.
+  int frames_feasible = 0;
+  int frames_supported = 0;
   // Per verified pair: {first pass rotation error (deg), translation error (m), the same for
   // the pipeline's transform} against the ground truth; JSON refined/transform_errors.
   std::vector<std::array<double, 4>> transform_errors;

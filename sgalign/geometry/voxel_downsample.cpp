@@ -8,6 +8,30 @@
 
 namespace sgalign {
 
+namespace {
+
+// The centroid of each run of equal keys of `sorted` (by key, then index), in that order.
+template <typename Entry>
+void AppendCentroids(std::span<const Eigen::Vector3f> points, std::vector<Entry>& sorted,
+                     std::vector<Eigen::Vector3f>* out) {
+  std::sort(sorted.begin(), sorted.end(), [](const Entry& a, const Entry& b) {
+    return a.key != b.key ? a.key < b.key : a.index < b.index;
+  });
+  for (std::size_t begin = 0; begin < sorted.size();) {
+    std::size_t end = begin;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    while (end < sorted.size() && sorted[end].key == sorted[begin].key) {
+      const Eigen::Vector3f& p = points[sorted[end].index];
+      sum += p.cast<double>();
+      ++end;
+    }
+    out->push_back((sum / static_cast<double>(end - begin)).cast<float>());
+    begin = end;
+  }
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector3f> VoxelDownsample(std::span<const Eigen::Vector3f> points,
                                              float voxel_size) {
   std::vector<Eigen::Vector3f> out;
@@ -32,19 +56,35 @@ std::vector<Eigen::Vector3f> VoxelDownsample(std::span<const Eigen::Vector3f> po
                        static_cast<std::uint32_t>(i)});
   }
   // Sorting by (key, index) makes the summation order, hence the centroids, deterministic.
-  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-    return a.key != b.key ? a.key < b.key : a.index < b.index;
-  });
-  for (std::size_t begin = 0; begin < entries.size();) {
-    std::size_t end = begin;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    while (end < entries.size() && entries[end].key == entries[begin].key) {
-      sum += points[entries[end].index].cast<double>();
-      ++end;
+  // Where every axis' cells span fewer than 2^21 values (100 km at 5 cm), the key packs into
+  // one integer with the same order, which sorts faster.
+  std::array<std::int64_t, 3> low{};
+  std::array<std::int64_t, 3> high{};
+  if (!entries.empty()) low = high = entries.front().key;
+  for (const Entry& e : entries) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      low[a] = std::min(low[a], e.key[a]);
+      high[a] = std::max(high[a], e.key[a]);
     }
-    out.push_back((sum / static_cast<double>(end - begin)).cast<float>());
-    begin = end;
   }
+  constexpr std::int64_t kSpan = std::int64_t{1} << 21;
+  if (high[0] - low[0] >= kSpan || high[1] - low[1] >= kSpan || high[2] - low[2] >= kSpan) {
+    AppendCentroids(points, entries, &out);
+    return out;
+  }
+  struct Packed {
+    std::uint64_t key;
+    std::uint32_t index;
+  };
+  std::vector<Packed> packed;
+  packed.reserve(entries.size());
+  for (const Entry& e : entries) {
+    packed.push_back({(static_cast<std::uint64_t>(e.key[0] - low[0]) << 42) |
+                          (static_cast<std::uint64_t>(e.key[1] - low[1]) << 21) |
+                          static_cast<std::uint64_t>(e.key[2] - low[2]),
+                      e.index});
+  }
+  AppendCentroids(points, packed, &out);
   return out;
 }
 

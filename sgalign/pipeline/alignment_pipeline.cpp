@@ -85,6 +85,7 @@ void ApplySearch(const PoseSearchResult& found, const SceneFeatures& src, const 
                                         h.feasible, h.rounds, h.consistent_pairs, h.score});
   }
   result->trace.chosen = found.chosen;
+  result->trace.frame_supported = found.frame_supported;
   if (!found.found) return;
   const bool overlapping = result->overlapping;
   const float coverage = result->coverage;
@@ -264,8 +265,13 @@ class SgalignerPipeline final : public AlignmentPipeline {
     // One fingerprint per scene, for both models' feature caches.
     const std::uint64_t src_key = SceneFingerprint(source);
     const std::uint64_t ref_key = SceneFingerprint(reference);
-    SGALIGN_ASSIGN_OR_RETURN(auto src, Features(source, src_key, feature_options_, cache_));
-    SGALIGN_ASSIGN_OR_RETURN(auto ref, Features(reference, ref_key, feature_options_, cache_));
+    // What the features drew of each scene, for the pose search's model to reuse (Search).
+    SceneSamples src_samples;
+    SceneSamples ref_samples;
+    SGALIGN_ASSIGN_OR_RETURN(auto src,
+                             Features(source, src_key, feature_options_, cache_, &src_samples));
+    SGALIGN_ASSIGN_OR_RETURN(auto ref,
+                             Features(reference, ref_key, feature_options_, cache_, &ref_samples));
     // Graph-only scenes whose objects are not all placed have no geometry to verify.
     const bool placed = src->object_centres.rows() == src->num_objects() &&
                         ref->object_centres.rows() == ref->num_objects();
@@ -307,8 +313,9 @@ class SgalignerPipeline final : public AlignmentPipeline {
     result.verify_ms = MillisecondsSince(verify_start);
     // The pose search refines on points; graph-only features have none.
     if (options.refine && verified.verified && !feature_options_.graph_only) {
-      SGALIGN_RETURN_IF_ERROR(Search({source, src_key}, {reference, ref_key}, *src, *ref, sim,
-                                     verified, modalities, verification, options, &result));
+      SGALIGN_RETURN_IF_ERROR(Search({source, src_key, &src_samples},
+                                     {reference, ref_key, &ref_samples}, *src, *ref, sim, verified,
+                                     modalities, verification, options, &result));
     }
     result.match_ms = MillisecondsSince(match_start);
     return result;
@@ -517,7 +524,8 @@ class SgalignerPipeline final : public AlignmentPipeline {
   // and transform when a hypothesis is feasible; keeps the first pass's overlap decision.
   struct KeyedScene {
     const SceneGraph& graph;
-    std::uint64_t key;  // SceneFingerprint(graph)
+    std::uint64_t key;      // SceneFingerprint(graph)
+    SceneSamples* samples;  // the main model's, when it sampled the scene in this call
   };
   Status Search(KeyedScene source, KeyedScene reference, const SceneFeatures& src,
                 const SceneFeatures& ref, const PairSimilarity& sim,
@@ -533,10 +541,11 @@ class SgalignerPipeline final : public AlignmentPipeline {
     if (own) {
       if (feature_options_.frame != FeatureFrame::kWorld) return Status::Ok();
     } else {
+      SGALIGN_ASSIGN_OR_RETURN(src_world, Features(source.graph, source.key, frame_feature_options_,
+                                                   frame_cache_, source.samples));
       SGALIGN_ASSIGN_OR_RETURN(
-          src_world, Features(source.graph, source.key, frame_feature_options_, frame_cache_));
-      SGALIGN_ASSIGN_OR_RETURN(ref_world, Features(reference.graph, reference.key,
-                                                   frame_feature_options_, frame_cache_));
+          ref_world, Features(reference.graph, reference.key, frame_feature_options_, frame_cache_,
+                              reference.samples));
     }
     const SceneFeatures& sw = own ? src : *src_world;
     const SceneFeatures& rw = own ? ref : *ref_world;
@@ -575,14 +584,17 @@ class SgalignerPipeline final : public AlignmentPipeline {
     return fresh;
   }
 
-  // `key` = SceneFingerprint(graph).
+  // `key` = SceneFingerprint(graph). `samples` (may be null): another model's samples of the
+  // scene to reuse where they were drawn alike, or filled with this build's (scene_features_
+  // builder.h); untouched on a cache hit.
   StatusOr<std::shared_ptr<const SceneFeatures>> Features(const SceneGraph& graph,
                                                           std::uint64_t key,
                                                           const FeatureOptions& options,
-                                                          FeatureCache& cache) const {
+                                                          FeatureCache& cache,
+                                                          SceneSamples* samples = nullptr) const {
     if (auto cached = cache.Find(key)) return cached;
     SGALIGN_ASSIGN_OR_RETURN(SceneFeatures features,
-                             BuildSceneFeatures(graph, vocabulary_, options));
+                             BuildSceneFeatures(graph, vocabulary_, options, nullptr, samples));
     auto shared = std::make_shared<const SceneFeatures>(std::move(features));
     cache.Insert(key, shared);
     return std::shared_ptr<const SceneFeatures>(shared);

@@ -136,6 +136,9 @@ struct AlignTrace {
   bool first_pass_verified = false;
   std::vector<PoseHypothesisTrace> hypotheses;  // empty when the search did not run
   int chosen = -1;                              // into hypotheses; -1: none feasible
+  // AlignOptions::shared_frame was asked and the points bore the frame out: it is the pose,
+  // and no other start was tried (pose_search.h).
+  bool frame_supported = false;
 };
 
 struct AlignResult {

@@ -369,6 +369,7 @@ StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
     SGALIGN_ASSIGN_OR_RETURN(std::optional<Assigned> frame,
                              Alternate(ctx, &out.hypotheses[0], &agreements));
     supported = frame && FrameSupported(agreements);
+    out.frame_supported = supported;
     KeepIfBetter(0, std::move(frame), &out);
   }
   if (!supported) {

@@ -87,6 +87,9 @@ struct PoseSearchResult {
   VerifiedMatching matching;  // under the chosen pose (matching.transform)
   RowMatrixXf similarity;     // the similarities under it, which the matching ranks by
   std::vector<PoseHypothesis> hypotheses;
+  // The request's shared frame was borne out by the points and taken as the pose (no starts
+  // were screened).
+  bool frame_supported = false;
 };
 
 // INVALID_ARGUMENT for an invalid config or sizes that disagree, FAILED_PRECONDITION for a first

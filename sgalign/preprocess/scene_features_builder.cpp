@@ -31,7 +31,8 @@ Status ValidateFeatureOptions(const FeatureOptions& options) {
 
 StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
                                            const AttributeVocabulary& vocab,
-                                           const FeatureOptions& options, FeatureReport* report) {
+                                           const FeatureOptions& options, FeatureReport* report,
+                                           SceneSamples* samples) {
   const std::string scene = graph.scene_id.empty() ? "<unnamed scene>" : graph.scene_id;
   auto in_scene = [&scene](const Status& s) { return s.WithContext("scene " + scene); };
   SGALIGN_RETURN_IF_ERROR(ValidateFeatureOptions(options));
@@ -69,6 +70,14 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
                              return r;
                            }());
 
+  // Another build's samples of this scene, when they were drawn alike.
+  const bool reuse = samples != nullptr && samples->num_points == options.num_points &&
+                     samples->seed == options.seed &&
+                     samples->min_object_points == options.min_object_points &&
+                     samples->objects.size() == kept.size();
+  SceneSamples drawn{options.num_points, options.seed, options.min_object_points, {}};
+  drawn.objects.reserve(reuse ? 0 : kept.size());
+
   const auto num_objects = static_cast<std::int32_t>(kept.size());
   const auto num_points = static_cast<Eigen::Index>(options.num_points);
   SceneFeatures f;
@@ -89,20 +98,36 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
     f.object_ids.push_back(object.id);
     const std::span<const Eigen::Vector3f> xyz(object.points.xyz);
 
-    auto hull = ConvexHullBarycentre(xyz);
-    if (!hull.ok()) return in_scene(hull.status().WithContext(fmt::format("object {}", object.id)));
-    barycentres[static_cast<std::size_t>(row)] = hull->barycentre;
-    if (hull->shape != HullShape::kPolyhedron) ++rep.degenerate_hulls;
-
-    auto samples = FarthestPointSample(xyz, options.num_points,
-                                       ObjectSamplingSeed(options.seed, graph.scene_id, object.id));
-    if (!samples.ok()) {
-      return in_scene(samples.status().WithContext(fmt::format("object {}", object.id)));
+    if (options.frame == FeatureFrame::kWorld) {
+      // Only the world frame's structure feature uses the barycentre; the invariant frame's
+      // are built from the means (InvariantStructureFeatures), so it skips the hull.
+      auto hull = ConvexHullBarycentre(xyz);
+      if (!hull.ok()) {
+        return in_scene(hull.status().WithContext(fmt::format("object {}", object.id)));
+      }
+      barycentres[static_cast<std::size_t>(row)] = hull->barycentre;
+      if (hull->shape != HullShape::kPolyhedron) ++rep.degenerate_hulls;
+    } else if (const auto bad = std::find_if(
+                   xyz.begin(), xyz.end(), [](const Eigen::Vector3f& p) { return !p.allFinite(); });
+               bad != xyz.end()) {
+      return in_scene(InvalidArgument("object {}: point {} has a non-finite coordinate", object.id,
+                                      bad - xyz.begin()));
     }
+
+    if (!reuse) {
+      auto sampled = FarthestPointSample(
+          xyz, options.num_points, ObjectSamplingSeed(options.seed, graph.scene_id, object.id));
+      if (!sampled.ok()) {
+        return in_scene(sampled.status().WithContext(fmt::format("object {}", object.id)));
+      }
+      drawn.objects.push_back(std::move(sampled).value());
+    }
+    const std::vector<std::int32_t>& indices =
+        reuse ? samples->objects[static_cast<std::size_t>(row)] : drawn.objects.back();
     const Eigen::Index base = row * num_points;
     for (Eigen::Index k = 0; k < num_points; ++k) {
       f.points.row(base + k) =
-          xyz[static_cast<std::size_t>((*samples)[static_cast<std::size_t>(k)])].transpose();
+          xyz[static_cast<std::size_t>(indices[static_cast<std::size_t>(k)])].transpose();
     }
     if (options.frame == FeatureFrame::kInvariant) {
       ToCanonicalFrame(ObjectCanonicalFrame(xyz), &f.points, base, num_points);
@@ -143,6 +168,7 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
   rep.relationships_duplicate = counts.duplicates;
   rep.relationships_dropped = counts.dropped_ends;
   if (report != nullptr) *report = std::move(rep);
+  if (samples != nullptr && !reuse) *samples = std::move(drawn);
   return f;
 }
 

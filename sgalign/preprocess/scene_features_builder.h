@@ -8,7 +8,8 @@
 // barycentre, attribute bag of words; then the relationship histogram, root, structure feature
 // c_root - c_i and structure edges over the kept objects; centre = mean of all kept objects'
 // points. With FeatureFrame::kInvariant, the same samples are expressed in each object's
-// canonical frame, the structure features are invariant_frame.h's and centre is zero.
+// canonical frame, the structure features are invariant_frame.h's and centre is zero (no hull:
+// nothing of that frame uses a barycentre).
 //
 // Deterministic: object k's samples depend only on (seed, scene_id, object id, its points),
 // not on the other objects or their order.
@@ -57,7 +58,21 @@ struct FeatureReport {
   std::size_t relationships_kept = 0;       // distinct triples between kept objects
   std::size_t relationships_duplicate = 0;  // repeated triples (counted once)
   std::size_t relationships_dropped = 0;    // with a dropped end
-  int degenerate_hulls = 0;                 // barycentres from the flat/line/point fallback
+  // Barycentres from the flat/line/point fallback; 0 in the invariant frame, which uses none.
+  int degenerate_hulls = 0;
+};
+
+// The farthest-point samples of a scene's kept objects (indices into each object's points, in
+// scene order), the costly part of a build that does not depend on the frame or the structure
+// options: two builds of one scene that sample alike (the same num_points, seed and
+// min_object_points: the pose-invariant model and the pose search's world-frame model) share
+// them. Filled by a build that is given an empty or other-sampled one, reused by a build that
+// is given a matching one; the features are the same either way.
+struct SceneSamples {
+  int num_points = 0;
+  std::uint64_t seed = 0;
+  std::size_t min_object_points = 0;
+  std::vector<std::vector<std::int32_t>> objects;
 };
 
 // Errors (never a partial result):
@@ -68,7 +83,8 @@ struct FeatureReport {
 StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
                                            const AttributeVocabulary& vocab,
                                            const FeatureOptions& options,
-                                           FeatureReport* report = nullptr);
+                                           FeatureReport* report = nullptr,
+                                           SceneSamples* samples = nullptr);
 
 // World-frame features of the scene moved by a rigid transform (rotation part orthonormal): the
 // samples, centres and scene centre move, the structure rows (differences of centres) turn.

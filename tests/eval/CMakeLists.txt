@@ -5,6 +5,8 @@ sgalign_test(verified_matching_metrics_test SOURCES verified_matching_metrics_te
 if(TARGET sgalign_eval_geometry_report)
   sgalign_test(geometry_eval_test SOURCES geometry_eval_test.cpp
     DEPS sgalign_eval_geometry_report sgalign_generator sgalign_model sgalign_preprocess)
+  # The shipped models, for the test of the registration's recorded fitness.
+  target_compile_definitions(geometry_eval_test PRIVATE SGALIGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # The node-matching section of `sgalign eval` on the generated tiny benchmark.

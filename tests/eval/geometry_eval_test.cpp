@@ -115,6 +115,76 @@ TEST(ValidateGeometryEvalConfig, RejectsAConfigurationThatCannotRun) {
   EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
   c.mosaicking = false;
   EXPECT_TRUE(ValidateGeometryEvalConfig(c).ok());
+  // ... or of the pipeline's verified registration alone (the tuning command's evaluation).
+  c.registration = true;
+  c.anchors = false;
+  EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);  // top_k left
+  c.top_k = {};
+  EXPECT_TRUE(ValidateGeometryEvalConfig(c).ok());
+  c.verified = false;  // then nothing is registered
+  EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
+  c = {};
+  c.min_fitness = 1.5F;
+  EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
+}
+
+// The tuning command evaluates Register once with min_fitness 0 and applies each threshold of
+// its grid afterwards to the recorded fitness: that must be Register's own answer at the
+// threshold. The shipped models on a generated tiny benchmark, the verified registration alone
+// (no descriptors, no baseline), both frame settings.
+TEST(EvaluateGeometry, AThresholdOnTheRecordedFitnessIsRegistersAnswerAtThatThreshold) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("sgalign-geometry-fitness-test-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() { fs::remove_all(dir); }
+  } cleanup{dir};
+  auto preset = generator::PresetConfig("tiny", 5);
+  ASSERT_TRUE(preset.ok());
+  preset->threads = 1;
+  ASSERT_TRUE(generator::GenerateBenchmark(*preset, dir / "bench").ok());
+  const fs::path source(SGALIGN_SOURCE_DIR);
+  PipelineConfig pc;
+  pc.model_path = (source / "models" / "sgalign-inv.safetensors").string();
+  pc.refinement_model_path = (source / "models" / "sgaligner.safetensors").string();
+  pc.vocabulary_path = (source / "data" / "vocab" / "attributes-v1.txt").string();
+  auto pipeline = CreateAlignmentPipeline(pc);
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+
+  GeometryEvalConfig config;
+  config.overlap_check = false;
+  config.mosaicking = false;
+  config.full_cloud_baseline = false;
+  config.top_k = {};
+  config.anchors = false;
+  config.max_pairs = 3;
+  config.min_fitness = 0.F;
+  const auto kept = EvaluateGeometry(dir / "bench", **pipeline, config);
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  constexpr float kThreshold = 0.5F;
+  config.min_fitness = kThreshold;
+  const auto gated = EvaluateGeometry(dir / "bench", **pipeline, config);
+  ASSERT_TRUE(gated.ok()) << gated.status().ToString();
+
+  ASSERT_EQ(kept->registration.size(), gated->registration.size());
+  ASSERT_FALSE(kept->registration.empty());
+  int fits = 0;
+  for (std::size_t i = 0; i < kept->registration.size(); ++i) {
+    const RegistrationRecord& a = kept->registration[i];
+    const RegistrationRecord& b = gated->registration[i];
+    SCOPED_TRACE(a.src_id + " / " + a.ref_id + (a.moved ? " moved" : " same frame"));
+    EXPECT_EQ(a.method, "verified");  // nothing else was asked for
+    EXPECT_EQ(a.src_id, b.src_id);
+    EXPECT_EQ(a.moved, b.moved);
+    EXPECT_FLOAT_EQ(a.fitness, b.fitness);
+    EXPECT_EQ(b.success, a.success && a.fitness >= kThreshold);
+    if (b.success) {
+      EXPECT_EQ(b.metrics.registered, a.metrics.registered);
+    }
+    fits += a.success ? 1 : 0;
+  }
+  EXPECT_GT(fits, 0);  // min_fitness 0 keeps the fits: the comparison covers real ones
 }
 
 // A generated "tiny" benchmark and a randomly initialised model: the model's node matches are

@@ -1,5 +1,8 @@
 // kd-tree, rigid fits and the voxel grid.
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -142,6 +145,39 @@ TEST(VoxelDownsample, DoesNotDependOnInputOrderAndDropsNonFinitePoints) {
   reversed.emplace_back(std::numeric_limits<float>::quiet_NaN(), 0.F, 0.F);
   EXPECT_EQ(VoxelDownsample(pts, 0.2F), VoxelDownsample(reversed, 0.2F));
   EXPECT_EQ(VoxelDownsample(reversed, 0.F).size(), pts.size());
+}
+
+// The centroids in the order of their cells (lexicographic, x first), each summed in the input
+// order: both of VoxelDownsample's sorts (the packed key of a cloud within 2^21 cells per axis,
+// and the three-part key of a wider one) give exactly this.
+TEST(VoxelDownsample, BothKeyFormsGiveTheCellsInOrderToTheBit) {
+  const auto reference = [](const std::vector<Eigen::Vector3f>& pts, float voxel) {
+    std::map<std::array<std::int64_t, 3>, std::vector<std::size_t>> cells;
+    const double inv = 1.0 / static_cast<double>(voxel);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      cells[{static_cast<std::int64_t>(std::floor(pts[i].x() * inv)),
+             static_cast<std::int64_t>(std::floor(pts[i].y() * inv)),
+             static_cast<std::int64_t>(std::floor(pts[i].z() * inv))}]
+          .push_back(i);
+    }
+    std::vector<Eigen::Vector3f> out;
+    for (const auto& [key, members] : cells) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (std::size_t i : members) sum += pts[i].cast<double>();
+      out.push_back((sum / static_cast<double>(members.size())).cast<float>());
+    }
+    return out;
+  };
+  SyntheticRng rng(4);
+  std::vector<Eigen::Vector3f> room;
+  for (int i = 0; i < 5000; ++i) {
+    room.emplace_back(rng.Uniform(-3, 5), rng.Uniform(-2, 4), rng.Uniform(-0.1F, 2.5F));
+  }
+  EXPECT_EQ(VoxelDownsample(room, 0.05F), reference(room, 0.05F));
+  std::vector<Eigen::Vector3f> wide = room;  // 200 km apart: more than 2^21 cells of 5 cm
+  wide.emplace_back(2e5F, 1.F, 1.F);
+  wide.emplace_back(-1.F, -3e5F, 0.5F);
+  EXPECT_EQ(VoxelDownsample(wide, 0.05F), reference(wide, 0.05F));
 }
 
 TEST(SpreadSubsample, KeepsShortListsAndSpreadsDistinctPicksOverLongOnes) {

@@ -44,6 +44,11 @@ float Shipped(const std::string& name, std::string_view variant) {
   if (name == "max_tilt") return ps.max_tilt;
   if (name == "yaw_steps") return static_cast<float>(ps.yaw_steps);
   if (name == "screening_stride") return static_cast<float>(ps.screening_stride);
+  const RegisterOptions r;
+  if (name == "min_fitness") return r.min_fitness;
+  if (name == "inlier_threshold") return r.inlier_threshold;
+  if (name == "min_consistent") return static_cast<float>(o.min_consistent);
+  if (name == "top_k") return static_cast<float>(o.top_k);
   ADD_FAILURE() << "a tuned parameter this test does not know: " << name;
   return -1.F;
 }
@@ -96,6 +101,14 @@ TEST(ShippedThresholds, ThePoseSearchSettingsAreTheirTunedFixedPoint) {
 TEST(ShippedThresholds, TheYawGridAndTheScreeningStrideAreTheirTunedFixedPoint) {
   ExpectShippedIsTheFixedPoint("sgalign-inv-pose-search-starts", model::kInvariantModelVariant, 2,
                                /*recorded_before_shipping=*/false, "shipped");
+}
+
+// The registration's acceptance (min_fitness, the inlier distance of its fitness), the
+// verification's fewest consistent objects and the candidates of the fit on descriptors: the
+// fixed point of `sgalign tune --parameters min_fitness,inlier_threshold,min_consistent,top_k`
+// (docs/tune/sgalign-inv-registration.md), judged by the F1 of Register's fits.
+TEST(ShippedThresholds, TheRegistrationSettingsAreTheirTunedFixedPoint) {
+  ExpectShippedIsTheFixedPoint("sgalign-inv-registration", model::kInvariantModelVariant, 4);
 }
 
 }  // namespace

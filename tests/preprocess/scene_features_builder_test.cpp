@@ -220,6 +220,12 @@ TEST(SceneFeaturesBuilderTest, BadGraphsAreRejectedWithTheReason) {
   non_finite.objects[0].points.xyz[5].x() = std::numeric_limits<float>::quiet_NaN();
   EXPECT_EQ(BuildSceneFeatures(non_finite, Vocab(), Options()).status().code(),
             StatusCode::kInvalidArgument);
+  // The invariant frame computes no hull (which rejected it above), and still rejects it.
+  FeatureOptions invariant = Options();
+  invariant.frame = FeatureFrame::kInvariant;
+  const auto rejected = BuildSceneFeatures(non_finite, Vocab(), invariant);
+  EXPECT_EQ(rejected.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(rejected.status().message().find("non-finite"), std::string::npos);
 
   FeatureOptions bad = Options();
   bad.num_points = 0;
