@@ -257,6 +257,40 @@ TEST(SceneFeaturesBuilderTest, DeterministicAndIndependentOfObjectOrder) {
   EXPECT_NE(c->points, a->points);
 }
 
+// Two builds of one scene that sample alike share the samples (the invariant model's build and
+// the pose search's world-frame one): the second gives the features it would give alone, and
+// samples drawn otherwise are not used but replaced.
+TEST(SceneFeaturesBuilderTest, SamplesDrawnByAnotherBuildGiveTheSameFeatures) {
+  FeatureOptions invariant = Options();
+  invariant.frame = FeatureFrame::kInvariant;
+  SceneSamples samples;
+  auto first = BuildSceneFeatures(Room(), Vocab(), invariant, nullptr, &samples);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  ASSERT_EQ(samples.objects.size(), 3U);
+  EXPECT_EQ(samples.num_points, invariant.num_points);
+  EXPECT_EQ(samples.objects[0].size(), static_cast<std::size_t>(invariant.num_points));
+
+  FeatureOptions world = Options();
+  world.structure_edges = StructureEdges::kRelationships;
+  const SceneSamples kept = samples;
+  auto shared = BuildSceneFeatures(Room(), Vocab(), world, nullptr, &samples);
+  auto alone = BuildSceneFeatures(Room(), Vocab(), world);
+  ASSERT_TRUE(shared.ok() && alone.ok());
+  EXPECT_EQ(shared->points, alone->points);
+  EXPECT_EQ(shared->structure, alone->structure);
+  EXPECT_EQ(shared->object_centres, alone->object_centres);
+  EXPECT_EQ(samples.objects, kept.objects);  // used, not redrawn
+
+  FeatureOptions fewer = world;
+  fewer.num_points = 64;
+  auto other = BuildSceneFeatures(Room(), Vocab(), fewer, nullptr, &samples);
+  auto other_alone = BuildSceneFeatures(Room(), Vocab(), fewer);
+  ASSERT_TRUE(other.ok() && other_alone.ok());
+  EXPECT_EQ(other->points, other_alone->points);
+  EXPECT_EQ(samples.num_points, 64);  // drawn for this build, and kept for the next
+  EXPECT_EQ(samples.objects[0].size(), 64U);
+}
+
 TEST(SceneFeaturesBuilderTest, TranslatingTheSceneLeavesStructureAndMetaFeaturesUnchanged) {
   // Coordinates on a 2^-16 m grid, so that the translated scene is an exact translation in
   // float (the shift is on the grid too): the features may then differ only by rounding.
