@@ -95,6 +95,15 @@ TEST(ShippedThresholds, ThePoseSearchSettingsAreTheirTunedFixedPoint) {
                                /*recorded_before_shipping=*/true);
 }
 
+// The five of those that are still settings, checked from the shipped values after
+// points_per_object was set to its result: `sgalign tune --parameters hypotheses,coarse_distance,
+// fine_distance,points_per_object,max_tilt --start shipped` (docs/tune/sgalign-inv-pose-search-
+// check.md; one pass, 4 minutes on 2 cores).
+TEST(ShippedThresholds, ThePoseSearchSettingsAreAFixedPointFromTheShippedValues) {
+  ExpectShippedIsTheFixedPoint("sgalign-inv-pose-search-check", model::kInvariantModelVariant, 5,
+                               /*recorded_before_shipping=*/false, "shipped");
+}
+
 // The yaw grid of the starts and the screening's stride: the fixed point of `sgalign tune
 // --parameters yaw_steps,screening_stride --start shipped` (docs/tune/sgalign-inv-pose-search-
 // starts.md; one pass, 5 minutes on 2 cores).
