@@ -905,6 +905,21 @@ GroupedSums PooledOverCells(const std::vector<NodeMatchingCell>& cells, Find fin
   return pooled;
 }
 
+// The pipeline the service would run with the pose search at `pose_search`: the pair of models
+// of the tuning, its feature cache large enough for the whole validation split.
+StatusOr<std::unique_ptr<AlignmentPipeline>> TunePipeline(const TuneArgs& args,
+                                                          const EvalContext& context,
+                                                          const PoseSearchConfig& pose_search) {
+  PipelineConfig pc;
+  pc.model_path = args.model_path;
+  pc.vocabulary_path = args.vocab_path;
+  pc.refinement_model_path = context.args->refine_model_path;
+  pc.pose_search = pose_search;
+  pc.precision = context.args->precision;
+  pc.feature_cache_entries = 8192;
+  return CreateAlignmentPipeline(pc);
+}
+
 // One pass: every wanted parameter's grid at `point`.
 StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalContext& context,
                                                const TunePoint& point) {
@@ -926,6 +941,26 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
     for (GridValue& g : t.grid) g.criterion = g.by_room.Ratio();
     ChooseOnGrid(&t);
     tuned.push_back(std::move(t));
+  };
+  // Every wanted parameter of `source`, each grid value judged by `criterion_at` at the point
+  // with that one value changed.
+  const auto add_grids =
+      [&](TuneSource source,
+          const std::function<StatusOr<GroupedSums>(const TunePoint&)>& criterion_at) -> Status {
+    for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
+      if (!grids.count(spec.name) || spec.source != source) continue;
+      std::vector<GridValue> values;
+      for (float v : grids[spec.name]) {
+        TunePoint at = point;
+        at[spec.name] = v;
+        GridValue g;
+        g.value = v;
+        SGALIGN_ASSIGN_OR_RETURN(g.by_room, criterion_at(at));
+        values.push_back(std::move(g));
+      }
+      add(spec, std::move(values));
+    }
+    return Status::Ok();
   };
 
   const auto wants_from = [&](TuneSource source) {
@@ -991,14 +1026,7 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
                                       static_cast<float>(ps.yaw_steps),
                                       static_cast<float>(ps.screening_stride)};
       if (auto it = evaluated.find(key); it != evaluated.end()) return it->second;
-      PipelineConfig pc;
-      pc.model_path = args.model_path;
-      pc.vocabulary_path = args.vocab_path;
-      pc.refinement_model_path = context.args->refine_model_path;
-      pc.pose_search = ps;
-      pc.precision = context.args->precision;
-      pc.feature_cache_entries = 8192;
-      SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pc));
+      SGALIGN_ASSIGN_OR_RETURN(auto pipeline, TunePipeline(args, context, ps));
       NodeMatchingEvalConfig config;
       config.split = "val";
       config.sets = {GraphSet::kGroundTruth, GraphSet::kPredicted};
@@ -1020,19 +1048,9 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
       evaluated.emplace(key, rr);
       return rr;
     };
-    for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
-      if (!grids.count(spec.name) || spec.source != TuneSource::kPoseSearch) continue;
-      std::vector<GridValue> values;
-      for (float v : grids[spec.name]) {
-        TunePoint at = point;
-        at[spec.name] = v;
-        GridValue g;
-        g.value = v;
-        SGALIGN_ASSIGN_OR_RETURN(g.by_room, rr_at(PoseSearchAt(at)));
-        values.push_back(std::move(g));
-      }
-      add(spec, std::move(values));
-    }
+    SGALIGN_RETURN_IF_ERROR(add_grids(TuneSource::kPoseSearch, [&](const TunePoint& at) {
+      return rr_at(PoseSearchAt(at));
+    }));
   }
 
   // The registration's settings: the pipeline's Register on every overlapping validation pair,
@@ -1044,14 +1062,7 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
     const auto records_at = [&](TunePoint at) -> StatusOr<const std::vector<RegistrationRecord>*> {
       at.erase("min_fitness");
       if (auto it = evaluated.find(at); it != evaluated.end()) return &it->second;
-      PipelineConfig pc;
-      pc.model_path = args.model_path;
-      pc.vocabulary_path = args.vocab_path;
-      pc.refinement_model_path = context.args->refine_model_path;
-      pc.pose_search = PoseSearchAt(at);
-      pc.precision = context.args->precision;
-      pc.feature_cache_entries = 8192;
-      SGALIGN_ASSIGN_OR_RETURN(auto pipeline, CreateAlignmentPipeline(pc));
+      SGALIGN_ASSIGN_OR_RETURN(auto pipeline, TunePipeline(args, context, PoseSearchAt(at)));
       GeometryEvalConfig geometry;
       geometry.split = "val";
       geometry.overlap_check = false;
@@ -1085,19 +1096,7 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
       }
       return f1;
     };
-    for (const TuneParameterSpec& spec : TuneParameterSpecs()) {
-      if (!grids.count(spec.name) || spec.source != TuneSource::kRegistration) continue;
-      std::vector<GridValue> values;
-      for (float v : grids[spec.name]) {
-        TunePoint at = point;
-        at[spec.name] = v;
-        GridValue g;
-        g.value = v;
-        SGALIGN_ASSIGN_OR_RETURN(g.by_room, f1_at(at));
-        values.push_back(std::move(g));
-      }
-      add(spec, std::move(values));
-    }
+    SGALIGN_RETURN_IF_ERROR(add_grids(TuneSource::kRegistration, f1_at));
   }
 
   // The overlap decisions, on the pipeline's verified Align of validation pairs at the point.

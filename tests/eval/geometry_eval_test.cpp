@@ -18,6 +18,25 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A generated "tiny" benchmark (one thread) in a temporary folder of its own, removed with it.
+struct TinyBenchmark {
+  explicit TinyBenchmark(const std::string& name)
+      : dir(fs::temp_directory_path() / (name + "-" + std::to_string(::getpid()))) {
+    fs::remove_all(dir);
+  }
+  ~TinyBenchmark() { fs::remove_all(dir); }
+  TinyBenchmark(const TinyBenchmark&) = delete;
+  TinyBenchmark& operator=(const TinyBenchmark&) = delete;
+  Status Generate(std::uint64_t seed) const {
+    auto preset = generator::PresetConfig("tiny", seed);
+    if (!preset.ok()) return preset.status();
+    preset->threads = 1;
+    return generator::GenerateBenchmark(*preset, bench()).status();
+  }
+  fs::path bench() const { return dir / "bench"; }
+  fs::path dir;
+};
+
 TEST(ScoreOverlapDecisions, CountsAPairAsOverlappingOnlyStrictlyAboveTheThreshold) {
   const std::vector<float> values = {0.9F, 0.5F, 0.3F, 0.1F};
   const std::vector<std::uint8_t> labels = {1, 0, 1, 0};
@@ -133,17 +152,8 @@ TEST(ValidateGeometryEvalConfig, RejectsAConfigurationThatCannotRun) {
 // threshold. The shipped models on a generated tiny benchmark, the verified registration alone
 // (no descriptors, no baseline), both frame settings.
 TEST(EvaluateGeometry, AThresholdOnTheRecordedFitnessIsRegistersAnswerAtThatThreshold) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("sgalign-geometry-fitness-test-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() { fs::remove_all(dir); }
-  } cleanup{dir};
-  auto preset = generator::PresetConfig("tiny", 5);
-  ASSERT_TRUE(preset.ok());
-  preset->threads = 1;
-  ASSERT_TRUE(generator::GenerateBenchmark(*preset, dir / "bench").ok());
+  const TinyBenchmark tiny("sgalign-geometry-fitness-test");
+  ASSERT_TRUE(tiny.Generate(5).ok());
   const fs::path source(SGALIGN_SOURCE_DIR);
   PipelineConfig pc;
   pc.model_path = (source / "models" / "sgalign-inv.safetensors").string();
@@ -160,11 +170,11 @@ TEST(EvaluateGeometry, AThresholdOnTheRecordedFitnessIsRegistersAnswerAtThatThre
   config.anchors = false;
   config.max_pairs = 3;
   config.min_fitness = 0.F;
-  const auto kept = EvaluateGeometry(dir / "bench", **pipeline, config);
+  const auto kept = EvaluateGeometry(tiny.bench(), **pipeline, config);
   ASSERT_TRUE(kept.ok()) << kept.status().ToString();
   constexpr float kThreshold = 0.5F;
   config.min_fitness = kThreshold;
-  const auto gated = EvaluateGeometry(dir / "bench", **pipeline, config);
+  const auto gated = EvaluateGeometry(tiny.bench(), **pipeline, config);
   ASSERT_TRUE(gated.ok()) << gated.status().ToString();
 
   ASSERT_EQ(kept->registration.size(), gated->registration.size());
@@ -192,18 +202,10 @@ TEST(EvaluateGeometry, AThresholdOnTheRecordedFitnessIsRegistersAnswerAtThatThre
 // poses have known outcomes, and the report must have every section. One test, because the
 // evaluation is the expensive part (each test runs in its own process under CTest).
 TEST(EvaluateGeometry, ReportsEverySectionWithTheKnownOutcomesOnATinyBenchmark) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("sgalign-geometry-eval-test-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() { fs::remove_all(dir); }
-  } cleanup{dir};
-  auto preset = generator::PresetConfig("tiny", 3);
-  ASSERT_TRUE(preset.ok());
-  preset->threads = 1;
-  ASSERT_TRUE(generator::GenerateBenchmark(*preset, dir / "bench").ok());
-  auto split = LoadBenchmarkSplit(dir / "bench", "test");
+  const TinyBenchmark tiny("sgalign-geometry-eval-test");
+  ASSERT_TRUE(tiny.Generate(3).ok());
+  const fs::path& dir = tiny.dir;
+  auto split = LoadBenchmarkSplit(tiny.bench(), "test");
   ASSERT_TRUE(split.ok()) << split.status().ToString();
   auto vocab = AttributeVocabulary::Build(split->subscenes, VocabularyMode::kKindQualified);
   ASSERT_TRUE(vocab.ok());
@@ -226,7 +228,7 @@ TEST(EvaluateGeometry, ReportsEverySectionWithTheKnownOutcomesOnATinyBenchmark) 
   // their overlap's points, so it registers all the same.
   config.registration_config.features.normal_radius = 0.12F;
   config.registration_config.features.feature_radius = 0.18F;
-  const auto result = EvaluateGeometry(dir / "bench", **pipeline, config);
+  const auto result = EvaluateGeometry(tiny.bench(), **pipeline, config);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   const nlohmann::json r = GeometryEvalJson(*result);
 
