@@ -30,10 +30,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <string>
@@ -119,6 +121,32 @@ double Percentile(std::vector<double> v, double q) {
 
 double Mean(const std::vector<double>& v) {
   return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+// The cached check's times by the size of the pair (the larger scene's objects): the issue's
+// target is stated for 30-object scenes, and the enumeration of 2-match samples grows with the
+// square of the candidates.
+void PrintCachedBySize(const std::vector<double>& ms, const std::vector<std::size_t>& objects) {
+  constexpr std::array<std::size_t, 4> kUpper = {20, 30, 40, std::numeric_limits<std::size_t>::max()};
+  std::printf("the whole check on cached scenes by the larger scene's objects (thread CPU ms):\n");
+  std::size_t lower = 0;
+  for (std::size_t upper : kUpper) {
+    std::vector<double> bin;
+    for (std::size_t i = 0; i < ms.size(); ++i) {
+      if (objects[i] > lower && objects[i] <= upper) bin.push_back(ms[i]);
+    }
+    const std::string range = upper == kUpper.back() ? "> " + std::to_string(lower)
+                                                     : std::to_string(lower + 1) + "-" + std::to_string(upper);
+    std::printf("  %-8s objects: %2zu pairs, mean %.3f, median %.3f, max %.3f\n", range.c_str(),
+                bin.size(), Mean(bin), Median(bin), bin.empty() ? 0.0 : *std::max_element(bin.begin(), bin.end()));
+    lower = upper;
+  }
+  std::vector<double> upto30;
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    if (objects[i] <= 30) upto30.push_back(ms[i]);
+  }
+  std::printf("  up to 30 objects: %zu pairs, mean %.3f, median %.3f, 95th percentile %.3f\n",
+              upto30.size(), Mean(upto30), Median(upto30), Percentile(upto30, 0.95));
 }
 
 // A randomly initialised model and a vocabulary of the split's words, in a temporary folder.
@@ -247,6 +275,7 @@ Status Run(const Options& o) {
   Side service, node, anchors, full;
   std::vector<double> search_ms, register_ms, rre_deg, rte_cm;
   std::vector<double> align_ms, ratios, xi_ms, check_ms, first_ms, first_match_ms, cached_ms;
+  std::vector<std::size_t> cached_objects;  // per cached check: the larger scene's objects
   AlignOptions first_only = ao;
   first_only.refine = false;
   // The overlap check's first pass alone (both scenes embedded, matched, verified; no pose
@@ -281,6 +310,7 @@ Status Run(const Options& o) {
       }
     }
     cached_ms.push_back((thread_cpu_ms() - cached_start) / kCachedRepeats);
+    cached_objects.push_back(std::max(src.objects.size(), ref.objects.size()));
     return Status::Ok();
   };
   const std::vector<std::size_t> chosen = sample(split.pairs.size(), o.seed);
@@ -423,6 +453,7 @@ Status Run(const Options& o) {
         "and embeddings (thread CPU): mean %.3f, median %.3f, 95th percentile %.3f\n",
         Mean(first_ms), Median(first_ms), Mean(first_match_ms), Median(first_match_ms),
         Mean(cached_ms), Median(cached_ms), Percentile(cached_ms, 0.95));
+    PrintCachedBySize(cached_ms, cached_objects);
     return Status::Ok();
   }
   std::printf("  baseline / service Register: ratio of mean CPU %.2f, of median CPU %.2f\n",
@@ -452,6 +483,7 @@ Status Run(const Options& o) {
       "median %.3f; object encoder %s\n",
       Mean(first_ms), Median(first_ms), Mean(first_match_ms), Median(first_match_ms),
       Mean(cached_ms), Median(cached_ms), o.bf16 ? "bf16" : "fp32");
+  PrintCachedBySize(cached_ms, cached_objects);
   return Status::Ok();
 }
 

@@ -38,4 +38,4 @@ set_source_files_properties(rigid_transform.cpp ransac.cpp pcl_ransac.cpp fpfh_f
 # selects and square roots need no branches. Per element, no reassociation: the same results as
 # scalar code.
 set_source_files_properties(coarse_alignment.cpp PROPERTIES COMPILE_OPTIONS
-  "-O3;-fno-trapping-math;-fno-math-errno")
+  "-O3;-fno-trapping-math;-fno-math-errno;-ffp-contract=off")
