@@ -35,7 +35,8 @@ set_source_files_properties(rigid_transform.cpp ransac.cpp pcl_ransac.cpp fpfh_f
   PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 # The verification's scoring and pre-test loops over contiguous floats are vectorised: -O3, and
 # no assumptions about floating-point exception flags or errno (which nothing reads), so that
-# selects and square roots need no branches. Per element, no reassociation: the same results as
-# scalar code.
+# selects and square roots need no branches. Per element, no reassociation and no fused
+# multiply-adds (GCC forms them by default, also in ISO mode): every clone, AVX-512 or not,
+# gives the results of scalar code.
 set_source_files_properties(coarse_alignment.cpp PROPERTIES COMPILE_OPTIONS
   "-O3;-fno-trapping-math;-fno-math-errno;-ffp-contract=off")

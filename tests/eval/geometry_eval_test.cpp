@@ -197,6 +197,53 @@ TEST(EvaluateGeometry, AThresholdOnTheRecordedFitnessIsRegistersAnswerAtThatThre
   EXPECT_GT(fits, 0);  // min_fitness 0 keeps the fits: the comparison covers real ones
 }
 
+// The report measures the service's code: each "verified" registration record is what the
+// pipeline's Register, with the options a service request gets by default, answers for that
+// pair in that frame setting (the scenes moved as the evaluation moves them).
+TEST(EvaluateGeometry, ItsVerifiedRegistrationIsThePipelinesRegisterOfEachPair) {
+  const TinyBenchmark tiny("sgalign-geometry-register-test");
+  ASSERT_TRUE(tiny.Generate(5).ok());
+  const fs::path source(SGALIGN_SOURCE_DIR);
+  PipelineConfig pc;
+  pc.model_path = (source / "models" / "sgalign-inv.safetensors").string();
+  pc.refinement_model_path = (source / "models" / "sgaligner.safetensors").string();
+  pc.vocabulary_path = (source / "data" / "vocab" / "attributes-v1.txt").string();
+  auto pipeline = CreateAlignmentPipeline(pc);
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+
+  GeometryEvalConfig config;
+  config.overlap_check = false;
+  config.mosaicking = false;
+  config.full_cloud_baseline = false;
+  config.top_k = {};
+  config.anchors = false;
+  config.max_pairs = 3;
+  const auto result = EvaluateGeometry(tiny.bench(), **pipeline, config);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  auto split = LoadBenchmarkSplit(tiny.bench(), config.split);
+  ASSERT_TRUE(split.ok()) << split.status().ToString();
+  const auto scene = [&](const std::string& id, bool moved) {
+    const SceneGraph& g = split->subscenes[split->index.at(id)];
+    return moved ? TransformedSceneGraph(g, split->moved_transforms.at(id)) : g;
+  };
+  ASSERT_FALSE(result->registration.empty());
+  int successes = 0;
+  for (const RegistrationRecord& rec : result->registration) {
+    SCOPED_TRACE(rec.src_id + " / " + rec.ref_id + (rec.moved ? " moved" : " same frame"));
+    ASSERT_EQ(rec.method, "verified");
+    const auto r = (*pipeline)->Register(scene(rec.src_id, rec.moved), scene(rec.ref_id, rec.moved),
+                                         RegisterOptions{});
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_EQ(rec.success, r->success);
+    EXPECT_EQ(rec.seed, RegistrationSeedName(r->seed));
+    EXPECT_EQ(rec.failure_reason, r->failure_reason);
+    EXPECT_FLOAT_EQ(rec.fitness, r->fitness);
+    EXPECT_EQ(rec.inliers, r->inliers);
+    successes += r->success ? 1 : 0;
+  }
+  EXPECT_GT(successes, 0);  // the comparison covers accepted fits, not only failures
+}
+
 // A generated "tiny" benchmark and a randomly initialised model: the model's node matches are
 // meaningless, but the ground-truth node matches ("anchors"), the baseline and the true mosaic
 // poses have known outcomes, and the report must have every section. One test, because the
