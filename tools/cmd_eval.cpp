@@ -34,6 +34,7 @@
 #include "sgalign/eval/bootstrap.h"
 #include "sgalign/eval/changes_eval.h"
 #include "sgalign/eval/geometry_eval.h"
+#include "sgalign/geometry/metrics/registration_metrics.h"
 #include "sgalign/eval/localization_eval.h"
 #include "sgalign/eval/mosaicking_eval.h"
 #include "sgalign/eval/node_matching_eval.h"
@@ -632,12 +633,24 @@ struct TuneArgs {
 // The registration's settings are judged on the pipeline's own Register (the service's), every
 // overlapping validation pair (overlap >= 10 %) in both frame settings, by the F1 of its answer:
 // precision = correct fits / fits returned, recall = correct fits / pairs, correct = RMSE
-// below 0.2 m (RR's). RR alone would favour accepting every fit, however poor.
-enum class TuneSource { kAssignment, kVerifiedRanking, kOverlap, kPoseSearch, kRegistration };
+// below 0.2 m (RR's). RR alone would favour accepting every fit, however poor. The final fit's
+// ICP and samples change how close a fit comes, by centimetres, rarely whether it is within
+// 0.2 m: they are judged on the same fits by a soft F1, each correct fit counting
+// 1 - RMSE / 0.2 m rather than 1.
+enum class TuneSource {
+  kAssignment,
+  kVerifiedRanking,
+  kOverlap,
+  kPoseSearch,
+  kRegistration,
+  kPoseFit
+};
 constexpr const char* kPoseSearchCriterion =
     "MRR of the pipeline's ranking, moved, ground-truth and predicted graphs";
 constexpr const char* kRegistrationCriterion =
     "F1 of Register's fits (correct: RMSE < 0.2 m), both frame settings";
+constexpr const char* kPoseFitCriterion =
+    "soft F1 of Register's fits (a correct one counts 1 - RMSE / 0.2 m), both frame settings";
 
 struct TuneParameterSpec {
   const char* name;       // the AlignOptions field
@@ -745,6 +758,40 @@ const std::vector<TuneParameterSpec>& TuneParameterSpecs() {
        TuneSource::kRegistration,
        "",
        true},
+      // The final fit's object ICP and its points per object (RegisterOptions::fit_*).
+      {"fit_coarse_distance",
+       kPoseFitCriterion,
+       {0.1F, 0.15F, 0.25F},
+       TuneSource::kPoseFit},
+      {"fit_fine_distance",
+       kPoseFitCriterion,
+       {0.02F, 0.03F, 0.04F, 0.06F},
+       TuneSource::kPoseFit},
+      {"fit_iterations",
+       kPoseFitCriterion,
+       {5.F, 10.F, 20.F},
+       TuneSource::kPoseFit,
+       "",
+       true},
+      {"fit_max_tilt",
+       kPoseFitCriterion,
+       {0.F, 0.05F, 0.1F, 0.2F},
+       TuneSource::kPoseFit},
+      // The points per object end where Register would leave its time budget: more points are
+      // always a little more accurate (512 / 2,048 gain 0.009 soft F1 on validation) and cost
+      // their number in every ICP step (8-10 ms a pair more; docs/geometry-notes.md).
+      {"fit_source_samples",
+       kPoseFitCriterion,
+       {64.F, 128.F, 256.F},
+       TuneSource::kPoseFit,
+       "",
+       true},
+      {"fit_reference_samples",
+       kPoseFitCriterion,
+       {256.F, 512.F, 1024.F},
+       TuneSource::kPoseFit,
+       "",
+       true},
   };
   return specs;
 }
@@ -777,10 +824,29 @@ PoseSearchConfig PoseSearchAt(const TunePoint& p) {
   return c;
 }
 
+// The final fit's settings as a point's entries, and back onto an evaluation's config.
+void AddPoseFit(const RegisterOptions& r, TunePoint* p) {
+  (*p)["fit_coarse_distance"] = r.fit_icp.distances.front();
+  (*p)["fit_fine_distance"] = r.fit_icp.distances.back();
+  (*p)["fit_iterations"] = static_cast<float>(r.fit_icp.iterations);
+  (*p)["fit_max_tilt"] = r.fit_icp.max_tilt;
+  (*p)["fit_source_samples"] = static_cast<float>(r.fit_source_samples);
+  (*p)["fit_reference_samples"] = static_cast<float>(r.fit_reference_samples);
+}
+
+void PoseFitAt(const TunePoint& p, GeometryEvalConfig* g) {
+  g->fit_icp.distances = {p.at("fit_coarse_distance"), p.at("fit_fine_distance")};
+  g->fit_icp.iterations = static_cast<int>(std::lround(p.at("fit_iterations")));
+  g->fit_icp.max_tilt = p.at("fit_max_tilt");
+  g->fit_source_samples = static_cast<std::size_t>(std::lround(p.at("fit_source_samples")));
+  g->fit_reference_samples = static_cast<std::size_t>(std::lround(p.at("fit_reference_samples")));
+}
+
 // The shipped values: AlignOptions' defaults, and the model's own similarity floor.
 TunePoint ShippedPoint(const std::string& variant) {
   TunePoint p = ShippedThresholds(variant);
   AddPoseSearch(PoseSearchConfig{}, &p);
+  AddPoseFit(RegisterOptions{}, &p);
   return p;
 }
 
@@ -814,6 +880,9 @@ TunePoint PriorPoint(const std::string& variant) {
   written.yaw_steps = 12;  // the 30-degree grid it was written with
   written.screening_stride = 1;
   AddPoseSearch(written, &p);
+  // The final fit's were chosen on validation with geometry_pair_timing before this command
+  // had them (docs/geometry-notes.md, "Registration's speed"): its start is those values.
+  AddPoseFit(RegisterOptions{}, &p);
   return p;
 }
 
@@ -1057,7 +1126,7 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
   // one evaluation per distinct setting of the others; min_fitness is applied afterwards to
   // each fit's recorded fitness (the evaluation keeps every fit, min_fitness 0), which gives
   // the answer Register would give at that threshold.
-  if (wants_from(TuneSource::kRegistration)) {
+  if (wants_from(TuneSource::kRegistration) || wants_from(TuneSource::kPoseFit)) {
     std::map<TunePoint, std::vector<RegistrationRecord>> evaluated;
     const auto records_at = [&](TunePoint at) -> StatusOr<const std::vector<RegistrationRecord>*> {
       at.erase("min_fitness");
@@ -1075,6 +1144,7 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
       geometry.verified_align = OptionsAt(at);
       geometry.registration_config.ransac.inlier_threshold = at.at("inlier_threshold");
       geometry.min_fitness = 0.F;
+      PoseFitAt(at, &geometry);
       geometry.max_pairs = args.registration_pairs;
       geometry.threads = args.threads;
       std::cerr << "tune: the pipeline's registration on the validation split\n";
@@ -1097,6 +1167,21 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
       return f1;
     };
     SGALIGN_RETURN_IF_ERROR(add_grids(TuneSource::kRegistration, f1_at));
+    // The soft F1: a correct fit counts 1 - RMSE / 0.2 m.
+    const auto soft_f1_at = [&](const TunePoint& at) -> StatusOr<GroupedSums> {
+      SGALIGN_ASSIGN_OR_RETURN(const std::vector<RegistrationRecord>* records, records_at(at));
+      const float min_fitness = at.at("min_fitness");
+      GroupedSums f1;
+      for (const RegistrationRecord& r : *records) {
+        if (r.method != "verified") continue;
+        const bool kept = r.success && r.fitness >= min_fitness;
+        const double credit =
+            kept && r.metrics.registered ? 1.0 - r.metrics.rmse / kRegistrationRecallRmse : 0.0;
+        f1.Add(r.room, 2.0 * credit, (kept ? 1.0 : 0.0) + 1.0);
+      }
+      return f1;
+    };
+    SGALIGN_RETURN_IF_ERROR(add_grids(TuneSource::kPoseFit, soft_f1_at));
   }
 
   // The overlap decisions, on the pipeline's verified Align of validation pairs at the point.
@@ -1200,7 +1285,8 @@ Status RunTune(const TuneArgs& args) {
                            [&](const TuneParameterSpec& spec) {
                              return spec.name == name &&
                                     (spec.source == TuneSource::kPoseSearch ||
-                                     spec.source == TuneSource::kRegistration);
+                                     spec.source == TuneSource::kRegistration ||
+                                     spec.source == TuneSource::kPoseFit);
                            });
       });
   if (wants_pose_search && eval_args.refine_model_path.empty() &&

@@ -26,6 +26,8 @@
 //          [--estimator own|pcl] [--no-icp] [--keep-planar] [--verbose] [--memory node|full]
 //          [--refine-model M.safetensors] [--bf16] [--service-only]
 //          [--pose-search FIELD=VALUE[:FIELD=VALUE...]] (sgalign eval's spelling)
+//          [--fit-samples SOURCE/REFERENCE] [--fit-fine-distance METRES] [--fit-iterations N]
+//          (the final fit's RegisterOptions::fit_*: where they differ from the shipped)
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -96,6 +98,7 @@ struct Options {
   bool bf16 = false;
   bool service_only = false;
   std::string pose_search;  // FIELD=VALUE[:...] where the pose search differs from the shipped
+  RegisterOptions fit;      // its fit_* fields: the final fit's (the shipped unless given)
 };
 
 long PeakRssKb() {
@@ -329,7 +332,7 @@ Status Run(const Options& o) {
     };
     // The service's Register (Align with the pose search, then the final fit), the paper's
     // top-K fit, the ground-truth matches and the baseline one after the other on the same pair.
-    RegisterOptions ro;
+    RegisterOptions ro = o.fit;
     ro.align = ao;
     Stopwatch t_service;
     SGALIGN_ASSIGN_OR_RETURN(AlignResult searched, pipeline.Align(src, ref, ao));
@@ -536,6 +539,20 @@ int main(int argc, char** argv) {
       o.service_only = true;
     else if (a == "--pose-search")
       o.pose_search = next();
+    else if (a == "--fit-samples") {
+      unsigned long src = 0;
+      unsigned long ref = 0;
+      const std::string spec = next();
+      if (std::sscanf(spec.c_str(), "%lu/%lu", &src, &ref) != 2) {
+        std::fprintf(stderr, "--fit-samples wants SOURCE/REFERENCE, e.g. 256/1024\n");
+        return 2;
+      }
+      o.fit.fit_source_samples = src;
+      o.fit.fit_reference_samples = ref;
+    } else if (a == "--fit-iterations")
+      o.fit.fit_icp.iterations = std::stoi(next());
+    else if (a == "--fit-fine-distance")
+      o.fit.fit_icp.distances.back() = std::stof(next());
     else if (!a.empty() && a[0] != '-' && o.dataset.empty())
       o.dataset = a;
     else {

@@ -215,6 +215,9 @@ StatusOr<std::optional<RegistrationResult>> RegisterThroughPipeline(const EvalCo
   options.refine_icp = ctx.config.registration_config.refine_icp;
   options.full_cloud_fallback = ctx.config.full_cloud_fallback;
   options.min_fitness = ctx.config.min_fitness;
+  options.fit_icp = ctx.config.fit_icp;
+  options.fit_source_samples = ctx.config.fit_source_samples;
+  options.fit_reference_samples = ctx.config.fit_reference_samples;
   auto r = ctx.pipeline.Register(src, ref, options);
   if (r.ok()) return std::optional<RegistrationResult>(std::move(r).value());
   if (r.status().code() == StatusCode::kFailedPrecondition) {

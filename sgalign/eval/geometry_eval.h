@@ -130,6 +130,11 @@ struct GeometryEvalConfig {
   // so that a threshold can be applied afterwards to RegistrationRecord::fitness (the tuning
   // command does).
   float min_fitness = RegisterOptions{}.min_fitness;
+  // RegisterOptions' final-fit settings of the verified registration (the tuning command varies
+  // them).
+  ObjectIcpConfig fit_icp = RegisterOptions{}.fit_icp;
+  std::size_t fit_source_samples = RegisterOptions{}.fit_source_samples;
+  std::size_t fit_reference_samples = RegisterOptions{}.fit_reference_samples;
 
   int max_pairs = 0;  // > 0: a seeded sample of this many overlapping pairs (0 = all)
   int max_scans = 0;  // > 0: mosaics of the first this many scans (0 = all)

@@ -444,6 +444,7 @@ nlohmann::json AssignmentJson(const AssignmentMetrics& m) {
   j["precision"] = m.precision;
   j["recall"] = m.recall;
   j["f1"] = m.f1;
+  j["f1_ci"] = m.f1_ci;
   j["without_counterpart"] = m.without_counterpart;
   j["unmatched_accuracy"] = m.unmatched_accuracy;
   return j;

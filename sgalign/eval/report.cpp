@@ -127,7 +127,7 @@ void VerifiedTable(std::string& md, const json& nm, const char* setting, const c
                       Num(Field(*m, "mrr_ref_only")), Num(Field(*v, "mrr")),
                       Num(Field(*m, "hits@1_ref_only")), Num(Field(*v, "hits@1")),
                       Num(Field(*v, "hits@3")), Num(Field(*v, "verified_pairs")),
-                      Num(Field(*a, "precision")), Num(Field(*a, "recall")), Num(Field(*a, "f1")),
+                      Num(Field(*a, "precision")), Num(Field(*a, "recall")), NumCi(*a, "f1"),
                       Num(Field(*a, "unmatched_accuracy")));
   }
   md += "\n";
@@ -148,7 +148,7 @@ void RefinedTable(std::string& md, const json& nm, const char* setting, const ch
         "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", label, NumCi(*v, "mrr"),
         NumCi(*r, "mrr"), NumCi(*v, "hits@1"), NumCi(*r, "hits@1"),
         Num(Field(*r, "hits@3")), Num(Field(*r, "refined_pairs")), Num(Field(*a, "precision")),
-        Num(Field(*a, "recall")), Num(Field(*a, "f1")), Num(Field(*a, "unmatched_accuracy")));
+        Num(Field(*a, "recall")), NumCi(*a, "f1"), Num(Field(*a, "unmatched_accuracy")));
   }
   md += "\n";
 }
@@ -166,7 +166,7 @@ void RefinedNoiseTable(std::string& md, const json& nm, const char* setting) {
     if (v == nullptr || r == nullptr || a == nullptr || ra == nullptr) continue;
     md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", label, Num(Field(*v, "mrr")),
                       Num(Field(*r, "mrr")), Num(Field(*v, "hits@1")), Num(Field(*r, "hits@1")),
-                      Num(Field(*a, "f1")), Num(Field(*ra, "f1")));
+                      NumCi(*a, "f1"), NumCi(*ra, "f1"));
   }
   md += "\n";
 }
@@ -262,7 +262,7 @@ void SettingSection(std::string& md, const json& nm, const char* setting) {
           const json* a = Find(nm, {setting, set, "all", "assignment"});
           if (v == nullptr || a == nullptr) continue;
           md += fmt::format("| {} | {} | {} | {} |\n", label, Num(Field(*v, "mrr")),
-                            Num(Field(*v, "hits@1")), Num(Field(*a, "f1")));
+                            Num(Field(*v, "hits@1")), NumCi(*a, "f1"));
         }
         md += "\n";
       }

@@ -132,6 +132,7 @@ AssignmentMetrics AssignmentAccumulator::Finish() const {
   m.f1 =
       m.precision + m.recall > 0.0 ? 2.0 * m.precision * m.recall / (m.precision + m.recall) : 0.0;
   m.unmatched_accuracy = ratio(m.left_unmatched, m.without_counterpart);
+  m.f1_ci = m.f1_by_room.Bootstrap95();
   return m;
 }
 

@@ -50,6 +50,7 @@ struct AssignmentMetrics {
   double unmatched_accuracy = 0.0;
   // F1 by room: 2 correct / (assigned + anchors) per room (Ratio() = f1), for paired comparisons.
   GroupedSums f1_by_room;
+  Interval f1_ci{};  // 95 % interval by room (bootstrap.h)
 };
 
 class VerifiedRankingAccumulator {

@@ -142,11 +142,16 @@ StatusOr<RegistrationResult> RegisterFromObjectFeatures(
 // coarse_transform (= pose) are set either way. INVALID_ARGUMENT for an unknown object id or
 // zero samples.
 struct PoseFitConfig {
-  ObjectIcpConfig icp{{0.15F, 0.06F}, 10, 0.1F};  // from the samples' 0.06 m to the points
+  // Coarse to fine, 0.15 m to 0.03 m, up to 20 steps each, the finest stage's tilt up to
+  // 0.1 rad: chosen on validation by the fit's accuracy (`sgalign tune`,
+  // docs/tune/sgalign-inv-pose-fit.md).
+  ObjectIcpConfig icp{{0.15F, 0.03F}, 20, 0.1F};
   float min_fitness = 0.2F;
   // ICP's points per object (SpreadSubsample of the downsampled points; each > 0): a wall's
-  // thousands of points constrain the pose no better than a few hundred, and cost their number
-  // in every step. Chosen on validation (docs/geometry.md, "Registration's speed").
+  // thousands of points constrain the pose hardly better than a few hundred, and cost their
+  // number in every step. The most that keep Register within its time budget: more are a little
+  // more accurate on validation and cost 8-10 ms a pair (docs/geometry-notes.md, "The final
+  // fit's points per object").
   std::size_t source_samples = 256;
   std::size_t reference_samples = 1024;
 };

@@ -324,9 +324,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
   StatusOr<RegistrationResult> Register(const SceneGraph& source, const SceneGraph& reference,
                                         const RegisterOptions& options) const override {
     const Clock::time_point start = Clock::now();
-    if (!(options.min_fitness >= 0.F && options.min_fitness <= 1.F)) {
-      return InvalidArgument("min_fitness {} is out of range 0..1", options.min_fitness);
-    }
+    SGALIGN_RETURN_IF_ERROR(ValidateRegisterOptions(options));
     const RegistrationConfig config = RegistrationConfigFromOptions(options);
     SGALIGN_RETURN_IF_ERROR(ValidateRegistrationConfig(config));
     const auto register_full_clouds = [&]() {
@@ -456,8 +454,7 @@ class SgalignerPipeline final : public AlignmentPipeline {
     if (aligned.verified) {
       const std::vector<ObjectMatch> pairs =
           RegistrationObjectPairs(aligned, options.align.assignment, options.align.top_k);
-      PoseFitConfig fit;
-      fit.min_fitness = options.min_fitness;
+      const PoseFitConfig fit = PoseFitConfigFromOptions(options);
       SGALIGN_ASSIGN_OR_RETURN(
           RegistrationResult r,
           RegisterFromPose(source, reference, pairs, aligned.coarse_transform, config, fit));

@@ -73,6 +73,47 @@ RegistrationConfig RegistrationConfigFromOptions(const RegisterOptions& options)
   return c;
 }
 
+Status ValidateRegisterOptions(const RegisterOptions& options) {
+  if (!(options.min_fitness >= 0.F && options.min_fitness <= 1.F)) {
+    return InvalidArgument("min_fitness {} is out of range 0..1", options.min_fitness);
+  }
+  const ObjectIcpConfig& icp = options.fit_icp;
+  if (icp.distances.empty() || icp.distances.size() > 4) {
+    return InvalidArgument("fit_icp: {} distances, need 1..4", icp.distances.size());
+  }
+  float previous = 2.F;
+  for (float d : icp.distances) {
+    if (!(d > 0.F && d <= previous)) {
+      return InvalidArgument(
+          "fit_icp: distance {} is not in (0, {}] m (coarse to fine, at most 2 m)", d, previous);
+    }
+    previous = d;
+  }
+  if (icp.iterations < 1 || icp.iterations > 100) {
+    return InvalidArgument("fit_icp: iterations {} is out of range 1..100", icp.iterations);
+  }
+  if (!(icp.max_tilt >= 0.F && icp.max_tilt <= 0.5F)) {
+    return InvalidArgument("fit_icp: max_tilt {} is out of range 0..0.5 rad", icp.max_tilt);
+  }
+  constexpr std::size_t kMaxSamples = 65'536;
+  for (const auto& [name, n] :
+       {std::pair{"fit_source_samples", options.fit_source_samples},
+        std::pair{"fit_reference_samples", options.fit_reference_samples}}) {
+    if (n < 1 || n > kMaxSamples)
+      return InvalidArgument("{} {} is out of range 1..{}", name, n, kMaxSamples);
+  }
+  return Status::Ok();
+}
+
+PoseFitConfig PoseFitConfigFromOptions(const RegisterOptions& options) {
+  PoseFitConfig fit;
+  fit.icp = options.fit_icp;
+  fit.source_samples = options.fit_source_samples;
+  fit.reference_samples = options.fit_reference_samples;
+  fit.min_fitness = options.min_fitness;
+  return fit;
+}
+
 std::vector<std::pair<std::int32_t, std::int32_t>> RegistrationObjectPairs(
     const AlignResult& aligned, AssignmentKind assignment, int top_k) {
   std::vector<std::pair<std::int32_t, std::int32_t>> pairs;

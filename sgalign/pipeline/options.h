@@ -29,6 +29,13 @@ StatusOr<MatchVerificationConfig> MatchVerificationConfigFromOptions(const Align
 // ICP on/off). The method (node matches vs full cloud) is the caller's choice of function.
 RegistrationConfig RegistrationConfigFromOptions(const RegisterOptions& options);
 
+// RegisterOptions' min_fitness and final-fit settings (fit_icp, fit_*_samples) in range, else
+// INVALID_ARGUMENT naming the field.
+Status ValidateRegisterOptions(const RegisterOptions& options);
+
+// The final fit's config (RegisterFromPose) from RegisterOptions' fit_* fields and min_fitness.
+PoseFitConfig PoseFitConfigFromOptions(const RegisterOptions& options);
+
 // The (source id, reference id) pairs a registration uses from an alignment. Verified: the
 // consistent pairs of the assignment (kMutualNearest, kHungarian) or the consistent ones among
 // each source node's top_k candidates (kTopK). Not verified: every source node's top_k

@@ -29,6 +29,7 @@
 #include "sgalign/core/status.h"
 #include "sgalign/geometry/mosaic.h"
 #include "sgalign/geometry/pose_graph.h"
+#include "sgalign/geometry/registration.h"
 #include "sgalign/geometry/registration_result.h"
 #include "sgalign/matching/assignment_kind.h"
 #include "sgalign/matching/pair_screening.h"
@@ -193,6 +194,14 @@ struct RegisterOptions {
   // (voxel-downsampled) from the pose search's transform, accepted when at least this share of
   // the matched source points lies within inlier_threshold of the matched reference points.
   float min_fitness = 0.2F;
+  // That fit's object ICP (coarse-to-fine distances, Gauss-Newton steps per distance, the finest
+  // stage's tilt) and the points per object it runs on: RegisterFromPose's PoseFitConfig, whose
+  // min_fitness is the field above. Chosen on validation (`sgalign tune`,
+  // docs/tune/sgalign-inv-pose-fit.md). Checked by Register: 1..4 distances in (0, 2] m, coarse
+  // to fine; 1..100 steps; tilt 0..0.5 rad; 1..65,536 samples.
+  ObjectIcpConfig fit_icp = PoseFitConfig{}.icp;
+  std::size_t fit_source_samples = PoseFitConfig{}.source_samples;
+  std::size_t fit_reference_samples = PoseFitConfig{}.reference_samples;
   // When that is rejected (or the pair did not verify): the paper's fit on descriptors of the
   // matched objects; when that fails too and the overlap check accepts the pair
   // (AlignResult::overlapping) and this is on, the whole clouds (about a second a pair; off by

@@ -94,6 +94,12 @@ TEST(AssignmentAccumulator, F1ByRoomPoolsToTheMicroF1) {
   EXPECT_NEAR(a.f1, 4.0 / 7.0, 1e-12);
   EXPECT_NEAR(a.f1_by_room.Ratio(), a.f1, 1e-12);
   EXPECT_EQ(a.f1_by_room.groups(), 2U);
+  // Its interval resamples the two rooms: room b alone (F1 2 / 3) and room a alone (2 / 4)
+  // bound it, and it holds the pooled figure.
+  EXPECT_NEAR(a.f1_ci[1], 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(a.f1_ci[0], 2.0 / 4.0, 1e-12);
+  EXPECT_LE(a.f1_ci[0], a.f1);
+  EXPECT_GE(a.f1_ci[1], a.f1);
 }
 
 }  // namespace

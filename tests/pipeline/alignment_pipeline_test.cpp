@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <set>
+#include <string>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -506,6 +510,46 @@ TEST_F(VerifiedAlignmentTest, RegistrationUsesTheConsistentPairsAndSaysWhereItsT
   o.min_fitness = 1.5F;
   EXPECT_EQ(pipeline->Register(pair_->source, pair_->reference, o).status().code(),
             StatusCode::kInvalidArgument);
+}
+
+// The final fit's settings: each out of its range is refused before any work, naming the field;
+// the shipped ones and a changed valid one register the pair.
+TEST_F(VerifiedAlignmentTest, BadFinalFitSettingsAreInvalidArgument) {
+  auto pipeline = Pipeline();
+  ASSERT_NE(pipeline, nullptr);
+  RegisterOptions base;
+  base.align = Options();
+  const std::vector<std::pair<std::string, std::function<void(RegisterOptions&)>>> bad = {
+      {"fit_icp", [](RegisterOptions& o) { o.fit_icp.distances.clear(); }},
+      {"fit_icp",
+       [](RegisterOptions& o) {
+         o.fit_icp.distances = {0.06F, 0.15F};
+       }},
+      {"fit_icp", [](RegisterOptions& o) { o.fit_icp.distances = {3.F}; }},
+      {"fit_icp",
+       [](RegisterOptions& o) {
+         o.fit_icp.distances = {0.1F, 0.F};
+       }},
+      {"fit_icp", [](RegisterOptions& o) { o.fit_icp.iterations = 0; }},
+      {"fit_icp", [](RegisterOptions& o) { o.fit_icp.max_tilt = -0.1F; }},
+      {"fit_source_samples", [](RegisterOptions& o) { o.fit_source_samples = 0; }},
+      {"fit_reference_samples", [](RegisterOptions& o) { o.fit_reference_samples = 1'000'000; }},
+  };
+  for (const auto& [field, spoil] : bad) {
+    RegisterOptions o = base;
+    spoil(o);
+    const auto r = pipeline->Register(pair_->source, pair_->reference, o);
+    ASSERT_EQ(r.status().code(), StatusCode::kInvalidArgument) << field;
+    EXPECT_NE(r.status().message().find(field), std::string::npos) << r.status().ToString();
+  }
+  for (const std::size_t samples : {base.fit_source_samples, std::size_t{64}}) {
+    RegisterOptions o = base;
+    o.fit_source_samples = samples;
+    const auto r = pipeline->Register(pair_->source, pair_->reference, o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_TRUE(r->success) << samples << ": " << r->failure_reason;
+    EXPECT_EQ(r->seed, RegistrationSeed::kPoseIcp);
+  }
 }
 
 TEST_F(VerifiedAlignmentTest, BadVerificationOptionsAreInvalidArgument) {

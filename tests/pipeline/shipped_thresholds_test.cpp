@@ -49,6 +49,12 @@ float Shipped(const std::string& name, std::string_view variant) {
   if (name == "inlier_threshold") return r.inlier_threshold;
   if (name == "min_consistent") return static_cast<float>(o.min_consistent);
   if (name == "top_k") return static_cast<float>(o.top_k);
+  if (name == "fit_coarse_distance") return r.fit_icp.distances.front();
+  if (name == "fit_fine_distance") return r.fit_icp.distances.back();
+  if (name == "fit_iterations") return static_cast<float>(r.fit_icp.iterations);
+  if (name == "fit_max_tilt") return r.fit_icp.max_tilt;
+  if (name == "fit_source_samples") return static_cast<float>(r.fit_source_samples);
+  if (name == "fit_reference_samples") return static_cast<float>(r.fit_reference_samples);
   ADD_FAILURE() << "a tuned parameter this test does not know: " << name;
   return -1.F;
 }
@@ -118,6 +124,16 @@ TEST(ShippedThresholds, TheYawGridAndTheScreeningStrideAreTheirTunedFixedPoint) 
 // (docs/tune/sgalign-inv-registration.md), judged by the F1 of Register's fits.
 TEST(ShippedThresholds, TheRegistrationSettingsAreTheirTunedFixedPoint) {
   ExpectShippedIsTheFixedPoint("sgalign-inv-registration", model::kInvariantModelVariant, 4);
+}
+
+// All ten of the registration's settings, the final fit's six with them: `sgalign tune
+// --parameters min_fitness,...,fit_reference_samples --start shipped` from the values shipped
+// before (last ICP distance 0.04 m, 10 steps), three passes to a fixed point, the third run at
+// the values shipped since (0.03 m, 20 steps); the fit's six judged by the soft F1 of the same
+// fits (docs/tune/sgalign-inv-pose-fit.md).
+TEST(ShippedThresholds, TheRegistrationAndFinalFitSettingsAreTheirTunedFixedPoint) {
+  ExpectShippedIsTheFixedPoint("sgalign-inv-pose-fit", model::kInvariantModelVariant, 10,
+                               /*recorded_before_shipping=*/true, "shipped");
 }
 
 }  // namespace
