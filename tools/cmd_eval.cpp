@@ -882,7 +882,11 @@ TunePoint PriorPoint(const std::string& variant) {
   AddPoseSearch(written, &p);
   // The final fit's were chosen on validation with geometry_pair_timing before this command
   // had them (docs/geometry-notes.md, "Registration's speed"): its start is those values.
-  AddPoseFit(RegisterOptions{}, &p);
+  RegisterOptions before;
+  before.fit_icp = {{0.15F, 0.06F}, 10, 0.1F};
+  before.fit_source_samples = 256;
+  before.fit_reference_samples = 1024;
+  AddPoseFit(before, &p);
   return p;
 }
 
