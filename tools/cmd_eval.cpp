@@ -1158,34 +1158,26 @@ StatusOr<std::vector<TunedParameter>> TunePass(const TuneArgs& args, const EvalC
     };
     // F1 by room: 2 correct / (fits returned + pairs), each pair's fit kept when its fitness
     // reaches min_fitness.
-    const auto f1_at = [&](const TunePoint& at) -> StatusOr<GroupedSums> {
-      SGALIGN_ASSIGN_OR_RETURN(const std::vector<RegistrationRecord>* records, records_at(at));
-      const float min_fitness = at.at("min_fitness");
-      GroupedSums f1;
-      for (const RegistrationRecord& r : *records) {
-        if (r.method != "verified") continue;
-        const bool kept = r.success && r.fitness >= min_fitness;
-        const bool correct = kept && r.metrics.registered;
-        f1.Add(r.room, correct ? 2.0 : 0.0, (kept ? 1.0 : 0.0) + 1.0);
-      }
-      return f1;
+    // `credit`: what a kept, correct fit counts (1 for the F1, 1 - RMSE / 0.2 m for the soft F1).
+    const auto f1_with = [&](double (*credit)(const RegistrationRecord&)) {
+      return [&, credit](const TunePoint& at) -> StatusOr<GroupedSums> {
+        SGALIGN_ASSIGN_OR_RETURN(const std::vector<RegistrationRecord>* records, records_at(at));
+        const float min_fitness = at.at("min_fitness");
+        GroupedSums f1;
+        for (const RegistrationRecord& r : *records) {
+          if (r.method != "verified") continue;
+          const bool kept = r.success && r.fitness >= min_fitness;
+          f1.Add(r.room, kept && r.metrics.registered ? 2.0 * credit(r) : 0.0,
+                 (kept ? 1.0 : 0.0) + 1.0);
+        }
+        return f1;
+      };
     };
-    SGALIGN_RETURN_IF_ERROR(add_grids(TuneSource::kRegistration, f1_at));
-    // The soft F1: a correct fit counts 1 - RMSE / 0.2 m.
-    const auto soft_f1_at = [&](const TunePoint& at) -> StatusOr<GroupedSums> {
-      SGALIGN_ASSIGN_OR_RETURN(const std::vector<RegistrationRecord>* records, records_at(at));
-      const float min_fitness = at.at("min_fitness");
-      GroupedSums f1;
-      for (const RegistrationRecord& r : *records) {
-        if (r.method != "verified") continue;
-        const bool kept = r.success && r.fitness >= min_fitness;
-        const double credit =
-            kept && r.metrics.registered ? 1.0 - r.metrics.rmse / kRegistrationRecallRmse : 0.0;
-        f1.Add(r.room, 2.0 * credit, (kept ? 1.0 : 0.0) + 1.0);
-      }
-      return f1;
-    };
-    SGALIGN_RETURN_IF_ERROR(add_grids(TuneSource::kPoseFit, soft_f1_at));
+    SGALIGN_RETURN_IF_ERROR(add_grids(TuneSource::kRegistration,
+                                      f1_with([](const RegistrationRecord&) { return 1.0; })));
+    SGALIGN_RETURN_IF_ERROR(add_grids(TuneSource::kPoseFit, f1_with([](const RegistrationRecord& r) {
+                                        return 1.0 - r.metrics.rmse / kRegistrationRecallRmse;
+                                      })));
   }
 
   // The overlap decisions, on the pipeline's verified Align of validation pairs at the point.

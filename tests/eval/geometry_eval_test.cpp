@@ -147,21 +147,19 @@ TEST(ValidateGeometryEvalConfig, RejectsAConfigurationThatCannotRun) {
   EXPECT_EQ(ValidateGeometryEvalConfig(c).code(), StatusCode::kInvalidArgument);
 }
 
-// The tuning command evaluates Register once with min_fitness 0 and applies each threshold of
-// its grid afterwards to the recorded fitness: that must be Register's own answer at the
-// threshold. The shipped models on a generated tiny benchmark, the verified registration alone
-// (no descriptors, no baseline), both frame settings.
-TEST(EvaluateGeometry, AThresholdOnTheRecordedFitnessIsRegistersAnswerAtThatThreshold) {
-  const TinyBenchmark tiny("sgalign-geometry-fitness-test");
-  ASSERT_TRUE(tiny.Generate(5).ok());
+// The shipped models as the service pairs them.
+StatusOr<std::unique_ptr<AlignmentPipeline>> ShippedPipeline() {
   const fs::path source(SGALIGN_SOURCE_DIR);
   PipelineConfig pc;
   pc.model_path = (source / "models" / "sgalign-inv.safetensors").string();
   pc.refinement_model_path = (source / "models" / "sgaligner.safetensors").string();
   pc.vocabulary_path = (source / "data" / "vocab" / "attributes-v1.txt").string();
-  auto pipeline = CreateAlignmentPipeline(pc);
-  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+  return CreateAlignmentPipeline(pc);
+}
 
+// The pipeline's verified registration alone (no descriptors, no baseline), 3 pairs, both frame
+// settings.
+GeometryEvalConfig VerifiedRegistrationOnly() {
   GeometryEvalConfig config;
   config.overlap_check = false;
   config.mosaicking = false;
@@ -169,6 +167,19 @@ TEST(EvaluateGeometry, AThresholdOnTheRecordedFitnessIsRegistersAnswerAtThatThre
   config.top_k = {};
   config.anchors = false;
   config.max_pairs = 3;
+  return config;
+}
+
+// The tuning command evaluates Register once with min_fitness 0 and applies each threshold of
+// its grid afterwards to the recorded fitness: that must be Register's own answer at the
+// threshold. The shipped models on a generated tiny benchmark, the verified registration alone
+// (no descriptors, no baseline), both frame settings.
+TEST(EvaluateGeometry, AThresholdOnTheRecordedFitnessIsRegistersAnswerAtThatThreshold) {
+  const TinyBenchmark tiny("sgalign-geometry-fitness-test");
+  ASSERT_TRUE(tiny.Generate(5).ok());
+  auto pipeline = ShippedPipeline();
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+  GeometryEvalConfig config = VerifiedRegistrationOnly();
   config.min_fitness = 0.F;
   const auto kept = EvaluateGeometry(tiny.bench(), **pipeline, config);
   ASSERT_TRUE(kept.ok()) << kept.status().ToString();
@@ -203,21 +214,9 @@ TEST(EvaluateGeometry, AThresholdOnTheRecordedFitnessIsRegistersAnswerAtThatThre
 TEST(EvaluateGeometry, ItsVerifiedRegistrationIsThePipelinesRegisterOfEachPair) {
   const TinyBenchmark tiny("sgalign-geometry-register-test");
   ASSERT_TRUE(tiny.Generate(5).ok());
-  const fs::path source(SGALIGN_SOURCE_DIR);
-  PipelineConfig pc;
-  pc.model_path = (source / "models" / "sgalign-inv.safetensors").string();
-  pc.refinement_model_path = (source / "models" / "sgaligner.safetensors").string();
-  pc.vocabulary_path = (source / "data" / "vocab" / "attributes-v1.txt").string();
-  auto pipeline = CreateAlignmentPipeline(pc);
+  auto pipeline = ShippedPipeline();
   ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
-
-  GeometryEvalConfig config;
-  config.overlap_check = false;
-  config.mosaicking = false;
-  config.full_cloud_baseline = false;
-  config.top_k = {};
-  config.anchors = false;
-  config.max_pairs = 3;
+  GeometryEvalConfig config = VerifiedRegistrationOnly();
   const auto result = EvaluateGeometry(tiny.bench(), **pipeline, config);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   auto split = LoadBenchmarkSplit(tiny.bench(), config.split);
