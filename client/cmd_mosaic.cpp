@@ -54,6 +54,7 @@ void AddMosaicCommand(CLI::App& app, int* exit_code) {
     std::string pose_graph = "4dof";
     std::optional<float> max_residual_m;
     std::optional<float> max_residual_deg;
+    std::optional<int> min_consistent_pairs;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("scenes", args->scenes, "scene files (every scene in each) or scene refs")
@@ -82,6 +83,10 @@ void AddMosaicCommand(CLI::App& app, int* exit_code) {
                   "global: an edge farther than this from the poses is rejected [0.25]");
   cmd->add_option("--max-residual-deg", args->max_residual_deg,
                   "global: ... or rotated farther than this [5]");
+  cmd->add_option("--min-consistent-pairs", args->min_consistent_pairs,
+                  "global: a registration becomes an edge only with this many object pairs "
+                  "consistent with its pose [7]")
+      ->check(CLI::Range(0, 1000));
   client::AddConnectionFlags(cmd, &args->connection);
   cmd->callback([args, exit_code] {
     auto scenes = client::ReadScenes(args->scenes, false);
@@ -117,6 +122,8 @@ void AddMosaicCommand(CLI::App& app, int* exit_code) {
       options.mutable_pose_graph()->set_max_translation_residual(*args->max_residual_m);
     if (args->max_residual_deg)
       options.mutable_pose_graph()->set_max_rotation_residual_deg(*args->max_residual_deg);
+    if (args->min_consistent_pairs)
+      options.mutable_pose_graph()->set_min_consistent_pairs(*args->min_consistent_pairs);
     client::SubmitOptions submit;
     submit.idempotency_key = args->idempotency_key;
     auto job = c.Submit(client::MosaicSpec(std::move(inputs), options), submit);

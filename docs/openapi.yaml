@@ -1076,6 +1076,8 @@ components:
           format: float
         residual:
           $ref: '#/components/schemas/EdgeResidual'
+        weakEvidence:
+          type: boolean
     MosaicJob:
       type: object
       additionalProperties: false
@@ -1275,6 +1277,9 @@ components:
         maxRotationResidualDeg:
           type: number
           format: float
+        minConsistentPairs:
+          type: integer
+          format: int32
     RegisterJob:
       type: object
       additionalProperties: false

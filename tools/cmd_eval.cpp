@@ -89,6 +89,7 @@ struct EvalArgs {
   model::kernels::Precision precision = model::kernels::Precision::kFp32;
   // mosaicking task (mosaicking_eval.h): scans (0 = all), screening, pose graph, corruption
   int mosaic_scans = 0;
+  int mosaic_batch = 0;
   PairScreeningConfig mosaic_screening;
   PoseGraphConfig mosaic_pose_graph;
   std::string mosaic_pose_graph_model = "4dof";
@@ -201,6 +202,7 @@ Status RunMosaickingTask(const EvalContext& context, nlohmann::json* report) {
   config.moved = std::find(context.settings.begin(), context.settings.end(),
                            FrameSetting::kMoved) != context.settings.end();
   config.max_scans = context.args->mosaic_scans;
+  config.batch_subscenes = context.args->mosaic_batch;
   config.corrupt_fraction = context.args->mosaic_corrupt_fraction;
   config.options.screening = context.args->mosaic_screening;
   config.options.pose_graph = context.args->mosaic_pose_graph;
@@ -1523,6 +1525,18 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_option("--mosaic-max-residual-deg", args->mosaic_pose_graph.max_rotation_residual_deg,
                   "mosaicking task: the pose graph's rotation bound (deg)")
+      ->capture_default_str();
+  cmd->add_option("--mosaic-min-consistent-pairs",
+                  args->mosaic_pose_graph.min_consistent_pairs,
+                  "mosaicking task: object pairs consistent with its pose a registration needs "
+                  "to be an edge")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  cmd->add_option("--mosaic-batch", args->mosaic_batch,
+                  "mosaicking task: also the first this many sub-scenes of the evaluated scans as "
+                  "ONE mosaic job (many rooms and their rescans: edges between rooms), e.g. 200; "
+                  "0 = none")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--mosaic-corrupt-fraction", args->mosaic_corrupt_fraction,
                   "mosaicking task: share of successful edges replaced by wrong transforms")

@@ -299,6 +299,13 @@ StatusOr<MosaicOptions> MosaicOptionsFromProto(const v1::MosaicOptions& proto, i
           "options.pose_graph.max_rotation_residual_deg {} is out of range (0, 180]", v);
     o.pose_graph.max_rotation_residual_deg = v;
   }
+  if (pg.has_min_consistent_pairs()) {
+    const std::int32_t v = pg.min_consistent_pairs();
+    if (v < 0 || v > 1000)
+      return InvalidArgument(
+          "options.pose_graph.min_consistent_pairs {} is out of range [0, 1000]", v);
+    o.pose_graph.min_consistent_pairs = v;
+  }
   return o;
 }
 
@@ -468,6 +475,7 @@ void MosaicResultToProto(const MosaicResult& result, const std::vector<std::stri
     pe->set_ref_index(e.ref_index);
     RegistrationResultToProto(e.registration, pe->mutable_registration());
     pe->set_screening_score(e.screening_score);
+    pe->set_weak_evidence(e.weak_evidence);
     if (e.residual.evaluated) {
       pe->mutable_residual()->set_evaluated(true);
       pe->mutable_residual()->set_translation_m(e.residual.translation_m);

@@ -111,17 +111,13 @@ struct SettingScenes {
   }
 };
 
-StatusOr<MosaicRunRecord> Evaluate(const std::string& method, const MosaicResult& mosaic,
-                                   const SettingScenes& view, const ScanBatch& batch) {
-  MosaicRunRecord run;
-  run.method = method;
-  run.edges_kept = static_cast<int>(mosaic.edges.size());
-  run.edges_rejected = static_cast<int>(mosaic.rejected_edges.size());
+// Each sub-scene's pose against the ground truth.
+std::vector<MosaicSceneRecord> Placements(const MosaicResult& mosaic, const SettingScenes& view,
+                                          const ScanBatch& batch) {
+  std::vector<MosaicSceneRecord> out;
   const std::string& origin = batch.ids.front();
-  std::vector<const PointCloud*> clouds;
   for (std::size_t i = 0; i < batch.ids.size(); ++i) {
     const std::string& id = batch.ids[i];
-    clouds.push_back(&view.Scene(id).scan_cloud->points);
     MosaicSceneRecord rec;
     rec.subscene_id = id;
     rec.placed = mosaic.poses[i].has_value();
@@ -131,14 +127,57 @@ StatusOr<MosaicRunRecord> Evaluate(const std::string& method, const MosaicResult
       rec.rte_cm = RelativeTranslationErrorCm(*mosaic.poses[i], truth);
       rec.within_target = rec.rte_cm <= kMosaicTargetRteCm && rec.rre_deg <= kMosaicTargetRreDeg;
     }
-    run.scenes.push_back(rec);
+    out.push_back(rec);
   }
+  return out;
+}
+
+StatusOr<MosaicRunRecord> Evaluate(const std::string& method, const MosaicResult& mosaic,
+                                   const SettingScenes& view, const ScanBatch& batch) {
+  MosaicRunRecord run;
+  run.method = method;
+  run.edges_kept = static_cast<int>(mosaic.edges.size());
+  run.edges_rejected = static_cast<int>(mosaic.rejected_edges.size());
+  const std::string& origin = batch.ids.front();
+  run.scenes = Placements(mosaic, view, batch);
+  std::vector<const PointCloud*> clouds;
+  for (const std::string& id : batch.ids) clouds.push_back(&view.Scene(id).scan_cloud->points);
   SGALIGN_ASSIGN_OR_RETURN(MergedMosaic merged, MergeMosaic(clouds, mosaic));
   const std::vector<Eigen::Vector3f> in_scan =
       TransformPoints(InverseRigidTransform(view.Pose(origin)), merged.merged.xyz);
   SGALIGN_ASSIGN_OR_RETURN(run.map,
                            EvaluateReconstruction(in_scan, batch.scan->scan_cloud->points.xyz));
   return run;
+}
+
+// Register() of every (src, ref) job on `threads` threads, as pair tasks run; a scene the
+// pipeline rejects (FAILED_PRECONDITION) is a failed edge. ms: each registration's wall time.
+StatusOr<std::vector<MosaicEdge>> RegisterPairs(const AlignmentPipeline& pipeline,
+                                                const std::vector<const SceneGraph*>& scenes,
+                                                const std::vector<std::pair<int, int>>& jobs,
+                                                const RegisterOptions& options, int threads,
+                                                std::vector<double>* ms) {
+  std::vector<MosaicEdge> edges(jobs.size());
+  ms->assign(jobs.size(), 0.0);
+  SGALIGN_RETURN_IF_ERROR(ParallelFor(static_cast<int>(jobs.size()), threads, [&](int j) -> Status {
+    const auto [src, ref] = jobs[static_cast<std::size_t>(j)];
+    MosaicEdge& edge = edges[static_cast<std::size_t>(j)];
+    edge.src_index = src;
+    edge.ref_index = ref;
+    const Clock::time_point start = Clock::now();
+    auto r = pipeline.Register(*scenes[static_cast<std::size_t>(src)],
+                               *scenes[static_cast<std::size_t>(ref)], options);
+    (*ms)[static_cast<std::size_t>(j)] = MsSince(start);
+    if (r.ok()) {
+      edge.registration = std::move(*r);
+    } else if (r.status().code() == StatusCode::kFailedPrecondition) {
+      edge.registration.failure_reason = r.status().ToString();
+    } else {
+      return r.status();
+    }
+    return Status::Ok();
+  }));
+  return edges;
 }
 
 // One scan: screen, register the candidates, combine three ways.
@@ -188,27 +227,10 @@ StatusOr<std::optional<MosaicScanRecord>> EvaluateScan(const AlignmentPipeline& 
   for (int i = 1; i < n; ++i) {
     if (!candidate_set.contains({0, i})) jobs.emplace_back(i, 0);
   }
-  std::vector<MosaicEdge> edges(jobs.size());
-  std::vector<double> ms(jobs.size(), 0.0);
-  SGALIGN_RETURN_IF_ERROR(
-      ParallelFor(static_cast<int>(jobs.size()), config.threads, [&](int j) -> Status {
-        const auto [src, ref] = jobs[static_cast<std::size_t>(j)];
-        MosaicEdge& edge = edges[static_cast<std::size_t>(j)];
-        edge.src_index = src;
-        edge.ref_index = ref;
-        const Clock::time_point start = Clock::now();
-        auto r = pipeline.Register(*scenes[static_cast<std::size_t>(src)],
-                                   *scenes[static_cast<std::size_t>(ref)], options.registration);
-        ms[static_cast<std::size_t>(j)] = MsSince(start);
-        if (r.ok()) {
-          edge.registration = std::move(*r);
-        } else if (r.status().code() == StatusCode::kFailedPrecondition) {
-          edge.registration.failure_reason = r.status().ToString();
-        } else {
-          return r.status();
-        }
-        return Status::Ok();
-      }));
+  std::vector<double> ms;
+  SGALIGN_ASSIGN_OR_RETURN(
+      const std::vector<MosaicEdge> edges,
+      RegisterPairs(pipeline, scenes, jobs, options.registration, config.threads, &ms));
   const std::size_t num_candidates = screened->pairs.candidates.size();
   std::vector<MosaicEdge> global_edges(edges.begin(),
                                        edges.begin() + static_cast<std::ptrdiff_t>(num_candidates));
@@ -226,6 +248,20 @@ StatusOr<std::optional<MosaicScanRecord>> EvaluateScan(const AlignmentPipeline& 
   SGALIGN_ASSIGN_OR_RETURN(MosaicRunRecord global_run, Evaluate("global", global, view, batch));
   global_run.combine_ms = global_ms;
   rec.runs.push_back(std::move(global_run));
+  for (const int pairs : kConsistentPairsGrid) {
+    MosaicOptions variant = options;
+    variant.pose_graph.min_consistent_pairs = pairs;
+    SGALIGN_ASSIGN_OR_RETURN(MosaicResult m, pipeline.CombineMosaic(n, global_edges, variant,
+                                                                    screened->scene_centres));
+    EvidenceCell cell;
+    cell.min_consistent_pairs = pairs;
+    cell.kept = static_cast<int>(m.edges.size());
+    for (const MosaicSceneRecord& sc : Placements(m, view, batch)) {
+      cell.placed += sc.placed ? 1 : 0;
+      cell.within_target += sc.within_target ? 1 : 0;
+    }
+    rec.evidence_grid.push_back(cell);
+  }
 
   // global_corrupted
   std::vector<std::size_t> successful;
@@ -286,6 +322,105 @@ StatusOr<std::optional<MosaicScanRecord>> EvaluateScan(const AlignmentPipeline& 
   return std::optional<MosaicScanRecord>(std::move(rec));
 }
 
+// The batch's mosaic with one min_consistent_pairs: which components mix rooms, and how each
+// scan's sub-scenes sit relative to the first of them.
+BatchCell Summarise(const MosaicResult& m, const SettingScenes& view,
+                    const std::vector<std::string>& ids, const std::vector<std::string>& rooms) {
+  BatchCell cell;
+  cell.components = static_cast<int>(std::set<int>(m.component.begin(), m.component.end()).size());
+  std::unordered_map<int, std::set<std::string>> rooms_of_component;
+  std::unordered_map<std::string, std::set<int>> components_of_room;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    rooms_of_component[m.component[i]].insert(rooms[i]);
+    components_of_room[rooms[i]].insert(m.component[i]);
+  }
+  for (const auto& [component, in] : rooms_of_component) {
+    const int k = static_cast<int>(in.size());
+    cell.mixed_components += k > 1 ? 1 : 0;
+    cell.max_rooms_in_component = std::max(cell.max_rooms_in_component, k);
+  }
+  for (const auto& [room, in] : components_of_room) cell.room_parts += static_cast<int>(in.size());
+  for (const MosaicEdge& e : m.edges) {
+    const bool cross = rooms[static_cast<std::size_t>(e.src_index)] !=
+                       rooms[static_cast<std::size_t>(e.ref_index)];
+    (cross ? cell.cross_room_kept : cell.same_room_kept) += 1;
+  }
+  std::unordered_map<std::string, std::size_t> first_of_scan;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const auto [it, first] = first_of_scan.emplace(ScanOf(ids[i]), i);
+    if (first) continue;
+    ++cell.scan_members;
+    const std::size_t r = it->second;
+    if (m.component[i] != m.component[r]) continue;
+    const Eigen::Matrix4f relative =
+        InverseRigidTransform(m.component_poses[r]) * m.component_poses[i];
+    const Eigen::Matrix4f truth = view.Pose(ids[r]) * InverseRigidTransform(view.Pose(ids[i]));
+    if (RelativeTranslationErrorCm(relative, truth) <= kMosaicTargetRteCm &&
+        RelativeRotationErrorDeg(relative, truth) <= kMosaicTargetRreDeg)
+      ++cell.scan_within;
+  }
+  return cell;
+}
+
+// The first config.batch_subscenes sub-scenes as one global mosaic job: screen, register the
+// candidates, combine with every grid value and the configured one.
+StatusOr<MosaicBatchRecord> EvaluateBatch(const AlignmentPipeline& pipeline,
+                                          const MosaickingEvalConfig& config,
+                                          const SettingScenes& view,
+                                          const std::vector<std::string>& ids) {
+  const int n = static_cast<int>(ids.size());
+  std::vector<const SceneGraph*> scenes;
+  std::vector<std::string> rooms;
+  for (const std::string& id : ids) {
+    scenes.push_back(&view.Scene(id));
+    rooms.push_back(RoomOf(view.split, id));
+  }
+  MosaicBatchRecord rec;
+  rec.subscenes = n;
+  std::set<std::string> scans;
+  for (const std::string& id : ids) scans.insert(ScanOf(id));
+  rec.scans = static_cast<int>(scans.size());
+  rec.rooms = static_cast<int>(std::set<std::string>(rooms.begin(), rooms.end()).size());
+  MosaicOptions options = config.options;
+  options.method = MosaicMethod::kGlobal;
+  SGALIGN_ASSIGN_OR_RETURN(MosaicScreening screened, pipeline.ScreenMosaic(scenes, options));
+  rec.screened_pairs = screened.pairs.screened_pairs;
+  rec.candidates = static_cast<int>(screened.pairs.candidates.size());
+  std::vector<std::pair<int, int>> jobs;  // (src, ref): the later scene to the earlier
+  for (const ScreenedPair& c : screened.pairs.candidates) jobs.emplace_back(c.b, c.a);
+  std::vector<double> ms;
+  SGALIGN_ASSIGN_OR_RETURN(
+      std::vector<MosaicEdge> edges,
+      RegisterPairs(pipeline, scenes, jobs, options.registration, config.threads, &ms));
+  for (std::size_t j = 0; j < edges.size(); ++j) {
+    edges[j].screening_score = screened.pairs.candidates[j].score;
+    rec.register_ms += ms[j];
+    const bool cross = rooms[static_cast<std::size_t>(edges[j].src_index)] !=
+                       rooms[static_cast<std::size_t>(edges[j].ref_index)];
+    rec.cross_room_candidates += cross ? 1 : 0;
+    if (!edges[j].registration.success) continue;
+    ++rec.registered_ok;
+    rec.cross_room_registered += cross ? 1 : 0;
+  }
+  const auto combine = [&](int pairs) -> StatusOr<BatchCell> {
+    MosaicOptions variant = options;
+    variant.pose_graph.min_consistent_pairs = pairs;
+    const Clock::time_point start = Clock::now();
+    SGALIGN_ASSIGN_OR_RETURN(MosaicResult m, pipeline.CombineMosaic(n, edges, variant,
+                                                                    screened.scene_centres));
+    BatchCell cell = Summarise(m, view, ids, rooms);
+    cell.combine_ms = MsSince(start);
+    cell.min_consistent_pairs = pairs;
+    return cell;
+  };
+  for (const int pairs : kConsistentPairsGrid) {
+    SGALIGN_ASSIGN_OR_RETURN(BatchCell cell, combine(pairs));
+    rec.grid.push_back(cell);
+  }
+  SGALIGN_ASSIGN_OR_RETURN(rec.configured, combine(options.pose_graph.min_consistent_pairs));
+  return rec;
+}
+
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -301,6 +436,9 @@ StatusOr<MosaickingEvalResult> EvaluateMosaicking(const std::filesystem::path& d
                                                   const AlignmentPipeline& pipeline,
                                                   const MosaickingEvalConfig& config) {
   if (config.threads < 1) return InvalidArgument("mosaicking eval: threads must be >= 1");
+  if (config.batch_subscenes < 0)
+    return InvalidArgument("mosaicking eval: batch_subscenes must be >= 0 (got {})",
+                           config.batch_subscenes);
   if (!(config.corrupt_fraction >= 0.0 && config.corrupt_fraction <= 1.0))
     return InvalidArgument("mosaicking eval: corrupt_fraction {} outside [0, 1]",
                            config.corrupt_fraction);
@@ -365,6 +503,13 @@ StatusOr<MosaickingEvalResult> EvaluateMosaicking(const std::filesystem::path& d
       ids.push_back(id);
     }
   }
+  if (config.batch_subscenes > 0) {
+    const std::vector<std::string> first(
+        ids.begin(),
+        ids.begin() + std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(ids.size()),
+                                               config.batch_subscenes));
+    SGALIGN_ASSIGN_OR_RETURN(result.batch, EvaluateBatch(pipeline, config, view, first));
+  }
   const auto screen_all = [&](const PairScreeningConfig& screening,
                               SplitScreeningRecord* rec) -> Status {
     MosaicOptions options = config.options;
@@ -422,6 +567,8 @@ nlohmann::json MosaickingJson(const MosaickingEvalResult& result) {
       {"pose_graph", c.options.pose_graph.model == PoseGraphModel::kRigid ? "6dof" : "4dof"},
       {"max_translation_residual_m", c.options.pose_graph.max_translation_residual},
       {"max_rotation_residual_deg", c.options.pose_graph.max_rotation_residual_deg},
+      {"min_consistent_pairs", c.options.pose_graph.min_consistent_pairs},
+      {"batch_subscenes", c.batch_subscenes},
       {"corrupt_fraction", c.corrupt_fraction},
       {"target", {{"rte_cm", kMosaicTargetRteCm}, {"rre_deg", kMosaicTargetRreDeg}}}};
   // Screening.
@@ -596,6 +743,66 @@ nlohmann::json MosaickingJson(const MosaickingEvalResult& result) {
     per_scan.push_back(row);
   }
   j["per_scan"] = per_scan;
+
+  nlohmann::json evidence = nlohmann::json::array();
+  for (std::size_t g = 0; g < kConsistentPairsGrid.size(); ++g) {
+    int scenes = 0;
+    int placed = 0;
+    int within = 0;
+    int kept = 0;
+    GroupedSums within_ci;
+    for (const MosaicScanRecord& s : result.scans) {
+      if (g >= s.evidence_grid.size()) continue;
+      const EvidenceCell& cell = s.evidence_grid[g];
+      scenes += s.subscenes;
+      placed += cell.placed;
+      within += cell.within_target;
+      kept += cell.kept;
+      within_ci.Add(s.room, cell.within_target, s.subscenes);
+    }
+    evidence.push_back(
+        {{"min_consistent_pairs", kConsistentPairsGrid[g]},
+         {"placed", scenes > 0 ? static_cast<double>(placed) / scenes : 0.0},
+         {"within_target", scenes > 0 ? static_cast<double>(within) / scenes : 0.0},
+         {"within_target_ci95", IntervalJson(within_ci.Bootstrap95())},
+         {"edges_kept", kept}});
+  }
+  j["evidence_grid"] = evidence;
+
+  if (result.batch) {
+    const MosaicBatchRecord& b = *result.batch;
+    const auto cell_json = [](const BatchCell& cell) {
+      return nlohmann::json{{"min_consistent_pairs", cell.min_consistent_pairs},
+                            {"components", cell.components},
+                            {"mixed_components", cell.mixed_components},
+                            {"max_rooms_in_component", cell.max_rooms_in_component},
+                            {"cross_room_edges_kept", cell.cross_room_kept},
+                            {"same_room_edges_kept", cell.same_room_kept},
+                            {"room_parts", cell.room_parts},
+                            {"scan_members", cell.scan_members},
+                            {"scan_members_within_target", cell.scan_within},
+                            {"combine_ms", cell.combine_ms}};
+    };
+    nlohmann::json grid_json = nlohmann::json::array();
+    nlohmann::json fewest = nullptr;  // the smallest grid value that keeps no edge across rooms
+    for (const BatchCell& cell : b.grid) {
+      grid_json.push_back(cell_json(cell));
+      if (fewest.is_null() && cell.cross_room_kept == 0) fewest = cell.min_consistent_pairs;
+    }
+    j["batch"] = {
+        {"subscenes", b.subscenes},
+        {"scans", b.scans},
+        {"rooms", b.rooms},
+        {"pairs_screened", b.screened_pairs},
+        {"candidates", b.candidates},
+        {"cross_room_candidates", b.cross_room_candidates},
+        {"registered_ok", b.registered_ok},
+        {"cross_room_registered", b.cross_room_registered},
+        {"register_ms_per_candidate", b.candidates > 0 ? b.register_ms / b.candidates : 0.0},
+        {"configured", cell_json(b.configured)},
+        {"grid", grid_json},
+        {"fewest_pairs_without_cross_room_edges", fewest}};
+  }
   return j;
 }
 
@@ -644,6 +851,42 @@ std::string RenderMosaickingMarkdown(const nlohmann::json& report) {
       100.0 * m["config"]["corrupt_fraction"].get<double>(), c["corrupted_rejected"].get<int>(),
       c["corrupted_edges"].get<int>(), c["rejection_rate"].get<double>(),
       c["corrupted_on_a_cycle"].get<int>(), c["true_edges_rejected"].get<int>());
+  if (m.contains("evidence_grid")) {
+    md += "\nThe global mosaics again with each `min_consistent_pairs` (the same registrations):\n\n"
+          "| min consistent pairs | placed | within 5 cm / 2 deg | edges kept |\n"
+          "|---|---|---|---|\n";
+    for (const nlohmann::json& g : m["evidence_grid"]) {
+      md += fmt::format("| {} | {:.3f} | {:.3f} [{:.3f}, {:.3f}] | {} |\n",
+                        g["min_consistent_pairs"].get<int>(), g["placed"].get<double>(),
+                        g["within_target"].get<double>(), g["within_target_ci95"][0].get<double>(),
+                        g["within_target_ci95"][1].get<double>(), g["edges_kept"].get<int>());
+    }
+  }
+  if (m.contains("batch")) {
+    const nlohmann::json& b = m["batch"];
+    md += fmt::format(
+        "\nOne batch of {} sub-scenes ({} scans of {} rooms): {} pairs screened, {} candidates "
+        "({} between rooms), {} registered ({} between rooms).\n\n"
+        "| min consistent pairs | components | mixing rooms | most rooms in one | edges kept "
+        "across rooms | within rooms | room parts | of a scan, within 5 cm / 2 deg of its "
+        "first |\n|---|---|---|---|---|---|---|---|\n",
+        b["subscenes"].get<int>(), b["scans"].get<int>(), b["rooms"].get<int>(),
+        b["pairs_screened"].get<std::int64_t>(), b["candidates"].get<int>(),
+        b["cross_room_candidates"].get<int>(), b["registered_ok"].get<int>(),
+        b["cross_room_registered"].get<int>());
+    std::vector<nlohmann::json> rows(b["grid"].begin(), b["grid"].end());
+    rows.push_back(b["configured"]);
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      const nlohmann::json& g = rows[r];
+      md += fmt::format("| {}{} | {} | {} | {} | {} | {} | {} | {} of {} |\n",
+                        g["min_consistent_pairs"].get<int>(),
+                        r + 1 == rows.size() ? " (configured)" : "", g["components"].get<int>(),
+                        g["mixed_components"].get<int>(), g["max_rooms_in_component"].get<int>(),
+                        g["cross_room_edges_kept"].get<int>(),
+                        g["same_room_edges_kept"].get<int>(), g["room_parts"].get<int>(),
+                        g["scan_members_within_target"].get<int>(), g["scan_members"].get<int>());
+    }
+  }
   return md;
 }
 

@@ -16,6 +16,12 @@
 //    a shift of 1..3 m applied after the registered transform): how many the cycle checks reject;
 //  - "to_origin": the paper's protocol (every sub-scene registered to the origin; registrations of
 //    candidate pairs with the origin are reused).
+// Each scan's global mosaic is also combined with every kConsistentPairsGrid value of
+// PoseGraphConfig::min_consistent_pairs on the same registrations (evidence_grid). With
+// batch_subscenes, the first that many sub-scenes of the evaluated scans (many rooms, rescans
+// in their own frames) go through the same steps as ONE job: how many kept edges join
+// different rooms, how many components mix rooms, and how well each scan's sub-scenes sit
+// relative to each other, per grid value.
 // Per sub-scene: placed or not, RRE (deg) and RTE (cm) of its pose against the ground truth
 // M_origin M_i^-1, within target (RTE <= 5 cm and RRE <= 2 deg). Per scan: the merged placed
 // clouds moved into the scan frame against the whole scan (reconstruction_metrics.h, 0.05 m),
@@ -28,9 +34,11 @@
 // must be thread-safe (AlignmentPipeline is).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +60,9 @@ struct MosaickingEvalConfig {
   double corrupt_fraction = 0.1;
   std::uint64_t seed = 1;
   MosaicOptions options;  // method is set per run; screening, pose graph, registration as given
+  // > 0: also the first this many sub-scenes of the evaluated scans (in scan order) as ONE
+  // global mosaic, as a large job of many rooms and their rescans sees them (MosaicBatchRecord).
+  int batch_subscenes = 0;
   int threads = 1;
   std::function<void(int done, int total)> progress;  // after each scan, never concurrently
 };
@@ -77,6 +88,18 @@ struct MosaicRunRecord {
   double combine_ms = 0.0;
 };
 
+// The values of PoseGraphConfig::min_consistent_pairs the report also combines the same
+// registrations with (per scan and in the batch), for choosing it on validation.
+inline constexpr std::array<int, 8> kConsistentPairsGrid = {0, 3, 4, 5, 6, 7, 8, 9};
+
+// One scan's global mosaic with another min_consistent_pairs.
+struct EvidenceCell {
+  int min_consistent_pairs = 0;
+  int placed = 0;
+  int within_target = 0;
+  int kept = 0;
+};
+
 struct MosaicScanRecord {
   std::string scan_id;
   std::string room;
@@ -90,6 +113,36 @@ struct MosaicScanRecord {
   double score_ms = 0.0;           // the scoring alone
   double register_ms = 0.0;        // all candidate registrations (summed)
   std::vector<MosaicRunRecord> runs;
+  std::vector<EvidenceCell> evidence_grid;  // global, per kConsistentPairsGrid value
+};
+
+// The batch of many rooms combined with one min_consistent_pairs. A room is a reference scan
+// with its rescans (each rescan in its own frame, with its changes).
+struct BatchCell {
+  int min_consistent_pairs = 0;
+  int components = 0;              // over the kept edges; a scene alone is one
+  int mixed_components = 0;        // holding sub-scenes of more than one room
+  int max_rooms_in_component = 0;  // 1 = no two rooms share a frame
+  int cross_room_kept = 0;         // kept edges between sub-scenes of different rooms
+  int same_room_kept = 0;
+  int room_parts = 0;        // summed over the rooms: the components a room's sub-scenes are in
+  int scan_members = 0;      // sub-scenes other than the first of their scan in the batch
+  int scan_within = 0;       // of those, in that first's component within 5 cm / 2 deg of it
+  double combine_ms = 0.0;
+};
+
+struct MosaicBatchRecord {
+  int subscenes = 0;
+  int scans = 0;
+  int rooms = 0;
+  std::int64_t screened_pairs = 0;
+  int candidates = 0;
+  int cross_room_candidates = 0;  // candidates whose sub-scenes are of different rooms
+  int registered_ok = 0;
+  int cross_room_registered = 0;  // of those, between different rooms
+  double register_ms = 0.0;       // all candidate registrations (summed)
+  std::vector<BatchCell> grid;    // per kConsistentPairsGrid value
+  BatchCell configured;           // with the configured min_consistent_pairs
 };
 
 // The screening of all the evaluated sub-scenes as ONE batch (scans of many rooms, as a large
@@ -114,6 +167,7 @@ struct MosaickingEvalResult {
   // choosing the defaults on validation.
   std::vector<SplitScreeningRecord> screening_grid;
   int skipped_scans = 0;  // the pipeline rejected a scene (FAILED_PRECONDITION)
+  std::optional<MosaicBatchRecord> batch;  // config.batch_subscenes > 0
   MosaickingEvalConfig config;
 };
 

@@ -1,13 +1,16 @@
 #include "sgalign/geometry/mosaic.h"
 
 #include <algorithm>
+#include <numeric>
 
 #include "sgalign/geometry/rigid_transform.h"
 
 namespace sgalign {
 
-StatusOr<MosaicResult> CombineToOrigin(int num_scenes, const std::vector<MosaicEdge>& edges,
-                                       int origin, const MosaicConfig& config) {
+namespace {
+
+// The errors both combinations report (mosaic.h).
+Status CheckEdges(int num_scenes, const std::vector<MosaicEdge>& edges, int origin) {
   if (num_scenes < 1)
     return InvalidArgument("mosaic: num_scenes must be >= 1 (got {})", num_scenes);
   if (origin < 0 || origin >= num_scenes)
@@ -24,6 +27,75 @@ StatusOr<MosaicResult> CombineToOrigin(int num_scenes, const std::vector<MosaicE
       return InvalidArgument("mosaic: edge {} ({} -> {}) has a non-finite transform", e,
                              edge.src_index, edge.ref_index);
   }
+  return Status::Ok();
+}
+
+bool Strong(const MosaicEdge& edge, const PoseGraphConfig& config) {
+  return edge.registration.success &&
+         ConsistentPairs(edge.registration) >= config.min_consistent_pairs;
+}
+
+// The weak edges (successful, fewer than min_consistent_pairs consistent object pairs) that may
+// enter the pose graph, given the groups the strong edges form (`group`: per scene, its group's
+// id; `size`: per group id, its scenes). A weak edge never joins two groups: it enters where
+// both its ends are in one group, or where it attaches a group of at most
+// max_unverified_attach scenes to another group and every weak edge of that small group leads
+// to that same group (a small group whose weak edges lead to two groups is ambiguous, and stays
+// apart).
+std::vector<bool> AdmittedWeakEdges(const std::vector<MosaicEdge>& edges,
+                                    const PoseGraphConfig& config, const std::vector<int>& group,
+                                    const std::vector<int>& size) {
+  std::vector<std::size_t> weak;
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    if (edges[e].registration.success && !Strong(edges[e], config)) weak.push_back(e);
+  // Per small group: the one other group its weak edges lead to, or -2 when they lead to two.
+  std::vector<int> leads_to(group.size(), -1);
+  const auto note = [&](int small, int other) {
+    int& to = leads_to[static_cast<std::size_t>(small)];
+    to = (to == -1 || to == other) ? other : -2;
+  };
+  const auto groups_of = [&](std::size_t e) {
+    return std::pair{group[static_cast<std::size_t>(edges[e].src_index)],
+                     group[static_cast<std::size_t>(edges[e].ref_index)]};
+  };
+  for (std::size_t e : weak) {
+    const auto [a, b] = groups_of(e);
+    if (a == b) continue;
+    if (size[static_cast<std::size_t>(a)] <= config.max_unverified_attach) note(a, b);
+    if (size[static_cast<std::size_t>(b)] <= config.max_unverified_attach) note(b, a);
+  }
+  std::vector<bool> admitted(edges.size(), false);
+  for (std::size_t e : weak) {
+    const auto [a, b] = groups_of(e);
+    admitted[e] = a == b || leads_to[static_cast<std::size_t>(a)] == b ||
+                  leads_to[static_cast<std::size_t>(b)] == a;
+  }
+  return admitted;
+}
+
+// The pose graph over the edges `use` marks.
+StatusOr<PoseGraphResult> Solve(int num_scenes, const std::vector<MosaicEdge>& edges,
+                                const std::vector<bool>& use, int origin,
+                                const PoseGraphConfig& config,
+                                std::span<const Eigen::Vector3f> scene_centres,
+                                std::vector<std::size_t>* used) {
+  std::vector<PoseGraphEdge> graph;
+  used->clear();
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    if (!use[e]) continue;
+    const MosaicEdge& edge = edges[e];
+    const float weight = static_cast<float>(std::max(1, edge.registration.inliers));
+    graph.push_back({edge.src_index, edge.ref_index, edge.registration.transform, weight});
+    used->push_back(e);
+  }
+  return OptimisePoseGraph(num_scenes, graph, origin, config, scene_centres);
+}
+
+}  // namespace
+
+StatusOr<MosaicResult> CombineToOrigin(int num_scenes, const std::vector<MosaicEdge>& edges,
+                                       int origin, const MosaicConfig& config) {
+  SGALIGN_RETURN_IF_ERROR(CheckEdges(num_scenes, edges, origin));
 
   const auto n = static_cast<std::size_t>(num_scenes);
   MosaicResult result;
@@ -73,28 +145,56 @@ StatusOr<MosaicResult> CombineToOrigin(int num_scenes, const std::vector<MosaicE
 StatusOr<MosaicResult> CombineGlobal(int num_scenes, const std::vector<MosaicEdge>& edges,
                                      int origin, const PoseGraphConfig& config,
                                      std::span<const Eigen::Vector3f> scene_centres) {
-  std::vector<PoseGraphEdge> graph;
-  std::vector<std::size_t> used;  // the MosaicEdge of each graph edge
+  SGALIGN_RETURN_IF_ERROR(CheckEdges(num_scenes, edges, origin));
+  SGALIGN_RETURN_IF_ERROR(ValidatePoseGraphConfig(config));
+  // The strong edges first; where there are weak ones, the groups are the components of the
+  // strong edges that graph keeps, and the admitted weak edges join them in a second solve.
+  std::vector<bool> use(edges.size());
+  bool any_weak = false;
   for (std::size_t e = 0; e < edges.size(); ++e) {
-    const MosaicEdge& edge = edges[e];
-    if (!edge.registration.success) continue;
-    const float weight = static_cast<float>(std::max(1, edge.registration.inliers));
-    graph.push_back({edge.src_index, edge.ref_index, edge.registration.transform, weight});
-    used.push_back(e);
+    use[e] = Strong(edges[e], config);
+    any_weak = any_weak || (edges[e].registration.success && !use[e]);
   }
-  SGALIGN_ASSIGN_OR_RETURN(PoseGraphResult solved,
-                           OptimisePoseGraph(num_scenes, graph, origin, config, scene_centres));
+  std::vector<std::size_t> used;  // the MosaicEdge of each graph edge
+  SGALIGN_ASSIGN_OR_RETURN(PoseGraphResult solved, Solve(num_scenes, edges, use, origin, config,
+                                                         scene_centres, &used));
+  if (any_weak) {
+    std::vector<int> size(static_cast<std::size_t>(num_scenes), 0);
+    for (int c : solved.component) ++size[static_cast<std::size_t>(c)];
+    const std::vector<bool> weak = AdmittedWeakEdges(edges, config, solved.component, size);
+    for (std::size_t e = 0; e < edges.size(); ++e) use[e] = use[e] || weak[e];
+    SGALIGN_ASSIGN_OR_RETURN(solved, Solve(num_scenes, edges, use, origin, config, scene_centres,
+                                           &used));
+  }
+  std::vector<std::size_t> weak;  // successful, but not admitted
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    if (edges[e].registration.success && !use[e]) weak.push_back(e);
   MosaicResult result;
   result.poses = std::move(solved.poses);
   for (int s = 0; s < num_scenes; ++s)
     if (!result.poses[static_cast<std::size_t>(s)]) result.unplaced.push_back(s);
-  for (std::size_t g = 0; g < graph.size(); ++g) {
+  for (std::size_t g = 0; g < used.size(); ++g) {
     MosaicEdge edge = edges[used[g]];
     edge.residual = solved.residuals[g];
     (solved.kept[g] ? result.edges : result.rejected_edges).push_back(std::move(edge));
   }
   result.component = std::move(solved.component);
   result.component_poses = std::move(solved.component_poses);
+  for (std::size_t e : weak) {
+    MosaicEdge edge = edges[e];
+    edge.weak_evidence = true;
+    const auto src = static_cast<std::size_t>(edge.src_index);
+    const auto ref = static_cast<std::size_t>(edge.ref_index);
+    if (result.component[src] == result.component[ref]) {
+      const Eigen::Vector3f centre =
+          scene_centres.empty() ? Eigen::Vector3f::Zero() : scene_centres[src];
+      edge.residual = EdgeResidualUnder(result.component_poses[src].cast<double>(),
+                                        result.component_poses[ref].cast<double>(),
+                                        edge.registration.transform.cast<double>(),
+                                        centre.cast<double>());
+    }
+    result.rejected_edges.push_back(std::move(edge));
+  }
   return result;
 }
 

@@ -10,9 +10,11 @@
 // `edges` of the result are the edges used, each oriented as given.
 //
 // CombineGlobal is the product's global mosaic (method.md section 6, pose_graph.h): every
-// successful edge goes into a robust pose graph; `edges` of the result are those kept and
-// `rejected_edges` those the cycle-consistency checks rejected, each with its residuals under the
-// final poses. Failed edges are in neither. Scenes outside the origin's component are unplaced
+// successful edge goes into a robust pose graph, but a weak one (fewer consistent object pairs
+// than config.min_consistent_pairs) only where it joins no two groups of scenes that the strong
+// edges hold together (pose_graph.h); `edges` of the result are those kept and `rejected_edges`
+// those the cycle-consistency checks rejected and the weak ones kept out (weak_evidence), each
+// with its residuals under the final poses. Failed edges are in neither. Scenes outside the origin's component are unplaced
 // and carry their component's pose (component, component_poses).
 //
 // Errors: num_scenes < 1, an origin or an edge index outside [0, num_scenes), a self-edge, or a
@@ -42,6 +44,9 @@ struct MosaicEdge {
   RegistrationResult registration;
   float screening_score = 0.F;  // the pair screening's score (global mosaics), else 0
   EdgeResidual residual;        // under the final poses (CombineGlobal), else not evaluated
+  // CombineGlobal: a weak edge kept out of the pose graph, as it would have joined two groups
+  // (PoseGraphConfig::min_consistent_pairs); its residual is under the final poses all the same.
+  bool weak_evidence = false;
 };
 
 struct MosaicResult {

@@ -569,6 +569,9 @@ Status ValidatePoseGraphConfig(const PoseGraphConfig& c) {
   if (c.max_unverified_attach < 0)
     return InvalidArgument("pose graph: max_unverified_attach must be >= 0 (got {})",
                            c.max_unverified_attach);
+  if (c.min_consistent_pairs < 0 || c.min_consistent_pairs > 1000)
+    return InvalidArgument("pose graph: min_consistent_pairs must be in [0, 1000] (got {})",
+                           c.min_consistent_pairs);
   if (c.max_rounds < 1 || c.max_iterations < 1)
     return InvalidArgument("pose graph: max_rounds and max_iterations must be >= 1 (got {}, {})",
                            c.max_rounds, c.max_iterations);

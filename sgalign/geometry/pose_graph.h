@@ -29,6 +29,8 @@
 //  3. Every edge is checked against the optimised poses: a kept edge past the bounds is
 //     rejected, a rejected one within them kept again; then 2 again, until nothing changes or
 //     max_rounds.
+//  Before 0 (CombineGlobal, mosaic.h): a registration with fewer than min_consistent_pairs
+//     consistent object pairs is a weak edge, which may not join two groups of scenes.
 //  4. A kept edge that no loop verifies and that alone joins two groups of more than
 //     max_unverified_attach scenes each is rejected: one look-alike registration between two
 //     rooms would otherwise put both in one frame, and nothing could tell.
@@ -73,6 +75,17 @@ struct PoseGraphConfig {
   // one group has at most this many scenes (1: a single scene may hang by one unverified edge;
   // two groups never share a frame on one; a large value turns the cut off).
   int max_unverified_attach = 1;
+  // CombineGlobal (mosaic.h) only: a successful registration with fewer consistent object
+  // pairs than this (ConsistentPairs, registration_result.h) is a weak edge. The strong edges
+  // are solved first; a weak edge never joins two of the groups whose strong edges that graph
+  // keeps: it enters where both its ends are in one group, or where it attaches a group of at
+  // most max_unverified_attach scenes whose weak edges all lead to that one group. A batch's
+  // candidate pairs are mostly pairs of different places, where rooms whose walls and floor
+  // fit each other register on a few structural pairs and agree with each other, so an edge
+  // found by screening needs more evidence than a pair the caller says overlaps (as a loop
+  // closure needs more inliers than tracking). 0 = every edge strong. Chosen on validation
+  // (docs/mosaicking.md, "Edges between rooms").
+  int min_consistent_pairs = 7;
 };
 
 Status ValidatePoseGraphConfig(const PoseGraphConfig& config);

@@ -57,4 +57,19 @@ struct RegistrationResult {
   RegistrationSeed seed = RegistrationSeed::kPoseIcp;
 };
 
+// The registration's evidence in objects: the source objects of matches_used whose counterpart
+// agrees with the verified pose (a consistent candidate); 0 for an unverified fit.
+inline int ConsistentPairs(const RegistrationResult& r) {
+  int n = 0;
+  for (const NodeMatch& m : r.matches_used) {
+    for (const MatchCandidate& c : m.candidates) {
+      if (c.consistent) {
+        ++n;
+        break;
+      }
+    }
+  }
+  return n;
+}
+
 }  // namespace sgalign

@@ -261,18 +261,31 @@ TEST(PoseGraph, InvalidInputIsRefused) {
   EXPECT_EQ(OptimisePoseGraph(2, {}, 0, {}, centres).status().code(), StatusCode::kInvalidArgument);
 }
 
+// A successful registration i -> j with the true transform and `pairs` consistent object pairs.
+MosaicEdge Registered(const Layout& l, int i, int j, int pairs) {
+  MosaicEdge e;
+  e.src_index = i;
+  e.ref_index = j;
+  e.registration.success = true;
+  e.registration.transform = l.Relative(i, j);
+  e.registration.inliers = 50;
+  for (int k = 0; k < pairs; ++k) {
+    NodeMatch m;
+    m.src_id = k + 1;
+    m.candidates.push_back({k + 1, 0.9F, true});
+    e.registration.matches_used.push_back(m);
+  }
+  return e;
+}
+
+constexpr int kStrong = 10;  // consistent pairs of a strong edge under the shipped bar
+constexpr int kWeak = 3;
+
 TEST(CombineGlobal, PlacesAllScenesAndReportsRejectedEdgesWithResiduals) {
   const Layout l = MakeLayout(6, 23);
   std::vector<MosaicEdge> edges;
-  for (const PoseGraphEdge& g : RingWithChords(l)) {
-    MosaicEdge e;
-    e.src_index = g.src_index;
-    e.ref_index = g.ref_index;
-    e.registration.success = true;
-    e.registration.transform = g.transform;
-    e.registration.inliers = 50;
-    edges.push_back(e);
-  }
+  for (const PoseGraphEdge& g : RingWithChords(l))
+    edges.push_back(Registered(l, g.src_index, g.ref_index, kStrong));
   edges[2].registration.transform = YawTranslationTransform(2.F, {0.F, 2.F, 0.F});
   MosaicEdge failed;
   failed.src_index = 5;
@@ -290,6 +303,107 @@ TEST(CombineGlobal, PlacesAllScenesAndReportsRejectedEdgesWithResiduals) {
   for (int i = 0; i < 6; ++i) {
     EXPECT_LT(RelativeTranslationErrorCm(*r->poses[static_cast<std::size_t>(i)], l.TruePose(i)),
               1e-2);
+  }
+}
+
+TEST(ConsistentPairs, CountsTheSourceObjectsWithAConsistentCounterpart) {
+  RegistrationResult r;
+  r.matches_used.push_back({1, {{4, 0.9F, true}}, false});
+  r.matches_used.push_back({2, {{5, 0.9F, false}, {6, 0.8F, true}}, false});
+  r.matches_used.push_back({3, {{7, 0.9F, false}}, false});
+  EXPECT_EQ(ConsistentPairs(r), 2);
+  EXPECT_EQ(ConsistentPairs(RegistrationResult{}), 0);
+}
+
+// Two rooms 0-2 and 3-5, each held together by strong edges, and two weak registrations between
+// them that agree with each other (as look-alike rooms' shells do).
+std::vector<MosaicEdge> TwoGroupsAndWeakLinks(const Layout& l) {
+  std::vector<MosaicEdge> edges = {
+      Registered(l, 1, 0, kStrong), Registered(l, 2, 1, kStrong), Registered(l, 2, 0, kStrong),
+      Registered(l, 4, 3, kStrong), Registered(l, 5, 4, kStrong), Registered(l, 5, 3, kStrong),
+      Registered(l, 3, 0, kWeak),   Registered(l, 4, 1, kWeak)};
+  return edges;
+}
+
+TEST(CombineGlobal, WeakEdgesNeverJoinTwoGroups) {
+  const Layout l = MakeLayout(6, 29);
+  PoseGraphConfig config;
+  ASSERT_GT(config.min_consistent_pairs, kWeak);
+  ASSERT_LE(config.min_consistent_pairs, kStrong);
+  auto r = CombineGlobal(6, TwoGroupsAndWeakLinks(l), 0, config);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(r->poses[static_cast<std::size_t>(i)].has_value()) << i;
+  for (int i = 3; i < 6; ++i) {
+    EXPECT_FALSE(r->poses[static_cast<std::size_t>(i)].has_value()) << i;
+    EXPECT_EQ(r->component[static_cast<std::size_t>(i)], r->component[3]) << i;
+  }
+  EXPECT_NE(r->component[3], r->component[0]);
+  EXPECT_EQ(r->edges.size(), 6U);
+  ASSERT_EQ(r->rejected_edges.size(), 2U);
+  for (const MosaicEdge& e : r->rejected_edges) {
+    EXPECT_TRUE(e.weak_evidence);
+    EXPECT_FALSE(e.residual.evaluated);  // its ends are in two components
+  }
+  // Without the bar the same registrations are one map.
+  config.min_consistent_pairs = 0;
+  auto joined = CombineGlobal(6, TwoGroupsAndWeakLinks(l), 0, config);
+  ASSERT_TRUE(joined.ok());
+  EXPECT_TRUE(joined->unplaced.empty());
+  EXPECT_EQ(joined->edges.size(), 8U);
+}
+
+TEST(CombineGlobal, AWeakEdgeAttachesASingleSceneWhoseWeakEdgesLeadToOneGroup) {
+  const Layout l = MakeLayout(4, 31);
+  const std::vector<MosaicEdge> edges = {Registered(l, 1, 0, kStrong),
+                                         Registered(l, 2, 1, kStrong),
+                                         Registered(l, 2, 0, kStrong), Registered(l, 3, 0, kWeak),
+                                         Registered(l, 3, 2, kWeak)};
+  auto r = CombineGlobal(4, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->unplaced.empty());
+  EXPECT_EQ(r->edges.size(), 5U);
+  ASSERT_TRUE(r->poses[3].has_value());
+  EXPECT_LT(RelativeTranslationErrorCm(*r->poses[3], l.TruePose(3)), 1e-2);
+}
+
+TEST(CombineGlobal, ASceneWhoseWeakEdgesLeadToTwoGroupsStaysApart) {
+  const Layout l = MakeLayout(7, 37);
+  std::vector<MosaicEdge> edges = {
+      Registered(l, 1, 0, kStrong), Registered(l, 2, 1, kStrong), Registered(l, 2, 0, kStrong),
+      Registered(l, 4, 3, kStrong), Registered(l, 5, 4, kStrong), Registered(l, 5, 3, kStrong),
+      Registered(l, 6, 0, kWeak),   Registered(l, 6, 3, kWeak)};
+  auto r = CombineGlobal(7, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->poses[6].has_value());
+  EXPECT_NE(r->component[6], r->component[0]);
+  EXPECT_NE(r->component[6], r->component[3]);
+  ASSERT_EQ(r->rejected_edges.size(), 2U);
+  for (const MosaicEdge& e : r->rejected_edges) EXPECT_TRUE(e.weak_evidence);
+}
+
+TEST(CombineGlobal, AWeakEdgeWithinAGroupIsAnEdgeAndABadOneIsChecked) {
+  const Layout l = MakeLayout(4, 41);
+  std::vector<MosaicEdge> edges = {
+      Registered(l, 1, 0, kStrong), Registered(l, 2, 1, kStrong), Registered(l, 3, 2, kStrong),
+      Registered(l, 3, 0, kStrong), Registered(l, 2, 0, kWeak), Registered(l, 3, 1, kWeak)};
+  edges[5].registration.transform = YawTranslationTransform(1.5F, {0.F, 3.F, 0.F});
+  auto r = CombineGlobal(4, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->unplaced.empty());
+  EXPECT_EQ(r->edges.size(), 5U);
+  ASSERT_EQ(r->rejected_edges.size(), 1U);
+  EXPECT_FALSE(r->rejected_edges[0].weak_evidence);  // in the graph; the graph rejected it
+  EXPECT_GT(r->rejected_edges[0].residual.translation_m, 1.F);
+}
+
+TEST(CombineGlobal, RejectsAnEvidenceBarOutOfRange) {
+  const Layout l = MakeLayout(2, 43);
+  const std::vector<MosaicEdge> edges = {Registered(l, 1, 0, kStrong)};
+  for (int bad : {-1, 1001}) {
+    PoseGraphConfig config;
+    config.min_consistent_pairs = bad;
+    EXPECT_EQ(CombineGlobal(2, edges, 0, config).status().code(), StatusCode::kInvalidArgument)
+        << bad;
   }
 }
 

@@ -226,7 +226,11 @@ TEST_F(ServerE2eTest, GlobalMosaicPlacesScenesThatDoNotOverlapTheOriginThroughNe
     ASSERT_TRUE(up.ok()) << up.status().ToString();
     scenes.push_back(SceneByRef(up->scene_ref()));
   }
-  auto job = c->Submit(MosaicSpec(scenes, v1::MosaicOptions()));
+  // Each pair of views shares one or two objects: every edge is strong only without the
+  // evidence bar (its rule has its own tests, mosaic_test.cpp).
+  v1::MosaicOptions options;
+  options.mutable_pose_graph()->set_min_consistent_pairs(0);
+  auto job = c->Submit(MosaicSpec(scenes, options));
   ASSERT_TRUE(job.ok()) << job.status().ToString();
   auto done = c->WaitJob(job->job_id(), std::chrono::seconds(60));
   ASSERT_TRUE(done.ok()) << done.status().ToString();

@@ -45,6 +45,10 @@ TEST_F(RedisServiceTest, MosaicBatchFansOutOverTwoWorkerProcesses) {
     *request.mutable_spec()->mutable_mosaic()->add_scenes()->mutable_scene() =
         MakeScene("scan-" + std::to_string(i), {"chair", "table", "wall"});
   }
+  // The scripted registrations carry no object pairs: strong edges only without the evidence
+  // bar (PoseGraphOptions.min_consistent_pairs; mosaic_test.cpp tests it).
+  request.mutable_spec()->mutable_mosaic()->mutable_options()->mutable_pose_graph()
+      ->set_min_consistent_pairs(0);
   const JobRecord done = WaitUntilTerminal(Submit(request));
   ASSERT_EQ(done.state, JobState::kSucceeded) << done.error.ToString();
   // The default, global: the scripted screening keeps (i, i + 1) and (i, i + 2), 2 N - 3 pairs
