@@ -37,38 +37,67 @@ bool Strong(const MosaicEdge& edge, const PoseGraphConfig& config) {
 
 // The weak edges (successful, fewer than min_consistent_pairs consistent object pairs) that may
 // enter the pose graph, given the groups the strong edges form (`group`: per scene, its group's
-// id; `size`: per group id, its scenes). A weak edge never joins two groups: it enters where
-// both its ends are in one group, or where it attaches a group of at most
-// max_unverified_attach scenes to another group and every weak edge of that small group leads
-// to that same group (a small group whose weak edges lead to two groups is ambiguous, and stays
-// apart).
+// id; `size`: per group id, its scenes). A group is small with at most max_unverified_attach
+// scenes. A weak edge never joins two groups that are not small: taken in order of more
+// consistent pairs (then more inliers, then input order), it enters where its ends are in one
+// group already, or where one of the two (grown) groups is small, which it then joins; but a
+// small group whose weak edges lead to two groups that are not small is ambiguous, and none of
+// its weak edges enters.
 std::vector<bool> AdmittedWeakEdges(const std::vector<MosaicEdge>& edges,
                                     const PoseGraphConfig& config, const std::vector<int>& group,
                                     const std::vector<int>& size) {
+  const auto small = [&](int g) {
+    return size[static_cast<std::size_t>(g)] <= config.max_unverified_attach;
+  };
   std::vector<std::size_t> weak;
   for (std::size_t e = 0; e < edges.size(); ++e)
     if (edges[e].registration.success && !Strong(edges[e], config)) weak.push_back(e);
-  // Per small group: the one other group its weak edges lead to, or -2 when they lead to two.
-  std::vector<int> leads_to(group.size(), -1);
-  const auto note = [&](int small, int other) {
-    int& to = leads_to[static_cast<std::size_t>(small)];
-    to = (to == -1 || to == other) ? other : -2;
-  };
   const auto groups_of = [&](std::size_t e) {
     return std::pair{group[static_cast<std::size_t>(edges[e].src_index)],
                      group[static_cast<std::size_t>(edges[e].ref_index)]};
   };
+  // Per small group: the one large group its weak edges lead to (-1: none), -2 for two.
+  std::vector<int> leads_to(size.size(), -1);
+  const auto note = [&](int from, int to) {
+    if (!small(from) || small(to)) return;
+    int& t = leads_to[static_cast<std::size_t>(from)];
+    t = (t == -1 || t == to) ? to : -2;
+  };
   for (std::size_t e : weak) {
     const auto [a, b] = groups_of(e);
     if (a == b) continue;
-    if (size[static_cast<std::size_t>(a)] <= config.max_unverified_attach) note(a, b);
-    if (size[static_cast<std::size_t>(b)] <= config.max_unverified_attach) note(b, a);
+    note(a, b);
+    note(b, a);
   }
+  std::stable_sort(weak.begin(), weak.end(), [&](std::size_t a, std::size_t b) {
+    const int pa = ConsistentPairs(edges[a].registration);
+    const int pb = ConsistentPairs(edges[b].registration);
+    if (pa != pb) return pa > pb;
+    return edges[a].registration.inliers > edges[b].registration.inliers;
+  });
+  // Union-find over the groups as weak edges join them.
+  std::vector<int> parent(size.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<int> grown = size;
+  const auto find = [&](int a) {
+    while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)];
+    return a;
+  };
   std::vector<bool> admitted(edges.size(), false);
   for (std::size_t e : weak) {
-    const auto [a, b] = groups_of(e);
-    admitted[e] = a == b || leads_to[static_cast<std::size_t>(a)] == b ||
-                  leads_to[static_cast<std::size_t>(b)] == a;
+    const auto [ga, gb] = groups_of(e);
+    if (leads_to[static_cast<std::size_t>(ga)] == -2 || leads_to[static_cast<std::size_t>(gb)] == -2)
+      continue;
+    const int a = find(ga);
+    const int b = find(gb);
+    if (a != b) {
+      if (std::min(grown[static_cast<std::size_t>(a)], grown[static_cast<std::size_t>(b)]) >
+          config.max_unverified_attach)
+        continue;
+      parent[static_cast<std::size_t>(b)] = a;
+      grown[static_cast<std::size_t>(a)] += grown[static_cast<std::size_t>(b)];
+    }
+    admitted[e] = true;
   }
   return admitted;
 }

@@ -381,6 +381,25 @@ TEST(CombineGlobal, ASceneWhoseWeakEdgesLeadToTwoGroupsStaysApart) {
   for (const MosaicEdge& e : r->rejected_edges) EXPECT_TRUE(e.weak_evidence);
 }
 
+// A scan of small sub-scenes: no registration has the bar's pairs, and the weak edges grow one
+// map from single scenes (each joins while one side is a single scene, and loops verify them).
+TEST(CombineGlobal, WeakEdgesAmongSingleScenesStillBuildAMap) {
+  const Layout l = MakeLayout(4, 47);
+  const std::vector<MosaicEdge> edges = {Registered(l, 1, 0, kWeak), Registered(l, 2, 1, kWeak + 1),
+                                         Registered(l, 2, 0, kWeak), Registered(l, 3, 2, kWeak),
+                                         Registered(l, 3, 1, kWeak)};
+  auto r = CombineGlobal(4, edges, 0, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->unplaced.empty());
+  EXPECT_EQ(r->edges.size(), 5U);
+  for (int i = 1; i < 4; ++i) {
+    ASSERT_TRUE(r->poses[static_cast<std::size_t>(i)].has_value()) << i;
+    EXPECT_LT(RelativeTranslationErrorCm(*r->poses[static_cast<std::size_t>(i)], l.TruePose(i)),
+              1e-2)
+        << i;
+  }
+}
+
 TEST(CombineGlobal, AWeakEdgeWithinAGroupIsAnEdgeAndABadOneIsChecked) {
   const Layout l = MakeLayout(4, 41);
   std::vector<MosaicEdge> edges = {
