@@ -142,7 +142,8 @@ std::string FormatMosaicResult(const v1::MosaicResult& r) {
                          e.residual().rotation_deg(), e.screening_score());
     };
     for (const v1::MosaicEdge& e : r.edges()) edge_row(e, "kept");
-    for (const v1::MosaicEdge& e : r.rejected_edges()) edge_row(e, "rejected");
+    for (const v1::MosaicEdge& e : r.rejected_edges())
+      edge_row(e, e.weak_evidence() ? "weak" : "rejected");
   }
   return out;
 }

@@ -251,8 +251,8 @@ StatusOr<std::optional<MosaicScanRecord>> EvaluateScan(const AlignmentPipeline& 
   for (const int pairs : kConsistentPairsGrid) {
     MosaicOptions variant = options;
     variant.pose_graph.min_consistent_pairs = pairs;
-    SGALIGN_ASSIGN_OR_RETURN(MosaicResult m, pipeline.CombineMosaic(n, global_edges, variant,
-                                                                    screened->scene_centres));
+    SGALIGN_ASSIGN_OR_RETURN(
+        MosaicResult m, pipeline.CombineMosaic(n, global_edges, variant, screened->scene_centres));
     EvidenceCell cell;
     cell.min_consistent_pairs = pairs;
     cell.kept = static_cast<int>(m.edges.size());
@@ -406,8 +406,8 @@ StatusOr<MosaicBatchRecord> EvaluateBatch(const AlignmentPipeline& pipeline,
     MosaicOptions variant = options;
     variant.pose_graph.min_consistent_pairs = pairs;
     const Clock::time_point start = Clock::now();
-    SGALIGN_ASSIGN_OR_RETURN(MosaicResult m, pipeline.CombineMosaic(n, edges, variant,
-                                                                    screened.scene_centres));
+    SGALIGN_ASSIGN_OR_RETURN(MosaicResult m,
+                             pipeline.CombineMosaic(n, edges, variant, screened.scene_centres));
     BatchCell cell = Summarise(m, view, ids, rooms);
     cell.combine_ms = MsSince(start);
     cell.min_consistent_pairs = pairs;
@@ -505,9 +505,8 @@ StatusOr<MosaickingEvalResult> EvaluateMosaicking(const std::filesystem::path& d
   }
   if (config.batch_subscenes > 0) {
     const std::vector<std::string> first(
-        ids.begin(),
-        ids.begin() + std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(ids.size()),
-                                               config.batch_subscenes));
+        ids.begin(), ids.begin() + std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(ids.size()),
+                                                            config.batch_subscenes));
     SGALIGN_ASSIGN_OR_RETURN(result.batch, EvaluateBatch(pipeline, config, view, first));
   }
   const auto screen_all = [&](const PairScreeningConfig& screening,
@@ -760,12 +759,11 @@ nlohmann::json MosaickingJson(const MosaickingEvalResult& result) {
       kept += cell.kept;
       within_ci.Add(s.room, cell.within_target, s.subscenes);
     }
-    evidence.push_back(
-        {{"min_consistent_pairs", kConsistentPairsGrid[g]},
-         {"placed", scenes > 0 ? static_cast<double>(placed) / scenes : 0.0},
-         {"within_target", scenes > 0 ? static_cast<double>(within) / scenes : 0.0},
-         {"within_target_ci95", IntervalJson(within_ci.Bootstrap95())},
-         {"edges_kept", kept}});
+    evidence.push_back({{"min_consistent_pairs", kConsistentPairsGrid[g]},
+                        {"placed", scenes > 0 ? static_cast<double>(placed) / scenes : 0.0},
+                        {"within_target", scenes > 0 ? static_cast<double>(within) / scenes : 0.0},
+                        {"within_target_ci95", IntervalJson(within_ci.Bootstrap95())},
+                        {"edges_kept", kept}});
   }
   j["evidence_grid"] = evidence;
 
@@ -852,9 +850,10 @@ std::string RenderMosaickingMarkdown(const nlohmann::json& report) {
       c["corrupted_edges"].get<int>(), c["rejection_rate"].get<double>(),
       c["corrupted_on_a_cycle"].get<int>(), c["true_edges_rejected"].get<int>());
   if (m.contains("evidence_grid")) {
-    md += "\nThe global mosaics again with each `min_consistent_pairs` (the same registrations):\n\n"
-          "| min consistent pairs | placed | within 5 cm / 2 deg | edges kept |\n"
-          "|---|---|---|---|\n";
+    md +=
+        "\nThe global mosaics again with each `min_consistent_pairs` (the same registrations):\n\n"
+        "| min consistent pairs | placed | within 5 cm / 2 deg | edges kept |\n"
+        "|---|---|---|---|\n";
     for (const nlohmann::json& g : m["evidence_grid"]) {
       md += fmt::format("| {} | {:.3f} | {:.3f} [{:.3f}, {:.3f}] | {} |\n",
                         g["min_consistent_pairs"].get<int>(), g["placed"].get<double>(),
@@ -882,9 +881,9 @@ std::string RenderMosaickingMarkdown(const nlohmann::json& report) {
                         g["min_consistent_pairs"].get<int>(),
                         r + 1 == rows.size() ? " (configured)" : "", g["components"].get<int>(),
                         g["mixed_components"].get<int>(), g["max_rooms_in_component"].get<int>(),
-                        g["cross_room_edges_kept"].get<int>(),
-                        g["same_room_edges_kept"].get<int>(), g["room_parts"].get<int>(),
-                        g["scan_members_within_target"].get<int>(), g["scan_members"].get<int>());
+                        g["cross_room_edges_kept"].get<int>(), g["same_room_edges_kept"].get<int>(),
+                        g["room_parts"].get<int>(), g["scan_members_within_target"].get<int>(),
+                        g["scan_members"].get<int>());
     }
   }
   return md;

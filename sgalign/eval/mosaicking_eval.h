@@ -125,9 +125,9 @@ struct BatchCell {
   int max_rooms_in_component = 0;  // 1 = no two rooms share a frame
   int cross_room_kept = 0;         // kept edges between sub-scenes of different rooms
   int same_room_kept = 0;
-  int room_parts = 0;        // summed over the rooms: the components a room's sub-scenes are in
-  int scan_members = 0;      // sub-scenes other than the first of their scan in the batch
-  int scan_within = 0;       // of those, in that first's component within 5 cm / 2 deg of it
+  int room_parts = 0;    // summed over the rooms: the components a room's sub-scenes are in
+  int scan_members = 0;  // sub-scenes other than the first of their scan in the batch
+  int scan_within = 0;   // of those, in that first's component within 5 cm / 2 deg of it
   double combine_ms = 0.0;
 };
 
@@ -166,7 +166,7 @@ struct MosaickingEvalResult {
   // The same for a grid of screening settings (top_k 1..6 x min_score 0.5..0.9 and none), for
   // choosing the defaults on validation.
   std::vector<SplitScreeningRecord> screening_grid;
-  int skipped_scans = 0;  // the pipeline rejected a scene (FAILED_PRECONDITION)
+  int skipped_scans = 0;                   // the pipeline rejected a scene (FAILED_PRECONDITION)
   std::optional<MosaicBatchRecord> batch;  // config.batch_subscenes > 0
   MosaickingEvalConfig config;
 };

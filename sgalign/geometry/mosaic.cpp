@@ -86,7 +86,8 @@ std::vector<bool> AdmittedWeakEdges(const std::vector<MosaicEdge>& edges,
   std::vector<bool> admitted(edges.size(), false);
   for (std::size_t e : weak) {
     const auto [ga, gb] = groups_of(e);
-    if (leads_to[static_cast<std::size_t>(ga)] == -2 || leads_to[static_cast<std::size_t>(gb)] == -2)
+    if (leads_to[static_cast<std::size_t>(ga)] == -2 ||
+        leads_to[static_cast<std::size_t>(gb)] == -2)
       continue;
     const int a = find(ga);
     const int b = find(gb);
@@ -185,15 +186,15 @@ StatusOr<MosaicResult> CombineGlobal(int num_scenes, const std::vector<MosaicEdg
     any_weak = any_weak || (edges[e].registration.success && !use[e]);
   }
   std::vector<std::size_t> used;  // the MosaicEdge of each graph edge
-  SGALIGN_ASSIGN_OR_RETURN(PoseGraphResult solved, Solve(num_scenes, edges, use, origin, config,
-                                                         scene_centres, &used));
+  SGALIGN_ASSIGN_OR_RETURN(PoseGraphResult solved,
+                           Solve(num_scenes, edges, use, origin, config, scene_centres, &used));
   if (any_weak) {
     std::vector<int> size(static_cast<std::size_t>(num_scenes), 0);
     for (int c : solved.component) ++size[static_cast<std::size_t>(c)];
     const std::vector<bool> weak = AdmittedWeakEdges(edges, config, solved.component, size);
     for (std::size_t e = 0; e < edges.size(); ++e) use[e] = use[e] || weak[e];
-    SGALIGN_ASSIGN_OR_RETURN(solved, Solve(num_scenes, edges, use, origin, config, scene_centres,
-                                           &used));
+    SGALIGN_ASSIGN_OR_RETURN(solved,
+                             Solve(num_scenes, edges, use, origin, config, scene_centres, &used));
   }
   std::vector<std::size_t> weak;  // successful, but not admitted
   for (std::size_t e = 0; e < edges.size(); ++e)
@@ -217,10 +218,9 @@ StatusOr<MosaicResult> CombineGlobal(int num_scenes, const std::vector<MosaicEdg
     if (result.component[src] == result.component[ref]) {
       const Eigen::Vector3f centre =
           scene_centres.empty() ? Eigen::Vector3f::Zero() : scene_centres[src];
-      edge.residual = EdgeResidualUnder(result.component_poses[src].cast<double>(),
-                                        result.component_poses[ref].cast<double>(),
-                                        edge.registration.transform.cast<double>(),
-                                        centre.cast<double>());
+      edge.residual = EdgeResidualUnder(
+          result.component_poses[src].cast<double>(), result.component_poses[ref].cast<double>(),
+          edge.registration.transform.cast<double>(), centre.cast<double>());
     }
     result.rejected_edges.push_back(std::move(edge));
   }

@@ -14,8 +14,8 @@
 // than config.min_consistent_pairs) only where it joins no two groups of scenes that the strong
 // edges hold together (pose_graph.h); `edges` of the result are those kept and `rejected_edges`
 // those the cycle-consistency checks rejected and the weak ones kept out (weak_evidence), each
-// with its residuals under the final poses. Failed edges are in neither. Scenes outside the origin's component are unplaced
-// and carry their component's pose (component, component_poses).
+// with its residuals under the final poses. Failed edges are in neither. Scenes outside the
+// origin's component are unplaced and carry their component's pose (component, component_poses).
 //
 // Errors: num_scenes < 1, an origin or an edge index outside [0, num_scenes), a self-edge, or a
 // non-finite transform on a successful edge is INVALID_ARGUMENT. Pure functions; thread-safe.

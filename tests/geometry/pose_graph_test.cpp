@@ -318,10 +318,10 @@ TEST(ConsistentPairs, CountsTheSourceObjectsWithAConsistentCounterpart) {
 // Two rooms 0-2 and 3-5, each held together by strong edges, and two weak registrations between
 // them that agree with each other (as look-alike rooms' shells do).
 std::vector<MosaicEdge> TwoGroupsAndWeakLinks(const Layout& l) {
-  std::vector<MosaicEdge> edges = {
-      Registered(l, 1, 0, kStrong), Registered(l, 2, 1, kStrong), Registered(l, 2, 0, kStrong),
-      Registered(l, 4, 3, kStrong), Registered(l, 5, 4, kStrong), Registered(l, 5, 3, kStrong),
-      Registered(l, 3, 0, kWeak),   Registered(l, 4, 1, kWeak)};
+  std::vector<MosaicEdge> edges = {Registered(l, 1, 0, kStrong), Registered(l, 2, 1, kStrong),
+                                   Registered(l, 2, 0, kStrong), Registered(l, 4, 3, kStrong),
+                                   Registered(l, 5, 4, kStrong), Registered(l, 5, 3, kStrong),
+                                   Registered(l, 3, 0, kWeak),   Registered(l, 4, 1, kWeak)};
   return edges;
 }
 
@@ -354,8 +354,7 @@ TEST(CombineGlobal, WeakEdgesNeverJoinTwoGroups) {
 
 TEST(CombineGlobal, AWeakEdgeAttachesASingleSceneWhoseWeakEdgesLeadToOneGroup) {
   const Layout l = MakeLayout(4, 31);
-  const std::vector<MosaicEdge> edges = {Registered(l, 1, 0, kStrong),
-                                         Registered(l, 2, 1, kStrong),
+  const std::vector<MosaicEdge> edges = {Registered(l, 1, 0, kStrong), Registered(l, 2, 1, kStrong),
                                          Registered(l, 2, 0, kStrong), Registered(l, 3, 0, kWeak),
                                          Registered(l, 3, 2, kWeak)};
   auto r = CombineGlobal(4, edges, 0, {});
@@ -368,10 +367,10 @@ TEST(CombineGlobal, AWeakEdgeAttachesASingleSceneWhoseWeakEdgesLeadToOneGroup) {
 
 TEST(CombineGlobal, ASceneWhoseWeakEdgesLeadToTwoGroupsStaysApart) {
   const Layout l = MakeLayout(7, 37);
-  std::vector<MosaicEdge> edges = {
-      Registered(l, 1, 0, kStrong), Registered(l, 2, 1, kStrong), Registered(l, 2, 0, kStrong),
-      Registered(l, 4, 3, kStrong), Registered(l, 5, 4, kStrong), Registered(l, 5, 3, kStrong),
-      Registered(l, 6, 0, kWeak),   Registered(l, 6, 3, kWeak)};
+  std::vector<MosaicEdge> edges = {Registered(l, 1, 0, kStrong), Registered(l, 2, 1, kStrong),
+                                   Registered(l, 2, 0, kStrong), Registered(l, 4, 3, kStrong),
+                                   Registered(l, 5, 4, kStrong), Registered(l, 5, 3, kStrong),
+                                   Registered(l, 6, 0, kWeak),   Registered(l, 6, 3, kWeak)};
   auto r = CombineGlobal(7, edges, 0, {});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_FALSE(r->poses[6].has_value());
@@ -402,9 +401,9 @@ TEST(CombineGlobal, WeakEdgesAmongSingleScenesStillBuildAMap) {
 
 TEST(CombineGlobal, AWeakEdgeWithinAGroupIsAnEdgeAndABadOneIsChecked) {
   const Layout l = MakeLayout(4, 41);
-  std::vector<MosaicEdge> edges = {
-      Registered(l, 1, 0, kStrong), Registered(l, 2, 1, kStrong), Registered(l, 3, 2, kStrong),
-      Registered(l, 3, 0, kStrong), Registered(l, 2, 0, kWeak), Registered(l, 3, 1, kWeak)};
+  std::vector<MosaicEdge> edges = {Registered(l, 1, 0, kStrong), Registered(l, 2, 1, kStrong),
+                                   Registered(l, 3, 2, kStrong), Registered(l, 3, 0, kStrong),
+                                   Registered(l, 2, 0, kWeak),   Registered(l, 3, 1, kWeak)};
   edges[5].registration.transform = YawTranslationTransform(1.5F, {0.F, 3.F, 0.F});
   auto r = CombineGlobal(4, edges, 0, {});
   ASSERT_TRUE(r.ok()) << r.status().ToString();

@@ -1,6 +1,7 @@
 // The shipped thresholds are the ones `sgalign tune` chose on the validation split: the
 // pipeline's defaults (AlignOptions, each model's similarity floor) equal the fixed points
 // recorded in docs/tune/<model>.json. Changing a default without re-tuning fails here.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "sgalign/geometry/pose_graph.h"
 #include "sgalign/model/sgaligner_model.h"
 #include "sgalign/pipeline/pipeline.h"
 
@@ -134,6 +136,26 @@ TEST(ShippedThresholds, TheRegistrationSettingsAreTheirTunedFixedPoint) {
 TEST(ShippedThresholds, TheRegistrationAndFinalFitSettingsAreTheirTunedFixedPoint) {
   ExpectShippedIsTheFixedPoint("sgalign-inv-pose-fit", model::kInvariantModelVariant, 10,
                                /*recorded_before_shipping=*/true, "shipped");
+}
+
+// The global mosaic's evidence bar (PoseGraphConfig::min_consistent_pairs): the smallest grid
+// value at which the batch of 200 validation sub-scenes of 10 rooms keeps no edge between two
+// rooms in either frame setting (`sgalign eval --tasks mosaicking --split val --settings
+// moved|same_frame --mosaic-batch 200`, docs/tune/mosaic-val-*.json; docs/mosaicking.md).
+TEST(ShippedThresholds, TheMosaicEvidenceBarIsTheSmallestThatKeepsValidationRoomsApart) {
+  int chosen = 0;
+  for (const char* setting : {"mosaic-val-moved", "mosaic-val-same-frame"}) {
+    const nlohmann::json t = ReadTuned(setting);
+    ASSERT_TRUE(t.contains("mosaicking")) << setting;
+    const nlohmann::json& m = t["mosaicking"];
+    EXPECT_EQ(m.value("split", ""), "val") << setting;
+    ASSERT_TRUE(m.contains("batch")) << setting;
+    const nlohmann::json& fewest = m["batch"]["fewest_pairs_without_cross_room_edges"];
+    ASSERT_TRUE(fewest.is_number_integer()) << setting;
+    chosen = std::max(chosen, fewest.get<int>());
+    EXPECT_EQ(m["batch"]["configured"]["cross_room_edges_kept"].get<int>(), 0) << setting;
+  }
+  EXPECT_EQ(PoseGraphConfig().min_consistent_pairs, chosen);
 }
 
 }  // namespace

@@ -47,7 +47,10 @@ TEST_F(RedisServiceTest, MosaicBatchFansOutOverTwoWorkerProcesses) {
   }
   // The scripted registrations carry no object pairs: strong edges only without the evidence
   // bar (PoseGraphOptions.min_consistent_pairs; mosaic_test.cpp tests it).
-  request.mutable_spec()->mutable_mosaic()->mutable_options()->mutable_pose_graph()
+  request.mutable_spec()
+      ->mutable_mosaic()
+      ->mutable_options()
+      ->mutable_pose_graph()
       ->set_min_consistent_pairs(0);
   const JobRecord done = WaitUntilTerminal(Submit(request));
   ASSERT_EQ(done.state, JobState::kSucceeded) << done.error.ToString();
