@@ -78,8 +78,9 @@ struct PoseGraphConfig {
   // CombineGlobal (mosaic.h) only: a successful registration with fewer consistent object
   // pairs than this (ConsistentPairs, registration_result.h) is a weak edge. The strong edges
   // are solved first; a weak edge never joins two of the groups whose strong edges that graph
-  // keeps: it enters where both its ends are in one group, or where it attaches a group of at
-  // most max_unverified_attach scenes whose weak edges all lead to that one group. A batch's
+  // keeps, unless one is small (at most max_unverified_attach scenes, grown as weak edges join
+  // it): it enters within a group, or where it attaches a small group to another, but not from
+  // a small group whose weak edges lead to two larger groups (mosaic.cpp). A batch's
   // candidate pairs are mostly pairs of different places, where rooms whose walls and floor
   // fit each other register on a few structural pairs and agree with each other, so an edge
   // found by screening needs more evidence than a pair the caller says overlaps (as a loop
