@@ -382,8 +382,16 @@ nlohmann::json DatasetManifest(const std::string& dataset) {
   return j.is_discarded() || !j.is_object() ? nlohmann::json::object() : j;
 }
 
+// Creates the file's folder if it is missing: a report of a long run (a --final one recorded in
+// the ledger already) is not lost to a folder nobody made.
 Status WriteText(const std::string& path, const std::string& text) {
   const std::filesystem::path tmp = path + ".tmp";
+  if (const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+      !folder.empty()) {
+    std::error_code made;
+    std::filesystem::create_directories(folder, made);
+    if (made) return IoError("cannot create {} for {}: {}", folder.string(), path, made.message());
+  }
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return IoError("cannot write {}", path);

@@ -24,6 +24,8 @@ class GroupedSums {
   void Merge(const GroupedSums& other);
 
   std::size_t groups() const { return sums_.size(); }
+  // group -> {sum of values, sum of weights}, for reports that others compare pair by group.
+  const std::map<std::string, std::array<double, 2>>& sums() const { return sums_; }
   double Ratio() const;  // sum of values / sum of weights over every group (0 when empty)
   // The percentile interval of Ratio() over `resamples` resamples of the groups.
   Interval Bootstrap95(int resamples = 2000, std::uint64_t seed = 20261223) const;

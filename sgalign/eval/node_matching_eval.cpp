@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <atomic>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <thread>
 #include <unordered_map>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -390,6 +392,17 @@ nlohmann::json MetricsJson(const NodeMatchingMetrics& m) {
   return j;
 }
 
+// Per room, each figure's {sum of values, sum of weights}: what a paired comparison of two
+// reports on the same split resamples (scripts/compare-pipelines.py).
+nlohmann::json ByRoomJson(
+    std::initializer_list<std::pair<const char*, const GroupedSums*>> figures) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, sums] : figures) {
+    for (const auto& [room, s] : sums->sums()) j[room][name] = {s[0], s[1]};
+  }
+  return j;
+}
+
 nlohmann::json VerifiedJson(const VerifiedRankingMetrics& m) {
   nlohmann::json j;
   j["pairs"] = m.pairs;
@@ -403,6 +416,7 @@ nlohmann::json VerifiedJson(const VerifiedRankingMetrics& m) {
   j["sgar_top2"] = m.sgar_top2;
   j["sgar_top50"] = m.sgar_top50;
   j["sgar_all"] = m.sgar_all;
+  j["by_room"] = ByRoomJson({{"rr", &m.rr_by_room}, {"hits@1", &m.hits1_by_room}});
   return j;
 }
 
@@ -447,6 +461,7 @@ nlohmann::json AssignmentJson(const AssignmentMetrics& m) {
   j["f1_ci"] = m.f1_ci;
   j["without_counterpart"] = m.without_counterpart;
   j["unmatched_accuracy"] = m.unmatched_accuracy;
+  j["by_room"] = ByRoomJson({{"f1", &m.f1_by_room}});
   return j;
 }
 

@@ -71,6 +71,7 @@ VerifiedRankingMetrics VerifiedRankingAccumulator::Finish() const {
   m.mrr_ci = rr_by_room_.Bootstrap95();
   m.hits1_ci = hits1_by_room_.Bootstrap95();
   m.rr_by_room = rr_by_room_;
+  m.hits1_by_room = hits1_by_room_;
   return m;
 }
 

@@ -34,7 +34,8 @@ struct VerifiedRankingMetrics {
   double sgar_all = 0.0;
   Interval mrr_ci{};  // 95 % intervals by room (bootstrap.h)
   Interval hits1_ci{};
-  GroupedSums rr_by_room;  // reciprocal ranks by room (Ratio() = mrr), for paired comparisons
+  GroupedSums rr_by_room;     // reciprocal ranks by room (Ratio() = mrr), for paired comparisons
+  GroupedSums hits1_by_room;  // top-1 hits by room (Ratio() = hits[0])
 };
 
 struct AssignmentMetrics {

@@ -132,6 +132,21 @@ TEST_F(NodeMatchingEvalTest, ReportJsonNamesTaskSettingSetModalitiesAndMarkdownS
   EXPECT_LE(cells[3].assignment.correct, cells[3].assignment.anchors);
   EXPECT_TRUE(all["assignment_variants"]["plain"]["hungarian"].contains("0.40"));
   EXPECT_TRUE(all["assignment_variants"]["verified"]["mutual_nn"].contains("0.40"));
+  // Per room, each figure's sums, pooled back to the figure (what a paired comparison of two
+  // reports resamples, scripts/compare-pipelines.py).
+  const auto pooled = [](const nlohmann::json& by_room, const char* figure) {
+    double value = 0.0;
+    double weight = 0.0;
+    for (const auto& [room, sums] : by_room.items()) {
+      value += sums[figure][0].get<double>();
+      weight += sums[figure][1].get<double>();
+    }
+    return weight > 0.0 ? value / weight : -1.0;
+  };
+  ASSERT_FALSE(all["verified"]["by_room"].empty());
+  EXPECT_NEAR(pooled(all["verified"]["by_room"], "rr"), cells[3].verified.mrr, 1e-12);
+  EXPECT_NEAR(pooled(all["verified"]["by_room"], "hits@1"), cells[3].verified.hits[0], 1e-12);
+  EXPECT_NEAR(pooled(all["assignment"]["by_room"], "f1"), cells[3].assignment.f1, 1e-12);
 
   const ReportSectionRenderer sections[] = {RenderNodeMatchingMarkdown};
   const std::string md = RenderReportMarkdown(report, sections);
