@@ -26,3 +26,10 @@ if(TARGET sgalign_eval_localization AND TARGET sgalign_generator)
   sgalign_test(localization_eval_test SOURCES localization_eval_test.cpp
     DEPS sgalign_eval_localization sgalign_generator sgalign_dataset)
 endif()
+
+# The mosaicking evaluation's batch of many rooms and evidence grid, with an oracle pipeline
+# (mosaicking_eval.h).
+if(TARGET sgalign_eval_mosaicking AND TARGET sgalign_generator)
+  sgalign_test(mosaicking_eval_test SOURCES mosaicking_eval_test.cpp
+    DEPS sgalign_eval_mosaicking sgalign_generator sgalign_dataset)
+endif()
