@@ -5,8 +5,6 @@
 // rooms and of the evidence grid, and that the shipped bar keeps the rooms apart.
 #include "sgalign/eval/mosaicking_eval.h"
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <map>
 #include <string>
@@ -14,9 +12,9 @@
 #include <gtest/gtest.h>
 
 #include "sgalign/dataset/benchmark_dataset.h"
-#include "sgalign/generator/benchmark_generator.h"
 #include "sgalign/geometry/mosaic.h"
 #include "sgalign/geometry/rigid_transform.h"
+#include "tests/generator/generated_benchmark.h"
 #include "tests/support/pair_only_pipeline.h"
 
 namespace sgalign {
@@ -80,25 +78,17 @@ class OracleMosaics final : public PairOnlyPipeline {
 };
 
 TEST(MosaickingEvalTest, TheBatchOfManyRoomsCountsEdgesBetweenRoomsAndTheBarKeepsThemApart) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("sgalign-mosaicking-eval-test-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() { fs::remove_all(dir); }
-  } cleanup{dir};
-  auto preset = generator::PresetConfig("tiny", 3);
-  ASSERT_TRUE(preset.ok());
-  preset->threads = 1;
-  ASSERT_TRUE(generator::GenerateBenchmark(*preset, dir / "bench").ok());
-  auto split = LoadBenchmarkSplit(dir / "bench", "val");
+  const auto& bench = testing::TinyBenchmark::Get(3);
+  ASSERT_TRUE(bench.ok());
+  const fs::path root = bench.root();
+  auto split = LoadBenchmarkSplit(root, "val");
   ASSERT_TRUE(split.ok()) << split.status().ToString();
   const OracleMosaics pipeline(*split);
 
   MosaickingEvalConfig config;
   config.split = "val";
   config.batch_subscenes = 1000;  // every evaluated sub-scene
-  auto r = EvaluateMosaicking(dir / "bench", pipeline, config);
+  auto r = EvaluateMosaicking(root, pipeline, config);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_TRUE(r->batch.has_value());
   const MosaicBatchRecord& b = *r->batch;
