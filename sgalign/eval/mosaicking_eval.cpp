@@ -72,6 +72,44 @@ bool OnCycle(const std::vector<MosaicEdge>& edges, std::size_t e, int n) {
   return find(edges[e].src_index) == find(edges[e].ref_index);
 }
 
+// Whether two edge-disjoint paths of the successful edges that `usable` marks join the ends of
+// edge `e` (unit capacities in both directions, two augmenting paths).
+bool TwoDisjointPaths(const std::vector<MosaicEdge>& edges, const std::vector<bool>& usable,
+                      std::size_t e, int n) {
+  const auto un = static_cast<std::size_t>(n);
+  std::vector<std::vector<int>> capacity(un, std::vector<int>(un, 0));
+  for (std::size_t f = 0; f < edges.size(); ++f) {
+    if (f == e || !usable[f] || !edges[f].registration.success) continue;
+    const auto a = static_cast<std::size_t>(edges[f].src_index);
+    const auto b = static_cast<std::size_t>(edges[f].ref_index);
+    ++capacity[a][b];
+    ++capacity[b][a];
+  }
+  const int source = edges[e].src_index;
+  const int sink = edges[e].ref_index;
+  for (int path = 0; path < 2; ++path) {
+    std::vector<int> from(un, -1);
+    from[static_cast<std::size_t>(source)] = source;
+    std::vector<int> queue = {source};
+    for (std::size_t q = 0; q < queue.size() && from[static_cast<std::size_t>(sink)] < 0; ++q) {
+      const auto u = static_cast<std::size_t>(queue[q]);
+      for (std::size_t v = 0; v < un; ++v) {
+        if (capacity[u][v] > 0 && from[v] < 0) {
+          from[v] = static_cast<int>(u);
+          queue.push_back(static_cast<int>(v));
+        }
+      }
+    }
+    if (from[static_cast<std::size_t>(sink)] < 0) return false;
+    for (int v = sink; v != source; v = from[static_cast<std::size_t>(v)]) {
+      const auto u = static_cast<std::size_t>(from[static_cast<std::size_t>(v)]);
+      --capacity[u][static_cast<std::size_t>(v)];
+      ++capacity[static_cast<std::size_t>(v)][u];
+    }
+  }
+  return true;
+}
+
 struct ScanBatch {
   const SceneGraph* scan = nullptr;
   std::vector<std::string> ids;  // by sub-scene index; ids.front() is the origin
@@ -285,6 +323,14 @@ StatusOr<std::optional<MosaicScanRecord>> EvaluateScan(const AlignmentPipeline& 
     corrupted.emplace(e.src_index, e.ref_index);
     if (OnCycle(global_edges, successful[k], n)) ++on_cycle;
   }
+  std::vector<bool> right(global_edges.size(), true);
+  for (std::size_t k = 0; k < bad; ++k) right[successful[k]] = false;
+  std::set<std::pair<int, int>> identifiable;
+  for (std::size_t k = 0; k < bad; ++k) {
+    if (TwoDisjointPaths(global_edges, right, successful[k], n))
+      identifiable.emplace(global_edges[successful[k]].src_index,
+                           global_edges[successful[k]].ref_index);
+  }
   start = Clock::now();
   SGALIGN_ASSIGN_OR_RETURN(MosaicResult corrupt, pipeline.CombineMosaic(n, corrupted_edges, options,
                                                                         screened->scene_centres));
@@ -294,9 +340,11 @@ StatusOr<std::optional<MosaicScanRecord>> EvaluateScan(const AlignmentPipeline& 
   corrupt_run.combine_ms = corrupt_ms;
   corrupt_run.corrupted = static_cast<int>(bad);
   corrupt_run.corrupted_on_cycle = on_cycle;
+  corrupt_run.corrupted_identifiable = static_cast<int>(identifiable.size());
   for (const MosaicEdge& e : corrupt.rejected_edges) {
     if (corrupted.contains({e.src_index, e.ref_index})) {
       ++corrupt_run.corrupted_rejected;
+      if (identifiable.contains({e.src_index, e.ref_index})) ++corrupt_run.identifiable_rejected;
     } else {
       ++corrupt_run.true_rejected;
     }
@@ -639,6 +687,8 @@ nlohmann::json MosaickingJson(const MosaickingEvalResult& result) {
     int corrupted = 0;
     int corrupted_rejected = 0;
     int corrupted_on_cycle = 0;
+    int corrupted_identifiable = 0;
+    int identifiable_rejected = 0;
     int true_rejected = 0;
     std::vector<double> rre;
     std::vector<double> rte;
@@ -669,6 +719,8 @@ nlohmann::json MosaickingJson(const MosaickingEvalResult& result) {
         corrupted += r.corrupted;
         corrupted_rejected += r.corrupted_rejected;
         corrupted_on_cycle += r.corrupted_on_cycle;
+        corrupted_identifiable += r.corrupted_identifiable;
+        identifiable_rejected += r.identifiable_rejected;
         true_rejected += r.true_rejected;
         map.accuracy += r.map.accuracy;
         map.completeness += r.map.completeness;
@@ -710,6 +762,8 @@ nlohmann::json MosaickingJson(const MosaickingEvalResult& result) {
           corrupted > 0 ? static_cast<double>(corrupted_rejected) / corrupted : 0.0;
       m["true_edges_rejected"] = true_rejected;
       m["corrupted_on_a_cycle"] = corrupted_on_cycle;
+      m["corrupted_identifiable"] = corrupted_identifiable;
+      m["identifiable_rejected"] = identifiable_rejected;
     }
     j[method] = m;
   }
@@ -737,6 +791,8 @@ nlohmann::json MosaickingJson(const MosaickingEvalResult& result) {
         row[r.method]["corrupted"] = r.corrupted;
         row[r.method]["corrupted_on_cycle"] = r.corrupted_on_cycle;
         row[r.method]["corrupted_rejected"] = r.corrupted_rejected;
+        row[r.method]["corrupted_identifiable"] = r.corrupted_identifiable;
+        row[r.method]["identifiable_rejected"] = r.identifiable_rejected;
       }
     }
     per_scan.push_back(row);
@@ -845,10 +901,13 @@ std::string RenderMosaickingMarkdown(const nlohmann::json& report) {
   md += fmt::format(
       "\nWrong edges ({:.0f} % of the successful edges of each scan, at least one): {} of {} "
       "rejected (rate {:.3f}); {} of them lay on a cycle of the scan's edges (a wrong edge on no "
-      "cycle cannot be detected); {} true edges rejected with them.\n",
+      "cycle cannot be detected); {} true edges rejected with them. {} wrong edges were "
+      "identifiable (two edge-disjoint paths of right edges join their ends; on a single loop any "
+      "of its edges may be the wrong one): {} of them rejected.\n",
       100.0 * m["config"]["corrupt_fraction"].get<double>(), c["corrupted_rejected"].get<int>(),
       c["corrupted_edges"].get<int>(), c["rejection_rate"].get<double>(),
-      c["corrupted_on_a_cycle"].get<int>(), c["true_edges_rejected"].get<int>());
+      c["corrupted_on_a_cycle"].get<int>(), c["true_edges_rejected"].get<int>(),
+      c.value("corrupted_identifiable", 0), c.value("identifiable_rejected", 0));
   if (m.contains("evidence_grid")) {
     md +=
         "\nThe global mosaics again with each `min_consistent_pairs` (the same registrations):\n\n"

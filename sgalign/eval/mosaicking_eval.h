@@ -83,8 +83,13 @@ struct MosaicRunRecord {
   int edges_rejected = 0;
   int corrupted = 0;           // global_corrupted: edges made wrong
   int corrupted_rejected = 0;  // of those, rejected
-  int corrupted_on_cycle = 0;  // of those, on a cycle of the successful edges (detectable)
-  int true_rejected = 0;       // global_corrupted: edges not corrupted but rejected
+  int corrupted_on_cycle = 0;  // of those, on a cycle of the successful edges
+  // Of the corrupted edges, those whose ends two edge-disjoint paths of edges not corrupted
+  // join: two chains that agree with each other and not with the edge, the least that tells a
+  // wrong edge from the right ones (on a single loop, any of its edges may be the wrong one).
+  int corrupted_identifiable = 0;
+  int identifiable_rejected = 0;  // of those, rejected
+  int true_rejected = 0;          // global_corrupted: edges not corrupted but rejected
   double combine_ms = 0.0;
 };
 

@@ -311,8 +311,10 @@ class SgalignerPipeline final : public AlignmentPipeline {
     result.trace.first_pass_transform = result.coarse_transform;
     result.trace.first_pass_verified = result.verified;
     result.verify_ms = MillisecondsSince(verify_start);
-    // The pose search refines on points; graph-only features have none.
-    if (options.refine && verified.verified && !feature_options_.graph_only) {
+    // The pose search refines on points; graph-only features have none. It runs whether or
+    // not the first pass verified: the first pass checks the model's matches alone, and the
+    // search's own starts (the yaw grid) recover a pose its centre fit missed.
+    if (options.refine && resolved.verify && !feature_options_.graph_only) {
       SGALIGN_RETURN_IF_ERROR(Search({source, src_key, &src_samples},
                                      {reference, ref_key, &ref_samples}, *src, *ref, sim, verified,
                                      modalities, verification, options, &result));

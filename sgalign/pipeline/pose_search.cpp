@@ -199,10 +199,13 @@ Eigen::Vector3f VotedTranslation(const SearchContext& ctx, const std::vector<std
 }
 
 // The starts: the centre fit and its alternatives, each also at the other yaws of the grid
-// (with the translation most candidate centres vote for).
+// (with the translation most candidate centres vote for). A first pass that did not verify has
+// no centre fit: the scenes' own frames stand in for it, and the grid turns them.
 StatusOr<std::vector<PoseHypothesis>> Starts(const SearchContext& ctx) {
   std::vector<PoseHypothesis> out;
-  out.push_back({PoseOrigin::kCentreFit, ctx.input.first_pass.transform});
+  out.push_back({PoseOrigin::kCentreFit, ctx.input.first_pass.verified
+                                             ? ctx.input.first_pass.transform
+                                             : Eigen::Matrix4f::Identity()});
   RowMatrixXf masked = ctx.input.first_pass_similarity;
   const VerifiedMatching* explained = &ctx.input.first_pass;
   VerifiedMatching alternative;
@@ -343,7 +346,6 @@ StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
                            sim.rows(), sim.cols(), input.source.num_objects(),
                            input.reference.num_objects());
   }
-  if (!input.first_pass.verified) return FailedPrecondition("pose search needs a verified pair");
   const float middle = std::sqrt(config.coarse_distance * config.fine_distance);
   const bool sized = input.verification.size_factor > 0.F;
   const SearchContext ctx{input,

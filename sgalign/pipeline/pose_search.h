@@ -1,7 +1,9 @@
-// The pose search: one hypothesis-and-verify loop for the matches and the pose of a verified pair
+// The pose search: one hypothesis-and-verify loop for the matches and the pose of a pair
 // (docs/geometry.md, "One pair, step by step").
 //
-//  1. Hypotheses. Starts: the verified centre fit of the first pass (match_verification.h), up
+//  1. Hypotheses. Starts: the verified centre fit of the first pass (match_verification.h; the
+//     scenes' own frames where the first pass did not verify: its check on the model's matches
+//     alone is a hypothesis source here, not a gate), up
 //     to hypotheses - 1 alternatives (the centre fit again on the similarities without the
 //     candidates the poses before it explain), each of these also turned about gravity in steps
 //     of 10 degrees (with the translation most candidate centres vote for: an indoor room's
@@ -58,7 +60,7 @@ struct PoseSearchInput {
   const SceneFeatures& source;  // world-frame features (samples and centres), first-pass rows
   const SceneFeatures& reference;
   const RowMatrixXf& first_pass_similarity;  // n_src x n_ref, pose-free
-  const VerifiedMatching& first_pass;        // verified
+  const VerifiedMatching& first_pass;        // verified or not
   // The assignment's settings under a pose (consistency, bonus, kind, min_similarity); its
   // fit.min_consistent is the consistent assigned pairs a hypothesis needs.
   const MatchVerificationConfig& verification;
@@ -92,8 +94,8 @@ struct PoseSearchResult {
   bool frame_supported = false;
 };
 
-// INVALID_ARGUMENT for an invalid config or sizes that disagree, FAILED_PRECONDITION for a first
-// pass that is not verified; `similarity`'s errors otherwise.
+// INVALID_ARGUMENT for an invalid config or sizes that disagree; `similarity`'s errors
+// otherwise.
 StatusOr<PoseSearchResult> SearchPose(const PoseSearchInput& input,
                                       const SimilarityUnderPose& similarity,
                                       const PoseSearchConfig& config);

@@ -49,8 +49,10 @@ struct SceneFeatures {
   // Directed edges of the structure graph as (source row, target row); no self-loops (the GAT
   // layers add them). Message passing goes from source to target.
   std::vector<std::array<std::int32_t, 2>> edges;
-  // Graph-only features (graph_features.h): each object's radius from its box or points, for
-  // the verification's size allowance; empty otherwise (ObjectRadii takes it from the samples).
+  // Each object's radius, for the verification's size allowance: the largest distance of its
+  // samples from its centre (object_centres), taken in the scene's frame; graph-only features
+  // (graph_features.h) take it from the box or points. Empty where a producer has none
+  // (ObjectRadii then takes it from samples in the scene's frame).
   std::vector<float> object_radii;
 
   int num_objects() const { return static_cast<int>(object_ids.size()); }

@@ -129,8 +129,15 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
       f.points.row(base + k) =
           xyz[static_cast<std::size_t>(indices[static_cast<std::size_t>(k)])].transpose();
     }
+    // The radius before the samples may move into the object's own frame, which keeps their
+    // distances from the object's centre but not from its centre in the scene.
+    const CanonicalFrame frame = ObjectCanonicalFrame(xyz);
+    float radius = 0.F;
+    for (Eigen::Index k = 0; k < num_points; ++k)
+      radius = std::max(radius, (f.points.row(base + k).transpose() - frame.centre).norm());
+    f.object_radii.push_back(radius);
     if (options.frame == FeatureFrame::kInvariant) {
-      ToCanonicalFrame(ObjectCanonicalFrame(xyz), &f.points, base, num_points);
+      ToCanonicalFrame(frame, &f.points, base, num_points);
     }
 
     Eigen::Vector3d object_sum = Eigen::Vector3d::Zero();

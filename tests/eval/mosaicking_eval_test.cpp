@@ -114,6 +114,20 @@ TEST(MosaickingEvalTest, TheBatchOfManyRoomsCountsEdgesBetweenRoomsAndTheBarKeep
     for (const EvidenceCell& cell : s.evidence_grid)
       EXPECT_EQ(cell.within_target, s.subscenes) << s.scan_id << " " << cell.min_consistent_pairs;
   }
+  // Within a scan every pair registers exactly, so a wrong edge has two paths of right edges
+  // beside it wherever the scan has four sub-scenes or more, and the combination rejects each
+  // such edge; in a scan of three, the single loop cannot tell which edge is the wrong one.
+  int identifiable = 0;
+  for (const MosaicScanRecord& s : r->scans) {
+    for (const MosaicRunRecord& run : s.runs) {
+      if (run.method != "global_corrupted") continue;
+      EXPECT_LE(run.corrupted_identifiable, run.corrupted) << s.scan_id;
+      EXPECT_EQ(run.identifiable_rejected, run.corrupted_identifiable) << s.scan_id;
+      EXPECT_EQ(run.corrupted_identifiable, s.subscenes >= 4 ? run.corrupted : 0) << s.scan_id;
+      identifiable += run.corrupted_identifiable;
+    }
+  }
+  EXPECT_GT(identifiable, 0);
   const nlohmann::json j = MosaickingJson(*r);
   EXPECT_EQ(j["batch"]["configured"]["cross_room_edges_kept"].get<int>(), 0);
   EXPECT_TRUE(j["batch"]["fewest_pairs_without_cross_room_edges"].is_number_integer());

@@ -266,10 +266,14 @@ TEST_F(PoseSearchTest, RefusesBadSettingsAnUnverifiedFirstPassAndSizesThatDisagr
   bad[7].screening_stride = 17;
   for (const PoseSearchConfig& c : bad) EXPECT_EQ(code(c), StatusCode::kInvalidArgument);
   EXPECT_EQ(code({}), StatusCode::kOk);
+  // A first pass that did not verify: the search starts from the scenes' frames and its grid.
   VerifiedMatching unverified = *first;
   unverified.verified = false;
-  EXPECT_EQ(Search(src, ref, sim, unverified, false).status().code(),
-            StatusCode::kFailedPrecondition);
+  auto from_grid = Search(src, ref, sim, unverified, false);
+  ASSERT_TRUE(from_grid.ok()) << from_grid.status().ToString();
+  ASSERT_TRUE(from_grid->found);
+  EXPECT_LT(RelativeRotationErrorDeg(from_grid->matching.transform, pair_->gt), 0.5);
+  EXPECT_LT(RelativeTranslationErrorCm(from_grid->matching.transform, pair_->gt), 5.0);
   const RowMatrixXf narrow = sim.leftCols(sim.cols() - 1);
   EXPECT_EQ(Search(src, ref, narrow, *first, false).status().code(), StatusCode::kInvalidArgument);
 }

@@ -291,6 +291,34 @@ TEST(SceneFeaturesBuilderTest, SamplesDrawnByAnotherBuildGiveTheSameFeatures) {
   EXPECT_EQ(samples.objects[0].size(), 64U);
 }
 
+// Each object's radius is the largest distance of its samples from its centre in the scene's
+// frame, for both frames: the invariant samples sit in the object's own frame, where their
+// distance from the scene's origin says nothing of the object's size.
+TEST(SceneFeaturesBuilderTest, ObjectRadiiAreTheSamplesReachFromTheCentreInBothFrames) {
+  SceneGraph far = Room();
+  for (auto& o : far.objects) {
+    for (auto& p : o.points.xyz) p += Eigen::Vector3f(40.F, -25.F, 0.F);
+  }
+  FeatureOptions invariant = Options();
+  invariant.frame = FeatureFrame::kInvariant;
+  auto world = BuildSceneFeatures(far, Vocab(), Options());
+  auto inv = BuildSceneFeatures(far, Vocab(), invariant);
+  ASSERT_TRUE(world.ok() && inv.ok());
+  ASSERT_EQ(world->object_radii.size(), 3U);
+  ASSERT_EQ(inv->object_radii.size(), 3U);
+  for (int row = 0; row < 3; ++row) {
+    float reach = 0.F;
+    for (int k = 0; k < world->num_points; ++k) {
+      reach = std::max(reach, (world->points.row(row * world->num_points + k) -
+                               world->object_centres.row(row))
+                                  .norm());
+    }
+    EXPECT_NEAR(world->object_radii[static_cast<std::size_t>(row)], reach, 1e-4F) << row;
+    EXPECT_NEAR(inv->object_radii[static_cast<std::size_t>(row)], reach, 1e-4F) << row;
+    EXPECT_LT(reach, 3.F) << row;  // the floor's half diagonal, not the 47 m to the origin
+  }
+}
+
 TEST(SceneFeaturesBuilderTest, TranslatingTheSceneLeavesStructureAndMetaFeaturesUnchanged) {
   // Coordinates on a 2^-16 m grid, so that the translated scene is an exact translation in
   // float (the shift is on the grid too): the features may then differ only by rounding.
