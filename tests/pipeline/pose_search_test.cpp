@@ -246,7 +246,7 @@ TEST_F(PoseSearchTest, ASharedFrameIsThePoseWhenToldAndAWrongCentreFitIsMendedWh
   for (const PoseHypothesis& h : plain->hypotheses) EXPECT_NE(h.origin, PoseOrigin::kTurned);
 }
 
-TEST_F(PoseSearchTest, RefusesBadSettingsAnUnverifiedFirstPassAndSizesThatDisagree) {
+TEST_F(PoseSearchTest, RefusesBadSettingsAndSizesThatDisagreeAndSearchesFromAnUnverifiedFirstPass) {
   const SceneFeatures src = World(pair_->source);
   const SceneFeatures ref = World(pair_->reference);
   const RowMatrixXf sim = TruePairSimilarities(src, ref);
