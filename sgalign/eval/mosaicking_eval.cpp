@@ -56,30 +56,15 @@ Eigen::Matrix4f Corrupted(const Eigen::Matrix4f& t, std::mt19937_64& rng) {
   return YawTranslationTransform(yaw, {dist * std::cos(dir), dist * std::sin(dir), 0.F}) * t;
 }
 
-// Whether successful edge `e` lies on a cycle of the successful edges: its ends stay connected
-// without it. A wrong edge on no cycle (a bridge) cannot be detected by any consistency check.
-bool OnCycle(const std::vector<MosaicEdge>& edges, std::size_t e, int n) {
-  std::vector<int> parent(static_cast<std::size_t>(n));
-  std::iota(parent.begin(), parent.end(), 0);
-  const auto find = [&](int a) {
-    while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)];
-    return a;
-  };
-  for (std::size_t f = 0; f < edges.size(); ++f) {
-    if (f == e || !edges[f].registration.success) continue;
-    parent[static_cast<std::size_t>(find(edges[f].src_index))] = find(edges[f].ref_index);
-  }
-  return find(edges[e].src_index) == find(edges[e].ref_index);
-}
-
-// Whether two edge-disjoint paths of the successful edges that `usable` marks join the ends of
-// edge `e` (unit capacities in both directions, two augmenting paths).
-bool TwoDisjointPaths(const std::vector<MosaicEdge>& edges, const std::vector<bool>& usable,
-                      std::size_t e, int n) {
+// How many edge-disjoint paths (at most `wanted`) of the successful edges that `usable` marks
+// (all of them when empty), edge `e` aside, join the ends of edge `e`: unit capacities in both
+// directions, one augmenting path at a time.
+int DisjointPaths(const std::vector<MosaicEdge>& edges, const std::vector<bool>& usable,
+                  std::size_t e, int n, int wanted) {
   const auto un = static_cast<std::size_t>(n);
   std::vector<std::vector<int>> capacity(un, std::vector<int>(un, 0));
   for (std::size_t f = 0; f < edges.size(); ++f) {
-    if (f == e || !usable[f] || !edges[f].registration.success) continue;
+    if (f == e || (!usable.empty() && !usable[f]) || !edges[f].registration.success) continue;
     const auto a = static_cast<std::size_t>(edges[f].src_index);
     const auto b = static_cast<std::size_t>(edges[f].ref_index);
     ++capacity[a][b];
@@ -87,7 +72,7 @@ bool TwoDisjointPaths(const std::vector<MosaicEdge>& edges, const std::vector<bo
   }
   const int source = edges[e].src_index;
   const int sink = edges[e].ref_index;
-  for (int path = 0; path < 2; ++path) {
+  for (int path = 0; path < wanted; ++path) {
     std::vector<int> from(un, -1);
     from[static_cast<std::size_t>(source)] = source;
     std::vector<int> queue = {source};
@@ -100,14 +85,20 @@ bool TwoDisjointPaths(const std::vector<MosaicEdge>& edges, const std::vector<bo
         }
       }
     }
-    if (from[static_cast<std::size_t>(sink)] < 0) return false;
+    if (from[static_cast<std::size_t>(sink)] < 0) return path;
     for (int v = sink; v != source; v = from[static_cast<std::size_t>(v)]) {
       const auto u = static_cast<std::size_t>(from[static_cast<std::size_t>(v)]);
       --capacity[u][static_cast<std::size_t>(v)];
       ++capacity[static_cast<std::size_t>(v)][u];
     }
   }
-  return true;
+  return wanted;
+}
+
+// Whether successful edge `e` lies on a cycle of the successful edges: its ends stay connected
+// without it. A wrong edge on no cycle (a bridge) cannot be detected by any consistency check.
+bool OnCycle(const std::vector<MosaicEdge>& edges, std::size_t e, int n) {
+  return DisjointPaths(edges, {}, e, n, 1) == 1;
 }
 
 struct ScanBatch {
@@ -327,7 +318,7 @@ StatusOr<std::optional<MosaicScanRecord>> EvaluateScan(const AlignmentPipeline& 
   for (std::size_t k = 0; k < bad; ++k) right[successful[k]] = false;
   std::set<std::pair<int, int>> identifiable;
   for (std::size_t k = 0; k < bad; ++k) {
-    if (TwoDisjointPaths(global_edges, right, successful[k], n))
+    if (DisjointPaths(global_edges, right, successful[k], n, 2) == 2)
       identifiable.emplace(global_edges[successful[k]].src_index,
                            global_edges[successful[k]].ref_index);
   }

@@ -129,17 +129,6 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
       f.points.row(base + k) =
           xyz[static_cast<std::size_t>(indices[static_cast<std::size_t>(k)])].transpose();
     }
-    // The radius before the samples may move into the object's own frame, which keeps their
-    // distances from the object's centre but not from its centre in the scene.
-    const CanonicalFrame frame = ObjectCanonicalFrame(xyz);
-    float radius = 0.F;
-    for (Eigen::Index k = 0; k < num_points; ++k)
-      radius = std::max(radius, (f.points.row(base + k).transpose() - frame.centre).norm());
-    f.object_radii.push_back(radius);
-    if (options.frame == FeatureFrame::kInvariant) {
-      ToCanonicalFrame(frame, &f.points, base, num_points);
-    }
-
     Eigen::Vector3d object_sum = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3f& p : xyz) {
       object_sum += p.cast<double>();
@@ -147,8 +136,17 @@ StatusOr<SceneFeatures> BuildSceneFeatures(const SceneGraph& graph,
     }
     point_sum += object_sum;
     point_count += xyz.size();
-    means[static_cast<std::size_t>(row)] =
-        (object_sum / static_cast<double>(xyz.size())).cast<float>();
+    const Eigen::Vector3f mean = (object_sum / static_cast<double>(xyz.size())).cast<float>();
+    means[static_cast<std::size_t>(row)] = mean;
+    // The radius before the samples may move into the object's own frame, which keeps their
+    // distances from the object's centre but not from its centre in the scene.
+    float radius = 0.F;
+    for (Eigen::Index k = 0; k < num_points; ++k)
+      radius = std::max(radius, (f.points.row(base + k).transpose() - mean).norm());
+    f.object_radii.push_back(radius);
+    if (options.frame == FeatureFrame::kInvariant) {
+      ToCanonicalFrame(ObjectCanonicalFrame(xyz), &f.points, base, num_points);
+    }
 
     rep.unknown_attribute_words += vocab.Encode(
         object.attributes,
